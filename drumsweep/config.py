@@ -1,0 +1,309 @@
+"""The YAML config: schema, loading and error messages.
+
+A config is pure data.  ``load_config(path)`` reads YAML with ``yaml.safe_load`` and
+validates it against the pydantic models below; every model forbids unknown keys, so a
+typo is an error that names the dotted key.  Units are SI (m, kg, s, N, rad, rad/s) and
+are given in each field's description.  Nothing here runs anything: ``drumsweep.scene``
+turns a validated ``Scene`` into the numbers a kernel needs.
+
+Shape (SPEC section 8)::
+
+    name: fig3a-critical-omega
+    scene:
+      drum:      {diameter: 0.10, omega: 20.0}
+      particles: {count: 1, diameter: 0.01, density: 2500.0, rotating: false}
+      contact:   {stiffness: 1.0e4, restitution: 0.9, wall_friction: 0.47, friction: 0.0}
+      time:      {end: 10.0, steps_per_contact: 50, sample_interval: 1.0e-3}
+    sweep:  {kind: critical_omega, ...}     # optional
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+
+class ConfigError(Exception):
+    """Bad input: the message is one line per problem, each naming the key or file."""
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+# --------------------------------------------------------------------------- scene
+class Drum(_Model):
+    diameter: float = Field(0.10, gt=0, description="inner drum diameter D [m]")
+    omega: float = Field(20.0, description="drum angular velocity Omega [rad/s]; > 0 turns counter-clockwise")
+    spin_up_time: float = Field(
+        0.0, ge=0, description="time over which Omega ramps linearly from 0 [s]; 0 = impulsive start"
+    )
+
+
+class Particles(_Model):
+    count: int = Field(1, ge=1, description="number of particles N")
+    diameter: float = Field(0.01, gt=0, description="particle diameter d [m]")
+    density: float = Field(2500.0, gt=0, description="material density rho [kg/m^3]")
+    rotating: bool = Field(
+        False, description="true: translation + spin; false: translation only (the paper's glued-spheres particle)"
+    )
+    shape: Literal["sphere", "disk"] = Field(
+        "sphere", description="sphere: m = rho 4/3 pi r^3, I = 2/5 m r^2; disk (per metre of length): m = rho pi r^2, I = 1/2 m r^2"
+    )
+
+
+class Contact(_Model):
+    stiffness: float = Field(1.0e4, gt=0, description="normal spring constant k_n [N/m]")
+    restitution: float = Field(0.9, gt=0, le=1, description="normal restitution coefficient e_n, in (0, 1]")
+    wall_friction: float = Field(0.47, ge=0, description="particle-wall Coulomb friction coefficient mu_w")
+    friction: float = Field(0.0, ge=0, description="particle-particle Coulomb friction coefficient mu")
+    tangential_damping: float | None = Field(
+        None,
+        gt=0,
+        description="viscous shear coefficient gamma_s [N s/m]; null = 5 m_t / t_c (m_t the tangential mass "
+        "of a wall contact), which makes sticking Coulomb-limited and stays far below the stability limit",
+    )
+    clamp_normal_force: bool = Field(
+        False, description="clamp f_n = k_n h + gamma_n dh/dt at 0 (no dashpot pull at separation); paper: false"
+    )
+
+
+class Time(_Model):
+    end: float = Field(10.0, gt=0, description="simulated time after the drum starts [s]")
+    steps_per_contact: float = Field(50.0, gt=0, description="dt = t_c / steps_per_contact for the stiffest contact")
+    dt: float | None = Field(None, gt=0, description="explicit time step [s]; overrides steps_per_contact")
+    sample_interval: float = Field(1.0e-3, gt=0, description="observation interval [s]: outcomes and trajectory samples")
+    settle_time: float = Field(
+        0.5, ge=0, description="for N > 1: settling under gravity with the drum at rest before t = 0 [s]"
+    )
+
+
+class Initial(_Model):
+    angle: float = Field(0.0, description="one particle: start angle phi from the downward vertical [rad]")
+    angular_velocity: float = Field(0.0, description="one particle: start orbital rate dphi/dt [rad/s]")
+
+
+class Outcome(_Model):
+    window_revolutions: float = Field(
+        2.0, gt=0, description="centrifugal state must hold over this many drum revolutions"
+    )
+    min_orbit_rate: float = Field(
+        0.5,
+        gt=0,
+        description="centrifugal: every particle's orbital advance over the window >= this fraction of the drum's",
+    )
+    wall_gap_tolerance: float = Field(
+        1.0e-4, ge=0, description="a particle counts as on the wall while its gap to the wall is <= this [m]"
+    )
+    free_flight_gap: float = Field(
+        1.0e-3, gt=0, description="free flight: gap to the wall > this [m] with no contact at all"
+    )
+    early_stop: bool = Field(True, description="stop once the outcome is decided (centrifugal or periodic)")
+    periodic_cycles: int = Field(
+        3, ge=1, description="periodic stop: this many successive cycles with equal extrema, all below 90 deg"
+    )
+    periodic_tolerance_deg: float = Field(0.01, gt=0, description="periodic stop: extrema agree within this [deg]")
+
+
+class Scene(_Model):
+    drum: Drum = Drum()
+    particles: Particles = Particles()
+    contact: Contact = Contact()
+    time: Time = Time()
+    initial: Initial = Initial()
+    outcome: Outcome = Outcome()
+    gravity: float = Field(9.81, ge=0, description="gravitational acceleration g along -y [m/s^2]")
+    seed: int = Field(1, ge=0, description="random seed for placing N > 1 particles")
+
+    @model_validator(mode="after")
+    def _particles_fit(self) -> "Scene":
+        if self.particles.diameter >= self.drum.diameter:
+            raise ValueError(
+                f"particles.diameter ({self.particles.diameter}) must be smaller than drum.diameter ({self.drum.diameter})"
+            )
+        return self
+
+
+# --------------------------------------------------------------------------- sweeps
+class Range(_Model):
+    start: float
+    stop: float
+    num: int = Field(ge=1)
+
+    def values(self) -> list[float]:
+        if self.num == 1:
+            return [self.start]
+        step = (self.stop - self.start) / (self.num - 1)
+        return [round(self.start + i * step, 12) for i in range(self.num)]
+
+
+Values = Union[list[float], Range]
+
+
+def value_list(values: Values) -> list[float]:
+    """A sweep axis as a list: lists stay, {start, stop, num} ranges are expanded (inclusive)."""
+    return list(values) if isinstance(values, list) else values.values()
+
+
+class OmegaSearch(_Model):
+    min: float = Field(5.0, ge=0, description="lowest Omega searched [rad/s]")
+    max: float = Field(80.0, gt=0, description="highest Omega searched (Omega_max) [rad/s]")
+    tolerance: float = Field(0.25, gt=0, description="bisection stops when the bracket is narrower [rad/s]")
+    coarse_points: int = Field(16, ge=2, description="points of the coarse scan over [min, max]")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "OmegaSearch":
+        if self.min >= self.max:
+            raise ValueError(f"omega.min ({self.min}) must be below omega.max ({self.max})")
+        return self
+
+
+class CountSearch(_Model):
+    min: int = Field(2, ge=1, description="smallest N searched")
+    max: int | None = Field(None, ge=1, description="largest N searched; null = the ring capacity (28 for D/d = 10)")
+
+
+class GridSweep(BaseModel):
+    """``kind: grid`` plus one entry per dotted scene key, e.g. ``contact.wall_friction: [0.3, 0.5]``."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)
+    kind: Literal["grid"]
+
+    def axes(self) -> dict[str, list]:
+        return {key: _axis_values(key, raw) for key, raw in (self.model_extra or {}).items()}
+
+
+class CriticalOmegaSweep(_Model):
+    kind: Literal["critical_omega"]
+    wall_friction: Values = Field(description="mu_w values, list or {start, stop, num}")
+    omega: OmegaSearch = OmegaSearch()
+
+
+class CriticalNSweep(_Model):
+    kind: Literal["critical_n"]
+    wall_friction: Values = Field(description="mu_w values")
+    friction: Values = Field([0.0], description="particle-particle mu values")
+    count: CountSearch = CountSearch()
+    seeds: list[int] = Field([1, 2, 3], min_length=1, description="placement seeds, one run per seed and N")
+    success_fraction: float = Field(
+        0.5, gt=0, le=1, description="N counts as centrifugal when at least this fraction of its seeds end centrifugal"
+    )
+
+
+Sweep = Annotated[Union[GridSweep, CriticalOmegaSweep, CriticalNSweep], Field(discriminator="kind")]
+
+
+class Output(_Model):
+    trajectory: bool = Field(True, description="store sampled trajectories in runs/<id>.h5 (false: outcomes only)")
+    trajectory_interval: float | None = Field(
+        None,
+        gt=0,
+        description="interval of stored trajectory frames [s]; null = every sample for one run, 0.05 s in sweeps",
+    )
+
+
+class Config(_Model):
+    name: str = Field("drumsweep", description="name of the study, used in file metadata")
+    scene: Scene = Scene()
+    sweep: Sweep | None = None
+    output: Output = Output()
+
+    @field_validator("sweep", mode="before")
+    @classmethod
+    def _kind_given(cls, value: Any) -> Any:
+        if isinstance(value, dict) and "kind" not in value:
+            raise ValueError("sweep.kind is missing: use grid, critical_omega or critical_n")
+        return value
+
+    @model_validator(mode="after")
+    def _grid_keys_exist(self) -> "Config":
+        if isinstance(self.sweep, GridSweep):
+            axes = self.sweep.axes()
+            if not axes:
+                raise ValueError("a grid sweep needs at least one dotted scene key, e.g. drum.omega: [10, 20]")
+            for key, values in axes.items():
+                scene_with(self.scene, {key: values[0]})
+        return self
+
+
+# --------------------------------------------------------------------------- helpers
+def _axis_values(key: str, raw: Any) -> list:
+    if isinstance(raw, dict):
+        try:
+            return Range(**raw).values()
+        except ValidationError as err:
+            raise ValueError(f"sweep.{key}: a range needs start, stop and num ({err.errors()[0]['msg']})") from None
+    if isinstance(raw, list) and raw:
+        return list(raw)
+    if isinstance(raw, (int, float, bool)):
+        return [raw]
+    raise ValueError(f"sweep.{key}: give a list of values or {{start, stop, num}}")
+
+
+def scene_with(scene: Scene, changes: dict[str, Any]) -> Scene:
+    """A copy of ``scene`` with dotted keys replaced (``{"contact.wall_friction": 0.5}``), validated."""
+    data = scene.model_dump()
+    for dotted, value in changes.items():
+        node = data
+        parts = dotted.split(".")
+        for part in parts[:-1]:
+            if not isinstance(node.get(part), dict):
+                raise ValueError(f"sweep.{dotted}: no such scene key (scene.{dotted})")
+            node = node[part]
+        if parts[-1] not in node or isinstance(node[parts[-1]], dict):
+            raise ValueError(f"sweep.{dotted}: no such scene key (scene.{dotted})")
+        node[parts[-1]] = value
+    try:
+        return Scene.model_validate(data)
+    except ValidationError as err:
+        raise ValueError("; ".join(_error_lines(err, prefix="scene"))) from None
+
+
+def _error_lines(err: ValidationError, prefix: str = "") -> list[str]:
+    lines: dict[str, str] = {}
+    for problem in err.errors():
+        loc = [str(part) for part in problem["loc"] if not _is_union_tag(part)]
+        key = ".".join(([prefix] if prefix else []) + loc)
+        message = problem["msg"]
+        if problem["type"] == "extra_forbidden":
+            message = "unknown key (check the spelling; `drumsweep check --help` lists the keys)"
+        elif message.startswith("Value error, "):
+            message = message[len("Value error, "):]
+        if key in lines:  # the members of a union each complain: one line says it better
+            message = "expected a list of numbers or {start, stop, num}"
+        lines[key] = message
+    return [f"{key}: {message}" if key else message for key, message in lines.items()]
+
+
+def _is_union_tag(part: Any) -> bool:
+    return isinstance(part, str) and part in {"grid", "critical_omega", "critical_n", "list[float]", "Range"}
+
+
+def parse_config(data: Any, source: str = "config") -> Config:
+    """Validate a config mapping; ``ConfigError`` with one line per problem on failure."""
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: the top level must be a mapping with keys name, scene, sweep, output")
+    try:
+        return Config.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError("\n".join(f"{source}: {line}" for line in _error_lines(err))) from None
+
+
+def load_config(path: str | Path) -> Config:
+    """Read and validate a YAML config file (safe loading)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such config file")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" (line {mark.line + 1})" if mark is not None else ""
+        raise ConfigError(f"{path}: not valid YAML{where}: {getattr(err, 'problem', err)}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path}: cannot read: {err}") from None
+    return parse_config(data, source=str(path))

@@ -1,0 +1,220 @@
+"""One run: resolved scene -> start state -> kernel -> outcome.  No file I/O here.
+
+``run_scene(resolved)`` is what sweeps and the CLI call; it returns a ``RunResult``.
+``start_state`` builds the particles' positions and velocities at t = 0 (one particle on
+the wall at the configured angle; N particles placed from the seed and settled with the
+drum at rest), ``kernel_parameters`` packs the scene into the kernel's two small arrays.
+"""
+from __future__ import annotations
+
+import math
+import time as _time
+
+import numpy as np
+
+from . import kernels as k
+from .outcome import run_outcome
+from .result import RunResult, Trajectory
+from .scene import ResolvedScene
+
+#: A speed above this multiple of the largest physical speed means the run blew up.
+SPEED_LIMIT_FACTOR = 20.0
+#: Settling ends early once every particle moves slower than this [m/s].
+SETTLED_SPEED = 1.0e-3
+
+
+def kernel_parameters(scene: ResolvedScene, omega: float | None = None, n_steps: int | None = None,
+                      stop_on: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The float and integer parameter arrays of ``kernels.integrate``."""
+    omega = scene.omega if omega is None else omega
+    n_steps = scene.n_steps if n_steps is None else n_steps
+    params = np.zeros(k.N_FLOAT_PARAMS)
+    params[k.P_STIFFNESS] = scene.stiffness
+    params[k.P_DAMPING_WALL] = scene.damping_wall
+    params[k.P_DAMPING_PAIR] = scene.damping_pair
+    params[k.P_TANGENTIAL_DAMPING] = scene.tangential_damping
+    params[k.P_WALL_FRICTION] = scene.wall_friction
+    params[k.P_FRICTION] = scene.friction
+    params[k.P_DRUM_RADIUS] = scene.drum_radius
+    params[k.P_OMEGA] = omega
+    params[k.P_SPIN_UP_TIME] = scene.spin_up_time
+    params[k.P_GRAVITY] = scene.gravity
+    params[k.P_RADIUS] = scene.radius
+    params[k.P_INV_MASS] = 1.0 / scene.mass
+    params[k.P_INV_INERTIA] = 1.0 / scene.inertia if scene.rotating else 0.0
+    params[k.P_DT] = scene.dt
+    params[k.P_GAP_TOLERANCE] = scene.wall_gap_tolerance
+    params[k.P_FREE_FLIGHT_GAP] = scene.free_flight_gap
+    params[k.P_MIN_ORBIT_RATE] = scene.min_orbit_rate
+    params[k.P_PERIODIC_TOLERANCE] = scene.periodic_tolerance
+    params[k.P_OVERLAP_LIMIT] = scene.radius
+    physical_speed = abs(omega) * scene.drum_radius + math.sqrt(2.0 * scene.gravity * scene.drum_diameter) + 0.1
+    params[k.P_SPEED_LIMIT] = SPEED_LIMIT_FACTOR * physical_speed
+    params[k.P_SETTLED_SPEED] = SETTLED_SPEED
+
+    iparams = np.zeros(k.N_INT_PARAMS, dtype=np.int64)
+    iparams[k.I_STEPS] = n_steps
+    iparams[k.I_STEPS_PER_SAMPLE] = scene.steps_per_sample
+    if omega != 0:
+        window_time = scene.window_revolutions * 2.0 * math.pi / abs(omega)
+        iparams[k.I_WINDOW_SAMPLES] = max(1, math.ceil(window_time / scene.sample_interval - 1e-9))
+    else:
+        iparams[k.I_WINDOW_SAMPLES] = 1
+    iparams[k.I_PERIODIC_CYCLES] = scene.periodic_cycles
+    if stop_on is None:
+        stop_on = (k.STOP_CENTRIFUGAL | k.STOP_PERIODIC) if scene.early_stop else 0
+    iparams[k.I_STOP_ON] = stop_on
+    iparams[k.I_ROTATING] = int(scene.rotating)
+    iparams[k.I_CLAMP] = int(scene.clamp_normal_force)
+    iparams[k.I_FIRST_WINDOW_SAMPLE] = math.ceil(scene.spin_up_time / scene.sample_interval - 1e-9)
+    return params, iparams
+
+
+def _run_kernel(pos, vel, spin, params, iparams, n_samples):
+    n = pos.shape[0]
+    s_pos = np.empty((n_samples + 1, n, 2))
+    s_vel = np.empty((n_samples + 1, n, 2))
+    s_spin = np.empty((n_samples + 1, n))
+    s_phi = np.empty((n_samples + 1, n))
+    s_wall = np.empty((n_samples + 1, n))
+    s_contacts = np.empty((n_samples + 1, n), dtype=np.int32)
+    summary = np.zeros(k.N_SUMMARY)
+    k.integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, summary)
+    used = int(summary[k.S_SAMPLES])
+    samples = tuple(a[:used] for a in (s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts))
+    return samples, summary
+
+
+# --------------------------------------------------------------------------- start state
+def one_particle_start(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One particle resting on the wall at the initial angle, at its static overlap."""
+    angle = scene.initial_angle
+    normal_load = scene.mass * max(scene.gravity * math.cos(angle), 0.0)
+    overlap = normal_load / scene.stiffness
+    distance = scene.centre_radius + overlap
+    pos = np.array([[distance * math.sin(angle), -distance * math.cos(angle)]])
+    rate = scene.initial_angular_velocity
+    vel = np.array([[distance * rate * math.cos(angle), distance * rate * math.sin(angle)]])
+    return pos, vel, np.zeros(1)
+
+
+def place_particles(scene: ResolvedScene, rng: np.random.Generator) -> np.ndarray:
+    """N non-overlapping centres in the lower part of the drum (raised until they fit)."""
+    n, radius = scene.count, scene.radius
+    reach = scene.centre_radius - 1e-3 * radius
+    clearance = (2.0 * radius * 1.02) ** 2
+    ceiling = 0.0
+    while True:
+        pos = np.empty((n, 2))
+        placed = 0
+        for _ in range(400 * n):
+            r = reach * math.sqrt(rng.random())
+            theta = 2.0 * math.pi * rng.random()
+            x, y = r * math.cos(theta), r * math.sin(theta)
+            if y > ceiling:
+                continue
+            if placed and np.min((pos[:placed, 0] - x) ** 2 + (pos[:placed, 1] - y) ** 2) < clearance:
+                continue
+            pos[placed] = (x, y)
+            placed += 1
+            if placed == n:
+                return pos
+        if ceiling > reach:
+            raise RuntimeError(f"could not place {n} particles without overlap")
+        ceiling += radius
+
+
+def settle(scene: ResolvedScene, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Let placed particles fall and come to rest with the drum at rest (settle_time at most)."""
+    vel = np.zeros_like(pos)
+    spin = np.zeros(pos.shape[0])
+    n_steps = math.ceil(scene.settle_time / scene.dt - 1e-9)
+    if n_steps == 0:
+        return pos, vel, spin
+    params, iparams = kernel_parameters(scene, omega=0.0, n_steps=n_steps, stop_on=k.STOP_SETTLED)
+    n_samples = math.ceil(n_steps / scene.steps_per_sample)
+    _, summary = _run_kernel(pos, vel, spin, params, iparams, n_samples)
+    if summary[k.S_STATUS] != k.STATUS_OK:
+        raise RuntimeError(f"settling failed: {k.STATUS_NAMES[int(summary[k.S_STATUS])]}")
+    vel[:] = 0.0  # the drum starts from rest, and so do the particles
+    spin[:] = 0.0
+    return pos, vel, spin
+
+
+def start_state(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    if scene.count == 1:
+        return one_particle_start(scene)
+    rng = np.random.default_rng(scene.seed)
+    return settle(scene, place_particles(scene, rng))
+
+
+# --------------------------------------------------------------------------- one run
+def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.ndarray,
+             keep_trajectory: bool = True) -> RunResult:
+    """Run the kernel from a given start state; the result's trajectory holds every sample."""
+    pos, vel, spin = (np.array(a, dtype=np.float64, order="C", copy=True) for a in (pos, vel, spin))
+    params, iparams = kernel_parameters(scene)
+    n_samples = math.ceil(scene.n_steps / scene.steps_per_sample)
+    ensure_compiled()
+    began = _time.perf_counter()
+    samples, summary = _run_kernel(pos, vel, spin, params, iparams, n_samples)
+    wall_time = _time.perf_counter() - began
+    s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts = samples
+    steps = np.arange(s_pos.shape[0], dtype=np.int64) * scene.steps_per_sample
+    steps[-1] = min(steps[-1], int(summary[k.S_STEPS]))
+    time = steps * scene.dt
+    outcome = run_outcome(scene, summary, time, s_phi, s_spin, wall_time)
+    trajectory = None
+    if keep_trajectory:
+        wrapped = np.angle(np.exp(1j * s_phi))
+        trajectory = Trajectory(
+            time=time, step=steps, position=s_pos, velocity=s_vel, spin=s_spin, phi=wrapped,
+            phi_unwrapped=s_phi, wall_contact=(s_contacts & 1).astype(bool), wall_normal_force=s_wall,
+            drum_angle=np.array([k.drum_angle(t, scene.omega, scene.spin_up_time) for t in time]),
+        )
+    return RunResult(run_id=scene.run_id, scene=scene.to_dict(), outcome=outcome, trajectory=trajectory,
+                     extra={"max_overlap_m": float(summary[k.S_MAX_OVERLAP])})
+
+
+def run_scene(scene: ResolvedScene, keep_trajectory: bool = True) -> RunResult:
+    """Build the start state and run one scene."""
+    try:
+        pos, vel, spin = start_state(scene)
+    except RuntimeError as err:
+        return failed_result(scene, str(err))
+    return simulate(scene, pos, vel, spin, keep_trajectory=keep_trajectory)
+
+
+def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
+    from .result import OUTCOME_COLUMNS
+
+    outcome = {key: float("nan") for key in OUTCOME_COLUMNS}
+    outcome.update(status="failed", failure_reason=reason, centrifugal=False, regime="", free_flight=False,
+                   steps=0, simulated_time_s=0.0, wall_time_s=0.0, stopped_early=False, stop_reason="failed",
+                   skipped_time_s=0.0)
+    return RunResult(run_id=scene.run_id, scene=scene.to_dict(), outcome=outcome)
+
+
+def ensure_compiled() -> None:
+    """Compile ``kernels.integrate`` (or load it from the cache) before anything is timed."""
+    if not k.integrate.signatures:
+        from .config import Scene, Time
+        from .scene import resolve
+
+        tiny = resolve(Scene(time=Time(end=1e-3)))
+        params, iparams = kernel_parameters(tiny, n_steps=1)
+        pos, vel, spin = one_particle_start(tiny)
+        _run_kernel(pos, vel, spin, params, iparams, 1)
+
+
+def warm_up() -> float:
+    """Compile (or load from the on-disk cache) every kernel path; returns seconds taken."""
+    from .config import Particles, Scene, Time
+    from .scene import resolve
+
+    began = _time.perf_counter()
+    for count, rotating in ((1, False), (2, True)):
+        scene = resolve(Scene(particles=Particles(count=count, rotating=rotating),
+                              time=Time(end=0.002, settle_time=0.001)))
+        run_scene(scene, keep_trajectory=False)
+    return _time.perf_counter() - began

@@ -1,0 +1,556 @@
+"""Numba kernels: the contact forces and the time loop.  Arrays and scalars in, arrays out.
+
+Contact model (SPEC section 2; Ristow 1998 eqs. fn and fs).  For a contact with overlap
+h > 0, unit normal n (from the particle to the wall, or from particle i to j) and tangent
+t = z x n:
+
+    f_n = k_n h + gamma_n dh/dt                       (eq. fn; optionally clamped at 0)
+    F_s = -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|)  (eq. fs), along t
+    wall:  v_rel = v_i.t + w_i r - Omega(t) R_drum,      force on i: -f_n n + F_s t
+    pair:  v_rel = (v_i - v_j).t + (w_i + w_j) r,        force on i: -f_n n + F_s t, on j: the opposite
+    torque on each partner: r F_s (same sign for both partners of a pair).
+
+Time loop (``integrate``), per step, in this order:
+    1. kick   v += a dt/2, w += alpha dt/2       (spin only if rotating)
+    2. drift  x += v dt
+    3. forces at the new x and the half-step v, w  (wall contacts; pairs only if N > 1)
+    4. kick   v += a dt/2, w += alpha dt/2
+    5. every ``steps_per_sample`` steps: sample, then observe
+       (unwrap phi, wall gap, free flight, stability guard, centrifugal window,
+       periodic-oscillation detector) and stop if the outcome is decided.
+
+Parameters travel in two small arrays whose slots are the ``P_*`` (float) and ``I_*``
+(integer) constants below; ``engine.kernel_parameters`` fills them.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: Neighbour-list skin, in particle radii: pairs closer than 2r + skin are listed.
+NEIGHBOUR_SKIN = 0.5
+
+# float parameters
+P_STIFFNESS = 0
+P_DAMPING_WALL = 1
+P_DAMPING_PAIR = 2
+P_TANGENTIAL_DAMPING = 3
+P_WALL_FRICTION = 4
+P_FRICTION = 5
+P_DRUM_RADIUS = 6
+P_OMEGA = 7
+P_SPIN_UP_TIME = 8
+P_GRAVITY = 9
+P_RADIUS = 10
+P_INV_MASS = 11
+P_INV_INERTIA = 12
+P_DT = 13
+P_GAP_TOLERANCE = 14
+P_FREE_FLIGHT_GAP = 15
+P_MIN_ORBIT_RATE = 16
+P_PERIODIC_TOLERANCE = 17
+P_OVERLAP_LIMIT = 18
+P_SPEED_LIMIT = 19
+P_SETTLED_SPEED = 20
+N_FLOAT_PARAMS = 21
+
+# integer parameters
+I_STEPS = 0
+I_STEPS_PER_SAMPLE = 1
+I_WINDOW_SAMPLES = 2
+I_PERIODIC_CYCLES = 3
+I_STOP_ON = 4  # bit mask of STOP_* below
+I_ROTATING = 5
+I_CLAMP = 6
+I_FIRST_WINDOW_SAMPLE = 7  # windows may start only after the spin-up
+N_INT_PARAMS = 8
+
+# what may stop a run early (bits of I_STOP_ON)
+STOP_CENTRIFUGAL = 1
+STOP_PERIODIC = 2
+STOP_SETTLED = 4
+
+# summary slots
+S_STATUS = 0
+S_STEPS = 1
+S_SAMPLES = 2
+S_STOP = 3
+S_T_CENTRIFUGAL = 4
+S_T_FREE_FLIGHT = 5
+S_MAX_OVERLAP = 6
+S_FAILED_PARTICLE = 7
+S_ORBIT_RATE = 8
+N_SUMMARY = 9
+
+# status codes
+STATUS_OK = 0
+STATUS_NAN = 1
+STATUS_ESCAPE = 2
+STATUS_OVERLAP = 3
+STATUS_SPEED = 4
+STATUS_NAMES = ("ok", "nan", "escape", "overlap", "speed")
+
+# stop codes
+STOPPED_AT_END = 0
+STOPPED_CENTRIFUGAL = 1
+STOPPED_PERIODIC = 2
+STOPPED_SETTLED = 3
+STOPPED_FAILED = 4
+STOP_NAMES = ("end", "centrifugal", "periodic", "settled", "failed")
+
+
+# --------------------------------------------------------------------------- force laws
+@njit(cache=True, inline="always")
+def normal_force(overlap, overlap_rate, stiffness, damping, clamp):
+    """Linear spring-dashpot f_n = k_n h + gamma_n dh/dt [N], > 0 pushes apart (eq. fn)."""
+    force = stiffness * overlap + damping * overlap_rate
+    if clamp and force < 0.0:
+        force = 0.0
+    return force
+
+
+@njit(cache=True, inline="always")
+def tangential_force(relative_velocity, normal, damping, friction):
+    """Viscous shear capped by Coulomb: -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|) [N] (eq. fs)."""
+    cap = friction * abs(normal)
+    force = damping * abs(relative_velocity)
+    if force > cap:
+        force = cap
+    if relative_velocity > 0.0:
+        return -force
+    return force
+
+
+@njit(cache=True, inline="always")
+def drum_omega(time, omega, spin_up_time):
+    """Omega(t) [rad/s]: linear ramp over the spin-up time, then constant."""
+    if time < spin_up_time:
+        return omega * time / spin_up_time
+    return omega
+
+
+@njit(cache=True, inline="always")
+def drum_angle(time, omega, spin_up_time):
+    """Angle the wall has turned since t = 0 [rad]."""
+    if time < spin_up_time:
+        return 0.5 * omega * time * time / spin_up_time
+    return omega * (time - 0.5 * spin_up_time)
+
+
+# --------------------------------------------------------------------------- contacts
+@njit(cache=True, inline="always")
+def wall_contact(x, y, vx, vy, spin, radius, drum_radius, stiffness, damping, shear, friction, clamp, wall_speed):
+    """Force of the wall on one particle: (f_x, f_y, torque, f_n, overlap); zeros without contact."""
+    dist = math.sqrt(x * x + y * y)
+    overlap = dist + radius - drum_radius
+    if overlap <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, overlap
+    nx = x / dist
+    ny = y / dist
+    f_n = normal_force(overlap, vx * nx + vy * ny, stiffness, damping, clamp)
+    v_rel = -vx * ny + vy * nx + spin * radius - wall_speed  # t = (-n_y, n_x)
+    f_s = tangential_force(v_rel, f_n, shear, friction)
+    return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, radius * f_s, f_n, overlap
+
+
+@njit(cache=True, inline="always")
+def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_sum, radius, stiffness, damping, shear, friction, clamp):
+    """Force of particle j on i for centres dx, dy apart: (f_x, f_y, torque on each, overlap)."""
+    dist = math.sqrt(dist_sq)
+    overlap = 2.0 * radius - dist
+    nx = dx / dist
+    ny = dy / dist
+    f_n = normal_force(overlap, dvx * nx + dvy * ny, stiffness, damping, clamp)
+    v_rel = -dvx * ny + dvy * nx + spin_sum * radius
+    f_s = tangential_force(v_rel, f_n, shear, friction)
+    return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, radius * f_s, overlap
+
+
+@njit(cache=True)
+def build_neighbours(pos, reach, pairs):
+    """Pairs closer than ``reach`` into ``pairs`` (M, 2); returns their number."""
+    reach_sq = reach * reach
+    count = 0
+    n = pos.shape[0]
+    for i in range(n - 1):
+        for j in range(i + 1, n):
+            dx = pos[j, 0] - pos[i, 0]
+            dy = pos[j, 1] - pos[i, 1]
+            if dx * dx + dy * dy < reach_sq:
+                pairs[count, 0] = i
+                pairs[count, 1] = j
+                count += 1
+    return count
+
+
+@njit(cache=True)
+def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
+                wall_speed, gravity_force):
+    """Gravity, wall and pair forces on every particle; returns the largest overlap [m].
+
+    Pairs come from the neighbour list: every pair that can touch before the next rebuild.
+    """
+    radius = params[P_RADIUS]
+    drum_radius = params[P_DRUM_RADIUS]
+    stiffness = params[P_STIFFNESS]
+    shear = params[P_TANGENTIAL_DAMPING]
+    largest = 0.0
+    for i in range(pos.shape[0]):
+        fx, fy, tq, f_n, overlap = wall_contact(
+            pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin[i], radius, drum_radius, stiffness,
+            params[P_DAMPING_WALL], shear, params[P_WALL_FRICTION], clamp, wall_speed)
+        force[i, 0] = fx
+        force[i, 1] = fy - gravity_force
+        torque[i] = tq
+        wall_normal[i] = f_n
+        contacts[i] = 1 if overlap > 0.0 else 0
+        if overlap > largest:
+            largest = overlap
+    reach_sq = 4.0 * radius * radius
+    damping = params[P_DAMPING_PAIR]
+    friction = params[P_FRICTION]
+    for p in range(n_pairs):
+        i = pairs[p, 0]
+        j = pairs[p, 1]
+        dx = pos[j, 0] - pos[i, 0]
+        dy = pos[j, 1] - pos[i, 1]
+        dist_sq = dx * dx + dy * dy
+        if dist_sq >= reach_sq:
+            continue
+        fx, fy, tq, overlap = pair_contact(dx, dy, dist_sq, vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1],
+                                           spin[i] + spin[j], radius, stiffness, damping, shear, friction, clamp)
+        force[i, 0] += fx
+        force[i, 1] += fy
+        force[j, 0] -= fx
+        force[j, 1] -= fy
+        torque[i] += tq
+        torque[j] += tq
+        contacts[i] += 1
+        contacts[j] += 1
+        if overlap > largest:
+            largest = overlap
+    return largest
+
+
+# --------------------------------------------------------------------------- integrator
+@njit(cache=True)
+def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp, step, n_steps):
+    """``n_steps`` steps of one particle (no pair search), its state held in registers.
+
+    Returns the largest overlap [m].  Spin is integrated only for a rotating particle.
+    """
+    dt = params[P_DT]
+    radius = params[P_RADIUS]
+    drum_radius = params[P_DRUM_RADIUS]
+    stiffness = params[P_STIFFNESS]
+    damping = params[P_DAMPING_WALL]
+    shear = params[P_TANGENTIAL_DAMPING]
+    friction = params[P_WALL_FRICTION]
+    omega = params[P_OMEGA]
+    spin_up = params[P_SPIN_UP_TIME]
+    half_dt_inv_mass = 0.5 * dt * params[P_INV_MASS]
+    half_dt_inv_inertia = 0.5 * dt * params[P_INV_INERTIA]
+    gravity_force = params[P_GRAVITY] / params[P_INV_MASS]
+    x, y, vx, vy, w = pos[0, 0], pos[0, 1], vel[0, 0], vel[0, 1], spin[0]
+    fx, fy, tq = force[0, 0], force[0, 1], torque[0]
+    f_n = wall_normal[0]
+    overlap = 0.0
+    largest = 0.0
+    for s in range(step + 1, step + n_steps + 1):
+        vx += half_dt_inv_mass * fx
+        vy += half_dt_inv_mass * fy
+        if rotating:
+            w += half_dt_inv_inertia * tq
+        x += dt * vx
+        y += dt * vy
+        wall_speed = drum_omega(s * dt, omega, spin_up) * drum_radius
+        fx, fy, tq, f_n, overlap = wall_contact(x, y, vx, vy, w, radius, drum_radius, stiffness, damping, shear,
+                                                friction, clamp, wall_speed)
+        fy -= gravity_force
+        if overlap > largest:
+            largest = overlap
+        vx += half_dt_inv_mass * fx
+        vy += half_dt_inv_mass * fy
+        if rotating:
+            w += half_dt_inv_inertia * tq
+    pos[0, 0], pos[0, 1], vel[0, 0], vel[0, 1], spin[0] = x, y, vx, vy, w
+    force[0, 0], force[0, 1], torque[0] = fx, fy, tq
+    wall_normal[0] = f_n
+    contacts[0] = 1 if overlap > 0.0 else 0
+    return largest
+
+
+@njit(cache=True)
+def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, params,
+                 rotating, clamp, step, n_steps):
+    """``n_steps`` steps of N particles with a neighbour list (skin ``NEIGHBOUR_SKIN`` radii).
+
+    The list is rebuilt when some particle has moved half the skin since the last build.
+    Returns (largest overlap [m], number of pairs in the list).
+    """
+    n = pos.shape[0]
+    dt = params[P_DT]
+    radius = params[P_RADIUS]
+    drum_radius = params[P_DRUM_RADIUS]
+    omega = params[P_OMEGA]
+    spin_up = params[P_SPIN_UP_TIME]
+    half_dt_inv_mass = 0.5 * dt * params[P_INV_MASS]
+    half_dt_inv_inertia = 0.5 * dt * params[P_INV_INERTIA]
+    gravity_force = params[P_GRAVITY] / params[P_INV_MASS]
+    skin = NEIGHBOUR_SKIN * radius
+    half_skin_sq = 0.25 * skin * skin
+    largest = 0.0
+    for s in range(step + 1, step + n_steps + 1):
+        moved = 0.0
+        for i in range(n):
+            vel[i, 0] += half_dt_inv_mass * force[i, 0]
+            vel[i, 1] += half_dt_inv_mass * force[i, 1]
+            pos[i, 0] += dt * vel[i, 0]
+            pos[i, 1] += dt * vel[i, 1]
+            ddx = pos[i, 0] - reference[i, 0]
+            ddy = pos[i, 1] - reference[i, 1]
+            if ddx * ddx + ddy * ddy > moved:
+                moved = ddx * ddx + ddy * ddy
+        if rotating:
+            for i in range(n):
+                spin[i] += half_dt_inv_inertia * torque[i]
+        if moved > half_skin_sq:
+            n_pairs = build_neighbours(pos, 2.0 * radius + skin, pairs)
+            reference[:, :] = pos
+        wall_speed = drum_omega(s * dt, omega, spin_up) * drum_radius
+        overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
+                              wall_speed, gravity_force)
+        if overlap > largest:
+            largest = overlap
+        for i in range(n):
+            vel[i, 0] += half_dt_inv_mass * force[i, 0]
+            vel[i, 1] += half_dt_inv_mass * force[i, 1]
+        if rotating:
+            for i in range(n):
+                spin[i] += half_dt_inv_inertia * torque[i]
+    return largest, n_pairs
+
+
+@njit(cache=True, inline="always")
+def wrap_angle(angle):
+    """A difference of two wrapped angles, in (-2 pi, 2 pi), brought to (-pi, pi]."""
+    if angle > math.pi:
+        return angle - 2.0 * math.pi
+    if angle <= -math.pi:
+        return angle + 2.0 * math.pi
+    return angle
+
+
+@njit(cache=True)
+def ring_spread(values, count):
+    """max - min of the first ``count`` entries."""
+    low = values[0]
+    high = values[0]
+    for k in range(1, count):
+        if values[k] < low:
+            low = values[k]
+        if values[k] > high:
+            high = values[k]
+    return high - low
+
+
+@njit(cache=True, inline="always")
+def parabola_vertex(before, middle, after):
+    """Extreme value of the parabola through three equally spaced samples."""
+    curvature = before - 2.0 * middle + after
+    if curvature == 0.0:
+        return middle
+    return middle - (after - before) ** 2 / (8.0 * curvature)
+
+
+@njit(cache=True)
+def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, summary):
+    """Run the time loop; fill the sample arrays (index 0 = the start) and ``summary``.
+
+    pos, vel (N, 2) and spin (N,) hold the start and are advanced in place.
+    s_pos, s_vel (S+1, N, 2); s_spin, s_phi (unwrapped), s_wall_normal (S+1, N) float64;
+    s_contacts (S+1, N) int32 (wall contact in bit 0: gap <= tolerance; number of contacts
+    above); summary (N_SUMMARY,) float64.
+    """
+    n = pos.shape[0]
+    dt = params[P_DT]
+    radius = params[P_RADIUS]
+    drum_radius = params[P_DRUM_RADIUS]
+    omega = params[P_OMEGA]
+    spin_up = params[P_SPIN_UP_TIME]
+    gravity_force = params[P_GRAVITY] / params[P_INV_MASS]
+    gap_tolerance = params[P_GAP_TOLERANCE]
+    free_gap = params[P_FREE_FLIGHT_GAP]
+    min_rate = params[P_MIN_ORBIT_RATE]
+    periodic_tolerance = params[P_PERIODIC_TOLERANCE]
+    overlap_limit = params[P_OVERLAP_LIMIT]
+    speed_limit_sq = params[P_SPEED_LIMIT] ** 2
+    settled_speed_sq = params[P_SETTLED_SPEED] ** 2
+    n_steps = iparams[I_STEPS]
+    per_sample = iparams[I_STEPS_PER_SAMPLE]
+    window = iparams[I_WINDOW_SAMPLES]
+    cycles = iparams[I_PERIODIC_CYCLES]
+    stop_on = iparams[I_STOP_ON]
+    rotating = iparams[I_ROTATING] != 0
+    clamp = iparams[I_CLAMP] != 0
+    first_window = iparams[I_FIRST_WINDOW_SAMPLE]
+    n_samples = s_pos.shape[0] - 1
+
+    force = np.zeros((n, 2))
+    torque = np.zeros(n)
+    wall_normal = np.zeros(n)
+    contacts = np.zeros(n, dtype=np.int32)
+    pairs = np.zeros((max(n * (n - 1) // 2, 1), 2), dtype=np.int64)
+    reference = pos.copy()
+    n_pairs = build_neighbours(pos, 2.0 * radius + NEIGHBOUR_SKIN * radius, pairs)
+    last_off_wall = np.full(n, -1, dtype=np.int64)  # last sample with gap > tolerance
+    phi_wrapped = np.zeros(n)
+
+    # periodic detector state: extrema of the sampled mean angle
+    maxima = np.zeros(cycles + 1)
+    minima = np.zeros(cycles + 1)
+    peaks = np.zeros(cycles + 1)  # largest |phi| of any particle in each cycle
+    n_max = 0
+    n_min = 0
+    cycle_peak = -1e300
+    mean_1 = 0.0
+    mean_2 = 0.0
+
+    status = STATUS_OK
+    stop = STOPPED_AT_END
+    failed_particle = -1
+    t_centrifugal = np.nan
+    t_free_flight = np.nan
+    orbit_rate = np.nan
+    max_overlap = 0.0
+
+    largest = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
+                          drum_omega(0.0, omega, spin_up) * drum_radius, gravity_force)
+    sample = 0
+    step = 0
+    while True:
+        # ---- sample and observe (sample 0 is the start)
+        mean_phi = 0.0
+        any_fast = False
+        for i in range(n):
+            x = pos[i, 0]
+            y = pos[i, 1]
+            wrapped = math.atan2(x, -y)
+            if sample == 0:
+                s_phi[0, i] = wrapped
+            else:
+                s_phi[sample, i] = s_phi[sample - 1, i] + wrap_angle(wrapped - phi_wrapped[i])
+            phi_wrapped[i] = wrapped
+            mean_phi += s_phi[sample, i]
+            s_pos[sample, i, 0] = x
+            s_pos[sample, i, 1] = y
+            s_vel[sample, i, 0] = vel[i, 0]
+            s_vel[sample, i, 1] = vel[i, 1]
+            s_spin[sample, i] = spin[i]
+            s_wall_normal[sample, i] = wall_normal[i]
+            dist = math.sqrt(x * x + y * y)
+            gap = drum_radius - radius - dist
+            on_wall = gap <= gap_tolerance
+            s_contacts[sample, i] = (contacts[i] << 1) | (1 if on_wall else 0)
+            if not on_wall:
+                last_off_wall[i] = sample
+            speed_sq = vel[i, 0] ** 2 + vel[i, 1] ** 2
+            if gap > free_gap and contacts[i] == 0 and math.isnan(t_free_flight):
+                t_free_flight = step * dt
+            # stability guard
+            if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(speed_sq) and math.isfinite(spin[i])):
+                status = STATUS_NAN
+                failed_particle = i
+            elif dist > drum_radius:
+                status = STATUS_ESCAPE
+                failed_particle = i
+            elif speed_sq > speed_limit_sq:
+                status = STATUS_SPEED
+                failed_particle = i
+            if speed_sq > settled_speed_sq or (spin[i] * radius) ** 2 > settled_speed_sq:
+                any_fast = True
+            if abs(s_phi[sample, i]) > cycle_peak:
+                cycle_peak = abs(s_phi[sample, i])
+        mean_phi /= n
+        if largest > max_overlap:
+            max_overlap = largest
+        if status == STATUS_OK and max_overlap > overlap_limit:
+            status = STATUS_OVERLAP
+        if status != STATUS_OK:
+            stop = STOPPED_FAILED
+            break
+
+        # centrifugal window: every particle on the wall and advancing with the drum
+        if omega != 0.0 and sample - window >= first_window and math.isnan(t_centrifugal):
+            start = sample - window
+            direction = 1.0 if omega > 0.0 else -1.0
+            drum_turn = direction * (drum_angle(sample * per_sample * dt, omega, spin_up) - drum_angle(
+                start * per_sample * dt, omega, spin_up))
+            riding = True
+            rate_sum = 0.0
+            for i in range(n):
+                advance = direction * (s_phi[sample, i] - s_phi[start, i])
+                rate_sum += advance / drum_turn
+                if last_off_wall[i] >= start or advance < min_rate * drum_turn:
+                    riding = False
+                    break
+            if riding:
+                t_centrifugal = start * per_sample * dt
+                orbit_rate = rate_sum / n
+                if stop_on & STOP_CENTRIFUGAL:
+                    stop = STOPPED_CENTRIFUGAL
+                    break
+
+        # periodic oscillation of <phi>: equal extrema over `cycles` cycles, all below 90 deg
+        if sample >= 2:
+            if mean_1 > mean_2 and mean_1 >= mean_phi:
+                maxima[n_max % (cycles + 1)] = parabola_vertex(mean_2, mean_1, mean_phi)
+                peaks[n_max % (cycles + 1)] = cycle_peak
+                cycle_peak = -1e300
+                n_max += 1
+                if (stop_on & STOP_PERIODIC) and n_max > cycles and n_min > cycles:
+                    if (ring_spread(maxima, cycles + 1) < periodic_tolerance
+                            and ring_spread(minima, cycles + 1) < periodic_tolerance):
+                        highest = peaks[0]
+                        for k in range(1, cycles + 1):
+                            if peaks[k] > highest:
+                                highest = peaks[k]
+                        if highest < 0.5 * math.pi:
+                            stop = STOPPED_PERIODIC
+                            break
+            elif mean_1 < mean_2 and mean_1 <= mean_phi:
+                minima[n_min % (cycles + 1)] = parabola_vertex(mean_2, mean_1, mean_phi)
+                n_min += 1
+        mean_2 = mean_1
+        mean_1 = mean_phi
+
+        if (stop_on & STOP_SETTLED) and sample > 0 and not any_fast:
+            stop = STOPPED_SETTLED
+            break
+        if sample == n_samples or step >= n_steps:
+            break
+
+        # ---- advance one sample interval
+        steps_now = min(per_sample, n_steps - step)
+        if n == 1:
+            largest_now = advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp,
+                                      step, steps_now)
+        else:
+            largest_now, n_pairs = advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs,
+                                                reference, params, rotating, clamp, step, steps_now)
+        if largest_now > largest:
+            largest = largest_now
+        step += steps_now
+        sample += 1
+
+    summary[S_STATUS] = status
+    summary[S_STEPS] = step
+    summary[S_SAMPLES] = sample + 1
+    summary[S_STOP] = stop
+    summary[S_T_CENTRIFUGAL] = t_centrifugal
+    summary[S_T_FREE_FLIGHT] = t_free_flight
+    summary[S_MAX_OVERLAP] = max_overlap
+    summary[S_FAILED_PARTICLE] = failed_particle
+    summary[S_ORBIT_RATE] = orbit_rate

@@ -1,0 +1,88 @@
+"""What one run hands back: its outcome (SPEC section 3) and, optionally, its trajectory.
+
+This is the contract between the engine (``drumsweep.engine``), which fills it, and
+everything downstream (``drumsweep.store`` writes it, ``drumsweep.analysis`` and
+``drumsweep.plot`` read it).  Plain data only: numpy arrays, numbers, strings.
+
+Angles are radians in arrays and degrees in outcome columns whose names end in ``_deg``.
+φ is measured from the downward vertical, positive in the drum's rotation direction
+(φ = atan2(x, −y)); ``phi_unwrapped`` is continuous and counts full turns.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+#: Outcome columns of one run, in the order results.csv uses, with their meaning.
+OUTCOME_COLUMNS: dict[str, str] = {
+    "status": "ok, or failed (then failure_reason says why)",
+    "failure_reason": "empty when ok; e.g. 'nan', 'escape', 'overlap', 'speed'",
+    "centrifugal": "the run reached the sustained centrifugal state (bool)",
+    "t_centrifugal_s": "start of the first sustained centrifugal window [s] (nan if none)",
+    "revolutions_to_centrifugal": "drum revolutions Omega*t/(2 pi) up to t_centrifugal_s",
+    "regime": "III: centrifugal within the first drum revolution, II: later, I: never (this run)",
+    "free_flight": "some particle left the wall and every other contact (bool)",
+    "t_free_flight_s": "first time a particle was in free flight [s] (nan if never)",
+    "first_turning_point_deg": "first maximum of the mean angle <phi> [deg] (parabola-refined)",
+    "phi_max_deg": "largest unwrapped angle of any particle [deg]",
+    "phi_min_deg": "smallest unwrapped angle of any particle [deg]",
+    "mean_phi_deg": "time average of <phi> after the transient, over whole cycles [deg]",
+    "amplitude_deg": "half the mean peak-to-peak swing of <phi> after the transient [deg]",
+    "oscillation_omega_rad_s": "angular frequency 2 pi / period of <phi> after the transient [rad/s]",
+    "orbit_rate": "mean orbital rate <w>/Omega over the last centrifugal window (or run end)",
+    "spin_rate": "mean particle spin / Omega over the same window (0 for non-rotating)",
+    "steps": "integration steps taken",
+    "simulated_time_s": "simulated time actually run [s]",
+    "wall_time_s": "the run's own time, compilation excluded [s]",
+    "stopped_early": "the run ended before time.end because its outcome was decided (bool)",
+    "stop_reason": "end | centrifugal | periodic | failed",
+    "skipped_time_s": "simulated time not run because of the early stop [s]",
+}
+
+
+@dataclass
+class Trajectory:
+    """Sampled state of one run; S samples of N particles, SI units.
+
+    Arrays: ``time`` (S,) [s]; ``step`` (S,) int64; ``position`` and ``velocity`` (S, N, 2)
+    [m], [m/s]; ``spin`` (S, N) angular velocity [rad/s]; ``phi`` (S, N) wrapped to (−π, π]
+    [rad]; ``phi_unwrapped`` (S, N) [rad]; ``wall_contact`` (S, N) bool; ``wall_normal_force``
+    (S, N) [N]; ``drum_angle`` (S,) [rad], the angle the drum wall has turned since t = 0.
+    """
+
+    time: np.ndarray
+    step: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    spin: np.ndarray
+    phi: np.ndarray
+    phi_unwrapped: np.ndarray
+    wall_contact: np.ndarray
+    wall_normal_force: np.ndarray
+    drum_angle: np.ndarray
+
+    @property
+    def mean_phi(self) -> np.ndarray:
+        """⟨φ⟩(t): the unwrapped angle averaged over particles [rad], shape (S,)."""
+        return self.phi_unwrapped.mean(axis=1)
+
+    def every(self, stride: int) -> "Trajectory":
+        """Every ``stride``-th sample (decimation for storage)."""
+        return Trajectory(**{name: getattr(self, name)[::stride] for name in self.__dataclass_fields__})
+
+
+@dataclass
+class RunResult:
+    """One run: its id, the resolved scene it ran, its outcome row and its trajectory."""
+
+    run_id: str
+    scene: dict[str, Any]
+    outcome: dict[str, Any]
+    trajectory: Trajectory | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.outcome.get("status") == "ok"

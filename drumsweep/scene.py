@@ -1,0 +1,323 @@
+"""Resolve a validated ``config.Scene`` into every number a kernel needs, and refuse what cannot run.
+
+Contact model (SPEC section 2; paper eqs. fn and fs).  For a contact of effective mass
+m_eff (m for the wall, m/2 for a pair of equal particles):
+
+    omega0 = sqrt(k_n / m_eff),  beta = -ln(e_n) omega0 / sqrt(pi^2 + ln^2 e_n),
+    gamma_n = 2 m_eff beta,      t_c = pi / sqrt(omega0^2 - beta^2).
+
+The tangential mass of a contact is m_t = 1 / (1/m + r^2/I) for a rotating particle (2m/7
+for a sphere) and m for a non-rotating one; a pair has half of it.  The default shear
+coefficient is gamma_s = 5 m_t,wall / t_c,wall: its creep speed at a tangential load m g,
+g t_c / 5 ~ 2 mm/s, is small against any wall speed of interest, so sticking is
+Coulomb-limited, and gamma_s dt / m_t stays ~0.2 at the default dt.
+
+Time step: dt = t_c / steps_per_contact of the stiffest contact present (pair if N > 1),
+shrunk so that the sample interval is a whole number of steps.  Stability limits are the
+largest dt for which one step of the integrator (``stability_limit``) does not amplify a
+linear spring-dashpot (normal) or a pure viscous (tangential) contact; a dt above either is
+refused, naming the limit.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .config import Scene
+
+#: Bumped when a change alters simulation results; part of every run id.
+MODEL_VERSION = 1
+
+
+class SceneError(ValueError):
+    """A scene that cannot be run; the message names the key and the limit."""
+
+
+@dataclass(frozen=True)
+class ResolvedScene:
+    """Everything a run needs, SI units.  Built by ``resolve``; never edited afterwards."""
+
+    # particles (monodisperse)
+    count: int
+    radius: float  # [m]
+    mass: float  # [kg]
+    inertia: float  # [kg m^2]; kept even when non-rotating
+    rotating: bool
+    shape: str
+    # drum and gravity
+    drum_radius: float  # [m]
+    omega: float  # [rad/s]
+    spin_up_time: float  # [s]
+    gravity: float  # [m/s^2]
+    centre_radius: float  # R = drum_radius - radius [m]
+    # contact
+    stiffness: float  # k_n [N/m]
+    restitution: float
+    wall_friction: float
+    friction: float
+    clamp_normal_force: bool
+    damping_wall: float  # gamma_n of a wall contact [N s/m]
+    damping_pair: float  # gamma_n of a pair contact [N s/m]
+    tangential_damping: float  # gamma_s [N s/m]
+    tangential_mass_wall: float  # [kg]
+    tangential_mass_pair: float  # [kg]
+    contact_time_wall: float  # t_c [s]
+    contact_time_pair: float  # [s]
+    # time
+    dt: float  # [s]
+    steps_per_sample: int
+    sample_interval: float  # [s], = steps_per_sample * dt
+    n_steps: int
+    end_time: float  # [s]
+    settle_time: float  # [s]
+    # start
+    initial_angle: float  # [rad]
+    initial_angular_velocity: float  # [rad/s]
+    seed: int
+    # outcome criteria
+    window_revolutions: float
+    min_orbit_rate: float
+    wall_gap_tolerance: float  # [m]
+    free_flight_gap: float  # [m]
+    early_stop: bool
+    periodic_cycles: int
+    periodic_tolerance: float  # [rad]
+    # limits the config check reports
+    limits: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def drum_diameter(self) -> float:
+        return 2.0 * self.drum_radius
+
+    @property
+    def wall_speed(self) -> float:
+        """Speed of the drum surface Omega D/2 [m/s]."""
+        return self.omega * self.drum_radius
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain nested dict (json/yaml-safe), grouped like the config."""
+        flat = asdict(self)
+        groups = {
+            "particles": ["count", "radius", "mass", "inertia", "rotating", "shape"],
+            "drum": ["drum_radius", "omega", "spin_up_time", "gravity", "centre_radius"],
+            "contact": [
+                "stiffness", "restitution", "wall_friction", "friction", "clamp_normal_force",
+                "damping_wall", "damping_pair", "tangential_damping", "tangential_mass_wall",
+                "tangential_mass_pair", "contact_time_wall", "contact_time_pair",
+            ],
+            "time": ["dt", "steps_per_sample", "sample_interval", "n_steps", "end_time", "settle_time"],
+            "initial": ["initial_angle", "initial_angular_velocity", "seed"],
+            "outcome": [
+                "window_revolutions", "min_orbit_rate", "wall_gap_tolerance", "free_flight_gap",
+                "early_stop", "periodic_cycles", "periodic_tolerance",
+            ],
+        }
+        out: dict[str, Any] = {"model_version": MODEL_VERSION}
+        for group, keys in groups.items():
+            out[group] = {key: _plain(flat[key]) for key in keys}
+        out["limits"] = {key: float(value) for key, value in self.limits.items()}
+        return out
+
+    @property
+    def run_id(self) -> str:
+        """16 hex digits of sha256 over the resolved physics and the model version.
+
+        The ``limits`` are derived numbers and the early-stop switch does not change what a
+        finished run found, so neither enters the hash.
+        """
+        data = self.to_dict()
+        data.pop("limits")
+        data["outcome"] = {k: v for k, v in data["outcome"].items() if k != "early_stop"}
+        canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(canonical.encode()).hexdigest()[:16]
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, (np.floating, float)):
+        return float(value)
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    return value
+
+
+# --------------------------------------------------------------------------- contact numbers
+def damping_rate(stiffness: float, effective_mass: float, restitution: float) -> float:
+    """beta [1/s] of a linear spring-dashpot that gives restitution e_n."""
+    omega0 = math.sqrt(stiffness / effective_mass)
+    log_e = math.log(restitution)
+    return -log_e * omega0 / math.sqrt(math.pi**2 + log_e**2)
+
+
+def normal_damping(stiffness: float, effective_mass: float, restitution: float) -> float:
+    """gamma_n = 2 m_eff beta [N s/m]."""
+    return 2.0 * effective_mass * damping_rate(stiffness, effective_mass, restitution)
+
+
+def contact_time(stiffness: float, effective_mass: float, restitution: float) -> float:
+    """t_c = pi / sqrt(omega0^2 - beta^2) [s]."""
+    omega0_sq = stiffness / effective_mass
+    beta = damping_rate(stiffness, effective_mass, restitution)
+    return math.pi / math.sqrt(omega0_sq - beta**2)
+
+
+def step_matrix(dt: float, omega0_sq: float, damping: float) -> np.ndarray:
+    """One integrator step as a linear map of (x, v, a) for a = -omega0^2 x - damping v.
+
+    The integrator (``kernels.integrate``) kicks half a step, drifts, evaluates forces at the
+    new position and the half-step velocity, then kicks the other half.
+    """
+    # v_h = v + dt/2 a ; x' = x + dt v_h ; a' = -w2 x' - c v_h ; v' = v_h + dt/2 a'
+    v_h = np.array([0.0, 1.0, 0.5 * dt])
+    x_new = np.array([1.0, 0.0, 0.0]) + dt * v_h
+    a_new = -omega0_sq * x_new - damping * v_h
+    v_new = v_h + 0.5 * dt * a_new
+    return np.vstack([x_new, v_new, a_new])
+
+
+def stability_limit(omega0_sq: float, damping: float, dt_guess: float) -> float:
+    """Largest dt for which ``step_matrix`` has spectral radius <= 1 (bisection)."""
+
+    def stable(dt: float) -> bool:
+        radius = max(abs(np.linalg.eigvals(step_matrix(dt, omega0_sq, damping))))
+        return radius <= 1.0 + 1e-9
+
+    low, high = 0.0, dt_guess
+    while stable(high):
+        low, high = high, 2.0 * high
+    for _ in range(60):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if stable(mid) else (low, mid)
+    return low
+
+
+def particle_mass_inertia(shape: str, radius: float, density: float) -> tuple[float, float]:
+    """Mass [kg] and moment of inertia [kg m^2]; a disk is per metre of length."""
+    if shape == "sphere":
+        mass = density * 4.0 / 3.0 * math.pi * radius**3
+        return mass, 0.4 * mass * radius**2
+    mass = density * math.pi * radius**2
+    return mass, 0.5 * mass * radius**2
+
+
+# --------------------------------------------------------------------------- resolve
+def resolve(scene: Scene) -> ResolvedScene:
+    """Compute masses, damping, t_c, dt and limits; raise ``SceneError`` naming the key."""
+    p, c, t = scene.particles, scene.contact, scene.time
+    radius = 0.5 * p.diameter
+    drum_radius = 0.5 * scene.drum.diameter
+    mass, inertia = particle_mass_inertia(p.shape, radius, p.density)
+
+    if p.count > 1 and p.count > ring_capacity_hard(drum_radius, radius):
+        raise SceneError(
+            f"scene.particles.count: {p.count} particles of d = {p.diameter} m do not fit in a drum of "
+            f"D = {scene.drum.diameter} m (at most {ring_capacity_hard(drum_radius, radius)})"
+        )
+
+    m_wall, m_pair = mass, 0.5 * mass
+    t_c_wall = contact_time(c.stiffness, m_wall, c.restitution)
+    t_c_pair = contact_time(c.stiffness, m_pair, c.restitution)
+    t_c_min = t_c_pair if p.count > 1 else t_c_wall
+    m_stiff = m_pair if p.count > 1 else m_wall
+
+    tangential_wall = 1.0 / (1.0 / mass + radius**2 / inertia) if p.rotating else mass
+    tangential_pair = 0.5 * tangential_wall
+    gamma_s = c.tangential_damping if c.tangential_damping is not None else 5.0 * tangential_wall / t_c_wall
+    m_t_min = tangential_pair if p.count > 1 else tangential_wall
+
+    beta_stiff = damping_rate(c.stiffness, m_stiff, c.restitution)
+    dt_normal = stability_limit(c.stiffness / m_stiff, 2.0 * beta_stiff, t_c_min / 50)
+    dt_tangential = stability_limit(0.0, gamma_s / m_t_min, m_t_min / gamma_s)
+    max_rate = (abs(scene.drum.omega) * drum_radius + math.sqrt(2.0 * scene.gravity * 2 * drum_radius) + 1e-12) / (
+        drum_radius - radius
+    )
+    sample_max = 0.5 * math.pi / max_rate
+    limits = {
+        "dt_stability_normal": dt_normal,
+        "dt_stability_tangential": dt_tangential,
+        "sample_interval_max": sample_max,
+        "contact_time_min": t_c_min,
+    }
+
+    if t.sample_interval > sample_max:
+        raise SceneError(
+            f"scene.time.sample_interval: {t.sample_interval:g} s is too long to follow the angle "
+            f"(a particle may turn more than 90 deg between samples); use at most {sample_max:.3g} s"
+        )
+    if t.dt is not None:
+        dt_target, key = t.dt, "scene.time.dt"
+    else:
+        dt_target, key = t_c_min / t.steps_per_contact, "scene.time.steps_per_contact"
+    for limit, what in ((dt_normal, "normal spring-dashpot"), (dt_tangential, "tangential damping gamma_s")):
+        if dt_target > limit:
+            raise SceneError(
+                f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {limit:.3g} s of the {what} "
+                f"(t_c = {t_c_min:.3g} s); use a dt below {limit:.3g} s"
+                + (f" (steps_per_contact >= {t_c_min / limit:.2f})" if t.dt is None else "")
+            )
+    steps_per_sample = max(1, math.ceil(t.sample_interval / dt_target - 1e-9))
+    dt = t.sample_interval / steps_per_sample
+    n_steps = math.ceil(t.end / dt - 1e-9)
+    if n_steps > 2_000_000_000:
+        raise SceneError(f"scene.time.end: {n_steps} steps is too many; shorten time.end or raise dt")
+
+    return ResolvedScene(
+        count=p.count, radius=radius, mass=mass, inertia=inertia, rotating=p.rotating, shape=p.shape,
+        drum_radius=drum_radius, omega=scene.drum.omega, spin_up_time=scene.drum.spin_up_time,
+        gravity=scene.gravity, centre_radius=drum_radius - radius,
+        stiffness=c.stiffness, restitution=c.restitution, wall_friction=c.wall_friction, friction=c.friction,
+        clamp_normal_force=c.clamp_normal_force,
+        damping_wall=normal_damping(c.stiffness, m_wall, c.restitution),
+        damping_pair=normal_damping(c.stiffness, m_pair, c.restitution),
+        tangential_damping=gamma_s, tangential_mass_wall=tangential_wall, tangential_mass_pair=tangential_pair,
+        contact_time_wall=t_c_wall, contact_time_pair=t_c_pair,
+        dt=dt, steps_per_sample=steps_per_sample, sample_interval=t.sample_interval, n_steps=n_steps,
+        end_time=n_steps * dt, settle_time=t.settle_time if p.count > 1 else 0.0,
+        initial_angle=scene.initial.angle, initial_angular_velocity=scene.initial.angular_velocity, seed=scene.seed,
+        window_revolutions=scene.outcome.window_revolutions, min_orbit_rate=scene.outcome.min_orbit_rate,
+        wall_gap_tolerance=scene.outcome.wall_gap_tolerance, free_flight_gap=scene.outcome.free_flight_gap,
+        early_stop=scene.outcome.early_stop, periodic_cycles=scene.outcome.periodic_cycles,
+        periodic_tolerance=math.radians(scene.outcome.periodic_tolerance_deg),
+        limits=limits,
+    )
+
+
+def ring_capacity_hard(drum_radius: float, radius: float) -> int:
+    """A generous cap on N: particles whose disks fill 0.8 of the drum's cross-section."""
+    return max(1, int(0.8 * (drum_radius / radius) ** 2))
+
+
+def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
+    """Rows (quantity, value) for ``drumsweep check``."""
+    r = resolved
+    rows = [
+        ("particles", f"N = {r.count} {'rotating' if r.rotating else 'non-rotating'} {r.shape}s, "
+                      f"d = {2 * r.radius:g} m, m = {r.mass:.4g} kg, I = {r.inertia:.4g} kg m^2"),
+        ("drum", f"D = {r.drum_diameter:g} m, Omega = {r.omega:g} rad/s (wall speed {r.wall_speed:.4g} m/s), "
+                 f"spin-up {r.spin_up_time:g} s"),
+        ("centre radius R", f"{r.centre_radius:g} m; sqrt(g/R) = {math.sqrt(r.gravity / r.centre_radius):.4g} rad/s"
+         if r.gravity > 0 else f"{r.centre_radius:g} m"),
+        ("contact", f"k_n = {r.stiffness:g} N/m, e_n = {r.restitution:g}, mu_w = {r.wall_friction:g}, "
+                    f"mu = {r.friction:g}, clamp f_n >= 0: {r.clamp_normal_force}"),
+        ("gamma_n wall / pair", f"{r.damping_wall:.4g} / {r.damping_pair:.4g} N s/m"),
+        ("gamma_s", f"{r.tangential_damping:.4g} N s/m (tangential mass wall {r.tangential_mass_wall:.4g} kg, "
+                    f"pair {r.tangential_mass_pair:.4g} kg)"),
+        ("t_c wall / pair", f"{r.contact_time_wall:.4g} / {r.contact_time_pair:.4g} s"),
+        ("dt", f"{r.dt:.4g} s = t_c,min / {r.limits['contact_time_min'] / r.dt:.1f}; "
+               f"{r.n_steps} steps to t = {r.end_time:g} s"),
+        ("stability limit (normal)", f"dt <= {r.limits['dt_stability_normal']:.4g} s"),
+        ("stability limit (tangential)", f"dt <= {r.limits['dt_stability_tangential']:.4g} s"),
+        ("sample interval", f"{r.sample_interval:g} s = {r.steps_per_sample} steps "
+                            f"(at most {r.limits['sample_interval_max']:.3g} s)"),
+        ("settling", f"{r.settle_time:g} s with the drum at rest" if r.count > 1 else "none (one particle)"),
+        ("centrifugal criterion", f"every particle within {r.wall_gap_tolerance:g} m of the wall and advancing "
+                                  f">= {r.min_orbit_rate:g} x the drum over {r.window_revolutions:g} revolutions"),
+        ("early stop", f"{'on' if r.early_stop else 'off'} (centrifugal, or {r.periodic_cycles} periodic cycles "
+                       f"within {math.degrees(r.periodic_tolerance):g} deg below 90 deg)"),
+        ("run id", r.run_id),
+    ]
+    return rows
