@@ -1,0 +1,783 @@
+"""The output folder of a sweep: its layout, its atomic writes and its run files.
+
+This is the one module that knows where things live on disk (SPEC section 6).  Only the
+parent process calls it; workers hand their :class:`~drumsweep.result.RunResult` back and
+the parent writes it here, so one process owns each folder (see :meth:`OutputFolder.lock`).
+
+Layout of one output folder::
+
+    OUTDIR/
+        sweep.yaml            resolved config (every default filled in)
+        results.csv           one row per run: run_id, swept parameters, outcome columns
+        summary.csv           one row per curve point (Omega_c per mu_w, or N_c per (mu, mu_w))
+        runs/<run_id>.h5      one run in H5MD 1.1 layout (below)
+        .drumsweep.lock       flock'ed by the process writing the folder; holds its pid
+
+Atomicity: every file is written to a temporary file in the same folder (a name starting with
+``.`` and ending in ``.tmp``), flushed and fsync'ed, then moved onto its name with
+:func:`os.replace`.  A reader therefore sees the old file or the new one, never half of one; a
+crash leaves at most a ``.…tmp`` file, which :meth:`OutputFolder.remove_stale_temp_files`
+deletes and which never counts as a finished run.
+
+Run file layout (H5MD 1.1, https://www.nongnu.org/h5md/h5md.html)::
+
+    /h5md                     version = [1, 1]
+        author                name = "drumsweep"
+        creator               name = "drumsweep", version = package version
+        modules/units         version = [1, 0], system = "SI"
+    /particles/all            (only when a trajectory is stored)
+        box                   dimension = 3, boundary = ["none", "none", "none"]  (no edges)
+        position/{step,time,value}          value (S, N, 3) [m], z = 0, no unit attribute
+        velocity/{step,time,value}          value (S, N, 3) [m s-1], z = 0
+        angular_velocity/{step,time,value}  value (S, N) [rad s-1]
+        mass                                (N,) [kg] ([kg m-1] for disks), time-independent
+    /observables              (only when a trajectory is stored)
+        phi, phi_unwrapped    (S, N) [rad]     wall_contact (S, N) int8 [1]
+        mean_phi              (S,) [rad]       wall_normal_force (S, N) [N]
+        drum_angle            (S,) [rad]
+    /parameters               run_id, scene_yaml, drumsweep_version, format_version, units_note
+        scene/...             the scene as nested groups, one attribute per scalar key
+        outcome               one attribute per outcome column (SPEC section 3)
+
+All time-dependent elements share one ``step`` (int64) and one ``time`` (float64, unit "s")
+dataset through HDF5 hard links, as H5MD allows.
+
+What MDAnalysis' H5MD reader (2.11) needs, and why the layout looks like this:
+
+- it reads the first group under ``/particles`` and requires ``box`` with ``dimension == 3``,
+  so the 2D state is stored with z = 0; without ``box/edges`` it reports ``dimensions = None``,
+  which is right for a drum (no periodic box);
+- it looks ``unit`` attributes up in a fixed table: length "m" is not in it (so position has no
+  unit attribute), "s" and "m s-1" are; a fixed-length byte-string unit would not be found
+  either, so ``unit`` attributes are variable-length strings (the H5MD metadata strings
+  ``boundary``, ``name``, ``version``, ``system`` are fixed-length, as H5MD asks);
+- every ``/observables/<name>/value`` is read at the frame index of the particle data, so all
+  observables are sampled exactly like the positions;
+- open with ``convert_units=False``: with the default ``True`` the reader refuses a file whose
+  position has no length unit.  Nothing is scaled then, but MDAnalysis keeps coordinates as
+  float32 (about 7 significant digits, a few nm for a 0.05 m drum); the file holds float64.
+
+``/parameters/scene_yaml`` is the authoritative copy of the scene (:func:`read_scene` reads it);
+the nested groups are there for people browsing the file with h5ls or HDFView.
+"""
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import math
+import numbers
+import os
+import tempfile
+from collections.abc import Iterator, Mapping, Sequence
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+import pandas as pd
+import yaml
+
+from drumsweep.result import OUTCOME_COLUMNS, RunResult, Trajectory
+
+#: Version of drumsweep's own conventions inside the H5MD run file (``/parameters``).
+FORMAT_VERSION = 1
+
+#: H5MD specification version written to ``/h5md/version``.
+H5MD_VERSION = (1, 1)
+#: H5MD units module version written to ``/h5md/modules/units/version``.
+H5MD_UNITS_VERSION = (1, 0)
+
+#: Outcome columns that hold text; results.csv keeps them as strings (a failure_reason
+#: "nan" stays the string "nan", an empty one stays "").
+TEXT_COLUMNS = ("run_id", "status", "failure_reason", "regime", "stop_reason")
+
+UNITS_NOTE = (
+    "SI units throughout: lengths m, time s, velocities m/s, angular velocities rad/s, "
+    "angles rad, forces N, masses kg (kg per metre of length for disks). particles/all/position carries no unit attribute "
+    "because MDAnalysis' H5MD reader rejects the length unit 'm'; it is in metres. "
+    "Positions and velocities are 2D (drum plane) stored with z = 0. Outcome attributes "
+    "ending in _deg are degrees, as in results.csv."
+)
+
+_TMP_SUFFIX = ".tmp"
+_CHUNK_BYTES = 128 * 1024  # target size of one compressed chunk (uncompressed bytes)
+_GZIP_LEVEL = 4
+
+
+class StoreError(Exception):
+    """A file of the output folder is missing, unreadable or corrupt; the message names it."""
+
+
+class FolderLocked(StoreError):
+    """Another drumsweep process holds the output folder's lock."""
+
+
+@lru_cache(maxsize=1)
+def package_version() -> str:
+    """The installed drumsweep version, or "0+unknown" when running from a source tree."""
+    try:
+        from importlib.metadata import PackageNotFoundError, version
+    except ImportError:  # pragma: no cover - Python < 3.8
+        return "0+unknown"
+    try:
+        return version("drumsweep")
+    except PackageNotFoundError:
+        return "0+unknown"
+
+
+# --------------------------------------------------------------------------------------
+# Atomic writes
+# --------------------------------------------------------------------------------------
+
+def _file_mode() -> int:
+    """Permissions for new files: 0o666 minus the process umask (mkstemp would give 0o600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def _temp_path(path: Path) -> Path:
+    """A fresh, unused temporary path next to ``path``: ``.<name>.<random>.tmp``."""
+    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent)
+    os.close(fd)
+    return Path(name)
+
+
+def _fsync_dir(folder: Path) -> None:
+    """Make a rename in ``folder`` durable (best effort: not every filesystem allows it)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _commit(tmp: Path, path: Path) -> None:
+    """fsync ``tmp``, give it normal permissions and move it onto ``path``."""
+    fd = os.open(tmp, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+    os.chmod(tmp, _file_mode())
+    os.replace(tmp, path)
+    _fsync_dir(path.parent)
+
+
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path`` so that readers see the old file or the new one, never half.
+
+    The bytes go to ``.<name>.<random>.tmp`` in the same folder, are flushed and fsync'ed,
+    then :func:`os.replace` moves the temp file onto ``path``.  On any error the temp file is
+    removed and ``path`` is untouched.
+    """
+    path = Path(path)
+    tmp = _temp_path(path)
+    try:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        _commit(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """:func:`atomic_write_bytes` for UTF-8 text."""
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def plain(obj: Any) -> Any:
+    """``obj`` with numpy scalars/arrays, tuples and paths turned into plain YAML-safe values."""
+    if isinstance(obj, Mapping):
+        return {str(k): plain(v) for k, v in obj.items()}
+    if isinstance(obj, np.ndarray):
+        return plain(obj.tolist())
+    if isinstance(obj, (list, tuple)):
+        return [plain(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
+    return obj
+
+
+def write_yaml(path: str | os.PathLike, data: Mapping[str, Any]) -> None:
+    """Write ``data`` as YAML (``yaml.safe_dump``, keys in their given order), atomically."""
+    atomic_write_text(path, yaml.safe_dump(plain(data), sort_keys=False, allow_unicode=True))
+
+
+def write_csv(
+    path: str | os.PathLike,
+    rows: Sequence[Mapping[str, Any]],
+    columns: Sequence[str] | None = None,
+) -> None:
+    """Write ``rows`` as CSV, atomically.
+
+    ``columns`` fixes the column order (missing values become empty cells, keys not listed
+    are dropped); without it the columns are the keys in order of first appearance.
+    Floats are written with full precision; NaN as an empty cell.
+    """
+    frame = pd.DataFrame(list(rows), columns=list(columns) if columns is not None else None)
+    atomic_write_text(path, frame.to_csv(index=False))
+
+
+# --------------------------------------------------------------------------------------
+# The output folder
+# --------------------------------------------------------------------------------------
+
+class OutputFolder:
+    """One sweep's output folder (see the module docstring for its layout).
+
+    Typical use by the parent process::
+
+        folder = OutputFolder(outdir)
+        with folder.lock():
+            folder.ensure()
+            done = folder.finished_run_ids()      # also clears a crashed run's temp files
+            ...
+            write_run(folder, result)
+    """
+
+    def __init__(self, root: str | os.PathLike):
+        self.root = Path(root)
+        self._lock_fd: int | None = None
+
+    def __repr__(self) -> str:
+        return f"OutputFolder({str(self.root)!r})"
+
+    @property
+    def sweep_yaml(self) -> Path:
+        return self.root / "sweep.yaml"
+
+    @property
+    def results_csv(self) -> Path:
+        return self.root / "results.csv"
+
+    @property
+    def summary_csv(self) -> Path:
+        return self.root / "summary.csv"
+
+    @property
+    def runs_dir(self) -> Path:
+        return self.root / "runs"
+
+    @property
+    def lock_path(self) -> Path:
+        return self.root / ".drumsweep.lock"
+
+    def run_path(self, run_id: str) -> Path:
+        """``runs/<run_id>.h5``."""
+        run_id = str(run_id)
+        if not run_id or "/" in run_id or os.sep in run_id or run_id.startswith("."):
+            raise ValueError(f"invalid run id {run_id!r}: must be a plain name not starting with '.'")
+        return self.runs_dir / f"{run_id}.h5"
+
+    def ensure(self) -> None:
+        """Create the folder and ``runs/`` if they do not exist."""
+        self.runs_dir.mkdir(parents=True, exist_ok=True)
+
+    @contextlib.contextmanager
+    def lock(self) -> Iterator["OutputFolder"]:
+        """Hold an exclusive lock on the folder for the duration of the ``with`` block.
+
+        A non-blocking ``fcntl.flock`` on ``.drumsweep.lock``; the holder's pid is written into
+        the file.  Raises :class:`FolderLocked` at once if another process (or another open of
+        the lock file) holds it.  The lock dies with the process, so a crash never leaves the
+        folder locked.
+        """
+        if self._lock_fd is not None:
+            raise RuntimeError(f"{self.root} is already locked by this OutputFolder")
+        self.root.mkdir(parents=True, exist_ok=True)
+        # O_RDWR without O_TRUNC: the holder's pid must survive until we own the lock.
+        fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 64, 0).decode("ascii", "replace").strip() or "unknown"
+            os.close(fd)
+            raise FolderLocked(
+                f"{self.root} is in use by another drumsweep run (pid {holder}); "
+                "wait for it or choose another -o"
+            ) from None
+        except BaseException:
+            os.close(fd)
+            raise
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode("ascii"), 0)
+            os.fsync(fd)
+            os.utime(fd)  # its mtime marks "now": older temp files are a crashed run's
+            self._lock_fd = fd
+            yield self
+        finally:
+            self._lock_fd = None
+            with contextlib.suppress(OSError):
+                os.ftruncate(fd, 0)
+            os.close(fd)  # releases the flock
+
+    def _temp_files(self) -> list[Path]:
+        found: list[Path] = []
+        for folder in (self.root, self.runs_dir):
+            if folder.is_dir():
+                found.extend(p for p in folder.glob(f".*{_TMP_SUFFIX}") if p.is_file())
+        return found
+
+    def remove_stale_temp_files(self) -> list[Path]:
+        """Delete ``.…tmp`` files older than the lock file; return what was deleted.
+
+        The lock file's mtime is set when a process takes the lock, and only the lock holder
+        writes, so a temp file older than it was left by an earlier, interrupted process.
+        Without a lock file nothing is deleted.
+        """
+        try:
+            lock_mtime = self.lock_path.stat().st_mtime_ns
+        except FileNotFoundError:
+            return []
+        removed = []
+        for tmp in self._temp_files():
+            try:
+                if tmp.stat().st_mtime_ns < lock_mtime:
+                    tmp.unlink()
+                    removed.append(tmp)
+            except FileNotFoundError:
+                continue
+        return removed
+
+    def finished_run_ids(self) -> set[str]:
+        """Ids of runs whose file exists and opens cleanly (a resumed sweep skips these).
+
+        Temp files (``.…tmp``) are never counted, and stale ones are deleted first (see
+        :meth:`remove_stale_temp_files`).  A truncated or corrupt ``.h5`` is not counted, so
+        the run is redone and its file replaced.
+        """
+        self.remove_stale_temp_files()
+        if not self.runs_dir.is_dir():
+            return set()
+        done = set()
+        for path in self.runs_dir.glob("*.h5"):
+            if path.name.startswith(".") or not path.is_file():
+                continue
+            try:
+                with _open_run(path):
+                    pass
+            except StoreError:
+                continue
+            done.add(path.stem)
+        return done
+
+
+# --------------------------------------------------------------------------------------
+# Run files (H5MD 1.1)
+# --------------------------------------------------------------------------------------
+
+def _fixed_str(text: str) -> np.bytes_:
+    """A fixed-length ASCII string attribute value (as H5MD asks for its metadata)."""
+    return np.bytes_(text.encode("ascii"))
+
+
+def _set_unit(obj: h5py.HLObject, unit: str) -> None:
+    # Variable-length str: MDAnalysis looks the unit up in a dict of str keys, a fixed-length
+    # attribute would come back as bytes and not be found.
+    obj.attrs["unit"] = unit
+
+
+def _chunks(shape: tuple[int, ...], itemsize: int) -> tuple[int, ...] | None:
+    """Chunks spanning whole samples, about ``_CHUNK_BYTES`` each (None for empty data)."""
+    if not shape or 0 in shape:
+        return None
+    per_sample = itemsize * int(np.prod(shape[1:], dtype=np.int64))
+    rows = max(1, min(shape[0], _CHUNK_BYTES // max(per_sample, 1)))
+    return (rows, *shape[1:])
+
+
+def _create(group: h5py.Group, name: str, data: np.ndarray, compression) -> h5py.Dataset:
+    data = np.ascontiguousarray(data)
+    chunks = _chunks(data.shape, data.dtype.itemsize)
+    if chunks is None or compression is None:
+        return group.create_dataset(name, data=data, chunks=chunks)
+    opts = _GZIP_LEVEL if compression == "gzip" else None
+    return group.create_dataset(
+        name, data=data, chunks=chunks, compression=compression, compression_opts=opts,
+        shuffle=True,
+    )
+
+
+def _time_element(parent: h5py.Group, name: str, value: np.ndarray, unit: str | None,
+                  clock: tuple[h5py.Dataset, h5py.Dataset], compression) -> None:
+    """An H5MD time-dependent element ``name/{step,time,value}`` sharing ``clock``.
+
+    ``clock`` is the (step, time) pair of datasets written with the positions; they are
+    hard-linked here, so every element has its own ``step`` and ``time`` at no cost.
+    """
+    group = parent.create_group(name)
+    group["step"], group["time"] = clock
+    dset = _create(group, "value", value, compression)
+    if unit is not None:
+        _set_unit(dset, unit)
+
+
+def _check_trajectory(traj: Trajectory) -> tuple[int, int]:
+    """Shapes of a trajectory, (S, N); ValueError naming the first inconsistent array."""
+    S = len(traj.time)
+    N = traj.position.shape[1] if traj.position.ndim == 3 else -1
+    expected = {
+        "time": (S,), "step": (S,), "drum_angle": (S,),
+        "position": (S, N, 2), "velocity": (S, N, 2),
+        "spin": (S, N), "phi": (S, N), "phi_unwrapped": (S, N),
+        "wall_contact": (S, N), "wall_normal_force": (S, N),
+    }
+    for name, shape in expected.items():
+        actual = np.shape(getattr(traj, name))
+        if actual != shape:
+            raise ValueError(f"trajectory.{name} has shape {actual}, expected {shape} (S={S}, N={N})")
+    return S, N
+
+
+def _xyz(a: np.ndarray) -> np.ndarray:
+    """(S, N, 2) → (S, N, 3) float64 with z = 0."""
+    out = np.zeros((*a.shape[:2], 3), dtype=np.float64)
+    out[..., :2] = a
+    return out
+
+
+def _particle_mass(result: RunResult, n: int) -> tuple[np.ndarray, str] | None:
+    """Particle masses (N,) and their unit, or None when the scene does not say.
+
+    Taken from ``result.extra["mass"]``, else the resolved scene's ``particles.mass``, else
+    spheres of ``particles.diameter`` and ``particles.density``.  A disk's mass is per metre
+    of length, unit "kg m-1"; a sphere's is "kg".
+    """
+    particles = result.scene.get("particles") if isinstance(result.scene, Mapping) else None
+    particles = particles if isinstance(particles, Mapping) else {}
+    unit = "kg m-1" if str(particles.get("shape", "sphere")).lower() == "disk" else "kg"
+    mass = result.extra.get("mass", particles.get("mass"))
+    if mass is None:
+        d, rho = particles.get("diameter"), particles.get("density")
+        if unit != "kg" or not isinstance(d, numbers.Real) or not isinstance(rho, numbers.Real):
+            return None
+        mass = rho * 4.0 / 3.0 * math.pi * (d / 2.0) ** 3
+    try:
+        values = np.broadcast_to(np.asarray(mass, dtype=np.float64), (n,)).copy()
+    except (TypeError, ValueError):
+        return None
+    return values, unit
+
+
+def _scene_attr(value: Any) -> Any:
+    """One scene value as an HDF5 attribute value (None → "null")."""
+    value = plain(value)
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return np.bool_(value)
+    if isinstance(value, int):
+        return np.int64(value)
+    if isinstance(value, float):
+        return np.float64(value)
+    if isinstance(value, str):
+        return value
+    if isinstance(value, list) and value:
+        if all(isinstance(v, bool) for v in value):
+            return np.array(value, dtype=np.bool_)
+        if all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in value):
+            return np.array(value)
+        if all(isinstance(v, str) for v in value):
+            return np.array(value, dtype=h5py.string_dtype())
+    return yaml.safe_dump(value, default_flow_style=True).strip()
+
+
+def _write_scene_groups(group: h5py.Group, scene: Mapping[str, Any]) -> None:
+    for key, value in scene.items():
+        name = str(key).replace("/", "_")
+        if isinstance(value, Mapping):
+            _write_scene_groups(group.create_group(name, track_order=True), value)
+        else:
+            group.attrs[name] = _scene_attr(value)
+
+
+def _outcome_attr(key: str, value: Any) -> Any:
+    """One outcome value as an attribute: None/nan → nan, bools → numpy bool, str → str."""
+    if value is None:
+        return np.float64(np.nan)
+    if isinstance(value, (bool, np.bool_)):
+        return np.bool_(value)
+    if isinstance(value, numbers.Integral):
+        return np.int64(value)
+    if isinstance(value, numbers.Real):
+        return np.float64(value)
+    if isinstance(value, str):
+        return value
+    raise ValueError(f"outcome[{key!r}] = {value!r}: outcome values must be scalars")
+
+
+def _ordered_outcome(outcome: Mapping[str, Any]) -> list[tuple[str, Any]]:
+    keys = [k for k in OUTCOME_COLUMNS if k in outcome]
+    keys += [k for k in outcome if k not in OUTCOME_COLUMNS]
+    return [(k, outcome[k]) for k in keys]
+
+
+def write_run(
+    folder: OutputFolder,
+    result: RunResult,
+    trajectory_stride: int | None = 1,
+    compression: str | None = "gzip",
+) -> Path:
+    """Write ``runs/<run_id>.h5`` (H5MD 1.1, see the module docstring) atomically.
+
+    ``trajectory_stride`` k keeps every k-th sample; None (or ``result.trajectory is None``)
+    stores outcomes only: ``/h5md`` and ``/parameters``, no particles or observables.
+    ``compression`` is an h5py filter name ("gzip", "lzf") or None; data stay float64, in
+    chunks of whole samples with the shuffle filter.  Returns the path written.
+    """
+    if trajectory_stride is not None and (
+        not isinstance(trajectory_stride, numbers.Integral) or trajectory_stride < 1
+    ):
+        raise ValueError(f"trajectory_stride must be a positive integer or None, got {trajectory_stride!r}")
+    traj = result.trajectory
+    if traj is not None and trajectory_stride is not None:
+        if trajectory_stride > 1:
+            traj = traj.every(int(trajectory_stride))
+        _check_trajectory(traj)
+    else:
+        traj = None
+
+    path = folder.run_path(result.run_id)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = _temp_path(path)
+    try:
+        with h5py.File(tmp, "w", libver=("v108", "v110"), track_order=True) as f:
+            _write_h5md_header(f)
+            if traj is not None:
+                _write_trajectory(f, traj, _particle_mass(result, traj.position.shape[1]), compression)
+            _write_parameters(f, result)
+        _commit(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _write_h5md_header(f: h5py.File) -> None:
+    h5md = f.create_group("h5md")
+    h5md.attrs["version"] = np.array(H5MD_VERSION, dtype=np.int32)
+    h5md.create_group("author").attrs["name"] = _fixed_str("drumsweep")
+    creator = h5md.create_group("creator")
+    creator.attrs["name"] = _fixed_str("drumsweep")
+    creator.attrs["version"] = _fixed_str(package_version())
+    units = h5md.create_group("modules").create_group("units")
+    units.attrs["version"] = np.array(H5MD_UNITS_VERSION, dtype=np.int32)
+    units.attrs["system"] = _fixed_str("SI")
+
+
+def _write_trajectory(f: h5py.File, traj: Trajectory, mass: tuple[np.ndarray, str] | None,
+                      compression) -> None:
+    particles = f.create_group("particles").create_group("all")
+    box = particles.create_group("box")
+    box.attrs["dimension"] = np.int32(3)
+    box.attrs["boundary"] = np.array([b"none"] * 3, dtype="S4")
+
+    clock_group = particles.create_group("position")
+    step = _create(clock_group, "step", np.asarray(traj.step, dtype=np.int64), compression)
+    time = _create(clock_group, "time", np.asarray(traj.time, dtype=np.float64), compression)
+    _set_unit(time, "s")
+    # No unit attribute on position/value: MDAnalysis rejects "m" (see UNITS_NOTE).
+    _create(clock_group, "value", _xyz(traj.position), compression)
+    clock = (step, time)
+
+    _time_element(particles, "velocity", _xyz(traj.velocity), "m s-1", clock, compression)
+    _time_element(particles, "angular_velocity", np.asarray(traj.spin, dtype=np.float64),
+                  "rad s-1", clock, compression)
+    if mass is not None:
+        values, unit = mass
+        _set_unit(particles.create_dataset("mass", data=values), unit)
+
+    obs = f.create_group("observables", track_order=True)
+    for name, value, unit in (
+        ("phi", np.asarray(traj.phi, dtype=np.float64), "rad"),
+        ("phi_unwrapped", np.asarray(traj.phi_unwrapped, dtype=np.float64), "rad"),
+        ("mean_phi", np.asarray(traj.mean_phi, dtype=np.float64), "rad"),
+        ("wall_contact", np.asarray(traj.wall_contact).astype(np.int8), "1"),
+        ("wall_normal_force", np.asarray(traj.wall_normal_force, dtype=np.float64), "N"),
+        ("drum_angle", np.asarray(traj.drum_angle, dtype=np.float64), "rad"),
+    ):
+        _time_element(obs, name, value, unit, clock, compression)
+
+
+def _write_parameters(f: h5py.File, result: RunResult) -> None:
+    params = f.create_group("parameters", track_order=True)
+    params.attrs["run_id"] = str(result.run_id)
+    params.attrs["scene_yaml"] = yaml.safe_dump(plain(result.scene), sort_keys=False, allow_unicode=True)
+    params.attrs["drumsweep_version"] = package_version()
+    params.attrs["format_version"] = np.int32(FORMAT_VERSION)
+    params.attrs["units_note"] = UNITS_NOTE
+    _write_scene_groups(params.create_group("scene", track_order=True), result.scene)
+    outcome = params.create_group("outcome", track_order=True)
+    for key, value in _ordered_outcome(result.outcome):
+        outcome.attrs[key] = _outcome_attr(key, value)
+
+
+@contextlib.contextmanager
+def _open_run(path: str | os.PathLike) -> Iterator[h5py.File]:
+    """Open a run file for reading; StoreError naming the file if it is not a good one."""
+    path = Path(path)
+    hint = "rerunning the sweep redoes that run and replaces the file"
+    try:
+        f = h5py.File(path, "r")
+    except FileNotFoundError:
+        raise StoreError(f"{path}: run file not found") from None
+    except OSError as exc:
+        raise StoreError(f"{path}: not a readable HDF5 run file ({exc}); {hint}") from None
+    try:
+        try:
+            version = f["h5md"].attrs["version"]
+            fmt = int(f["parameters"].attrs["format_version"])
+            f["parameters/outcome"]
+        except (KeyError, OSError, TypeError, ValueError) as exc:
+            raise StoreError(f"{path}: not a complete drumsweep H5MD run file ({exc}); {hint}") from None
+        if tuple(int(v) for v in version) != H5MD_VERSION:
+            raise StoreError(f"{path}: H5MD version {tuple(version)} is not {H5MD_VERSION}")
+        if fmt > FORMAT_VERSION:
+            raise StoreError(
+                f"{path}: written by a newer drumsweep (format {fmt} > {FORMAT_VERSION}); upgrade drumsweep"
+            )
+        yield f
+    finally:
+        f.close()
+
+
+def _from_attr(value: Any) -> Any:
+    """An attribute value back as a plain Python value."""
+    if isinstance(value, bytes):
+        return value.decode("utf-8")
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    if isinstance(value, np.ndarray):
+        return [_from_attr(v) for v in value.tolist()] if value.dtype.kind in "OS" else value.tolist()
+    return value
+
+
+def read_outcome(path: str | os.PathLike) -> dict[str, Any]:
+    """``{"run_id": ..., **outcome}`` of a run file, types restored (bool, int, float, str).
+
+    Outcome values written as None come back as nan.
+    """
+    with _open_run(path) as f:
+        try:
+            row = {"run_id": _from_attr(f["parameters"].attrs["run_id"])}
+            for key, value in f["parameters/outcome"].attrs.items():
+                row[key] = _from_attr(value)
+        except (KeyError, OSError) as exc:
+            raise StoreError(f"{path}: cannot read the outcome ({exc})") from None
+    return row
+
+
+def read_scene(path: str | os.PathLike) -> dict[str, Any]:
+    """The resolved scene a run file was written from (from ``/parameters/scene_yaml``)."""
+    with _open_run(path) as f:
+        try:
+            text = _from_attr(f["parameters"].attrs["scene_yaml"])
+            scene = yaml.safe_load(text)
+        except (KeyError, OSError, yaml.YAMLError) as exc:
+            raise StoreError(f"{path}: cannot read the scene ({exc})") from None
+    if not isinstance(scene, dict):
+        raise StoreError(f"{path}: /parameters/scene_yaml is not a mapping")
+    return scene
+
+
+def read_trajectory(path: str | os.PathLike) -> Trajectory | None:
+    """The stored (possibly decimated) trajectory of a run file, or None if none was stored."""
+    with _open_run(path) as f:
+        if "particles/all/position" not in f:
+            return None
+        try:
+            p = f["particles/all"]
+            o = f["observables"]
+            return Trajectory(
+                time=p["position/time"][()],
+                step=p["position/step"][()],
+                position=p["position/value"][..., :2],
+                velocity=p["velocity/value"][..., :2],
+                spin=p["angular_velocity/value"][()],
+                phi=o["phi/value"][()],
+                phi_unwrapped=o["phi_unwrapped/value"][()],
+                wall_contact=o["wall_contact/value"][()].astype(bool),
+                wall_normal_force=o["wall_normal_force/value"][()],
+                drum_angle=o["drum_angle/value"][()],
+            )
+        except (KeyError, OSError) as exc:
+            raise StoreError(f"{path}: incomplete trajectory ({exc})") from None
+
+
+# --------------------------------------------------------------------------------------
+# Tables
+# --------------------------------------------------------------------------------------
+
+def results_table(
+    rows: Sequence[Mapping[str, Any]], parameter_columns: Sequence[str] = ()
+) -> pd.DataFrame:
+    """results.csv as a DataFrame: run_id, the swept parameters, then OUTCOME_COLUMNS.
+
+    Keys of ``rows`` outside those come last, in order of first appearance (nothing is
+    dropped); missing values are NaN.
+    """
+    columns = ["run_id", *[c for c in parameter_columns if c != "run_id"]]
+    columns += [c for c in OUTCOME_COLUMNS if c not in columns]
+    seen = set(columns)
+    for row in rows:
+        for key in row:
+            if key not in seen:
+                columns.append(key)
+                seen.add(key)
+    return pd.DataFrame(list(rows), columns=columns)
+
+
+def write_results(
+    folder: OutputFolder, rows: Sequence[Mapping[str, Any]], parameter_columns: Sequence[str]
+) -> None:
+    """Write results.csv (one row per run, see :func:`results_table`) atomically."""
+    folder.root.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(folder.results_csv, results_table(rows, parameter_columns).to_csv(index=False))
+
+
+def write_summary(folder: OutputFolder, rows: Sequence[Mapping[str, Any]]) -> None:
+    """Write summary.csv (one row per curve point; columns in order of first appearance)."""
+    folder.root.mkdir(parents=True, exist_ok=True)
+    write_csv(folder.summary_csv, rows)
+
+
+def _read_table(path: Path, what: str) -> pd.DataFrame:
+    if not path.is_file():
+        raise StoreError(f"{path}: no {what} here; run `drumsweep run CONFIG -o OUTDIR` first")
+    try:
+        # Only empty cells are missing values: a failure_reason "nan" or a regime "NA" is text.
+        frame = pd.read_csv(path, keep_default_na=False, na_values=[""],
+                            dtype={c: str for c in TEXT_COLUMNS})
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, ValueError) as exc:
+        raise StoreError(f"{path}: unreadable {what} ({exc}); rerun `drumsweep run CONFIG -o OUTDIR`") from None
+    for column in TEXT_COLUMNS:
+        if column in frame:
+            frame[column] = frame[column].fillna("")
+    return frame
+
+
+def load_results(folder: OutputFolder) -> pd.DataFrame:
+    """results.csv of ``folder`` (StoreError naming the file if it is missing or unreadable)."""
+    return _read_table(folder.results_csv, "results.csv")
+
+
+def load_summary(folder: OutputFolder) -> pd.DataFrame:
+    """summary.csv of ``folder`` (StoreError naming the file if it is missing or unreadable)."""
+    return _read_table(folder.summary_csv, "summary.csv")
