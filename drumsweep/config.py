@@ -90,9 +90,11 @@ class Outcome(_Model):
         2.0, gt=0, description="centrifugal state must hold over this many drum revolutions"
     )
     min_orbit_rate: float = Field(
-        0.5,
+        0.9,
         gt=0,
-        description="centrifugal: every particle's orbital advance over the window >= this fraction of the drum's",
+        description="centrifugal: every particle's orbital advance over the window >= this fraction of the drum's; "
+        "0.9 asks for riding with the wall (a stuck particle orbits at (D/2)/R = 1.11), while rings of "
+        "rotating particles that roll along the wall lag at 0.6-0.85 and pass only a looser value such as 0.5",
     )
     wall_gap_tolerance: float = Field(
         1.0e-4, ge=0, description="a particle counts as on the wall while its gap to the wall is <= this [m]"
