@@ -141,5 +141,23 @@ def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, no_
     )
 
 
+@main.command(context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
+@click.argument("args", nargs=-1, type=click.UNPROCESSED)
+def bench(args: tuple[str, ...]) -> None:
+    """Measure run time against error, stability limits and ns per step; write docs/benchmarks.md.
+
+    Options are passed to the benchmark (see `drumsweep bench --help-bench`), e.g. --quick.
+
+    \b
+    Examples:
+      drumsweep bench --quick
+      drumsweep bench --out docs/benchmarks.md
+    """
+    from .bench import main as bench_main
+
+    arguments = ["--help" if a == "--help-bench" else a for a in args]
+    sys.exit(bench_main(arguments))
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()
