@@ -149,9 +149,28 @@ def start_state(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 
 # --------------------------------------------------------------------------- one run
+def beyond_stability_limit(scene: ResolvedScene) -> str:
+    """Why ``scene.dt`` exceeds a stability limit of ``scene.limits`` ('' if it does not).
+
+    ``scene.resolve`` never builds such a scene; one made by hand (``dataclasses.replace``)
+    may, and its result would not be trustworthy even where it happens not to blow up.
+    """
+    for key in ("dt_stability_normal", "dt_stability_tangential"):
+        limit = scene.limits.get(key)
+        if limit is not None and scene.dt > limit * (1 + 1e-9):
+            return f"dt: {scene.dt:.3g} s exceeds the stability limit {key} = {limit:.3g} s"
+    return ""
+
+
 def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.ndarray,
-             keep_trajectory: bool = True) -> RunResult:
-    """Run the kernel from a given start state; the result's trajectory holds every sample."""
+             keep_trajectory: bool = True, check_limits: bool = True) -> RunResult:
+    """Run the kernel from a given start state; the result's trajectory holds every sample.
+
+    A dt beyond the scene's stability limits gives a failed result without running, unless
+    ``check_limits`` is false (the stability benchmark measures where runs really blow up).
+    """
+    if check_limits and (reason := beyond_stability_limit(scene)):
+        return failed_result(scene, reason)
     pos, vel, spin = (np.array(a, dtype=np.float64, order="C", copy=True) for a in (pos, vel, spin))
     params, iparams = kernel_parameters(scene)
     n_samples = math.ceil(scene.n_steps / scene.steps_per_sample)
@@ -176,13 +195,15 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
                      extra={"max_overlap_m": float(summary[k.S_MAX_OVERLAP])})
 
 
-def run_scene(scene: ResolvedScene, keep_trajectory: bool = True) -> RunResult:
-    """Build the start state and run one scene."""
+def run_scene(scene: ResolvedScene, keep_trajectory: bool = True, check_limits: bool = True) -> RunResult:
+    """Build the start state and run one scene (see ``simulate`` for ``check_limits``)."""
+    if check_limits and (reason := beyond_stability_limit(scene)):
+        return failed_result(scene, reason)
     try:
         pos, vel, spin = start_state(scene)
     except RuntimeError as err:
         return failed_result(scene, str(err))
-    return simulate(scene, pos, vel, spin, keep_trajectory=keep_trajectory)
+    return simulate(scene, pos, vel, spin, keep_trajectory=keep_trajectory, check_limits=check_limits)
 
 
 def failed_result(scene: ResolvedScene, reason: str) -> RunResult:

@@ -230,7 +230,10 @@ def resolve(scene: Scene) -> ResolvedScene:
     m_t_min = tangential_pair if p.count > 1 else tangential_wall
 
     beta_stiff = damping_rate(c.stiffness, m_stiff, c.restitution)
-    dt_normal = stability_limit(c.stiffness / m_stiff, 2.0 * beta_stiff, t_c_min / 50)
+    # A particle squeezed between two neighbours (the top mode of a chain) is twice as stiff as an
+    # isolated pair: stress runs of packed piles failed at 0.9x the isolated-pair limit.
+    mode_factor = 2.0 if p.count > 1 else 1.0
+    dt_normal = stability_limit(mode_factor * c.stiffness / m_stiff, mode_factor * 2.0 * beta_stiff, t_c_min / 50)
     dt_tangential = stability_limit(0.0, gamma_s / m_t_min, m_t_min / gamma_s)
     max_rate = (abs(scene.drum.omega) * drum_radius + math.sqrt(2.0 * scene.gravity * 2 * drum_radius) + 1e-12) / (
         drum_radius - radius
@@ -287,8 +290,12 @@ def resolve(scene: Scene) -> ResolvedScene:
 
 
 def ring_capacity_hard(drum_radius: float, radius: float) -> int:
-    """A generous cap on N: particles whose disks fill 0.8 of the drum's cross-section."""
-    return max(1, int(0.8 * (drum_radius / radius) ** 2))
+    """The most particles ``engine.place_particles`` can place without overlap.
+
+    Random sequential placement jams near an area fraction of 0.55 of the disk the centres
+    may occupy; half of ((R - r)/r)^2 stays below that (40 for D/d = 10; 45 placed, 50 failed).
+    """
+    return max(1, int(0.5 * ((drum_radius - radius) / radius) ** 2))
 
 
 def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
