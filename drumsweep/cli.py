@@ -159,5 +159,128 @@ def bench(args: tuple[str, ...]) -> None:
     sys.exit(bench_main(arguments))
 
 
+class Failed(click.ClickException):
+    """The work ran but failed (exit code 1), shown like BadInput."""
+
+    exit_code = EXIT_FAILED
+    show = BadInput.show
+
+
+def _times(ctx, param, value: str | None) -> list[float] | None:
+    if value is None:
+        return None
+    try:
+        times = [float(part) for part in value.split(",") if part.strip()]
+    except ValueError:
+        raise click.BadParameter(f"{value!r}: give times in seconds separated by commas, e.g. 0,0.5,2") from None
+    if not times or any(t < 0 for t in times):
+        raise click.BadParameter(f"{value!r}: give non-negative times in seconds, e.g. 0,0.5,2")
+    return times
+
+
+@main.command()
+@click.argument("path", type=click.Path(path_type=Path))
+@click.option("-o", "--outdir", type=click.Path(path_type=Path), default=None,
+              help="Folder for the figures [default: OUTDIR/figures].")
+@click.option("--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png", show_default=True,
+              help="Image format.")
+@click.option("--column", default=None,
+              help="Outcome column of a grid map [default: centrifugal, or mean_phi_deg when no run is].")
+@click.option("--runs", "run_limit", type=click.IntRange(min=0), default=4, show_default=True,
+              help="Per-run figures for up to this many representative runs.")
+@click.option("--times", callback=_times, default=None, metavar="T1,T2,...",
+              help="Snapshot times [s] [default: start, middle and end of the run].")
+@friendly_errors
+def plot(path: Path, outdir: Path | None, fmt: str, column: str | None, run_limit: int,
+         times: list[float] | None) -> None:
+    """Draw the figures that fit a sweep folder, or the per-run figures of one run file.
+
+    critical_omega: the regime map Omega_c(mu_w); critical_n: N_c(mu_w) per mu with the seed
+    spread; grid: a map (or lines) of one outcome column.  Every kind also gets phi(t),
+    phase space and drum snapshots of a few representative runs that stored a trajectory.
+
+    \b
+    Examples:
+      drumsweep plot out/fig3a
+      drumsweep plot out/fig2b --column mean_phi_deg --format pdf
+      drumsweep plot out/fig5/runs/0123456789abcdef.h5 --times 0,0.5,1.5
+    """
+    from .analysis import load_run, load_sweep
+    from .plot import PlotError, PlotInputError, default_figure_dir, make_figures, make_run_figures
+
+    figdir = outdir if outdir is not None else default_figure_dir(path)
+    try:
+        if path.suffix == ".h5":
+            written = make_run_figures(load_run(path), figdir, fmt, times)
+        else:
+            written = make_figures(load_sweep(path), figdir, fmt, column=column, run_limit=run_limit, times=times)
+    except PlotInputError as err:
+        raise BadInput(str(err)) from None
+    except PlotError as err:
+        raise Failed(str(err)) from None
+    for figure in written:
+        click.echo(f"  {figure}")
+    click.echo(f"drumsweep: wrote {len(written)} figures to {figdir}")
+
+
+@main.command()
+@click.argument("outdir", type=click.Path(path_type=Path))
+@click.option("--format", "fmt", type=click.Choice(["table", "csv", "markdown"]), default="table",
+              show_default=True, help="Aligned text, CSV or a Markdown table.")
+@click.option("--digits", type=click.IntRange(1, 17), default=None,
+              help="Round numbers to this many significant digits [default: exactly as in summary.csv].")
+@friendly_errors
+def summary(outdir: Path, fmt: str, digits: int | None) -> None:
+    """Print the summary of a sweep folder: Omega_c and regime per mu_w, N_c per (mu, mu_w),
+    or a grid's main outcomes (one scene: its outcome).
+
+    Numbers are printed exactly as summary.csv holds them unless --digits rounds them;
+    --format csv prints summary.csv itself.
+
+    \b
+    Examples:
+      drumsweep summary out/fig3a
+      drumsweep summary out/fig6b --format markdown --digits 4
+    """
+    from .analysis import load_sweep, summary_text
+
+    click.echo(summary_text(load_sweep(outdir), fmt, digits), nl=False)
+
+
+@main.command()
+@click.argument("run_file", type=click.Path(path_type=Path))
+@click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
+              help="GIF to write [default: OUTDIR/figures/run_<id>.gif].")
+@click.option("--stride", type=click.IntRange(min=1), default=None,
+              help="Show every STRIDE-th stored sample [default: as many as --max-frames allows].")
+@click.option("--max-frames", type=click.IntRange(min=2), default=200, show_default=True,
+              help="Cap on the number of frames (the stride is raised to stay below it).")
+@click.option("--fps", type=click.IntRange(min=1, max=100), default=20, show_default=True,
+              help="Frames per second of the GIF.")
+@click.option("--dpi", type=click.IntRange(min=30, max=400), default=100, show_default=True,
+              help="Resolution [dots per inch] of the 2.7 in wide frames.")
+@friendly_errors
+def animate(run_file: Path, output: Path | None, stride: int | None, max_frames: int, fps: int, dpi: int) -> None:
+    """Animate one run file as a GIF: particles, the turning wall (marks on the rim), time stamp.
+
+    \b
+    Examples:
+      drumsweep animate out/fig5/runs/0123456789abcdef.h5 -o run.gif
+      drumsweep animate run.h5 -o run.gif --stride 5 --max-frames 100 --fps 15
+    """
+    from .analysis import load_run
+    from .animate import animate_run
+    from .plot import default_figure_dir
+
+    run = load_run(run_file)
+    output = output if output is not None else default_figure_dir(run_file) / f"run_{run.run_id}.gif"
+    if output.suffix.lower() != ".gif":
+        raise BadInput(f"--output {output}: the animation is a GIF; give a file name ending in .gif")
+    info = animate_run(run, output, stride=stride, max_frames=max_frames, fps=fps, dpi=dpi)
+    note = f" (stride raised from {stride} to stay within {max_frames} frames)" if info.stride_raised else ""
+    click.echo(f"drumsweep: wrote {info.path}: {info.frames} frames (stride {info.stride} samples), "
+               f"t = {info.start_s:g} to {info.end_s:g} s{note}")
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()

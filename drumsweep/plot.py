@@ -1,0 +1,759 @@
+"""Figures: phase diagrams of a sweep and the per-run plots of one run file.
+
+Every ``plot_*`` function draws on an ``ax`` it is given (or on a new figure of paper size,
+about 3.4 in wide with 8 pt text, when ``ax`` is None) and returns the Axes, so notebooks
+can compose figures.  matplotlib is imported inside the functions and figures are made
+with ``matplotlib.figure.Figure`` (the Agg canvas), never with pyplot: nothing needs a
+display and no global backend is changed.
+
+:func:`make_figures` picks the figures that fit a sweep (``sweep.kind`` in sweep.yaml) and
+writes them; :func:`make_run_figures` writes the per-run set of one run file.  Drum speeds
+are labelled in rad/s (the paper's "Hz" means rad/s).
+"""
+from __future__ import annotations
+
+import contextlib
+import math
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from . import analytic
+from .analysis import (
+    RunData,
+    SweepData,
+    fraction_spread,
+    load_run,
+    nearest_sample,
+    orbital_rate,
+    parameter_columns,
+    parse_fractions,
+    parse_values,
+    regime_spans,
+    representative_runs,
+    runs_with_trajectories,
+)
+
+#: Width of one paper column [in] and the default figure size.
+COLUMN_WIDTH_IN = 3.4
+FIGSIZE = (COLUMN_WIDTH_IN, 2.55)
+#: Resolution of raster output [dots per inch].
+DPI = 200
+FORMATS = ("png", "pdf", "svg")
+
+#: rcParams of every figure made here: 8 pt text, thin lines, no top/right spines.
+PAPER_STYLE: dict[str, Any] = {
+    "font.size": 8, "axes.labelsize": 8, "axes.titlesize": 8, "xtick.labelsize": 7,
+    "ytick.labelsize": 7, "legend.fontsize": 6.5, "legend.frameon": False,
+    "lines.linewidth": 1.0, "lines.markersize": 3.5, "axes.linewidth": 0.6,
+    "xtick.major.width": 0.6, "ytick.major.width": 0.6, "xtick.direction": "in",
+    "ytick.direction": "in", "axes.spines.top": True, "axes.spines.right": True,
+    "savefig.dpi": DPI, "savefig.bbox": "tight", "savefig.pad_inches": 0.03,
+    "mathtext.fontset": "dejavusans", "image.cmap": "viridis",
+}
+
+#: Axis labels (with units) of results.csv columns.
+LABELS: dict[str, str] = {
+    "wall_friction": "wall friction $\\mu_w$", "contact.wall_friction": "wall friction $\\mu_w$",
+    "friction": "particle friction $\\mu$", "contact.friction": "particle friction $\\mu$",
+    "omega": "drum speed $\\Omega$ (rad/s)", "drum.omega": "drum speed $\\Omega$ (rad/s)",
+    "count": "particles $N$", "particles.count": "particles $N$", "seed": "seed",
+    "contact.stiffness": "$k_n$ (N/m)", "contact.restitution": "$e_n$",
+    "contact.tangential_damping": "$\\gamma_s$ (N s/m)", "drum.spin_up_time": "spin-up time (s)",
+    "time.steps_per_contact": "steps per contact", "drum.diameter": "drum diameter $D$ (m)",
+    "centrifugal": "fraction centrifugal", "t_centrifugal_s": "$t_\\mathrm{centrifugal}$ (s)",
+    "revolutions_to_centrifugal": "drum revolutions to centrifugal", "regime": "regime",
+    "free_flight": "fraction with free flight", "t_free_flight_s": "first free flight (s)",
+    "first_turning_point_deg": "first turning point $\\Delta\\varphi$ (deg)",
+    "phi_max_deg": "$\\varphi_\\max$ (deg)", "phi_min_deg": "$\\varphi_\\min$ (deg)",
+    "mean_phi_deg": "$\\langle\\varphi\\rangle$ (deg)", "amplitude_deg": "amplitude (deg)",
+    "oscillation_omega_rad_s": "oscillation $\\omega$ (rad/s)", "orbit_rate": "$\\langle w\\rangle/\\Omega$",
+    "spin_rate": "spin / $\\Omega$", "steps": "steps", "simulated_time_s": "simulated time (s)",
+    "wall_time_s": "wall time (s)", "stopped_early": "fraction stopped early",
+    "skipped_time_s": "skipped time (s)",
+}
+
+#: Symbol and unit of a swept parameter, for legends ("Ω = 5 rad/s").
+SYMBOLS: dict[str, tuple[str, str]] = {
+    "drum.omega": ("$\\Omega$", "rad/s"), "omega": ("$\\Omega$", "rad/s"),
+    "contact.wall_friction": ("$\\mu_w$", ""), "wall_friction": ("$\\mu_w$", ""),
+    "contact.friction": ("$\\mu$", ""), "friction": ("$\\mu$", ""),
+    "particles.count": ("$N$", ""), "count": ("$N$", ""), "seed": ("seed", ""),
+    "contact.stiffness": ("$k_n$", "N/m"), "contact.restitution": ("$e_n$", ""),
+}
+
+REGIME_COLOURS = {"I": "#e6e6e6", "II": "#fbe3c8", "III": "#d9e8f6"}
+SERIES_STYLES = [
+    {"color": "#1f4e9c", "marker": "o", "mfc": "white"},
+    {"color": "#c0392b", "marker": "s", "mfc": "white"},
+    {"color": "#222222", "marker": "o", "mfc": "#222222"},
+    {"color": "#2e8b57", "marker": "D", "mfc": "white"},
+    {"color": "#8e44ad", "marker": "^", "mfc": "white"},
+]
+LINE_STYLES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1))]
+LINE_COLOURS = ["#1f4e9c", "#c0392b", "#2e8b57", "#e67e22", "#8e44ad", "#222222", "#7f8c8d", "#b8860b"]
+
+
+class PlotError(Exception):
+    """A figure cannot be drawn from the data given (the message says why)."""
+
+
+class PlotInputError(PlotError, ValueError):
+    """An option asks for something the data do not have (e.g. an unknown ``--column``)."""
+
+
+def default_figure_dir(path: str | Path) -> Path:
+    """Where figures of ``path`` go by default: OUTDIR/figures for an output folder or for a
+    run file in OUTDIR/runs/, else a ``figures`` folder next to the run file."""
+    path = Path(path)
+    if path.suffix == ".h5":
+        parent = path.parent
+        return (parent.parent if parent.name == "runs" else parent) / "figures"
+    return path / "figures"
+
+
+# --------------------------------------------------------------------------- helpers
+@contextlib.contextmanager
+def paper_style() -> Iterator[None]:
+    """Apply :data:`PAPER_STYLE` (use around figure creation *and* saving)."""
+    import matplotlib
+
+    with matplotlib.rc_context(PAPER_STYLE):
+        yield
+
+
+def new_figure(figsize: tuple[float, float] = FIGSIZE, nrows: int = 1, ncols: int = 1, **kw):
+    """A pyplot-free Figure (Agg canvas) with a grid of Axes: (fig, axes)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize, layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=True, **kw)
+    return fig, axes
+
+
+def _axes(ax, figsize: tuple[float, float] = FIGSIZE):
+    if ax is not None:
+        return ax
+    _, ax = new_figure(figsize)
+    return ax
+
+
+def label(column: str) -> str:
+    return LABELS.get(column, column.replace("_", " "))
+
+
+def value_label(column: str, value: Any) -> str:
+    """``Ω = 5 rad/s`` for a swept parameter and its value."""
+    symbol, unit = SYMBOLS.get(column, (column, ""))
+    text = f"{value:g}" if isinstance(value, (int, float, np.number)) else str(value)
+    return f"{symbol} = {text}" + (f" {unit}" if unit else "")
+
+
+def save(fig, path: str | Path) -> Path:
+    """Write ``fig`` (format from the suffix), creating the folder; returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with paper_style():
+        fig.savefig(path)
+    return path
+
+
+def _pi_ticks(ax, axis: str = "x", step: float = math.pi / 4) -> None:
+    """Ticks at multiples of ``step`` labelled as fractions of pi."""
+    from fractions import Fraction
+
+    from matplotlib.ticker import FuncFormatter, MultipleLocator
+
+    def fmt(value, _pos):
+        frac = Fraction(value / math.pi).limit_denominator(16)
+        if frac == 0:
+            return "0"
+        num, den = frac.numerator, frac.denominator
+        top = "π" if abs(num) == 1 else f"{abs(num)}π"
+        sign = "−" if num < 0 else ""
+        return f"{sign}{top}" if den == 1 else f"{sign}{top}/{den}"
+
+    target = ax.xaxis if axis == "x" else ax.yaxis
+    target.set_major_locator(MultipleLocator(step))
+    target.set_major_formatter(FuncFormatter(fmt))
+
+
+def _break_wraps(phi: np.ndarray, *others: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Insert NaN where a wrapped angle jumps by more than pi, so lines do not cross the plot."""
+    jumps = np.nonzero(np.abs(np.diff(phi)) > math.pi)[0] + 1
+    return tuple(np.insert(np.asarray(a, dtype=float), jumps, np.nan) for a in (phi, *others))
+
+
+def _geometry(drum_diameter: float, particle_diameter: float, gravity: float) -> tuple[float, float, float]:
+    """(R = (D - d)/2, wall radius D/2, g)."""
+    return analytic.centre_radius(drum_diameter, particle_diameter), 0.5 * drum_diameter, gravity
+
+
+# --------------------------------------------------------------------------- sweep figures
+def plot_regime_map(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.10,
+                    particle_diameter: float = 0.01, gravity: float = analytic.GRAVITY,
+                    omega_max: float | None = None, reference: dict | None = None,
+                    legend: bool = True):
+    """Omega_c(mu_w) of a critical_omega summary with regimes I/II/III shaded.
+
+    Points: Omega_c with its bisection bracket [omega_low, omega_high] as error bar; mu_w
+    without a centrifugal state up to Omega_max (regime I) as triangles at Omega_max;
+    non-monotone points (a non-centrifugal run above Omega_c) ringed.  Lines: sqrt(g/R), the
+    wall-contact-over-the-top speed sqrt(gR)/(D/2) and the stick-all-round speed of
+    :func:`analytic.omega_stick_all_round`; verticals at the mu_w where the full-sliding
+    turning angle is 90 deg and at 1/sqrt(2).  ``reference`` = {"x", "y", "label"} overlays
+    other data (e.g. the paper's digitised points).
+    """
+    ax = _axes(ax)
+    frame = summary.sort_values("wall_friction")
+    mu = frame["wall_friction"].to_numpy(float)
+    omega_c = frame["omega_c"].to_numpy(float)
+    low = frame["omega_low"].to_numpy(float) if "omega_low" in frame else omega_c
+    high = frame["omega_high"].to_numpy(float) if "omega_high" in frame else omega_c
+    if omega_max is None:
+        finite = np.concatenate([low[np.isfinite(low)], high[np.isfinite(high)], omega_c[np.isfinite(omega_c)]])
+        omega_max = float(finite.max()) if finite.size else 80.0
+    radius, wall_radius, g = _geometry(drum_diameter, particle_diameter, gravity)
+    top = 1.08 * omega_max
+
+    spans = regime_spans(frame)
+    for start, stop, regime in spans:
+        ax.axvspan(start, stop, color=REGIME_COLOURS.get(regime, "white"), lw=0, zorder=0)
+        ax.text(0.5 * (start + stop), 0.97 * top, regime, ha="center", va="top", fontsize=8, zorder=1)
+    x_range = (spans[0][0], spans[-1][1]) if spans else (0.5, 1.0)
+    grid = np.linspace(max(x_range[0], 1e-3), x_range[1], 300)
+    ax.axhline(analytic.omega_centrifugal_threshold(radius, g), color="0.35", ls="-.", lw=0.8,
+               label=f"$\\sqrt{{g/R}}$ = {analytic.omega_centrifugal_threshold(radius, g):.1f} rad/s")
+    over_top = analytic.omega_contact_over_top(radius, wall_radius, g)
+    ax.axhline(over_top, color="0.35", ls=":", lw=0.9, label=f"contact over top, {over_top:.1f} rad/s")
+    ax.plot(grid, [analytic.omega_stick_all_round(m, radius, wall_radius, g) for m in grid], color="0.35",
+            ls="--", lw=0.8, label="stick all round")
+    markers = {analytic.critical_friction_for_90deg(): "$\\Delta\\varphi$=90°",
+               analytic.SLIDING_LIMIT_FRICTION: "$1/\\sqrt{2}$"}
+    for x in markers:
+        ax.axvline(x, color="#7f8c8d", lw=0.7, ls=(0, (4, 2)), zorder=1)
+    top_axis = ax.secondary_xaxis("top")
+    top_axis.set_xticks(list(markers), list(markers.values()), fontsize=6)
+    top_axis.tick_params(direction="out", length=2, pad=1)
+
+    found = np.isfinite(omega_c)
+    if reference is not None:
+        ax.plot(reference["x"], reference["y"], ls="none", marker="s", ms=3.2, mfc="none", mec="#777777",
+                mew=0.7, label=reference.get("label", "reference"), zorder=3)
+    ax.errorbar(mu[found], omega_c[found],
+                yerr=[np.clip(omega_c[found] - low[found], 0, None), np.clip(high[found] - omega_c[found], 0, None)],
+                ls="-", lw=0.7, color="#1f4e9c", marker="o", mfc="white", mec="#1f4e9c", ms=3.2, elinewidth=0.6,
+                capsize=1.2, label="$\\Omega_c$ (drumsweep)", zorder=4)
+    if (~found).any():
+        ax.plot(mu[~found], np.full((~found).sum(), omega_max), ls="none", marker="^", ms=3.2, color="#1f4e9c",
+                label=f"none up to {omega_max:g} rad/s", zorder=4)
+    if "non_monotone" in frame:
+        above = [parse_values(v) for v in frame["non_monotone"]]
+        flag = np.array([bool(v) for v in above]) & found
+        if flag.any():
+            ax.plot(mu[flag], omega_c[flag], ls="none", marker="o", ms=6.5, mfc="none", mec="#c0392b", mew=0.8,
+                    label="non-monotone: ringed $\\Omega_c$,\n× not centrifugal above", zorder=5)
+            xs = [m for m, v, f in zip(mu, above, flag) if f for _ in v]
+            ys = [om for v, f in zip(above, flag) if f for om in v]
+            ax.plot(xs, ys, ls="none", marker="x", ms=3.0, color="#c0392b", mew=0.7, zorder=5)
+    ax.set_xlim(*x_range)
+    ax.set_ylim(0, top)
+    ax.set_xlabel(label("wall_friction"))
+    ax.set_ylabel("$\\Omega_c$ (rad/s)")
+    if legend:
+        ax.legend(loc="center right", fontsize=6, handlelength=1.8, borderaxespad=0.3)
+    return ax
+
+
+def plot_critical_n(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.10,
+                    particle_diameter: float = 0.01, count_max: int | None = None,
+                    reference: Sequence[dict] | None = None, legend: bool = True):
+    """N_c(mu_w) per particle friction mu, with the seed spread and the analytic mu = 0 line.
+
+    Error bars span the lowest N at which any seed went centrifugal to the lowest N at
+    which every seed did, among the N the search evaluated (summary.csv ``fractions``).
+    Curves without any N_c up to ``count_max`` are triangles above the axis.  Lines: the bound of eq. n_c,
+    (D/d)(pi/2 - arctan mu_w) + 1/2, and the integer N_c above it.  ``reference`` is a list
+    of {"x", "y", "label"} (and optional "yerr", "marker", "mfc") series to overlay.
+    """
+    ax = _axes(ax)
+    frame = summary.sort_values(["friction", "wall_friction"])
+    frictions = sorted(frame["friction"].dropna().unique())
+    spacing = np.diff(np.sort(frame["wall_friction"].unique())).min() if frame["wall_friction"].nunique() > 1 else 0.02
+    offsets = (np.arange(len(frictions)) - 0.5 * (len(frictions) - 1)) * 0.12 * spacing
+    mu_grid = np.linspace(frame["wall_friction"].min(), frame["wall_friction"].max(), 300)
+    ax.plot(mu_grid, [analytic.critical_count_bound(m, drum_diameter, particle_diameter) for m in mu_grid],
+            color="k", lw=0.9, label="eq. n_c bound ($\\mu$ = 0)")
+    ax.step(mu_grid, [analytic.critical_count(m, drum_diameter, particle_diameter) for m in mu_grid],
+            where="mid", color="k", lw=0.6, ls=":", label="analytic $N_c$ (integer)")
+    if reference:
+        for ref in reference:
+            ax.errorbar(ref["x"], ref["y"], yerr=ref.get("yerr"), ls="none", marker=ref.get("marker", "s"),
+                        ms=3.0, mfc=ref.get("mfc", "none"), mec="#888888", ecolor="#aaaaaa", elinewidth=0.5,
+                        mew=0.6, label=ref.get("label", "reference"))
+    for i, (mu, offset) in enumerate(zip(frictions, offsets)):
+        rows = frame[np.isclose(frame["friction"], mu)]
+        style = SERIES_STYLES[i % len(SERIES_STYLES)]
+        x = rows["wall_friction"].to_numpy(float) + offset
+        n_c = rows["n_c"].to_numpy(float)
+        spread = np.array([fraction_spread(t) for t in rows["fractions"]]) if "fractions" in rows \
+            else np.column_stack([n_c, n_c])
+        lo = np.where(np.isfinite(spread[:, 0]), spread[:, 0], n_c)
+        hi = np.where(np.isfinite(spread[:, 1]), spread[:, 1], n_c)
+        ok = np.isfinite(n_c)
+        if ok.any():
+            ax.errorbar(x[ok], n_c[ok], yerr=[np.clip(n_c[ok] - lo[ok], 0, None), np.clip(hi[ok] - n_c[ok], 0, None)],
+                        ls="-", lw=0.6, color=style["color"], marker=style["marker"], mfc=style["mfc"],
+                        mec=style["color"], ms=3.2, elinewidth=0.5, capsize=1.2, label=f"$\\mu$ = {mu:g}")
+            for bar in ax.containers[-1].lines[2]:
+                bar.set_alpha(0.55)
+        if (~ok).any() and count_max is not None:
+            text = f"$\\mu$ = {mu:g}: none up to $N$ = {count_max}" if not ok.any() else None
+            ax.plot(x[~ok], np.full((~ok).sum(), count_max + 0.6), ls="none", marker="^", ms=3,
+                    color=style["color"], label=text)
+    ax.set_xlabel(label("wall_friction"))
+    ax.set_ylabel("critical number $N_c$")
+    if count_max is not None:
+        ax.set_ylim(0, count_max + 1.5)
+    if legend:
+        ax.legend(loc="lower left", fontsize=6, handlelength=1.6)
+    return ax
+
+
+def plot_count_fractions(summary: pd.DataFrame, friction: float, ax=None, colorbar: bool = True):
+    """Fraction of seeds ending centrifugal per (mu_w, N) for one particle friction mu, N_c marked.
+
+    Grey cells are N the search did not evaluate (the bisection skips most of them).
+    """
+    ax = _axes(ax)
+    rows = summary[np.isclose(summary["friction"], friction)].sort_values("wall_friction")
+    mus = rows["wall_friction"].to_numpy(float)
+    table = [dict(parse_fractions(t)) for t in rows["fractions"]]
+    evaluated = sorted({n for t in table for n in t})
+    if not evaluated:
+        raise PlotError(f"no fractions for mu = {friction:g} in summary.csv")
+    counts = list(range(evaluated[0], evaluated[-1] + 1))
+    grid = np.full((len(counts), len(mus)), np.nan)
+    for j, t in enumerate(table):
+        for n, f in t.items():
+            grid[counts.index(n), j] = f
+    x_edges = _edges(mus)
+    y_edges = _edges(np.array(counts, dtype=float))
+    ax.set_facecolor("#d9d9d9")  # N the search did not evaluate
+    mesh = ax.pcolormesh(x_edges, y_edges, np.ma.masked_invalid(grid), cmap="Blues", vmin=0, vmax=1)
+    ax.plot(mus, rows["n_c"].to_numpy(float), color="#c0392b", marker="o", ms=2.5, lw=0.8, label="$N_c$")
+    ax.set_title(f"$\\mu$ = {friction:g}")
+    ax.set_xlabel(label("wall_friction"))
+    ax.set_ylabel("particles $N$")
+    if colorbar:
+        ax.figure.colorbar(mesh, ax=ax, label="fraction centrifugal", shrink=0.9)
+    return ax
+
+
+def _edges(values: np.ndarray) -> np.ndarray:
+    """Cell edges around sorted centres (half-way between, half a step beyond the ends)."""
+    v = np.asarray(values, dtype=float)
+    if v.size == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5]) if v[0] == 0 else np.array([v[0] * 0.95, v[0] * 1.05])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+
+
+def default_grid_column(results: pd.DataFrame) -> str:
+    """``centrifugal`` if any run got there, else ``mean_phi_deg``."""
+    if "centrifugal" in results and results["centrifugal"].astype(str).str.lower().eq("true").any():
+        return "centrifugal"
+    return "mean_phi_deg"
+
+
+def _numeric_column(results: pd.DataFrame, column: str) -> pd.Series:
+    if column not in results:
+        choices = ", ".join(c for c in results.columns if c != "run_id")
+        raise PlotInputError(f"--column {column}: no such column in results.csv; choose one of: {choices}")
+    values = results[column]
+    if column == "regime":
+        return values.map({"I": 1.0, "II": 2.0, "III": 3.0})
+    if values.dtype == object:
+        lowered = values.astype(str).str.lower()
+        if lowered.isin(["true", "false"]).all():
+            return lowered.eq("true").astype(float)
+        converted = pd.to_numeric(values, errors="coerce")
+        if converted.notna().sum() == 0:
+            raise PlotInputError(f"--column {column}: not a numeric column, it cannot be drawn as a map")
+        return converted
+    return values.astype(float)
+
+
+def grid_axes(results: pd.DataFrame, parameters: Sequence[str]) -> list[str]:
+    """Swept parameters with more than one value, mu_w first, seeds last (they are averaged)."""
+    axes = [c for c in parameters if results[c].nunique() > 1 and c != "seed"]
+    axes.sort(key=lambda c: (0 if "wall_friction" in c else 1))
+    return axes
+
+
+def plot_grid(results: pd.DataFrame, column: str | None = None, ax=None, *,
+              parameters: Sequence[str] | None = None, scene: dict | None = None,
+              analytic_overlay: bool = True, colorbar: bool = True):
+    """One outcome column of a grid sweep: lines over one swept axis, a map over two.
+
+    Runs that share the plotted axes (seeds, further axes) are averaged; for one axis their
+    min-max range is shaded.  Booleans (e.g. ``centrifugal``) show as fractions, the regime
+    as 1/2/3 = I/II/III.  Known closed forms are overlaid on 1-D plots of one particle:
+    the turning angle of eq. one_part3 over mu_w and arctan mu_w for the mean angle
+    (``scene``, the config-shaped base scene of the sweep, supplies the fixed values).
+    """
+    column = column or default_grid_column(results)
+    parameters = list(parameters) if parameters is not None else parameter_columns(results)
+    ok = results[results["status"] == "ok"] if "status" in results else results
+    values = _numeric_column(ok, column)
+    axes = grid_axes(ok, parameters)
+    if not axes:
+        raise PlotError("the grid has no axis with more than one value")
+    frame = ok[axes].copy()
+    frame["_y"] = values.to_numpy()
+    ax = _axes(ax)
+    if len(axes) == 1:
+        x = axes[0]
+        grouped = frame.groupby(x)["_y"]
+        mean, lo, hi = grouped.mean(), grouped.min(), grouped.max()
+        xs = mean.index.to_numpy(float)
+        if (hi - lo).abs().max() > 0:
+            ax.fill_between(xs, lo.to_numpy(), hi.to_numpy(), color="#1f4e9c", alpha=0.15, lw=0,
+                            label="range over seeds")
+        ax.plot(xs, mean.to_numpy(), color="#1f4e9c", marker="o", mfc="white", ms=3.2, lw=0.8, label="drumsweep")
+        if analytic_overlay:
+            _overlay_closed_form(ax, ok, x, column, xs, scene or {})
+        ax.set_xlabel(label(x))
+        ax.set_ylabel(label(column))
+        if len(ax.get_legend_handles_labels()[0]) > 1:
+            ax.legend(fontsize=6.5)
+        return ax
+    x, y = axes[0], axes[1]
+    table = frame.groupby([y, x])["_y"].mean().unstack(x)
+    xs, ys = table.columns.to_numpy(float), table.index.to_numpy(float)
+    cmap = "Blues" if column in ("centrifugal", "free_flight", "stopped_early") else "viridis"
+    mesh = ax.pcolormesh(_edges(xs), _edges(ys), np.ma.masked_invalid(table.to_numpy(float)), cmap=cmap)
+    ax.set_xlabel(label(x))
+    ax.set_ylabel(label(y))
+    if len(axes) > 2:
+        ax.set_title("averaged over " + ", ".join(axes[2:]), fontsize=7)
+    if colorbar:
+        ax.figure.colorbar(mesh, ax=ax, label=label(column), shrink=0.9)
+    return ax
+
+
+def _fixed(results: pd.DataFrame, scene: dict, dotted: str, default: Any = None) -> list:
+    """Values of a scene key in a grid: the swept ones, else the base scene's."""
+    if dotted in results:
+        return list(results[dotted].unique())
+    node: Any = scene
+    for part in dotted.split("."):
+        node = node.get(part) if isinstance(node, dict) else None
+    return [node if node is not None else default]
+
+
+def _overlay_closed_form(ax, results: pd.DataFrame, x: str, column: str, xs: np.ndarray, scene: dict) -> None:
+    if _fixed(results, scene, "particles.count", 1) != [1]:
+        return
+    if x.endswith("wall_friction"):
+        grid = np.linspace(max(xs.min(), 1e-3), xs.max(), 300)
+        if column == "first_turning_point_deg":
+            grid = np.linspace(max(xs.min(), 1e-3), min(max(xs.max(), 0.7), analytic.SLIDING_LIMIT_FRICTION - 1e-4),
+                               400)
+            ax.plot(grid, [analytic.turning_angle_deg(m) for m in grid], color="k", lw=0.8,
+                    label="analytic, eq. one_part3")
+            ax.axhline(90, color="0.5", ls=":", lw=0.7)
+        elif column == "mean_phi_deg":
+            ax.plot(grid, np.degrees(np.arctan(grid)), color="k", lw=0.8, ls="--", label="arctan $\\mu_w$")
+    elif x.endswith("omega") and column == "mean_phi_deg":
+        mus = _fixed(results, scene, "contact.wall_friction")
+        if len(mus) == 1 and mus[0] is not None:
+            ax.axhline(math.degrees(math.atan(mus[0])), color="k", ls="--", lw=0.8, label="arctan $\\mu_w$")
+
+
+# --------------------------------------------------------------------------- per-run figures
+def _annotate_run(ax, run: RunData) -> None:
+    ax.set_title(run.label, fontsize=7)
+
+
+def plot_angle(run: RunData, ax=None, *, unwrapped: bool = True, every_particle: bool = True):
+    """phi(t) [deg] of one particle, or <phi>(t) with the particles faint for N > 1.
+
+    The fixpoint arctan mu_w is dotted; the start of the centrifugal window is marked, and
+    for a centrifugal run the angle axis ends one turn above the angles reached before it,
+    so that the oscillations stay visible while the turns run off the top.
+    """
+    traj = run.require_trajectory()
+    ax = _axes(ax)
+    phi = traj.phi_unwrapped if unwrapped else traj.phi
+    t = traj.time
+    if run.count == 1:
+        ax.plot(t, np.degrees(phi[:, 0]), color="k", lw=0.8, label="drumsweep")
+        ax.set_ylabel("$\\varphi$ (deg)")
+    else:
+        if every_particle:
+            for i in range(phi.shape[1]):
+                ax.plot(t, np.degrees(phi[:, i]), color=LINE_COLOURS[i % len(LINE_COLOURS)], lw=0.4, alpha=0.35)
+        ax.plot(t, np.degrees(phi.mean(axis=1)), color="k", lw=0.9, label="$\\langle\\varphi\\rangle$")
+        ax.set_ylabel("$\\varphi$, $\\langle\\varphi\\rangle$ (deg)")
+    ax.axhline(math.degrees(math.atan(run.wall_friction)), color="#c0392b", ls=":", lw=0.9,
+               label="arctan $\\mu_w$")
+    t_c = run.outcome.get("t_centrifugal_s", math.nan)
+    if isinstance(t_c, float) and math.isfinite(t_c):
+        ax.axvline(t_c, color="#1f4e9c", ls="--", lw=0.7, label=f"centrifugal from {t_c:.2f} s")
+        if unwrapped:  # keep the oscillations before it readable: the turns run off the top
+            before = np.degrees(phi[t <= t_c + 1e-12])
+            if before.size:
+                low, high = float(before.min()), float(before.max())
+                ax.set_ylim(low - 0.05 * (high - low + 360.0), high + 360.0)
+                turns = float(phi.mean(axis=1)[-1] - phi.mean(axis=1)[0]) / (2.0 * math.pi)
+                ax.annotate(f"{turns:.0f} turns by {t[-1]:.2g} s", xy=(0.98, 0.96), xycoords="axes fraction",
+                            ha="right", va="top", fontsize=6, color="#1f4e9c")
+    ax.set_xlabel("$t$ (s)")
+    ax.set_xlim(t[0], t[-1])
+    ax.legend(fontsize=6, loc="best")
+    _annotate_run(ax, run)
+    return ax
+
+
+def plot_mean_angle(run: RunData, ax=None):
+    """<phi>(t) [deg] averaged over the particles (the paper's Fig. 6a), no per-particle lines."""
+    return plot_angle(run, ax, every_particle=False)
+
+
+def plot_phase_space(runs: RunData | Sequence[RunData], ax=None, *, normalized: bool = False,
+                     labels: Sequence[str] | None = None, t_max: float | None = None, legend: bool = True):
+    """Phase space (phi, dphi/dt) or, ``normalized``, (phi, dphi/dt / Omega) of <phi>.
+
+    phi is wrapped to (-pi, pi] (lines are broken where it wraps).  Normalized plots mark
+    dphi/dt = Omega (the paper's sticking line) and Omega (D/2)/R (a non-rotating particle
+    stuck to the DEM wall, whose surface moves at Omega D/2).
+    """
+    runs = [runs] if isinstance(runs, RunData) else list(runs)
+    ax = _axes(ax)
+    lo, hi = math.inf, -math.inf
+    for i, run in enumerate(runs):
+        traj = run.require_trajectory()
+        keep = traj.time <= t_max if t_max is not None else slice(None)
+        mean_phi = traj.phi_unwrapped.mean(axis=1)[keep]
+        wrapped = np.angle(np.exp(1j * mean_phi))
+        rate = orbital_rate(traj).mean(axis=1)[keep]
+        y = rate / run.omega if normalized else rate
+        x, y = _break_wraps(wrapped, y)
+        text = labels[i] if labels is not None else f"$\\Omega$ = {run.omega:g} rad/s"
+        ax.plot(x, y, color=LINE_COLOURS[i % len(LINE_COLOURS)], ls=LINE_STYLES[i % len(LINE_STYLES)], lw=0.8,
+                label=text)
+        lo, hi = min(lo, np.nanmin(x)), max(hi, np.nanmax(x))
+    if normalized:
+        ratio = runs[0].drum_radius / runs[0].centre_radius
+        ax.axhline(1.0, color="0.4", lw=0.6, ls=":")
+        ax.axhline(ratio, color="0.4", lw=0.6, ls="--")
+        ax.text(lo, ratio, f" stuck: $\\Omega D/(2R)$ = {ratio:.2f}$\\Omega$", fontsize=5.5, va="bottom",
+                color="0.3")
+        ax.set_ylabel("$\\dot\\varphi/\\Omega$")
+    else:
+        ax.set_ylabel("$\\dot\\varphi$ (rad/s)")
+    ax.axvline(math.atan(runs[0].wall_friction), color="#c0392b", ls=":", lw=0.7)
+    span = hi - lo
+    _pi_ticks(ax, "x", math.pi / 8 if span < 2.2 else math.pi / 2)
+    ax.set_xlabel("$\\varphi$ (rad, wrapped)")
+    if legend and len(runs) > 1:
+        ax.legend(fontsize=6, loc="lower left", handlelength=1.4)
+    elif len(runs) == 1:
+        _annotate_run(ax, runs[0])
+    return ax
+
+
+def draw_drum(ax, run: RunData, index: int, *, marks: int = 8) -> dict[str, Any]:
+    """Draw the drum wall, its rotation marks and the particles at sample ``index``.
+
+    The wall is a thick circle of diameter D; ``marks`` ticks on the rim turn with the
+    drum (the first one red, at the bottom at t = 0).  Returns the artists, so an animation
+    can move them (:func:`update_drum`).
+    """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle
+
+    traj = run.require_trajectory()
+    wall = run.drum_radius
+    ax.add_patch(Circle((0, 0), wall, fill=False, lw=1.6, color="k"))
+    ax.add_patch(Circle((0, 0), 0.012 * wall, color="k"))
+    ticks = []
+    for k in range(marks):
+        line = Line2D([], [], color="#c0392b" if k == 0 else "0.3", lw=2.4 if k == 0 else 1.0,
+                      solid_capstyle="butt")
+        ax.add_line(line)
+        ticks.append(line)
+    discs = []
+    for i in range(traj.position.shape[1]):
+        disc = Circle((0, 0), run.particle_radius, facecolor="#9aa5b1", edgecolor="k", lw=0.5)
+        ax.add_patch(disc)
+        discs.append(disc)
+    stamp = ax.text(0.5, 0.0, "", transform=ax.transAxes, ha="center", va="top", fontsize=6.5)
+    lim = 1.13 * wall
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    artists = {"ticks": ticks, "discs": discs, "stamp": stamp, "wall": wall}
+    update_drum(artists, run, index)
+    return artists
+
+
+def update_drum(artists: dict[str, Any], run: RunData, index: int) -> list:
+    """Move the artists of :func:`draw_drum` to sample ``index``; returns what changed."""
+    traj = run.require_trajectory()
+    wall = artists["wall"]
+    turned = float(traj.drum_angle[index])
+    for k, line in enumerate(artists["ticks"]):
+        # phi measured from the downward vertical, counter-clockwise: position (sin a, -cos a)
+        a = turned + 2.0 * math.pi * k / len(artists["ticks"])
+        inner, outer = (1.0, 1.13) if k == 0 else (1.0, 1.07)
+        line.set_data([inner * wall * math.sin(a), outer * wall * math.sin(a)],
+                      [-inner * wall * math.cos(a), -outer * wall * math.cos(a)])
+    for disc, xy in zip(artists["discs"], traj.position[index]):
+        disc.center = (float(xy[0]), float(xy[1]))
+    t = float(traj.time[index])
+    revolutions = turned / (2.0 * math.pi)
+    artists["stamp"].set_text(f"t = {t:.2f} s, {revolutions:.1f} rev.")
+    return [*artists["ticks"], *artists["discs"], artists["stamp"]]
+
+
+def plot_snapshot(run: RunData, time: float | None = None, ax=None):
+    """The particles in the drum at ``time`` [s] (default: the last stored sample), like the paper's Fig. 5."""
+    traj = run.require_trajectory()
+    ax = _axes(ax, (1.7, 1.7))
+    index = nearest_sample(traj, [traj.time[-1] if time is None else time])[0]
+    draw_drum(ax, run, index)
+    return ax
+
+
+def snapshot_figure(runs: RunData | Sequence[RunData], times: Sequence[float] | None = None,
+                    titles: Sequence[str] | None = None):
+    """A row of snapshots: one run at several ``times`` or several runs at their last sample (or ``times[0]``)."""
+    runs = [runs] if isinstance(runs, RunData) else list(runs)
+    if len(runs) == 1:
+        traj = runs[0].require_trajectory()
+        times = list(times) if times else [traj.time[0], 0.5 * traj.time[-1], traj.time[-1]]
+        panels = [(runs[0], t) for t in times]
+    else:
+        panels = [(run, times[0] if times else None) for run in runs]
+    fig, axes = new_figure((1.15 * len(panels) + 0.1, 1.35), 1, len(panels))
+    axes = np.atleast_1d(axes)
+    for i, (ax, (run, t)) in enumerate(zip(axes, panels)):
+        plot_snapshot(run, t, ax)
+        if titles is not None:
+            ax.set_title(titles[i], fontsize=7)
+        elif len(runs) > 1:
+            ax.set_title(f"N = {run.count}", fontsize=7)
+    return fig
+
+
+# --------------------------------------------------------------------------- figure sets
+def make_run_figures(run: RunData | str | Path, figdir: str | Path, fmt: str = "png",
+                     times: Sequence[float] | None = None, stem: str | None = None) -> list[Path]:
+    """The per-run set of one run file: angle(t), phase space (plain and /Omega), snapshots."""
+    run = run if isinstance(run, RunData) else load_run(run)
+    run.require_trajectory()
+    figdir = Path(figdir)
+    stem = stem or f"run_{run.run_id}"
+    written = []
+    with paper_style():
+        fig, ax = new_figure()
+        plot_angle(run, ax)
+        written.append(save(fig, figdir / f"{stem}_angle.{fmt}"))
+        fig, (top, bottom) = new_figure((COLUMN_WIDTH_IN, 4.4), 2, 1)
+        plot_phase_space(run, top)
+        plot_phase_space(run, bottom, normalized=True)
+        bottom.set_title("")
+        written.append(save(fig, figdir / f"{stem}_phase_space.{fmt}"))
+        fig = snapshot_figure(run, times)
+        fig.suptitle(run.label, fontsize=7)
+        written.append(save(fig, figdir / f"{stem}_snapshots.{fmt}"))
+    return written
+
+
+def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: str | None = None,
+                 run_limit: int = 4, times: Sequence[float] | None = None) -> list[Path]:
+    """Write the figures that fit the sweep in ``figdir``; returns the paths written.
+
+    critical_omega: ``regime_map``; critical_n: ``critical_n`` and ``critical_n_fractions``;
+    grid: ``grid_<column>`` and, for at most 8 runs with trajectories, overlays of angle(t),
+    phase space and snapshots; every kind: the per-run set of a few representative runs
+    (:func:`drumsweep.analysis.representative_runs`).
+    """
+    if fmt not in FORMATS:
+        raise PlotInputError(f"unknown format {fmt!r}: use one of {', '.join(FORMATS)}")
+    figdir = Path(figdir)
+    geometry = data.geometry
+    written: list[Path] = []
+    with paper_style():
+        if data.kind in ("critical_omega", "critical_n") and data.summary is None:
+            raise PlotError(f"{data.root}: summary.csv is missing; rerun the sweep to write it")
+        if data.kind == "critical_omega":
+            omega_max = ((data.config.get("sweep") or {}).get("omega") or {}).get("max")
+            fig, ax = new_figure((COLUMN_WIDTH_IN, 2.7))
+            plot_regime_map(data.summary, ax, omega_max=omega_max, **geometry)
+            written.append(save(fig, figdir / f"regime_map.{fmt}"))
+        elif data.kind == "critical_n":
+            count = ((data.config.get("sweep") or {}).get("count") or {}).get("max")
+            if count is None:
+                count = analytic.ring_capacity(geometry["drum_diameter"], geometry["particle_diameter"])
+            fig, ax = new_figure((COLUMN_WIDTH_IN, 2.7))
+            plot_critical_n(data.summary, ax, count_max=int(count), drum_diameter=geometry["drum_diameter"],
+                            particle_diameter=geometry["particle_diameter"])
+            written.append(save(fig, figdir / f"critical_n.{fmt}"))
+            frictions = sorted(data.summary["friction"].dropna().unique())
+            if "fractions" in data.summary and frictions:
+                fig, axes = new_figure((min(2.3 * len(frictions) + 0.6, 7.0), 2.3), 1, len(frictions),
+                                       sharey=True)
+                for ax, mu in zip(np.atleast_1d(axes), frictions):
+                    plot_count_fractions(data.summary, mu, ax, colorbar=(mu == frictions[-1]))
+                written.append(save(fig, figdir / f"critical_n_fractions.{fmt}"))
+        elif data.kind == "grid":
+            column = column or default_grid_column(data.results)
+            _numeric_column(data.results, column)  # an unknown --column is bad input even without a map
+            if grid_axes(data.results, data.parameter_columns):  # a one-point grid has no map, only runs
+                fig, ax = new_figure()
+                plot_grid(data.results, column, ax, parameters=data.parameter_columns,
+                          scene=data.config.get("scene"))
+                written.append(save(fig, figdir / f"grid_{column}.{fmt}"))
+            written.extend(_grid_overlays(data, figdir, fmt, times))
+        for run_id in representative_runs(data, run_limit):
+            written.extend(make_run_figures(data.run_path(run_id), figdir, fmt, times))
+    return written
+
+
+def _grid_overlays(data: SweepData, figdir: Path, fmt: str, times: Sequence[float] | None) -> list[Path]:
+    ids = runs_with_trajectories(data)
+    if len(ids) < 2:
+        return []
+    runs = [load_run(data.run_path(i)) for i in ids]
+    axes = grid_axes(data.results, data.parameter_columns)
+    by_id = data.results.set_index("run_id")
+
+    def text(run):
+        return ", ".join(value_label(a, by_id.loc[run.run_id, a]) for a in axes) if axes else run.run_id
+
+    labels = [text(r) for r in runs]
+    written = []
+    fig, ax = new_figure()
+    for i, run in enumerate(runs):
+        traj = run.require_trajectory()
+        ax.plot(traj.time, np.degrees(traj.mean_phi), color=LINE_COLOURS[i % len(LINE_COLOURS)],
+                ls=LINE_STYLES[i % len(LINE_STYLES)], lw=0.8, label=labels[i])
+    ax.set_xlabel("$t$ (s)")
+    ax.set_ylabel("$\\langle\\varphi\\rangle$ (deg)")
+    ax.legend(fontsize=6)
+    written.append(save(fig, figdir / f"overlay_angle.{fmt}"))
+    fig, (top, bottom) = new_figure((COLUMN_WIDTH_IN, 4.4), 2, 1)
+    plot_phase_space(runs, top, labels=labels)
+    plot_phase_space(runs, bottom, normalized=True, labels=labels, legend=False)
+    written.append(save(fig, figdir / f"overlay_phase_space.{fmt}"))
+    if any(r.count > 1 for r in runs):
+        fig = snapshot_figure(runs, times, titles=labels)
+        written.append(save(fig, figdir / f"overlay_snapshots.{fmt}"))
+    return written

@@ -1,0 +1,304 @@
+"""Tests of drumsweep.analysis: reading sweep folders, the summary table, per-run series.
+
+The sweeps are tiny real ones (``sweep.execute`` in this process, a few seconds in all),
+made once per test session in a temporary folder; ``make_sweeps`` is shared with
+tests/test_plot.py.
+"""
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+
+from drumsweep import analysis
+from drumsweep.cli import main
+from drumsweep.config import parse_config
+from drumsweep.result import Trajectory
+from drumsweep.store import OutputFolder, StoreError
+
+#: Tiny configs, one per kind (seconds of simulated time kept short; early stop on).
+CONFIGS = {
+    "critical_omega": {
+        "name": "tiny-critical-omega",
+        "scene": {"time": {"end": 3.0}},
+        "sweep": {"kind": "critical_omega", "wall_friction": [0.5, 0.9],
+                  "omega": {"min": 5.0, "max": 30.0, "tolerance": 2.0, "coarse_points": 4}},
+        "output": {"trajectory": True, "trajectory_interval": 0.01},
+    },
+    "critical_n": {
+        "name": "tiny-critical-n",
+        "scene": {"drum": {"omega": 50.0}, "particles": {"rotating": True},
+                  "contact": {"wall_friction": 0.6, "friction": 0.5}, "time": {"end": 1.0, "settle_time": 0.2}},
+        "sweep": {"kind": "critical_n", "wall_friction": [0.6], "friction": [0.5],
+                  "count": {"min": 4, "max": 10}, "seeds": [1, 2]},
+        "output": {"trajectory": True, "trajectory_interval": 0.01},
+    },
+    "grid_1d": {
+        "name": "tiny-grid-1d",
+        "scene": {"contact": {"wall_friction": 0.47}, "time": {"end": 1.0}, "outcome": {"early_stop": False}},
+        "sweep": {"kind": "grid", "drum.omega": [1.0, 5.0, 20.0]},
+        "output": {"trajectory": True, "trajectory_interval": 0.002},
+    },
+    "grid_2d": {
+        "name": "tiny-grid-2d",
+        "scene": {"time": {"end": 2.0}},
+        "sweep": {"kind": "grid", "contact.wall_friction": [0.5, 0.9], "drum.omega": [10.0, 20.0]},
+        "output": {"trajectory": False},
+    },
+    "grid_many": {
+        "name": "tiny-grid-many",
+        "scene": {"drum": {"omega": 50.0}, "particles": {"rotating": True, "count": 5},
+                  "contact": {"wall_friction": 0.35, "friction": 0.75},
+                  "time": {"end": 0.6, "settle_time": 0.2}, "outcome": {"early_stop": False}},
+        "sweep": {"kind": "grid", "particles.count": [3, 6]},
+        "output": {"trajectory": True, "trajectory_interval": 0.01},
+    },
+    "scene": {
+        "name": "tiny-scene",
+        "scene": {"drum": {"omega": 1.0}, "contact": {"wall_friction": 0.47}, "time": {"end": 1.5},
+                  "outcome": {"early_stop": False}},
+    },
+}
+
+
+def make_sweeps(root: Path) -> dict[str, Path]:
+    """Run every config of CONFIGS into root/<key> (in this process) and return the folders."""
+    from drumsweep.sweep import execute
+
+    folders = {}
+    for key, data in CONFIGS.items():
+        outdir = root / key
+        execute(parse_config(data), outdir, jobs=1, progress=False)
+        folders[key] = outdir
+    return folders
+
+
+@pytest.fixture(scope="module")
+def sweeps(tmp_path_factory) -> dict[str, Path]:
+    return make_sweeps(tmp_path_factory.mktemp("sweeps"))
+
+
+# --------------------------------------------------------------------------- reading folders
+def test_load_sweep_knows_each_kind(sweeps):
+    expected = {"critical_omega": "critical_omega", "critical_n": "critical_n", "grid_1d": "grid",
+                "grid_2d": "grid", "grid_many": "grid", "scene": "scene"}
+    for key, kind in expected.items():
+        data = analysis.load_sweep(sweeps[key])
+        assert data.kind == kind
+        assert len(data.results) >= 1
+        assert data.summary is not None
+        assert data.name == CONFIGS[key]["name"]
+
+
+def test_parameter_columns(sweeps):
+    assert analysis.load_sweep(sweeps["critical_omega"]).parameter_columns == ["wall_friction", "omega"]
+    assert analysis.load_sweep(sweeps["critical_n"]).parameter_columns == ["friction", "wall_friction", "count", "seed"]
+    assert analysis.load_sweep(sweeps["grid_2d"]).parameter_columns == ["contact.wall_friction", "drum.omega"]
+    assert analysis.load_sweep(sweeps["scene"]).parameter_columns == []
+    # without sweep.yaml's list, the columns before the outcomes
+    frame = pd.DataFrame(columns=["run_id", "a.b", "seed", "status", "centrifugal"])
+    assert analysis.parameter_columns(frame) == ["a.b", "seed"]
+
+
+def test_geometry_from_the_config(sweeps):
+    geometry = analysis.load_sweep(sweeps["critical_omega"]).geometry
+    assert geometry == {"drum_diameter": 0.10, "particle_diameter": 0.01, "gravity": 9.81}
+
+
+def test_missing_folder_and_files_are_store_errors(tmp_path):
+    with pytest.raises(StoreError, match="no such output folder"):
+        analysis.load_sweep(tmp_path / "nope")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(StoreError, match="sweep.yaml"):
+        analysis.load_sweep(tmp_path / "empty")
+    with pytest.raises(StoreError, match="not found"):
+        analysis.load_run(tmp_path / "runs" / "0123.h5")
+
+
+# --------------------------------------------------------------------------- summary helpers
+def test_parse_fractions_and_spread():
+    assert analysis.parse_fractions("4:0;7:0.5;10:1") == [(4, 0.0), (7, 0.5), (10, 1.0)]
+    assert analysis.parse_fractions(float("nan")) == []
+    assert analysis.fraction_spread("4:0;7:0.5;8:0.4;10:1;28:0.8") == (7.0, 10.0)
+    assert all(math.isnan(v) for v in analysis.fraction_spread("28:0"))
+    with pytest.raises(StoreError):
+        analysis.parse_fractions("4-0.5")
+
+
+def test_parse_values():
+    assert analysis.parse_values(float("nan")) == []
+    assert analysis.parse_values("") == []
+    assert analysis.parse_values(15.0) == [15.0]
+    assert analysis.parse_values("17.5;20") == [17.5, 20.0]
+
+
+def test_regime_spans_and_boundaries():
+    summary = pd.DataFrame({"wall_friction": [0.60, 0.62, 0.64, 0.66, 0.68, 0.70],
+                            "regime": ["I", "I", "II", "II", "III", "III"]})
+    spans = analysis.regime_spans(summary)
+    assert [r for _, _, r in spans] == ["I", "II", "III"]
+    assert spans[0][0] == pytest.approx(0.59) and spans[-1][1] == pytest.approx(0.71)
+    assert analysis.regime_boundaries(summary) == pytest.approx({"I/II": 0.63, "II/III": 0.67})
+    direct = pd.DataFrame({"wall_friction": [0.6, 0.7], "regime": ["I", "III"]})
+    assert analysis.regime_boundaries(direct) == pytest.approx({"I/II": 0.65, "II/III": 0.65})
+
+
+@pytest.mark.parametrize("value", [0.1 + 0.2, 15.625, 1e-7, 12.0, 2.0 / 3.0, 0.41500000000000004])
+def test_format_number_round_trips(value):
+    assert float(analysis.format_number(value)) == value
+
+
+def test_format_number_rounds_and_marks_missing():
+    assert analysis.format_number(float("nan")) == "-"
+    assert analysis.format_number(None) == "-"
+    assert analysis.format_number(12.0) == "12"
+    assert analysis.format_number(2.0 / 3.0, digits=3) == "0.667"
+    assert analysis.format_number(True) == "True"
+
+
+# --------------------------------------------------------------------------- summary as printed
+def _parse_table(text: str) -> tuple[list[str], list[list[str]]]:
+    """The aligned table printed by `drumsweep summary`: (headers, rows) cut at the dash line."""
+    lines = text.splitlines()
+    rule = next(i for i, line in enumerate(lines) if line.startswith("-") and set(line) <= {"-", " "})
+    spans = [m.span() for m in re.finditer(r"-+", lines[rule])]
+
+    def cut(line: str) -> list[str]:
+        line = line.ljust(spans[-1][1])
+        return [line[a:b].strip() for a, b in spans[:-1]] + [line[spans[-1][0]:].strip()]
+
+    return cut(lines[rule - 1]), [cut(line) for line in lines[rule + 1:] if line.strip()]
+
+
+def _csv_cells(path: Path) -> pd.DataFrame:
+    return pd.read_csv(path, dtype=str, keep_default_na=False)
+
+
+def _assert_same_cell(printed: str, stored: str, where: str) -> None:
+    if stored == "":
+        assert printed == "-", where
+        return
+    try:
+        number = float(stored)
+    except ValueError:
+        assert printed == stored, where
+        return
+    if stored in ("True", "False"):
+        assert printed == stored, where
+    else:
+        assert float(printed) == number, f"{where}: printed {printed}, summary.csv {stored}"
+
+
+@pytest.mark.parametrize("key", ["critical_omega", "critical_n", "grid_2d", "scene"])
+def test_printed_summary_equals_summary_csv(sweeps, key):
+    result = CliRunner().invoke(main, ["summary", str(sweeps[key])])
+    assert result.exit_code == 0, result.output
+    headers, rows = _parse_table(result.output)
+    stored = _csv_cells(OutputFolder(sweeps[key]).summary_csv)
+    assert [h.split(" [")[0] for h in headers] == list(stored.columns)
+    assert len(rows) == len(stored)
+    checked = 0
+    for i, row in enumerate(rows):
+        for j, column in enumerate(stored.columns):
+            _assert_same_cell(row[j], stored.iloc[i, j], f"row {i}, {column}")
+            checked += stored.iloc[i, j] not in ("", "True", "False")
+    assert checked > 0
+
+
+def test_summary_markdown_and_csv(sweeps):
+    folder = sweeps["critical_omega"]
+    result = CliRunner().invoke(main, ["summary", str(folder), "--format", "csv"])
+    assert result.exit_code == 0
+    assert result.output == OutputFolder(folder).summary_csv.read_text()
+    result = CliRunner().invoke(main, ["summary", str(folder), "--format", "markdown"])
+    assert result.exit_code == 0
+    lines = result.output.splitlines()
+    assert lines[0].startswith("| wall_friction | omega_c [rad/s]")
+    stored = _csv_cells(OutputFolder(folder).summary_csv)
+    body = [[c.strip() for c in line.strip("|").split("|")] for line in lines[2:]]
+    for i, row in enumerate(body):
+        for j, column in enumerate(stored.columns):
+            _assert_same_cell(row[j], stored.iloc[i, j], f"markdown row {i}, {column}")
+
+
+def test_summary_digits_rounds(sweeps):
+    result = CliRunner().invoke(main, ["summary", str(sweeps["critical_omega"]), "--digits", "3"])
+    assert result.exit_code == 0
+    headers, rows = _parse_table(result.output)
+    column = [h.split(" [")[0] for h in headers].index("omega_c")
+    stored = pd.read_csv(OutputFolder(sweeps["critical_omega"]).summary_csv)["omega_c"]
+    for row, value in zip(rows, stored):
+        if not math.isnan(value):
+            assert row[column] == f"{value:.3g}"
+
+
+def test_summary_of_a_missing_folder_is_bad_input(tmp_path):
+    result = CliRunner().invoke(main, ["summary", str(tmp_path / "nope")])
+    assert result.exit_code == 2
+    assert "no such output folder" in result.output
+
+
+# --------------------------------------------------------------------------- runs
+def test_load_run_and_representative_runs(sweeps):
+    data = analysis.load_sweep(sweeps["critical_omega"])
+    ids = analysis.representative_runs(data)
+    assert 1 <= len(ids) <= 4
+    regimes = set()
+    for run_id in ids:
+        run = analysis.load_run(data.run_path(run_id))
+        assert run.run_id == run_id
+        assert run.trajectory is not None and run.count == 1
+        regimes.add(run.outcome["regime"])
+    assert {"I", "III"} <= regimes
+    assert analysis.representative_runs(analysis.load_sweep(sweeps["grid_2d"])) == []  # no trajectories
+
+
+def test_run_without_trajectory_raises_missing_data(sweeps):
+    data = analysis.load_sweep(sweeps["grid_2d"])
+    run = analysis.load_run(data.run_path(data.results["run_id"].iloc[0]))
+    assert run.trajectory is None
+    with pytest.raises(analysis.MissingData, match="no trajectory"):
+        run.require_trajectory()
+
+
+def _circle_trajectory(rate: float = 3.0, radius: float = 0.045, samples: int = 1200) -> Trajectory:
+    t = np.linspace(0.0, 8.0, samples)
+    phi = 0.4 * np.sin(rate * t)  # phi(t), counter-clockwise from the downward vertical
+    phidot = 0.4 * rate * np.cos(rate * t)
+    x, y = radius * np.sin(phi), -radius * np.cos(phi)
+    vx, vy = radius * np.cos(phi) * phidot, radius * np.sin(phi) * phidot
+    ones = np.ones((samples, 1))
+    return Trajectory(time=t, step=np.arange(samples), position=np.stack([x, y], -1)[:, None, :],
+                      velocity=np.stack([vx, vy], -1)[:, None, :], spin=0 * ones, phi=phi[:, None],
+                      phi_unwrapped=phi[:, None], wall_contact=ones.astype(bool), wall_normal_force=ones,
+                      drum_angle=t * 1.0)
+
+
+def test_orbital_rate_and_oscillation_of_a_known_motion():
+    traj = _circle_trajectory()
+    expected = 0.4 * 3.0 * np.cos(3.0 * traj.time)
+    assert np.allclose(analysis.orbital_rate(traj)[:, 0], expected, atol=1e-12)
+    run = analysis.RunData(path=Path("x.h5"), run_id="x", scene={"drum": {"omega": 1.0}}, outcome={},
+                           trajectory=traj)
+    osc = analysis.steady_oscillation(run, since=0.0)
+    assert osc["max_deg"] == pytest.approx(math.degrees(0.4), abs=1e-3)
+    assert osc["min_deg"] == pytest.approx(-math.degrees(0.4), abs=1e-3)
+    assert osc["omega_rad_s"] == pytest.approx(3.0, rel=1e-3)
+    assert osc["mean_deg"] == pytest.approx(0.0, abs=0.05)
+    assert analysis.rate_on_first_rise(run, 0.2) == pytest.approx(
+        0.4 * 3.0 * math.cos(math.asin(0.5)), rel=1e-2)
+    assert math.isnan(analysis.rate_on_first_rise(run, 1.0))
+
+
+def test_one_particle_run_follows_the_fixpoint(sweeps):
+    data = analysis.load_sweep(sweeps["scene"])
+    run = analysis.load_run(data.run_path(data.results["run_id"].iloc[0]))
+    osc = analysis.steady_oscillation(run, since=0.3)
+    assert osc["mean_deg"] == pytest.approx(math.degrees(math.atan(0.47)), abs=0.5)
+    # stuck on the wall at the start: dphi/dt = Omega (D/2)/R
+    assert analysis.rate_on_first_rise(run, 0.1) == pytest.approx(0.05 / 0.045, rel=0.02)
