@@ -1,0 +1,247 @@
+"""Fan-out of runs: in the parent (-j 1), on local cores (joblib loky) or on a Dask cluster.
+
+Contract.  A *task* is a list of resolved scenes; :func:`run_task` runs them one after another
+in a worker and returns their :class:`~drumsweep.result.RunResult` objects, trajectories
+already decimated to the stored stride (or dropped).  Workers compute and return; they never
+touch the output folder: only the parent writes, through ``drumsweep.store``, as soon as a
+task's results arrive (``drumsweep.sweep``).
+
+Three executors share three methods: ``start()`` (begin starting workers in the background,
+return at once), ``results(tasks, trajectory_stride)``, a generator of ``list[RunResult]`` in
+completion order (not submission order), and ``close()``:
+
+* :class:`InProcessExecutor` (``jobs == 1``): no pool, the parent runs the tasks itself.
+* :class:`LokyExecutor` (``jobs >= 2``): ``joblib.Parallel(n_jobs=jobs, backend="loky",
+  return_as="generator_unordered")``.  loky keeps its worker processes between calls, so the
+  rounds of an adaptive search reuse them; closing the generator early (Ctrl-C, SIGTERM, an
+  error) makes joblib abort and kill the workers.  ``start()`` dispatches one
+  :func:`warm_up_worker` per worker, so the processes start and load the kernels from numba's
+  cache while the parent plans.  A round of a single task runs in the parent.
+* :class:`DaskExecutor` (``--scheduler tcp://HOST:PORT``): ``distributed.Client(address)``,
+  ``client.submit`` per task, consumed with ``distributed.as_completed``; closing early
+  cancels what is still queued.  The workers need drumsweep importable.
+
+Tasks are built by :func:`make_tasks`: short runs are batched so that process overhead
+stays small (one task ~ up to ``TASK_SECONDS`` of estimated compute), while there are
+enough tasks (``TASKS_PER_WORKER`` per worker) to balance the load.  Scenes are dealt to
+tasks round-robin, so the expensive and the cheap end of a scan are mixed.
+"""
+from __future__ import annotations
+
+import math
+import traceback
+import warnings
+from collections.abc import Iterable, Iterator, Sequence
+
+import numpy as np
+
+from .config import ConfigError
+from .engine import failed_result, run_scene
+from .result import RunResult, Trajectory
+from .scene import ResolvedScene
+
+#: Estimated kernel throughput [particle-steps/s] used only to size tasks (an upper bound of
+#: the cost: early stops make runs shorter).
+PARTICLE_STEPS_PER_SECOND = 2.5e7
+#: Target estimated compute per task [s].
+TASK_SECONDS = 0.1
+#: At least this many tasks per worker when there are enough scenes (load balance).
+TASKS_PER_WORKER = 8
+#: At most this many runs per task (bounds the parent's write burst and a worker's result list).
+MAX_RUNS_PER_TASK = 64
+#: Key in ``RunResult.extra`` marking a run that raised a Python exception in the worker: it
+#: is reported as failed but not stored, so a rerun tries it again.
+EXCEPTION_KEY = "exception"
+
+
+class SchedulerUnavailable(ConfigError):
+    """``--scheduler`` names an address no Dask scheduler answers at (bad input: exit 2)."""
+
+
+# --------------------------------------------------------------------------- worker side
+def decimate(trajectory: Trajectory, stride: int) -> Trajectory:
+    """Every ``stride``-th sample, as compact copies (no view keeps the full arrays alive)."""
+    if stride == 1:
+        return trajectory
+    thin = trajectory.every(stride)
+    return Trajectory(**{name: np.ascontiguousarray(getattr(thin, name)) for name in thin.__dataclass_fields__})
+
+
+def run_task(scenes: Sequence[ResolvedScene], trajectory_stride: int | None) -> list[RunResult]:
+    """Run ``scenes`` in order; trajectories decimated to ``trajectory_stride`` (None: none kept).
+
+    A scene whose run raises is returned as a failed result (``failure_reason`` "error: ...",
+    ``extra["exception"]`` set) instead of taking the whole task down.
+    """
+    results = []
+    for scene in scenes:
+        try:
+            result = run_scene(scene, keep_trajectory=trajectory_stride is not None)
+        except Exception as exc:  # a bug, not physics: report it, do not store it
+            result = failed_result(scene, f"error: {type(exc).__name__}: {exc}")
+            result.extra[EXCEPTION_KEY] = traceback.format_exc(limit=8)
+        else:
+            if result.trajectory is not None and trajectory_stride is not None:
+                result.trajectory = decimate(result.trajectory, trajectory_stride)
+        results.append(result)
+    return results
+
+
+# --------------------------------------------------------------------------- tasks
+def estimated_seconds(scene: ResolvedScene) -> float:
+    """Upper-bound compute estimate of one run (no early stop) [s]."""
+    return scene.n_steps * max(1, scene.count) / PARTICLE_STEPS_PER_SECOND
+
+
+def make_tasks(scenes: Sequence[ResolvedScene], workers: int) -> list[list[ResolvedScene]]:
+    """Batch ``scenes`` into tasks for ``workers`` parallel workers (one scene per task if 1)."""
+    scenes = list(scenes)
+    if not scenes:
+        return []
+    if workers <= 1:
+        return [[scene] for scene in scenes]
+    total = sum(estimated_seconds(scene) for scene in scenes)
+    n_tasks = max(
+        TASKS_PER_WORKER * workers,
+        math.ceil(total / TASK_SECONDS),
+        math.ceil(len(scenes) / MAX_RUNS_PER_TASK),
+    )
+    n_tasks = min(n_tasks, len(scenes))
+    return [scenes[start::n_tasks] for start in range(n_tasks)]
+
+
+# --------------------------------------------------------------------------- executors
+def warm_up_worker() -> float:
+    """Load the kernels from numba's on-disk cache in a worker (the parent filled it)."""
+    from .engine import warm_up
+
+    return warm_up()
+
+
+class InProcessExecutor:
+    """-j 1: the parent runs every task itself, one scene per task."""
+
+    workers = 1
+
+    def start(self) -> None:
+        pass
+
+    def results(self, tasks: Iterable[Sequence[ResolvedScene]], trajectory_stride: int | None
+                ) -> Iterator[list[RunResult]]:
+        for task in tasks:
+            yield run_task(task, trajectory_stride)
+
+    def close(self) -> None:
+        pass
+
+
+class LokyExecutor:
+    """-j N >= 2: joblib's loky process pool, results in completion order."""
+
+    def __init__(self, jobs: int):
+        self.workers = jobs
+        self._starting = None
+
+    def _parallel(self, n_jobs: int):
+        from joblib import Parallel
+
+        # Not used as a context manager: then an aborted generator (Ctrl-C) kills the workers
+        # instead of restarting them; loky still reuses its workers between normal calls (as
+        # long as n_jobs, and so the workers' environment, stays the same).
+        return Parallel(n_jobs=n_jobs, backend="loky", return_as="generator_unordered", batch_size=1,
+                        pre_dispatch="4*n_jobs")
+
+    def start(self) -> None:
+        """Start the worker processes in the background, each loading the kernels.
+
+        Returns at once (joblib dispatches when called); the parent plans meanwhile, and
+        the first ``results`` call waits for the start to finish.
+        """
+        from joblib import delayed
+
+        if self._starting is None:
+            self._starting = self._parallel(self.workers)(delayed(warm_up_worker)() for _ in range(self.workers))
+
+    def _started(self) -> None:
+        if self._starting is not None:
+            starting, self._starting = self._starting, None
+            try:
+                for _ in starting:
+                    pass
+            finally:
+                starting.close()
+
+    def results(self, tasks: Iterable[Sequence[ResolvedScene]], trajectory_stride: int | None
+                ) -> Iterator[list[RunResult]]:
+        from joblib import delayed
+
+        self._started()
+        tasks = list(tasks)
+        if not tasks:
+            return
+        parallel = self._parallel(self.workers if len(tasks) > 1 else 1)  # one task: run it here
+        outputs = parallel(delayed(run_task)(task, trajectory_stride) for task in tasks)
+        try:
+            yield from outputs
+        finally:
+            with warnings.catch_warnings():  # joblib warns that cancelled tasks were not used
+                warnings.simplefilter("ignore")
+                outputs.close()
+
+    def close(self) -> None:
+        if self._starting is not None:  # never used: stop the start-up quietly
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                self._starting.close()
+            self._starting = None
+
+
+class DaskExecutor:
+    """--scheduler ADDRESS: tasks submitted to a Dask distributed cluster."""
+
+    def __init__(self, address: str, timeout_s: float = 10.0):
+        try:
+            from distributed import Client
+        except ImportError as exc:  # pragma: no cover - a dependency
+            raise SchedulerUnavailable(f"--scheduler: dask.distributed is not installed ({exc})") from None
+        try:
+            self.client = Client(address, timeout=timeout_s)
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            raise SchedulerUnavailable(
+                f"--scheduler: no Dask scheduler answers at {address!r} ({type(exc).__name__}: {exc})"
+            ) from None
+        threads = sum(self.client.nthreads().values())
+        self.workers = max(1, threads)
+
+    def start(self) -> None:
+        pass  # the cluster's workers are running already; each loads the kernels with its first task
+
+    def results(self, tasks: Iterable[Sequence[ResolvedScene]], trajectory_stride: int | None
+                ) -> Iterator[list[RunResult]]:
+        from distributed import as_completed
+
+        futures = [self.client.submit(run_task, list(task), trajectory_stride, pure=False) for task in tasks]
+        if not futures:
+            return
+        pending = set(futures)
+        try:
+            for future in as_completed(futures):
+                pending.discard(future)
+                output = future.result()
+                future.release()  # the worker may forget the result now
+                yield output
+        finally:
+            if pending:
+                self.client.cancel(list(pending))
+
+    def close(self) -> None:
+        self.client.close()
+
+
+def open_executor(jobs: int, scheduler: str | None = None):
+    """The executor for ``-j jobs`` / ``--scheduler``; call ``close()`` when done."""
+    if scheduler:
+        return DaskExecutor(scheduler)
+    if jobs <= 1:
+        return InProcessExecutor()
+    return LokyExecutor(jobs)

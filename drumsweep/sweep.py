@@ -1,0 +1,934 @@
+"""Sweeps: plan the runs of a config, search adaptively, fan out, write the output folder.
+
+``execute(config, outdir, jobs, scheduler, progress, resume)`` is what ``drumsweep run`` calls.
+It runs the one scene of a config without a ``sweep`` block, or one of the three sweep kinds
+(SPEC section 4), in *rounds*: a round is a list of planned runs that do not depend on each
+other; the next round depends on the outcomes of the previous ones.
+
+* ``grid``: one round, the cartesian product of the axes (``GridSweep.axes()``, dotted scene
+  keys -> values), each point ``config.scene_with(scene, point)`` resolved.
+* ``critical_omega``: per wall friction mu_w the base scene with ``particles.count = 1`` and
+  ``particles.rotating = false`` (overridden, and recorded in sweep.yaml), ``drum.omega``
+  varied.  Round 1 is the coarse scan, ``omega.coarse_points`` values evenly spaced over
+  [omega.min, omega.max], for every mu_w at once.  If the coarse scan of a mu_w has a
+  centrifugal point at index i > 0, its lowest bracket [coarse[i-1], coarse[i]] is bisected,
+  one midpoint per mu_w per round, until the bracket is no wider than ``omega.tolerance``;
+  Omega_c is the upper end of the final bracket.  Regime (paper Fig. 3a): I if no run up to
+  omega.max is centrifugal (Omega_c = nan), III if the run at Omega_c is centrifugal within its
+  first drum revolution (run regime "III"), II otherwise.  If already omega.min is
+  centrifugal, Omega_c = omega.min with no lower bracket end (omega_low = nan).  Any
+  evaluated Omega above Omega_c whose run was not centrifugal is reported (``non_monotone``):
+  bisection assumes one transition inside the bracket and finds one of them if there are
+  several.
+* ``critical_n``: per (friction mu, wall friction mu_w) the base scene with
+  ``contact.friction``, ``contact.wall_friction``, ``particles.count`` = N and ``seed``
+  varied.  fraction(N) is the fraction of seeds whose runs end centrifugal; N_c is the
+  smallest N in [count.min, count.max] with fraction >= success_fraction (count.max defaults
+  to ``analytic.ring_capacity(D, d)``).  Round 1 evaluates N = count.max with every seed; if
+  it fails, N_c = nan; otherwise N is bisected over (count.min - 1, count.max], assuming
+  fraction(N) crosses success_fraction once.  All seeds of an N form one round, all curves
+  advance together.
+
+Runs are identified by ``ResolvedScene.run_id`` (a hash of the resolved physics).  A run whose
+``runs/<run_id>.h5`` is already in the folder is not recomputed (resume): its outcome row is
+read back from the file, and the search takes the same path as it did the first time.
+
+Output (through ``drumsweep.store``, the only module that writes): sweep.yaml, results.csv,
+summary.csv and runs/<run_id>.h5; see :func:`execute`.  Workers only compute
+(``drumsweep.executor``); the parent writes each run file as soon as its result arrives and
+then drops the arrays, and rewrites results.csv and summary.csv atomically at most every
+``TABLE_FLUSH_S`` seconds and at the end (also after Ctrl-C / SIGTERM).
+"""
+from __future__ import annotations
+
+import contextlib
+import itertools
+import math
+import signal
+import sys
+import threading
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from . import analytic, engine, store
+from .config import (
+    Config,
+    ConfigError,
+    CriticalNSweep,
+    CriticalOmegaSweep,
+    GridSweep,
+    Scene,
+    scene_with,
+    value_list,
+)
+from .executor import EXCEPTION_KEY, make_tasks, open_executor
+from .scene import MODEL_VERSION, ResolvedScene, resolve
+
+#: Stored trajectory interval in sweeps when ``output.trajectory_interval`` is null [s].
+SWEEP_TRAJECTORY_INTERVAL = 0.05
+#: results.csv / summary.csv are rewritten at most this often while runs finish [s].
+TABLE_FLUSH_S = 2.0
+#: Without a TTY, a progress line goes to stderr at most this often [s].
+PLAIN_PROGRESS_S = 10.0
+#: An interrupt swallowed by a callback is raised again after this delay [s].
+INTERRUPT_RETRY_S = 0.01
+#: Outcome columns repeated in the summary of a grid (and of a single run).
+MAIN_OUTCOMES = (
+    "status", "centrifugal", "regime", "t_centrifugal_s", "revolutions_to_centrifugal",
+    "free_flight", "phi_max_deg", "mean_phi_deg", "amplitude_deg", "oscillation_omega_rad_s",
+    "orbit_rate", "spin_rate",
+)
+
+
+@dataclass
+class SweepReport:
+    """What one ``execute`` did.
+
+    ``runs_total`` distinct runs of the sweep; ``runs_done`` computed by this call;
+    ``runs_skipped`` read back from existing run files (resume); ``runs_failed`` runs of the
+    sweep with status "failed" (computed now or read back); ``wall_time_s`` of the call.
+    """
+
+    outdir: Path
+    runs_total: int
+    runs_done: int
+    runs_skipped: int
+    runs_failed: int
+    wall_time_s: float
+
+
+@dataclass(frozen=True)
+class PlannedRun:
+    """One run of a sweep: its swept parameters (results.csv columns) and its resolved scene."""
+
+    params: dict[str, Any]
+    scene: ResolvedScene
+    run_id: str = field(init=False)  # computed once: hashing the scene costs ~0.15 ms
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "run_id", self.scene.run_id)
+
+
+def _centrifugal(outcome: dict[str, Any]) -> bool:
+    return outcome.get("status") == "ok" and bool(outcome.get("centrifugal"))
+
+
+def _fmt(value: float) -> str:
+    return format(float(value), ".12g")
+
+
+def _dotted_get(scene: Scene, dotted: str) -> Any:
+    node: Any = scene
+    for part in dotted.split("."):
+        node = getattr(node, part)
+    return node
+
+
+def _changed(scene: Scene, changes: dict[str, Any], what: str) -> Scene:
+    try:
+        return scene_with(scene, changes)
+    except ValueError as err:
+        raise ConfigError(f"{what}: {err}") from None
+
+
+# =========================================================================== searches
+class Search:
+    """A sweep as rounds of runs.  Subclasses fill in the plan and the summary.
+
+    ``next_round()`` returns the runs still needed (all earlier outcomes recorded with
+    ``record``); an empty list means the search is finished.  Nothing here runs or writes.
+    """
+
+    kind = "scene"
+    parameter_columns: tuple[str, ...] = ()
+    #: scene keys the sweep sets for every run, whatever the config says (recorded in sweep.yaml)
+    overrides: dict[str, Any] = {}
+
+    def next_round(self) -> list[PlannedRun]:
+        raise NotImplementedError
+
+    def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
+        raise NotImplementedError
+
+    def summary_rows(self) -> list[dict[str, Any]]:
+        raise NotImplementedError
+
+    def runs_estimate(self) -> int:
+        """Upper bound of the number of runs the search will have needed (shrinks as it goes)."""
+        raise NotImplementedError
+
+    def swept_values(self) -> dict[str, Any]:
+        """The expanded values of each swept quantity, for sweep.yaml."""
+        return {}
+
+    def describe(self) -> list[str]:
+        """Lines for ``drumsweep check``: what will be run."""
+        return [f"{self.kind}: at most {self.runs_estimate()} runs"]
+
+
+class SingleSceneSearch(Search):
+    """A config without a sweep block: its one scene."""
+
+    kind = "scene"
+
+    def __init__(self, scene: Scene):
+        self.run = PlannedRun({}, resolve(scene))
+        self.outcome: dict[str, Any] | None = None
+
+    def next_round(self) -> list[PlannedRun]:
+        return [] if self.outcome is not None else [self.run]
+
+    def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
+        self.outcome = outcome
+
+    def runs_estimate(self) -> int:
+        return 1
+
+    def summary_rows(self) -> list[dict[str, Any]]:
+        if self.outcome is None:
+            return []
+        return [{"run_id": self.run.run_id, **{k: self.outcome.get(k) for k in MAIN_OUTCOMES}}]
+
+    def describe(self) -> list[str]:
+        return [f"one scene, run id {self.run.run_id}"]
+
+
+class GridSearch(Search):
+    """``kind: grid``: every point of the cartesian product of the axes, in one round."""
+
+    kind = "grid"
+
+    def __init__(self, scene: Scene, sweep: GridSweep):
+        axes = sweep.axes()
+        self.parameter_columns = tuple(axes)
+        self.axes = axes
+        self.runs: list[PlannedRun] = []
+        for values in itertools.product(*axes.values()):
+            point = dict(zip(axes, values))
+            where = ", ".join(f"{key} = {value}" for key, value in point.items())
+            changed = _changed(scene, point, f"sweep point {where}")
+            # the validated value (a range's 3.0 for an integer key like seed becomes 3)
+            params = {key: _dotted_get(changed, key) for key in point}
+            self.runs.append(PlannedRun(params, resolve(changed)))
+        self.outcomes: dict[int, dict[str, Any]] = {}
+        self._index = {id(run): i for i, run in enumerate(self.runs)}
+
+    def next_round(self) -> list[PlannedRun]:
+        return [run for i, run in enumerate(self.runs) if i not in self.outcomes]
+
+    def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
+        self.outcomes[self._index[id(run)]] = outcome
+
+    def runs_estimate(self) -> int:
+        return len({run.run_id for run in self.runs})
+
+    def swept_values(self) -> dict[str, Any]:
+        return dict(self.axes)
+
+    def summary_rows(self) -> list[dict[str, Any]]:
+        rows = []
+        for i, run in enumerate(self.runs):
+            outcome = self.outcomes.get(i)
+            if outcome is not None:
+                rows.append({**run.params, "run_id": run.run_id, **{k: outcome.get(k) for k in MAIN_OUTCOMES}})
+        return rows
+
+    def describe(self) -> list[str]:
+        shape = " x ".join(f"{len(v)} {k}" for k, v in self.axes.items())
+        return [f"grid: {shape} = {len(self.runs)} points ({self.runs_estimate()} distinct runs)"]
+
+
+# --------------------------------------------------------------------------- critical Omega
+class OmegaCurve:
+    """The Omega_c search of one wall friction: coarse scan, then bisection of the lowest bracket.
+
+    Pure bookkeeping over outcomes (dicts with at least ``status``, ``centrifugal``); the
+    caller evaluates ``pending()`` and calls ``record`` for each, then ``advance()``.
+    """
+
+    def __init__(self, wall_friction: float, coarse: list[float], tolerance: float):
+        self.wall_friction = wall_friction
+        self.coarse = list(coarse)
+        self.tolerance = tolerance
+        self.outcomes: dict[float, dict[str, Any]] = {}
+        self.stage = "coarse"  # coarse -> bisect -> done
+        self.low: float | None = None  # highest Omega known not centrifugal below omega_high
+        self.high: float | None = None  # lowest Omega known centrifugal (bracket top)
+        self._mid: float | None = None
+
+    def pending(self) -> list[float]:
+        if self.stage == "coarse":
+            return [omega for omega in self.coarse if omega not in self.outcomes]
+        if self.stage == "bisect":
+            return [self._mid] if self._mid not in self.outcomes else []
+        return []
+
+    def record(self, omega: float, outcome: dict[str, Any]) -> None:
+        self.outcomes[omega] = outcome
+
+    def advance(self) -> None:
+        """Move on once the outcomes of the current stage are all in (idempotent otherwise)."""
+        if self.pending():
+            return
+        if self.stage == "coarse":
+            first = next((i for i, om in enumerate(self.coarse) if _centrifugal(self.outcomes[om])), None)
+            if first is None:  # regime I: nothing up to omega.max
+                self.low, self.high, self.stage = self.coarse[-1], None, "done"
+                return
+            if first == 0:  # already omega.min is centrifugal
+                self.low, self.high, self.stage = None, self.coarse[0], "done"
+                return
+            self.low, self.high = self.coarse[first - 1], self.coarse[first]
+            self.stage = "bisect"
+        elif self.stage == "bisect":
+            if _centrifugal(self.outcomes[self._mid]):
+                self.high = self._mid
+            else:
+                self.low = self._mid
+        if self.stage == "bisect":
+            if self.high - self.low <= self.tolerance * (1 + 1e-12):
+                self.stage, self._mid = "done", None
+            else:
+                self._mid = round(0.5 * (self.low + self.high), 12)
+
+    @property
+    def done(self) -> bool:
+        return self.stage == "done"
+
+    @property
+    def omega_c(self) -> float:
+        return self.high if self.done and self.high is not None else math.nan
+
+    def bisection_rounds_left(self) -> int:
+        if self.stage == "coarse":
+            spacing = (self.coarse[-1] - self.coarse[0]) / max(1, len(self.coarse) - 1)
+            return _halvings(spacing, self.tolerance)
+        if self.stage == "bisect":
+            return _halvings(self.high - self.low, self.tolerance) - (0 if self._mid not in self.outcomes else 1)
+        return 0
+
+    def runs_estimate(self) -> int:
+        coarse_left = len(self.pending()) if self.stage == "coarse" else 0
+        return len(self.outcomes) + coarse_left + self.bisection_rounds_left()
+
+    def regime(self) -> str:
+        if not self.done:
+            return ""
+        if self.high is None:
+            return "I"
+        return "III" if self.outcomes[self.high].get("regime") == "III" else "II"
+
+    def non_monotone(self) -> list[float]:
+        """Evaluated Omega above Omega_c whose runs were not centrifugal (sorted)."""
+        omega_c = self.omega_c
+        if math.isnan(omega_c):
+            return []
+        return sorted(om for om, out in self.outcomes.items() if om > omega_c and not _centrifugal(out))
+
+    def summary_row(self) -> dict[str, Any]:
+        at_c = self.outcomes.get(self.high) if self.done and self.high is not None else None
+        failed = sorted(om for om, out in self.outcomes.items() if out.get("status") != "ok")
+        notes = []
+        if self.done and self.high is not None and self.low is None:
+            notes.append("centrifugal already at omega.min")
+        if failed:
+            notes.append("failed runs (counted as not centrifugal) at Omega " + ";".join(_fmt(om) for om in failed))
+        if not self.done:
+            notes.append(f"incomplete ({self.stage})")
+        return {
+            "wall_friction": self.wall_friction,
+            "omega_c": self.omega_c,
+            "omega_low": self.low if self.low is not None and (self.done or self.stage == "bisect") else math.nan,
+            "omega_high": self.high if self.high is not None else math.nan,
+            "regime": self.regime(),
+            "non_monotone": ";".join(_fmt(om) for om in self.non_monotone()),
+            "t_centrifugal_s": at_c["t_centrifugal_s"] if at_c else math.nan,
+            "revolutions_to_centrifugal": at_c["revolutions_to_centrifugal"] if at_c else math.nan,
+            "runs": len(self.outcomes),
+            "complete": self.done,
+            "notes": "; ".join(notes),
+        }
+
+
+def _halvings(width: float, tolerance: float) -> int:
+    """Bisection steps that bring a bracket of ``width`` to at most ``tolerance``."""
+    if width <= tolerance * (1 + 1e-12):
+        return 0
+    return math.ceil(math.log2(width / tolerance) - 1e-12)
+
+
+class CriticalOmegaSearch(Search):
+    """``kind: critical_omega`` (see the module docstring)."""
+
+    kind = "critical_omega"
+    parameter_columns = ("wall_friction", "omega")
+    overrides = {"particles.count": 1, "particles.rotating": False}
+
+    def __init__(self, scene: Scene, sweep: CriticalOmegaSweep):
+        self.base = _changed(scene, self.overrides, "sweep (critical_omega one-particle scene)")
+        search = sweep.omega
+        self.coarse = [round(v, 12) for v in _linspace(search.min, search.max, search.coarse_points)]
+        self.wall_frictions = value_list(sweep.wall_friction)
+        if not self.wall_frictions:
+            raise ConfigError("sweep.wall_friction: give at least one value")
+        self.curves = {mu: OmegaCurve(mu, self.coarse, search.tolerance) for mu in dict.fromkeys(self.wall_frictions)}
+        self._runs: dict[tuple[float, float], PlannedRun] = {}
+
+    def _run(self, mu: float, omega: float) -> PlannedRun:
+        key = (mu, omega)
+        if key not in self._runs:
+            changes = {"contact.wall_friction": mu, "drum.omega": omega}
+            scene = _changed(self.base, changes, f"sweep.wall_friction = {mu}, omega = {omega}")
+            self._runs[key] = PlannedRun({"wall_friction": mu, "omega": omega}, resolve(scene))
+        return self._runs[key]
+
+    def next_round(self) -> list[PlannedRun]:
+        runs = []
+        for mu, curve in self.curves.items():
+            curve.advance()
+            runs.extend(self._run(mu, omega) for omega in curve.pending())
+        return runs
+
+    def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
+        self.curves[run.params["wall_friction"]].record(run.params["omega"], outcome)
+
+    def runs_estimate(self) -> int:
+        return sum(curve.runs_estimate() for curve in self.curves.values())
+
+    def swept_values(self) -> dict[str, Any]:
+        return {"wall_friction": list(self.curves), "omega_coarse": self.coarse}
+
+    def summary_rows(self) -> list[dict[str, Any]]:
+        return [curve.summary_row() for curve in self.curves.values()]
+
+    def describe(self) -> list[str]:
+        curve = next(iter(self.curves.values()))
+        return [
+            f"critical_omega: {len(self.curves)} wall_friction values x ({len(self.coarse)} coarse Omega in "
+            f"[{self.coarse[0]:g}, {self.coarse[-1]:g}] rad/s + up to {curve.bisection_rounds_left()} bisection "
+            f"steps to {curve.tolerance:g} rad/s) = at most {self.runs_estimate()} runs",
+            "one non-rotating particle per run (particles.count = 1, particles.rotating = false)",
+        ]
+
+
+def _linspace(start: float, stop: float, num: int) -> list[float]:
+    if num == 1:
+        return [start]
+    step = (stop - start) / (num - 1)
+    return [start + i * step for i in range(num - 1)] + [stop]
+
+
+# --------------------------------------------------------------------------- critical N
+class CountCurve:
+    """The N_c search of one (mu, mu_w): N = count.max first, then bisection over N.
+
+    Bookkeeping only, like :class:`OmegaCurve`; outcomes are keyed by (N, seed).
+    """
+
+    def __init__(self, friction: float, wall_friction: float, n_min: int, n_max: int,
+                 seeds: list[int], success_fraction: float):
+        self.friction, self.wall_friction = friction, wall_friction
+        self.n_min, self.n_max = n_min, n_max
+        self.seeds = list(seeds)
+        self.success_fraction = success_fraction
+        self.outcomes: dict[tuple[int, int], dict[str, Any]] = {}
+        self.stage = "max"  # max -> bisect -> done
+        self.low = n_min - 1  # largest N known to fail (n_min - 1: nothing below is searched)
+        self.high: int | None = None  # smallest N known to succeed
+        self._n = n_max
+
+    def pending(self) -> list[tuple[int, int]]:
+        if self.stage == "done":
+            return []
+        return [(self._n, seed) for seed in self.seeds if (self._n, seed) not in self.outcomes]
+
+    def record(self, count: int, seed: int, outcome: dict[str, Any]) -> None:
+        self.outcomes[(count, seed)] = outcome
+
+    def fraction(self, count: int) -> float:
+        runs = [self.outcomes[(count, s)] for s in self.seeds if (count, s) in self.outcomes]
+        return sum(_centrifugal(o) for o in runs) / len(runs) if runs else math.nan
+
+    def advance(self) -> None:
+        if self.stage == "done" or self.pending():
+            return
+        success = self.fraction(self._n) >= self.success_fraction
+        if self.stage == "max" and not success:
+            self.stage = "done"
+            return
+        if success:
+            self.high = self._n
+        else:
+            self.low = self._n
+        self.stage = "bisect"
+        if self.high - self.low <= 1:
+            self.stage = "done"
+        else:
+            self._n = (self.low + self.high) // 2
+
+    @property
+    def done(self) -> bool:
+        return self.stage == "done"
+
+    @property
+    def n_c(self) -> int | None:
+        return self.high if self.done else None
+
+    def evaluated(self) -> list[int]:
+        return sorted({n for n, _ in self.outcomes})
+
+    def runs_estimate(self) -> int:
+        if self.done:
+            return len(self.outcomes)
+        high = self.high if self.high is not None else self.n_max
+        rounds = _halvings(high - self.low, 1)
+        return len(self.outcomes) + len(self.pending()) + len(self.seeds) * max(0, rounds - (1 if self.stage == "bisect" else 0))
+
+    def summary_row(self, drum_diameter: float, particle_diameter: float) -> dict[str, Any]:
+        n_c = self.n_c
+        at_c = [self.outcomes[(n_c, s)] for s in self.seeds if (n_c, s) in self.outcomes] if n_c else []
+        orbit = [o["orbit_rate"] for o in at_c if _centrifugal(o) and not math.isnan(o.get("orbit_rate", math.nan))]
+        failed = sum(o.get("status") != "ok" for o in self.outcomes.values())
+        notes = []
+        if self.done and n_c is None:
+            notes.append(f"not centrifugal at count.max = {self.n_max}")
+        if failed:
+            notes.append(f"{failed} failed runs (counted as not centrifugal)")
+        if not self.done:
+            notes.append(f"incomplete ({self.stage})")
+        return {
+            "friction": self.friction,
+            "wall_friction": self.wall_friction,
+            "n_c": n_c if n_c is not None else pd.NA,
+            "n_c_analytic": analytic.critical_count(self.wall_friction, drum_diameter, particle_diameter),
+            "n_c_bound": analytic.critical_count_bound(self.wall_friction, drum_diameter, particle_diameter),
+            "fractions": ";".join(f"{n}:{self.fraction(n):.4g}" for n in self.evaluated()),
+            "orbit_rate_at_n_c": sum(orbit) / len(orbit) if orbit else math.nan,
+            "runs": len(self.outcomes),
+            "complete": self.done,
+            "notes": "; ".join(notes),
+        }
+
+
+class CriticalNSearch(Search):
+    """``kind: critical_n`` (see the module docstring)."""
+
+    kind = "critical_n"
+    parameter_columns = ("friction", "wall_friction", "count", "seed")
+
+    def __init__(self, scene: Scene, sweep: CriticalNSweep):
+        self.base = scene
+        self.drum_diameter, self.particle_diameter = scene.drum.diameter, scene.particles.diameter
+        capacity = analytic.ring_capacity(self.drum_diameter, self.particle_diameter)
+        n_max = sweep.count.max if sweep.count.max is not None else capacity
+        n_min = sweep.count.min
+        if n_min > n_max:
+            raise ConfigError(f"sweep.count: min ({n_min}) is above max ({n_max}"
+                              + (", the ring capacity of the drum)" if sweep.count.max is None else ")"))
+        self.n_min, self.n_max = n_min, n_max
+        self.frictions = list(dict.fromkeys(value_list(sweep.friction)))
+        self.wall_frictions = list(dict.fromkeys(value_list(sweep.wall_friction)))
+        if not self.frictions or not self.wall_frictions:
+            raise ConfigError("sweep.friction and sweep.wall_friction need at least one value each")
+        self.seeds = list(dict.fromkeys(sweep.seeds))
+        self.curves = {
+            (mu, mu_w): CountCurve(mu, mu_w, n_min, n_max, self.seeds, sweep.success_fraction)
+            for mu in self.frictions for mu_w in self.wall_frictions
+        }
+        self._runs: dict[tuple, PlannedRun] = {}
+        # validate both ends of the count range now, before anything is written
+        for mu, mu_w in self.curves:
+            self._run(mu, mu_w, n_min, self.seeds[0])
+
+    def _run(self, mu: float, mu_w: float, count: int, seed: int) -> PlannedRun:
+        key = (mu, mu_w, count, seed)
+        if key not in self._runs:
+            changes = {"contact.friction": mu, "contact.wall_friction": mu_w, "particles.count": count, "seed": seed}
+            where = f"sweep point friction = {mu}, wall_friction = {mu_w}, count = {count}, seed = {seed}"
+            params = {"friction": mu, "wall_friction": mu_w, "count": count, "seed": seed}
+            self._runs[key] = PlannedRun(params, resolve(_changed(self.base, changes, where)))
+        return self._runs[key]
+
+    def next_round(self) -> list[PlannedRun]:
+        runs = []
+        for (mu, mu_w), curve in self.curves.items():
+            curve.advance()
+            runs.extend(self._run(mu, mu_w, n, seed) for n, seed in curve.pending())
+        return runs
+
+    def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
+        p = run.params
+        self.curves[(p["friction"], p["wall_friction"])].record(p["count"], p["seed"], outcome)
+
+    def runs_estimate(self) -> int:
+        return sum(curve.runs_estimate() for curve in self.curves.values())
+
+    def swept_values(self) -> dict[str, Any]:
+        return {"friction": self.frictions, "wall_friction": self.wall_frictions,
+                "count": {"min": self.n_min, "max": self.n_max}, "seeds": self.seeds}
+
+    def summary_rows(self) -> list[dict[str, Any]]:
+        return [curve.summary_row(self.drum_diameter, self.particle_diameter) for curve in self.curves.values()]
+
+    def describe(self) -> list[str]:
+        return [
+            f"critical_n: {len(self.frictions)} friction x {len(self.wall_frictions)} wall_friction curves, "
+            f"N in [{self.n_min}, {self.n_max}] by bisection, {len(self.seeds)} seeds per N "
+            f"= at most {self.runs_estimate()} runs",
+        ]
+
+
+def plan(config: Config) -> Search:
+    """The search of a config; resolves its first round, so bad input raises here.
+
+    Raises ``ConfigError`` (a swept value the scene schema refuses) or ``SceneError`` (a
+    scene that cannot run, e.g. a dt above a stability limit).
+    """
+    sweep = config.sweep
+    if sweep is None:
+        search: Search = SingleSceneSearch(config.scene)
+    elif isinstance(sweep, GridSweep):
+        search = GridSearch(config.scene, sweep)
+    elif isinstance(sweep, CriticalOmegaSweep):
+        search = CriticalOmegaSearch(config.scene, sweep)
+    elif isinstance(sweep, CriticalNSweep):
+        search = CriticalNSearch(config.scene, sweep)
+    else:  # pragma: no cover - the schema has no other kinds
+        raise ConfigError(f"sweep.kind: unknown kind {sweep!r}")
+    search.next_round()  # resolve (and so validate) the first round
+    return search
+
+
+def trajectory_stride(config: Config) -> int | None:
+    """Stored trajectory stride in samples; None when ``output.trajectory`` is false.
+
+    ``output.trajectory_interval`` null means every sample for a single scene and
+    ``SWEEP_TRAJECTORY_INTERVAL`` (0.05 s) in sweeps; the stride is that interval over
+    ``scene.time.sample_interval``, rounded.
+    """
+    if not config.output.trajectory:
+        return None
+    interval = config.output.trajectory_interval
+    sample = config.scene.time.sample_interval
+    if interval is None:
+        if config.sweep is None:
+            return 1
+        interval = SWEEP_TRAJECTORY_INTERVAL
+    if interval < sample * (1 - 1e-9):
+        raise ConfigError(
+            f"output.trajectory_interval: {interval:g} s is shorter than scene.time.sample_interval ({sample:g} s)"
+        )
+    return max(1, round(interval / sample))
+
+
+def sweep_record(config: Config, search: Search, stride: int | None) -> dict[str, Any]:
+    """The content of sweep.yaml: the resolved config and how the sweep was run."""
+    first = search.next_round() or []
+    example = first[0] if first else None
+    return {
+        "drumsweep_version": store.package_version(),
+        "model_version": MODEL_VERSION,
+        "kind": search.kind,
+        "config": config.model_dump(),
+        "scene_overrides": dict(search.overrides),
+        "swept": search.swept_values(),
+        "parameter_columns": list(search.parameter_columns),
+        "trajectory_stride": stride,
+        "trajectory_interval_s": None if stride is None else stride * config.scene.time.sample_interval,
+        "resolved_scene_at": dict(example.params) if example else {},
+        "resolved_scene": example.scene.to_dict() if example else None,
+    }
+
+
+# =========================================================================== execution
+class _Tables:
+    """results.csv and summary.csv of a running sweep, rewritten atomically now and then."""
+
+    def __init__(self, folder: store.OutputFolder, search: Search):
+        self.folder, self.search = folder, search
+        self.rows: dict[tuple, dict[str, Any]] = {}
+        self.dirty = False
+        self.last = -math.inf
+
+    def add(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
+        key = (_sort_key(run.params.get(c) for c in self.search.parameter_columns), run.run_id)
+        self.rows[key] = {"run_id": run.run_id, **run.params, **outcome}
+        self.dirty = True
+
+    def flush(self, force: bool = False) -> None:
+        now = time.monotonic()
+        if not self.dirty or (not force and now - self.last < TABLE_FLUSH_S):
+            return
+        rows = [self.rows[key] for key in sorted(self.rows)]
+        store.write_results(self.folder, rows, list(self.search.parameter_columns))
+        store.write_summary(self.folder, self.search.summary_rows())
+        self.dirty, self.last = False, time.monotonic()
+
+
+def _sort_key(values) -> tuple:
+    """A total order over mixed parameter values (None < numbers < text)."""
+    key = []
+    for value in values:
+        if value is None:
+            key.append((0, 0))
+        elif isinstance(value, (int, float)):
+            key.append((1, float(value)))
+        else:
+            key.append((2, str(value)))
+    return tuple(key)
+
+
+class _Progress:
+    """tqdm bar on a TTY; otherwise a plain stderr line at most every ``PLAIN_PROGRESS_S``."""
+
+    def __init__(self, total: int, enabled: bool | None):
+        tty = sys.stderr.isatty()
+        self.mode = "off" if enabled is False else ("bar" if enabled or tty else "plain")
+        self.total, self.done, self.computed = total, 0, 0
+        self.began = time.monotonic()
+        self.last_line = self.began
+        self.bar = None
+        if self.mode == "bar":
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="run", desc="drumsweep", file=sys.stderr, dynamic_ncols=True,
+                            smoothing=0.05)
+
+    def set_total(self, total: int) -> None:
+        self.total = max(total, self.done)
+        if self.bar is not None and self.bar.total != self.total:
+            self.bar.total = self.total
+            self.bar.refresh()
+
+    def update(self, n: int = 1, computed: bool = True) -> None:
+        if n <= 0:
+            return
+        self.done += n
+        self.computed += n if computed else 0
+        if self.bar is not None:
+            self.bar.update(n)
+        elif self.mode == "plain" and time.monotonic() - self.last_line >= PLAIN_PROGRESS_S:
+            self._line()
+
+    def _line(self, final: bool = False) -> None:
+        now = time.monotonic()
+        elapsed = max(now - self.began, 1e-9)
+        rate = self.computed / elapsed
+        left = max(self.total - self.done, 0)
+        if final:
+            tail = f"done in {elapsed:.1f} s"
+        else:
+            tail = f"ETA {left / rate:.0f} s" if rate > 0 else "ETA ?"
+        print(f"drumsweep: {self.done}/{self.total} runs, {rate:.1f} runs/s, {tail}", file=sys.stderr, flush=True)
+        self.last_line = now
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        elif self.mode == "plain":
+            self._line(final=True)
+
+
+@contextlib.contextmanager
+def _sigterm_as_keyboard_interrupt():
+    """In the main thread, make SIGTERM raise KeyboardInterrupt, so it shuts down like Ctrl-C.
+
+    A KeyboardInterrupt raised while Python runs a weakref callback or ``__del__`` is printed
+    and swallowed ("Exception ignored in ...").  Such a lost interrupt (from SIGTERM or
+    Ctrl-C) reaches ``sys.unraisablehook``; it is then raised again from a one-shot SIGALRM
+    a moment later, so an interrupt is never lost.  Everything is restored on exit.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def raise_interrupt(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    previous_hook = sys.unraisablehook
+
+    def unraisable(info):
+        if isinstance(info.exc_value, KeyboardInterrupt):
+            signal.setitimer(signal.ITIMER_REAL, INTERRUPT_RETRY_S)
+            return
+        previous_hook(info)
+
+    previous_term = signal.signal(signal.SIGTERM, raise_interrupt)
+    previous_alarm = signal.signal(signal.SIGALRM, raise_interrupt)
+    sys.unraisablehook = unraisable
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        sys.unraisablehook = previous_hook
+        signal.signal(signal.SIGALRM, previous_alarm)
+        signal.signal(signal.SIGTERM, previous_term)
+
+
+def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None = None,
+            progress: bool | None = None, resume: bool = True) -> SweepReport:
+    """Run ``config`` (its sweep, or its one scene) into the output folder ``outdir``.
+
+    Writes sweep.yaml (:func:`sweep_record`), results.csv (one row per run: run_id, the swept
+    parameters, every ``OUTCOME_COLUMNS`` key; rows sorted by the parameters, then run_id),
+    summary.csv (one row per mu_w, per (mu, mu_w), per grid point, or the one run) and
+    runs/<run_id>.h5.  ``jobs`` local worker processes (1: in this process) or the Dask
+    scheduler at ``scheduler``; ``progress`` None = bar on a TTY, plain lines otherwise;
+    ``resume`` False recomputes runs whose files exist (and replaces the files).
+
+    Raises ``ConfigError``/``SceneError`` before anything is written (bad input, including an
+    unreachable scheduler: ``executor.SchedulerUnavailable``), ``store.FolderLocked`` if
+    another process holds the folder.  On KeyboardInterrupt or SIGTERM the pool is stopped,
+    the tables are rewritten for what is done and the KeyboardInterrupt propagates with the
+    partial report as its ``sweep_report`` attribute.
+    """
+    began = time.perf_counter()
+    outdir = Path(outdir)
+    if jobs < 1:
+        raise ConfigError(f"-j/--jobs: must be at least 1, got {jobs}")
+    folder = store.OutputFolder(outdir)
+    counters = {"done": 0, "skipped": 0, "failed": 0}
+    outcomes: dict[str, dict[str, Any]] = {}  # run_id -> outcome of every run seen
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(_sigterm_as_keyboard_interrupt())
+        # Order: compile (or load) the kernels in the parent first, so numba's on-disk cache is
+        # filled once; then start the workers, which load it while the parent plans.  Nothing
+        # is written before planning has validated every run of the first round.
+        engine.warm_up()
+        executor = open_executor(jobs, scheduler)  # an unreachable scheduler raises here
+        stack.callback(executor.close)
+        if config.sweep is not None:  # one scene runs in the parent: no pool needed
+            executor.start()
+        search = plan(config)
+        stride = trajectory_stride(config)
+        record = sweep_record(config, search, stride)
+
+        stack.enter_context(folder.lock())
+        folder.ensure()
+        finished = folder.finished_run_ids() if resume else set()
+        store.write_yaml(folder.sweep_yaml, record)
+        tables = _Tables(folder, search)
+        bar = _Progress(search.runs_estimate(), progress)
+        try:
+            _run_rounds(search, executor, folder, finished, stride, tables, bar, counters, outcomes)
+        except BaseException as exc:
+            with contextlib.suppress(Exception):
+                tables.flush(force=True)
+            bar.close()
+            if isinstance(exc, KeyboardInterrupt):
+                exc.sweep_report = _report(outdir, outcomes, counters, began)
+            raise
+        tables.flush(force=True)
+        bar.close()
+    return _report(outdir, outcomes, counters, began)
+
+
+def _report(outdir: Path, outcomes: dict, counters: dict, began: float) -> SweepReport:
+    return SweepReport(
+        outdir=outdir, runs_total=len(outcomes), runs_done=counters["done"], runs_skipped=counters["skipped"],
+        runs_failed=sum(o.get("status") != "ok" for o in outcomes.values()),
+        wall_time_s=time.perf_counter() - began,
+    )
+
+
+def _run_rounds(search: Search, executor, folder: store.OutputFolder, finished: set[str], stride: int | None,
+                tables: _Tables, bar: _Progress, counters: dict, outcomes: dict) -> None:
+    """Plan, skip what is on disk, compute the rest, write each run as it arrives; repeat."""
+    reported_exception = False
+    while True:
+        planned = search.next_round()
+        if not planned:
+            return
+        waiting: dict[str, list[PlannedRun]] = {}
+        to_run: list[ResolvedScene] = []
+        resumed = 0
+        for run in planned:
+            rid = run.run_id
+            if rid not in outcomes and rid in finished and rid not in waiting:
+                try:
+                    row = store.read_outcome(folder.run_path(rid))
+                except store.StoreError:
+                    finished.discard(rid)  # unreadable after all: compute it again
+                else:
+                    row.pop("run_id", None)
+                    outcomes[rid] = row
+                    counters["skipped"] += 1
+                    resumed += 1
+            if rid in outcomes:
+                search.record(run, outcomes[rid])
+                tables.add(run, outcomes[rid])
+            else:
+                if rid not in waiting:
+                    to_run.append(run.scene)
+                waiting.setdefault(rid, []).append(run)
+        bar.set_total(search.runs_estimate())
+        bar.update(resumed, computed=False)
+
+        tasks = make_tasks(to_run, executor.workers)
+        with contextlib.closing(executor.results(tasks, stride)) as results:
+            for batch in results:
+                for result in batch:
+                    exception = result.extra.get(EXCEPTION_KEY)
+                    if exception is None:
+                        store.write_run(folder, result, trajectory_stride=1)
+                    elif not reported_exception:
+                        reported_exception = True
+                        print(f"drumsweep: run {result.run_id} raised (not stored, a rerun retries it):\n"
+                              f"{exception}", file=sys.stderr)
+                    result.trajectory = None  # written: drop the arrays
+                    outcome = result.outcome
+                    outcomes[result.run_id] = outcome
+                    counters["done"] += 1
+                    counters["failed"] += outcome.get("status") != "ok"
+                    for run in waiting.pop(result.run_id, ()):
+                        search.record(run, outcome)
+                        tables.add(run, outcome)
+                    bar.update(1)
+                del batch
+                tables.flush()
+        if waiting:  # an executor that lost results would otherwise loop forever
+            raise RuntimeError(f"{len(waiting)} runs of this round came back from no worker")
+
+
+# =========================================================================== python -m
+def main(argv: list[str] | None = None) -> int:
+    """``python -m drumsweep.sweep CONFIG OUTDIR [-j N] [--scheduler ADDR] [--no-resume]``.
+
+    A thin runner for scripts and tests; ``drumsweep run`` is the user-facing command.
+    """
+    import argparse
+
+    from .scene import SceneError
+
+    parser = argparse.ArgumentParser(prog="python -m drumsweep.sweep", description=main.__doc__.splitlines()[0])
+    parser.add_argument("config")
+    parser.add_argument("outdir")
+    parser.add_argument("-j", "--jobs", type=int, default=2)
+    parser.add_argument("--scheduler", default=None)
+    parser.add_argument("--no-resume", action="store_true")
+    parser.add_argument("--no-progress", action="store_true")
+    args = parser.parse_args(argv)
+    from .config import load_config
+
+    try:
+        report = execute(load_config(args.config), Path(args.outdir), jobs=args.jobs, scheduler=args.scheduler,
+                         progress=False if args.no_progress else None, resume=not args.no_resume)
+    except (ConfigError, SceneError) as err:
+        print(f"drumsweep: {err}", file=sys.stderr)
+        return 2
+    except store.FolderLocked as err:
+        print(f"drumsweep: {err}", file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("drumsweep: interrupted; finished runs are on disk, rerun to resume", file=sys.stderr)
+        return 130
+    print(" ".join(f"{k}={v}" for k, v in asdict(report).items()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,208 @@
+"""Benchmark of the sweep machinery (prints numbers, asserts nothing).
+
+    python scripts/bench_sweep.py [--jobs 2] [--repeat 1] [--keep DIR] [--skip-critical-omega]
+
+1. configs/critical_omega.yaml (41 mu_w in [0.6, 1.0], Omega <= 80 rad/s, tolerance
+   0.25 rad/s, time.end 10 s) with -j JOBS: wall time, runs, runs/s, disk size of the output
+   folder, peak RSS of the parent and of the largest worker.  Target: < 60 s.
+2. A grid of 200 short single-particle runs (10 mu_w x 20 Omega, the same physics as 1) with
+   -j 1 and -j JOBS: runs/s and parallel efficiency = rate(JOBS) / (JOBS x rate(1)).
+   Target: >= 80 %.  The same grid with early stop off (every run integrates the full 10 s)
+   and 200 runs of 10 rotating particles show how the efficiency depends on the work per run.
+3. The parent's own cost per run (resolve a scene, write one run file), which bounds how
+   many runs per second any number of workers can deliver.
+
+Every sweep runs as ``python -m drumsweep.sweep`` in a fresh folder and is sampled with
+psutil every 20 ms (parent = that process, worker = any of its child processes).  The wall
+time is the sweep's own (``SweepReport.wall_time_s``: planning, warm-up, pool start-up,
+runs, writes), without the interpreter start-up.  Run it on a quiet machine (see the load
+printed first).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import psutil
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+CRITICAL_OMEGA = REPO / "configs" / "critical_omega.yaml"
+
+GRID = {
+    "name": "bench-grid-200",
+    "scene": {"time": {"end": 10.0}},
+    "sweep": {"kind": "grid",
+              "contact.wall_friction": {"start": 0.55, "stop": 1.0, "num": 10},
+              "drum.omega": {"start": 5.0, "stop": 80.0, "num": 20}},
+}
+
+
+def folder_size(path: Path) -> int:
+    return sum(p.stat().st_size for p in path.rglob("*") if p.is_file())
+
+
+def run_sweep(config: Path, outdir: Path, jobs: int, repeat: int = 1) -> dict:
+    """Run one sweep ``repeat`` times in fresh folders; the fastest, with the peak memory of all."""
+    best = None
+    for _ in range(max(1, repeat)):
+        shutil.rmtree(outdir, ignore_errors=True)
+        m = _run_sweep_once(config, outdir, jobs)
+        if best is not None:
+            m["peak_parent_mb"] = max(m["peak_parent_mb"], best["peak_parent_mb"])
+            m["peak_worker_mb"] = max(m["peak_worker_mb"], best["peak_worker_mb"])
+        if best is None or m["wall_s"] < best["wall_s"]:
+            best = m
+        else:
+            best.update(peak_parent_mb=m["peak_parent_mb"], peak_worker_mb=m["peak_worker_mb"])
+    return best
+
+
+def _run_sweep_once(config: Path, outdir: Path, jobs: int) -> dict:
+    """Run one sweep in a subprocess; its report plus sampled peak memory."""
+    cmd = [sys.executable, "-m", "drumsweep.sweep", str(config), str(outdir), "-j", str(jobs), "--no-progress"]
+    proc = psutil.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO)
+    peak_parent = peak_worker = 0
+    workers_seen = set()
+    while proc.poll() is None:
+        try:
+            peak_parent = max(peak_parent, proc.memory_info().rss)
+            for child in proc.children(recursive=True):
+                try:
+                    peak_worker = max(peak_worker, child.memory_info().rss)
+                    workers_seen.add(child.pid)
+                except psutil.Error:
+                    pass
+        except psutil.Error:
+            pass
+        time.sleep(0.02)
+    out, err = proc.communicate()
+    if proc.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}):\n{err.decode()}")
+    report = dict(item.split("=", 1) for item in out.decode().split())
+    return {
+        "wall_s": float(report["wall_time_s"]),
+        "runs": int(report["runs_total"]),
+        "failed": int(report["runs_failed"]),
+        "peak_parent_mb": peak_parent / 2**20,
+        "peak_worker_mb": peak_worker / 2**20,
+        "processes": len(workers_seen),
+        "disk_mb": folder_size(outdir) / 2**20,
+    }
+
+
+def parent_cost_per_run(samples: int = 60) -> dict:
+    """Time the parent's serial work per run: resolve one scene, write one run file."""
+    from drumsweep import store
+    from drumsweep.config import parse_config, scene_with
+    from drumsweep.engine import run_scene, warm_up
+    from drumsweep.executor import decimate
+    from drumsweep.scene import resolve
+
+    warm_up()
+    base = parse_config({}).scene
+    scenes = [scene_with(base, {"contact.wall_friction": 0.9, "drum.omega": 10.0 + 0.1 * i}) for i in range(samples)]
+    began = time.perf_counter()
+    resolved = [resolve(s) for s in scenes]
+    resolve_ms = (time.perf_counter() - began) / samples * 1e3
+    result = run_scene(resolved[0])
+    result.trajectory = decimate(result.trajectory, 50)
+    compute_ms = result.outcome["wall_time_s"] * 1e3
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = store.OutputFolder(tmp)
+        folder.ensure()
+        began = time.perf_counter()
+        for i in range(samples):
+            result.run_id = f"bench{i:04d}"
+            store.write_run(folder, result, trajectory_stride=1)
+        write_ms = (time.perf_counter() - began) / samples * 1e3
+    return {"resolve_ms": resolve_ms, "write_run_ms": write_ms, "compute_ms_one_run": compute_ms}
+
+
+def mean_worker_time_ms(outdir: Path) -> float:
+    import pandas as pd
+
+    return float(pd.read_csv(outdir / "results.csv")["wall_time_s"].mean() * 1e3)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--keep", type=Path, default=None, help="keep the output folders here")
+    parser.add_argument("--skip-critical-omega", action="store_true")
+    parser.add_argument("--repeat", type=int, default=1, help="run each sweep this often, keep the fastest")
+    args = parser.parse_args()
+    jobs = args.jobs
+
+    load = os.getloadavg()
+    print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    root = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="drumsweep-bench-"))
+    root.mkdir(parents=True, exist_ok=True)
+
+    if not args.skip_critical_omega:
+        out = root / "critical_omega"
+        shutil.rmtree(out, ignore_errors=True)
+        m = run_sweep(CRITICAL_OMEGA, out, jobs, args.repeat)
+        print(f"\n1. configs/critical_omega.yaml, -j {jobs}")
+        print(f"   wall time        {m['wall_s']:.1f} s   (target < 60 s: {'met' if m['wall_s'] < 60 else 'NOT met'})")
+        print(f"   runs             {m['runs']} ({m['failed']} failed), {m['runs'] / m['wall_s']:.1f} runs/s")
+        print(f"   disk             {m['disk_mb']:.1f} MB ({m['disk_mb'] * 1024 / m['runs']:.0f} kB per run)")
+        print(f"   peak RSS         parent {m['peak_parent_mb']:.0f} MB, largest worker {m['peak_worker_mb']:.0f} MB "
+              f"(budgets 1000 / 500 MB)")
+        print(f"   mean run compute {mean_worker_time_ms(out):.1f} ms (in the worker)")
+
+    grid_path = root / "grid200.yaml"
+    flat_path = root / "grid200_no_early_stop.yaml"
+    grid_path.write_text(yaml.safe_dump(GRID, sort_keys=False))
+    flat = {**GRID, "name": "bench-grid-200-full-length",
+            "scene": {"time": {"end": 10.0}, "outcome": {"early_stop": False}}}
+    flat_path.write_text(yaml.safe_dump(flat, sort_keys=False))
+    ring_path = root / "grid200_ring.yaml"
+    ring = {"name": "bench-grid-200-rings",
+            "scene": {"drum": {"omega": 50.0}, "particles": {"count": 10, "rotating": True},
+                      "time": {"end": 2.0, "settle_time": 0.2}, "outcome": {"early_stop": False}},
+            "sweep": {"kind": "grid", "seed": {"start": 1, "stop": 200, "num": 200}}}
+    ring_path.write_text(yaml.safe_dump(ring, sort_keys=False))
+    variants = (
+        ("single particle, early stop on (as in 1.)", grid_path),
+        ("single particle, early stop off (full 10 s per run)", flat_path),
+        ("10 rotating particles, 2 s, early stop off (for contrast: compute-bound)", ring_path),
+    )
+    for label, path in variants:
+        rates, mems = {}, {}
+        for j in (1, jobs):
+            out = root / f"{path.stem}_j{j}"
+            shutil.rmtree(out, ignore_errors=True)
+            m = run_sweep(path, out, j, args.repeat)
+            rates[j] = m["runs"] / m["wall_s"]
+            mems[j] = (m, mean_worker_time_ms(out))
+        efficiency = rates[jobs] / (jobs * rates[1])
+        print(f"\n2. grid of {mems[1][0]['runs']} runs: {label}")
+        for j in (1, jobs):
+            m, compute = mems[j]
+            print(f"   -j {j}: {m['wall_s']:6.2f} s, {rates[j]:6.1f} runs/s, mean run compute {compute:.1f} ms, "
+                  f"peak RSS parent {m['peak_parent_mb']:.0f} MB / worker {m['peak_worker_mb']:.0f} MB, "
+                  f"disk {m['disk_mb']:.1f} MB")
+        print(f"   parallel efficiency {efficiency:.0%} (target >= 80 %: {'met' if efficiency >= 0.8 else 'NOT met'})")
+
+    cost = parent_cost_per_run()
+    serial = cost["resolve_ms"] + cost["write_run_ms"]
+    print("\n3. parent's serial work per run (bounds runs/s whatever the number of workers)")
+    print(f"   resolve a scene  {cost['resolve_ms']:.1f} ms")
+    print(f"   write a run file {cost['write_run_ms']:.1f} ms (H5MD, trajectory every 0.05 s)")
+    print(f"   -> at most {1e3 / serial:.0f} runs/s from one parent; one run's compute "
+          f"(mu_w 0.9, Omega 10) {cost['compute_ms_one_run']:.1f} ms")
+    if not args.keep:
+        shutil.rmtree(root, ignore_errors=True)
+    else:
+        print(f"\noutput folders kept in {root}")
+
+
+if __name__ == "__main__":
+    main()
