@@ -19,8 +19,29 @@ Time loop (``integrate``), per step, in this order:
        (unwrap phi, wall gap, free flight, stability guard, centrifugal window,
        periodic-oscillation detector) and stop if the outcome is decided.
 
+Forces, in layers: ``normal_force`` / ``tangential_force`` (the laws), ``wall_contact`` /
+``pair_contact`` (one contact), ``wall_forces`` / ``pair_forces`` (all particles / listed pairs,
+on arrays), ``many_forces`` (both; used by ``integrate`` for the start and, inlined, by
+``advance_many`` every step).  ``advance_one`` calls ``wall_contact`` directly.
+
 Parameters travel in two small arrays whose slots are the ``P_*`` (float) and ``I_*``
 (integer) constants below; ``engine.kernel_parameters`` fills them.
+
+Performance (numba):
+    - The force loops, and the kernels that inline them, use ``error_model="numpy"``: a float
+      division by zero (coincident particle centres) gives inf/nan and the stability guard
+      fails the run, instead of raising ZeroDivisionError.  This is for speed.  Inlining a
+      function that takes arrays binds them to new variables: an NRT_incref/NRT_decref pair
+      per array per call, i.e. per step.  llvmlite's reference-count pruner deletes such a
+      pair only if the decref post-dominates the incref, or if every other path is a raise
+      exit within 15 basic blocks; the ZeroDivisionError exit that the default error model
+      adds at every ``/`` defeats both, and 18 atomic refcount calls (~70 ns) stayed in every
+      step.  So keep the inlined force code free of other ways to raise (integer ``//`` and
+      ``%``, ``raise``, calls to jitted functions that are not inlined).  Check: with an empty
+      NUMBA_CACHE_DIR, ``advance_many.inspect_asm(sig)`` calls NRT_incref/NRT_decref only on
+      entry and exit.
+    - Pair indices are read as unsigned, so indexing the six per-particle arrays skips numba's
+      negative-index wrap-around.
 """
 from __future__ import annotations
 
@@ -185,22 +206,22 @@ def build_neighbours(pos, reach, pairs):
     return count
 
 
-@njit(cache=True)
-def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
-                wall_speed, gravity_force):
-    """Gravity, wall and pair forces on every particle; returns the largest overlap [m].
+@njit(cache=True, inline="always", error_model="numpy")
+def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp, wall_speed, gravity_force):
+    """Gravity and the wall force on every particle; returns the largest wall overlap [m].
 
-    Pairs come from the neighbour list: every pair that can touch before the next rebuild.
+    Overwrites force, torque, wall_normal and contacts (1 if touching the wall, else 0).
     """
     radius = params[P_RADIUS]
     drum_radius = params[P_DRUM_RADIUS]
     stiffness = params[P_STIFFNESS]
+    damping = params[P_DAMPING_WALL]
     shear = params[P_TANGENTIAL_DAMPING]
+    friction = params[P_WALL_FRICTION]
     largest = 0.0
     for i in range(pos.shape[0]):
-        fx, fy, tq, f_n, overlap = wall_contact(
-            pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin[i], radius, drum_radius, stiffness,
-            params[P_DAMPING_WALL], shear, params[P_WALL_FRICTION], clamp, wall_speed)
+        fx, fy, tq, f_n, overlap = wall_contact(pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin[i], radius,
+                                                drum_radius, stiffness, damping, shear, friction, clamp, wall_speed)
         force[i, 0] = fx
         force[i, 1] = fy - gravity_force
         torque[i] = tq
@@ -208,12 +229,24 @@ def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_p
         contacts[i] = 1 if overlap > 0.0 else 0
         if overlap > largest:
             largest = overlap
-    reach_sq = 4.0 * radius * radius
+    return largest
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp):
+    """Add the forces of the touching pairs among the first ``n_pairs`` rows of ``pairs`` to
+    force, torque and contacts (+1 per touching pair); returns the largest pair overlap [m].
+    """
+    radius = params[P_RADIUS]
+    stiffness = params[P_STIFFNESS]
     damping = params[P_DAMPING_PAIR]
+    shear = params[P_TANGENTIAL_DAMPING]
     friction = params[P_FRICTION]
+    reach_sq = 4.0 * radius * radius
+    largest = 0.0
     for p in range(n_pairs):
-        i = pairs[p, 0]
-        j = pairs[p, 1]
+        i = np.uint64(pairs[p, 0])  # unsigned: indexing needs no negative-index wrap-around
+        j = np.uint64(pairs[p, 1])
         dx = pos[j, 0] - pos[i, 0]
         dy = pos[j, 1] - pos[i, 1]
         dist_sq = dx * dx + dy * dy
@@ -231,6 +264,21 @@ def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_p
         contacts[j] += 1
         if overlap > largest:
             largest = overlap
+    return largest
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
+                wall_speed, gravity_force):
+    """Gravity, wall and pair forces on every particle; returns the largest overlap [m].
+
+    Pairs come from the neighbour list: every pair that can touch before the next rebuild.
+    """
+    largest = wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp, wall_speed,
+                          gravity_force)
+    pair_largest = pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp)
+    if pair_largest > largest:
+        largest = pair_largest
     return largest
 
 
@@ -282,7 +330,7 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
     return largest
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, params,
                  rotating, clamp, step, n_steps):
     """``n_steps`` steps of N particles with a neighbour list (skin ``NEIGHBOUR_SKIN`` radii).
@@ -365,7 +413,7 @@ def parabola_vertex(before, middle, after):
     return middle - (after - before) ** 2 / (8.0 * curvature)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, summary):
     """Run the time loop; fill the sample arrays (index 0 = the start) and ``summary``.
 

@@ -20,6 +20,7 @@ refused, naming the limit.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -179,6 +180,7 @@ def step_matrix(dt: float, omega0_sq: float, damping: float) -> np.ndarray:
     return np.vstack([x_new, v_new, a_new])
 
 
+@functools.lru_cache(maxsize=1024)  # sweeps resolve many scenes with the same contacts
 def stability_limit(omega0_sq: float, damping: float, dt_guess: float) -> float:
     """Largest dt for which ``step_matrix`` has spectral radius <= 1 (bisection)."""
 

@@ -495,6 +495,10 @@ def _scene_attr(value: Any) -> Any:
     return yaml.safe_dump(value, default_flow_style=True).strip()
 
 
+#: libyaml's safe dumper when PyYAML was built with it (~10x faster than the pure-Python one).
+_FAST_SAFE_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
 def _write_scene_groups(group: h5py.Group, scene: Mapping[str, Any]) -> None:
     for key, value in scene.items():
         name = str(key).replace("/", "_")
@@ -615,7 +619,8 @@ def _write_trajectory(f: h5py.File, traj: Trajectory, mass: tuple[np.ndarray, st
 def _write_parameters(f: h5py.File, result: RunResult) -> None:
     params = f.create_group("parameters", track_order=True)
     params.attrs["run_id"] = str(result.run_id)
-    params.attrs["scene_yaml"] = yaml.safe_dump(plain(result.scene), sort_keys=False, allow_unicode=True)
+    params.attrs["scene_yaml"] = yaml.dump(plain(result.scene), Dumper=_FAST_SAFE_DUMPER, sort_keys=False,
+                                           allow_unicode=True)
     params.attrs["drumsweep_version"] = package_version()
     params.attrs["format_version"] = np.int32(FORMAT_VERSION)
     params.attrs["units_note"] = UNITS_NOTE
