@@ -1,9 +1,10 @@
 """Fan-out of runs: in the parent (-j 1), on local cores (joblib loky) or on a Dask cluster.
 
 Contract.  A *task* is a list of resolved scenes; :func:`run_task` runs them one after another
-in a worker and returns their :class:`~drumsweep.result.RunResult` objects, trajectories
-already decimated to the stored stride (or dropped).  Workers compute and return; they never
-touch the output folder: only the parent writes, through ``drumsweep.store``, as soon as a
+in a worker and returns their :class:`~drumsweep.result.RunResult` objects, each carrying
+its run file already encoded in memory by ``store.encode_run`` (trajectory decimated to the
+stored stride, or none) and no arrays.  Workers compute and return; they never touch the
+output folder: only the parent writes, through ``store.write_run_bytes``, as soon as a
 task's results arrive (``drumsweep.sweep``).
 
 Three executors share three methods: ``start()`` (begin starting workers in the background,
@@ -33,11 +34,11 @@ import traceback
 import warnings
 from collections.abc import Iterable, Iterator, Sequence
 
-import numpy as np
 
+from . import store
 from .config import ConfigError
 from .engine import failed_result, run_scene
-from .result import RunResult, Trajectory
+from .result import RunResult
 from .scene import ResolvedScene
 
 #: Estimated kernel throughput [particle-steps/s] used only to size tasks (an upper bound of
@@ -52,6 +53,8 @@ MAX_RUNS_PER_TASK = 64
 #: Key in ``RunResult.extra`` marking a run that raised a Python exception in the worker: it
 #: is reported as failed but not stored, so a rerun tries it again.
 EXCEPTION_KEY = "exception"
+#: Key in ``RunResult.extra`` holding the run file's bytes (``store.encode_run``).
+ENCODED_KEY = "encoded_run_file"
 
 
 class SchedulerUnavailable(ConfigError):
@@ -59,16 +62,9 @@ class SchedulerUnavailable(ConfigError):
 
 
 # --------------------------------------------------------------------------- worker side
-def decimate(trajectory: Trajectory, stride: int) -> Trajectory:
-    """Every ``stride``-th sample, as compact copies (no view keeps the full arrays alive)."""
-    if stride == 1:
-        return trajectory
-    thin = trajectory.every(stride)
-    return Trajectory(**{name: np.ascontiguousarray(getattr(thin, name)) for name in thin.__dataclass_fields__})
-
-
 def run_task(scenes: Sequence[ResolvedScene], trajectory_stride: int | None) -> list[RunResult]:
-    """Run ``scenes`` in order; trajectories decimated to ``trajectory_stride`` (None: none kept).
+    """Run ``scenes`` in order; each result carries its encoded run file (trajectory every
+    ``trajectory_stride``-th sample, None: outcomes only) instead of arrays.
 
     A scene whose run raises is returned as a failed result (``failure_reason`` "error: ...",
     ``extra["exception"]`` set) instead of taking the whole task down.
@@ -81,8 +77,10 @@ def run_task(scenes: Sequence[ResolvedScene], trajectory_stride: int | None) -> 
             result = failed_result(scene, f"error: {type(exc).__name__}: {exc}")
             result.extra[EXCEPTION_KEY] = traceback.format_exc(limit=8)
         else:
-            if result.trajectory is not None and trajectory_stride is not None:
-                result.trajectory = decimate(result.trajectory, trajectory_stride)
+            # The worker builds the run file's bytes (store owns the layout); the parent only
+            # writes them, so its serial work per run stays ~1 ms and the arrays never travel.
+            result.extra[ENCODED_KEY] = store.encode_run(result, trajectory_stride)
+            result.trajectory = None
         results.append(result)
     return results
 

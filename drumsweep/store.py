@@ -64,6 +64,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import io
 import math
 import numbers
 import os
@@ -542,6 +543,14 @@ def write_run(
     ``compression`` is an h5py filter name ("gzip", "lzf") or None; data stay float64, in
     chunks of whole samples with the shuffle filter.  Returns the path written.
     """
+    return write_run_bytes(folder, result.run_id, encode_run(result, trajectory_stride, compression))
+
+
+def encode_run(result: RunResult, trajectory_stride: int | None = 1, compression: str | None = "gzip") -> bytes:
+    """The bytes of a run file (layout as ``write_run``), built in memory; nothing is written.
+
+    Sweep workers call this so that the parent only has to put the bytes on disk.
+    """
     if trajectory_stride is not None and (
         not isinstance(trajectory_stride, numbers.Integral) or trajectory_stride < 1
     ):
@@ -553,20 +562,20 @@ def write_run(
         _check_trajectory(traj)
     else:
         traj = None
+    image = io.BytesIO()
+    with h5py.File(image, "w", libver=("v108", "v110"), track_order=True) as f:
+        _write_h5md_header(f)
+        if traj is not None:
+            _write_trajectory(f, traj, _particle_mass(result, traj.position.shape[1]), compression)
+        _write_parameters(f, result)
+    return image.getvalue()
 
-    path = folder.run_path(result.run_id)
+
+def write_run_bytes(folder: OutputFolder, run_id: str, data: bytes) -> Path:
+    """Put a run file made by ``encode_run`` in place, atomically; returns its path."""
+    path = folder.run_path(run_id)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _temp_path(path)
-    try:
-        with h5py.File(tmp, "w", libver=("v108", "v110"), track_order=True) as f:
-            _write_h5md_header(f)
-            if traj is not None:
-                _write_trajectory(f, traj, _particle_mass(result, traj.position.shape[1]), compression)
-            _write_parameters(f, result)
-        _commit(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    atomic_write_bytes(path, data)
     return path
 
 

@@ -65,7 +65,7 @@ from .config import (
     scene_with,
     value_list,
 )
-from .executor import EXCEPTION_KEY, make_tasks, open_executor
+from .executor import ENCODED_KEY, EXCEPTION_KEY, make_tasks, open_executor
 from .scene import MODEL_VERSION, ResolvedScene, resolve
 
 #: Stored trajectory interval in sweeps when ``output.trajectory_interval`` is null [s].
@@ -874,7 +874,7 @@ def _run_rounds(search: Search, executor, folder: store.OutputFolder, finished: 
                 for result in batch:
                     exception = result.extra.get(EXCEPTION_KEY)
                     if exception is None:
-                        store.write_run(folder, result, trajectory_stride=1)
+                        store.write_run_bytes(folder, result.run_id, result.extra.pop(ENCODED_KEY))
                     elif not reported_exception:
                         reported_exception = True
                         print(f"drumsweep: run {result.run_id} raised (not stored, a rerun retries it):\n"

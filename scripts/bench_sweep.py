@@ -98,11 +98,10 @@ def _run_sweep_once(config: Path, outdir: Path, jobs: int) -> dict:
 
 
 def parent_cost_per_run(samples: int = 60) -> dict:
-    """Time the parent's serial work per run: resolve one scene, write one run file."""
+    """Time the serial work per run: resolve one scene (parent), encode its file (worker), write the bytes (parent)."""
     from drumsweep import store
     from drumsweep.config import parse_config, scene_with
     from drumsweep.engine import run_scene, warm_up
-    from drumsweep.executor import decimate
     from drumsweep.scene import resolve
 
     warm_up()
@@ -111,18 +110,23 @@ def parent_cost_per_run(samples: int = 60) -> dict:
     began = time.perf_counter()
     resolved = [resolve(s) for s in scenes]
     resolve_ms = (time.perf_counter() - began) / samples * 1e3
+    began = time.perf_counter()
     result = run_scene(resolved[0])
-    result.trajectory = decimate(result.trajectory, 50)
+    run_ms = (time.perf_counter() - began) * 1e3
     compute_ms = result.outcome["wall_time_s"] * 1e3
+    began = time.perf_counter()
+    for _ in range(samples):
+        encoded = store.encode_run(result, trajectory_stride=50)
+    encode_ms = (time.perf_counter() - began) / samples * 1e3
     with tempfile.TemporaryDirectory() as tmp:
         folder = store.OutputFolder(tmp)
         folder.ensure()
         began = time.perf_counter()
         for i in range(samples):
-            result.run_id = f"bench{i:04d}"
-            store.write_run(folder, result, trajectory_stride=1)
+            store.write_run_bytes(folder, f"bench{i:04d}", encoded)
         write_ms = (time.perf_counter() - began) / samples * 1e3
-    return {"resolve_ms": resolve_ms, "write_run_ms": write_ms, "compute_ms_one_run": compute_ms}
+    return {"resolve_ms": resolve_ms, "write_run_ms": write_ms, "encode_ms": encode_ms,
+            "compute_ms_one_run": compute_ms, "run_scene_ms_one_run": run_ms}
 
 
 def mean_worker_time_ms(outdir: Path) -> float:
@@ -169,8 +173,13 @@ def main() -> None:
                       "time": {"end": 2.0, "settle_time": 0.2}, "outcome": {"early_stop": False}},
             "sweep": {"kind": "grid", "seed": {"start": 1, "stop": 200, "num": 200}}}
     ring_path.write_text(yaml.safe_dump(ring, sort_keys=False))
+    big_path = root / "grid1000.yaml"
+    big = {**GRID, "name": "bench-grid-1000",
+           "sweep": {**GRID["sweep"], "contact.wall_friction": {"start": 0.5, "stop": 1.0, "num": 50}}}
+    big_path.write_text(yaml.safe_dump(big, sort_keys=False))
     variants = (
         ("single particle, early stop on (as in 1.)", grid_path),
+        ("the same physics, 1000 runs (50 mu_w x 20 Omega): process start-up amortised", big_path),
         ("single particle, early stop off (full 10 s per run)", flat_path),
         ("10 rotating particles, 2 s, early stop off (for contrast: compute-bound)", ring_path),
     )
@@ -195,9 +204,11 @@ def main() -> None:
     serial = cost["resolve_ms"] + cost["write_run_ms"]
     print("\n3. parent's serial work per run (bounds runs/s whatever the number of workers)")
     print(f"   resolve a scene  {cost['resolve_ms']:.1f} ms")
-    print(f"   write a run file {cost['write_run_ms']:.1f} ms (H5MD, trajectory every 0.05 s)")
-    print(f"   -> at most {1e3 / serial:.0f} runs/s from one parent; one run's compute "
-          f"(mu_w 0.9, Omega 10) {cost['compute_ms_one_run']:.1f} ms")
+    print(f"   write a run file {cost['write_run_ms']:.1f} ms (bytes encoded by the worker, fsync + rename)")
+    print(f"   -> at most {1e3 / serial:.0f} runs/s from one parent")
+    print("\n4. a worker's work per run (mu_w 0.9, Omega 10)")
+    print(f"   kernel {cost['compute_ms_one_run']:.1f} ms, whole run_scene with outcomes "
+          f"{cost['run_scene_ms_one_run']:.1f} ms, encode its H5MD file {cost['encode_ms']:.1f} ms")
     if not args.keep:
         shutil.rmtree(root, ignore_errors=True)
     else:
