@@ -101,8 +101,10 @@ def check(config: Path) -> None:
     for name, value in describe(resolved):
         click.echo(f"  {name:<{width}}  {value}")
     if cfg.sweep is not None:
-        for key, value in cfg.sweep.model_dump().items():
-            click.echo(f"  {'sweep.' + key:<{width}}  {value}")
+        from .sweep import plan
+
+        for line in plan(cfg).describe():
+            click.echo(f"  {'sweep':<{width}}  {line}")
 
 
 @main.command()
