@@ -1338,7 +1338,6 @@ def report_work_precision(wp: dict[str, Any], figures: str | None) -> tuple[list
     # (a)
     turning = wp["turning"]
     s = summarize(turning)
-    d = s["default"]
     c_tp = {mu: _fit_inverse_stiffness(turning, f"error_deg_{mu:g}") for mu in TURNING_FRICTIONS}
     lines += ["### (a) First turning point in full sliding", "",
               "One non-rotating particle from rest at phi = 0, Omega = 60 rad/s, against eq. one_part3 "
@@ -1587,8 +1586,9 @@ def report_stability(st: dict[str, Any], figures: str | None) -> list[str]:
 
     lines += ["### Measured against predicted stability limit", "",
               "Predicted: `limits['dt_stability_normal']` / `['dt_stability_tangential']` (spectral radius of one "
-              "integrator step for a linear spring-dashpot of the stiffest isolated contact, or a pure viscous "
-              "contact); the smaller governs. Measured: dt / predicted scanned from 0.5 to 4 on a geometric grid with "
+              "integrator step for a linear spring-dashpot of the stiffest contact -- for N > 1 a particle squeezed "
+              "between two neighbours, twice as stiff as an isolated pair -- or a pure viscous contact); the smaller "
+              "governs. Measured: dt / predicted scanned from 0.5 to 4 on a geometric grid with "
               "real runs (forced past the config check), the first failure bisected to ~1 %. A one-sided contact "
               "(the particle can leave the wall) cuts the linear blow-up off, so between the first failure and "
               "'every probe above fails' some runs survive -- with wrong physics.", ""]
@@ -1667,7 +1667,7 @@ def report_performance(pf: dict[str, Any], figures: str | None) -> list[str]:
     lines += [f"A step of the general path costs {free_many:.0f} ns even for one particle without any contact (scalar "
               f"path: {free_one:.1f} ns): a fixed per-step cost that does not depend on N and is "
               f"{100 * free_many / rot20:.0f} % of a 20-particle step. It sits in the call of `many_forces` from "
-              "`advance_many` (see the recommendations).", ""]
+              "`advance_many` (see 'Engine guards' below).", ""]
     lines += ["### Early stops", "",
               "Runs of 10 s (the sweep configs' `time.end`), early stop on (default) and off "
               "(`scene.outcome.early_stop`). Wall = kernel time, min of repeats.", ""]
@@ -1889,7 +1889,7 @@ def _joint_lines(joint: dict[str, Any]) -> list[str]:
 
 def report_recommendations(results: dict[str, Any]) -> list[str]:
     """Engine changes the measurements point to (the engine is not changed by the benchmark)."""
-    lines = ["## Recommendations for the engine", ""]
+    lines = ["## Engine guards and open trade-offs", ""]
     st = results.get("stability")
     if st:
         rows = st["one"] + st["pile"]
@@ -1903,44 +1903,30 @@ def report_recommendations(results: dict[str, Any]) -> list[str]:
         judged = [r for r in forced_ok if (r["count"], r["rotating"], r["omega"]) in baseline
                   and not math.isnan(r.get("error", math.nan))]
         wrong = [r for r in judged if r["error"] > 10.0 * baseline[(r["count"], r["rotating"], r["omega"])]]
-        lines.append(f"- **Re-check dt in `engine.simulate`.** {len(forced_ok)} of {len(forced)} runs forced beyond the "
-                     f"limit finished with status ok; of the {len(judged)} with a known answer, {len(wrong)} are off by "
-                     "more than 10x the worst error of any accepted run of the same case (or lack the answer, e.g. no "
-                     "turning point at all). Only the config check stands between such a scene and a stored result; "
-                     "a `ResolvedScene` built any other way (a sweep that replaces fields, a test, a future caller) is "
-                     "not guarded. `simulate` could return `failed_result(scene, 'dt ... exceeds the stability limit "
-                     "...')` when `scene.dt > min(scene.limits['dt_stability_normal'], "
-                     "scene.limits['dt_stability_tangential'])`.")
+        lines.append(f"- **dt beyond the limit is refused twice.** The config check refuses it, and `engine.simulate` "
+                     "returns a failed result ('dt ... exceeds the stability limit') for a `ResolvedScene` built any "
+                     "other way. The forced runs of the stress test bypass that check (`check_limits=False`) to find "
+                     f"where runs really blow up: {len(forced_ok)} of {len(forced)} of them finished without the run "
+                     f"guard firing, and of the {len(judged)} with a known answer {len(wrong)} are off by more than 10x "
+                     "the worst error of any accepted run of the same case (or lack the answer), which is why a dt "
+                     "beyond the limit is never run by default.")
         piles = [r for r in st["limits"] if r["case"].startswith("28") and r["governing"] == "normal"]
-        if piles and min(r["measured_ratio"] for r in piles) < 1.0:
+        if piles:
             worst = min(r["measured_ratio"] for r in piles)
-            lines.append(f"- **Make the normal limit conservative for N > 1.** A packed pile fails at {worst:.2f}x the "
-                         "isolated-pair limit (gamma_s small enough that the normal limit governs). Computing "
-                         "`dt_stability_normal` for N > 1 from omega0^2 = 4 k_n / m (a particle between two neighbours, "
-                         "sqrt(2) x the pair's omega0) instead of 2 k_n / m gives 0.71x the present limit, below every "
-                         "measured failure. The default dt (t_c/50) is far from either.")
+            lines.append(f"- **Normal limit for N > 1.** `dt_stability_normal` of a scene with several particles is "
+                         "computed for omega0^2 = 4 k_n / m (a particle squeezed between two neighbours), 0.71x the "
+                         f"isolated-pair limit; packed piles measured here fail first at {worst:.2f}x that prediction "
+                         "(gamma_s small enough that the normal limit governs).")
     pf = results.get("performance")
     if pf:
         paths = {r["path"]: r for r in pf["paths"]}
         free_many = paths["1 in free flight (no contact), general path"]["ns_per_step"]
         rot20 = paths["20 rotating, neighbour list (advance_many)"]["ns_per_step"]
-        lines.append(f"- **The fixed cost of a general-path step.** {free_many:.0f} ns per step with one particle and no "
-                     f"contact, {100 * free_many / rot20:.0f} % of a 20-particle step. It comes with the call of "
-                     "`many_forces` from `advance_many` (in a separate experiment, not part of this run, the same call "
-                     "with its pair loop removed cost ~15 ns, and the force loop written inline in `advance_many` cut "
-                     "the N = 1 step to ~45 ns and the N = 20 step by ~40 %, bit for bit the same state), most "
-                     "likely reference counting of its ten array arguments that numba cannot prune around the pair "
-                     "loop.")
-        failed = [r for r in pf["counts"] if "could not place" in r.get("error", "")]
-        placed = [r["count"] for r in pf["counts"] if "ns_per_step" in r]
-        if failed and placed:
-            first = min(r["count"] for r in failed)
-            last = max(c for c in placed if c < first)
-            lines.append(f"- **Particle count cap.** `scene.resolve` accepts N up to 0.8 (D/d)^2 = 80 for D/d = 10, but "
-                         f"`engine.place_particles` placed {last} and cannot place {first} (random sequential placement "
-                         "jams); such a run ends as a failed result after the config check said yes. Cap N in "
-                         f"`resolve` at what placement achieves (~{last / 100:.2f} (D/d)^2 here), or place on a "
-                         "lattice.")
+        lines.append(f"- **Fixed cost of a general-path step: {free_many:.0f} ns** with one particle and no contact, "
+                     f"{100 * free_many / rot20:.0f} % of a 20-particle step. It was ~105 ns while numba's default "
+                     "error model gave every division a Python exception path, which kept the refcount pruner from "
+                     "removing the incref/decref pairs around the force call; the force loops now use "
+                     "`error_model='numpy'` (see the kernels' module docstring).")
     wp = results.get("work_precision")
     if wp:
         joint = joint_settings(wp)
@@ -1948,10 +1934,9 @@ def report_recommendations(results: dict[str, Any]) -> list[str]:
         if meet is not None and default is not None and default["cost"] / meet["cost"] > 1.5:
             lines.append(f"- **Defaults.** One-particle sweeps (Omega_c searches) would run {default['cost'] / meet['cost']:.1f}x "
                          f"faster at {Setting(meet['steps_per_contact'], meet['stiffness']).label}, which meets every "
-                         "target of this page (restitution to 1 %); t_c/50 buys restitution to ~0.2 %, which no "
-                         "one-particle outcome here needs. A default of steps_per_contact = "
-                         f"{meet['steps_per_contact']:g} for one-particle sweeps is worth considering (it changes run "
-                         "ids, so old results would be recomputed).")
+                         "target of this page (restitution to 1 %); t_c/50 (the specification's default) buys "
+                         "restitution to ~0.2 %. Set `time.steps_per_contact: 20` in a one-particle sweep to take "
+                         "the saving (it changes run ids, so old results would be recomputed).")
     return lines + [""]
 
 
