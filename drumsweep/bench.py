@@ -856,17 +856,10 @@ def kernel_ns_per_step(scene: ResolvedScene, state, path: str, rotating: bool, s
     params, _ = engine.kernel_parameters(scene)
     if not rotating:
         params[k.P_INV_INERTIA] = 0.0
-    n = state[0].shape[0]
     times = []
     for _ in range(repeats + 1):
         pos, vel, spin = (a.copy() for a in state)
-        force = np.zeros((n, 2))
-        torque = np.zeros(n)
-        wall_normal = np.zeros(n)
-        contacts = np.zeros(n, dtype=np.int32)
-        pairs = np.zeros((max(n * (n - 1) // 2, 1), 2), dtype=np.int64)
-        reference = pos.copy()
-        n_pairs = k.build_neighbours(pos, 2.0 * scene.radius + k.NEIGHBOUR_SKIN * scene.radius, pairs)
+        force, torque, wall_normal, contacts, pairs, n_pairs, reference = k.contact_workspace(pos, scene.radius)
         k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False,
                       scene.omega * scene.drum_radius, scene.gravity * scene.mass)
         began = time.perf_counter()

@@ -283,24 +283,38 @@ def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_p
 
 
 # --------------------------------------------------------------------------- integrator
+@njit(cache=True, inline="always")
+def step_constants(params):
+    """(dt, r, R_drum, Omega, spin-up time, dt/2m, dt/2I, m g) read once before a time loop."""
+    dt = params[P_DT]
+    return (dt, params[P_RADIUS], params[P_DRUM_RADIUS], params[P_OMEGA], params[P_SPIN_UP_TIME],
+            0.5 * dt * params[P_INV_MASS], 0.5 * dt * params[P_INV_INERTIA], params[P_GRAVITY] / params[P_INV_MASS])
+
+
+@njit(cache=True)
+def contact_workspace(pos, radius):
+    """Zeroed force, torque, wall f_n and contact-count arrays, and a fresh neighbour list.
+
+    Returns (force, torque, wall_normal, contacts, pairs, n_pairs, reference positions).
+    """
+    n = pos.shape[0]
+    pairs = np.zeros((max(n * (n - 1) // 2, 1), 2), dtype=np.int64)
+    n_pairs = build_neighbours(pos, 2.0 * radius + NEIGHBOUR_SKIN * radius, pairs)
+    return (np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int32), pairs, n_pairs, pos.copy())
+
+
 @njit(cache=True)
 def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp, step, n_steps):
     """``n_steps`` steps of one particle (no pair search), its state held in registers.
 
     Returns the largest overlap [m].  Spin is integrated only for a rotating particle.
     """
-    dt = params[P_DT]
-    radius = params[P_RADIUS]
-    drum_radius = params[P_DRUM_RADIUS]
+    dt, radius, drum_radius, omega, spin_up, half_dt_inv_mass, half_dt_inv_inertia, gravity_force = \
+        step_constants(params)
     stiffness = params[P_STIFFNESS]
     damping = params[P_DAMPING_WALL]
     shear = params[P_TANGENTIAL_DAMPING]
     friction = params[P_WALL_FRICTION]
-    omega = params[P_OMEGA]
-    spin_up = params[P_SPIN_UP_TIME]
-    half_dt_inv_mass = 0.5 * dt * params[P_INV_MASS]
-    half_dt_inv_inertia = 0.5 * dt * params[P_INV_INERTIA]
-    gravity_force = params[P_GRAVITY] / params[P_INV_MASS]
     x, y, vx, vy, w = pos[0, 0], pos[0, 1], vel[0, 0], vel[0, 1], spin[0]
     fx, fy, tq = force[0, 0], force[0, 1], torque[0]
     f_n = wall_normal[0]
@@ -339,14 +353,8 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
     Returns (largest overlap [m], number of pairs in the list).
     """
     n = pos.shape[0]
-    dt = params[P_DT]
-    radius = params[P_RADIUS]
-    drum_radius = params[P_DRUM_RADIUS]
-    omega = params[P_OMEGA]
-    spin_up = params[P_SPIN_UP_TIME]
-    half_dt_inv_mass = 0.5 * dt * params[P_INV_MASS]
-    half_dt_inv_inertia = 0.5 * dt * params[P_INV_INERTIA]
-    gravity_force = params[P_GRAVITY] / params[P_INV_MASS]
+    dt, radius, drum_radius, omega, spin_up, half_dt_inv_mass, half_dt_inv_inertia, gravity_force = \
+        step_constants(params)
     skin = NEIGHBOUR_SKIN * radius
     half_skin_sq = 0.25 * skin * skin
     largest = 0.0
@@ -446,13 +454,7 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
     first_window = iparams[I_FIRST_WINDOW_SAMPLE]
     n_samples = s_pos.shape[0] - 1
 
-    force = np.zeros((n, 2))
-    torque = np.zeros(n)
-    wall_normal = np.zeros(n)
-    contacts = np.zeros(n, dtype=np.int32)
-    pairs = np.zeros((max(n * (n - 1) // 2, 1), 2), dtype=np.int64)
-    reference = pos.copy()
-    n_pairs = build_neighbours(pos, 2.0 * radius + NEIGHBOUR_SKIN * radius, pairs)
+    force, torque, wall_normal, contacts, pairs, n_pairs, reference = contact_workspace(pos, radius)
     last_off_wall = np.full(n, -1, dtype=np.int64)  # last sample with gap > tolerance
     phi_wrapped = np.zeros(n)
 
