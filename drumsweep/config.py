@@ -125,6 +125,11 @@ class Scene(_Model):
             raise ValueError(
                 f"particles.diameter ({self.particles.diameter}) must be smaller than drum.diameter ({self.drum.diameter})"
             )
+        if self.particles.count > 1 and self.initial != Initial():
+            raise ValueError(
+                "initial: sets the start of one particle only; with particles.count > 1 the particles are "
+                "placed from the seed and settled, so remove the initial block"
+            )
         return self
 
 

@@ -78,6 +78,8 @@ BAD_INPUTS = [
     ({"scene": {"time": {"dt": 1.0e-3}}}, "scene.time.dt: dt = 0.001 s exceeds the stability limit"),
     ({"sweep": {"kind": "grid", "contact.wal": [0.1]}}, "sweep.contact.wal: no such scene key"),
     ("scene: [unclosed", "not valid YAML"),
+    ({"scene": {"particles": {"count": 3}, "initial": {"angle": 0.3}}}, "initial: sets the start of one particle only"),
+    ({"scene": {"particles": {"count": 41}}}, "scene.particles.count: 41 particles"),
 ]
 
 
