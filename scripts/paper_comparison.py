@@ -478,7 +478,57 @@ def fig3a(out: Path, figdir: Path, notes: dict) -> Section:
         f"(t_centrifugal {t_second.min():.2g}–{t_second.max():.2g} s), exist right down to the boundary.  Whether a "
         "regime-II run ends centrifugal depends on the sequence of slips and flights (the paper: \"the "
         "dynamics depends on the initial state\"), so this part of the map is the most sensitive to k_n, "
-        "γ_s, e_n and the 10 s run length; none of these is given for the paper's runs.")
+        "γ_s, e_n and the 10 s run length; none of these is given for the paper's runs.  The next section "
+        "shows that a 30x smaller γ_s brings back the paper's steep rise.")
+    return s
+
+
+def fig3a_shear(out: Path, figdir: Path, notes: dict) -> Section:
+    """Fig. 3a again with a 30x smaller gamma_s: what the regime-II branch depends on."""
+    default = load_sweep(out / "fig3a").summary.sort_values("wall_friction")
+    low = load_sweep(out / "fig3a_low_shear").summary.sort_values("wall_friction")
+    mu_p, om_p = FIG3A_MU(FIG3A_CIRCLES[:, 0]), FIG3A_OMEGA(FIG3A_CIRCLES[:, 1])
+    fig, ax = new_figure((COLUMN_WIDTH_IN, 2.5))
+    ax.plot(mu_p, om_p, "s", mfc="none", color=GREY, ms=4, label="paper Fig. 3a")
+    for frame, label, style in ((default, "default γ_s = 5.76 N s/m", "o-"), (low, "γ_s = 0.17 N s/m", "^-")):
+        ok = frame["omega_c"].notna()
+        ax.plot(frame["wall_friction"][ok], frame["omega_c"][ok].astype(float), style, ms=3, lw=0.8, label=label)
+    ax.set_xlabel("wall friction $\\mu_w$")
+    ax.set_ylabel("$\\Omega_c$ (rad/s)")
+    ax.set_ylim(0, 85)
+    ax.legend(fontsize=6)
+    save(fig, figdir / "fig3a_shear.png")
+
+    def at(frame, mu):
+        row = frame[np.isclose(frame["wall_friction"].astype(float), mu)]
+        return (float(row["omega_c"].iloc[0]), str(row["regime"].iloc[0])) if len(row) else (math.nan, "")
+
+    rows = []
+    for mu in (0.66, 0.68, 0.70, 0.72, 0.80, 0.90, 1.00):
+        paper = om_p[np.isclose(np.round(mu_p * 200) / 200, mu)]
+        ours, regime = at(default, mu)
+        soft, soft_regime = at(low, mu)
+        rows.append([f"Ω_c at μ_w = {mu:g} (rad/s)", fmt(float(paper[0])) if paper.size else "–",
+                     f"{fmt(ours)} ({regime})", f"{fmt(soft)} ({soft_regime})"])
+    third = low[low["regime"] == "III"]["omega_c"].astype(float)
+    rows.append(["Ω_c in regime III, range (rad/s)", "14.7–15.7",
+                 f"{notes['fig3a'][1]:.3g}–{notes['fig3a'][2]:.3g}",
+                 f"{third.min():.3g}–{third.max():.3g}" if len(third) else "–"])
+    s = Section("Fig. 3a and γ_s — what the regime-II branch depends on")
+    s.add("Config `configs/paper/fig3a_low_shear.yaml`: the Fig. 3a search (21 μ_w) with γ_s = 0.17 N s/m, 30x "
+          "below the default.  The paper only says γ_s was \"high enough to ensure that mostly the Coulomb "
+          "friction law applies\".\n\n![Fig. 3a and gamma_s](figures/fig3a_shear.png)")
+    s.add(table(["quantity", "paper", "drumsweep, default γ_s", "drumsweep, γ_s / 30"], rows))
+    s.add("In regime II the particle climbs past 90°, flies and lands.  With the default γ_s the tangential force "
+          "during the landing impact is Coulomb-limited (μ_w f_n, with f_n large), the landing brings the particle "
+          "up to the wall speed, and from then on it rides round whenever Ω exceeds the stick-all-round speed "
+          "(17.9 rad/s at μ_w = 0.665): Ω_c stays near 18 rad/s down to the I/II boundary.  With a 30x smaller "
+          "γ_s the short impacts are viscous-limited (γ_s |v_rel| < μ_w f_n), the landing no longer catches the "
+          "wall, and Ω_c rises steeply towards the boundary as in the paper (79, 31, 28 rad/s at μ_w = 0.66, "
+          "0.68, 0.70 against the paper's ~56, 25, 25), with fluctuations from one μ_w to the next.  The same "
+          "change raises Ω_c in regime III by 1–1.5 rad/s, away from the paper's 14.7–15.7: no single γ_s "
+          "reproduces both branches, so drumsweep keeps the default that resolves sticking (docs/benchmarks.md "
+          "shows Ω_c in regime III converged to 0.05 rad/s with it).")
     return s
 
 
@@ -861,8 +911,8 @@ def main(argv: list[str] | None = None) -> int:
     args.figures.mkdir(parents=True, exist_ok=True)
     notes: dict = {}
     with paper_style():
-        sections = [f(args.out, args.figures, notes) for f in (fig1b, fig2a, fig2b, fig3a, fig3b, fig4, fig5,
-                                                                  fig6a, fig6b)]
+        sections = [f(args.out, args.figures, notes) for f in (fig1b, fig2a, fig2b, fig3a, fig3a_shear, fig3b, fig4,
+                                                                  fig5, fig6a, fig6b)]
     own = time.perf_counter() - began
     on_disk, apparent, files = disk_usage(args.out)
     total = (args.wall_time or 0.0) + own
