@@ -412,6 +412,49 @@ def ring_spread(values, count):
     return high - low
 
 
+@njit(cache=True)
+def extreme_indices(angle, hysteresis):
+    """Turns of a sampled angle: (indices, kinds), kind +1 for a maximum, -1 for a minimum.
+
+    Peak detection with a threshold: an extreme counts once the angle has moved
+    ``hysteresis`` away from it; extremes at the first or last sample are boundaries, not turns.
+    """
+    n = angle.size
+    indices = np.empty(n, dtype=np.int64)
+    kinds = np.empty(n, dtype=np.int64)
+    count = 0
+    high = -np.inf
+    low = np.inf
+    high_at = 0
+    low_at = 0
+    looking_for_max = True
+    for index in range(n):
+        value = angle[index]
+        if value > high:
+            high = value
+            high_at = index
+        if value < low:
+            low = value
+            low_at = index
+        if looking_for_max and value < high - hysteresis:
+            if 0 < high_at < n - 1:
+                indices[count] = high_at
+                kinds[count] = 1
+                count += 1
+            low = value
+            low_at = index
+            looking_for_max = False
+        elif not looking_for_max and value > low + hysteresis:
+            if 0 < low_at < n - 1:
+                indices[count] = low_at
+                kinds[count] = -1
+                count += 1
+            high = value
+            high_at = index
+            looking_for_max = True
+    return indices[:count], kinds[:count]
+
+
 @njit(cache=True, inline="always")
 def parabola_vertex(before, middle, after):
     """Extreme value of the parabola through three equally spaced samples."""

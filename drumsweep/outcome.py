@@ -29,46 +29,20 @@ TURNING_HYSTERESIS = math.radians(0.05)
 def turning_points(time: np.ndarray, angle: np.ndarray, hysteresis: float = TURNING_HYSTERESIS):
     """Extrema of a sampled angle: (times, values, kinds), kind +1 for a maximum, -1 a minimum.
 
-    An extreme counts once the angle has moved ``hysteresis`` away from it (peak detection
-    with a threshold); extremes at the first or last sample are boundaries, not turns.
+    The extremes are found by ``kernels.extreme_indices`` (peak detection with a threshold,
+    boundary samples excluded) and refined by the parabola through each extreme and its two
+    neighbouring samples.
     """
-    times: list[float] = []
-    values: list[float] = []
-    kinds: list[int] = []
-    high, low = -np.inf, np.inf
-    high_at = low_at = 0
-    looking_for_max = True
-    last = angle.size - 1
-    for index in range(angle.size):
-        value = angle[index]
-        if value > high:
-            high, high_at = value, index
-        if value < low:
-            low, low_at = value, index
-        if looking_for_max and value < high - hysteresis:
-            if 0 < high_at < last:
-                _append_extreme(time, angle, high_at, +1, times, values, kinds)
-            low, low_at = value, index
-            looking_for_max = False
-        elif not looking_for_max and value > low + hysteresis:
-            if 0 < low_at < last:
-                _append_extreme(time, angle, low_at, -1, times, values, kinds)
-            high, high_at = value, index
-            looking_for_max = True
-    return np.array(times), np.array(values), np.array(kinds, dtype=int)
-
-
-def _append_extreme(time, angle, index, kind, times, values, kinds):
+    angle = np.ascontiguousarray(angle, dtype=np.float64)
+    index, kinds = k.extreme_indices(angle, hysteresis)
     before, middle, after = angle[index - 1], angle[index], angle[index + 1]
     curvature = before - 2.0 * middle + after
-    if curvature != 0.0:
-        shift = min(max(0.5 * (before - after) / curvature, -1.0), 1.0)
-        value = middle - 0.125 * (after - before) ** 2 / curvature
-    else:
-        shift, value = 0.0, middle
-    times.append(time[index] + shift * (time[index + 1] - time[index]))
-    values.append(value)
-    kinds.append(kind)
+    curved = curvature != 0.0
+    safe = np.where(curved, curvature, 1.0)
+    shift = np.where(curved, np.clip(0.5 * (before - after) / safe, -1.0, 1.0), 0.0)
+    values = np.where(curved, middle - 0.125 * (after - before) ** 2 / safe, middle)
+    times = time[index] + shift * (time[index + 1] - time[index])
+    return times, values, kinds.astype(int)
 
 
 def oscillation(time: np.ndarray, mean_angle: np.ndarray, since: float | None = None) -> tuple[float, float, float]:
