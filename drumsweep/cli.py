@@ -7,6 +7,7 @@ drumsweep run; 130 interrupted (Ctrl-C or SIGTERM; finished runs are kept).
 from __future__ import annotations
 
 import functools
+import signal
 import sys
 from pathlib import Path
 
@@ -52,6 +53,10 @@ def friendly_errors(command):
             sys.exit(EXIT_INTERRUPTED)
 
     return wrapper
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt(f"signal {signum}")
 
 
 def config_argument(command):
@@ -132,6 +137,8 @@ def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, no_
       drumsweep run configs/paper/fig3a.yaml -j 2
       drumsweep run big.yaml --scheduler tcp://scheduler:8786
     """
+    # SIGTERM before the sweep installs its own handler (while importing, validating) exits 130 too
+    signal.signal(signal.SIGTERM, _raise_interrupt)
     cfg = _load(config)
     from .sweep import execute
 

@@ -30,6 +30,7 @@ tasks round-robin, so the expensive and the cheap end of a scan are mixed.
 from __future__ import annotations
 
 import math
+import threading
 import traceback
 import warnings
 from collections.abc import Iterable, Iterator, Sequence
@@ -133,12 +134,40 @@ class InProcessExecutor:
         pass
 
 
+def _quiet_aborts() -> None:
+    """Keep an aborted pool (Ctrl-C, SIGTERM) from printing loky's and joblib's shutdown noise.
+
+    After an abort, loky's manager thread may look up a work item that was just cancelled
+    (KeyError in thread ExecutorManagerThread) and joblib warns that cancelled tasks were
+    not used.  The finished runs are on disk and the user has been told; other exceptions
+    and warnings still show.
+    """
+    global _ABORTS_QUIET
+    if _ABORTS_QUIET:
+        return
+    _ABORTS_QUIET = True
+    warnings.filterwarnings("ignore", message=r".*tasks which were still being processed by the workers have "
+                                              r"been cancelled")
+    previous = threading.excepthook
+
+    def hook(args) -> None:
+        if args.exc_type is KeyError and args.thread is not None and args.thread.name == "ExecutorManagerThread":
+            return
+        previous(args)
+
+    threading.excepthook = hook
+
+
+_ABORTS_QUIET = False
+
+
 class LokyExecutor:
     """-j N >= 2: joblib's loky process pool, results in completion order."""
 
     def __init__(self, jobs: int):
         self.workers = jobs
         self._starting = None
+        _quiet_aborts()
 
     def _parallel(self, n_jobs: int):
         from joblib import Parallel
