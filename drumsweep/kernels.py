@@ -464,6 +464,28 @@ def parabola_vertex(before, middle, after):
     return middle - (after - before) ** 2 / (8.0 * curvature)
 
 
+@njit(cache=True, inline="always")
+def parabola_shift(before, middle, after):
+    """Position of that extreme, in sample spacings from the middle sample, within [-1, 1]."""
+    curvature = before - 2.0 * middle + after
+    if curvature == 0.0:
+        return 0.0
+    return min(max(0.5 * (before - after) / curvature, -1.0), 1.0)
+
+
+@njit(cache=True)
+def refine_extremes(time, angle, indices):
+    """Times and values of the extremes at ``indices`` (not the first or last sample), parabola-refined."""
+    times = np.empty(indices.size)
+    values = np.empty(indices.size)
+    for k in range(indices.size):
+        i = indices[k]
+        shift = parabola_shift(angle[i - 1], angle[i], angle[i + 1])
+        times[k] = time[i] + shift * (time[i + 1] - time[i])
+        values[k] = parabola_vertex(angle[i - 1], angle[i], angle[i + 1])
+    return times, values
+
+
 @njit(cache=True, error_model="numpy")
 def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, summary):
     """Run the time loop; fill the sample arrays (index 0 = the start) and ``summary``.

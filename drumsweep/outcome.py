@@ -35,13 +35,7 @@ def turning_points(time: np.ndarray, angle: np.ndarray, hysteresis: float = TURN
     """
     angle = np.ascontiguousarray(angle, dtype=np.float64)
     index, kinds = k.extreme_indices(angle, hysteresis)
-    before, middle, after = angle[index - 1], angle[index], angle[index + 1]
-    curvature = before - 2.0 * middle + after
-    curved = curvature != 0.0
-    safe = np.where(curved, curvature, 1.0)
-    shift = np.where(curved, np.clip(0.5 * (before - after) / safe, -1.0, 1.0), 0.0)
-    values = np.where(curved, middle - 0.125 * (after - before) ** 2 / safe, middle)
-    times = time[index] + shift * (time[index + 1] - time[index])
+    times, values = k.refine_extremes(np.ascontiguousarray(time, dtype=np.float64), angle, index)
     return times, values, kinds.astype(int)
 
 

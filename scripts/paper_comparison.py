@@ -323,7 +323,7 @@ def fig1b(out: Path, figdir: Path, notes: dict) -> Section:
          fmt_diff(ours["omega_rad_s"], paper["omega_rad_s"])],
         ["oscillation ω (rad/s), as stated in the text", fmt(FIG1B_TEXT_OMEGA), fmt(ours["omega_rad_s"]),
          fmt_diff(ours["omega_rad_s"], FIG1B_TEXT_OMEGA)],
-        [f"eq. focus ω = √(g/(R cos φ0)) (rad/s)", f"{FIG1B_TEXT_ANALYTIC:g} (text)",
+        ["eq. focus ω = √(g/(R cos φ0)) (rad/s)", f"{FIG1B_TEXT_ANALYTIC:g} (text)",
          f"{focus:.3g} (R = {R_ONE:g} m)", fmt_diff(focus, FIG1B_TEXT_ANALYTIC)],
         ["arctan μ_w (deg)", "25.2 (dotted line)", fmt(math.degrees(math.atan(0.47))), "0"],
     ]
@@ -692,7 +692,6 @@ def fig6a(out: Path, figdir: Path, notes: dict) -> Section:
     ax.plot(t_p, phi_p, color=GREY, ls="--", lw=0.8, label="paper Fig. 6a")
     ax.legend(fontsize=6, loc="upper right")
     save(fig, figdir / "fig6a.png")
-    early_p = curve_oscillation(t_p, phi_p, since=0.0)
     late_p = curve_oscillation(t_p, phi_p, since=1.5)
     late = steady_oscillation(run, since=1.5)
     first = float(run.outcome["first_turning_point_deg"])
