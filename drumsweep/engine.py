@@ -149,14 +149,6 @@ def start_state(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 
 # --------------------------------------------------------------------------- one run
-def drum_angles(time: np.ndarray, omega: float, spin_up_time: float) -> np.ndarray:
-    """``kernels.drum_angle`` over an array of times [rad]."""
-    if spin_up_time > 0:
-        return np.where(time < spin_up_time, 0.5 * omega * time * time / spin_up_time,
-                        omega * (time - 0.5 * spin_up_time))
-    return omega * time
-
-
 def beyond_stability_limit(scene: ResolvedScene) -> str:
     """Why ``scene.dt`` exceeds a stability limit of ``scene.limits`` ('' if it does not).
 
@@ -197,7 +189,7 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
         trajectory = Trajectory(
             time=time, step=steps, position=s_pos, velocity=s_vel, spin=s_spin, phi=wrapped,
             phi_unwrapped=s_phi, wall_contact=(s_contacts & 1).astype(bool), wall_normal_force=s_wall,
-            drum_angle=drum_angles(time, scene.omega, scene.spin_up_time),
+            drum_angle=k.drum_angles(time.astype(np.float64), scene.omega, scene.spin_up_time),
         )
     return RunResult(run_id=scene.run_id, scene=scene.to_dict(), outcome=outcome, trajectory=trajectory,
                      extra={"max_overlap_m": float(summary[k.S_MAX_OVERLAP])})

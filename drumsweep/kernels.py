@@ -160,6 +160,15 @@ def drum_angle(time, omega, spin_up_time):
     return omega * (time - 0.5 * spin_up_time)
 
 
+@njit(cache=True)
+def drum_angles(time, omega, spin_up_time):
+    """``drum_angle`` at every entry of ``time`` [rad]."""
+    out = np.empty(time.size)
+    for i in range(time.size):
+        out[i] = drum_angle(time[i], omega, spin_up_time)
+    return out
+
+
 # --------------------------------------------------------------------------- contacts
 @njit(cache=True, inline="always")
 def wall_contact(x, y, vx, vy, spin, radius, drum_radius, stiffness, damping, shear, friction, clamp, wall_speed):
