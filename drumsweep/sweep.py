@@ -733,40 +733,64 @@ class _Progress:
             self._line(final=True)
 
 
-@contextlib.contextmanager
-def _sigterm_as_keyboard_interrupt():
-    """In the main thread, make SIGTERM raise KeyboardInterrupt, so it shuts down like Ctrl-C.
+class _Interrupts:
+    """In the main thread, SIGTERM and Ctrl-C raise KeyboardInterrupt, except inside
+    :meth:`deferred` sections, where the interrupt waits until the section ends.
 
-    A KeyboardInterrupt raised while Python runs a weakref callback or ``__del__`` is printed
-    and swallowed ("Exception ignored in ...").  Such a lost interrupt (from SIGTERM or
-    Ctrl-C) reaches ``sys.unraisablehook``; it is then raised again from a one-shot SIGALRM
-    a moment later, so an interrupt is never lost.  Everything is restored on exit.
+    Writing a run file and recording its row is one such section: an interrupt between the
+    two would leave a file on disk that results.csv does not list.  A KeyboardInterrupt
+    raised while Python runs a weakref callback or ``__del__`` is printed and swallowed
+    ("Exception ignored in ...").  Such a lost interrupt reaches ``sys.unraisablehook``; it is
+    then raised again from a one-shot SIGALRM a moment later, so an interrupt is never lost.
+    Everything is restored on exit.
     """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
 
-    def raise_interrupt(signum, frame):
+    def __init__(self) -> None:
+        self.depth = 0
+        self.pending: int | None = None
+
+    def _raise(self, signum, frame) -> None:
+        if self.depth:
+            self.pending = signum
+            return
         raise KeyboardInterrupt(f"signal {signum}")
 
-    previous_hook = sys.unraisablehook
+    @contextlib.contextmanager
+    def deferred(self):
+        self.depth += 1
+        try:
+            yield
+        finally:
+            self.depth -= 1
+        if not self.depth and self.pending is not None:
+            signum, self.pending = self.pending, None
+            raise KeyboardInterrupt(f"signal {signum}")
 
-    def unraisable(info):
-        if isinstance(info.exc_value, KeyboardInterrupt):
-            signal.setitimer(signal.ITIMER_REAL, INTERRUPT_RETRY_S)
+    @contextlib.contextmanager
+    def installed(self):
+        if threading.current_thread() is not threading.main_thread():
+            yield self
             return
-        previous_hook(info)
+        previous_hook = sys.unraisablehook
 
-    previous_term = signal.signal(signal.SIGTERM, raise_interrupt)
-    previous_alarm = signal.signal(signal.SIGALRM, raise_interrupt)
-    sys.unraisablehook = unraisable
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        sys.unraisablehook = previous_hook
-        signal.signal(signal.SIGALRM, previous_alarm)
-        signal.signal(signal.SIGTERM, previous_term)
+        def unraisable(info):
+            if isinstance(info.exc_value, KeyboardInterrupt):
+                signal.setitimer(signal.ITIMER_REAL, INTERRUPT_RETRY_S)
+                return
+            previous_hook(info)
+
+        previous = {signum: signal.signal(signum, self._raise)
+                    for signum in (signal.SIGTERM, signal.SIGALRM)}
+        if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # leave a caller's own handler
+            previous[signal.SIGINT] = signal.signal(signal.SIGINT, self._raise)
+        sys.unraisablehook = unraisable
+        try:
+            yield self
+        finally:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            sys.unraisablehook = previous_hook
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
 
 
 def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None = None,
@@ -794,7 +818,7 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
     counters = {"done": 0, "skipped": 0, "failed": 0}
     outcomes: dict[str, dict[str, Any]] = {}  # run_id -> outcome of every run seen
     with contextlib.ExitStack() as stack:
-        stack.enter_context(_sigterm_as_keyboard_interrupt())
+        interrupts = stack.enter_context(_Interrupts().installed())
         # Order: compile (or load) the kernels in the parent first, so numba's on-disk cache is
         # filled once; then start the workers, which load it while the parent plans.  Nothing
         # is written before planning has validated every run of the first round.
@@ -814,7 +838,7 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
         tables = _Tables(folder, search)
         bar = _Progress(search.runs_estimate(), progress)
         try:
-            _run_rounds(search, executor, folder, finished, stride, tables, bar, counters, outcomes)
+            _run_rounds(search, executor, folder, finished, stride, tables, bar, counters, outcomes, interrupts)
         except BaseException as exc:
             with contextlib.suppress(Exception):
                 tables.flush(force=True)
@@ -836,7 +860,7 @@ def _report(outdir: Path, outcomes: dict, counters: dict, began: float) -> Sweep
 
 
 def _run_rounds(search: Search, executor, folder: store.OutputFolder, finished: set[str], stride: int | None,
-                tables: _Tables, bar: _Progress, counters: dict, outcomes: dict) -> None:
+                tables: _Tables, bar: _Progress, counters: dict, outcomes: dict, interrupts: _Interrupts) -> None:
     """Plan, skip what is on disk, compute the rest, write each run as it arrives; repeat."""
     reported_exception = False
     while True:
@@ -872,22 +896,23 @@ def _run_rounds(search: Search, executor, folder: store.OutputFolder, finished: 
         with contextlib.closing(executor.results(tasks, stride)) as results:
             for batch in results:
                 for result in batch:
-                    exception = result.extra.get(EXCEPTION_KEY)
-                    if exception is None:
-                        store.write_run_bytes(folder, result.run_id, result.extra.pop(ENCODED_KEY))
-                    elif not reported_exception:
-                        reported_exception = True
-                        print(f"drumsweep: run {result.run_id} raised (not stored, a rerun retries it):\n"
-                              f"{exception}", file=sys.stderr)
-                    result.trajectory = None  # written: drop the arrays
-                    outcome = result.outcome
-                    outcomes[result.run_id] = outcome
-                    counters["done"] += 1
-                    counters["failed"] += outcome.get("status") != "ok"
-                    for run in waiting.pop(result.run_id, ()):
-                        search.record(run, outcome)
-                        tables.add(run, outcome)
-                    bar.update(1)
+                    with interrupts.deferred():  # a file on disk is a row in results.csv
+                        exception = result.extra.get(EXCEPTION_KEY)
+                        if exception is None:
+                            store.write_run_bytes(folder, result.run_id, result.extra.pop(ENCODED_KEY))
+                        elif not reported_exception:
+                            reported_exception = True
+                            print(f"drumsweep: run {result.run_id} raised (not stored, a rerun retries it):\n"
+                                  f"{exception}", file=sys.stderr)
+                        result.trajectory = None  # written: drop the arrays
+                        outcome = result.outcome
+                        outcomes[result.run_id] = outcome
+                        counters["done"] += 1
+                        counters["failed"] += outcome.get("status") != "ok"
+                        for run in waiting.pop(result.run_id, ()):
+                            search.record(run, outcome)
+                            tables.add(run, outcome)
+                        bar.update(1)
                 del batch
                 tables.flush()
         if waiting:  # an executor that lost results would otherwise loop forever

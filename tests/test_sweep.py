@@ -8,6 +8,7 @@ the folder lock.  The whole file takes about a minute on 2 cores.
 from __future__ import annotations
 
 import math
+import os
 import signal
 import subprocess
 import sys
@@ -22,7 +23,7 @@ from drumsweep import store
 from drumsweep.config import ConfigError, parse_config
 from drumsweep.executor import make_tasks
 from drumsweep.scene import SceneError, resolve
-from drumsweep.sweep import CountCurve, OmegaCurve, execute, plan, trajectory_stride
+from drumsweep.sweep import CountCurve, OmegaCurve, _Interrupts, execute, plan, trajectory_stride
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -370,3 +371,22 @@ def test_sigterm_stops_workers_and_keeps_finished_runs(tmp_path):
 def test_describe_lists_the_plan():
     lines = plan(_cfg({"sweep": {"kind": "critical_omega", "wall_friction": {"start": 0.6, "stop": 1.0, "num": 41}}})).describe()
     assert "41 wall_friction values" in lines[0] and "at most 861 runs" in lines[0]
+
+
+def test_interrupt_inside_a_deferred_section_waits_for_its_end():
+    """SIGTERM or Ctrl-C between writing a run file and recording its row is held back until
+    the row is recorded (the CI race this guards against: a file that results.csv missed)."""
+    interrupts = _Interrupts()
+    steps = []
+    with interrupts.installed():
+        with pytest.raises(KeyboardInterrupt):
+            with interrupts.deferred():
+                steps.append("file written")
+                os.kill(os.getpid(), signal.SIGTERM)
+                os.kill(os.getpid(), signal.SIGINT)
+                steps.append("row recorded")
+        with pytest.raises(KeyboardInterrupt):  # outside a section it is immediate
+            os.kill(os.getpid(), signal.SIGTERM)
+            steps.append("never")
+    assert steps == ["file written", "row recorded"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
