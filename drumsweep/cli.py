@@ -120,10 +120,13 @@ def check(config: Path) -> None:
               help="Worker processes on this machine.")
 @click.option("--scheduler", metavar="ADDRESS", default=None,
               help="Run on a Dask cluster instead, e.g. tcp://10.0.0.5:8786.")
+@click.option("--pool", type=click.Choice(["auto", "fork", "loky"]), default="auto", show_default=True,
+              help="How local workers start: fork (Linux; ready at once, they inherit the loaded "
+                   "kernels) or loky (fresh interpreters, ~1 s each); auto = fork where possible.")
 @click.option("--no-resume", is_flag=True, help="Recompute runs whose files already exist.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar [default: on a terminal].")
 @friendly_errors
-def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, no_resume: bool,
+def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, pool: str, no_resume: bool,
         progress: bool | None) -> None:
     """Run CONFIG: one scene, or the sweep its `sweep:` block describes.
 
@@ -143,7 +146,8 @@ def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, no_
     from .sweep import execute
 
     outdir = outdir if outdir is not None else Path("out") / cfg.name
-    report = execute(cfg, outdir, jobs=jobs, scheduler=scheduler, progress=progress, resume=not no_resume)
+    report = execute(cfg, outdir, jobs=jobs, scheduler=scheduler, progress=progress, resume=not no_resume,
+                     pool=pool)
     click.echo(
         f"drumsweep: {report.runs_total} runs in {outdir} ({report.runs_done} computed, "
         f"{report.runs_skipped} resumed, {report.runs_failed} failed) in {report.wall_time_s:.1f} s"

@@ -7,12 +7,16 @@ stored stride, or none) and no arrays.  Workers compute and return; they never t
 output folder: only the parent writes, through ``store.write_run_bytes``, as soon as a
 task's results arrive (``drumsweep.sweep``).
 
-Three executors share three methods: ``start()`` (begin starting workers in the background,
+Four executors share three methods: ``start()`` (begin starting workers in the background,
 return at once), ``results(tasks, trajectory_stride)``, a generator of ``list[RunResult]`` in
 completion order (not submission order), and ``close()``:
 
 * :class:`InProcessExecutor` (``jobs == 1``): no pool, the parent runs the tasks itself.
-* :class:`LokyExecutor` (``jobs >= 2``): ``joblib.Parallel(n_jobs=jobs, backend="loky",
+* :class:`ForkExecutor` (``jobs >= 2`` on Linux, the default there): a ``multiprocessing``
+  pool forked from the parent after it loaded the kernels, so workers are ready at once;
+  ``imap_unordered``; closing early terminates the workers, and a worker dies with its
+  parent (``PR_SET_PDEATHSIG``).
+* :class:`LokyExecutor` (``jobs >= 2`` elsewhere, or ``--pool loky``): ``joblib.Parallel(n_jobs=jobs, backend="loky",
   return_as="generator_unordered")``.  loky keeps its worker processes between calls, so the
   rounds of an adaptive search reuse them; closing the generator early (Ctrl-C, SIGTERM, an
   error) makes joblib abort and kill the workers.  ``start()`` dispatches one
@@ -29,7 +33,9 @@ tasks round-robin, so the expensive and the cheap end of a scan are mixed.
 """
 from __future__ import annotations
 
+import functools
 import math
+import sys
 import threading
 import traceback
 import warnings
@@ -223,6 +229,89 @@ class LokyExecutor:
             self._starting = None
 
 
+def _forked_worker_init() -> None:
+    """Start of a forked worker: the parent owns shutdown and the output folder.
+
+    The parent's interrupt handling is undone (the pool stops a worker with SIGTERM; Ctrl-C
+    reaches the parent, which stops the pool).  The worker asks Linux to kill it when the
+    parent dies, so a SIGKILLed sweep leaves no worker behind that would keep the inherited
+    descriptor of the folder's lock open.
+    """
+    import ctypes
+    import os
+    import signal
+    import sys
+
+    signal.setitimer(signal.ITIMER_REAL, 0)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGALRM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    sys.unraisablehook = sys.__unraisablehook__
+    parent = os.getppid()
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(1)
+
+
+#: prctl option: signal sent to this process when its parent dies (linux/prctl.h).
+_PR_SET_PDEATHSIG = 1
+
+
+def fork_available() -> bool:
+    """Whether forked workers can be used: Linux (prctl, and fork is its usual start method)."""
+    import multiprocessing
+
+    return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+
+
+class ForkExecutor:
+    """-j N >= 2 on Linux: a ``multiprocessing`` pool of workers forked from the parent.
+
+    The parent has loaded the kernels before the fork, so a worker is ready in milliseconds
+    (a loky worker starts a fresh interpreter, imports numba and loads the kernels from the
+    cache: about 1 s, which dominated sweeps of a few hundred short runs).  The pool is forked
+    by ``start()``, before the parent starts any thread (a progress bar's), and reused by
+    every round; results come in completion order (``imap_unordered``).  Closing early
+    terminates the workers.
+    """
+
+    def __init__(self, jobs: int):
+        self.workers = jobs
+        self._pool = None
+
+    def start(self) -> None:
+        """Fork the workers now (the parent has loaded the kernels and started no threads yet)."""
+        if self._pool is None:
+            import multiprocessing
+
+            sys.stdout.flush()  # a forked worker flushes its copy of the buffers when it ends
+            sys.stderr.flush()
+            self._pool = multiprocessing.get_context("fork").Pool(self.workers, initializer=_forked_worker_init)
+
+    def results(self, tasks: Iterable[Sequence[ResolvedScene]], trajectory_stride: int | None
+                ) -> Iterator[list[RunResult]]:
+        tasks = list(tasks)
+        if len(tasks) <= 1:  # one task: run it here
+            yield from InProcessExecutor().results(tasks, trajectory_stride)
+            return
+        self.start()  # no-op unless a previous round was aborted
+        finished = False
+        try:
+            yield from self._pool.imap_unordered(
+                functools.partial(run_task, trajectory_stride=trajectory_stride), tasks, chunksize=1)
+            finished = True
+        finally:
+            if not finished:  # Ctrl-C, SIGTERM or an error in the parent: stop the workers now
+                self.close()
+
+    def close(self) -> None:
+        if self._pool is not None:
+            pool, self._pool = self._pool, None
+            pool.terminate()
+            pool.join()
+
+
 class DaskExecutor:
     """--scheduler ADDRESS: tasks submitted to a Dask distributed cluster."""
 
@@ -265,10 +354,24 @@ class DaskExecutor:
         self.client.close()
 
 
-def open_executor(jobs: int, scheduler: str | None = None):
-    """The executor for ``-j jobs`` / ``--scheduler``; call ``close()`` when done."""
+#: Values of ``pool`` in :func:`open_executor` (``--pool`` of ``drumsweep run``).
+POOLS = ("auto", "fork", "loky")
+
+
+def open_executor(jobs: int, scheduler: str | None = None, pool: str = "auto"):
+    """The executor for ``-j jobs`` / ``--scheduler`` / ``--pool``; call ``close()`` when done.
+
+    ``pool`` picks how local workers start: "fork" (Linux), "loky" (fresh interpreters, any
+    platform) or "auto" (fork where available, else loky).
+    """
+    if pool not in POOLS:
+        raise ConfigError(f"--pool: {pool!r} is not one of {', '.join(POOLS)}")
     if scheduler:
         return DaskExecutor(scheduler)
     if jobs <= 1:
         return InProcessExecutor()
+    if pool == "fork" or (pool == "auto" and fork_available()):
+        if not fork_available():
+            raise ConfigError("--pool fork: needs Linux; use --pool loky")
+        return ForkExecutor(jobs)
     return LokyExecutor(jobs)

@@ -65,7 +65,7 @@ from .config import (
     scene_with,
     value_list,
 )
-from .executor import ENCODED_KEY, EXCEPTION_KEY, make_tasks, open_executor
+from .executor import ENCODED_KEY, EXCEPTION_KEY, POOLS, make_tasks, open_executor
 from .scene import MODEL_VERSION, ResolvedScene, resolve
 
 #: Stored trajectory interval in sweeps when ``output.trajectory_interval`` is null [s].
@@ -794,7 +794,7 @@ class _Interrupts:
 
 
 def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None = None,
-            progress: bool | None = None, resume: bool = True) -> SweepReport:
+            progress: bool | None = None, resume: bool = True, pool: str = "auto") -> SweepReport:
     """Run ``config`` (its sweep, or its one scene) into the output folder ``outdir``.
 
     Writes sweep.yaml (:func:`sweep_record`), results.csv (one row per run: run_id, the swept
@@ -802,7 +802,8 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
     summary.csv (one row per mu_w, per (mu, mu_w), per grid point, or the one run) and
     runs/<run_id>.h5.  ``jobs`` local worker processes (1: in this process) or the Dask
     scheduler at ``scheduler``; ``progress`` None = bar on a TTY, plain lines otherwise;
-    ``resume`` False recomputes runs whose files exist (and replaces the files).
+    ``resume`` False recomputes runs whose files exist (and replaces the files); ``pool``
+    how local workers start (``executor.open_executor``: "auto", "fork", "loky").
 
     Raises ``ConfigError``/``SceneError`` before anything is written (bad input, including an
     unreachable scheduler: ``executor.SchedulerUnavailable``), ``store.FolderLocked`` if
@@ -823,7 +824,7 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
         # filled once; then start the workers, which load it while the parent plans.  Nothing
         # is written before planning has validated every run of the first round.
         engine.warm_up()
-        executor = open_executor(jobs, scheduler)  # an unreachable scheduler raises here
+        executor = open_executor(jobs, scheduler, pool)  # an unreachable scheduler raises here
         stack.callback(executor.close)
         if config.sweep is not None:  # one scene runs in the parent: no pool needed
             executor.start()
@@ -921,7 +922,7 @@ def _run_rounds(search: Search, executor, folder: store.OutputFolder, finished: 
 
 # =========================================================================== python -m
 def main(argv: list[str] | None = None) -> int:
-    """``python -m drumsweep.sweep CONFIG OUTDIR [-j N] [--scheduler ADDR] [--no-resume]``.
+    """``python -m drumsweep.sweep CONFIG OUTDIR [-j N] [--scheduler ADDR] [--no-resume] [--pool P]``.
 
     A thin runner for scripts and tests; ``drumsweep run`` is the user-facing command.
     """
@@ -935,13 +936,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("-j", "--jobs", type=int, default=2)
     parser.add_argument("--scheduler", default=None)
     parser.add_argument("--no-resume", action="store_true")
+    parser.add_argument("--pool", choices=POOLS, default="auto")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
     from .config import load_config
 
     try:
         report = execute(load_config(args.config), Path(args.outdir), jobs=args.jobs, scheduler=args.scheduler,
-                         progress=False if args.no_progress else None, resume=not args.no_resume)
+                         progress=False if args.no_progress else None, resume=not args.no_resume,
+                         pool=args.pool)
     except (ConfigError, SceneError) as err:
         print(f"drumsweep: {err}", file=sys.stderr)
         return 2

@@ -1,12 +1,15 @@
 """Benchmark of the sweep machinery (prints numbers, asserts nothing).
 
-    python scripts/bench_sweep.py [--jobs 2] [--repeat 1] [--keep DIR] [--skip-critical-omega]
+    python scripts/bench_sweep.py [--jobs 2] [--repeat 1] [--keep DIR] [--skip-critical-omega] [--out FILE.md]
 
 1. configs/critical_omega.yaml (41 mu_w in [0.6, 1.0], Omega <= 80 rad/s, tolerance
    0.25 rad/s, time.end 10 s) with -j JOBS: wall time, runs, runs/s, disk size of the output
    folder, peak RSS of the parent and of the largest worker.  Target: < 60 s.
 2. A grid of 200 short single-particle runs (10 mu_w x 20 Omega, the same physics as 1) with
-   -j 1 and -j JOBS: runs/s and parallel efficiency = rate(JOBS) / (JOBS x rate(1)).
+   -j 1 and -j JOBS with each pool (fork: workers forked from the parent, the default on
+   Linux; loky: fresh interpreters): runs/s and parallel efficiency
+   = rate(JOBS) / (JOBS x rate(1)).  The RSS of a forked worker counts the pages it shares
+   with the parent.
    Target: >= 80 %.  The same grid with early stop off (every run integrates the full 10 s)
    and 200 runs of 10 rotating particles show how the efficiency depends on the work per run.
 3. The parent's own cost per run (resolve a scene, write one run file), which bounds how
@@ -48,12 +51,12 @@ def folder_size(path: Path) -> int:
     return sum(p.stat().st_size for p in path.rglob("*") if p.is_file())
 
 
-def run_sweep(config: Path, outdir: Path, jobs: int, repeat: int = 1) -> dict:
+def run_sweep(config: Path, outdir: Path, jobs: int, repeat: int = 1, pool: str = "auto") -> dict:
     """Run one sweep ``repeat`` times in fresh folders; the fastest, with the peak memory of all."""
     best = None
     for _ in range(max(1, repeat)):
         shutil.rmtree(outdir, ignore_errors=True)
-        m = _run_sweep_once(config, outdir, jobs)
+        m = _run_sweep_once(config, outdir, jobs, pool)
         if best is not None:
             m["peak_parent_mb"] = max(m["peak_parent_mb"], best["peak_parent_mb"])
             m["peak_worker_mb"] = max(m["peak_worker_mb"], best["peak_worker_mb"])
@@ -64,9 +67,10 @@ def run_sweep(config: Path, outdir: Path, jobs: int, repeat: int = 1) -> dict:
     return best
 
 
-def _run_sweep_once(config: Path, outdir: Path, jobs: int) -> dict:
+def _run_sweep_once(config: Path, outdir: Path, jobs: int, pool: str) -> dict:
     """Run one sweep in a subprocess; its report plus sampled peak memory."""
-    cmd = [sys.executable, "-m", "drumsweep.sweep", str(config), str(outdir), "-j", str(jobs), "--no-progress"]
+    cmd = [sys.executable, "-m", "drumsweep.sweep", str(config), str(outdir), "-j", str(jobs), "--no-progress",
+           "--pool", pool]
     proc = psutil.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO)
     peak_parent = peak_worker = 0
     workers_seen = set()
@@ -141,7 +145,39 @@ def main() -> None:
     parser.add_argument("--keep", type=Path, default=None, help="keep the output folders here")
     parser.add_argument("--skip-critical-omega", action="store_true")
     parser.add_argument("--repeat", type=int, default=1, help="run each sweep this often, keep the fastest")
+    parser.add_argument("--out", type=Path, default=None, help="also write what is printed to this Markdown file")
     args = parser.parse_args()
+    if args.out is not None:
+        sys.stdout = _Tee(sys.stdout)
+    try:
+        _measure(args)
+    finally:
+        if args.out is not None:
+            tee, sys.stdout = sys.stdout, sys.stdout.stream
+            args.out.write_text(
+                "# Sweep benchmark\n\nPrinted by `python scripts/bench_sweep.py --out "
+                f"{args.out}` on {time.strftime('%Y-%m-%d %H:%M')} (a real run).\n\n```text\n"
+                f"{tee.text().strip()}\n```\n")
+
+
+class _Tee:
+    """stdout that also keeps what was printed."""
+
+    def __init__(self, stream):
+        self.stream, self.parts = stream, []
+
+    def write(self, text: str) -> int:
+        self.parts.append(text)
+        return self.stream.write(text)
+
+    def flush(self) -> None:
+        self.stream.flush()
+
+    def text(self) -> str:
+        return "".join(self.parts)
+
+
+def _measure(args: argparse.Namespace) -> None:
     jobs = args.jobs
 
     load = os.getloadavg()
@@ -184,21 +220,26 @@ def main() -> None:
         ("10 rotating particles, 2 s, early stop off (for contrast: compute-bound)", ring_path),
     )
     for label, path in variants:
-        rates, mems = {}, {}
-        for j in (1, jobs):
-            out = root / f"{path.stem}_j{j}"
+        settings = [(1, "auto"), (jobs, "fork"), (jobs, "loky")]
+        measured = {}
+        for j, pool in settings:
+            out = root / f"{path.stem}_j{j}_{pool}"
             shutil.rmtree(out, ignore_errors=True)
-            m = run_sweep(path, out, j, args.repeat)
-            rates[j] = m["runs"] / m["wall_s"]
-            mems[j] = (m, mean_worker_time_ms(out))
-        efficiency = rates[jobs] / (jobs * rates[1])
-        print(f"\n2. grid of {mems[1][0]['runs']} runs: {label}")
-        for j in (1, jobs):
-            m, compute = mems[j]
-            print(f"   -j {j}: {m['wall_s']:6.2f} s, {rates[j]:6.1f} runs/s, mean run compute {compute:.1f} ms, "
-                  f"peak RSS parent {m['peak_parent_mb']:.0f} MB / worker {m['peak_worker_mb']:.0f} MB, "
-                  f"disk {m['disk_mb']:.1f} MB")
-        print(f"   parallel efficiency {efficiency:.0%} (target >= 80 %: {'met' if efficiency >= 0.8 else 'NOT met'})")
+            m = run_sweep(path, out, j, args.repeat, pool)
+            measured[j, pool] = (m, m["runs"] / m["wall_s"], mean_worker_time_ms(out))
+        print(f"\n2. grid of {measured[1, 'auto'][0]['runs']} runs: {label}")
+        rate_one = measured[1, "auto"][1]
+        for j, pool in settings:
+            m, rate, compute = measured[j, pool]
+            what = f"-j {j}" if j == 1 else f"-j {j} --pool {pool}"
+            line = (f"   {what:<18} {m['wall_s']:6.2f} s, {rate:6.1f} runs/s, mean run compute {compute:.1f} ms, "
+                    f"peak RSS parent {m['peak_parent_mb']:.0f} MB / worker {m['peak_worker_mb']:.0f} MB, "
+                    f"disk {m['disk_mb']:.1f} MB")
+            if j > 1:
+                efficiency = rate / (j * rate_one)
+                line += f"\n   {'':<18} parallel efficiency {efficiency:.0%} " \
+                        f"(target >= 80 %: {'met' if efficiency >= 0.8 else 'NOT met'})"
+            print(line)
 
     cost = parent_cost_per_run()
     serial = cost["resolve_ms"] + cost["write_run_ms"]

@@ -42,9 +42,10 @@ def _write_config(path: Path, data: dict) -> Path:
     return path
 
 
-def _sweep_subprocess(config: Path, outdir: Path, jobs: int) -> subprocess.Popen:
+def _sweep_subprocess(config: Path, outdir: Path, jobs: int, pool: str = "auto") -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "drumsweep.sweep", str(config), str(outdir), "-j", str(jobs), "--no-progress"],
+        [sys.executable, "-m", "drumsweep.sweep", str(config), str(outdir), "-j", str(jobs), "--no-progress",
+         "--pool", pool],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO,
     )
 
@@ -264,20 +265,22 @@ GRID = {
 }
 
 
-def test_grid_results_identical_with_one_two_jobs_and_dask(tmp_path):
+def test_grid_results_identical_with_one_two_jobs_both_pools_and_dask(tmp_path):
     from distributed import LocalCluster
 
     config = _cfg(GRID)
     execute(config, tmp_path / "j1", jobs=1, progress=False)
-    execute(config, tmp_path / "j2", jobs=2, progress=False)
+    execute(config, tmp_path / "j2", jobs=2, progress=False, pool="fork")
+    execute(config, tmp_path / "j2-loky", jobs=2, progress=False, pool="loky")
     with LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None) as cluster:
         report = execute(config, tmp_path / "dask", scheduler=cluster.scheduler_address, progress=False)
     assert report.runs_done == 12
-    one, two, dask = (_results(tmp_path / name) for name in ("j1", "j2", "dask"))
+    one, two, loky, dask = (_results(tmp_path / name) for name in ("j1", "j2", "j2-loky", "dask"))
     assert len(one) == 12 and list(one.columns[:3]) == ["run_id", "contact.wall_friction", "drum.omega"]
     pd.testing.assert_frame_equal(one, two)
+    pd.testing.assert_frame_equal(one, loky)
     pd.testing.assert_frame_equal(one, dask)
-    for name in ("j1", "j2", "dask"):
+    for name in ("j1", "j2", "j2-loky", "dask"):
         summary = (tmp_path / name / "summary.csv").read_text()
         assert summary == (tmp_path / "j1" / "summary.csv").read_text()
     assert one.centrifugal.any() and not one.centrifugal.all()
@@ -315,15 +318,21 @@ SLOW_GRID = {  # 40 runs of ~0.1 s each: long enough to interrupt halfway
 }
 
 
-def test_sigkill_then_rerun_recomputes_nothing_finished(tmp_path):
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_sigkill_then_rerun_recomputes_nothing_finished(tmp_path, jobs):
+    psutil = pytest.importorskip("psutil")
     config_path = _write_config(tmp_path / "grid.yaml", SLOW_GRID)
     out = tmp_path / "killed"
-    proc = _sweep_subprocess(config_path, out, jobs=1)
+    proc = _sweep_subprocess(config_path, out, jobs=jobs)
     try:
         _wait_for_run_files(out, 8, proc)
+        workers = psutil.Process(proc.pid).children(recursive=True)
     finally:
         proc.kill()
         proc.wait()
+    assert bool(workers) == (jobs > 1)
+    _, alive = psutil.wait_procs(workers, timeout=10)
+    assert not alive, f"workers outlived their killed parent: {alive}"  # they would hold the lock
     finished = {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in (out / "runs").glob("*.h5")}
     assert 8 <= len(finished) < 40
 
@@ -341,11 +350,12 @@ def test_sigkill_then_rerun_recomputes_nothing_finished(tmp_path):
     assert (out / "summary.csv").read_text() == (tmp_path / "whole" / "summary.csv").read_text()
 
 
-def test_sigterm_stops_workers_and_keeps_finished_runs(tmp_path):
+@pytest.mark.parametrize("pool", ["fork", "loky"])
+def test_sigterm_stops_workers_and_keeps_finished_runs(tmp_path, pool):
     psutil = pytest.importorskip("psutil")
     config_path = _write_config(tmp_path / "grid.yaml", SLOW_GRID)
     out = tmp_path / "terminated"
-    proc = _sweep_subprocess(config_path, out, jobs=2)
+    proc = _sweep_subprocess(config_path, out, jobs=2, pool=pool)
     try:
         _wait_for_run_files(out, 4, proc)
         workers = psutil.Process(proc.pid).children(recursive=True)
