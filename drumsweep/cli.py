@@ -1,6 +1,7 @@
 """The ``drumsweep`` command line: thin click commands over the library.
 
-Exit codes: 0 done; 1 the work ran but failed (e.g. a plot could not be drawn);
+Exit codes: 0 done; 1 the work ran but failed (e.g. a plot could not be drawn, a worker
+process died);
 2 bad input (config, key, value, missing file); 3 the output folder is in use by another
 drumsweep run; 130 interrupted (Ctrl-C or SIGTERM; finished runs are kept).
 """
@@ -36,9 +37,10 @@ def friendly_errors(command):
         from .scene import SceneError
 
         try:
+            from .executor import WorkerLost
             from .store import FolderLocked, StoreError
-        except ImportError:  # pragma: no cover - store is part of the package
-            FolderLocked = StoreError = ()  # type: ignore[assignment]
+        except ImportError:  # pragma: no cover - both are part of the package
+            FolderLocked = StoreError = WorkerLost = ()  # type: ignore[assignment]
         try:
             return command(*args, **kwargs)
         except (ConfigError, SceneError) as err:
@@ -48,6 +50,8 @@ def friendly_errors(command):
             sys.exit(EXIT_LOCKED)
         except StoreError as err:
             raise BadInput(str(err)) from None
+        except WorkerLost as err:
+            raise Failed(str(err)) from None
         except KeyboardInterrupt:
             click.echo("drumsweep: interrupted; finished runs are kept, rerun the same command to resume", err=True)
             sys.exit(EXIT_INTERRUPTED)

@@ -9,19 +9,21 @@ task's results arrive (``drumsweep.sweep``).
 
 Four executors share three methods: ``start()`` (begin starting workers in the background,
 return at once), ``results(tasks, trajectory_stride)``, a generator of ``list[RunResult]`` in
-completion order (not submission order), and ``close()``:
+completion order (not submission order), and ``close()``.  A local worker process that dies
+in the middle of a task (killed, out of memory) makes ``results`` raise :class:`WorkerLost`
+(Dask reschedules such a task itself).  The executors:
 
 * :class:`InProcessExecutor` (``jobs == 1``): no pool, the parent runs the tasks itself.
-* :class:`ForkExecutor` (``jobs >= 2`` on Linux, the default there): a ``multiprocessing``
-  pool forked from the parent after it loaded the kernels, so workers are ready at once;
-  ``imap_unordered``; closing early terminates the workers, and a worker dies with its
-  parent (``PR_SET_PDEATHSIG``).
-* :class:`LokyExecutor` (``jobs >= 2`` elsewhere, or ``--pool loky``): ``joblib.Parallel(n_jobs=jobs, backend="loky",
-  return_as="generator_unordered")``.  loky keeps its worker processes between calls, so the
-  rounds of an adaptive search reuse them; closing the generator early (Ctrl-C, SIGTERM, an
-  error) makes joblib abort and kill the workers.  ``start()`` dispatches one
-  :func:`warm_up_worker` per worker, so the processes start and load the kernels from numba's
-  cache while the parent plans.  A round of a single task runs in the parent.
+* :class:`ForkExecutor` (``jobs >= 2`` on Linux, the default there): a process pool forked
+  from the parent after it loaded the kernels, so workers are ready at once; closing early
+  terminates the workers, and a worker dies with its parent (``PR_SET_PDEATHSIG``).
+* :class:`LokyExecutor` (``jobs >= 2`` elsewhere, or ``--pool loky``):
+  ``joblib.Parallel(n_jobs=jobs, backend="loky", return_as="generator_unordered")``.  loky
+  keeps its worker processes between calls, so the rounds of an adaptive search reuse them;
+  closing the generator early (Ctrl-C, SIGTERM, an error) makes joblib abort and kill the
+  workers.  ``start()`` dispatches one :func:`warm_up_worker` per worker, so the processes
+  start and load the kernels from numba's cache while the parent plans.  A round of a single
+  task runs in the parent (in every local executor).
 * :class:`DaskExecutor` (``--scheduler tcp://HOST:PORT``): ``distributed.Client(address)``,
   ``client.submit`` per task, consumed with ``distributed.as_completed``; closing early
   cancels what is still queued.  The workers need drumsweep importable.
@@ -33,13 +35,14 @@ tasks round-robin, so the expensive and the cheap end of a scan are mixed.
 """
 from __future__ import annotations
 
-import functools
 import math
+import re
 import sys
 import threading
 import traceback
 import warnings
 from collections.abc import Iterable, Iterator, Sequence
+from concurrent.futures.process import BrokenProcessPool
 
 
 from . import store
@@ -66,6 +69,20 @@ ENCODED_KEY = "encoded_run_file"
 
 class SchedulerUnavailable(ConfigError):
     """``--scheduler`` names an address no Dask scheduler answers at (bad input: exit 2)."""
+
+
+class WorkerLost(RuntimeError):
+    """A worker process died in the middle of a task (killed, out of memory, crashed)."""
+
+
+def _worker_lost(exc: BaseException) -> WorkerLost:
+    codes = re.search(r"exit codes of the workers are (\{[^}]*\})", str(exc))  # loky says which
+    detail = f", exit codes {codes.group(1)}" if codes else ""
+    return WorkerLost(
+        f"a worker process died during a task ({type(exc).__name__}{detail}); it may have been "
+        "killed or run out of memory. Finished runs are kept: rerun the same command to resume, "
+        "with fewer -j jobs if memory is short"
+    )
 
 
 # --------------------------------------------------------------------------- worker side
@@ -216,6 +233,8 @@ class LokyExecutor:
         outputs = parallel(delayed(run_task)(task, trajectory_stride) for task in tasks)
         try:
             yield from outputs
+        except BrokenProcessPool as exc:  # joblib's TerminatedWorkerError
+            raise _worker_lost(exc) from None
         finally:
             with warnings.catch_warnings():  # joblib warns that cancelled tasks were not used
                 warnings.simplefilter("ignore")
@@ -266,14 +285,15 @@ def fork_available() -> bool:
 
 
 class ForkExecutor:
-    """-j N >= 2 on Linux: a ``multiprocessing`` pool of workers forked from the parent.
+    """-j N >= 2 on Linux: a process pool of workers forked from the parent.
 
     The parent has loaded the kernels before the fork, so a worker is ready in milliseconds
     (a loky worker starts a fresh interpreter, imports numba and loads the kernels from the
-    cache: about 1 s, which dominated sweeps of a few hundred short runs).  The pool is forked
-    by ``start()``, before the parent starts any thread (a progress bar's), and reused by
-    every round; results come in completion order (``imap_unordered``).  Closing early
-    terminates the workers.
+    cache: about 1 s, which dominated sweeps of a few hundred short runs).  The pool is a
+    ``concurrent.futures.ProcessPoolExecutor`` with the fork context: a worker that dies
+    breaks the pool (:class:`WorkerLost`) instead of leaving its task waiting forever.  It is
+    forked by ``start()``, before the parent starts any thread (a progress bar's), and reused
+    by every round; results come in completion order.  Closing early terminates the workers.
     """
 
     def __init__(self, jobs: int):
@@ -284,13 +304,18 @@ class ForkExecutor:
         """Fork the workers now (the parent has loaded the kernels and started no threads yet)."""
         if self._pool is None:
             import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor
 
             sys.stdout.flush()  # a forked worker flushes its copy of the buffers when it ends
             sys.stderr.flush()
-            self._pool = multiprocessing.get_context("fork").Pool(self.workers, initializer=_forked_worker_init)
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("fork"),
+                                             initializer=_forked_worker_init)
+            self._pool.submit(int)  # the fork start method forks every worker at the first submit
 
     def results(self, tasks: Iterable[Sequence[ResolvedScene]], trajectory_stride: int | None
                 ) -> Iterator[list[RunResult]]:
+        from concurrent.futures import as_completed
+
         tasks = list(tasks)
         if len(tasks) <= 1:  # one task: run it here
             yield from InProcessExecutor().results(tasks, trajectory_stride)
@@ -298,18 +323,25 @@ class ForkExecutor:
         self.start()  # no-op unless a previous round was aborted
         finished = False
         try:
-            yield from self._pool.imap_unordered(
-                functools.partial(run_task, trajectory_stride=trajectory_stride), tasks, chunksize=1)
+            futures = [self._pool.submit(run_task, task, trajectory_stride) for task in tasks]
+            for future in as_completed(futures):
+                try:
+                    output = future.result()
+                except BrokenProcessPool as exc:
+                    raise _worker_lost(exc) from None
+                yield output
             finished = True
         finally:
-            if not finished:  # Ctrl-C, SIGTERM or an error in the parent: stop the workers now
-                self.close()
+            if not finished:  # Ctrl-C, SIGTERM, a lost worker or an error in the parent
+                self.close(kill=True)
 
-    def close(self) -> None:
+    def close(self, kill: bool = False) -> None:
         if self._pool is not None:
             pool, self._pool = self._pool, None
-            pool.terminate()
-            pool.join()
+            if kill:  # do not wait for running tasks (no public API for this before Python 3.14)
+                for process in list((getattr(pool, "_processes", None) or {}).values()):
+                    process.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 class DaskExecutor:

@@ -65,7 +65,7 @@ from .config import (
     scene_with,
     value_list,
 )
-from .executor import ENCODED_KEY, EXCEPTION_KEY, POOLS, make_tasks, open_executor
+from .executor import ENCODED_KEY, EXCEPTION_KEY, POOLS, WorkerLost, make_tasks, open_executor
 from .scene import MODEL_VERSION, ResolvedScene, resolve
 
 #: Stored trajectory interval in sweeps when ``output.trajectory_interval`` is null [s].
@@ -951,6 +951,9 @@ def main(argv: list[str] | None = None) -> int:
     except store.FolderLocked as err:
         print(f"drumsweep: {err}", file=sys.stderr)
         return 3
+    except WorkerLost as err:
+        print(f"drumsweep: {err}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("drumsweep: interrupted; finished runs are on disk, rerun to resume", file=sys.stderr)
         return 130

@@ -378,6 +378,33 @@ def test_sigterm_stops_workers_and_keeps_finished_runs(tmp_path, pool):
         pass
 
 
+@pytest.mark.parametrize("pool", ["fork", "loky"])
+def test_a_killed_worker_ends_the_sweep_with_a_message_and_a_rerun_resumes(tmp_path, pool):
+    psutil = pytest.importorskip("psutil")
+    config_path = _write_config(tmp_path / "grid.yaml", SLOW_GRID)
+    out = tmp_path / "lost"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "drumsweep.cli", "run", str(config_path), "-o", str(out), "--pool", pool,
+         "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO)
+    try:
+        _wait_for_run_files(out, 4, proc)
+        workers = [p for p in psutil.Process(proc.pid).children(recursive=True)
+                   if "resource_tracker" not in " ".join(p.cmdline())]
+        workers[0].kill()  # as the out-of-memory killer would
+        _, stderr = proc.communicate(timeout=30)  # a pool left waiting for the lost task would hang here
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    lines = stderr.decode().strip().splitlines()
+    assert proc.returncode == 1, stderr.decode()
+    assert len(lines) == 1 and lines[0].startswith("error: a worker process died"), lines
+    files = sorted(p.stem for p in (out / "runs").glob("*.h5"))
+    assert 4 <= len(files) < 40
+    assert sorted(store.load_results(store.OutputFolder(out)).run_id) == files
+    report = execute(_cfg(SLOW_GRID), out, jobs=2, progress=False)
+    assert (report.runs_skipped, report.runs_done) == (len(files), 40 - len(files))
+
+
 def test_describe_lists_the_plan():
     lines = plan(_cfg({"sweep": {"kind": "critical_omega", "wall_friction": {"start": 0.6, "stop": 1.0, "num": 41}}})).describe()
     assert "41 wall_friction values" in lines[0] and "at most 861 runs" in lines[0]
