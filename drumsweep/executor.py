@@ -35,7 +35,10 @@ tasks round-robin, so the expensive and the cheap end of a scan are mixed.
 """
 from __future__ import annotations
 
+import collections
+import contextlib
 import math
+import os
 import re
 import sys
 import threading
@@ -75,13 +78,11 @@ class WorkerLost(RuntimeError):
     """A worker process died in the middle of a task (killed, out of memory, crashed)."""
 
 
-def _worker_lost(exc: BaseException) -> WorkerLost:
-    codes = re.search(r"exit codes of the workers are (\{[^}]*\})", str(exc))  # loky says which
-    detail = f", exit codes {codes.group(1)}" if codes else ""
+def _worker_lost(detail: str) -> WorkerLost:
     return WorkerLost(
-        f"a worker process died during a task ({type(exc).__name__}{detail}); it may have been "
-        "killed or run out of memory. Finished runs are kept: rerun the same command to resume, "
-        "with fewer -j jobs if memory is short"
+        f"a worker process died during a task ({detail}); it may have been killed or run out of "
+        "memory. Finished runs are kept: rerun the same command to resume, with fewer -j jobs if "
+        "memory is short"
     )
 
 
@@ -234,7 +235,8 @@ class LokyExecutor:
         try:
             yield from outputs
         except BrokenProcessPool as exc:  # joblib's TerminatedWorkerError
-            raise _worker_lost(exc) from None
+            codes = re.search(r"exit codes of the workers are \{([^}]*)\}", str(exc))
+            raise _worker_lost(f"exit codes {codes.group(1)}" if codes else type(exc).__name__) from None
         finally:
             with warnings.catch_warnings():  # joblib warns that cancelled tasks were not used
                 warnings.simplefilter("ignore")
@@ -248,7 +250,7 @@ class LokyExecutor:
             self._starting = None
 
 
-def _forked_worker_init() -> None:
+def _forked_worker_init(parent_pid: int) -> None:
     """Start of a forked worker: the parent owns shutdown and the output folder.
 
     The parent's interrupt handling is undone (the pool stops a worker with SIGTERM; Ctrl-C
@@ -257,19 +259,16 @@ def _forked_worker_init() -> None:
     descriptor of the folder's lock open.
     """
     import ctypes
-    import os
     import signal
-    import sys
 
     signal.setitimer(signal.ITIMER_REAL, 0)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGALRM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     sys.unraisablehook = sys.__unraisablehook__
-    parent = os.getppid()
     libc = ctypes.CDLL(None, use_errno=True)
     libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-    if os.getppid() != parent:  # the parent died before prctl took effect
+    if os.getppid() != parent_pid:  # the parent died before prctl took effect
         os._exit(1)
 
 
@@ -284,64 +283,117 @@ def fork_available() -> bool:
     return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
 
 
+def _forked_worker_loop(tasks, results, parent_pid: int) -> None:
+    """A forked worker: receive ``(scenes, trajectory_stride)``, send back ``run_task``'s list."""
+    _forked_worker_init(parent_pid)
+    while True:
+        try:
+            item = tasks.recv()
+        except EOFError:
+            return
+        if item is None:
+            return
+        results.send(run_task(*item))
+
+
+class _ForkedWorker:
+    """One forked worker process and its two private pipes (no lock shared with others)."""
+
+    def __init__(self, context):
+        task_reader, self.tasks = context.Pipe(duplex=False)
+        self.results, result_writer = context.Pipe(duplex=False)
+        self.process = context.Process(target=_forked_worker_loop, daemon=True,
+                                       args=(task_reader, result_writer, os.getpid()))
+        self.process.start()
+        # The parent keeps only its own ends: when the worker dies, ``results`` reads EOF.
+        task_reader.close()
+        result_writer.close()
+
+
 class ForkExecutor:
-    """-j N >= 2 on Linux: a process pool of workers forked from the parent.
+    """-j N >= 2 on Linux: worker processes forked from the parent.
 
     The parent has loaded the kernels before the fork, so a worker is ready in milliseconds
     (a loky worker starts a fresh interpreter, imports numba and loads the kernels from the
-    cache: about 1 s, which dominated sweeps of a few hundred short runs).  The pool is a
-    ``concurrent.futures.ProcessPoolExecutor`` with the fork context: a worker that dies
-    breaks the pool (:class:`WorkerLost`) instead of leaving its task waiting forever.  It is
-    forked by ``start()``, before the parent starts any thread (a progress bar's), and reused
-    by every round; results come in completion order.  Closing early terminates the workers.
+    cache: about 1 s, which dominated sweeps of a few hundred short runs).  Each worker has
+    its own task and result pipe and holds one task at a time; the parent waits on the result
+    pipes and on the processes, so a worker that dies (killed, out of memory) is noticed at
+    once (:class:`WorkerLost`).  The standard library's pools share locks between workers and
+    can wait forever when a worker dies holding one (seen in this project's tests).  The
+    workers are forked by ``start()``, before the parent starts any thread (a progress bar's),
+    and serve every round; results come in completion order.  Closing early terminates them.
     """
 
     def __init__(self, jobs: int):
         self.workers = jobs
-        self._pool = None
+        self._pool: list[_ForkedWorker] = []
 
     def start(self) -> None:
         """Fork the workers now (the parent has loaded the kernels and started no threads yet)."""
-        if self._pool is None:
+        if not self._pool:
             import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor
 
             sys.stdout.flush()  # a forked worker flushes its copy of the buffers when it ends
             sys.stderr.flush()
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("fork"),
-                                             initializer=_forked_worker_init)
-            self._pool.submit(int)  # the fork start method forks every worker at the first submit
+            context = multiprocessing.get_context("fork")
+            self._pool = [_ForkedWorker(context) for _ in range(self.workers)]
 
     def results(self, tasks: Iterable[Sequence[ResolvedScene]], trajectory_stride: int | None
                 ) -> Iterator[list[RunResult]]:
-        from concurrent.futures import as_completed
+        from multiprocessing.connection import wait
 
         tasks = list(tasks)
         if len(tasks) <= 1:  # one task: run it here
             yield from InProcessExecutor().results(tasks, trajectory_stride)
             return
         self.start()  # no-op unless a previous round was aborted
+        queue = collections.deque(tasks)
+        busy: dict = {}  # result pipe -> worker
         finished = False
         try:
-            futures = [self._pool.submit(run_task, task, trajectory_stride) for task in tasks]
-            for future in as_completed(futures):
-                try:
-                    output = future.result()
-                except BrokenProcessPool as exc:
-                    raise _worker_lost(exc) from None
-                yield output
+            for worker in self._pool:
+                if queue:
+                    worker.tasks.send((queue.popleft(), trajectory_stride))
+                    busy[worker.results] = worker
+            while busy:
+                ready = wait([*busy, *(w.process.sentinel for w in busy.values())])
+                for pipe in ready:
+                    if pipe not in busy:  # a sentinel: that process has ended
+                        raise _worker_lost_forked(busy)
+                    try:
+                        output = pipe.recv()
+                    except (EOFError, OSError):  # died while sending
+                        raise _worker_lost_forked(busy) from None
+                    worker = busy.pop(pipe)
+                    if queue:  # keep it busy while the parent writes this task's files
+                        worker.tasks.send((queue.popleft(), trajectory_stride))
+                        busy[worker.results] = worker
+                    yield output
             finished = True
         finally:
             if not finished:  # Ctrl-C, SIGTERM, a lost worker or an error in the parent
                 self.close(kill=True)
 
     def close(self, kill: bool = False) -> None:
-        if self._pool is not None:
-            pool, self._pool = self._pool, None
-            if kill:  # do not wait for running tasks (no public API for this before Python 3.14)
-                for process in list((getattr(pool, "_processes", None) or {}).values()):
-                    process.terminate()
-            pool.shutdown(wait=True, cancel_futures=True)
+        pool, self._pool = self._pool, []
+        for worker in pool:
+            if kill:
+                worker.process.terminate()
+            else:
+                with contextlib.suppress(OSError):
+                    worker.tasks.send(None)
+        for worker in pool:
+            worker.process.join(timeout=None if kill else 5.0)
+            if worker.process.exitcode is None:  # pragma: no cover - a stuck worker
+                worker.process.kill()
+                worker.process.join()
+            worker.tasks.close()
+            worker.results.close()
+
+
+def _worker_lost_forked(busy: dict) -> WorkerLost:
+    codes = sorted({w.process.exitcode for w in busy.values() if w.process.exitcode is not None})
+    return _worker_lost(f"exit code {', '.join(map(str, codes)) or 'unknown'}")
 
 
 class DaskExecutor:
