@@ -126,7 +126,7 @@ def check(config: Path) -> None:
               help="Run on a Dask cluster instead, e.g. tcp://10.0.0.5:8786.")
 @click.option("--pool", type=click.Choice(["auto", "fork", "loky"]), default="auto", show_default=True,
               help="How local workers start: fork (Linux; ready at once, they inherit the loaded "
-                   "kernels) or loky (fresh interpreters, ~1 s each); auto = fork where possible.")
+                   "kernels) or loky (fresh interpreters, ~1 s each); auto = fork on Linux.")
 @click.option("--no-resume", is_flag=True, help="Recompute runs whose files already exist.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar [default: on a terminal].")
 @friendly_errors

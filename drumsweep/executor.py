@@ -446,7 +446,8 @@ def open_executor(jobs: int, scheduler: str | None = None, pool: str = "auto"):
     """The executor for ``-j jobs`` / ``--scheduler`` / ``--pool``; call ``close()`` when done.
 
     ``pool`` picks how local workers start: "fork" (Linux), "loky" (fresh interpreters, any
-    platform) or "auto" (fork where available, else loky).
+    platform) or "auto" (fork on Linux when the calling process runs no other thread, else
+    loky).
     """
     if pool not in POOLS:
         raise ConfigError(f"--pool: {pool!r} is not one of {', '.join(POOLS)}")
@@ -454,7 +455,9 @@ def open_executor(jobs: int, scheduler: str | None = None, pool: str = "auto"):
         return DaskExecutor(scheduler)
     if jobs <= 1:
         return InProcessExecutor()
-    if pool == "fork" or (pool == "auto" and fork_available()):
+    # A process with other threads (a notebook kernel, a Dask client) may fork while one of
+    # them holds a lock the workers need (h5py's, logging's): auto takes loky there.
+    if pool == "fork" or (pool == "auto" and fork_available() and threading.active_count() == 1):
         if not fork_available():
             raise ConfigError("--pool fork: needs Linux; use --pool loky")
         return ForkExecutor(jobs)

@@ -151,6 +151,26 @@ def test_tasks_cover_every_scene_once_and_batch_short_runs():
     assert [len(t) for t in make_tasks(scenes[:5], workers=1)] == [1] * 5
 
 
+def test_pool_choice():
+    import threading
+
+    from drumsweep.executor import ForkExecutor, InProcessExecutor, LokyExecutor, open_executor
+
+    assert isinstance(open_executor(1), InProcessExecutor)
+    assert isinstance(open_executor(2, pool="fork"), ForkExecutor)  # not started: nothing forked
+    assert isinstance(open_executor(2, pool="loky"), LokyExecutor)
+    with pytest.raises(ConfigError, match="--pool"):
+        open_executor(2, pool="threads")
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait)
+    other.start()
+    try:  # another thread might hold a lock at fork time: auto does not fork
+        assert isinstance(open_executor(2), LokyExecutor)
+    finally:
+        stop.set()
+        other.join()
+
+
 def test_trajectory_stride_defaults():
     sweep = {"kind": "grid", "drum.omega": [10.0]}
     assert trajectory_stride(_cfg({})) == 1  # one scene: every sample
