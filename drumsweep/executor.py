@@ -80,9 +80,9 @@ class WorkerLost(RuntimeError):
 
 def _worker_lost(detail: str) -> WorkerLost:
     return WorkerLost(
-        f"a worker process died during a task ({detail}); it may have been killed or run out of "
-        "memory. Finished runs are kept: rerun the same command to resume, with fewer -j jobs if "
-        "memory is short"
+        f"a worker process died during a task ({detail}; the out-of-memory killer sends SIGKILL). "
+        "Finished runs are kept: rerun the same command to resume, with fewer -j jobs if memory "
+        "is short"
     )
 
 
@@ -349,25 +349,29 @@ class ForkExecutor:
         self.start()  # no-op unless a previous round was aborted
         queue = collections.deque(tasks)
         busy: dict = {}  # result pipe -> worker
+
+        def dispatch(worker: _ForkedWorker) -> None:
+            if queue:
+                try:
+                    worker.tasks.send((queue.popleft(), trajectory_stride))
+                except OSError:  # its end of the pipe is closed: it died
+                    raise _worker_lost_forked([worker]) from None
+                busy[worker.results] = worker
+
         finished = False
         try:
             for worker in self._pool:
-                if queue:
-                    worker.tasks.send((queue.popleft(), trajectory_stride))
-                    busy[worker.results] = worker
+                dispatch(worker)
             while busy:
                 ready = wait([*busy, *(w.process.sentinel for w in busy.values())])
                 for pipe in ready:
                     if pipe not in busy:  # a sentinel: that process has ended
-                        raise _worker_lost_forked(busy)
+                        raise _worker_lost_forked([w for w in busy.values() if w.process.sentinel == pipe])
                     try:
                         output = pipe.recv()
                     except (EOFError, OSError):  # died while sending
-                        raise _worker_lost_forked(busy) from None
-                    worker = busy.pop(pipe)
-                    if queue:  # keep it busy while the parent writes this task's files
-                        worker.tasks.send((queue.popleft(), trajectory_stride))
-                        busy[worker.results] = worker
+                        raise _worker_lost_forked([busy[pipe]]) from None
+                    dispatch(busy.pop(pipe))  # keep it busy while the parent writes this task's files
                     yield output
             finished = True
         finally:
@@ -391,9 +395,20 @@ class ForkExecutor:
             worker.results.close()
 
 
-def _worker_lost_forked(busy: dict) -> WorkerLost:
-    codes = sorted({w.process.exitcode for w in busy.values() if w.process.exitcode is not None})
-    return _worker_lost(f"exit code {', '.join(map(str, codes)) or 'unknown'}")
+def _worker_lost_forked(workers: list[_ForkedWorker]) -> WorkerLost:
+    import signal
+
+    def how(code: int | None) -> str:
+        if code is None:
+            return "exit code unknown"
+        if code < 0:
+            with contextlib.suppress(ValueError):
+                return f"killed by {signal.Signals(-code).name}"
+        return f"exit code {code}"
+
+    for worker in workers:
+        worker.process.join(timeout=1.0)  # it is dead or dying: reap it to learn its exit code
+    return _worker_lost(", ".join(how(w.process.exitcode) for w in workers) or "exit code unknown")
 
 
 class DaskExecutor:
