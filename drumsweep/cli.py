@@ -124,6 +124,7 @@ def check(config: Path) -> None:
               help="Worker processes on this machine.")
 @click.option("--scheduler", metavar="ADDRESS", default=None,
               help="Run on a Dask cluster instead, e.g. tcp://10.0.0.5:8786.")
+# executor.POOLS, spelled out so that `--help` does not import h5py and numba
 @click.option("--pool", type=click.Choice(["auto", "fork", "loky"]), default="auto", show_default=True,
               help="How local workers start: fork (Linux; ready at once, they inherit the loaded "
                    "kernels) or loky (fresh interpreters, ~1 s each); auto = fork on Linux.")

@@ -154,7 +154,10 @@ def test_tasks_cover_every_scene_once_and_batch_short_runs():
 def test_pool_choice():
     import threading
 
-    from drumsweep.executor import ForkExecutor, InProcessExecutor, LokyExecutor, open_executor
+    from drumsweep.cli import run
+    from drumsweep.executor import POOLS, ForkExecutor, InProcessExecutor, LokyExecutor, open_executor
+
+    assert tuple(next(p for p in run.params if p.name == "pool").type.choices) == POOLS  # kept in step
 
     assert isinstance(open_executor(1), InProcessExecutor)
     assert isinstance(open_executor(2, pool="fork"), ForkExecutor)  # not started: nothing forked
