@@ -387,7 +387,7 @@ class ForkExecutor:
                 with contextlib.suppress(OSError):
                     worker.tasks.send(None)
         for worker in pool:
-            worker.process.join(timeout=None if kill else 5.0)
+            worker.process.join(timeout=5.0)
             if worker.process.exitcode is None:  # pragma: no cover - a stuck worker
                 worker.process.kill()
                 worker.process.join()
