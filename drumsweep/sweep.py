@@ -821,8 +821,9 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
     with contextlib.ExitStack() as stack:
         interrupts = stack.enter_context(_Interrupts().installed())
         # Order: compile (or load) the kernels in the parent first, so numba's on-disk cache is
-        # filled once; then start the workers, which load it while the parent plans.  Nothing
-        # is written before planning has validated every run of the first round.
+        # filled once; then start the workers: forked ones inherit the loaded kernels, loky ones
+        # load them from the cache while the parent plans.  Nothing is written before planning
+        # has validated every run of the first round.
         engine.warm_up()
         executor = open_executor(jobs, scheduler, pool)  # an unreachable scheduler raises here
         stack.callback(executor.close)
