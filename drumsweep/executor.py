@@ -346,7 +346,7 @@ class ForkExecutor:
         if len(tasks) <= 1:  # one task: run it here
             yield from InProcessExecutor().results(tasks, trajectory_stride)
             return
-        self.start()  # no-op unless a previous round was aborted
+        self.start()  # no-op when execute() has started the workers already
         queue = collections.deque(tasks)
         busy: dict = {}  # result pipe -> worker
 
