@@ -210,7 +210,7 @@ def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
     from .result import OUTCOME_COLUMNS
 
     outcome = {key: float("nan") for key in OUTCOME_COLUMNS}
-    outcome.update(status="failed", failure_reason=reason, centrifugal=False, regime="", free_flight=False,
+    outcome.update(status="failed", failure_reason=reason, centrifugal=False, state="failed", regime="", free_flight=False,
                    steps=0, simulated_time_s=0.0, wall_time_s=0.0, stopped_early=False, stop_reason="failed",
                    skipped_time_s=0.0)
     return RunResult(run_id=scene.run_id, scene=scene.to_dict(), outcome=outcome)

@@ -117,6 +117,7 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
         "status": "failed" if failed else "ok",
         "failure_reason": _failure_text(status_code, summary, scene) if failed else "",
         "centrifugal": bool(centrifugal and not failed),
+        "state": "failed" if failed else ("centrifugal" if centrifugal else "not_centrifugal"),
         "t_centrifugal_s": t_centrifugal,
         "revolutions_to_centrifugal": revolutions,
         "regime": regime if not failed else "",

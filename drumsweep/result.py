@@ -19,7 +19,8 @@ import numpy as np
 OUTCOME_COLUMNS: dict[str, str] = {
     "status": "ok, or failed (then failure_reason says why)",
     "failure_reason": "empty when ok; e.g. 'nan', 'escape', 'overlap', 'speed'",
-    "centrifugal": "the run reached the sustained centrifugal state (bool)",
+    "centrifugal": "the run ended in the held centrifugal state (bool; state == 'centrifugal')",
+    "state": "centrifugal | not_centrifugal | undecided (still changing at the end) | failed",
     "t_centrifugal_s": "start of the first sustained centrifugal window [s] (nan if none)",
     "revolutions_to_centrifugal": "drum revolutions Omega*t/(2 pi) up to t_centrifugal_s",
     "regime": "III: centrifugal within the first drum revolution, II: later, I: never (this run)",

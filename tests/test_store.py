@@ -49,6 +49,7 @@ OUTCOME = {
     "status": "ok",
     "failure_reason": "",
     "centrifugal": True,
+    "state": "centrifugal",
     "t_centrifugal_s": 1.25,
     "revolutions_to_centrifugal": 3.98,
     "regime": "II",
