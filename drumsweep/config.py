@@ -38,8 +38,22 @@ class Drum(_Model):
     diameter: float = Field(0.10, gt=0, description="inner drum diameter D [m]")
     omega: float = Field(20.0, description="drum angular velocity Omega [rad/s]; > 0 turns counter-clockwise")
     spin_up_time: float = Field(
-        0.0, ge=0, description="time over which Omega ramps linearly from 0 [s]; 0 = impulsive start"
+        0.0, ge=0, description="time over which Omega ramps linearly from omega_start to omega [s]; 0 = impulsive start"
     )
+    omega_start: float = Field(
+        0.0, description="Omega at t = 0 of a ramp (spin_up_time or spin_down_time > 0) [rad/s]"
+    )
+    spin_down_time: float = Field(
+        0.0, ge=0, description="after the spin-up, Omega ramps linearly from omega back to omega_start over this "
+        "time and stays there [s]; 0 = no ramp down"
+    )
+
+    @model_validator(mode="after")
+    def _start_needs_ramp(self) -> "Drum":
+        if self.omega_start != 0 and self.spin_up_time == 0 and self.spin_down_time == 0:
+            raise ValueError("drum.omega_start: only used by a ramp; set spin_up_time or spin_down_time > 0, "
+                             "or remove omega_start")
+        return self
 
 
 class Particles(_Model):
@@ -102,7 +116,19 @@ class Outcome(_Model):
     free_flight_gap: float = Field(
         1.0e-3, gt=0, description="free flight: gap to the wall > this [m] with no contact at all"
     )
-    early_stop: bool = Field(True, description="stop once the outcome is decided (centrifugal or periodic)")
+    hold_revolutions: float = Field(
+        4.0, gt=0, description="the centrifugal state counts once it has held this many drum revolutions beyond "
+        "its first window; a state that changed less than this ago is undecided"
+    )
+    drift_tolerance: float = Field(
+        0.02, gt=0, description="a run failing only on the orbit rate, every particle on the wall, whose mean "
+        "orbit rate / Omega rose by more than this over the last hold_revolutions is still changing (undecided)"
+    )
+    max_end_factor: float = Field(
+        3.0, ge=1, description="a run undecided at time.end goes on until decided, at most to this multiple of "
+        "time.end (1 = never; stop_reason says extended or cap)"
+    )
+    early_stop: bool = Field(True, description="stop once the outcome is decided (held centrifugal, or periodic)")
     periodic_cycles: int = Field(
         3, ge=1, description="periodic stop: this many successive cycles with equal extrema, all below 90 deg"
     )

@@ -23,10 +23,14 @@ SPEED_LIMIT_FACTOR = 20.0
 SETTLED_SPEED = 1.0e-3
 
 
-def kernel_parameters(scene: ResolvedScene, omega: float | None = None, n_steps: int | None = None,
-                      stop_on: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The float and integer parameter arrays of ``kernels.integrate``."""
-    omega = scene.omega if omega is None else omega
+def kernel_parameters(scene: ResolvedScene, n_steps: int | None = None, stop_on: int | None = None,
+                      drum_at_rest: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """The float and integer parameter arrays of ``kernels.integrate``.
+
+    ``drum_at_rest`` replaces the scene's drum profile by Omega = 0 (settling).
+    """
+    omega = 0.0 if drum_at_rest else scene.omega
+    cap_steps = scene.n_steps_cap if n_steps is None else n_steps  # an explicit step count is never extended
     n_steps = scene.n_steps if n_steps is None else n_steps
     params = np.zeros(k.N_FLOAT_PARAMS)
     params[k.P_STIFFNESS] = scene.stiffness
@@ -48,40 +52,50 @@ def kernel_parameters(scene: ResolvedScene, omega: float | None = None, n_steps:
     params[k.P_MIN_ORBIT_RATE] = scene.min_orbit_rate
     params[k.P_PERIODIC_TOLERANCE] = scene.periodic_tolerance
     params[k.P_OVERLAP_LIMIT] = scene.radius
-    physical_speed = abs(omega) * scene.drum_radius + math.sqrt(2.0 * scene.gravity * scene.drum_diameter) + 0.1
+    physical_speed = max(abs(omega), abs(scene.omega_start)) * scene.drum_radius + math.sqrt(2.0 * scene.gravity * scene.drum_diameter) + 0.1
     params[k.P_SPEED_LIMIT] = SPEED_LIMIT_FACTOR * physical_speed
     params[k.P_SETTLED_SPEED] = SETTLED_SPEED
+    if drum_at_rest:
+        params[k.P_OMEGA_START] = params[k.P_OMEGA_END] = 0.0
+        params[k.P_SPIN_UP_TIME] = params[k.P_RAMP_END] = 0.0
+    else:
+        params[k.P_OMEGA_START] = scene.omega_start
+        params[k.P_OMEGA_END] = scene.omega_end
+        params[k.P_RAMP_END] = scene.ramp_end
+    params[k.P_WINDOW_ANGLE] = 2.0 * math.pi * scene.window_revolutions
+    params[k.P_HOLD_ANGLE] = 2.0 * math.pi * scene.hold_revolutions
+    params[k.P_DRIFT_TOLERANCE] = scene.drift_tolerance
 
     iparams = np.zeros(k.N_INT_PARAMS, dtype=np.int64)
     iparams[k.I_STEPS] = n_steps
+    iparams[k.I_STEPS_CAP] = cap_steps
     iparams[k.I_STEPS_PER_SAMPLE] = scene.steps_per_sample
-    if omega != 0:
-        window_time = scene.window_revolutions * 2.0 * math.pi / abs(omega)
-        iparams[k.I_WINDOW_SAMPLES] = max(1, math.ceil(window_time / scene.sample_interval - 1e-9))
-    else:
-        iparams[k.I_WINDOW_SAMPLES] = 1
     iparams[k.I_PERIODIC_CYCLES] = scene.periodic_cycles
     if stop_on is None:
         stop_on = (k.STOP_CENTRIFUGAL | k.STOP_PERIODIC) if scene.early_stop else 0
     iparams[k.I_STOP_ON] = stop_on
     iparams[k.I_ROTATING] = int(scene.rotating)
     iparams[k.I_CLAMP] = int(scene.clamp_normal_force)
-    iparams[k.I_FIRST_WINDOW_SAMPLE] = math.ceil(scene.spin_up_time / scene.sample_interval - 1e-9)
     return params, iparams
 
 
-def _run_kernel(pos, vel, spin, params, iparams, n_samples):
+def _run_kernel(pos, vel, spin, params, iparams):
+    """Samples (pos, vel, spin, phi, wall f_n, contacts, drum angle, window rate) and the summary."""
     n = pos.shape[0]
+    n_samples = math.ceil(iparams[k.I_STEPS_CAP] / iparams[k.I_STEPS_PER_SAMPLE])
     s_pos = np.empty((n_samples + 1, n, 2))
     s_vel = np.empty((n_samples + 1, n, 2))
     s_spin = np.empty((n_samples + 1, n))
     s_phi = np.empty((n_samples + 1, n))
     s_wall = np.empty((n_samples + 1, n))
     s_contacts = np.empty((n_samples + 1, n), dtype=np.int32)
+    s_drum = np.empty(n_samples + 1)
+    s_rate = np.empty(n_samples + 1)
     summary = np.zeros(k.N_SUMMARY)
-    k.integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, summary)
+    k.integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate,
+                summary)
     used = int(summary[k.S_SAMPLES])
-    samples = tuple(a[:used] for a in (s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts))
+    samples = tuple(a[:used] for a in (s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate))
     return samples, summary
 
 
@@ -131,9 +145,8 @@ def settle(scene: ResolvedScene, pos: np.ndarray) -> tuple[np.ndarray, np.ndarra
     n_steps = math.ceil(scene.settle_time / scene.dt - 1e-9)
     if n_steps == 0:
         return pos, vel, spin
-    params, iparams = kernel_parameters(scene, omega=0.0, n_steps=n_steps, stop_on=k.STOP_SETTLED)
-    n_samples = math.ceil(n_steps / scene.steps_per_sample)
-    _, summary = _run_kernel(pos, vel, spin, params, iparams, n_samples)
+    params, iparams = kernel_parameters(scene, n_steps=n_steps, stop_on=k.STOP_SETTLED, drum_at_rest=True)
+    _, summary = _run_kernel(pos, vel, spin, params, iparams)
     if summary[k.S_STATUS] != k.STATUS_OK:
         raise RuntimeError(f"settling failed: {k.STATUS_NAMES[int(summary[k.S_STATUS])]}")
     vel[:] = 0.0  # the drum starts from rest, and so do the particles
@@ -173,23 +186,22 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
         return failed_result(scene, reason)
     pos, vel, spin = (np.array(a, dtype=np.float64, order="C", copy=True) for a in (pos, vel, spin))
     params, iparams = kernel_parameters(scene)
-    n_samples = math.ceil(scene.n_steps / scene.steps_per_sample)
     ensure_compiled()
     began = _time.perf_counter()
-    samples, summary = _run_kernel(pos, vel, spin, params, iparams, n_samples)
+    samples, summary = _run_kernel(pos, vel, spin, params, iparams)
     wall_time = _time.perf_counter() - began
-    s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts = samples
+    s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate = samples
     steps = np.arange(s_pos.shape[0], dtype=np.int64) * scene.steps_per_sample
     steps[-1] = min(steps[-1], int(summary[k.S_STEPS]))
     time = steps * scene.dt
-    outcome = run_outcome(scene, summary, time, s_phi, s_spin, wall_time)
+    outcome = run_outcome(scene, summary, time, s_phi, s_spin, s_drum, wall_time)
     trajectory = None
     if keep_trajectory:
         wrapped = np.angle(np.exp(1j * s_phi))
         trajectory = Trajectory(
             time=time, step=steps, position=s_pos, velocity=s_vel, spin=s_spin, phi=wrapped,
             phi_unwrapped=s_phi, wall_contact=(s_contacts & 1).astype(bool), wall_normal_force=s_wall,
-            drum_angle=k.drum_angles(time.astype(np.float64), scene.omega, scene.spin_up_time),
+            drum_angle=s_drum,
         )
     return RunResult(run_id=scene.run_id, scene=scene.to_dict(), outcome=outcome, trajectory=trajectory,
                      extra={"max_overlap_m": float(summary[k.S_MAX_OVERLAP])})
@@ -225,7 +237,7 @@ def ensure_compiled() -> None:
         tiny = resolve(Scene(time=Time(end=1e-3)))
         params, iparams = kernel_parameters(tiny, n_steps=1)
         pos, vel, spin = one_particle_start(tiny)
-        _run_kernel(pos, vel, spin, params, iparams, 1)
+        _run_kernel(pos, vel, spin, params, iparams)
 
 
 def warm_up() -> float:

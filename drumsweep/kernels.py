@@ -16,8 +16,12 @@ Time loop (``integrate``), per step, in this order:
     3. forces at the new x and the half-step v, w  (wall contacts; pairs only if N > 1)
     4. kick   v += a dt/2, w += alpha dt/2
     5. every ``steps_per_sample`` steps: sample, then observe
-       (unwrap phi, wall gap, free flight, stability guard, centrifugal window,
-       periodic-oscillation detector) and stop if the outcome is decided.
+       (unwrap phi, wall gap, free flight, stability guard, the centrifugal state of
+       ``observe_state``, periodic-oscillation detector) and stop if the outcome is decided;
+       at time.end stop if the state is decided, else go on until it is, up to the cap.
+
+The drum turns at Omega(t) (``drum_omega``): a constant, a linear spin-up, or a ramp up and
+back down (hysteresis); every criterion counts drum revolutions as the angle it turned.
 
 Forces, in layers: ``normal_force`` / ``tangential_force`` (the laws), ``wall_contact`` /
 ``pair_contact`` (one contact), ``wall_forces`` / ``pair_forces`` (all particles / listed pairs,
@@ -61,7 +65,7 @@ P_TANGENTIAL_DAMPING = 3
 P_WALL_FRICTION = 4
 P_FRICTION = 5
 P_DRUM_RADIUS = 6
-P_OMEGA = 7
+P_OMEGA = 7  # the plateau of the drum's profile Omega(t) (``drum_omega``)
 P_SPIN_UP_TIME = 8
 P_GRAVITY = 9
 P_RADIUS = 10
@@ -75,18 +79,23 @@ P_PERIODIC_TOLERANCE = 17
 P_OVERLAP_LIMIT = 18
 P_SPEED_LIMIT = 19
 P_SETTLED_SPEED = 20
-N_FLOAT_PARAMS = 21
+P_OMEGA_START = 21  # Omega at t = 0 when the profile ramps
+P_OMEGA_END = 22  # Omega after the ramp down (= P_OMEGA without one)
+P_RAMP_END = 23  # end of the ramp down (= P_SPIN_UP_TIME without one) [s]
+P_WINDOW_ANGLE = 24  # drum angle of the centrifugal window [rad]
+P_HOLD_ANGLE = 25  # drum angle the state must hold beyond its first window [rad]
+P_DRIFT_TOLERANCE = 26  # rise of the mean orbit rate over a hold that counts as still changing
+N_FLOAT_PARAMS = 27
 
 # integer parameters
-I_STEPS = 0
+I_STEPS = 0  # steps to time.end
 I_STEPS_PER_SAMPLE = 1
-I_WINDOW_SAMPLES = 2
+I_STEPS_CAP = 2  # an undecided run may go on to this many steps
 I_PERIODIC_CYCLES = 3
 I_STOP_ON = 4  # bit mask of STOP_* below
 I_ROTATING = 5
 I_CLAMP = 6
-I_FIRST_WINDOW_SAMPLE = 7  # windows may start only after the spin-up
-N_INT_PARAMS = 8
+N_INT_PARAMS = 7
 
 # what may stop a run early (bits of I_STOP_ON)
 STOP_CENTRIFUGAL = 1
@@ -102,8 +111,9 @@ S_T_CENTRIFUGAL = 4
 S_T_FREE_FLIGHT = 5
 S_MAX_OVERLAP = 6
 S_FAILED_PARTICLE = 7
-S_ORBIT_RATE = 8
-N_SUMMARY = 9
+S_STATE = 8  # STATE_* code of the run's end
+S_WINDOW_START = 9  # first sample of the last full window (-1: the drum never turned one)
+N_SUMMARY = 10
 
 # status codes
 STATUS_OK = 0
@@ -119,7 +129,23 @@ STOPPED_CENTRIFUGAL = 1
 STOPPED_PERIODIC = 2
 STOPPED_SETTLED = 3
 STOPPED_FAILED = 4
-STOP_NAMES = ("end", "centrifugal", "periodic", "settled", "failed")
+STOPPED_EXTENDED = 5  # undecided at time.end, decided later
+STOPPED_CAP = 6  # undecided at time.end and still at the cap
+STOP_NAMES = ("end", "centrifugal", "periodic", "settled", "failed", "extended", "cap")
+
+# state of a run at a sample (``observe_state``)
+STATE_NOT_CENTRIFUGAL = 0
+STATE_CENTRIFUGAL = 1
+STATE_UNDECIDED = 2
+STATE_NAMES = ("not_centrifugal", "centrifugal", "undecided")
+
+# slots of the observer's integer state (``observe_state``)
+T_WINDOW_START = 0  # latest sample at least one window angle behind (-1: none yet)
+T_HOLD_START = 1  # latest sample at least one hold angle behind
+T_ONSET = 2  # first sample of the first window of the current passing streak (-1: failing)
+T_LAST_PASS = 3  # last sample whose window passed (-1: never)
+T_LAST_OFF_WALL = 4  # last sample at which some particle was off the wall (-1: never)
+N_TRACK = 5
 
 
 # --------------------------------------------------------------------------- force laws
@@ -145,27 +171,37 @@ def tangential_force(relative_velocity, normal, damping, friction):
 
 
 @njit(cache=True, inline="always")
-def drum_omega(time, omega, spin_up_time):
-    """Omega(t) [rad/s]: linear ramp over the spin-up time, then constant."""
+def drum_omega(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
+    """Omega(t) [rad/s] of the drum's profile: from ``omega_start`` at t = 0 linearly up (or
+    down) to ``omega`` at ``spin_up_time``, then linearly to ``omega_end`` at ``ramp_end``,
+    constant after.  A constant drum has spin_up_time = ramp_end = 0 and omega_end = omega;
+    a spin-up ramp_end = spin_up_time and omega_end = omega.
+    """
     if time < spin_up_time:
-        return omega * time / spin_up_time
-    return omega
+        return omega_start + (omega - omega_start) * time / spin_up_time
+    if time < ramp_end:
+        return omega + (omega_end - omega) * (time - spin_up_time) / (ramp_end - spin_up_time)
+    return omega_end
 
 
 @njit(cache=True, inline="always")
-def drum_angle(time, omega, spin_up_time):
-    """Angle the wall has turned since t = 0 [rad]."""
+def drum_angle(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
+    """Angle the wall has turned since t = 0 [rad]: the integral of ``drum_omega``."""
     if time < spin_up_time:
-        return 0.5 * omega * time * time / spin_up_time
-    return omega * (time - 0.5 * spin_up_time)
+        return omega_start * time + 0.5 * (omega - omega_start) * time * time / spin_up_time
+    turned = 0.5 * (omega_start + omega) * spin_up_time
+    if time < ramp_end:
+        since = time - spin_up_time
+        return turned + omega * since + 0.5 * (omega_end - omega) * since * since / (ramp_end - spin_up_time)
+    return turned + 0.5 * (omega + omega_end) * (ramp_end - spin_up_time) + omega_end * (time - ramp_end)
 
 
 @njit(cache=True)
-def drum_angles(time, omega, spin_up_time):
+def drum_angles(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     """``drum_angle`` at every entry of ``time`` [rad]."""
     out = np.empty(time.size)
     for i in range(time.size):
-        out[i] = drum_angle(time[i], omega, spin_up_time)
+        out[i] = drum_angle(time[i], omega_start, omega, omega_end, spin_up_time, ramp_end)
     return out
 
 
@@ -294,10 +330,17 @@ def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_p
 # --------------------------------------------------------------------------- integrator
 @njit(cache=True, inline="always")
 def step_constants(params):
-    """(dt, r, R_drum, Omega, spin-up time, dt/2m, dt/2I, m g) read once before a time loop."""
+    """(dt, r, R_drum, dt/2m, dt/2I, m g) read once before a time loop."""
     dt = params[P_DT]
-    return (dt, params[P_RADIUS], params[P_DRUM_RADIUS], params[P_OMEGA], params[P_SPIN_UP_TIME],
-            0.5 * dt * params[P_INV_MASS], 0.5 * dt * params[P_INV_INERTIA], params[P_GRAVITY] / params[P_INV_MASS])
+    return (dt, params[P_RADIUS], params[P_DRUM_RADIUS], 0.5 * dt * params[P_INV_MASS],
+            0.5 * dt * params[P_INV_INERTIA], params[P_GRAVITY] / params[P_INV_MASS])
+
+
+@njit(cache=True, inline="always")
+def drum_profile(params):
+    """(Omega_start, Omega, Omega_end, spin-up time, ramp end): the arguments of ``drum_omega``."""
+    return (params[P_OMEGA_START], params[P_OMEGA], params[P_OMEGA_END], params[P_SPIN_UP_TIME],
+            params[P_RAMP_END])
 
 
 @njit(cache=True)
@@ -318,8 +361,8 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
 
     Returns the largest overlap [m].  Spin is integrated only for a rotating particle.
     """
-    dt, radius, drum_radius, omega, spin_up, half_dt_inv_mass, half_dt_inv_inertia, gravity_force = \
-        step_constants(params)
+    dt, radius, drum_radius, half_dt_inv_mass, half_dt_inv_inertia, gravity_force = step_constants(params)
+    omega_start, omega, omega_end, spin_up, ramp_end = drum_profile(params)
     stiffness = params[P_STIFFNESS]
     damping = params[P_DAMPING_WALL]
     shear = params[P_TANGENTIAL_DAMPING]
@@ -336,7 +379,7 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
             w += half_dt_inv_inertia * tq
         x += dt * vx
         y += dt * vy
-        wall_speed = drum_omega(s * dt, omega, spin_up) * drum_radius
+        wall_speed = drum_omega(s * dt, omega_start, omega, omega_end, spin_up, ramp_end) * drum_radius
         fx, fy, tq, f_n, overlap = wall_contact(x, y, vx, vy, w, radius, drum_radius, stiffness, damping, shear,
                                                 friction, clamp, wall_speed)
         fy -= gravity_force
@@ -362,8 +405,8 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
     Returns (largest overlap [m], number of pairs in the list).
     """
     n = pos.shape[0]
-    dt, radius, drum_radius, omega, spin_up, half_dt_inv_mass, half_dt_inv_inertia, gravity_force = \
-        step_constants(params)
+    dt, radius, drum_radius, half_dt_inv_mass, half_dt_inv_inertia, gravity_force = step_constants(params)
+    omega_start, omega, omega_end, spin_up, ramp_end = drum_profile(params)
     skin = NEIGHBOUR_SKIN * radius
     half_skin_sq = 0.25 * skin * skin
     largest = 0.0
@@ -384,7 +427,7 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
         if moved > half_skin_sq:
             n_pairs = build_neighbours(pos, 2.0 * radius + skin, pairs)
             reference[:, :] = pos
-        wall_speed = drum_omega(s * dt, omega, spin_up) * drum_radius
+        wall_speed = drum_omega(s * dt, omega_start, omega, omega_end, spin_up, ramp_end) * drum_radius
         overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
                               wall_speed, gravity_force)
         if overlap > largest:
@@ -495,21 +538,121 @@ def refine_extremes(time, angle, indices):
     return times, values
 
 
+@njit(cache=True)
+def observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, hold_angle, min_rate,
+                  drift_tolerance, track):
+    """The centrifugal state of a run at ``sample``: a ``STATE_*`` code.  Fills ``s_rate[sample]``.
+
+    s_phi (S, N) unwrapped angles and s_drum (S,) drum angles up to ``sample``; last_off_wall
+    (N,) the last sample each particle was off the wall; ``track`` (N_TRACK,) int64 carries the
+    observer from sample to sample (start with -1 everywhere).  Angles are counted in the
+    drum's turning direction, so a drum turning either way (or ramping) is measured by how
+    far it turned, not by time.
+
+    * The **window** ending at ``sample`` starts at the latest sample at least ``window_angle``
+      of drum turn behind.  It **passes** if every particle stayed on the wall over it and
+      advanced by at least ``min_rate`` times the drum's turn.  Before the drum has turned one
+      window, the span since the start is measured and cannot pass.  ``s_rate`` is the mean
+      over particles of advance / drum turn over that span.
+    * **centrifugal**: the window passes and every window has passed since the onset (the
+      start of the first window of the current streak), for at least ``hold_angle`` beyond
+      that first window.
+    * **undecided**: the window passes but has not held that long; or it fails but a window
+      passed less than ``hold_angle`` ago; or it fails while every particle stayed on the wall
+      over the last ``hold_angle`` and the mean orbit rate rose by more than
+      ``drift_tolerance`` over it (a ring lagging the wall that still catches up).
+    * **not centrifugal**: otherwise.
+    """
+    n = s_phi.shape[1]
+    now = s_drum[sample]
+    direction = 1.0 if s_drum[sample] >= s_drum[0] else -1.0
+    window_start = track[T_WINDOW_START]
+    while window_start < sample and direction * (now - s_drum[window_start + 1]) >= window_angle:
+        window_start += 1
+    hold_start = track[T_HOLD_START]
+    while hold_start < sample and direction * (now - s_drum[hold_start + 1]) >= hold_angle:
+        hold_start += 1
+    track[T_WINDOW_START] = window_start
+    track[T_HOLD_START] = hold_start
+    for i in range(n):
+        if last_off_wall[i] > track[T_LAST_OFF_WALL]:
+            track[T_LAST_OFF_WALL] = last_off_wall[i]
+
+    start = window_start if window_start >= 0 else 0
+    turn = direction * (now - s_drum[start])
+    passing = window_start >= 0 and turn > 0.0
+    if turn > 0.0:
+        rate_sum = 0.0
+        for i in range(n):
+            advance = direction * (s_phi[sample, i] - s_phi[start, i])
+            rate_sum += advance / turn
+            if last_off_wall[i] >= start or advance < min_rate * turn:
+                passing = False
+        s_rate[sample] = rate_sum / n
+    else:
+        s_rate[sample] = np.nan
+        passing = False
+
+    if passing:
+        if track[T_ONSET] < 0:
+            track[T_ONSET] = start
+        track[T_LAST_PASS] = sample
+        if direction * (now - s_drum[track[T_ONSET]]) >= window_angle + hold_angle:
+            return STATE_CENTRIFUGAL
+        return STATE_UNDECIDED
+    track[T_ONSET] = -1
+    last_pass = track[T_LAST_PASS]
+    if last_pass >= 0 and direction * (now - s_drum[last_pass]) < hold_angle:
+        return STATE_UNDECIDED
+    if (hold_start >= 0 and track[T_LAST_OFF_WALL] < hold_start and s_rate[sample] - s_rate[hold_start]
+            > drift_tolerance):
+        return STATE_UNDECIDED
+    return STATE_NOT_CENTRIFUGAL
+
+
+@njit(cache=True)
+def replay_states(s_phi, s_drum, s_on_wall, window_angle, hold_angle, min_rate, drift_tolerance):
+    """``observe_state`` over recorded samples: (state per sample, onset sample per sample, rate).
+
+    s_on_wall (S, N) bool.  The onset is -1 where the window fails.  Used to read the state a
+    run would have had, had it ended at any earlier sample (one long run gives the state for
+    every shorter run length), and by tests on made-up trajectories.
+    """
+    n_samples, n = s_phi.shape
+    states = np.empty(n_samples, dtype=np.int64)
+    onsets = np.empty(n_samples, dtype=np.int64)
+    rates = np.empty(n_samples)
+    last_off_wall = np.full(n, -1, dtype=np.int64)
+    track = np.full(N_TRACK, -1, dtype=np.int64)
+    for sample in range(n_samples):
+        for i in range(n):
+            if not s_on_wall[sample, i]:
+                last_off_wall[i] = sample
+        states[sample] = observe_state(sample, s_phi, s_drum, rates, last_off_wall, window_angle, hold_angle,
+                                       min_rate, drift_tolerance, track)
+        onsets[sample] = track[T_ONSET]
+    return states, onsets, rates
+
+
 @njit(cache=True, error_model="numpy")
-def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, summary):
+def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum, s_rate,
+              summary):
     """Run the time loop; fill the sample arrays (index 0 = the start) and ``summary``.
 
     pos, vel (N, 2) and spin (N,) hold the start and are advanced in place.
     s_pos, s_vel (S+1, N, 2); s_spin, s_phi (unwrapped), s_wall_normal (S+1, N) float64;
     s_contacts (S+1, N) int32 (wall contact in bit 0: gap <= tolerance; number of contacts
-    above); summary (N_SUMMARY,) float64.
+    above); s_drum (S+1,) drum angle [rad]; s_rate (S+1,) mean orbit rate over the window
+    (``observe_state``); summary (N_SUMMARY,) float64.  S covers the cap ``I_STEPS_CAP``.
+
+    The run ends at time.end (``I_STEPS``) if its state is decided there; an undecided run
+    goes on until its state is decided or it reaches ``I_STEPS_CAP``.
     """
     n = pos.shape[0]
     dt = params[P_DT]
     radius = params[P_RADIUS]
     drum_radius = params[P_DRUM_RADIUS]
-    omega = params[P_OMEGA]
-    spin_up = params[P_SPIN_UP_TIME]
+    omega_start, omega, omega_end, spin_up, ramp_end = drum_profile(params)
     gravity_force = params[P_GRAVITY] / params[P_INV_MASS]
     gap_tolerance = params[P_GAP_TOLERANCE]
     free_gap = params[P_FREE_FLIGHT_GAP]
@@ -518,18 +661,21 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
     overlap_limit = params[P_OVERLAP_LIMIT]
     speed_limit_sq = params[P_SPEED_LIMIT] ** 2
     settled_speed_sq = params[P_SETTLED_SPEED] ** 2
-    n_steps = iparams[I_STEPS]
+    window_angle = params[P_WINDOW_ANGLE]
+    hold_angle = params[P_HOLD_ANGLE]
+    drift_tolerance = params[P_DRIFT_TOLERANCE]
+    end_steps = iparams[I_STEPS]
+    cap_steps = iparams[I_STEPS_CAP]
     per_sample = iparams[I_STEPS_PER_SAMPLE]
-    window = iparams[I_WINDOW_SAMPLES]
     cycles = iparams[I_PERIODIC_CYCLES]
     stop_on = iparams[I_STOP_ON]
     rotating = iparams[I_ROTATING] != 0
     clamp = iparams[I_CLAMP] != 0
-    first_window = iparams[I_FIRST_WINDOW_SAMPLE]
     n_samples = s_pos.shape[0] - 1
 
     force, torque, wall_normal, contacts, pairs, n_pairs, reference = contact_workspace(pos, radius)
     last_off_wall = np.full(n, -1, dtype=np.int64)  # last sample with gap > tolerance
+    track = np.full(N_TRACK, -1, dtype=np.int64)
     phi_wrapped = np.zeros(n)
 
     # periodic detector state: extrema of the sampled mean angle
@@ -544,14 +690,14 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
 
     status = STATUS_OK
     stop = STOPPED_AT_END
+    state = STATE_UNDECIDED
     failed_particle = -1
-    t_centrifugal = np.nan
     t_free_flight = np.nan
-    orbit_rate = np.nan
     max_overlap = 0.0
 
     largest = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
-                          drum_omega(0.0, omega, spin_up) * drum_radius, gravity_force)
+                          drum_omega(0.0, omega_start, omega, omega_end, spin_up, ramp_end) * drum_radius,
+                          gravity_force)
     sample = 0
     step = 0
     while True:
@@ -598,6 +744,7 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
             if abs(s_phi[sample, i]) > cycle_peak:
                 cycle_peak = abs(s_phi[sample, i])
         mean_phi /= n
+        s_drum[sample] = drum_angle(step * dt, omega_start, omega, omega_end, spin_up, ramp_end)
         if largest > max_overlap:
             max_overlap = largest
         if status == STATUS_OK and max_overlap > overlap_limit:
@@ -606,35 +753,20 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
             stop = STOPPED_FAILED
             break
 
-        # centrifugal window: every particle on the wall and advancing with the drum
-        if omega != 0.0 and sample - window >= first_window and math.isnan(t_centrifugal):
-            start = sample - window
-            direction = 1.0 if omega > 0.0 else -1.0
-            drum_turn = direction * (drum_angle(sample * per_sample * dt, omega, spin_up) - drum_angle(
-                start * per_sample * dt, omega, spin_up))
-            riding = True
-            rate_sum = 0.0
-            for i in range(n):
-                advance = direction * (s_phi[sample, i] - s_phi[start, i])
-                rate_sum += advance / drum_turn
-                if last_off_wall[i] >= start or advance < min_rate * drum_turn:
-                    riding = False
-                    break
-            if riding:
-                t_centrifugal = start * per_sample * dt
-                orbit_rate = rate_sum / n
-                if stop_on & STOP_CENTRIFUGAL:
-                    stop = STOPPED_CENTRIFUGAL
-                    break
+        state = observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, hold_angle, min_rate,
+                              drift_tolerance, track)
+        if state == STATE_CENTRIFUGAL and (stop_on & STOP_CENTRIFUGAL):
+            stop = STOPPED_CENTRIFUGAL
+            break
 
-        # periodic oscillation of <phi>: equal extrema over `cycles` cycles, all below 90 deg
+        # periodic oscillation of <phi>: equal extrema over `cycles` cycles, all below 90 deg, at constant Omega
         if sample >= 2:
             if mean_1 > mean_2 and mean_1 >= mean_phi:
                 maxima[n_max % (cycles + 1)] = parabola_vertex(mean_2, mean_1, mean_phi)
                 peaks[n_max % (cycles + 1)] = cycle_peak
                 cycle_peak = -1e300
                 n_max += 1
-                if (stop_on & STOP_PERIODIC) and n_max > cycles and n_min > cycles:
+                if (stop_on & STOP_PERIODIC) and n_max > cycles and n_min > cycles and step * dt >= ramp_end:
                     if (ring_spread(maxima, cycles + 1) < periodic_tolerance
                             and ring_spread(minima, cycles + 1) < periodic_tolerance):
                         highest = peaks[0]
@@ -643,6 +775,7 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
                                 highest = peaks[k]
                         if highest < 0.5 * math.pi:
                             stop = STOPPED_PERIODIC
+                            state = STATE_NOT_CENTRIFUGAL
                             break
             elif mean_1 < mean_2 and mean_1 <= mean_phi:
                 minima[n_min % (cycles + 1)] = parabola_vertex(mean_2, mean_1, mean_phi)
@@ -653,11 +786,15 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
         if (stop_on & STOP_SETTLED) and sample > 0 and not any_fast:
             stop = STOPPED_SETTLED
             break
-        if sample == n_samples or step >= n_steps:
+        if step >= end_steps and (state != STATE_UNDECIDED or step >= cap_steps):
+            if step > end_steps:
+                stop = STOPPED_EXTENDED if state != STATE_UNDECIDED else STOPPED_CAP
+            break
+        if sample == n_samples:  # the sample arrays are sized for the cap: never reached before it
             break
 
         # ---- advance one sample interval
-        steps_now = min(per_sample, n_steps - step)
+        steps_now = min(per_sample, (end_steps if step < end_steps else cap_steps) - step)
         if n == 1:
             largest_now = advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp,
                                       step, steps_now)
@@ -673,8 +810,10 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
     summary[S_STEPS] = step
     summary[S_SAMPLES] = sample + 1
     summary[S_STOP] = stop
-    summary[S_T_CENTRIFUGAL] = t_centrifugal
+    summary[S_STATE] = state
+    onset = track[T_ONSET]
+    summary[S_T_CENTRIFUGAL] = onset * per_sample * dt if state == STATE_CENTRIFUGAL else np.nan
     summary[S_T_FREE_FLIGHT] = t_free_flight
     summary[S_MAX_OVERLAP] = max_overlap
     summary[S_FAILED_PARTICLE] = failed_particle
-    summary[S_ORBIT_RATE] = orbit_rate
+    summary[S_WINDOW_START] = track[T_WINDOW_START]

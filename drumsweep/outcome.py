@@ -1,13 +1,18 @@
-"""Outcomes of one run (SPEC section 3), from the kernel's summary and the sampled angles.
+"""Outcomes of one run, from the kernel's summary and the sampled angles.
 
 Definitions (documented in the README too):
 
-* **centrifugal state**: over a window of ``window_revolutions`` drum revolutions, every
-  particle stays within ``wall_gap_tolerance`` of the wall at every sample, and advances
-  by at least ``min_orbit_rate`` times the angle the drum turned.  ``t_centrifugal_s`` is
-  the start of the first such window (the kernel checks it at every sample).
-* **regime of a run**: III if centrifugal with the window starting within the first drum
-  revolution (t_centrifugal <= 2 pi / Omega), II if centrifugal later, I if not centrifugal.
+* **state** at the end of the run (``kernels.observe_state``, evaluated at every sample):
+  ``centrifugal`` if over the last window of ``window_revolutions`` drum revolutions every
+  particle stayed within ``wall_gap_tolerance`` of the wall and advanced by at least
+  ``min_orbit_rate`` times the angle the drum turned, and every window since the onset has
+  too, for at least ``hold_revolutions`` beyond the first; ``undecided`` if the state is
+  still changing (held less than that, lost less than that ago, or a ring on the wall whose
+  orbit rate still rises by more than ``drift_tolerance`` per hold); ``not_centrifugal``
+  otherwise.  ``t_centrifugal_s`` is the onset of the held state: the start of the first
+  window of the streak that lasts to the end.  Revolutions are counted as drum angle.
+* **regime of a run**: III if centrifugal with the onset within the first drum revolution,
+  II if centrifugal later, I if not centrifugal, empty if undecided or failed.
 * **turning points** of the mean angle <phi>(t): sign changes of its slope, with a
   hysteresis of ``TURNING_HYSTERESIS`` so that contact jitter is not counted, refined by a
   parabola through the three samples around each extreme.
@@ -71,21 +76,29 @@ def first_turning_point(time: np.ndarray, mean_angle: np.ndarray) -> float:
 
 
 def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, spin: np.ndarray,
-                wall_time: float) -> dict:
-    """The outcome row of SPEC section 3 (see ``result.OUTCOME_COLUMNS``)."""
+                drum: np.ndarray, wall_time: float) -> dict:
+    """The outcome row of one run (see ``result.OUTCOME_COLUMNS``).
+
+    ``time`` (S,), ``phi`` (S, N) unwrapped, ``spin`` (S, N) and ``drum`` (S,) the drum angle
+    are the samples the kernel filled; ``summary`` its summary slots.
+    """
     status_code = int(summary[k.S_STATUS])
     stop_code = int(summary[k.S_STOP])
     steps = int(summary[k.S_STEPS])
     simulated = steps * scene.dt
-    centrifugal = not math.isnan(summary[k.S_T_CENTRIFUGAL])
-    t_centrifugal = float(summary[k.S_T_CENTRIFUGAL])
-    omega = scene.omega
-    period = 2.0 * math.pi / abs(omega) if omega != 0 else float("inf")
-    revolutions = t_centrifugal / period if centrifugal else float("nan")
-    if centrifugal:
-        regime = "III" if t_centrifugal <= period + 1e-12 else "II"
-    else:
-        regime = "I"
+    failed = status_code != k.STATUS_OK
+    state = "failed" if failed else k.STATE_NAMES[int(summary[k.S_STATE])]
+    centrifugal = state == "centrifugal"
+    t_centrifugal = float(summary[k.S_T_CENTRIFUGAL]) if centrifugal else float("nan")
+    revolutions = float("nan")
+    regime = ""
+    if not failed:
+        if centrifugal:
+            onset = int(round(t_centrifugal / scene.sample_interval))
+            revolutions = abs(float(drum[onset] - drum[0])) / (2.0 * math.pi)
+            regime = "III" if revolutions <= 1.0 + 1e-9 else "II"
+        elif state == "not_centrifugal":
+            regime = "I"
 
     mean_angle = phi.mean(axis=1)
     mean_deg = amplitude_deg = omega_osc = float("nan")
@@ -99,28 +112,22 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
         mean, amplitude, omega_osc = oscillation(time, mean_angle, since)
         mean_deg, amplitude_deg = math.degrees(mean), math.degrees(amplitude)
 
-    # rates over the last window (centrifugal) or the last window-length of the run
-    window = scene.window_revolutions * period if omega != 0 else time[-1]
-    tail = time >= (t_centrifugal + window if centrifugal else time[-1]) - window - 1e-12
-    if centrifugal:
-        tail &= time <= t_centrifugal + window + 1e-12
+    # rates over the last window of the run: the final state
+    start = max(int(summary[k.S_WINDOW_START]), 0)
     orbit_rate = spin_rate = float("nan")
-    if omega != 0 and tail.sum() >= 2:
-        span = time[tail][-1] - time[tail][0]
-        turned = _drum_angle(time[tail][-1], scene) - _drum_angle(time[tail][0], scene)
-        if span > 0 and turned != 0:
-            orbit_rate = float((phi[tail][-1] - phi[tail][0]).mean() / turned)
-            spin_rate = float(spin[tail].mean() / omega)
+    turned = float(drum[-1] - drum[start]) if time.size else 0.0
+    if time.size - start >= 2 and turned != 0 and scene.omega != 0:
+        orbit_rate = float((phi[-1] - phi[start]).mean() / turned)
+        spin_rate = float(spin[start:].mean() / scene.omega)
 
-    failed = status_code != k.STATUS_OK
     return {
         "status": "failed" if failed else "ok",
         "failure_reason": _failure_text(status_code, summary, scene) if failed else "",
-        "centrifugal": bool(centrifugal and not failed),
-        "state": "failed" if failed else ("centrifugal" if centrifugal else "not_centrifugal"),
+        "centrifugal": centrifugal,
+        "state": state,
         "t_centrifugal_s": t_centrifugal,
         "revolutions_to_centrifugal": revolutions,
-        "regime": regime if not failed else "",
+        "regime": regime,
         "free_flight": not math.isnan(summary[k.S_T_FREE_FLIGHT]),
         "t_free_flight_s": float(summary[k.S_T_FREE_FLIGHT]),
         "first_turning_point_deg": math.degrees(first_turning_point(time, mean_angle)),
@@ -138,10 +145,6 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
         "stop_reason": k.STOP_NAMES[stop_code],
         "skipped_time_s": max(0.0, scene.end_time - simulated) if stop_code != k.STOPPED_FAILED else 0.0,
     }
-
-
-def _drum_angle(t: float, scene) -> float:
-    return float(k.drum_angle(t, scene.omega, scene.spin_up_time))
 
 
 def _failure_text(status_code: int, summary: np.ndarray, scene) -> str:

@@ -21,9 +21,9 @@ OUTCOME_COLUMNS: dict[str, str] = {
     "failure_reason": "empty when ok; e.g. 'nan', 'escape', 'overlap', 'speed'",
     "centrifugal": "the run ended in the held centrifugal state (bool; state == 'centrifugal')",
     "state": "centrifugal | not_centrifugal | undecided (still changing at the end) | failed",
-    "t_centrifugal_s": "start of the first sustained centrifugal window [s] (nan if none)",
-    "revolutions_to_centrifugal": "drum revolutions Omega*t/(2 pi) up to t_centrifugal_s",
-    "regime": "III: centrifugal within the first drum revolution, II: later, I: never (this run)",
+    "t_centrifugal_s": "onset of the held centrifugal state: start of its first window [s] (nan if not centrifugal)",
+    "revolutions_to_centrifugal": "drum revolutions (drum angle / 2 pi) up to t_centrifugal_s",
+    "regime": "III: centrifugal within the first drum revolution, II: later, I: not centrifugal, empty: undecided",
     "free_flight": "some particle left the wall and every other contact (bool)",
     "t_free_flight_s": "first time a particle was in free flight [s] (nan if never)",
     "first_turning_point_deg": "first maximum of the mean angle <phi> [deg] (parabola-refined)",
@@ -32,14 +32,15 @@ OUTCOME_COLUMNS: dict[str, str] = {
     "mean_phi_deg": "time average of <phi> after the transient, over whole cycles [deg]",
     "amplitude_deg": "half the mean peak-to-peak swing of <phi> after the transient [deg]",
     "oscillation_omega_rad_s": "angular frequency 2 pi / period of <phi> after the transient [rad/s]",
-    "orbit_rate": "mean orbital rate <w>/Omega over the last centrifugal window (or run end)",
+    "orbit_rate": "mean orbital advance / drum turn over the last window of the run (its final state)",
     "spin_rate": "mean particle spin / Omega over the same window (0 for non-rotating)",
     "steps": "integration steps taken",
     "simulated_time_s": "simulated time actually run [s]",
     "wall_time_s": "the run's own time, compilation excluded [s]",
     "stopped_early": "the run ended before time.end because its outcome was decided (bool)",
-    "stop_reason": "end | centrifugal | periodic | failed",
-    "skipped_time_s": "simulated time not run because of the early stop [s]",
+    "stop_reason": "end | centrifugal | periodic | failed | extended (undecided at time.end, decided later) | "
+                   "cap (still undecided at max_end_factor x time.end)",
+    "skipped_time_s": "simulated time before time.end not run because of the early stop [s]",
 }
 
 

@@ -32,7 +32,7 @@ import numpy as np
 from .config import Scene
 
 #: Bumped when a change alters simulation results; part of every run id.
-MODEL_VERSION = 1
+MODEL_VERSION = 2  # 2: final held state (state, undecided, extension), drum angle windows, drum profiles
 
 
 class SceneError(ValueError):
@@ -52,8 +52,10 @@ class ResolvedScene:
     shape: str
     # drum and gravity
     drum_radius: float  # [m]
-    omega: float  # [rad/s]
+    omega: float  # plateau of the drum profile [rad/s]
     spin_up_time: float  # [s]
+    omega_start: float  # Omega at t = 0 of a ramp [rad/s]
+    spin_down_time: float  # [s]
     gravity: float  # [m/s^2]
     centre_radius: float  # R = drum_radius - radius [m]
     # contact
@@ -73,7 +75,8 @@ class ResolvedScene:
     dt: float  # [s]
     steps_per_sample: int
     sample_interval: float  # [s], = steps_per_sample * dt
-    n_steps: int
+    n_steps: int  # to time.end
+    n_steps_cap: int  # an undecided run may go on to this many steps
     end_time: float  # [s]
     settle_time: float  # [s]
     # start
@@ -85,6 +88,9 @@ class ResolvedScene:
     min_orbit_rate: float
     wall_gap_tolerance: float  # [m]
     free_flight_gap: float  # [m]
+    hold_revolutions: float
+    drift_tolerance: float
+    max_end_factor: float
     early_stop: bool
     periodic_cycles: int
     periodic_tolerance: float  # [rad]
@@ -96,6 +102,16 @@ class ResolvedScene:
         return 2.0 * self.drum_radius
 
     @property
+    def omega_end(self) -> float:
+        """Omega after the profile's ramps [rad/s]."""
+        return self.omega_start if self.spin_down_time > 0 else self.omega
+
+    @property
+    def ramp_end(self) -> float:
+        """Time after which Omega is constant [s]."""
+        return self.spin_up_time + self.spin_down_time
+
+    @property
     def wall_speed(self) -> float:
         """Speed of the drum surface Omega D/2 [m/s]."""
         return self.omega * self.drum_radius
@@ -105,17 +121,18 @@ class ResolvedScene:
         flat = asdict(self)
         groups = {
             "particles": ["count", "radius", "mass", "inertia", "rotating", "shape"],
-            "drum": ["drum_radius", "omega", "spin_up_time", "gravity", "centre_radius"],
+            "drum": ["drum_radius", "omega", "spin_up_time", "omega_start", "spin_down_time", "gravity",
+                     "centre_radius"],
             "contact": [
                 "stiffness", "restitution", "wall_friction", "friction", "clamp_normal_force",
                 "damping_wall", "damping_pair", "tangential_damping", "tangential_mass_wall",
                 "tangential_mass_pair", "contact_time_wall", "contact_time_pair",
             ],
-            "time": ["dt", "steps_per_sample", "sample_interval", "n_steps", "end_time", "settle_time"],
+            "time": ["dt", "steps_per_sample", "sample_interval", "n_steps", "n_steps_cap", "end_time", "settle_time"],
             "initial": ["initial_angle", "initial_angular_velocity", "seed"],
             "outcome": [
-                "window_revolutions", "min_orbit_rate", "wall_gap_tolerance", "free_flight_gap",
-                "early_stop", "periodic_cycles", "periodic_tolerance",
+                "window_revolutions", "min_orbit_rate", "hold_revolutions", "drift_tolerance", "max_end_factor",
+                "wall_gap_tolerance", "free_flight_gap", "early_stop", "periodic_cycles", "periodic_tolerance",
             ],
         }
         out: dict[str, Any] = {"model_version": MODEL_VERSION}
@@ -237,7 +254,7 @@ def resolve(scene: Scene) -> ResolvedScene:
     mode_factor = 2.0 if p.count > 1 else 1.0
     dt_normal = stability_limit(mode_factor * c.stiffness / m_stiff, mode_factor * 2.0 * beta_stiff, t_c_min / 50)
     dt_tangential = stability_limit(0.0, gamma_s / m_t_min, m_t_min / gamma_s)
-    max_rate = (abs(scene.drum.omega) * drum_radius + math.sqrt(2.0 * scene.gravity * 2 * drum_radius) + 1e-12) / (
+    max_rate = (max(abs(scene.drum.omega), abs(scene.drum.omega_start)) * drum_radius + math.sqrt(2.0 * scene.gravity * 2 * drum_radius) + 1e-12) / (
         drum_radius - radius
     )
     sample_max = 0.5 * math.pi / max_rate
@@ -267,12 +284,15 @@ def resolve(scene: Scene) -> ResolvedScene:
     steps_per_sample = max(1, math.ceil(t.sample_interval / dt_target - 1e-9))
     dt = t.sample_interval / steps_per_sample
     n_steps = math.ceil(t.end / dt - 1e-9)
-    if n_steps > 2_000_000_000:
-        raise SceneError(f"scene.time.end: {n_steps} steps is too many; shorten time.end or raise dt")
+    n_steps_cap = math.ceil(scene.outcome.max_end_factor * t.end / dt - 1e-9)
+    if n_steps_cap > 2_000_000_000:
+        raise SceneError(f"scene.time.end: {n_steps_cap} steps (with outcome.max_end_factor) is too many; "
+                         "shorten time.end or raise dt")
 
     return ResolvedScene(
         count=p.count, radius=radius, mass=mass, inertia=inertia, rotating=p.rotating, shape=p.shape,
         drum_radius=drum_radius, omega=scene.drum.omega, spin_up_time=scene.drum.spin_up_time,
+        omega_start=scene.drum.omega_start, spin_down_time=scene.drum.spin_down_time,
         gravity=scene.gravity, centre_radius=drum_radius - radius,
         stiffness=c.stiffness, restitution=c.restitution, wall_friction=c.wall_friction, friction=c.friction,
         clamp_normal_force=c.clamp_normal_force,
@@ -281,9 +301,11 @@ def resolve(scene: Scene) -> ResolvedScene:
         tangential_damping=gamma_s, tangential_mass_wall=tangential_wall, tangential_mass_pair=tangential_pair,
         contact_time_wall=t_c_wall, contact_time_pair=t_c_pair,
         dt=dt, steps_per_sample=steps_per_sample, sample_interval=t.sample_interval, n_steps=n_steps,
-        end_time=n_steps * dt, settle_time=t.settle_time if p.count > 1 else 0.0,
+        n_steps_cap=n_steps_cap, end_time=n_steps * dt, settle_time=t.settle_time if p.count > 1 else 0.0,
         initial_angle=scene.initial.angle, initial_angular_velocity=scene.initial.angular_velocity, seed=scene.seed,
         window_revolutions=scene.outcome.window_revolutions, min_orbit_rate=scene.outcome.min_orbit_rate,
+        hold_revolutions=scene.outcome.hold_revolutions, drift_tolerance=scene.outcome.drift_tolerance,
+        max_end_factor=scene.outcome.max_end_factor,
         wall_gap_tolerance=scene.outcome.wall_gap_tolerance, free_flight_gap=scene.outcome.free_flight_gap,
         early_stop=scene.outcome.early_stop, periodic_cycles=scene.outcome.periodic_cycles,
         periodic_tolerance=math.radians(scene.outcome.periodic_tolerance_deg),
@@ -300,6 +322,18 @@ def ring_capacity_hard(drum_radius: float, radius: float) -> int:
     return max(1, int(0.5 * ((drum_radius - radius) / radius) ** 2))
 
 
+def describe_profile(r: ResolvedScene) -> str:
+    """The drum's Omega(t) in words."""
+    if r.ramp_end == 0:
+        return "constant from t = 0"
+    parts = []
+    if r.spin_up_time > 0:
+        parts.append(f"from {r.omega_start:g} rad/s to Omega over {r.spin_up_time:g} s")
+    if r.spin_down_time > 0:
+        parts.append(f"back to {r.omega_start:g} rad/s over {r.spin_down_time:g} s")
+    return ", then ".join(parts)
+
+
 def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
     """Rows (quantity, value) for ``drumsweep check``."""
     r = resolved
@@ -307,7 +341,7 @@ def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
         ("particles", f"N = {r.count} {'rotating' if r.rotating else 'non-rotating'} {r.shape}s, "
                       f"d = {2 * r.radius:g} m, m = {r.mass:.4g} kg, I = {r.inertia:.4g} kg m^2"),
         ("drum", f"D = {r.drum_diameter:g} m, Omega = {r.omega:g} rad/s (wall speed {r.wall_speed:.4g} m/s), "
-                 f"spin-up {r.spin_up_time:g} s"),
+                 + describe_profile(r)),
         ("centre radius R", f"{r.centre_radius:g} m; sqrt(g/R) = {math.sqrt(r.gravity / r.centre_radius):.4g} rad/s"
          if r.gravity > 0 else f"{r.centre_radius:g} m"),
         ("contact", f"k_n = {r.stiffness:g} N/m, e_n = {r.restitution:g}, mu_w = {r.wall_friction:g}, "
@@ -324,7 +358,11 @@ def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
                             f"(at most {r.limits['sample_interval_max']:.3g} s)"),
         ("settling", f"{r.settle_time:g} s with the drum at rest" if r.count > 1 else "none (one particle)"),
         ("centrifugal criterion", f"every particle within {r.wall_gap_tolerance:g} m of the wall and advancing "
-                                  f">= {r.min_orbit_rate:g} x the drum over {r.window_revolutions:g} revolutions"),
+                                  f">= {r.min_orbit_rate:g} x the drum over {r.window_revolutions:g} revolutions, "
+                                  f"held {r.hold_revolutions:g} revolutions beyond the first window"),
+        ("undecided", f"held less than that, lost less than that ago, or a ring on the wall whose orbit rate "
+                      f"rose > {r.drift_tolerance:g} over the hold; then the run goes on to at most "
+                      f"{r.max_end_factor:g} x time.end ({r.n_steps_cap} steps)"),
         ("early stop", f"{'on' if r.early_stop else 'off'} (centrifugal, or {r.periodic_cycles} periodic cycles "
                        f"within {math.degrees(r.periodic_tolerance):g} deg below 90 deg)"),
         ("run id", r.run_id),

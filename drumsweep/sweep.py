@@ -660,8 +660,11 @@ class _Tables:
         self.dirty = True
 
     def flush(self, force: bool = False) -> None:
+        """Rewrite both tables if rows changed and ``TABLE_FLUSH_S`` passed; always if ``force``
+        (the search may have advanced without a new row: its last round decides the summary).
+        """
         now = time.monotonic()
-        if not self.dirty or (not force and now - self.last < TABLE_FLUSH_S):
+        if not force and (not self.dirty or now - self.last < TABLE_FLUSH_S):
             return
         rows = [self.rows[key] for key in sorted(self.rows)]
         store.write_results(self.folder, rows, list(self.search.parameter_columns))
