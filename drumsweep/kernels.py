@@ -552,8 +552,8 @@ def observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, ho
     * The **window** ending at ``sample`` starts at the latest sample at least ``window_angle``
       of drum turn behind.  It **passes** if every particle stayed on the wall over it and
       advanced by at least ``min_rate`` times the drum's turn.  Before the drum has turned one
-      window, the span since the start is measured and cannot pass.  ``s_rate`` is the mean
-      over particles of advance / drum turn over that span.
+      window, the span since the start is measured: failing it fails, passing it is undecided.
+      ``s_rate`` is the mean over particles of advance / drum turn over that span.
     * **centrifugal**: the window passes and every window has passed since the onset (the
       start of the first window of the current streak), for at least ``hold_angle`` beyond
       that first window.
@@ -580,7 +580,7 @@ def observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, ho
 
     start = window_start if window_start >= 0 else 0
     turn = direction * (now - s_drum[start])
-    passing = window_start >= 0 and turn > 0.0
+    passing = turn > 0.0
     if turn > 0.0:
         rate_sum = 0.0
         for i in range(n):
@@ -591,8 +591,9 @@ def observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, ho
         s_rate[sample] = rate_sum / n
     else:
         s_rate[sample] = np.nan
-        passing = False
 
+    if passing and window_start < 0:  # riding so far, but the drum has not turned one window yet
+        return STATE_UNDECIDED
     if passing:
         if track[T_ONSET] < 0:
             track[T_ONSET] = start
@@ -755,11 +756,12 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
 
         state = observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, hold_angle, min_rate,
                               drift_tolerance, track)
-        if state == STATE_CENTRIFUGAL and (stop_on & STOP_CENTRIFUGAL):
+        if state == STATE_CENTRIFUGAL and (stop_on & STOP_CENTRIFUGAL) and step * dt >= ramp_end and step < end_steps:
             stop = STOPPED_CENTRIFUGAL
             break
 
-        # periodic oscillation of <phi>: equal extrema over `cycles` cycles, all below 90 deg, at constant Omega
+        # periodic oscillation of <phi>: equal extrema over `cycles` cycles, all below 90 deg.  Neither early
+        # stop happens while Omega still changes: the state may change with it.
         if sample >= 2:
             if mean_1 > mean_2 and mean_1 >= mean_phi:
                 maxima[n_max % (cycles + 1)] = parabola_vertex(mean_2, mean_1, mean_phi)
