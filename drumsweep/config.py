@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, field_validator, model_validator
 
 
 class ConfigError(Exception):
@@ -188,15 +188,67 @@ class CriticalOmegaSweep(_Model):
     omega: OmegaSearch = OmegaSearch()
 
 
+class SeedPlan(_Model):
+    """Adaptive seeds of a critical_n sweep: seeds 1..start at every N evaluated, then more,
+    ``start`` at a time (fewer for the last batch), while the N's interval straddles
+    success_fraction, up to seeds 1..max."""
+
+    start: int = Field(ge=1, description="seeds 1..start are run at every N evaluated")
+    max: int = Field(ge=1, description="an N whose interval straddles success_fraction gets seeds up to 1..max")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "SeedPlan":
+        if self.max < self.start:
+            raise ValueError(f"max ({self.max}) must be at least start ({self.start})")
+        return self
+
+
+_SEED_LIST = TypeAdapter(list[int])
+
+
 class CriticalNSweep(_Model):
     kind: Literal["critical_n"]
     wall_friction: Values = Field(description="mu_w values")
     friction: Values = Field([0.0], description="particle-particle mu values")
     count: CountSearch = CountSearch()
-    seeds: list[int] = Field([1, 2, 3], min_length=1, description="placement seeds, one run per seed and N")
+    seeds: Union[list[int], SeedPlan] = Field(
+        [1, 2, 3],
+        description="placement seeds: a list (every seed at every N) or {start, max} (seeds 1..start, more up to "
+        "1..max only where the interval of the centrifugal fraction straddles success_fraction)",
+    )
     success_fraction: float = Field(
         0.5, gt=0, le=1, description="N counts as centrifugal when at least this fraction of its seeds end centrifugal"
     )
+
+    @field_validator("seeds", mode="before")
+    @classmethod
+    def _seed_forms(cls, value: Any) -> list[int] | SeedPlan:
+        """Validate either form here: one message per problem naming the sub-key (the union
+        alone would complain once per member)."""
+        if isinstance(value, SeedPlan):
+            return value
+        if isinstance(value, dict):
+            try:
+                return SeedPlan.model_validate(value)
+            except ValidationError as err:
+                problem = err.errors()[0]
+                where = ".".join(str(part) for part in problem["loc"])
+                if problem["type"] == "extra_forbidden":
+                    raise ValueError(f"unknown key {where}: give {{start, max}}") from None
+                if problem["type"] == "missing":
+                    raise ValueError(f"{where} is missing: give {{start, max}}") from None
+                message = problem["msg"].removeprefix("Value error, ")
+                raise ValueError(f"{where}: {message}" if where else message) from None
+        if isinstance(value, (list, tuple)):
+            try:
+                seeds = _SEED_LIST.validate_python(list(value))
+            except ValidationError as err:
+                problem = err.errors()[0]
+                raise ValueError(f"entry {problem['loc'][0]}: {problem['msg']}") from None
+            if not seeds:
+                raise ValueError("give at least one seed")
+            return seeds
+        raise ValueError("give a list of seeds, e.g. [1, 2, 3], or {start, max}, e.g. {start: 5, max: 20}")
 
 
 Sweep = Annotated[Union[GridSweep, CriticalOmegaSweep, CriticalNSweep], Field(discriminator="kind")]

@@ -22,12 +22,20 @@ other; the next round depends on the outcomes of the previous ones.
   several.
 * ``critical_n``: per (friction mu, wall friction mu_w) the base scene with
   ``contact.friction``, ``contact.wall_friction``, ``particles.count`` = N and ``seed``
-  varied.  fraction(N) is the fraction of seeds whose runs end centrifugal; N_c is the
-  smallest N in [count.min, count.max] with fraction >= success_fraction (count.max defaults
-  to ``analytic.ring_capacity(D, d)``).  Round 1 evaluates N = count.max with every seed; if
-  it fails, N_c = nan; otherwise N is bisected over (count.min - 1, count.max], assuming
-  fraction(N) crosses success_fraction once.  All seeds of an N form one round, all curves
-  advance together.
+  varied.  Per N evaluated, k runs end in state centrifugal and u are undecided or failed
+  (neither state may be counted) out of n; the point fraction is k / (n - u) and its 95 %
+  interval runs from the Wilson low of (k, n) to the Wilson high of (k + u, n)
+  (:class:`drumsweep.stats.Tally`).  Three smallest N in [count.min, count.max] are
+  searched (count.max defaults to ``analytic.ring_capacity(D, d)``): N_c, where the point
+  fraction reaches ``success_fraction``; n_c_low, where the interval's upper bound does;
+  n_c_high, where its lower bound does; none (NA) if not even count.max gets there.  Round 1
+  evaluates N = count.max; then one bracket per quantity is bisected over
+  (count.min - 1, count.max], assuming each crosses once.  Every settled N narrows every
+  bracket it lies inside, and each round every open bracket without a running N inside
+  proposes its midpoint.  Seeds: a list runs every seed at every N; ``{start, max}`` runs
+  seeds 1..start, then ``start`` more at a time (fewer at the end) at an N whose interval
+  still straddles success_fraction, up to 1..max; an N is settled once its seeds are final.
+  All runs of a round are independent and all curves advance together.
 
 Runs are identified by ``ResolvedScene.run_id`` (a hash of the resolved physics).  A run whose
 ``runs/<run_id>.h5`` is already in the folder is not recomputed (resume): its outcome row is
@@ -48,6 +56,7 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -62,11 +71,13 @@ from .config import (
     CriticalOmegaSweep,
     GridSweep,
     Scene,
+    SeedPlan,
     scene_with,
     value_list,
 )
 from .executor import ENCODED_KEY, EXCEPTION_KEY, POOLS, WorkerLost, make_tasks, open_executor
 from .scene import MODEL_VERSION, ResolvedScene, resolve
+from .stats import CONFIDENCE, Tally
 
 #: Stored trajectory interval in sweeps when ``output.trajectory_interval`` is null [s].
 SWEEP_TRAJECTORY_INTERVAL = 0.05
@@ -423,95 +434,221 @@ def _linspace(start: float, stop: float, num: int) -> list[float]:
 
 
 # --------------------------------------------------------------------------- critical N
+class CountBracket:
+    """Bisection bracket over N of one predicate of a critical_n curve.
+
+    ``low`` is the largest N known false (n_min - 1: nothing below is searched), ``high`` the
+    smallest N known true (None: false at count.max, so no N_c for this predicate).  Only an
+    N strictly inside narrows it, so it shrinks whatever order results come in.  ``probe`` is
+    the N this bracket asked for last and ``probe_halvings`` its halvings when it did.
+    """
+
+    def __init__(self, low: int, high: int | None):
+        self.low, self.high = low, high
+        self.probe: int | None = None
+        self.probe_halvings = 0
+
+    @property
+    def closed(self) -> bool:
+        return self.high is None or self.high - self.low <= 1
+
+    def inside(self, count: int) -> bool:
+        return self.high is not None and self.low < count < self.high
+
+    def narrow(self, count: int, true: bool) -> None:
+        if self.inside(count):
+            if true:
+                self.high = count
+            else:
+                self.low = count
+
+    def halvings(self) -> int:
+        return 0 if self.closed else _halvings(self.high - self.low, 1)
+
+    def propose(self) -> int:
+        """The midpoint to evaluate next (remembered as ``probe``)."""
+        self.probe, self.probe_halvings = (self.low + self.high) // 2, self.halvings()
+        return self.probe
+
+    def proposals_left(self, active: set[int]) -> int:
+        """Upper bound of the N this bracket will still propose.
+
+        Between two proposals the bracket halves at least once; while its last probe is still
+        running inside it, the next proposal needs one halving less than it had then.
+        """
+        left = self.halvings()
+        if self.probe is not None and self.probe in active and self.inside(self.probe):
+            left = min(left, self.probe_halvings - 1)
+        return max(left, 0)
+
+
+#: The three predicates of a critical_n curve over N, in the order their brackets propose N,
+#: with the summary column each one decides: the point fraction, the interval's upper bound
+#: and the interval's lower bound reach success_fraction.
+COUNT_PREDICATES = {"point": "n_c", "upper": "n_c_low", "lower": "n_c_high"}
+
+
 class CountCurve:
     """The N_c search of one (mu, mu_w): N = count.max first, then bisection over N.
 
-    Bookkeeping only, like :class:`OmegaCurve`; outcomes are keyed by (N, seed).
+    Bookkeeping only, like :class:`OmegaCurve`; outcomes (dicts with ``state`` and
+    ``orbit_rate``) are keyed by (N, seed).  Every N evaluated gets the first ``start`` of
+    ``seeds`` (None: all of them); while its interval straddles ``success_fraction`` it gets
+    up to ``start`` more, until all of ``seeds`` ran.  An N is *settled* once its seeds are
+    final.  Three brackets (:data:`COUNT_PREDICATES`) bisect N on the settled N: each round
+    every open bracket with no running N inside proposes its midpoint, so a result inside
+    several brackets narrows them all.  Assumes each predicate turns true once as N grows.
     """
 
     def __init__(self, friction: float, wall_friction: float, n_min: int, n_max: int,
-                 seeds: list[int], success_fraction: float):
+                 seeds: Sequence[int], success_fraction: float, start: int | None = None):
         self.friction, self.wall_friction = friction, wall_friction
         self.n_min, self.n_max = n_min, n_max
         self.seeds = list(seeds)
+        self.start = len(self.seeds) if start is None else start  # seeds at every N, and the batch size
         self.success_fraction = success_fraction
         self.outcomes: dict[tuple[int, int], dict[str, Any]] = {}
-        self.stage = "max"  # max -> bisect -> done
-        self.low = n_min - 1  # largest N known to fail (n_min - 1: nothing below is searched)
-        self.high: int | None = None  # smallest N known to succeed
-        self._n = n_max
+        self.planned: dict[int, int] = {n_max: self.start}  # N -> how many of ``seeds`` it gets
+        self.settled: set[int] = set()
+        self.brackets: dict[str, CountBracket] | None = None  # once count.max is settled
+
+    # ------------------------------------------------------------------ rounds
+    def active(self) -> set[int]:
+        """N evaluated whose seeds are not final yet."""
+        return {n for n in self.planned if n not in self.settled}
 
     def pending(self) -> list[tuple[int, int]]:
-        if self.stage == "done":
-            return []
-        return [(self._n, seed) for seed in self.seeds if (self._n, seed) not in self.outcomes]
+        return [(n, seed) for n in sorted(self.active()) for seed in self.seeds[:self.planned[n]]
+                if (n, seed) not in self.outcomes]
 
     def record(self, count: int, seed: int, outcome: dict[str, Any]) -> None:
         self.outcomes[(count, seed)] = outcome
 
-    def fraction(self, count: int) -> float:
-        runs = [self.outcomes[(count, s)] for s in self.seeds if (count, s) in self.outcomes]
-        return sum(_centrifugal(o) for o in runs) / len(runs) if runs else math.nan
-
     def advance(self) -> None:
-        if self.stage == "done" or self.pending():
+        """Once every planned run is in: add seeds where needed, settle the rest, propose N."""
+        if self.pending():
             return
-        success = self.fraction(self._n) >= self.success_fraction
-        if self.stage == "max" and not success:
-            self.stage = "done"
+        newly = []
+        for n in sorted(self.active()):
+            if self.planned[n] < len(self.seeds) and self.tally(n).straddles(self.success_fraction):
+                self.planned[n] = min(self.planned[n] + self.start, len(self.seeds))
+            else:
+                self.settled.add(n)
+                newly.append(n)
+        for n in newly:
+            self._narrow(n)
+        if self.brackets is None:
             return
-        if success:
-            self.high = self._n
-        else:
-            self.low = self._n
-        self.stage = "bisect"
-        if self.high - self.low <= 1:
-            self.stage = "done"
-        else:
-            self._n = (self.low + self.high) // 2
+        for bracket in self.brackets.values():
+            if not bracket.closed and not any(bracket.inside(n) for n in self.active()):
+                self.planned[bracket.propose()] = self.start
+
+    def _narrow(self, count: int) -> None:
+        truth = self.predicates(count)
+        if self.brackets is None:  # count == n_max, the first N
+            self.brackets = {name: CountBracket(self.n_min - 1, self.n_max if truth[name] else None)
+                             for name in COUNT_PREDICATES}
+            return
+        for name, bracket in self.brackets.items():
+            bracket.narrow(count, truth[name])
 
     @property
     def done(self) -> bool:
-        return self.stage == "done"
+        return self.brackets is not None and not self.active()
 
-    @property
-    def n_c(self) -> int | None:
-        return self.high if self.done else None
+    # ------------------------------------------------------------------ per N
+    def tally(self, count: int) -> Tally:
+        """States of the runs of N recorded so far."""
+        return Tally.of_states(self.outcomes[(count, s)]["state"] for s in self.seeds[:self.planned.get(count, 0)]
+                               if (count, s) in self.outcomes)
+
+    def fraction(self, count: int) -> float:
+        return self.tally(count).fraction()
+
+    def predicates(self, count: int) -> dict[str, bool]:
+        """Point fraction, interval upper bound and interval lower bound >= success_fraction."""
+        tally, s = self.tally(count), self.success_fraction
+        low, high = tally.interval()
+        return {"point": tally.fraction() >= s, "upper": high >= s, "lower": low >= s}
 
     def evaluated(self) -> list[int]:
         return sorted({n for n, _ in self.outcomes})
 
+    # ------------------------------------------------------------------ results
+    def critical(self, name: str) -> int | None:
+        """Smallest N for predicate ``name`` once its bracket is closed; None if none or not yet."""
+        if self.brackets is None or not self.brackets[name].closed:
+            return None
+        return self.brackets[name].high
+
+    @property
+    def n_c(self) -> int | None:
+        return self.critical("point")
+
     def runs_estimate(self) -> int:
-        if self.done:
-            return len(self.outcomes)
-        high = self.high if self.high is not None else self.n_max
-        rounds = _halvings(high - self.low, 1)
-        return len(self.outcomes) + len(self.pending()) + len(self.seeds) * max(0, rounds - (1 if self.stage == "bisect" else 0))
+        cap = len(self.seeds)
+        active = self.active()
+        running = sum(cap - sum((n, s) in self.outcomes for s in self.seeds) for n in active)
+        if self.brackets is None:
+            brackets = CountBracket(self.n_min - 1, self.n_max)
+            proposals = len(COUNT_PREDICATES) * brackets.halvings()
+        else:
+            proposals = sum(b.proposals_left(active) for b in self.brackets.values())
+        return len(self.outcomes) + running + cap * proposals
 
     def summary_row(self, drum_diameter: float, particle_diameter: float) -> dict[str, Any]:
         n_c = self.n_c
         at_c = [self.outcomes[(n_c, s)] for s in self.seeds if (n_c, s) in self.outcomes] if n_c else []
-        orbit = [o["orbit_rate"] for o in at_c if _centrifugal(o) and not math.isnan(o.get("orbit_rate", math.nan))]
-        failed = sum(o.get("status") != "ok" for o in self.outcomes.values())
-        notes = []
-        if self.done and n_c is None:
-            notes.append(f"not centrifugal at count.max = {self.n_max}")
-        if failed:
-            notes.append(f"{failed} failed runs (counted as not centrifugal)")
-        if not self.done:
-            notes.append(f"incomplete ({self.stage})")
+        orbit = [o["orbit_rate"] for o in at_c if o["state"] == "centrifugal" and not math.isnan(o["orbit_rate"])]
+        evaluated = self.evaluated()
+        tallies = {n: self.tally(n) for n in evaluated}
         return {
             "friction": self.friction,
             "wall_friction": self.wall_friction,
-            "n_c": n_c if n_c is not None else pd.NA,
+            **{column: _or_na(self.critical(name)) for name, column in COUNT_PREDICATES.items()},
             "n_c_analytic": analytic.critical_count(self.wall_friction, drum_diameter, particle_diameter),
             "n_c_bound": analytic.critical_count_bound(self.wall_friction, drum_diameter, particle_diameter),
-            "fractions": ";".join(f"{n}:{self.fraction(n):.4g}" for n in self.evaluated()),
+            "fractions": ";".join(f"{n}:{t.fraction():.4g}" for n, t in tallies.items()),
+            "fraction_bounds": ";".join(f"{n}:{_fixed(t.interval()[0])}-{_fixed(t.interval()[1])}"
+                                        for n, t in tallies.items()),
+            "undecided": sum(t.undecided for t in tallies.values()),
             "orbit_rate_at_n_c": sum(orbit) / len(orbit) if orbit else math.nan,
             "runs": len(self.outcomes),
             "complete": self.done,
-            "notes": "; ".join(notes),
+            "notes": "; ".join(self._notes(tallies)),
         }
+
+    def _notes(self, tallies: dict[int, Tally]) -> list[str]:
+        notes = []
+        s = f"{self.success_fraction:g}"
+        if self.done:
+            if self.n_c is None:
+                notes.append(f"not centrifugal at count.max = {self.n_max}")
+            if self.critical("upper") is None:
+                notes.append(f"n_c_low NA: the upper bound stays below {s} up to count.max = {self.n_max}")
+            if self.critical("lower") is None:
+                notes.append(f"n_c_high NA: the lower bound stays below {s} up to count.max = {self.n_max}")
+        if self.n_c is not None:
+            below = [n for n, t in tallies.items() if n > self.n_c and not t.fraction() >= self.success_fraction]
+            if below:
+                notes.append(f"fraction below {s} above n_c at N " + ";".join(map(str, below)))
+        states = [o["state"] for o in self.outcomes.values()]
+        if states.count("undecided"):
+            notes.append(f"{states.count('undecided')} undecided runs (they widen the interval)")
+        if states.count("failed"):
+            notes.append(f"{states.count('failed')} failed runs (counted as undecided)")
+        if not self.done:
+            notes.append("incomplete (" + ("count.max" if self.brackets is None else "bisect") + ")")
+        return notes
+
+
+def _or_na(value: int | None):
+    return pd.NA if value is None else value
+
+
+def _fixed(value: float) -> str:
+    """A bound in [0, 1] to 4 decimals, trailing zeros dropped, never in exponent form."""
+    return f"{value:.4f}".rstrip("0").rstrip(".")
 
 
 class CriticalNSearch(Search):
@@ -534,9 +671,15 @@ class CriticalNSearch(Search):
         self.wall_frictions = list(dict.fromkeys(value_list(sweep.wall_friction)))
         if not self.frictions or not self.wall_frictions:
             raise ConfigError("sweep.friction and sweep.wall_friction need at least one value each")
-        self.seeds = list(dict.fromkeys(sweep.seeds))
+        if isinstance(sweep.seeds, SeedPlan):
+            self.seeds, self.seeds_start = list(range(1, sweep.seeds.max + 1)), sweep.seeds.start
+        else:
+            self.seeds = list(dict.fromkeys(sweep.seeds))
+            self.seeds_start = len(self.seeds)
+        self.adaptive = self.seeds_start < len(self.seeds)
+        self.success_fraction = sweep.success_fraction
         self.curves = {
-            (mu, mu_w): CountCurve(mu, mu_w, n_min, n_max, self.seeds, sweep.success_fraction)
+            (mu, mu_w): CountCurve(mu, mu_w, n_min, n_max, self.seeds, sweep.success_fraction, self.seeds_start)
             for mu in self.frictions for mu_w in self.wall_frictions
         }
         self._runs: dict[tuple, PlannedRun] = {}
@@ -569,16 +712,24 @@ class CriticalNSearch(Search):
 
     def swept_values(self) -> dict[str, Any]:
         return {"friction": self.frictions, "wall_friction": self.wall_frictions,
-                "count": {"min": self.n_min, "max": self.n_max}, "seeds": self.seeds}
+                "count": {"min": self.n_min, "max": self.n_max}, "seeds": self.seeds,
+                "seeds_per_count": {"start": self.seeds_start, "max": len(self.seeds)}}
 
     def summary_rows(self) -> list[dict[str, Any]]:
         return [curve.summary_row(self.drum_diameter, self.particle_diameter) for curve in self.curves.values()]
 
     def describe(self) -> list[str]:
+        if self.adaptive:
+            seeds = (f"seeds 1..{self.seeds_start} per N, {self.seeds_start} more at a time up to 1..{len(self.seeds)} "
+                     f"where the interval straddles {self.success_fraction:g}")
+        else:
+            seeds = f"{len(self.seeds)} seeds per N"
+        confidence = f"{100 * CONFIDENCE:g} %"
         return [
             f"critical_n: {len(self.frictions)} friction x {len(self.wall_frictions)} wall_friction curves, "
-            f"N in [{self.n_min}, {self.n_max}] by bisection, {len(self.seeds)} seeds per N "
-            f"= at most {self.runs_estimate()} runs",
+            f"N in [{self.n_min}, {self.n_max}] by bisection, {seeds} = at most {self.runs_estimate()} runs",
+            f"n_c: smallest N with centrifugal fraction >= {self.success_fraction:g}; n_c_low / n_c_high: smallest N "
+            f"whose {confidence} Wilson upper / lower bound reaches it (undecided and failed runs widen the interval)",
         ]
 
 

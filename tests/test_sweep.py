@@ -125,7 +125,8 @@ def test_count_curve_finds_the_smallest_successful_count():
         curve.advance()
         while curve.pending():
             for n, seed in curve.pending():
-                curve.record(n, seed, {"status": "ok", "centrifugal": seed <= 3 * fraction_at(n), "orbit_rate": 1.0})
+                state = "centrifugal" if seed <= 3 * fraction_at(n) else "not_centrifugal"
+                curve.record(n, seed, {"state": state, "orbit_rate": 1.0})
             curve.advance()
         return curve.summary_row(0.10, 0.01)
 
@@ -135,7 +136,10 @@ def test_count_curve_finds_the_smallest_successful_count():
     assert fractions["28"] == "1" and fractions["11"] == "0.3333" and row["runs"] == 3 * len(fractions)
 
     none = drive(CountCurve(0.0, 0.2, 2, 28, seeds, 0.5), lambda n: 0.0)
-    assert none["n_c"] is pd.NA and none["runs"] == 3 and none["complete"]
+    assert none["n_c"] is pd.NA and none["n_c_high"] is pd.NA and none["complete"]
+    # 0 of 3 still has a Wilson upper bound of 0.56: no N is excluded, so n_c_low goes down to
+    # count.min, bisecting 28 -> 14 -> 7 -> 4 -> 2
+    assert none["n_c_low"] == 2 and none["runs"] == 3 * 5
 
     low = drive(CountCurve(0.5, 0.9, 2, 28, seeds, 0.5), lambda n: 1.0)
     assert low["n_c"] == 2
