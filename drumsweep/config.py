@@ -231,7 +231,8 @@ class CriticalNSweep(_Model):
             try:
                 return SeedPlan.model_validate(value)
             except ValidationError as err:
-                problem = err.errors()[0]
+                # a misspelt key explains the missing one: name it first
+                problem = min(err.errors(), key=lambda p: p["type"] != "extra_forbidden")
                 where = ".".join(str(part) for part in problem["loc"])
                 if problem["type"] == "extra_forbidden":
                     raise ValueError(f"unknown key {where}: give {{start, max}}") from None

@@ -6,7 +6,7 @@ import yaml
 from click.testing import CliRunner
 
 from drumsweep.cli import main
-from drumsweep.config import ConfigError, Contact, Particles, Scene, Time, parse_config, scene_with
+from drumsweep.config import ConfigError, Contact, Particles, Scene, SeedPlan, Time, parse_config, scene_with
 from drumsweep.scene import SceneError, contact_time, resolve, stability_limit
 
 
@@ -80,6 +80,19 @@ BAD_INPUTS = [
     ("scene: [unclosed", "not valid YAML"),
     ({"scene": {"particles": {"count": 3}, "initial": {"angle": 0.3}}}, "initial: sets the start of one particle only"),
     ({"scene": {"particles": {"count": 41}}}, "scene.particles.count: 41 particles"),
+    ({"sweep": {"kind": "critical_n", "wall_friction": [0.5], "seeds": {"start": 5, "max": 3}}},
+     "sweep.seeds: max (3) must be at least start (5)"),
+    ({"sweep": {"kind": "critical_n", "wall_friction": [0.5], "seeds": {"start": 5, "most": 9}}},
+     "sweep.seeds: unknown key most: give {start, max}"),
+    ({"sweep": {"kind": "critical_n", "wall_friction": [0.5], "seeds": {"start": 5}}},
+     "sweep.seeds: max is missing"),
+    ({"sweep": {"kind": "critical_n", "wall_friction": [0.5], "seeds": {"start": 0, "max": 4}}},
+     "sweep.seeds: start: Input should be greater than or equal to 1"),
+    ({"sweep": {"kind": "critical_n", "wall_friction": [0.5], "seeds": []}}, "sweep.seeds: give at least one seed"),
+    ({"sweep": {"kind": "critical_n", "wall_friction": [0.5], "seeds": [1, "x"]}},
+     "sweep.seeds: entry 1: Input should be a valid integer"),
+    ({"sweep": {"kind": "critical_n", "wall_friction": [0.5], "seeds": 5}},
+     "sweep.seeds: give a list of seeds, e.g. [1, 2, 3], or {start, max}"),
 ]
 
 
@@ -91,6 +104,28 @@ def test_bad_input_is_one_line_and_exit_code_2(tmp_path, data, message):
     lines = result.output.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], result.output
     assert "Traceback" not in result.output
+
+
+def test_critical_n_seeds_take_a_list_or_start_and_max(tmp_path):
+    def seeds(value):
+        return parse_config({"sweep": {"kind": "critical_n", "wall_friction": [0.5], "seeds": value}}).sweep.seeds
+
+    assert seeds([4, 2, 9]) == [4, 2, 9]
+    assert parse_config({"sweep": {"kind": "critical_n", "wall_friction": [0.5]}}).sweep.seeds == [1, 2, 3]
+    plan = seeds({"start": 5, "max": 20})
+    assert isinstance(plan, SeedPlan) and (plan.start, plan.max) == (5, 20)
+    assert (seeds({"start": 4, "max": 4}).start, seeds({"start": 4, "max": 4}).max) == (4, 4)
+    with pytest.raises(Exception):  # frozen
+        plan.start = 3
+    # the resolved config (sweep.yaml) keeps the mapping, and reads back the same
+    dumped = parse_config({"sweep": {"kind": "critical_n", "wall_friction": [0.5], "seeds": {"start": 5, "max": 20}}})
+    assert dumped.model_dump()["sweep"]["seeds"] == {"start": 5, "max": 20}
+    assert parse_config(dumped.model_dump()) == dumped
+    path = write(tmp_path, {"sweep": {"kind": "critical_n", "wall_friction": [0.5], "count": {"max": 8},
+                                      "seeds": {"start": 5, "max": 20}}})
+    result = CliRunner().invoke(main, ["check", str(path)])
+    assert result.exit_code == 0, result.output
+    assert "seeds 1..5 per N, 5 more at a time up to 1..20 where the interval straddles 0.5" in result.output
 
 
 def test_missing_file_names_the_file(tmp_path):
