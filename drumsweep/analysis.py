@@ -183,6 +183,25 @@ def parse_fractions(text: Any) -> list[tuple[int, float]]:
     return sorted(pairs)
 
 
+def parse_fraction_bounds(text: Any) -> list[tuple[int, float, float]]:
+    """``"2:0-0.4345;12:0.4385-1"`` (summary.csv ``fraction_bounds``) -> [(2, 0.0, 0.4345),
+    (12, 0.4385, 1.0)], sorted by N: the 95 % interval of the centrifugal fraction per N."""
+    if text is None or (isinstance(text, float) and math.isnan(text)):
+        return []
+    triples = []
+    for item in str(text).split(";"):
+        item = item.strip()
+        if not item:
+            continue
+        count, _, bounds = item.partition(":")
+        low, _, high = bounds.partition("-")
+        try:
+            triples.append((int(float(count)), float(low), float(high)))
+        except ValueError:
+            raise StoreError(f"summary.csv: cannot read fraction_bounds entry {item!r} (expected N:low-high)") from None
+    return sorted(triples)
+
+
 def parse_values(value: Any) -> list[float]:
     """A summary.csv cell holding numbers joined by ";" (e.g. ``non_monotone``) as floats; [] if empty."""
     if value is None or (isinstance(value, float) and math.isnan(value)):

@@ -30,6 +30,7 @@ from .analysis import (
     nearest_sample,
     orbital_rate,
     parameter_columns,
+    parse_fraction_bounds,
     parse_fractions,
     parse_values,
     regime_spans,
@@ -199,7 +200,8 @@ def plot_regime_map(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.
                     legend: bool = True):
     """Omega_c(mu_w) of a critical_omega summary with regimes I/II/III shaded.
 
-    Points: Omega_c with its bisection bracket [omega_low, omega_high] as error bar; mu_w
+    Points: Omega_c with its bisection bracket [omega_low, omega_high] (summary.csv) as error
+    bar, with no lower part where already omega.min was centrifugal (omega_low nan); mu_w
     without a centrifugal state up to Omega_max (regime I) as triangles at Omega_max;
     non-monotone points (a non-centrifugal run above Omega_c) ringed.  Lines: sqrt(g/R), the
     wall-contact-over-the-top speed sqrt(gR)/(D/2) and the stick-all-round speed of
@@ -243,8 +245,10 @@ def plot_regime_map(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.
     if reference is not None:
         ax.plot(reference["x"], reference["y"], ls="none", marker="s", ms=3.2, mfc="none", mec="#777777",
                 mew=0.7, label=reference.get("label", "reference"), zorder=3)
-    ax.errorbar(mu[found], omega_c[found],
-                yerr=[np.clip(omega_c[found] - low[found], 0, None), np.clip(high[found] - omega_c[found], 0, None)],
+    # the bracket as error bar: omega_low (nan when already omega.min is centrifugal) .. omega_high
+    below = np.nan_to_num(omega_c[found] - low[found], nan=0.0)
+    above = np.nan_to_num(high[found] - omega_c[found], nan=0.0)
+    ax.errorbar(mu[found], omega_c[found], yerr=[np.clip(below, 0, None), np.clip(above, 0, None)],
                 ls="-", lw=0.7, color="#1f4e9c", marker="o", mfc="white", mec="#1f4e9c", ms=3.2, elinewidth=0.6,
                 capsize=1.2, label="$\\Omega_c$ (drumsweep)", zorder=4)
     if (~found).any():
@@ -271,11 +275,17 @@ def plot_regime_map(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.
 def plot_critical_n(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.10,
                     particle_diameter: float = 0.01, count_max: int | None = None,
                     reference: Sequence[dict] | None = None, legend: bool = True):
-    """N_c(mu_w) per particle friction mu, with the seed spread and the analytic mu = 0 line.
+    """N_c(mu_w) per particle friction mu, with its error bar and the analytic mu = 0 line.
 
-    Error bars span the lowest N at which any seed went centrifugal to the lowest N at
-    which every seed did, among the N the search evaluated (summary.csv ``fractions``).
-    Curves without any N_c up to ``count_max`` are triangles above the axis.  Lines: the bound of eq. n_c,
+    Error bars run from ``n_c_low`` to ``n_c_high`` (summary.csv): the smallest N whose 95 %
+    interval of the centrifugal fraction reaches success_fraction with its upper bound, and
+    with its lower bound.  Where no N up to ``count_max`` has its lower bound there, the bar
+    runs to ``count_max`` and ends in a caret; where N_c itself is missing but n_c_low is
+    not, a bare bar runs from n_c_low to ``count_max``.  A summary without these columns (a
+    folder written before they existed) gets the seed spread instead: the lowest N at which
+    any seed went centrifugal to the lowest N at which every seed did, among the N the search
+    evaluated (``fractions``).  Curves without any N_c up to ``count_max`` are triangles
+    above the axis.  Lines: the bound of eq. n_c,
     (D/d)(pi/2 - arctan mu_w) + 1/2, and the integer N_c above it.  ``reference`` is a list
     of {"x", "y", "label"} (and optional "yerr", "marker", "mfc") series to overlay.
     """
@@ -298,18 +308,30 @@ def plot_critical_n(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.
         rows = frame[np.isclose(frame["friction"], mu)]
         style = SERIES_STYLES[i % len(SERIES_STYLES)]
         x = rows["wall_friction"].to_numpy(float) + offset
-        n_c = rows["n_c"].to_numpy(float)
-        spread = np.array([fraction_spread(t) for t in rows["fractions"]]) if "fractions" in rows \
-            else np.column_stack([n_c, n_c])
-        lo = np.where(np.isfinite(spread[:, 0]), spread[:, 0], n_c)
-        hi = np.where(np.isfinite(spread[:, 1]), spread[:, 1], n_c)
+        n_c = _numbers(rows["n_c"])
         ok = np.isfinite(n_c)
+        if "n_c_low" in rows and "n_c_high" in rows:
+            lo, hi = _numbers(rows["n_c_low"]), _numbers(rows["n_c_high"])
+            open_top = np.isfinite(lo) & ~np.isfinite(hi) & (count_max is not None)
+            hi = np.where(open_top, float(count_max or 0), hi)
+            lo, hi = np.where(np.isfinite(lo), lo, n_c), np.where(np.isfinite(hi), hi, n_c)
+        else:
+            spread = np.array([fraction_spread(t) for t in rows["fractions"]]) if "fractions" in rows \
+                else np.column_stack([n_c, n_c])
+            lo = np.where(np.isfinite(spread[:, 0]), spread[:, 0], n_c)
+            hi = np.where(np.isfinite(spread[:, 1]), spread[:, 1], n_c)
+            open_top = np.zeros(len(rows), dtype=bool)
         if ok.any():
             ax.errorbar(x[ok], n_c[ok], yerr=[np.clip(n_c[ok] - lo[ok], 0, None), np.clip(hi[ok] - n_c[ok], 0, None)],
                         ls="-", lw=0.6, color=style["color"], marker=style["marker"], mfc=style["mfc"],
                         mec=style["color"], ms=3.2, elinewidth=0.5, capsize=1.2, label=f"$\\mu$ = {mu:g}")
             for bar in ax.containers[-1].lines[2]:
                 bar.set_alpha(0.55)
+        bare = ~ok & np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
+        if bare.any():
+            ax.vlines(x[bare], lo[bare], hi[bare], color=style["color"], lw=0.5, alpha=0.55)
+        if open_top.any():
+            ax.plot(x[open_top], hi[open_top], ls="none", marker="^", ms=2.4, color=style["color"], alpha=0.8)
         if (~ok).any() and count_max is not None:
             text = f"$\\mu$ = {mu:g}: none up to $N$ = {count_max}" if not ok.any() else None
             ax.plot(x[~ok], np.full((~ok).sum(), count_max + 0.6), ls="none", marker="^", ms=3,
@@ -323,10 +345,14 @@ def plot_critical_n(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.
     return ax
 
 
-def plot_count_fractions(summary: pd.DataFrame, friction: float, ax=None, colorbar: bool = True):
+def plot_count_fractions(summary: pd.DataFrame, friction: float, ax=None, colorbar: bool = True, *,
+                         success_fraction: float = 0.5):
     """Fraction of seeds ending centrifugal per (mu_w, N) for one particle friction mu, N_c marked.
 
-    Grey cells are N the search did not evaluate (the bisection skips most of them).
+    Grey cells are N the search did not evaluate (the bisection skips most of them).  With
+    summary.csv ``fraction_bounds``, an evaluated cell whose 95 % interval holds
+    ``success_fraction`` (lower bound below it, upper bound at or above it) carries a small
+    ring, and N_c has an error bar from ``n_c_low`` to ``n_c_high`` where both are known.
     """
     ax = _axes(ax)
     rows = summary[np.isclose(summary["friction"], friction)].sort_values("wall_friction")
@@ -344,13 +370,30 @@ def plot_count_fractions(summary: pd.DataFrame, friction: float, ax=None, colorb
     y_edges = _edges(np.array(counts, dtype=float))
     ax.set_facecolor("#d9d9d9")  # N the search did not evaluate
     mesh = ax.pcolormesh(x_edges, y_edges, np.ma.masked_invalid(grid), cmap="Blues", vmin=0, vmax=1)
-    ax.plot(mus, rows["n_c"].to_numpy(float), color="#c0392b", marker="o", ms=2.5, lw=0.8, label="$N_c$")
+    n_c = _numbers(rows["n_c"])
+    if "n_c_low" in rows and "n_c_high" in rows:
+        lo, hi = _numbers(rows["n_c_low"]), _numbers(rows["n_c_high"])
+        both = np.isfinite(n_c) & np.isfinite(lo) & np.isfinite(hi)
+        ax.errorbar(mus[both], n_c[both], yerr=[n_c[both] - lo[both], hi[both] - n_c[both]], ls="none",
+                    color="#c0392b", elinewidth=0.6, capsize=1.2)
+    ax.plot(mus, n_c, color="#c0392b", marker="o", ms=2.5, lw=0.8, label="$N_c$")
+    if "fraction_bounds" in rows:
+        held = [(mu, n) for mu, text in zip(mus, rows["fraction_bounds"])
+                for n, low, high in parse_fraction_bounds(text) if low < success_fraction <= high]
+        if held:
+            ax.plot(*zip(*held), ls="none", marker="o", ms=3.2, mfc="none", mec="#555555", mew=0.5,
+                    label=f"interval holds {success_fraction:g}")
     ax.set_title(f"$\\mu$ = {friction:g}")
     ax.set_xlabel(label("wall_friction"))
     ax.set_ylabel("particles $N$")
     if colorbar:
         ax.figure.colorbar(mesh, ax=ax, label="fraction centrifugal", shrink=0.9)
     return ax
+
+
+def _numbers(column: pd.Series) -> np.ndarray:
+    """A summary column as floats, NA (missing N_c) as nan."""
+    return pd.to_numeric(column, errors="coerce").astype(float).to_numpy()
 
 
 def _edges(values: np.ndarray) -> np.ndarray:
@@ -710,8 +753,10 @@ def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: 
             if "fractions" in data.summary and frictions:
                 fig, axes = new_figure((min(2.3 * len(frictions) + 0.6, 7.0), 2.3), 1, len(frictions),
                                        sharey=True)
+                success = data.config["sweep"]["success_fraction"]  # the resolved config has every key
                 for ax, mu in zip(np.atleast_1d(axes), frictions):
-                    plot_count_fractions(data.summary, mu, ax, colorbar=(mu == frictions[-1]))
+                    plot_count_fractions(data.summary, mu, ax, colorbar=(mu == frictions[-1]),
+                                         success_fraction=success)
                 written.append(save(fig, figdir / f"critical_n_fractions.{fmt}"))
         elif data.kind == "grid":
             column = column or default_grid_column(data.results)

@@ -121,6 +121,13 @@ def test_missing_folder_and_files_are_store_errors(tmp_path):
 
 
 # --------------------------------------------------------------------------- summary helpers
+def test_parse_fraction_bounds():
+    assert analysis.parse_fraction_bounds("12:0.4385-1;2:0-0.4345") == [(2, 0.0, 0.4345), (12, 0.4385, 1.0)]
+    assert analysis.parse_fraction_bounds(float("nan")) == []
+    with pytest.raises(StoreError, match="N:low-high"):
+        analysis.parse_fraction_bounds("4:0.2")
+
+
 def test_parse_fractions_and_spread():
     assert analysis.parse_fractions("4:0;7:0.5;10:1") == [(4, 0.0), (7, 0.5), (10, 1.0)]
     assert analysis.parse_fractions(float("nan")) == []

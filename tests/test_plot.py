@@ -134,6 +134,53 @@ def test_plot_functions_return_axes_on_a_new_figure():
     assert ax.figure.get_size_inches()[0] == pytest.approx(plot.COLUMN_WIDTH_IN)
 
 
+def _bars(ax) -> list[tuple[float, float, float]]:
+    """(x, y from, y to) of every vertical error bar drawn by ``errorbar`` on ``ax``, sorted."""
+    segments = [seg for c in ax.containers for coll in c.lines[2] for seg in coll.get_segments()]
+    return sorted((float(s[0][0]), float(min(s[0][1], s[1][1])), float(max(s[0][1], s[1][1]))) for s in segments)
+
+
+def test_critical_n_error_bars_span_n_c_low_to_n_c_high():
+    counts = pd.DataFrame({
+        "friction": [0.25, 0.25, 0.25], "wall_friction": [0.4, 0.5, 0.6], "n_c": [14, 12, pd.NA],
+        "n_c_low": [11, 12, 20], "n_c_high": [17, pd.NA, pd.NA],
+        "fractions": ["11:0.4;14:0.6;17:1", "12:0.6;28:0.6", "20:nan;28:0.2"],
+    })
+    ax = plot.plot_critical_n(counts, count_max=28)
+    assert _bars(ax) == [(0.4, 11.0, 17.0), (0.5, 12.0, 28.0)]  # open top: up to count.max ...
+    carets = [line for line in ax.lines if line.get_marker() == "^" and line.get_markersize() < 3]
+    assert [tuple(xy) for line in carets for xy in line.get_xydata()] == [(0.5, 28.0), (0.6, 28.0)]  # ... caret
+    in_errorbars = {id(coll) for c in ax.containers for coll in c.lines[2]}
+    bare = [seg for coll in ax.collections if id(coll) not in in_errorbars
+            for seg in getattr(coll, "get_segments", lambda: [])()]
+    assert [(s[0][0], s[0][1], s[1][1]) for s in bare] == [(0.6, 20.0, 28.0)]  # no N_c, but n_c_low
+    # a summary written before the interval columns: the seed spread, as before
+    old = counts.drop(columns=["n_c_low", "n_c_high"])
+    assert _bars(plot.plot_critical_n(old, count_max=28))[0] == (0.4, 11.0, 17.0)
+
+
+def test_count_fractions_ring_cells_whose_interval_holds_the_threshold():
+    counts = pd.DataFrame({
+        "friction": [0.0, 0.0], "wall_friction": [0.4, 0.6], "n_c": [14, 10], "n_c_low": [12, 10], "n_c_high": [16, 10],
+        "fractions": ["12:0.4;14:0.6;16:1;28:1", "9:0;10:1;28:1"],
+        "fraction_bounds": ["12:0.2-0.7;14:0.3-0.8;16:0.57-1;28:0.57-1", "9:0-0.43;10:0.57-1;28:0.57-1"],
+    })
+    ax = plot.plot_count_fractions(counts, 0.0, success_fraction=0.5)
+    ring = next(line for line in ax.lines if line.get_label() == "interval holds 0.5")
+    assert sorted(map(tuple, ring.get_xydata())) == [(0.4, 12.0), (0.4, 14.0)]
+    assert _bars(ax) == [(0.4, 12.0, 16.0), (0.6, 10.0, 10.0)]
+
+
+def test_regime_map_error_bars_are_the_omega_brackets():
+    summary = pd.DataFrame({
+        "wall_friction": [0.6, 0.7, 0.9, 1.0], "omega_c": [math.nan, 18.0, 15.5, 5.0],
+        "omega_low": [80.0, 17.5, 15.25, math.nan], "omega_high": [math.nan, 18.0, 15.5, 5.0],
+        "regime": ["I", "II", "III", "III"], "non_monotone": ["", "", "", ""],
+    })
+    ax = plot.plot_regime_map(summary, omega_max=80.0)
+    assert _bars(ax) == [(0.7, 17.5, 18.0), (0.9, 15.25, 15.5), (1.0, 5.0, 5.0)]
+
+
 def test_axis_labels_use_rad_per_second():
     for key in ("drum.omega", "omega", "oscillation_omega_rad_s"):
         assert "rad/s" in plot.label(key)
