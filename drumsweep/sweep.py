@@ -559,7 +559,7 @@ class CountCurve:
     # ------------------------------------------------------------------ per N
     def tally(self, count: int) -> Tally:
         """States of the runs of N recorded so far."""
-        return Tally.of_states(self.outcomes[(count, s)]["state"] for s in self.seeds[:self.planned.get(count, 0)]
+        return Tally.of_states(self.outcomes[(count, s)]["state"] for s in self.seeds[:self.planned[count]]
                                if (count, s) in self.outcomes)
 
     def fraction(self, count: int) -> float:
