@@ -1,7 +1,7 @@
 """Resolve a validated ``config.Scene`` into every number a kernel needs, and refuse what cannot run.
 
-Contact model (SPEC section 2; paper eqs. fn and fs).  For a contact of effective mass
-m_eff (m for the wall, m/2 for a pair of equal particles):
+Contact model (paper eqs. fn and fs).  For a contact of effective mass m_eff (m for the
+wall, m/2 for a pair of equal particles):
 
     omega0 = sqrt(k_n / m_eff),  beta = -ln(e_n) omega0 / sqrt(pi^2 + ln^2 e_n),
     gamma_n = 2 m_eff beta,      t_c = pi / sqrt(omega0^2 - beta^2).
@@ -13,10 +13,55 @@ g t_c / 5 ~ 2 mm/s, is small against any wall speed of interest, so sticking is
 Coulomb-limited, and gamma_s dt / m_t stays ~0.2 at the default dt.
 
 Time step: dt = t_c / steps_per_contact of the stiffest contact present (pair if N > 1),
-shrunk so that the sample interval is a whole number of steps.  Stability limits are the
-largest dt for which one step of the integrator (``stability_limit``) does not amplify a
-linear spring-dashpot (normal) or a pure viscous (tangential) contact; a dt above either is
-refused, naming the limit.
+shrunk so that the sample interval is a whole number of steps.
+
+Stability limits
+----------------
+A limit is the largest dt for which one integrator step (``step_matrix``) of a linear mode
+x'' = -omega0^2 x - c x' has spectral radius <= 1 (``stability_limit``; pure damping,
+omega0 = 0, gives dt < 2/c).  The modes are those of the most-contacted particle the scene
+can have (``contact_modes``), so the limits count contacts; a dt above either limit is
+refused, naming the key and the limit.  Write J = I / r^2 (0.4 m for a sphere, 0.5 m for a
+disk), s = sin(alpha) = r / (R_drum - r) (alpha: half the angle two touching neighbours on
+the wall subtend at the drum centre) and c2 = 1 - s^2 = cos^2(alpha).
+
+Which particle (``assumed_neighbours``):
+
+    N = 1:      the wall contact alone;
+    N = 2, 3:   a ring particle: the wall and 2 touching neighbours on the wall;
+    N >= 4:     a particle of a hexagonally packed bed: 6 neighbours (the 2D kissing number).
+
+Linearised about a contact network, the normal forces give f = -K x with
+K = k_n sum_c b_c b_c^T (b_c picks n.(x_i - x_j) of a pair, n.x_i of a wall contact), the
+shear forces below the Coulomb cap f = -C v with C = gamma_s sum_c t_c t_c^T, where t_c picks
+the contact's relative surface velocity: pair (v_i - v_j).t + (w_i + w_j) r, wall v_i.t + w_i r.
+The mode rates are the largest eigenvalues of M^-1 K and M^-1 C, M = diag(m, m, J) per
+particle:
+
+    normal (omega0^2; c = omega0^2 gamma_n / k_n of the contacts in the mode):
+      wall          k_n / m                     c = 2 beta_wall
+      ring          4 c2 k_n / m                c = 4 c2 beta_pair   (neighbours pushed in
+                                                 antiphase along the ring, Bloch k = pi)
+      bed           6 k_n / m                   c = 6 beta_pair      (triangular lattice, the
+                                                 zone-edge mode; an isolated pair has 2 k_n / m)
+    tangential (rate / gamma_s):
+      wall          1 / m_t,wall
+      pair          2 / m_t,wall = 1 / m_t,pair (an isolated pair)
+      ring, rotating      largest eigenvalue of [[(1 + 4 s^2)/m, (1 - 4 s)/m],
+                                                 [(1 - 4 s)/J,        5/J   ]]
+                          (every particle of the ring spinning alike, Bloch k = 0, in the
+                          variables (v.t along the wall, w r); the flat-wall limit s -> 0 is
+                          (13.5 + sqrt 142.25)/2 = 12.71 gamma_s/m for spheres, against 7 for
+                          an isolated pair and 3.5 for the wall)
+      ring, non-rotating  4 c2 / m     (neighbours moving radially in antiphase)
+      bed, rotating       12 / J       (uniform spin of the triangular lattice: 30 gamma_s/m
+                                        for spheres, 24 for disks)
+      bed, non-rotating   6 / m
+
+A pair contact with mu = 0 carries no shear (its Coulomb cap is 0), so with
+``contact.friction`` = 0 the tangential limit counts the wall contact only; the wall contact
+is always counted.  The normal limit is the smallest, the tangential one 2 / (largest rate)
+over the modes of the assumed particle and of the smaller configurations it contains.
 """
 from __future__ import annotations
 
@@ -197,6 +242,97 @@ def stability_limit(omega0_sq: float, damping: float, dt_guess: float) -> float:
     return low
 
 
+# --------------------------------------------------------------------------- stability modes
+def assumed_neighbours(count: int) -> int:
+    """Neighbours of the most-contacted particle the stability limits assume for N particles.
+
+    0 for one particle (the wall only); 2 for N = 2, 3 (a ring particle: the wall and two
+    touching neighbours on it); 6 for N >= 4 (a particle inside a hexagonally packed bed).
+    """
+    # Why 6 from N = 4 on: the drum scenes (N <= 40 for D/d = 10) settle into a heap several
+    # layers deep, not a ring.  Measured on settled piles (rotating, mu = mu_w = 0.5, seeds 1-3):
+    # a particle with the wall and 3 neighbours from N = 6 (13.1 gamma_s/m, above the ring's
+    # 12.7), 5-6 contacts from N = 12, and fastest shear modes of 19-24 gamma_s/m for N = 20-40
+    # (normal 4.3-5.3 k_n/m, above the ring's 4).  A wall particle there has at most 3
+    # neighbours (wall + 4 would give 22.6 gamma_s/m), so the interior particle of the
+    # triangular lattice (30 gamma_s/m, 6 k_n/m) bounds them all; for N = 4-6 it is
+    # conservative, which costs nothing at the default gamma_s and dt (3.3x margin).
+    if count <= 1:
+        return 0
+    return 2 if count <= 3 else 6
+
+
+def contact_assumption(count: int, friction: float) -> dict[str, str]:
+    """What the normal and the tangential limit assume, in words (for messages and ``describe``)."""
+    neighbours = assumed_neighbours(count)
+    particle = {0: "the wall contact (one particle)", 2: "a ring particle (the wall + 2 neighbours)",
+                6: "a packed-bed particle (6 neighbours)"}[neighbours]
+    tangential = particle
+    if neighbours and friction == 0.0:
+        tangential = "the wall contact (mu = 0: pair contacts carry no shear)"
+    return {"normal": particle, "tangential": tangential}
+
+
+def ring_sine(drum_radius: float, radius: float) -> float:
+    """s = sin(alpha) = r / (R_drum - r): two touching neighbours on the wall are 2 alpha apart."""
+    return min(1.0, radius / (drum_radius - radius))
+
+
+def ring_spin_rate(mass: float, rotational_mass: float, sine: float) -> float:
+    """Largest eigenvalue / gamma_s of the uniform-spin mode of a ring of rotating particles [1/kg].
+
+    Per particle, in (v.t along the wall, w r), a wall contact (v.t + w r) and one pair
+    contact (-2 s v.t + 2 w r) give C / gamma_s = [[1 + 4 s^2, 1 - 4 s], [1 - 4 s, 5]], masses
+    (m, J): the eigenvalue is (a + d)/2 + sqrt((a - d)^2/4 + b^2) with a = (1 + 4 s^2)/m,
+    d = 5/J, b^2 = (1 - 4 s)^2 / (m J).
+    """
+    a = (1.0 + 4.0 * sine**2) / mass
+    d = 5.0 / rotational_mass
+    b_sq = (1.0 - 4.0 * sine) ** 2 / (mass * rotational_mass)
+    return 0.5 * (a + d) + math.sqrt(0.25 * (a - d) ** 2 + b_sq)
+
+
+@dataclass(frozen=True)
+class ContactModes:
+    """Linear modes of the most-contacted particle: what the stability limits are computed for."""
+
+    neighbours: int  # of the assumed particle (``assumed_neighbours``)
+    normal: tuple[tuple[str, float, float], ...]  # (mode, omega0^2 [1/s^2], damping rate c [1/s])
+    tangential: tuple[tuple[str, float], ...]  # (mode, damping rate gamma_s x eigenvalue [1/s])
+
+
+def contact_modes(count: int, rotating: bool, mass: float, inertia: float, radius: float, drum_radius: float,
+                  stiffness: float, restitution: float, tangential_damping: float, friction: float) -> ContactModes:
+    """The normal and tangential modes whose one-step stability sets the limits (see the module docstring).
+
+    A pure function of the resolved numbers.  Each configuration also lists the smaller ones it
+    contains (the wall alone, an isolated pair), so the limits never rise with N.
+    """
+    neighbours = assumed_neighbours(count)
+    k_over_m = stiffness / mass
+    beta_wall = damping_rate(stiffness, mass, restitution)
+    beta_pair = damping_rate(stiffness, 0.5 * mass, restitution)  # gamma_n,pair / m
+    sine = ring_sine(drum_radius, radius)
+    cos_sq = 1.0 - sine**2
+    rotational_mass = inertia / radius**2
+    tangential_wall = 1.0 / (1.0 / mass + radius**2 / inertia) if rotating else mass
+    gamma = tangential_damping
+
+    normal = [("wall", k_over_m, 2.0 * beta_wall)]
+    tangential = [("wall", gamma / tangential_wall)]
+    if neighbours >= 2:
+        normal.append(("ring", 4.0 * cos_sq * k_over_m, 4.0 * cos_sq * beta_pair))
+    if neighbours >= 6:
+        normal.append(("bed", 6.0 * k_over_m, 6.0 * beta_pair))
+    if neighbours >= 2 and friction > 0.0:  # mu = 0: the Coulomb cap of a pair is 0, no shear
+        tangential.append(("pair", 2.0 * gamma / tangential_wall))
+        ring = ring_spin_rate(mass, rotational_mass, sine) if rotating else 4.0 * cos_sq / mass
+        tangential.append(("ring", gamma * ring))
+        if neighbours >= 6:
+            tangential.append(("bed", gamma * (12.0 / rotational_mass if rotating else 6.0 / mass)))
+    return ContactModes(neighbours, tuple(normal), tuple(tangential))
+
+
 def particle_mass_inertia(shape: str, radius: float, density: float) -> tuple[float, float]:
     """Mass [kg] and moment of inertia [kg m^2]; a disk is per metre of length."""
     if shape == "sphere":
@@ -224,19 +360,16 @@ def resolve(scene: Scene) -> ResolvedScene:
     t_c_wall = contact_time(c.stiffness, m_wall, c.restitution)
     t_c_pair = contact_time(c.stiffness, m_pair, c.restitution)
     t_c_min = t_c_pair if p.count > 1 else t_c_wall
-    m_stiff = m_pair if p.count > 1 else m_wall
 
     tangential_wall = 1.0 / (1.0 / mass + radius**2 / inertia) if p.rotating else mass
     tangential_pair = 0.5 * tangential_wall
     gamma_s = c.tangential_damping if c.tangential_damping is not None else 5.0 * tangential_wall / t_c_wall
-    m_t_min = tangential_pair if p.count > 1 else tangential_wall
 
-    beta_stiff = damping_rate(c.stiffness, m_stiff, c.restitution)
-    # A particle squeezed between two neighbours (the top mode of a chain) is twice as stiff as an
-    # isolated pair: stress runs of packed piles failed at 0.9x the isolated-pair limit.
-    mode_factor = 2.0 if p.count > 1 else 1.0
-    dt_normal = stability_limit(mode_factor * c.stiffness / m_stiff, mode_factor * 2.0 * beta_stiff, t_c_min / 50)
-    dt_tangential = stability_limit(0.0, gamma_s / m_t_min, m_t_min / gamma_s)
+    modes = contact_modes(p.count, p.rotating, mass, inertia, radius, drum_radius, c.stiffness, c.restitution,
+                          gamma_s, c.friction)
+    dt_normal = min(stability_limit(omega0_sq, damping, t_c_min / 50) for _, omega0_sq, damping in modes.normal)
+    tangential_rate = max(rate for _, rate in modes.tangential)
+    dt_tangential = stability_limit(0.0, tangential_rate, 1.0 / tangential_rate)
     max_rate = (abs(scene.drum.omega) * drum_radius + math.sqrt(2.0 * scene.gravity * 2 * drum_radius) + 1e-12) / (
         drum_radius - radius
     )
@@ -246,6 +379,9 @@ def resolve(scene: Scene) -> ResolvedScene:
         "dt_stability_tangential": dt_tangential,
         "sample_interval_max": sample_max,
         "contact_time_min": t_c_min,
+        # the rates behind the two limits, for the config check (``describe``)
+        "normal_mode_omega0_sq": max(omega0_sq for _, omega0_sq, _ in modes.normal),
+        "tangential_mode_rate": tangential_rate,
     }
 
     if t.sample_interval > sample_max:
@@ -257,13 +393,25 @@ def resolve(scene: Scene) -> ResolvedScene:
         dt_target, key = t.dt, "scene.time.dt"
     else:
         dt_target, key = t_c_min / t.steps_per_contact, "scene.time.steps_per_contact"
-    for limit, what in ((dt_normal, "normal spring-dashpot"), (dt_tangential, "tangential damping gamma_s")):
-        if dt_target > limit:
-            raise SceneError(
-                f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {limit:.3g} s of the {what} "
-                f"(t_c = {t_c_min:.3g} s); use a dt below {limit:.3g} s"
-                + (f" (steps_per_contact >= {t_c_min / limit:.2f})" if t.dt is None else "")
-            )
+    assumed = contact_assumption(p.count, c.friction)
+    if dt_target > dt_normal:
+        raise SceneError(
+            f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {dt_normal:.3g} s of the normal spring-dashpot "
+            f"of {assumed['normal']} (t_c = {t_c_min:.3g} s); use a dt below {dt_normal:.3g} s"
+            + (f" (steps_per_contact >= {t_c_min / dt_normal:.2f})" if t.dt is None else "")
+        )
+    if dt_target > dt_tangential:
+        # gamma_s is the culprit when it was set and dt was not; the limit scales as 1 / gamma_s
+        if c.tangential_damping is not None and t.dt is None:
+            key = "scene.contact.tangential_damping"
+        raise SceneError(
+            f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {dt_tangential:.3g} s of the tangential "
+            f"damping gamma_s = {gamma_s:.3g} N s/m of {assumed['tangential']} "
+            f"({tangential_rate * mass / gamma_s:.3g} gamma_s/m; t_c = {t_c_min:.3g} s); use a dt below "
+            f"{dt_tangential:.3g} s"
+            + (f" (steps_per_contact >= {t_c_min / dt_tangential:.2f})" if t.dt is None else "")
+            + f" or gamma_s below {gamma_s * dt_tangential / dt_target:.3g} N s/m"
+        )
     steps_per_sample = max(1, math.ceil(t.sample_interval / dt_target - 1e-9))
     dt = t.sample_interval / steps_per_sample
     n_steps = math.ceil(t.end / dt - 1e-9)
@@ -303,6 +451,7 @@ def ring_capacity_hard(drum_radius: float, radius: float) -> int:
 def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
     """Rows (quantity, value) for ``drumsweep check``."""
     r = resolved
+    assumed = contact_assumption(r.count, r.friction)
     rows = [
         ("particles", f"N = {r.count} {'rotating' if r.rotating else 'non-rotating'} {r.shape}s, "
                       f"d = {2 * r.radius:g} m, m = {r.mass:.4g} kg, I = {r.inertia:.4g} kg m^2"),
@@ -318,8 +467,13 @@ def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
         ("t_c wall / pair", f"{r.contact_time_wall:.4g} / {r.contact_time_pair:.4g} s"),
         ("dt", f"{r.dt:.4g} s = t_c,min / {r.limits['contact_time_min'] / r.dt:.1f}; "
                f"{r.n_steps} steps to t = {r.end_time:g} s"),
-        ("stability limit (normal)", f"dt <= {r.limits['dt_stability_normal']:.4g} s"),
-        ("stability limit (tangential)", f"dt <= {r.limits['dt_stability_tangential']:.4g} s"),
+        ("stability limit (normal)", f"dt <= {r.limits['dt_stability_normal']:.4g} s for {assumed['normal']}: "
+                                     f"omega0^2 = {r.limits['normal_mode_omega0_sq'] * r.mass / r.stiffness:.3g} "
+                                     f"k_n/m"),
+        ("stability limit (tangential)", f"dt <= {r.limits['dt_stability_tangential']:.4g} s for "
+                                         f"{assumed['tangential']}: fastest shear mode "
+                                         f"{r.limits['tangential_mode_rate'] * r.mass / r.tangential_damping:.3g} "
+                                         f"gamma_s/m = {r.limits['tangential_mode_rate']:.4g} 1/s"),
         ("sample interval", f"{r.sample_interval:g} s = {r.steps_per_sample} steps "
                             f"(at most {r.limits['sample_interval_max']:.3g} s)"),
         ("settling", f"{r.settle_time:g} s with the drum at rest" if r.count > 1 else "none (one particle)"),

@@ -73,9 +73,13 @@ def test_dt_just_below_both_limits_is_accepted():
 
 
 def test_pairs_make_the_limit_stricter():
-    one, many = scene().limits, scene({"particles.count": 2}).limits
+    one = scene().limits
+    many = scene({"particles.count": 2, "contact.friction": 0.25}).limits
     assert many["dt_stability_normal"] < one["dt_stability_normal"]
     assert many["dt_stability_tangential"] < one["dt_stability_tangential"]
+    # mu = 0: a pair's Coulomb cap is 0, so pairs carry no shear and only the wall contact counts
+    frictionless = scene({"particles.count": 2}).limits
+    assert frictionless["dt_stability_tangential"] == pytest.approx(one["dt_stability_tangential"], rel=1e-12)
 
 
 # --------------------------------------------------------------------------- flagged by the run guard
@@ -95,8 +99,10 @@ def test_a_run_three_times_beyond_the_normal_limit_is_flagged(changes):
 def test_a_packed_pile_beyond_the_limit_is_flagged():
     resolved = scene({"particles.count": 28, "particles.rotating": True, "contact.friction": 0.25,
                       "contact.wall_friction": 0.5, "drum.omega": 20.0, "time.end": 0.1})
-    governing = min(resolved.limits["dt_stability_normal"], resolved.limits["dt_stability_tangential"])
-    result = simulate(bench.force_dt(resolved, 2.5 * governing), *start_state(resolved), check_limits=False)
+    # 2.5x the normal limit: beyond the tangential limit alone the Coulomb cap bounds the shear
+    # force (the pile chatters but stays finite), so it is the normal mode that must blow up
+    normal = resolved.limits["dt_stability_normal"]
+    result = simulate(bench.force_dt(resolved, 2.5 * normal), *start_state(resolved), check_limits=False)
     assert_flagged(result)
 
 
