@@ -1,20 +1,31 @@
-"""The stability guard (SPEC section 2): refused, or flagged failed, or stable -- never a silent result.
+"""The stability guard: refused, or flagged failed, or stable -- never a silent result.
 
 Three lines of defence are tested: ``scene.resolve`` refuses a dt beyond a stability limit
 with a ``SceneError`` naming the key; a run forced beyond the limit (the config check bypassed
 with ``dataclasses.replace`` via ``bench.force_dt``) that blows up is marked failed with its
 reason and claims no result; a stiff but stable run stays finite and inside the drum.
 docs/benchmarks.md has the full stress grid and the measured limits.
+
+The limits count contacts (``scene.contact_modes``): the mode rates of the derivation are
+checked against numpy eigenvalues of contact networks, a packed pile at the tangential limit
+is checked not to chatter (``bench.sign_flip_fraction``), and every shipped config resolves.
 """
+import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
+from click.testing import CliRunner
 
 from drumsweep import bench
-from drumsweep.config import Scene, scene_with
+from drumsweep.cli import main
+from drumsweep.config import Scene, load_config, scene_with
 from drumsweep.engine import run_scene, simulate, start_state
-from drumsweep.scene import SceneError, resolve
+from drumsweep.scene import SceneError, contact_modes, resolve, ring_capacity_hard, ring_sine, ring_spin_rate
+
+CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 
 FAILURE_REASON = r"^(nan|escape|overlap|speed): "
 
@@ -177,3 +188,178 @@ def test_rigid_stick_slip_threshold_lies_between_the_analytic_bounds():
     assert not bench.rigid_centrifugal(14.0, 0.9)  # above contact over the top, below Omega_c
     assert bench.rigid_centrifugal(16.0, 0.9)  # below sticking all round, above Omega_c
     assert bench.rigid_critical_omega(0.9, tolerance=0.02) == pytest.approx(15.585, abs=0.02)
+
+
+# --------------------------------------------------------------------------- limits that count contacts
+def ring_scene(count, rotating, shape="sphere"):
+    """A resolved scene whose drum holds exactly ``count`` touching particles in a ring on the wall."""
+    base = scene({"particles.rotating": rotating, "particles.shape": shape, "contact.friction": 0.5})
+    centre_radius = base.radius / math.sin(math.pi / count)
+    drum = dataclasses.replace(base, count=count, drum_radius=centre_radius + base.radius,
+                               centre_radius=centre_radius)
+    angle = 2.0 * math.pi * np.arange(count) / count
+    return drum, centre_radius * np.c_[np.cos(angle), np.sin(angle)]
+
+
+@pytest.mark.parametrize("count", [6, 28, 60])
+@pytest.mark.parametrize("rotating,shape", [(True, "sphere"), (True, "disk"), (False, "sphere")])
+def test_the_ring_mode_rates_equal_the_eigenvalues_of_a_ring_on_the_wall(count, rotating, shape):
+    """Wall + 2 neighbours, every particle alike: the closed forms of the derivation are exact.
+
+    Rotating spheres: 12.73 (N = 6), 12.57 (N = 28, about D/d = 10), 12.63 (N = 60) gamma_s/m;
+    flat wall 12.71; disks 10.24 / 10.07 / 10.14.  Normal, and shear without spin: 4 cos^2 alpha.
+    """
+    drum, pos = ring_scene(count, rotating, shape)
+    numeric = bench.contact_network_rates(drum, pos, tolerance=1e-9 * drum.radius)
+    assert numeric["most_contacts"] == 3
+    sine = ring_sine(drum.drum_radius, drum.radius)
+    assert sine == pytest.approx(math.sin(math.pi / count), rel=1e-12)
+    rotational_mass = drum.inertia / drum.radius**2
+    shear = ring_spin_rate(drum.mass, rotational_mass, sine) if rotating else 4.0 * (1.0 - sine**2) / drum.mass
+    assert numeric["shear_gamma_over_m"] == pytest.approx(shear * drum.mass, rel=1e-9)
+    assert numeric["normal_k_over_m"] == pytest.approx(4.0 * (1.0 - sine**2), rel=1e-9)
+    modes = contact_modes(3, rotating, drum.mass, drum.inertia, drum.radius, drum.drum_radius, drum.stiffness,
+                          drum.restitution, drum.tangential_damping, drum.friction)
+    assert dict(modes.tangential)["ring"] == pytest.approx(drum.tangential_damping * shear, rel=1e-12)
+    if rotating and shape == "sphere":
+        assert numeric["shear_gamma_over_m"] == pytest.approx({6: 12.733, 28: 12.566, 60: 12.635}[count], abs=1e-3)
+
+
+def test_the_flat_ring_rate_of_rotating_spheres_is_12_7_against_7_for_a_pair():
+    mass = 1.0
+    assert ring_spin_rate(mass, 0.4 * mass, 0.0) * mass == pytest.approx((13.5 + math.sqrt(142.25)) / 2, rel=1e-12)
+    assert ring_spin_rate(mass, 0.4 * mass, 0.0) * mass == pytest.approx(12.713, abs=1e-3)
+
+
+def test_the_bed_mode_bounds_a_hexagonal_patch_and_settled_piles():
+    """6 neighbours: 30 gamma_s/m (rotating spheres) and 6 k_n/m for the triangular lattice; a finite
+    patch approaches them from below, a settled drum pile stays below (21 and 5 measured)."""
+    base = scene({"particles.rotating": True, "contact.friction": 0.5, "contact.wall_friction": 0.5})
+    rings = 5
+    pos = np.array([[2 * base.radius * (i + 0.5 * j), 2 * base.radius * j * math.sqrt(3) / 2]
+                    for i in range(-rings, rings + 1) for j in range(-rings, rings + 1) if abs(i + j) <= rings])
+    patch = dataclasses.replace(base, drum_radius=1e3)  # no wall contact
+    numeric = bench.contact_network_rates(patch, pos, tolerance=1e-9 * base.radius)
+    assert numeric["most_contacts"] == 6
+    assert 0.97 * 30.0 < numeric["shear_gamma_over_m"] <= 30.0 + 1e-9
+    assert 0.97 * 6.0 < numeric["normal_k_over_m"] <= 6.0 + 1e-9
+    pile = scene({**bench.CHATTER_PILE, "time.end": 0.01})
+    assert pile.limits["tangential_mode_rate"] * pile.mass / pile.tangential_damping == pytest.approx(30.0)
+    assert pile.limits["normal_mode_omega0_sq"] * pile.mass / pile.stiffness == pytest.approx(6.0)
+    settled = bench.contact_network_rates(pile, start_state(pile)[0])
+    assert settled["shear_gamma_over_m"] < 30.0 and settled["normal_k_over_m"] < 6.0
+    assert settled["shear_gamma_over_m"] > 12.8  # above the ring count: a ring count would not do
+
+
+def test_the_limits_count_contacts_and_never_rise_with_n():
+    def limits(count, friction=0.5):
+        return scene({"particles.count": count, "particles.rotating": True, "contact.friction": friction}).limits
+    rates = [limits(n)["tangential_mode_rate"] for n in (1, 2, 3, 4, 40)]
+    assert rates == sorted(rates)
+    one, ring, bed = limits(1), limits(3), limits(4)
+    gamma_over_m = scene({"particles.rotating": True}).tangential_damping / scene().mass
+    assert one["tangential_mode_rate"] / gamma_over_m == pytest.approx(3.5)
+    assert ring["tangential_mode_rate"] / gamma_over_m == pytest.approx(12.566, abs=2e-3)  # sin alpha = 1/9
+    assert bed["tangential_mode_rate"] / gamma_over_m == pytest.approx(30.0)
+    assert limits(40, 0.0)["tangential_mode_rate"] == pytest.approx(one["tangential_mode_rate"])  # mu = 0
+    normal = [limits(n)["dt_stability_normal"] for n in (1, 2, 4)]
+    assert normal == sorted(normal, reverse=True)
+
+
+# --------------------------------------------------------------------------- chatter
+def test_sign_flip_fraction_counts_sign_changes_of_the_increment():
+    smooth = np.sin(np.linspace(0.0, 2.0 * np.pi, 1001))[:, None]
+    assert bench.sign_flip_fraction(smooth) < 0.005  # two extrema in 1000 steps
+    chattering = np.cumsum((-1.0) ** np.arange(100))[:, None]
+    assert bench.sign_flip_fraction(chattering) == 1.0
+    assert math.isnan(bench.sign_flip_fraction(np.zeros((10, 2))))  # no contact: no increment
+
+
+def test_a_packed_pile_at_the_new_tangential_limit_does_not_chatter():
+    """36 rotating particles at rest, mu = mu_w = 0.5, every contact sticking, 0.05 s at every step.
+
+    Measured: 0.8 % of the spin increments flip sign at the default gamma_s, 1.1 % at the new
+    limit (3.3x the default), 40 % at the limit a ring count would give and 50 % at 0.88x the
+    one-contact limit.  The bound, 3 %, is the default's ~1 % plus two points for seeds and
+    platforms, and far below what chatter gives.
+    """
+    pile = scene({**bench.CHATTER_PILE, "drum.omega": 0.0, "time.end": bench.CHATTER_RUN})
+    start = start_state(pile)
+    checked_dt = pile.limits["contact_time_min"] / 50.0
+    at_limit = pile.tangential_damping * pile.limits["dt_stability_tangential"] / checked_dt * (1 - 1e-9)
+    scene({**bench.CHATTER_PILE, "contact.tangential_damping": at_limit})  # accepted by the config check
+    default = bench.chatter(pile, start)
+    limit = bench.chatter(bench.force_shear(pile, at_limit), start)
+    old = bench.chatter(bench.force_shear(pile, 0.88 * 2.0 * pile.tangential_mass_pair / pile.dt), start)
+    assert default["status"] == limit["status"] == old["status"] == "ok"
+    assert default["spin_flips"] < 0.03
+    assert limit["spin_flips"] < 0.03 and limit["spin_flips"] < default["spin_flips"] + 0.01
+    assert old["spin_flips"] > 0.2  # the detector sees the chatter the one-contact limit let through
+
+
+# --------------------------------------------------------------------------- refused beyond the new limits
+PILE_CONFIG = {"particles": {"count": 36, "rotating": True}, "contact": {"friction": 0.5, "wall_friction": 0.5}}
+
+
+def check_exit(tmp_path, scene_data):
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump({"scene": scene_data}))
+    return CliRunner().invoke(main, ["check", str(path)])
+
+
+def test_1_2x_beyond_the_new_limits_is_refused_naming_the_key(tmp_path):
+    pile = scene({"particles.count": 36, "particles.rotating": True, "contact.friction": 0.5,
+                  "contact.wall_friction": 0.5})
+    limits = pile.limits
+    checked_dt = limits["contact_time_min"] / 50.0
+    gamma = 1.2 * pile.tangential_damping * limits["dt_stability_tangential"] / checked_dt
+    cases = [
+        ({"contact": {**PILE_CONFIG["contact"], "tangential_damping": gamma}},
+         r"^scene\.contact\.tangential_damping: .*tangential damping gamma_s .*packed-bed particle"),
+        ({"time": {"dt": 1.2 * limits["dt_stability_tangential"]}},
+         r"^scene\.time\.dt: .*stability limit .*tangential damping gamma_s"),
+        ({"contact": {**PILE_CONFIG["contact"], "tangential_damping": 1e-3 * pile.tangential_damping},
+          "time": {"dt": 1.2 * limits["dt_stability_normal"]}},
+         r"^scene\.time\.dt: .*stability limit .*normal spring-dashpot of a packed-bed particle"),
+    ]
+    for changes, message in cases:
+        data = {**PILE_CONFIG, **changes}
+        dotted = {f"{group}.{key}": value for group, values in data.items() for key, value in values.items()}
+        with pytest.raises(SceneError, match=message):
+            scene(dotted)
+        result = check_exit(tmp_path, data)
+        assert result.exit_code == 2, result.output
+        lines = result.output.strip().splitlines()
+        assert len(lines) == 1 and "exceeds the stability limit" in lines[0], result.output
+        key = message.split(":")[0].lstrip("^").replace("\\", "")
+        assert f"{key}: dt = " in lines[0], result.output
+    # just inside: accepted
+    accepted = {f"contact.{k}": v for k, v in PILE_CONFIG["contact"].items()}
+    scene({"particles.count": 36, "particles.rotating": True, **accepted,
+           "contact.tangential_damping": gamma / 1.2 * (1 - 1e-9)})
+
+
+# --------------------------------------------------------------------------- the defaults still resolve
+@pytest.mark.parametrize("path", sorted(CONFIGS.glob("**/*.yaml")), ids=lambda p: p.name)
+def test_every_shipped_config_resolves_with_its_extreme_sweep_points(path):
+    config = load_config(path)
+    resolved = resolve(config.scene)
+    assert resolved.dt <= min(resolved.limits["dt_stability_normal"], resolved.limits["dt_stability_tangential"])
+    # the sweeps vary count, friction and wall friction at the default gamma_s and dt: the most
+    # contacted particle (N = ring capacity, mu = 0.5) must be accepted as well
+    capacity = ring_capacity_hard(resolved.drum_radius, resolved.radius)
+    for count in (2, 3, 4, capacity):
+        resolve(scene_with(config.scene, {"particles.count": count, "contact.friction": 0.5,
+                                          "initial.angle": 0.0, "initial.angular_velocity": 0.0}))
+
+
+@pytest.mark.parametrize("rotating", [False, True])
+@pytest.mark.parametrize("shape", ["sphere", "disk"])
+@pytest.mark.parametrize("stiffness", [1e3, 1e4, 1e7])
+def test_the_defaults_resolve_for_every_count_and_friction(rotating, shape, stiffness):
+    for count in range(1, 41):
+        for friction in (0.0, 0.5, 1.0):
+            resolved = scene({"particles.count": count, "particles.rotating": rotating, "particles.shape": shape,
+                              "contact.stiffness": stiffness, "contact.friction": friction})
+            # the default gamma_s stays >= 3x inside the tangential limit (30 gamma_s/m of a rotating sphere)
+            assert resolved.limits["dt_stability_tangential"] > 3.0 * resolved.dt
