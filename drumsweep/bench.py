@@ -1742,9 +1742,10 @@ def report_stability(st: dict[str, Any], figures: str | None) -> list[str]:
 
     lines += ["### Measured against predicted stability limit", "",
               "Predicted: `limits['dt_stability_normal']` / `['dt_stability_tangential']` (spectral radius of one "
-              "integrator step for a linear spring-dashpot of the stiffest contact -- for N > 1 a particle squeezed "
-              "between two neighbours, twice as stiff as an isolated pair -- or a pure viscous contact); the smaller "
-              "governs. Measured: dt / predicted scanned from 0.5 to 4 on a geometric grid with "
+              "integrator step for the fastest normal (spring-dashpot) and tangential (viscous) mode of the most-"
+              "contacted particle the scene can have: the wall alone for one particle, a ring particle (wall + 2 "
+              "neighbours) for N = 2, 3, a packed-bed particle (6 neighbours: 6 k_n/m, 30 gamma_s/m for rotating "
+              "spheres) for N >= 4; see `scene.contact_modes`); the smaller governs. Measured: dt / predicted scanned from 0.5 to 4 on a geometric grid with "
               "real runs (forced past the config check), the first failure bisected to ~1 %. A one-sided contact "
               "(the particle can leave the wall) cuts the linear blow-up off, so between the first failure and "
               "'every probe above fails' some runs survive -- with wrong physics.", ""]
@@ -1768,11 +1769,10 @@ def report_stability(st: dict[str, Any], figures: str | None) -> list[str]:
         worst = min(r["measured_ratio"] for r in pile_rows)
         lines += [f"For 28 packed particles with a small gamma_s (so that the normal limit governs) the first "
                   f"failure comes at {worst:.2f}x the predicted limit" +
-                  (" -- *below* it: the config check would accept a dt that blows up. A particle pressed by several "
-                   "neighbours and the wall has a higher highest eigenfrequency than one isolated pair (a chain "
-                   "gives sqrt(2) x omega_pair), so the isolated-pair limit is not conservative for piles. The guard "
-                   "still flags those runs (none is stored as ok), and with the default gamma_s the tangential "
-                   "limit (~0.46x the normal one for pairs) governs and hides it." if worst < 1.0 else "."), ""]
+                  (" -- *below* it: the config check would accept a dt that blows up; the guard still flags those "
+                   "runs (none is stored as ok)." if worst < 1.0 else
+                   " (the limit assumes a packed-bed particle with 6 neighbours; settled piles have at most 5-6 "
+                   "contacts and fastest normal modes of 4.3-5.3 k_n/m)."), ""]
     chatter_rows = st.get("chatter") or []
     if chatter_rows:
         network = chatter_rows[0]["network"]
@@ -2095,8 +2095,9 @@ def report_recommendations(results: dict[str, Any]) -> list[str]:
         if piles:
             worst = min(r["measured_ratio"] for r in piles)
             lines.append(f"- **Normal limit for N > 1.** `dt_stability_normal` of a scene with several particles is "
-                         "computed for omega0^2 = 4 k_n / m (a particle squeezed between two neighbours), 0.71x the "
-                         f"isolated-pair limit; packed piles measured here fail first at {worst:.2f}x that prediction "
+                         "computed for omega0^2 = 6 k_n / m for N >= 4 (a packed-bed particle with 6 neighbours), 0.58x "
+                         f"the isolated-pair limit; packed piles measured here fail first at {worst:.2f}x that "
+                         "prediction "
                          "(gamma_s small enough that the normal limit governs).")
     pf = results.get("performance")
     if pf:
