@@ -194,7 +194,7 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
     steps = np.arange(s_pos.shape[0], dtype=np.int64) * scene.steps_per_sample
     steps[-1] = min(steps[-1], int(summary[k.S_STEPS]))
     time = steps * scene.dt
-    outcome = run_outcome(scene, summary, time, s_phi, s_spin, s_drum, wall_time)
+    outcome = run_outcome(scene, summary, time, s_phi, s_spin, s_drum, wall_time, on_wall=(s_contacts & 1).astype(bool))
     trajectory = None
     if keep_trajectory:
         wrapped = np.angle(np.exp(1j * s_phi))

@@ -18,6 +18,10 @@ Definitions (documented in the README too):
   parabola through the three samples around each extreme.
 * **after the transient**: the second half of the simulated time, or, for a run stopped as
   periodic, its last ``periodic_cycles`` cycles; cut to whole cycles.
+* **ramp thresholds** of a run whose drum ramps up and back down (spin_up_time and
+  spin_down_time > 0): ``omega_up_rad_s`` and ``omega_down_rad_s`` of
+  ``hysteresis.ramp_thresholds`` (passes over the top on the wall, on the rising and the
+  falling branch of Omega(t)); NaN for every other run.
 """
 from __future__ import annotations
 
@@ -26,6 +30,7 @@ import math
 import numpy as np
 
 from . import kernels as k
+from .hysteresis import ramp_omega, ramp_thresholds
 
 #: Smallest swing of <phi> [rad] between a maximum and a minimum that counts as a turn.
 TURNING_HYSTERESIS = math.radians(0.05)
@@ -76,11 +81,12 @@ def first_turning_point(time: np.ndarray, mean_angle: np.ndarray) -> float:
 
 
 def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, spin: np.ndarray,
-                drum: np.ndarray, wall_time: float) -> dict:
+                drum: np.ndarray, wall_time: float, on_wall: np.ndarray | None = None) -> dict:
     """The outcome row of one run (see ``result.OUTCOME_COLUMNS``).
 
-    ``time`` (S,), ``phi`` (S, N) unwrapped, ``spin`` (S, N) and ``drum`` (S,) the drum angle
-    are the samples the kernel filled; ``summary`` its summary slots.
+    ``time`` (S,), ``phi`` (S, N) unwrapped, ``spin`` (S, N), ``drum`` (S,) the drum angle
+    and ``on_wall`` (S, N) bool (wall contact bit) are the samples the kernel filled;
+    ``summary`` its summary slots.  Without ``on_wall`` the ramp thresholds are NaN.
     """
     status_code = int(summary[k.S_STATUS])
     stop_code = int(summary[k.S_STOP])
@@ -120,6 +126,12 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
         orbit_rate = float((phi[-1] - phi[start]).mean() / turned)
         spin_rate = float(spin[start:].mean() / scene.omega)
 
+    omega_up = omega_down = float("nan")
+    if not failed and on_wall is not None and scene.spin_up_time > 0 and scene.spin_down_time > 0:
+        omega_t = ramp_omega(time, scene.omega_start, scene.omega, scene.spin_up_time, scene.spin_down_time)
+        found = ramp_thresholds(time, phi, drum, on_wall, omega_t)
+        omega_up, omega_down = found["omega_up"], found["omega_down"]
+
     return {
         "status": "failed" if failed else "ok",
         "failure_reason": _failure_text(status_code, summary, scene) if failed else "",
@@ -138,6 +150,8 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
         "oscillation_omega_rad_s": omega_osc,
         "orbit_rate": orbit_rate,
         "spin_rate": spin_rate if scene.rotating else 0.0,
+        "omega_up_rad_s": omega_up,
+        "omega_down_rad_s": omega_down,
         "steps": steps,
         "simulated_time_s": simulated,
         "wall_time_s": wall_time,

@@ -34,6 +34,11 @@ OUTCOME_COLUMNS: dict[str, str] = {
     "oscillation_omega_rad_s": "angular frequency 2 pi / period of <phi> after the transient [rad/s]",
     "orbit_rate": "mean orbital advance / drum turn over the last window of the run (its final state)",
     "spin_rate": "mean particle spin / Omega over the same window (0 for non-rotating)",
+    "omega_up_rad_s": "drum ramp up and down only: Omega at the first pass over the top on the wall while Omega "
+                      "rises (the last particle to join) [rad/s] (nan without a ramp or a pass)",
+    "omega_down_rad_s": "drum ramp only: Omega at the last pass over the top on the wall while Omega falls, "
+                        "followed by at least a drum revolution of that branch (the first particle to drop) "
+                        "[rad/s] (nan without a ramp or a loss)",
     "steps": "integration steps taken",
     "simulated_time_s": "simulated time actually run [s]",
     "wall_time_s": "the run's own time, compilation excluded [s]",
