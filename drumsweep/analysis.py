@@ -37,7 +37,7 @@ from .result import OUTCOME_COLUMNS, Trajectory
 from .store import OutputFolder, StoreError, load_results, load_summary, read_outcome, read_scene, read_trajectory
 
 #: Sweep kinds a folder can hold; "scene" is a run of one scene (no ``sweep:`` block).
-SWEEP_KINDS = ("critical_omega", "critical_n", "grid", "scene")
+SWEEP_KINDS = ("critical_omega", "critical_n", "grid", "hysteresis", "scene")
 
 #: Units of the columns of results.csv and summary.csv, for table headers and axis labels.
 COLUMN_UNITS: dict[str, str] = {
@@ -48,6 +48,8 @@ COLUMN_UNITS: dict[str, str] = {
     "simulated_time_s": "s", "wall_time_s": "s", "skipped_time_s": "s",
     "drum.diameter": "m", "particles.diameter": "m", "contact.stiffness": "N/m",
     "time.end": "s", "drum.spin_up_time": "s",
+    "rate": "rad/s^2", "omega_up": "rad/s", "omega_down": "rad/s", "omega_down_bound": "rad/s",
+    "omega_up_rad_s": "rad/s", "omega_down_rad_s": "rad/s",
 }
 
 #: Columns of summary.csv that are the "main outcomes" when a grid's summary is missing.
@@ -145,7 +147,7 @@ def sweep_kind(record: dict[str, Any]) -> str:
         sweep = config.get("sweep")
         kind = sweep.get("kind") if isinstance(sweep, dict) else "scene"
     if kind not in SWEEP_KINDS:
-        raise StoreError(f"sweep.yaml: unknown sweep kind {kind!r} (expected grid, critical_omega, critical_n or scene)")
+        raise StoreError(f"sweep.yaml: unknown sweep kind {kind!r} (expected grid, critical_omega, critical_n, hysteresis or scene)")
     return kind
 
 
@@ -342,7 +344,8 @@ def summary_title(data: SweepData) -> str:
     runs = len(data.results)
     points = len(data.summary) if data.summary is not None else runs
     what = {"critical_omega": "Omega_c per mu_w", "critical_n": "N_c per (mu, mu_w)",
-            "grid": "grid", "scene": "one scene"}[data.kind]
+            "grid": "grid", "hysteresis": "omega_up / omega_down per (mu_w, rate)",
+            "scene": "one scene"}[data.kind]
     failed = int((data.results.get("status", pd.Series(dtype=str)) == "failed").sum())
     tail = f", {failed} failed" if failed else ""
     return f"{data.name}: {what}, {points} rows from {runs} runs{tail} ({data.root})"
@@ -441,6 +444,38 @@ def orbital_rate(traj: Trajectory) -> np.ndarray:
     vx, vy = traj.velocity[..., 0], traj.velocity[..., 1]
     r2 = np.maximum(x * x + y * y, 1e-30)
     return (x * vy - y * vx) / r2
+
+
+def drum_omega_series(run: RunData) -> np.ndarray:
+    """Omega(t) [rad/s] at the stored samples, from the run's drum profile (omega_start, omega,
+    spin_up_time, spin_down_time; ``hysteresis.ramp_omega``)."""
+    from .hysteresis import ramp_omega
+
+    traj = run.require_trajectory()
+    drum = run.scene.get("drum") or {}
+    return ramp_omega(traj.time, float(drum.get("omega_start", 0.0)), float(drum.get("omega", math.nan)),
+                      float(drum.get("spin_up_time", 0.0)), float(drum.get("spin_down_time", 0.0)))
+
+
+def revolution_rate(traj: Trajectory, revolutions: float = 1.0) -> np.ndarray:
+    """Mean orbital advance over the last ``revolutions`` drum revolutions / drum turn (S,).
+
+    At sample j: (<phi>(j) - <phi>(i)) / (drum(j) - drum(i)) with i the latest sample at
+    least ``revolutions`` drum revolutions behind; about (D/2)/R = 1.1 for a particle riding
+    with the wall, about 0 for one oscillating at the bottom; NaN before the drum turned that
+    far.  Smoother than dphi/dt / Omega, which swings with every oscillation.
+    """
+    drum = np.asarray(traj.drum_angle, dtype=float)
+    direction = 1.0 if drum.size and drum[-1] >= drum[0] else -1.0
+    turned = direction * (drum - drum[0])
+    behind = np.searchsorted(turned, turned - 2.0 * math.pi * revolutions, side="right") - 1
+    phi = traj.mean_phi
+    out = np.full(drum.size, np.nan)
+    ok = (behind >= 0) & (turned >= 2.0 * math.pi * revolutions)
+    j = np.nonzero(ok)[0]
+    i = behind[ok]
+    out[j] = direction * (phi[j] - phi[i]) / (turned[j] - turned[i])
+    return out
 
 
 def steady_oscillation(run: RunData, since: float | None = None) -> dict[str, float]:

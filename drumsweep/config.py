@@ -225,7 +225,43 @@ class CriticalNSweep(_Model):
     )
 
 
-Sweep = Annotated[Union[GridSweep, CriticalOmegaSweep, CriticalNSweep], Field(discriminator="kind")]
+class HysteresisOmega(_Model):
+    min: float = Field(5.0, ge=0, description="Omega at the low end of the ramp [rad/s]")
+    max: float = Field(25.0, gt=0, description="Omega at the high end of the ramp [rad/s]")
+    rate: list[float] = Field([1.0], description="ramp rates |dOmega/dt| [rad/s^2], a number or a list; one run "
+                              "per rate and wall friction")
+    order: Literal["up_down", "down_up"] = Field(
+        "up_down", description="up_down: start at min (an impulsive start from rest), ramp up to max and back; "
+        "down_up: start at max, ramp down to min and back up"
+    )
+
+    @field_validator("rate", mode="before")
+    @classmethod
+    def _rates(cls, value: Any) -> Any:
+        values = [value] if isinstance(value, (int, float)) and not isinstance(value, bool) else value
+        if not isinstance(values, list) or not values:
+            raise ValueError("give a rate [rad/s^2] or a list of rates")
+        for rate in values:
+            if isinstance(rate, bool) or not isinstance(rate, (int, float)):
+                raise ValueError(f"{rate!r} is not a number [rad/s^2]")
+            if not rate > 0:
+                raise ValueError(f"every rate must be > 0 [rad/s^2], got {rate}")
+        return [float(rate) for rate in values]
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "HysteresisOmega":
+        if self.min >= self.max:
+            raise ValueError(f"omega.min ({self.min}) must be below omega.max ({self.max})")
+        return self
+
+
+class HysteresisSweep(_Model):
+    kind: Literal["hysteresis"]
+    wall_friction: Values = Field(description="mu_w values, list or {start, stop, num}")
+    omega: HysteresisOmega = HysteresisOmega()
+
+
+Sweep = Annotated[Union[GridSweep, CriticalOmegaSweep, CriticalNSweep, HysteresisSweep], Field(discriminator="kind")]
 
 
 class Output(_Model):
@@ -247,7 +283,7 @@ class Config(_Model):
     @classmethod
     def _kind_given(cls, value: Any) -> Any:
         if isinstance(value, dict) and "kind" not in value:
-            raise ValueError("sweep.kind is missing: use grid, critical_omega or critical_n")
+            raise ValueError("sweep.kind is missing: use grid, critical_omega, critical_n or hysteresis")
         return value
 
     @model_validator(mode="after")
@@ -311,7 +347,7 @@ def _error_lines(err: ValidationError, prefix: str = "") -> list[str]:
 
 
 def _is_union_tag(part: Any) -> bool:
-    return isinstance(part, str) and part in {"grid", "critical_omega", "critical_n", "list[float]", "Range"}
+    return isinstance(part, str) and part in {"grid", "critical_omega", "critical_n", "hysteresis", "list[float]", "Range"}
 
 
 def parse_config(data: Any, source: str = "config") -> Config:

@@ -1,8 +1,8 @@
 """Sweeps: plan the runs of a config, search adaptively, fan out, write the output folder.
 
 ``execute(config, outdir, jobs, scheduler, progress, resume)`` is what ``drumsweep run`` calls.
-It runs the one scene of a config without a ``sweep`` block, or one of the three sweep kinds
-(SPEC section 4), in *rounds*: a round is a list of planned runs that do not depend on each
+It runs the one scene of a config without a ``sweep`` block, or one of the four sweep kinds,
+in *rounds*: a round is a list of planned runs that do not depend on each
 other; the next round depends on the outcomes of the previous ones.
 
 * ``grid``: one round, the cartesian product of the axes (``GridSweep.axes()``, dotted scene
@@ -28,6 +28,16 @@ other; the next round depends on the outcomes of the previous ones.
   it fails, N_c = nan; otherwise N is bisected over (count.min - 1, count.max], assuming
   fraction(N) crosses success_fraction once.  All seeds of an N form one round, all curves
   advance together.
+* ``hysteresis``: per (wall friction mu_w, ramp rate) one run of the base scene (its particles
+  as configured) whose drum ramps from omega.min up to omega.max at the rate and straight back
+  down (``order: up_down``; ``down_up`` starts at omega.max and goes down first):
+  drum.omega_start, drum.omega, drum.spin_up_time = drum.spin_down_time = (max - min)/rate
+  and time.end = 2 (max - min)/rate + ``HYSTERESIS_TAIL_S`` are set per rate, and
+  outcome.early_stop = false, outcome.max_end_factor = 1, so that no run ends before its ramp
+  is done or goes on after it (all recorded in sweep.yaml).  One round.  The summary holds
+  each run's ``omega_up_rad_s`` and ``omega_down_rad_s`` (``drumsweep.hysteresis``) and the
+  contact-over-the-top bound ``analytic.omega_contact_over_top`` for one non-rotating
+  particle (NaN for other scenes).
 
 Runs are identified by ``ResolvedScene.run_id`` (a hash of the resolved physics).  A run whose
 ``runs/<run_id>.h5`` is already in the folder is not recomputed (resume): its outcome row is
@@ -61,6 +71,7 @@ from .config import (
     CriticalNSweep,
     CriticalOmegaSweep,
     GridSweep,
+    HysteresisSweep,
     Scene,
     scene_with,
     value_list,
@@ -76,6 +87,8 @@ TABLE_FLUSH_S = 2.0
 PLAIN_PROGRESS_S = 10.0
 #: An interrupt swallowed by a callback is raised again after this delay [s].
 INTERRUPT_RETRY_S = 0.01
+#: Simulated time after the ramp of a hysteresis run, at the final Omega [s].
+HYSTERESIS_TAIL_S = 0.5
 #: Outcome columns repeated in the summary of a grid (and of a single run).
 MAIN_OUTCOMES = (
     "status", "centrifugal", "regime", "t_centrifugal_s", "revolutions_to_centrifugal",
@@ -582,6 +595,99 @@ class CriticalNSearch(Search):
         ]
 
 
+# --------------------------------------------------------------------------- hysteresis
+class HysteresisSearch(Search):
+    """``kind: hysteresis`` (see the module docstring): one ramp run per (mu_w, rate), one round."""
+
+    kind = "hysteresis"
+    parameter_columns = ("wall_friction", "rate")
+
+    def __init__(self, scene: Scene, sweep: HysteresisSweep):
+        search = sweep.omega
+        self.omega_min, self.omega_max, self.order = search.min, search.max, search.order
+        self.rates = list(dict.fromkeys(search.rate))
+        self.wall_frictions = list(dict.fromkeys(value_list(sweep.wall_friction)))
+        if not self.wall_frictions:
+            raise ConfigError("sweep.wall_friction: give at least one value")
+        start, turn = (search.min, search.max) if search.order == "up_down" else (search.max, search.min)
+        ramp = {rate: (search.max - search.min) / rate for rate in self.rates}
+        self.ramp_times = ramp
+        self.end_times = {rate: 2.0 * ramp[rate] + HYSTERESIS_TAIL_S for rate in self.rates}
+        self.overrides = {
+            "outcome.early_stop": False, "outcome.max_end_factor": 1.0,
+            "drum.omega_start": start, "drum.omega": turn,
+            "drum.spin_up_time": {_fmt(r): t for r, t in ramp.items()},
+            "drum.spin_down_time": {_fmt(r): t for r, t in ramp.items()},
+            "time.end": {_fmt(r): t for r, t in self.end_times.items()},
+        }
+        self.base = _changed(scene, {"outcome.early_stop": False, "outcome.max_end_factor": 1.0},
+                             "sweep (hysteresis ramp)")
+        self.bound = math.nan
+        if scene.particles.count == 1 and not scene.particles.rotating:
+            self.bound = analytic.omega_contact_over_top(
+                analytic.centre_radius(scene.drum.diameter, scene.particles.diameter), 0.5 * scene.drum.diameter,
+                scene.gravity)
+        self.runs: dict[tuple[float, float], PlannedRun] = {}
+        for mu in self.wall_frictions:
+            for rate in self.rates:
+                changes = {"contact.wall_friction": mu, "drum.omega_start": start, "drum.omega": turn,
+                           "drum.spin_up_time": ramp[rate],
+                           "drum.spin_down_time": ramp[rate], "time.end": self.end_times[rate]}
+                changed = _changed(self.base, changes, f"sweep.wall_friction = {mu}, rate = {rate}")
+                self.runs[(mu, rate)] = PlannedRun({"wall_friction": mu, "rate": rate}, resolve(changed))
+        self.outcomes: dict[tuple[float, float], dict[str, Any]] = {}
+
+    def next_round(self) -> list[PlannedRun]:
+        return [run for key, run in self.runs.items() if key not in self.outcomes]
+
+    def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
+        self.outcomes[(run.params["wall_friction"], run.params["rate"])] = outcome
+
+    def runs_estimate(self) -> int:
+        return len({run.run_id for run in self.runs.values()})
+
+    def swept_values(self) -> dict[str, Any]:
+        return {"wall_friction": self.wall_frictions, "rate": self.rates,
+                "omega": {"min": self.omega_min, "max": self.omega_max, "order": self.order},
+                "ramp_time_s": [self.ramp_times[r] for r in self.rates],
+                "time_end_s": [self.end_times[r] for r in self.rates]}
+
+    def summary_rows(self) -> list[dict[str, Any]]:
+        rows = []
+        for (mu, rate), run in self.runs.items():
+            outcome = self.outcomes.get((mu, rate))
+            up = down = math.nan
+            notes = []
+            if outcome is None:
+                notes.append("incomplete")
+            elif outcome.get("status") != "ok":
+                notes.append(f"failed: {outcome.get('failure_reason', '')}")
+            else:
+                up, down = float(outcome["omega_up_rad_s"]), float(outcome["omega_down_rad_s"])
+                if math.isnan(up):
+                    notes.append("no pass over the top while Omega rose")
+                if math.isnan(down):
+                    notes.append("no loss while Omega fell")
+                elif down < self.bound:
+                    notes.append("omega_down below the contact-over-the-top bound")
+            rows.append({
+                "wall_friction": mu, "rate": rate, "omega_up": up, "omega_down": down,
+                "omega_down_bound": self.bound, "runs": int(outcome is not None), "notes": "; ".join(notes),
+            })
+        return rows
+
+    def describe(self) -> list[str]:
+        low, high = self.omega_min, self.omega_max
+        path = f"{low:g} -> {high:g} -> {low:g}" if self.order == "up_down" else f"{high:g} -> {low:g} -> {high:g}"
+        times = ", ".join(f"{self.ramp_times[r]:g}" for r in self.rates)
+        return [
+            f"hysteresis: {len(self.wall_frictions)} wall_friction values x {len(self.rates)} rates = "
+            f"{self.runs_estimate()} runs",
+            f"drum ramp {path} rad/s at each rate; ramp time (max - min)/rate = {times} s each way, "
+            f"time.end = 2 ramp times + {HYSTERESIS_TAIL_S:g} s; early stop off, no extension",
+        ]
+
+
 def plan(config: Config) -> Search:
     """The search of a config; resolves its first round, so bad input raises here.
 
@@ -597,6 +703,8 @@ def plan(config: Config) -> Search:
         search = CriticalOmegaSearch(config.scene, sweep)
     elif isinstance(sweep, CriticalNSweep):
         search = CriticalNSearch(config.scene, sweep)
+    elif isinstance(sweep, HysteresisSweep):
+        search = HysteresisSearch(config.scene, sweep)
     else:  # pragma: no cover - the schema has no other kinds
         raise ConfigError(f"sweep.kind: unknown kind {sweep!r}")
     search.next_round()  # resolve (and so validate) the first round
