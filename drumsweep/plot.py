@@ -25,15 +25,18 @@ from . import analytic
 from .analysis import (
     RunData,
     SweepData,
+    drum_omega_series,
     fraction_spread,
     load_run,
     nearest_sample,
     orbital_rate,
     parameter_columns,
     parse_fractions,
+    has_trajectory,
     parse_values,
     regime_spans,
     representative_runs,
+    revolution_rate,
     runs_with_trajectories,
 )
 
@@ -73,7 +76,8 @@ LABELS: dict[str, str] = {
     "oscillation_omega_rad_s": "oscillation $\\omega$ (rad/s)", "orbit_rate": "$\\langle w\\rangle/\\Omega$",
     "spin_rate": "spin / $\\Omega$", "steps": "steps", "simulated_time_s": "simulated time (s)",
     "wall_time_s": "wall time (s)", "stopped_early": "fraction stopped early",
-    "skipped_time_s": "skipped time (s)",
+    "skipped_time_s": "skipped time (s)", "rate": "ramp rate $|\\dot\\Omega|$ (rad/s$^2$)",
+    "omega_up": "$\\Omega_\\uparrow$ (rad/s)", "omega_down": "$\\Omega_\\downarrow$ (rad/s)",
 }
 
 #: Symbol and unit of a swept parameter, for legends ("Ω = 5 rad/s").
@@ -83,6 +87,7 @@ SYMBOLS: dict[str, tuple[str, str]] = {
     "contact.friction": ("$\\mu$", ""), "friction": ("$\\mu$", ""),
     "particles.count": ("$N$", ""), "count": ("$N$", ""), "seed": ("seed", ""),
     "contact.stiffness": ("$k_n$", "N/m"), "contact.restitution": ("$e_n$", ""),
+    "rate": ("$|\\dot\\Omega|$", "rad/s$^2$"),
 }
 
 REGIME_COLOURS = {"I": "#e6e6e6", "II": "#fbe3c8", "III": "#d9e8f6"}
@@ -350,6 +355,87 @@ def plot_count_fractions(summary: pd.DataFrame, friction: float, ax=None, colorb
     ax.set_ylabel("particles $N$")
     if colorbar:
         ax.figure.colorbar(mesh, ax=ax, label="fraction centrifugal", shrink=0.9)
+    return ax
+
+
+def plot_hysteresis_thresholds(summary: pd.DataFrame, ax=None, *, omega_max: float | None = None,
+                               legend: bool = True):
+    """omega_up and omega_down of a hysteresis summary against the ramp rate, one colour per mu_w.
+
+    Filled markers and dashed lines: omega_down (the loss on the falling branch); open markers
+    and solid lines: omega_up (the onset on the rising branch); rates without an onset up to
+    ``omega_max`` as open triangles at omega_max.  The contact-over-the-top bound
+    sqrt(g R)/(D/2) of ``summary.omega_down_bound`` is a dotted line.  Only summary.csv is needed.
+    """
+    ax = _axes(ax)
+    frame = summary.sort_values(["wall_friction", "rate"])
+    rates = frame["rate"].to_numpy(float)
+    for i, mu in enumerate(sorted(frame["wall_friction"].dropna().unique())):
+        rows = frame[np.isclose(frame["wall_friction"], mu)]
+        colour = LINE_COLOURS[i % len(LINE_COLOURS)]
+        x = rows["rate"].to_numpy(float)
+        down = rows["omega_down"].to_numpy(float)
+        up = rows["omega_up"].to_numpy(float)
+        ax.plot(x, down, ls="--", marker="o", color=colour, mfc=colour, ms=3.2, lw=0.8,
+                label=f"$\\Omega_\\downarrow$, $\\mu_w$ = {mu:g}")
+        if np.isfinite(up).any():
+            ax.plot(x, up, ls="-", marker="o", color=colour, mfc="white", ms=3.2, lw=0.8,
+                    label=f"$\\Omega_\\uparrow$, $\\mu_w$ = {mu:g}")
+        if omega_max is not None and (~np.isfinite(up)).any():
+            shift = 1.0 + 0.03 * i  # side by side, not on top of each other
+            ax.plot(x[~np.isfinite(up)] * shift, np.full((~np.isfinite(up)).sum(), omega_max), ls="none", marker="^",
+                    color=colour, mfc="white", ms=3.5,
+                    label=f"$\\mu_w$ = {mu:g}: no onset up to {omega_max:g} rad/s")
+    if "omega_down_bound" in frame:
+        bound = frame["omega_down_bound"].to_numpy(float)
+        bound = bound[np.isfinite(bound)]
+        if bound.size:
+            ax.axhline(bound[0], color="0.35", ls=":", lw=0.9,
+                       label=f"contact over the top, $\\sqrt{{gR}}/(D/2)$ = {bound[0]:.2f} rad/s")
+    if rates.size and np.nanmax(rates) > 3 * np.nanmin(rates):
+        ax.set_xscale("log")
+    ax.set_xlabel(label("rate"))
+    ax.set_ylabel("threshold $\\Omega$ (rad/s)")
+    if legend:
+        ax.legend(fontsize=5.5, loc="upper center", handlelength=1.8)
+    return ax
+
+
+def plot_hysteresis_loop(runs: RunData | Sequence[RunData], ax=None, *, labels: Sequence[str] | None = None,
+                         revolutions: float = 1.0, legend: bool = True):
+    """The riding state against Omega(t) of ramp runs: the hysteresis loop.
+
+    y is the mean orbital advance over the last ``revolutions`` drum revolutions per drum turn
+    (:func:`drumsweep.analysis.revolution_rate`): about (D/2)/R = 1.1 while the particles
+    ride with the wall, about 0 while they oscillate at the bottom.  Solid: Omega rising;
+    dashed: Omega falling; the run's omega_up (triangle up) and omega_down (triangle down)
+    are marked at the riding level.  Needs stored trajectories.
+    """
+    runs = [runs] if isinstance(runs, RunData) else list(runs)
+    ax = _axes(ax)
+    ratio = runs[0].drum_radius / runs[0].centre_radius if runs else 1.0
+    for i, run in enumerate(runs):
+        traj = run.require_trajectory()
+        omega = drum_omega_series(run)
+        y = revolution_rate(traj, revolutions)
+        change = np.diff(omega, prepend=omega[0])
+        colour = LINE_COLOURS[i % len(LINE_COLOURS)]
+        text = labels[i] if labels is not None else run.label
+        rising = np.where(change > 0, y, np.nan)
+        falling = np.where(change < 0, y, np.nan)
+        ax.plot(omega, rising, color=colour, ls="-", lw=0.9, label=f"{text}, $\\Omega$ rising")
+        ax.plot(omega, falling, color=colour, ls="--", lw=0.9, label=f"{text}, $\\Omega$ falling")
+        for key, marker in (("omega_up_rad_s", "^"), ("omega_down_rad_s", "v")):
+            value = run.outcome.get(key, math.nan)
+            if isinstance(value, (int, float)) and math.isfinite(value):
+                ax.plot([value], [ratio], ls="none", marker=marker, color=colour, ms=4.5, zorder=5)
+    ax.axhline(ratio, color="0.4", lw=0.6, ls=":")
+    ax.text(0.01, ratio, f" stuck to the wall: (D/2)/R = {ratio:.2f}", transform=ax.get_yaxis_transform(),
+            fontsize=5.5, va="bottom", color="0.3")
+    ax.set_xlabel("drum speed $\\Omega(t)$ (rad/s)")
+    ax.set_ylabel("orbit / drum turn, last revolution")
+    if legend:
+        ax.legend(fontsize=5.5, loc="center left", handlelength=1.8)
     return ax
 
 
@@ -691,7 +777,7 @@ def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: 
     geometry = data.geometry
     written: list[Path] = []
     with paper_style():
-        if data.kind in ("critical_omega", "critical_n") and data.summary is None:
+        if data.kind in ("critical_omega", "critical_n", "hysteresis") and data.summary is None:
             raise PlotError(f"{data.root}: summary.csv is missing; rerun the sweep to write it")
         if data.kind == "critical_omega":
             omega_max = ((data.config.get("sweep") or {}).get("omega") or {}).get("max")
@@ -713,6 +799,8 @@ def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: 
                 for ax, mu in zip(np.atleast_1d(axes), frictions):
                     plot_count_fractions(data.summary, mu, ax, colorbar=(mu == frictions[-1]))
                 written.append(save(fig, figdir / f"critical_n_fractions.{fmt}"))
+        elif data.kind == "hysteresis":
+            written.extend(_hysteresis_figures(data, figdir, fmt))
         elif data.kind == "grid":
             column = column or default_grid_column(data.results)
             _numeric_column(data.results, column)  # an unknown --column is bad input even without a map
@@ -724,6 +812,36 @@ def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: 
             written.extend(_grid_overlays(data, figdir, fmt, times))
         for run_id in representative_runs(data, run_limit):
             written.extend(make_run_figures(data.run_path(run_id), figdir, fmt, times))
+    return written
+
+
+def _hysteresis_figures(data: SweepData, figdir: Path, fmt: str) -> list[Path]:
+    """``hysteresis_thresholds`` from summary.csv; ``hysteresis_loop_mu<mu_w>`` per mu_w whose runs
+    stored a trajectory."""
+    omega = (data.config.get("sweep") or {}).get("omega") or {}
+    omega_max = omega.get("max")
+    written = []
+    fig, ax = new_figure((COLUMN_WIDTH_IN, 2.7))
+    plot_hysteresis_thresholds(data.summary, ax, omega_max=omega_max)
+    written.append(save(fig, figdir / f"hysteresis_thresholds.{fmt}"))
+    results = data.results
+    if not {"wall_friction", "rate", "run_id"} <= set(results):
+        return written
+    if "status" in results:
+        results = results[results["status"] == "ok"]
+    for mu in sorted(results["wall_friction"].dropna().unique()):
+        rows = results[np.isclose(results["wall_friction"], mu)].sort_values("rate", ascending=False)
+        ids = [str(i) for i in rows["run_id"] if has_trajectory(data.run_path(str(i)))]
+        if not ids:
+            continue
+        runs = [load_run(data.run_path(i)) for i in ids]
+        by_id = rows.set_index("run_id")
+        labels = [value_label("rate", float(by_id.loc[r.run_id, "rate"])) for r in runs]
+        fig, ax = new_figure((COLUMN_WIDTH_IN, 2.7))
+        plot_hysteresis_loop(runs, ax, labels=labels)
+        ax.set_title(f"$\\mu_w$ = {mu:g}, $N$ = {runs[0].count}" + (" rotating" if runs[0].rotating else ""),
+                     fontsize=7)
+        written.append(save(fig, figdir / f"hysteresis_loop_mu{mu:g}.{fmt}"))
     return written
 
 
