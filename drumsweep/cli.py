@@ -214,7 +214,8 @@ def plot(path: Path, outdir: Path | None, fmt: str, column: str | None, run_limi
     """Draw the figures that fit a sweep folder, or the per-run figures of one run file.
 
     critical_omega: the regime map Omega_c(mu_w); critical_n: N_c(mu_w) per mu with the seed
-    spread; grid: a map (or lines) of one outcome column.  Every kind also gets phi(t),
+    spread; grid: a map (or lines) of one outcome column; hysteresis: omega_up and omega_down
+    against the ramp rate, and per mu_w the loop of the riding state against Omega(t).  Every kind also gets phi(t),
     phase space and drum snapshots of a few representative runs that stored a trajectory.
 
     \b
@@ -250,7 +251,7 @@ def plot(path: Path, outdir: Path | None, fmt: str, column: str | None, run_limi
 @friendly_errors
 def summary(outdir: Path, fmt: str, digits: int | None) -> None:
     """Print the summary of a sweep folder: Omega_c and regime per mu_w, N_c per (mu, mu_w),
-    or a grid's main outcomes (one scene: its outcome).
+    omega_up / omega_down per (mu_w, rate), or a grid's main outcomes (one scene: its outcome).
 
     Numbers are printed exactly as summary.csv holds them unless --digits rounds them;
     --format csv prints summary.csv itself.
