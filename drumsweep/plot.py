@@ -393,11 +393,18 @@ def plot_hysteresis_thresholds(summary: pd.DataFrame, ax=None, *, omega_max: flo
             ax.axhline(bound[0], color="0.35", ls=":", lw=0.9,
                        label=f"contact over the top, $\\sqrt{{gR}}/(D/2)$ = {bound[0]:.2f} rad/s")
     if rates.size and np.nanmax(rates) > 3 * np.nanmin(rates):
+        from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
+
         ax.set_xscale("log")
+        ticks = sorted(set(rates[np.isfinite(rates)].tolist()))
+        ax.xaxis.set_major_locator(FixedLocator(ticks))
+        ax.xaxis.set_major_formatter(lambda value, _pos: f"{value:g}")
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(label("rate"))
     ax.set_ylabel("threshold $\\Omega$ (rad/s)")
-    if legend:
-        ax.legend(fontsize=5.5, loc="upper center", handlelength=1.8)
+    if legend:  # below the axes: the markers span the whole plot
+        ax.legend(fontsize=5.5, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2, handlelength=1.8)
     return ax
 
 
@@ -435,7 +442,7 @@ def plot_hysteresis_loop(runs: RunData | Sequence[RunData], ax=None, *, labels: 
     ax.set_xlabel("drum speed $\\Omega(t)$ (rad/s)")
     ax.set_ylabel("orbit / drum turn, last revolution")
     if legend:
-        ax.legend(fontsize=5.5, loc="center left", handlelength=1.8)
+        ax.legend(fontsize=5.5, loc="center right", handlelength=1.8)
     return ax
 
 
