@@ -63,6 +63,8 @@ OUTCOME = {
     "oscillation_omega_rad_s": 16.9,
     "orbit_rate": 1.11,
     "spin_rate": 0.0,
+    "omega_up_rad_s": float("nan"),
+    "omega_down_rad_s": 15.3,
     "steps": 476190,
     "simulated_time_s": 5.0,
     "wall_time_s": 0.8,
