@@ -34,6 +34,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from drumsweep.stats import Tally
+
 REPO = Path(__file__).resolve().parents[1]
 FRICTIONS = (0.25, 0.5)
 WALL_FRICTIONS = (0.3, 0.4, 0.5, 0.6, 0.7)
@@ -107,25 +109,12 @@ def one_run(friction: float, wall_friction: float, count: int, seed: int, t_max:
     return rows
 
 
-def wilson(successes: int, trials: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    """95 % Wilson score interval of a binomial proportion."""
-    if trials == 0:
-        return 0.0, 1.0
-    p = successes / trials
-    centre = (p + z * z / (2 * trials)) / (1 + z * z / trials)
-    half = z / (1 + z * z / trials) * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials))
-    return max(0.0, centre - half), min(1.0, centre + half)
-
-
 def critical_counts(states: pd.DataFrame) -> dict:
     """N_c with its interval from the states of one (criterion, mu, mu_w, T), one row per (N, seed)."""
     per_n = []
     for count, group in states.groupby("count"):
-        k = int((group["state"] == "centrifugal").sum())
-        u = int(group["state"].isin(["undecided", "failed"]).sum())
-        n = len(group)
-        decided = n - u
-        per_n.append((count, k / decided if decided else math.nan, wilson(k, n)[0], wilson(k + u, n)[1], u))
+        tally = Tally.of_states(group["state"])
+        per_n.append((count, tally.fraction(), *tally.interval(), tally.undecided))
     counts = [row[0] for row in per_n]
 
     def first_from(values: list[bool]) -> float:
@@ -255,23 +244,29 @@ def figure(data: pd.DataFrame, summary: pd.DataFrame, path: Path) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--t-max", type=float, default=100.0)
+    parser.add_argument("--frictions", type=float, nargs="+", default=list(FRICTIONS))
+    parser.add_argument("--wall-frictions", type=float, nargs="+", default=list(WALL_FRICTIONS))
+    parser.add_argument("--counts", type=int, nargs=2, default=[COUNTS[0], COUNTS[-1]], metavar=("MIN", "MAX"))
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--data", type=Path, default=Path("nc_convergence.csv"),
                         help="where the per-run states go (about 10 MB for the full study)")
-    parser.add_argument("--from-data", type=Path, default=None, help="only tabulate and draw a saved data file")
+    parser.add_argument("--from-data", type=Path, nargs="+", default=None,
+                        help="only tabulate and draw saved data files (runs of different lengths may be mixed)")
     parser.add_argument("--figure", type=Path, default=REPO / "docs" / "figures" / "nc_convergence.png")
     args = parser.parse_args()
     if args.from_data is not None:
-        data = pd.read_csv(args.from_data)
+        data = pd.concat([pd.read_csv(path) for path in args.from_data], ignore_index=True)
     else:
         from joblib import Parallel, delayed
 
         from drumsweep import engine
 
         engine.warm_up()
-        tasks = [(mu, mu_w, n, seed) for mu in FRICTIONS for mu_w in WALL_FRICTIONS for n in COUNTS
+        counts = range(args.counts[0], args.counts[1] + 1)
+        tasks = [(mu, mu_w, n, seed) for mu in args.frictions for mu_w in args.wall_frictions for n in counts
                  for seed in range(1, args.seeds + 1)]
+        tasks.sort(key=lambda task: -task[2])  # the longest runs first: the pool ends together
         began = time.perf_counter()
         chunks = Parallel(n_jobs=args.jobs, verbose=5)(delayed(one_run)(*task, args.t_max) for task in tasks)
         print(f"{len(tasks)} runs of {args.t_max:g} s in {time.perf_counter() - began:.0f} s wall time")
