@@ -104,11 +104,14 @@ class Outcome(_Model):
         2.0, gt=0, description="centrifugal state must hold over this many drum revolutions"
     )
     min_orbit_rate: float = Field(
-        0.9,
+        0.5,
         gt=0,
-        description="centrifugal: every particle's orbital advance over the window >= this fraction of the drum's; "
-        "0.9 asks for riding with the wall (a stuck particle orbits at (D/2)/R = 1.11), while rings of "
-        "rotating particles that roll along the wall lag at 0.6-0.85 and pass only a looser value such as 0.5",
+        description="centrifugal: every particle's orbital advance over the window >= this fraction of the drum's. "
+        "0.5 (the ring criterion): every particle stays on the wall and makes full overturns with the drum; a "
+        "ring of rotating particles that forms rolling along the wall (orbit rate 0.6-0.85) counts, and its N_c "
+        "no longer moves with the run length after ~5 s.  0.9 asks for riding with the wall (co-rotation; a stuck "
+        "particle orbits at (D/2)/R = 1.11, a rigidly co-rotating ring at 1.0), which a rolling ring reaches only "
+        "as its spin decays, over tens of seconds",
     )
     wall_gap_tolerance: float = Field(
         1.0e-4, ge=0, description="a particle counts as on the wall while its gap to the wall is <= this [m]"

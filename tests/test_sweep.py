@@ -218,8 +218,8 @@ def critical_omega(tmp_path_factory):
 
 
 def test_critical_omega_regimes_match_the_paper(critical_omega):
-    # Measured (model version 1, default criterion min_orbit_rate 0.9): mu_w 0.9 -> 15.625,
-    # 1.0 -> 15.3125 rad/s, both centrifugal from the start (regime III); 0.5 never (regime I).
+    # Measured (model version 2, default criterion): mu_w 0.9 and 1.0 centrifugal from the
+    # start (regime III) at about 15.6 and 15.3 rad/s; 0.5 never (regime I).
     report, summary, _ = critical_omega
     assert summary.loc[0.5, "regime"] == "I" and math.isnan(summary.loc[0.5, "omega_c"])
     for mu_w in (0.9, 1.0):
@@ -260,28 +260,33 @@ def _critical_n_config(**outcome):
     return _cfg({
         "name": "test-critical-n",
         "scene": scene,
-        "sweep": {"kind": "critical_n", "wall_friction": [0.5, 0.6], "friction": [0.25], "seeds": [1, 2, 3]},
+        "sweep": {"kind": "critical_n", "wall_friction": [0.5, 0.6], "friction": [0.25], "seeds": [1, 2, 3, 4, 5],
+                  "count": {"min": 2, "max": 20}},
     })
 
 
-def test_critical_n_is_near_the_analytic_count(tmp_path):
-    # Paper Fig. 6b: mu = 0.25 lies close to N_c = (D/d)(pi/2 - arctan mu_w) + 1/2, i.e. 12 and 11.
-    # Measured with the default criterion (min_orbit_rate 0.9, impulsive start): 10 and 10.
+def test_critical_n_at_10_s_contains_the_long_run_answer(tmp_path):
+    # The ring criterion (default min_orbit_rate 0.5, held 4 revolutions): runs of 100 s give
+    # N_c = 6 at mu = 0.25 for mu_w 0.5 and 0.6, intervals [6, 7] and [5, 7]
+    # (scripts/nc_convergence.py, docs/thresholds.md).  The default 10 s runs must agree.
     execute(_critical_n_config(), tmp_path, jobs=2, progress=False)
     summary = store.load_summary(store.OutputFolder(tmp_path)).set_index("wall_friction")
     assert summary.loc[0.5, "n_c_analytic"] == 12 and summary.loc[0.6, "n_c_analytic"] == 11
-    assert abs(summary.loc[0.5, "n_c"] - 12) <= 2
-    assert abs(summary.loc[0.6, "n_c"] - 11) <= 2
+    for mu_w in (0.5, 0.6):
+        row = summary.loc[mu_w]
+        assert row["n_c_low"] <= 6 <= row["n_c_high"]
+        assert row["n_c_high"] - row["n_c_low"] <= 3
+        assert row["n_c_low"] <= row["n_c"] <= row["n_c_high"]
     assert summary["complete"].all()
 
 
 def test_critical_n_depends_on_the_centrifugal_criterion(tmp_path):
-    # SPEC section 3 asks to show the sensitivity: with min_orbit_rate 0.5 a ring that rolls
-    # along the wall while lagging it (orbit rate 0.6-0.8, spin ~3 Omega) already counts, and
-    # N_c drops to 6 for both mu_w (measured).
-    execute(_critical_n_config(min_orbit_rate=0.5), tmp_path, jobs=2, progress=False)
+    # Co-rotation (min_orbit_rate 0.9): a ring rolling along the wall does not count until its
+    # spin has decayed, which takes tens of seconds; at 10 s N_c is 10 for both mu_w (measured,
+    # scripts/nc_convergence.py), against 6 for the ring criterion and after 100 s.
+    execute(_critical_n_config(min_orbit_rate=0.9), tmp_path, jobs=2, progress=False)
     summary = store.load_summary(store.OutputFolder(tmp_path)).set_index("wall_friction")
-    assert summary.loc[0.5, "n_c"] <= 7 and summary.loc[0.6, "n_c"] <= 7
+    assert summary.loc[0.5, "n_c"] >= 8 and summary.loc[0.6, "n_c"] >= 8
 
 
 # --------------------------------------------------------------------------- fan-out, resume, interrupts
