@@ -25,10 +25,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from drumsweep import analytic
 from drumsweep.analysis import (
-    fraction_spread,
     load_run,
     load_sweep,
     rate_on_first_rise,
@@ -673,7 +673,7 @@ def fig5(out: Path, figdir: Path, notes: dict) -> Section:
         s.add("The N = 20 run as an animation (`drumsweep animate`): [figures/fig5_N20.gif](figures/fig5_N20.gif).")
     s.add("N = 5 forms a line at the bottom in both.  For N = 15 the paper shows two layers near the bottom, "
           "drumsweep a ring that rides round with the wall: drumsweep's N_c at this friction is lower than the "
-          f"paper's (Fig. 6b: drumsweep's N_c for μ = 0.5 at μ_w = 0.35 is {fmt(float(nc_05.iloc[0]))}, the paper's "
+          f"paper's (Fig. 6b: drumsweep's N_c for μ = 0.5 at μ_w = 0.35 is {fmt(float(pd.to_numeric(nc_05).iloc[0]))}, the paper's "
           f"{paper_05:.0f}; μ = 0.75 was not swept).  Which "
           "state a 15-particle pile reaches depends on the initial packing (drumsweep: random placement from the "
           "seed, settled 0.5 s with the drum at rest, then an impulsive start; the paper does not describe its "
@@ -733,7 +733,7 @@ def fig6a(out: Path, figdir: Path, notes: dict) -> Section:
 def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
     data = load_sweep(out / "fig6b")
     summary = data.summary
-    loose = load_sweep(out / "fig6b_orbit_rate").summary
+    corotation = load_sweep(out / "fig6b_corotation").summary
     grid = load_sweep(out / "fig6b_mu0_grid").results
     refs = []
     for mu, marker, fill in ((0.25, "o", "none"), (0.5, "o", GREY)):
@@ -747,71 +747,75 @@ def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
 
     fig, ax = new_figure()
     for i, mu in enumerate((0.25, 0.5)):
-        for frame, ls, what in ((summary, "-", "min_orbit_rate 0.9 (default)"), (loose, "--", "min_orbit_rate 0.5")):
+        for frame, ls, what in ((summary, "-", "ring, 10 s (default)"), (corotation, "--", "co-rotation, 3 s")):
             rows = frame[np.isclose(frame["friction"], mu)].sort_values("wall_friction")
             ax.plot(rows["wall_friction"], rows["n_c"].astype(float), color=LINE_COLOURS[i], ls=ls, marker="o",
                     ms=2.5, mfc="white", lw=0.8, label=f"μ = {mu:g}, {what}")
+        x, n = fig6b_paper(mu)
+        ax.plot(x, n - 0.5, ls="none", marker="s", ms=2.5, color=LINE_COLOURS[i], label=f"paper μ = {mu:g}")
     mu_grid = np.linspace(0.2, 0.7, 200)
     ax.plot(mu_grid, [analytic.critical_count_bound(m, 0.1, 0.01) for m in mu_grid], color="k", lw=0.8,
             label="eq. n_c bound (μ = 0)")
     ax.set_xlabel("wall friction $\\mu_w$")
     ax.set_ylabel("critical number $N_c$")
-    ax.legend(fontsize=5.5)
+    ax.legend(fontsize=5.0, ncol=2)
     save(fig, figdir / "fig6b_criterion.png")
+
+    def cell(frame, mu, mu_w, column="n_c"):
+        row = frame[np.isclose(frame["friction"], mu) & np.isclose(frame["wall_friction"], mu_w)]
+        return float(pd.to_numeric(row[column], errors="coerce").iloc[0]) if not row.empty else math.nan
 
     rows = []
     stats = {0.25: [], 0.5: []}
+    stats_corotation = {0.25: [], 0.5: []}
     for mu in (0.25, 0.5):
         x, n_p = fig6b_paper(mu)
         for mu_w, paper in zip(x, n_p):
-            if not np.isclose(mu_w * 20, round(mu_w * 20)):  # the 0.05 grid points of the paper's series
+            if not np.isclose(mu_w * 40, round(mu_w * 40)):  # the 0.025 grid points of the paper's series
                 continue
-            if not np.isclose(mu_w * 40, round(mu_w * 40)):
+            ours, low, high = (cell(summary, mu, mu_w, c) for c in ("n_c", "n_c_low", "n_c_high"))
+            if math.isnan(ours) and math.isnan(low):
                 continue
-            row = summary[np.isclose(summary["friction"], mu) & np.isclose(summary["wall_friction"], mu_w)]
-            row_l = loose[np.isclose(loose["friction"], mu) & np.isclose(loose["wall_friction"], mu_w)]
-            if row.empty:
-                continue
-            ours = float(row["n_c"].iloc[0])
-            ours_l = float(row_l["n_c"].iloc[0]) if not row_l.empty else math.nan
-            lo, hi = fraction_spread(row["fractions"].iloc[0])
+            ours_c = cell(corotation, mu, mu_w)
             stats[mu].append(ours - paper)
+            stats_corotation[mu].append(ours_c - paper)
             rows.append([f"{mu:g}", f"{mu_w:g}", f"{int(paper) - 1}–{int(paper)}", fmt(ours),
-                         f"{fmt(lo)}–{fmt(hi)}" if math.isfinite(hi) else f"{fmt(lo)}–(never all)", fmt(ours_l),
-                         fmt_diff(ours, paper, 2)])
+                         f"[{fmt(low)}, {fmt(high)}]", fmt(ours_c), fmt_diff(ours, paper, 2)])
     mu0 = summary[np.isclose(summary["friction"], 0.0)]
     analytic_rows = []
     for mu_w in (0.3, 0.5, 0.7):
         row = mu0[np.isclose(mu0["wall_friction"], mu_w)]
         g = grid[np.isclose(grid["contact.wall_friction"], mu_w)]
         analytic_rows.append([f"{mu_w:g}", fmt(analytic.critical_count(mu_w, 0.1, 0.01)),
-                              fmt(float(row["n_c"].iloc[0])) if not row.empty else "–",
+                              fmt(float(pd.to_numeric(row["n_c"], errors="coerce").iloc[0])) if not row.empty else "–",
                               f"{int(g['centrifugal'].astype(str).str.lower().eq('true').sum())} of {len(g)}",
                               f"{g['orbit_rate'].astype(float).max():.2g}", f"{g['spin_rate'].astype(float).min():.2g}"])
     n_runs = int(summary["runs"].sum())
     seeds = len(data.sweep.get("seeds", []))
     med = {mu: float(np.median(v)) if v else math.nan for mu, v in stats.items()}
+    med_c = {mu: float(np.nanmedian(v)) if v else math.nan for mu, v in stats_corotation.items()}
     notes["fig6b"] = med
 
     def plateau(frame, mu):
         rows = frame[np.isclose(frame["friction"], mu) & (frame["wall_friction"] >= 0.5 - 1e-9)]
-        return float(np.nanmedian(rows["n_c"].astype(float)))
+        return float(np.nanmedian(pd.to_numeric(rows["n_c"], errors="coerce").astype(float)))
 
     def plateau_paper(mu):
         x, n = fig6b_paper(mu)
         return float(np.median(n[x >= 0.5 - 1e-9]))
 
-    spreads = [hi - lo for lo, hi in (fraction_spread(t) for t in summary["fractions"]) if math.isfinite(hi - lo)]
-    drop = [float(a) - float(b) for a, b in zip(summary.sort_values(["friction", "wall_friction"])["n_c"],
-                                                loose.sort_values(["friction", "wall_friction"])["n_c"])
-            if math.isfinite(float(a)) and math.isfinite(float(b))]
+    widths = (pd.to_numeric(summary["n_c_high"], errors="coerce") - pd.to_numeric(summary["n_c_low"], errors="coerce"))
+    widths = widths[(pd.to_numeric(summary["friction"]) > 0)].dropna()
+    undecided = int(pd.to_numeric(summary["undecided"], errors="coerce").sum())
     s = Section("Fig. 6b — critical particle number N_c(μ_w), Ω = 50 rad/s, D/d = 10")
     s.add(f"Config `configs/paper/fig6b.yaml` (`critical_n`: μ = 0, 0.25, 0.5; 21 μ_w in [0.2, 0.7]; N in "
-          f"[2, 28] by bisection; {seeds} seeds per N; N_c = smallest N at which at least half of the seeds end "
-          f"centrifugal; {n_runs} runs).  Error bars: lowest N at which any seed and lowest at which every seed "
-          "went centrifugal, among the N the bisection evaluated.  Grey: the paper's points with their "
-          "one-particle bars.\n\n![Fig. 6b](figures/fig6b.png)")
-    s.add(table(["μ", "μ_w", "paper N_c (bar)", "drumsweep N_c", "seed spread", "N_c, min_orbit_rate 0.5",
+          f"[2, 28] by bisection; {seeds} seeds per N; runs of 10 s, the default; the default centrifugal "
+          f"criterion, the ring: every particle on the wall making full overturns, held 4 revolutions; "
+          f"N_c = smallest N at which at least half of the decided runs end centrifugal; {n_runs} runs, "
+          f"{undecided} of them undecided).  Error bars: the 95 % interval [n_c_low, n_c_high] (Wilson, "
+          "undecided runs widening it).  Grey: the paper's points with their one-particle bars.\n\n"
+          "![Fig. 6b](figures/fig6b.png)")
+    s.add(table(["μ", "μ_w", "paper N_c (bar)", "drumsweep N_c", "95 % interval", "N_c, co-rotation at 3 s",
                  "drumsweep − paper"], rows))
     s.add("μ = 0, the paper's analytic curve (eq. n_c) against drumsweep (the `critical_n` sweep, and a grid "
           "over N = 4…27 with one seed, `configs/paper/fig6b_mu0_grid.yaml`):")
@@ -820,20 +824,26 @@ def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
     s.add("![N_c and the centrifugal criterion](figures/fig6b_criterion.png)")
     s.add(
         f"drumsweep reproduces the shape for μ > 0: N_c falls steeply with μ_w at low wall friction and "
-        f"levels off; more particle friction lowers it at high μ_w (μ = 0.5 below μ = 0.25) and raises it at low "
-        f"μ_w, as the paper argues.  The levels differ.  drumsweep's steep part lies at lower μ_w (below "
-        f"≈ 0.3, the paper's below ≈ 0.4), and its plateaus (median N_c for μ_w ≥ 0.5) are "
+        f"levels off; more particle friction lowers it at high μ_w and raises it at low μ_w, as the paper "
+        f"argues.  The levels differ: drumsweep's plateaus (median N_c for μ_w ≥ 0.5) are "
         f"{plateau(summary, 0.25):.0f} for μ = 0.25 and {plateau(summary, 0.5):.0f} for μ = 0.5 against the "
-        f"paper's {plateau_paper(0.25):.0f} and {plateau_paper(0.5):.0f}.  Reasons, in order of weight: "
-        "(i) the centrifugal criterion: a ring that stays on the wall but rolls and lags is not centrifugal by "
-        "default (min_orbit_rate 0.9); with 0.5 instead, drumsweep's N_c drops by a median of "
-        f"{np.median(drop):.0f} particles (second figure: plateaus {plateau(loose, 0.25):.0f} and "
-        f"{plateau(loose, 0.5):.0f}), so the paper's criterion (\"overturns\", not defined further) may lie "
-        "between the two; (ii) the start: drumsweep settles a random pile with the drum at rest and starts the "
-        "drum impulsively, the paper does not say how its runs began, and the seed spread (up to "
-        f"{max(spreads):.0f} particles between the lowest N at which one seed and the lowest N at which all seeds "
-        "went centrifugal) shows how much the packing matters; (iii) k_n, γ_s and e_n between particles, which "
-        "the paper does not give.\n\n"
+        f"paper's {plateau_paper(0.25):.0f} and {plateau_paper(0.5):.0f} (median differences "
+        f"{med[0.25]:+.0f} and {med[0.5]:+.0f}); the 95 % intervals are at most {widths.max():.0f} wide "
+        f"(median {widths.median():.0f}).\n\n"
+        "What the paper's observation time implies.  Its Fig. 6a spans 3 s, and its criterion (\"all particles "
+        "will form a single ring again but make full overturns\") is not defined further.  The ring criterion "
+        "is decided within 3–5 s and then stays (docs/thresholds.md: N_c = 7 at 3 s, 6 from 5 s to 100 s for "
+        "μ = 0.25, μ_w = 0.5).  A criterion that asks for riding with the wall (co-rotation, min_orbit_rate 0.9) "
+        "is not: a ring forms rolling along the wall at an orbit rate of about 0.8 and spin of several Ω, and "
+        "reaches co-rotation only as particle friction spins it down, over 10–50 s, so its N_c falls from 16 "
+        "at 3 s to 6 at 100 s.  With co-rotation observed for 3 s (`configs/paper/fig6b_corotation.yaml`, "
+        f"dashed in the second figure) drumsweep's N_c lies above the paper's (median differences "
+        f"{med_c[0.25]:+.0f} and {med_c[0.5]:+.0f}), with the ring below it: the paper's values, between the "
+        "two, fit a criterion that counted a ring somewhat before it co-rotated, observed for a few seconds — "
+        "i.e. they are not yet the long-time N_c, which both criteria agree on.  Other reasons for the "
+        "difference: drumsweep settles a random pile with the drum at rest and starts the drum impulsively (the "
+        "paper does not say how its runs began), and k_n, γ_s and e_n between particles, which the paper does "
+        "not give.\n\n"
         "For μ = 0 the difference is qualitative: rotating frictionless spheres never go centrifugal in "
         "drumsweep, at any N.  Nothing couples their spins, and a sphere rolling on the wall needs no "
         "tangential force, so the wall cannot drag the pile up: the particles stay near the bottom, orbit_rate "

@@ -46,7 +46,7 @@ step() {  # step NAME COMMAND...: run, time, log
 }
 
 # Configs in the order of the paper's figures, then the checks the comparison uses.
-CONFIGS=(fig1b fig2a fig2b fig3a fig3a_low_shear fig3b fig4 fig4_mu0.47 fig5 fig6a fig6b fig6b_orbit_rate fig6b_mu0_grid)
+CONFIGS=(fig1b fig2a fig2b fig3a fig3a_low_shear fig3b fig4 fig4_mu0.47 fig5 fig6a fig6b fig6b_corotation fig6b_mu0_grid)
 for name in "${CONFIGS[@]}"; do
     step "drumsweep run configs/paper/$name.yaml" \
         drumsweep run "configs/paper/$name.yaml" -o "$OUT/$name" -j "$JOBS" --no-progress
