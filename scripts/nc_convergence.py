@@ -147,9 +147,10 @@ def defaults(summary: pd.DataFrame) -> pd.DataFrame:
 
 
 def print_rule_sensitivity(summary: pd.DataFrame) -> None:
-    """How N_c at T = 10 s and at the longest T moves with the hold and drift rules."""
-    longest = summary["length_s"].max()
-    print(f"\nSensitivity to the rules: N_c [low, high] at T = 10 s / T = {longest:g} s, mu = 0.25")
+    """How N_c at T = 10 s and at T = 30 s moves with the hold and drift rules."""
+    longest = 30.0
+    print(f"\nSensitivity to the rules: N_c [low, high] at T = 10 s / T = {longest:g} s, mu = 0.25 "
+          "(? where no runs of that length were made)")
     for criterion in CRITERIA:
         print(f"| {criterion}: hold, drift | " + " | ".join(f"mu_w {m:g}" for m in WALL_FRICTIONS) + " |")
         print("|---|" + "---|" * len(WALL_FRICTIONS))
@@ -177,7 +178,11 @@ def print_table(summary: pd.DataFrame) -> None:
         for (mu, mu_w), group in part.groupby(["friction", "wall_friction"]):
             cells = []
             for t in lengths:
-                row = group[group["length_s"] == t].iloc[0]
+                at = group[group["length_s"] == t]
+                if at.empty:  # runs shorter than t
+                    cells.append("")
+                    continue
+                row = at.iloc[0]
                 cells.append(f"{_n(row.n_c)} [{_n(row.n_c_low)}, {_n(row.n_c_high)}]"
                              + (f" ({int(row.undecided)})" if row.undecided else ""))
             print(f"| {mu:g} | {mu_w:g} | " + " | ".join(cells) + " |")
