@@ -50,6 +50,7 @@ Performance (numba):
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -328,12 +329,22 @@ def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_p
 
 
 # --------------------------------------------------------------------------- integrator
+#: What a step reads of the parameters, read once before a time loop (``step_constants``).
+StepConstants = namedtuple("StepConstants", (
+    "dt", "radius", "drum_radius", "half_dt_inv_mass", "half_dt_inv_inertia", "gravity_force",
+    "omega_start", "omega", "omega_end", "spin_up_time", "ramp_end", "skin", "half_skin_sq"))
+
+
 @njit(cache=True, inline="always")
 def step_constants(params):
-    """(dt, r, R_drum, dt/2m, dt/2I, m g) read once before a time loop."""
+    """The ``StepConstants`` of ``params``: dt, r, R_drum, dt/2m, dt/2I, m g, the drum profile
+    (the arguments of ``drum_omega``) and the neighbour-list skin."""
     dt = params[P_DT]
-    return (dt, params[P_RADIUS], params[P_DRUM_RADIUS], 0.5 * dt * params[P_INV_MASS],
-            0.5 * dt * params[P_INV_INERTIA], params[P_GRAVITY] / params[P_INV_MASS])
+    skin = NEIGHBOUR_SKIN * params[P_RADIUS]
+    return StepConstants(dt, params[P_RADIUS], params[P_DRUM_RADIUS], 0.5 * dt * params[P_INV_MASS],
+                         0.5 * dt * params[P_INV_INERTIA], params[P_GRAVITY] / params[P_INV_MASS],
+                         params[P_OMEGA_START], params[P_OMEGA], params[P_OMEGA_END], params[P_SPIN_UP_TIME],
+                         params[P_RAMP_END], skin, 0.25 * skin * skin)
 
 
 @njit(cache=True, inline="always")
@@ -341,6 +352,12 @@ def drum_profile(params):
     """(Omega_start, Omega, Omega_end, spin-up time, ramp end): the arguments of ``drum_omega``."""
     return (params[P_OMEGA_START], params[P_OMEGA], params[P_OMEGA_END], params[P_SPIN_UP_TIME],
             params[P_RAMP_END])
+
+
+@njit(cache=True, inline="always")
+def wall_speed_at(step, c):
+    """Speed of the wall Omega(t) R_drum [m/s] after ``step`` steps."""
+    return drum_omega(step * c.dt, c.omega_start, c.omega, c.omega_end, c.spin_up_time, c.ramp_end) * c.drum_radius
 
 
 @njit(cache=True)
@@ -355,14 +372,31 @@ def contact_workspace(pos, radius):
     return (np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int32), pairs, n_pairs, pos.copy())
 
 
+@njit(cache=True, inline="always")
+def kick(vx, vy, w, fx, fy, tq, c, rotating):
+    """Half a kick of one particle: v += F dt/2m, and w += T dt/2I if ``rotating``."""
+    vx += c.half_dt_inv_mass * fx
+    vy += c.half_dt_inv_mass * fy
+    if rotating:
+        w += c.half_dt_inv_inertia * tq
+    return vx, vy, w
+
+
+@njit(cache=True, inline="always")
+def drift(x, y, vx, vy, c):
+    """A drift of one particle: x += v dt."""
+    return x + c.dt * vx, y + c.dt * vy
+
+
 @njit(cache=True)
 def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp, step, n_steps):
     """``n_steps`` steps of one particle (no pair search), its state held in registers.
 
-    Returns the largest overlap [m].  Spin is integrated only for a rotating particle.
+    The step of ``advance_many`` for N = 1 without pairs, of the same helpers (``kick``,
+    ``drift``, ``wall_contact``).  Returns the largest overlap [m].  Spin is integrated only
+    for a rotating particle.
     """
-    dt, radius, drum_radius, half_dt_inv_mass, half_dt_inv_inertia, gravity_force = step_constants(params)
-    omega_start, omega, omega_end, spin_up, ramp_end = drum_profile(params)
+    c = step_constants(params)
     stiffness = params[P_STIFFNESS]
     damping = params[P_DAMPING_WALL]
     shear = params[P_TANGENTIAL_DAMPING]
@@ -373,22 +407,14 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
     overlap = 0.0
     largest = 0.0
     for s in range(step + 1, step + n_steps + 1):
-        vx += half_dt_inv_mass * fx
-        vy += half_dt_inv_mass * fy
-        if rotating:
-            w += half_dt_inv_inertia * tq
-        x += dt * vx
-        y += dt * vy
-        wall_speed = drum_omega(s * dt, omega_start, omega, omega_end, spin_up, ramp_end) * drum_radius
-        fx, fy, tq, f_n, overlap = wall_contact(x, y, vx, vy, w, radius, drum_radius, stiffness, damping, shear,
-                                                friction, clamp, wall_speed)
-        fy -= gravity_force
+        vx, vy, w = kick(vx, vy, w, fx, fy, tq, c, rotating)
+        x, y = drift(x, y, vx, vy, c)
+        fx, fy, tq, f_n, overlap = wall_contact(x, y, vx, vy, w, c.radius, c.drum_radius, stiffness, damping, shear,
+                                                friction, clamp, wall_speed_at(s, c))
+        fy -= c.gravity_force
         if overlap > largest:
             largest = overlap
-        vx += half_dt_inv_mass * fx
-        vy += half_dt_inv_mass * fy
-        if rotating:
-            w += half_dt_inv_inertia * tq
+        vx, vy, w = kick(vx, vy, w, fx, fy, tq, c, rotating)
     pos[0, 0], pos[0, 1], vel[0, 0], vel[0, 1], spin[0] = x, y, vx, vy, w
     force[0, 0], force[0, 1], torque[0] = fx, fy, tq
     wall_normal[0] = f_n
@@ -405,39 +431,28 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
     Returns (largest overlap [m], number of pairs in the list).
     """
     n = pos.shape[0]
-    dt, radius, drum_radius, half_dt_inv_mass, half_dt_inv_inertia, gravity_force = step_constants(params)
-    omega_start, omega, omega_end, spin_up, ramp_end = drum_profile(params)
-    skin = NEIGHBOUR_SKIN * radius
-    half_skin_sq = 0.25 * skin * skin
+    c = step_constants(params)
     largest = 0.0
     for s in range(step + 1, step + n_steps + 1):
         moved = 0.0
         for i in range(n):
-            vel[i, 0] += half_dt_inv_mass * force[i, 0]
-            vel[i, 1] += half_dt_inv_mass * force[i, 1]
-            pos[i, 0] += dt * vel[i, 0]
-            pos[i, 1] += dt * vel[i, 1]
+            vel[i, 0], vel[i, 1], spin[i] = kick(vel[i, 0], vel[i, 1], spin[i], force[i, 0], force[i, 1], torque[i],
+                                                 c, rotating)
+            pos[i, 0], pos[i, 1] = drift(pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], c)
             ddx = pos[i, 0] - reference[i, 0]
             ddy = pos[i, 1] - reference[i, 1]
             if ddx * ddx + ddy * ddy > moved:
                 moved = ddx * ddx + ddy * ddy
-        if rotating:
-            for i in range(n):
-                spin[i] += half_dt_inv_inertia * torque[i]
-        if moved > half_skin_sq:
-            n_pairs = build_neighbours(pos, 2.0 * radius + skin, pairs)
+        if moved > c.half_skin_sq:
+            n_pairs = build_neighbours(pos, 2.0 * c.radius + c.skin, pairs)
             reference[:, :] = pos
-        wall_speed = drum_omega(s * dt, omega_start, omega, omega_end, spin_up, ramp_end) * drum_radius
         overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
-                              wall_speed, gravity_force)
+                              wall_speed_at(s, c), c.gravity_force)
         if overlap > largest:
             largest = overlap
         for i in range(n):
-            vel[i, 0] += half_dt_inv_mass * force[i, 0]
-            vel[i, 1] += half_dt_inv_mass * force[i, 1]
-        if rotating:
-            for i in range(n):
-                spin[i] += half_dt_inv_inertia * torque[i]
+            vel[i, 0], vel[i, 1], spin[i] = kick(vel[i, 0], vel[i, 1], spin[i], force[i, 0], force[i, 1], torque[i],
+                                                 c, rotating)
     return largest, n_pairs
 
 
@@ -635,6 +650,164 @@ def replay_states(s_phi, s_drum, s_on_wall, window_angle, hold_angle, min_rate, 
     return states, onsets, rates
 
 
+# --------------------------------------------------------------------------- observers (once per sample)
+# slots of the periodic detector's state (``periodic_detector``); three rings of cycles + 1 follow
+PD_MEAN_1 = 0  # <phi> one sample back
+PD_MEAN_2 = 1  # <phi> two samples back
+PD_CYCLE_PEAK = 2  # largest |phi| of any particle since the last maximum of <phi>
+PD_N_MAX = 3  # maxima of <phi> found so far
+PD_N_MIN = 4  # minima of <phi> found so far
+PD_RINGS = 5  # then maxima, minima and cycle peaks, each a ring of cycles + 1
+
+
+@njit(cache=True, error_model="numpy")
+def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, phi_wrapped, last_off_wall,
+                  s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum):
+    """Write sample ``sample`` (the state after ``step`` steps); returns the mean unwrapped angle <phi>.
+
+    phi = atan2(x, -y) is unwrapped against ``phi_wrapped`` (the wrapped angles of the last
+    sample, updated here).  Bit 0 of s_contacts: on the wall (gap <= the gap tolerance), the
+    number of contacts above; ``last_off_wall[i]`` becomes ``sample`` where particle i is off it.
+    """
+    radius = params[P_RADIUS]
+    drum_radius = params[P_DRUM_RADIUS]
+    gap_tolerance = params[P_GAP_TOLERANCE]
+    n = pos.shape[0]
+    mean_phi = 0.0
+    for i in range(n):
+        x = pos[i, 0]
+        y = pos[i, 1]
+        wrapped = math.atan2(x, -y)
+        if sample == 0:
+            s_phi[0, i] = wrapped
+        else:
+            s_phi[sample, i] = s_phi[sample - 1, i] + wrap_angle(wrapped - phi_wrapped[i])
+        phi_wrapped[i] = wrapped
+        mean_phi += s_phi[sample, i]
+        s_pos[sample, i, 0] = x
+        s_pos[sample, i, 1] = y
+        s_vel[sample, i, 0] = vel[i, 0]
+        s_vel[sample, i, 1] = vel[i, 1]
+        s_spin[sample, i] = spin[i]
+        s_wall_normal[sample, i] = wall_normal[i]
+        on_wall = drum_radius - radius - math.sqrt(x * x + y * y) <= gap_tolerance
+        s_contacts[sample, i] = (contacts[i] << 1) | (1 if on_wall else 0)
+        if not on_wall:
+            last_off_wall[i] = sample
+    omega_start, omega, omega_end, spin_up, ramp_end = drum_profile(params)
+    s_drum[sample] = drum_angle(step * params[P_DT], omega_start, omega, omega_end, spin_up, ramp_end)
+    return mean_phi / n
+
+
+@njit(cache=True)
+def free_flight(step, pos, contacts, params, summary):
+    """Note in ``summary[S_T_FREE_FLIGHT]`` (nan until then) the first time, after ``step``
+    steps, that some particle is farther than the free-flight gap from the wall and touches nothing.
+    """
+    if not math.isnan(summary[S_T_FREE_FLIGHT]):
+        return
+    radius = params[P_RADIUS]
+    drum_radius = params[P_DRUM_RADIUS]
+    for i in range(pos.shape[0]):
+        gap = drum_radius - radius - math.sqrt(pos[i, 0] * pos[i, 0] + pos[i, 1] * pos[i, 1])
+        if gap > params[P_FREE_FLIGHT_GAP] and contacts[i] == 0:
+            summary[S_T_FREE_FLIGHT] = step * params[P_DT]
+            return
+
+
+@njit(cache=True)
+def stability_guard(pos, vel, spin, overlap, params, summary):
+    """Whether the run blew up: a non-finite state, a particle outside the drum, a speed above
+    the speed limit (the last such particle counts), or the largest overlap so far (``overlap``
+    the latest one) above the overlap limit.  Writes S_STATUS, S_FAILED_PARTICLE, S_MAX_OVERLAP.
+    """
+    drum_radius = params[P_DRUM_RADIUS]
+    speed_limit_sq = params[P_SPEED_LIMIT] ** 2
+    status = STATUS_OK
+    for i in range(pos.shape[0]):
+        x = pos[i, 0]
+        y = pos[i, 1]
+        speed_sq = vel[i, 0] ** 2 + vel[i, 1] ** 2
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(speed_sq) and math.isfinite(spin[i])):
+            status = STATUS_NAN
+            summary[S_FAILED_PARTICLE] = i
+        elif math.sqrt(x * x + y * y) > drum_radius:
+            status = STATUS_ESCAPE
+            summary[S_FAILED_PARTICLE] = i
+        elif speed_sq > speed_limit_sq:
+            status = STATUS_SPEED
+            summary[S_FAILED_PARTICLE] = i
+    if overlap > summary[S_MAX_OVERLAP]:
+        summary[S_MAX_OVERLAP] = overlap
+    if status == STATUS_OK and summary[S_MAX_OVERLAP] > params[P_OVERLAP_LIMIT]:
+        status = STATUS_OVERLAP
+    summary[S_STATUS] = status
+    return status != STATUS_OK
+
+
+@njit(cache=True)
+def periodic_detector(cycles):
+    """A fresh state of ``periodic_oscillation`` for ``cycles`` cycles (slots ``PD_*``)."""
+    detector = np.zeros(PD_RINGS + 3 * (cycles + 1))
+    detector[PD_CYCLE_PEAK] = -1e300
+    return detector
+
+
+@njit(cache=True)
+def periodic_oscillation(sample, mean_phi, s_phi, detector, cycles, tolerance, may_stop):
+    """Feed sample ``sample`` (<phi> = ``mean_phi``) to the detector; whether <phi> oscillates
+    periodically: its last ``cycles`` + 1 maxima agree to ``tolerance``, and so do its minima,
+    and no particle got beyond 90 degrees in those cycles.  Only judged if ``may_stop``.
+
+    A maximum (minimum) is a sample above (below) both neighbours, refined by a parabola; the
+    largest |phi| of any particle is kept per cycle (up to and including its maximum).
+    """
+    ring = cycles + 1
+    maxima = detector[PD_RINGS:PD_RINGS + ring]
+    minima = detector[PD_RINGS + ring:PD_RINGS + 2 * ring]
+    peaks = detector[PD_RINGS + 2 * ring:PD_RINGS + 3 * ring]
+    for i in range(s_phi.shape[1]):
+        if abs(s_phi[sample, i]) > detector[PD_CYCLE_PEAK]:
+            detector[PD_CYCLE_PEAK] = abs(s_phi[sample, i])
+    mean_1 = detector[PD_MEAN_1]
+    mean_2 = detector[PD_MEAN_2]
+    detector[PD_MEAN_2] = mean_1
+    detector[PD_MEAN_1] = mean_phi
+    if sample < 2:
+        return False
+    n_max = int(detector[PD_N_MAX])
+    n_min = int(detector[PD_N_MIN])
+    if mean_1 > mean_2 and mean_1 >= mean_phi:
+        maxima[n_max % ring] = parabola_vertex(mean_2, mean_1, mean_phi)
+        peaks[n_max % ring] = detector[PD_CYCLE_PEAK]
+        detector[PD_CYCLE_PEAK] = -1e300
+        n_max += 1
+        detector[PD_N_MAX] = n_max
+        if may_stop and n_max > cycles and n_min > cycles:
+            if ring_spread(maxima, ring) < tolerance and ring_spread(minima, ring) < tolerance:
+                highest = peaks[0]
+                for k in range(1, ring):
+                    if peaks[k] > highest:
+                        highest = peaks[k]
+                return highest < 0.5 * math.pi
+    elif mean_1 < mean_2 and mean_1 <= mean_phi:
+        minima[n_min % ring] = parabola_vertex(mean_2, mean_1, mean_phi)
+        detector[PD_N_MIN] = n_min + 1
+    return False
+
+
+@njit(cache=True)
+def settled(vel, spin, params):
+    """Whether every particle moves, and turns at its rim, slower than the settled speed."""
+    settled_speed_sq = params[P_SETTLED_SPEED] ** 2
+    radius = params[P_RADIUS]
+    for i in range(vel.shape[0]):
+        if vel[i, 0] ** 2 + vel[i, 1] ** 2 > settled_speed_sq or (spin[i] * radius) ** 2 > settled_speed_sq:
+            return False
+    return True
+
+
+# --------------------------------------------------------------------------- the time loop
 @njit(cache=True, error_model="numpy")
 def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum, s_rate,
               summary):
@@ -647,145 +820,56 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
     (``observe_state``); summary (N_SUMMARY,) float64.  S covers the cap ``I_STEPS_CAP``.
 
     The run ends at time.end (``I_STEPS``) if its state is decided there; an undecided run
-    goes on until its state is decided or it reaches ``I_STEPS_CAP``.
+    goes on until its state is decided or it reaches ``I_STEPS_CAP``.  Per sample: advance one
+    sample interval (``advance_one`` / ``advance_many``), then the observers.
     """
     n = pos.shape[0]
     dt = params[P_DT]
-    radius = params[P_RADIUS]
-    drum_radius = params[P_DRUM_RADIUS]
-    omega_start, omega, omega_end, spin_up, ramp_end = drum_profile(params)
-    gravity_force = params[P_GRAVITY] / params[P_INV_MASS]
-    gap_tolerance = params[P_GAP_TOLERANCE]
-    free_gap = params[P_FREE_FLIGHT_GAP]
-    min_rate = params[P_MIN_ORBIT_RATE]
-    periodic_tolerance = params[P_PERIODIC_TOLERANCE]
-    overlap_limit = params[P_OVERLAP_LIMIT]
-    speed_limit_sq = params[P_SPEED_LIMIT] ** 2
-    settled_speed_sq = params[P_SETTLED_SPEED] ** 2
-    window_angle = params[P_WINDOW_ANGLE]
-    hold_angle = params[P_HOLD_ANGLE]
-    drift_tolerance = params[P_DRIFT_TOLERANCE]
     end_steps = iparams[I_STEPS]
     cap_steps = iparams[I_STEPS_CAP]
     per_sample = iparams[I_STEPS_PER_SAMPLE]
-    cycles = iparams[I_PERIODIC_CYCLES]
     stop_on = iparams[I_STOP_ON]
     rotating = iparams[I_ROTATING] != 0
     clamp = iparams[I_CLAMP] != 0
     n_samples = s_pos.shape[0] - 1
 
-    force, torque, wall_normal, contacts, pairs, n_pairs, reference = contact_workspace(pos, radius)
-    last_off_wall = np.full(n, -1, dtype=np.int64)  # last sample with gap > tolerance
-    track = np.full(N_TRACK, -1, dtype=np.int64)
+    force, torque, wall_normal, contacts, pairs, n_pairs, reference = contact_workspace(pos, params[P_RADIUS])
     phi_wrapped = np.zeros(n)
-
-    # periodic detector state: extrema of the sampled mean angle
-    maxima = np.zeros(cycles + 1)
-    minima = np.zeros(cycles + 1)
-    peaks = np.zeros(cycles + 1)  # largest |phi| of any particle in each cycle
-    n_max = 0
-    n_min = 0
-    cycle_peak = -1e300
-    mean_1 = 0.0
-    mean_2 = 0.0
-
-    status = STATUS_OK
+    last_off_wall = np.full(n, -1, dtype=np.int64)  # last sample with gap > tolerance
+    track = np.full(N_TRACK, -1, dtype=np.int64)  # of observe_state
+    detector = periodic_detector(iparams[I_PERIODIC_CYCLES])
+    summary[S_STATUS] = STATUS_OK
+    summary[S_FAILED_PARTICLE] = -1
+    summary[S_T_FREE_FLIGHT] = np.nan
+    summary[S_MAX_OVERLAP] = 0.0
     stop = STOPPED_AT_END
     state = STATE_UNDECIDED
-    failed_particle = -1
-    t_free_flight = np.nan
-    max_overlap = 0.0
 
-    largest = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
-                          drum_omega(0.0, omega_start, omega, omega_end, spin_up, ramp_end) * drum_radius,
-                          gravity_force)
+    overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
+                          wall_speed_at(0, step_constants(params)), params[P_GRAVITY] / params[P_INV_MASS])
     sample = 0
     step = 0
     while True:
-        # ---- sample and observe (sample 0 is the start)
-        mean_phi = 0.0
-        any_fast = False
-        for i in range(n):
-            x = pos[i, 0]
-            y = pos[i, 1]
-            wrapped = math.atan2(x, -y)
-            if sample == 0:
-                s_phi[0, i] = wrapped
-            else:
-                s_phi[sample, i] = s_phi[sample - 1, i] + wrap_angle(wrapped - phi_wrapped[i])
-            phi_wrapped[i] = wrapped
-            mean_phi += s_phi[sample, i]
-            s_pos[sample, i, 0] = x
-            s_pos[sample, i, 1] = y
-            s_vel[sample, i, 0] = vel[i, 0]
-            s_vel[sample, i, 1] = vel[i, 1]
-            s_spin[sample, i] = spin[i]
-            s_wall_normal[sample, i] = wall_normal[i]
-            dist = math.sqrt(x * x + y * y)
-            gap = drum_radius - radius - dist
-            on_wall = gap <= gap_tolerance
-            s_contacts[sample, i] = (contacts[i] << 1) | (1 if on_wall else 0)
-            if not on_wall:
-                last_off_wall[i] = sample
-            speed_sq = vel[i, 0] ** 2 + vel[i, 1] ** 2
-            if gap > free_gap and contacts[i] == 0 and math.isnan(t_free_flight):
-                t_free_flight = step * dt
-            # stability guard
-            if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(speed_sq) and math.isfinite(spin[i])):
-                status = STATUS_NAN
-                failed_particle = i
-            elif dist > drum_radius:
-                status = STATUS_ESCAPE
-                failed_particle = i
-            elif speed_sq > speed_limit_sq:
-                status = STATUS_SPEED
-                failed_particle = i
-            if speed_sq > settled_speed_sq or (spin[i] * radius) ** 2 > settled_speed_sq:
-                any_fast = True
-            if abs(s_phi[sample, i]) > cycle_peak:
-                cycle_peak = abs(s_phi[sample, i])
-        mean_phi /= n
-        s_drum[sample] = drum_angle(step * dt, omega_start, omega, omega_end, spin_up, ramp_end)
-        if largest > max_overlap:
-            max_overlap = largest
-        if status == STATUS_OK and max_overlap > overlap_limit:
-            status = STATUS_OVERLAP
-        if status != STATUS_OK:
+        # ---- observe sample `sample` (sample 0 is the start)
+        mean_phi = record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, phi_wrapped,
+                                 last_off_wall, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum)
+        free_flight(step, pos, contacts, params, summary)
+        if stability_guard(pos, vel, spin, overlap, params, summary):
             stop = STOPPED_FAILED
             break
-
-        state = observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, hold_angle, min_rate,
-                              drift_tolerance, track)
-        if state == STATE_CENTRIFUGAL and (stop_on & STOP_CENTRIFUGAL) and step * dt >= ramp_end and step < end_steps:
+        state = observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, params[P_WINDOW_ANGLE],
+                              params[P_HOLD_ANGLE], params[P_MIN_ORBIT_RATE], params[P_DRIFT_TOLERANCE], track)
+        # no early stop while Omega still changes (the state may change with it), nor past time.end
+        ramped = step * dt >= params[P_RAMP_END]
+        if state == STATE_CENTRIFUGAL and (stop_on & STOP_CENTRIFUGAL) and ramped and step < end_steps:
             stop = STOPPED_CENTRIFUGAL
             break
-
-        # periodic oscillation of <phi>: equal extrema over `cycles` cycles, all below 90 deg.  Neither early
-        # stop happens while Omega still changes: the state may change with it.
-        if sample >= 2:
-            if mean_1 > mean_2 and mean_1 >= mean_phi:
-                maxima[n_max % (cycles + 1)] = parabola_vertex(mean_2, mean_1, mean_phi)
-                peaks[n_max % (cycles + 1)] = cycle_peak
-                cycle_peak = -1e300
-                n_max += 1
-                if (stop_on & STOP_PERIODIC) and n_max > cycles and n_min > cycles and step * dt >= ramp_end:
-                    if (ring_spread(maxima, cycles + 1) < periodic_tolerance
-                            and ring_spread(minima, cycles + 1) < periodic_tolerance):
-                        highest = peaks[0]
-                        for k in range(1, cycles + 1):
-                            if peaks[k] > highest:
-                                highest = peaks[k]
-                        if highest < 0.5 * math.pi:
-                            stop = STOPPED_PERIODIC
-                            state = STATE_NOT_CENTRIFUGAL
-                            break
-            elif mean_1 < mean_2 and mean_1 <= mean_phi:
-                minima[n_min % (cycles + 1)] = parabola_vertex(mean_2, mean_1, mean_phi)
-                n_min += 1
-        mean_2 = mean_1
-        mean_1 = mean_phi
-
-        if (stop_on & STOP_SETTLED) and sample > 0 and not any_fast:
+        if periodic_oscillation(sample, mean_phi, s_phi, detector, iparams[I_PERIODIC_CYCLES],
+                                params[P_PERIODIC_TOLERANCE], (stop_on & STOP_PERIODIC) != 0 and ramped):
+            stop = STOPPED_PERIODIC
+            state = STATE_NOT_CENTRIFUGAL
+            break
+        if (stop_on & STOP_SETTLED) and sample > 0 and settled(vel, spin, params):
             stop = STOPPED_SETTLED
             break
         if step >= end_steps and (state != STATE_UNDECIDED or step >= cap_steps):
@@ -798,24 +882,17 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
         # ---- advance one sample interval
         steps_now = min(per_sample, (end_steps if step < end_steps else cap_steps) - step)
         if n == 1:
-            largest_now = advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp,
-                                      step, steps_now)
+            overlap = advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp,
+                                  step, steps_now)
         else:
-            largest_now, n_pairs = advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs,
-                                                reference, params, rotating, clamp, step, steps_now)
-        if largest_now > largest:
-            largest = largest_now
+            overlap, n_pairs = advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs,
+                                            reference, params, rotating, clamp, step, steps_now)
         step += steps_now
         sample += 1
 
-    summary[S_STATUS] = status
     summary[S_STEPS] = step
     summary[S_SAMPLES] = sample + 1
     summary[S_STOP] = stop
     summary[S_STATE] = state
-    onset = track[T_ONSET]
-    summary[S_T_CENTRIFUGAL] = onset * per_sample * dt if state == STATE_CENTRIFUGAL else np.nan
-    summary[S_T_FREE_FLIGHT] = t_free_flight
-    summary[S_MAX_OVERLAP] = max_overlap
-    summary[S_FAILED_PARTICLE] = failed_particle
+    summary[S_T_CENTRIFUGAL] = track[T_ONSET] * per_sample * dt if state == STATE_CENTRIFUGAL else np.nan
     summary[S_WINDOW_START] = track[T_WINDOW_START]
