@@ -1,6 +1,6 @@
 """Numba kernels: the contact forces and the time loop.  Arrays and scalars in, arrays out.
 
-Contact model (SPEC section 2; Ristow 1998 eqs. fn and fs).  For a contact with overlap
+Contact model (Ristow 1998, eqs. fn and fs).  For a contact with overlap
 h > 0, unit normal n (from the particle to the wall, or from particle i to j) and tangent
 t = z x n:
 
@@ -10,15 +10,28 @@ t = z x n:
     pair:  v_rel = (v_i - v_j).t + (w_i + w_j) r,        force on i: -f_n n + F_s t, on j: the opposite
     torque on each partner: r F_s (same sign for both partners of a pair).
 
-Time loop (``integrate``), per step, in this order:
-    1. kick   v += a dt/2, w += alpha dt/2       (spin only if rotating)
-    2. drift  x += v dt
-    3. forces at the new x and the half-step v, w  (wall contacts; pairs only if N > 1)
-    4. kick   v += a dt/2, w += alpha dt/2
-    5. every ``steps_per_sample`` steps: sample, then observe
-       (unwrap phi, wall gap, free flight, stability guard, the centrifugal state of
-       ``observe_state``, periodic-oscillation detector) and stop if the outcome is decided;
-       at time.end stop if the state is decided, else go on until it is, up to the cap.
+A step (velocity Verlet), in this order:
+    1. ``kick``   v += a dt/2, w += alpha dt/2       (spin only if rotating)
+    2. ``drift``  x += v dt
+    3. forces at the new x and the half-step v, w  (``wall_contact``; pairs only if N > 1)
+    4. ``kick``   v += a dt/2, w += alpha dt/2
+``advance_many`` (N particles, arrays, neighbour list) and ``advance_one`` (one particle, its
+state in registers, no pair search) each run ``n_steps`` of them, both of the same helpers
+``step_constants``, ``kick``, ``drift``, ``wall_contact``.  The one-particle path stays
+specialised because it is measurably faster: written as the N = 1 case of the array step
+(state in arrays, the pair search compiled out) it took 123-134 ns/step against 90 ns/step
+for the register version (min of 6 interleaved runs each, non-rotating / rotating, on a busy
+2-core machine), i.e. every step pays the store-to-load round trips of the arrays.
+
+Time loop (``integrate``): sample 0 is the start; then, until the run ends, advance one
+sample interval (``steps_per_sample`` steps of ``advance_one`` / ``advance_many``) and
+observe the new sample, each observer a small kernel run once per sample:
+``record_sample`` (sample arrays, unwrapped phi, wall gap), ``free_flight``,
+``stability_guard``, ``observe_state`` (the centrifugal state), ``periodic_oscillation``
+(state in one array, ``periodic_detector``), ``settled``.  The run stops early if the
+outcome is decided; at time.end it stops if the state is decided, else it goes on until it
+is, up to the cap.  The run's record (status, failed particle, free-flight time, largest
+overlap) lives in ``summary`` while it runs.
 
 The drum turns at Omega(t) (``drum_omega``): a constant, a linear spin-up, or a ramp up and
 back down (hysteresis); every criterion counts drum revolutions as the angle it turned.
@@ -29,7 +42,8 @@ on arrays), ``many_forces`` (both; used by ``integrate`` for the start and, inli
 ``advance_many`` every step).  ``advance_one`` calls ``wall_contact`` directly.
 
 Parameters travel in two small arrays whose slots are the ``P_*`` (float) and ``I_*``
-(integer) constants below; ``engine.kernel_parameters`` fills them.
+(integer) constants below; ``engine.kernel_parameters`` fills them.  The step loops read
+what they need once into a ``StepConstants`` tuple; the observers read their own slots.
 
 Performance (numba):
     - The force loops, and the kernels that inline them, use ``error_model="numpy"``: a float
@@ -42,8 +56,9 @@ Performance (numba):
       adds at every ``/`` defeats both, and 18 atomic refcount calls (~70 ns) stayed in every
       step.  So keep the inlined force code free of other ways to raise (integer ``//`` and
       ``%``, ``raise``, calls to jitted functions that are not inlined).  Check: with an empty
-      NUMBA_CACHE_DIR, ``advance_many.inspect_asm(sig)`` calls NRT_incref/NRT_decref only on
-      entry and exit.
+      NUMBA_CACHE_DIR, ``advance_many.inspect_llvm(sig)`` calls NRT_incref/NRT_decref only in
+      its entry and exit blocks (``advance_one`` not at all).  The observers are called once
+      per sample, outside the step loops, so they may raise and refcount freely.
     - Pair indices are read as unsigned, so indexing the six per-particle arrays skips numba's
       negative-index wrap-around.
 """
