@@ -110,7 +110,7 @@ def check(config: Path) -> None:
     for name, value in describe(resolved):
         click.echo(f"  {name:<{width}}  {value}")
     if cfg.sweep is not None:
-        from .sweep import plan
+        from .search import plan
 
         for line in plan(cfg).describe():
             click.echo(f"  {'sweep':<{width}}  {line}")

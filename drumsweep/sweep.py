@@ -1,51 +1,10 @@
-"""Sweeps: plan the runs of a config, search adaptively, fan out, write the output folder.
+"""Running a sweep: fan the rounds of a search out to workers and write the output folder.
 
-``execute(config, outdir, jobs, scheduler, progress, resume)`` is what ``drumsweep run`` calls.
-It runs the one scene of a config without a ``sweep`` block, or one of the four sweep kinds,
-in *rounds*: a round is a list of planned runs that do not depend on each
-other; the next round depends on the outcomes of the previous ones.
-
-* ``grid``: one round, the cartesian product of the axes (``GridSweep.axes()``, dotted scene
-  keys -> values), each point ``config.scene_with(scene, point)`` resolved.
-* ``critical_omega``: per wall friction mu_w the base scene with ``particles.count = 1`` and
-  ``particles.rotating = false`` (overridden, and recorded in sweep.yaml), ``drum.omega``
-  varied.  Round 1 is the coarse scan, ``omega.coarse_points`` values evenly spaced over
-  [omega.min, omega.max], for every mu_w at once.  If the coarse scan of a mu_w has a
-  centrifugal point at index i > 0, its lowest bracket [coarse[i-1], coarse[i]] is bisected,
-  one midpoint per mu_w per round, until the bracket is no wider than ``omega.tolerance``;
-  Omega_c is the upper end of the final bracket.  Regime (paper Fig. 3a): I if no run up to
-  omega.max is centrifugal (Omega_c = nan), III if the run at Omega_c is centrifugal within its
-  first drum revolution (run regime "III"), II otherwise.  If already omega.min is
-  centrifugal, Omega_c = omega.min with no lower bracket end (omega_low = nan).  Any
-  evaluated Omega above Omega_c whose run was not centrifugal is reported (``non_monotone``):
-  bisection assumes one transition inside the bracket and finds one of them if there are
-  several.
-* ``critical_n``: per (friction mu, wall friction mu_w) the base scene with
-  ``contact.friction``, ``contact.wall_friction``, ``particles.count`` = N and ``seed``
-  varied.  Per N evaluated, k runs end in state centrifugal and u are undecided or failed
-  (neither state may be counted) out of n; the point fraction is k / (n - u) and its 95 %
-  interval runs from the Wilson low of (k, n) to the Wilson high of (k + u, n)
-  (:class:`drumsweep.stats.Tally`).  Three smallest N in [count.min, count.max] are
-  searched (count.max defaults to ``analytic.ring_capacity(D, d)``): N_c, where the point
-  fraction reaches ``success_fraction``; n_c_low, where the interval's upper bound does;
-  n_c_high, where its lower bound does; none (NA) if not even count.max gets there.  Round 1
-  evaluates N = count.max; then one bracket per quantity is bisected over
-  (count.min - 1, count.max], assuming each crosses once.  Every settled N narrows every
-  bracket it lies inside, and each round every open bracket without a running N inside
-  proposes its midpoint.  Seeds: a list runs every seed at every N; ``{start, max}`` runs
-  seeds 1..start, then ``start`` more at a time (fewer at the end) at an N whose interval
-  still straddles success_fraction, up to 1..max; an N is settled once its seeds are final.
-  All runs of a round are independent and all curves advance together.
-* ``hysteresis``: per (wall friction mu_w, ramp rate) one run of the base scene (its particles
-  as configured) whose drum ramps from omega.min up to omega.max at the rate and straight back
-  down (``order: up_down``; ``down_up`` starts at omega.max and goes down first):
-  drum.omega_start, drum.omega, drum.spin_up_time = drum.spin_down_time = (max - min)/rate
-  and time.end = 2 (max - min)/rate + ``HYSTERESIS_TAIL_S`` are set per rate, and
-  outcome.early_stop = false, outcome.max_end_factor = 1, so that no run ends before its ramp
-  is done or goes on after it (all recorded in sweep.yaml).  One round.  The summary holds
-  each run's ``omega_up_rad_s`` and ``omega_down_rad_s`` (``drumsweep.hysteresis``) and the
-  contact-over-the-top bound ``analytic.omega_contact_over_top`` for one non-rotating
-  particle (NaN for other scenes).
+``execute(config, outdir, jobs, scheduler, progress, resume, pool)`` is what ``drumsweep run``
+calls.  Contract: the search (``drumsweep.search``) decides which runs a config needs; this
+module runs them, round by round, and owns everything with side effects while they run:
+skipping what is on disk, handing the rest to the workers, writing each result, the progress
+display, and stopping cleanly on Ctrl-C / SIGTERM.
 
 Runs are identified by ``ResolvedScene.run_id`` (a hash of the resolved physics).  A run whose
 ``runs/<run_id>.h5`` is already in the folder is not recomputed (resume): its outcome row is
@@ -60,52 +19,27 @@ then drops the arrays, and rewrites results.csv and summary.csv atomically at mo
 from __future__ import annotations
 
 import contextlib
-import itertools
 import math
 import signal
 import sys
 import threading
 import time
-from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import pandas as pd
-
-from . import analytic, engine, store
-from .config import (
-    Config,
-    ConfigError,
-    CriticalNSweep,
-    CriticalOmegaSweep,
-    GridSweep,
-    HysteresisSweep,
-    Scene,
-    SeedPlan,
-    scene_with,
-    value_list,
-)
+from . import engine, store
+from .config import Config, ConfigError
 from .executor import ENCODED_KEY, EXCEPTION_KEY, POOLS, WorkerLost, make_tasks, open_executor
-from .scene import MODEL_VERSION, ResolvedScene, resolve
-from .stats import CONFIDENCE, Tally
+from .scene import ResolvedScene
+from .search import PlannedRun, Search, plan, sweep_record, trajectory_stride
 
-#: Stored trajectory interval in sweeps when ``output.trajectory_interval`` is null [s].
-SWEEP_TRAJECTORY_INTERVAL = 0.05
 #: results.csv / summary.csv are rewritten at most this often while runs finish [s].
 TABLE_FLUSH_S = 2.0
 #: Without a TTY, a progress line goes to stderr at most this often [s].
 PLAIN_PROGRESS_S = 10.0
 #: An interrupt swallowed by a callback is raised again after this delay [s].
 INTERRUPT_RETRY_S = 0.01
-#: Simulated time after the ramp of a hysteresis run, at the final Omega [s].
-HYSTERESIS_TAIL_S = 0.5
-#: Outcome columns repeated in the summary of a grid (and of a single run).
-MAIN_OUTCOMES = (
-    "status", "centrifugal", "regime", "t_centrifugal_s", "revolutions_to_centrifugal",
-    "free_flight", "phi_max_deg", "mean_phi_deg", "amplitude_deg", "oscillation_omega_rad_s",
-    "orbit_rate", "spin_rate",
-)
 
 
 @dataclass
@@ -125,785 +59,6 @@ class SweepReport:
     wall_time_s: float
 
 
-@dataclass(frozen=True)
-class PlannedRun:
-    """One run of a sweep: its swept parameters (results.csv columns) and its resolved scene."""
-
-    params: dict[str, Any]
-    scene: ResolvedScene
-    run_id: str = field(init=False)  # computed once: hashing the scene costs ~0.15 ms
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "run_id", self.scene.run_id)
-
-
-def _centrifugal(outcome: dict[str, Any]) -> bool:
-    return outcome.get("status") == "ok" and bool(outcome.get("centrifugal"))
-
-
-def _fmt(value: float) -> str:
-    return format(float(value), ".12g")
-
-
-def _dotted_get(scene: Scene, dotted: str) -> Any:
-    node: Any = scene
-    for part in dotted.split("."):
-        node = getattr(node, part)
-    return node
-
-
-def _changed(scene: Scene, changes: dict[str, Any], what: str) -> Scene:
-    try:
-        return scene_with(scene, changes)
-    except ValueError as err:
-        raise ConfigError(f"{what}: {err}") from None
-
-
-# =========================================================================== searches
-class Search:
-    """A sweep as rounds of runs.  Subclasses fill in the plan and the summary.
-
-    ``next_round()`` returns the runs still needed (all earlier outcomes recorded with
-    ``record``); an empty list means the search is finished.  Nothing here runs or writes.
-    """
-
-    kind = "scene"
-    parameter_columns: tuple[str, ...] = ()
-    #: scene keys the sweep sets for every run, whatever the config says (recorded in sweep.yaml)
-    overrides: dict[str, Any] = {}
-
-    def next_round(self) -> list[PlannedRun]:
-        raise NotImplementedError
-
-    def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
-        raise NotImplementedError
-
-    def summary_rows(self) -> list[dict[str, Any]]:
-        raise NotImplementedError
-
-    def runs_estimate(self) -> int:
-        """Upper bound of the number of runs the search will have needed (shrinks as it goes)."""
-        raise NotImplementedError
-
-    def swept_values(self) -> dict[str, Any]:
-        """The expanded values of each swept quantity, for sweep.yaml."""
-        return {}
-
-    def describe(self) -> list[str]:
-        """Lines for ``drumsweep check``: what will be run."""
-        return [f"{self.kind}: at most {self.runs_estimate()} runs"]
-
-
-class SingleSceneSearch(Search):
-    """A config without a sweep block: its one scene."""
-
-    kind = "scene"
-
-    def __init__(self, scene: Scene):
-        self.run = PlannedRun({}, resolve(scene))
-        self.outcome: dict[str, Any] | None = None
-
-    def next_round(self) -> list[PlannedRun]:
-        return [] if self.outcome is not None else [self.run]
-
-    def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
-        self.outcome = outcome
-
-    def runs_estimate(self) -> int:
-        return 1
-
-    def summary_rows(self) -> list[dict[str, Any]]:
-        if self.outcome is None:
-            return []
-        return [{"run_id": self.run.run_id, **{k: self.outcome.get(k) for k in MAIN_OUTCOMES}}]
-
-    def describe(self) -> list[str]:
-        return [f"one scene, run id {self.run.run_id}"]
-
-
-class GridSearch(Search):
-    """``kind: grid``: every point of the cartesian product of the axes, in one round."""
-
-    kind = "grid"
-
-    def __init__(self, scene: Scene, sweep: GridSweep):
-        axes = sweep.axes()
-        self.parameter_columns = tuple(axes)
-        self.axes = axes
-        self.runs: list[PlannedRun] = []
-        for values in itertools.product(*axes.values()):
-            point = dict(zip(axes, values))
-            where = ", ".join(f"{key} = {value}" for key, value in point.items())
-            changed = _changed(scene, point, f"sweep point {where}")
-            # the validated value (a range's 3.0 for an integer key like seed becomes 3)
-            params = {key: _dotted_get(changed, key) for key in point}
-            self.runs.append(PlannedRun(params, resolve(changed)))
-        self.outcomes: dict[int, dict[str, Any]] = {}
-        self._index = {id(run): i for i, run in enumerate(self.runs)}
-
-    def next_round(self) -> list[PlannedRun]:
-        return [run for i, run in enumerate(self.runs) if i not in self.outcomes]
-
-    def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
-        self.outcomes[self._index[id(run)]] = outcome
-
-    def runs_estimate(self) -> int:
-        return len({run.run_id for run in self.runs})
-
-    def swept_values(self) -> dict[str, Any]:
-        return dict(self.axes)
-
-    def summary_rows(self) -> list[dict[str, Any]]:
-        rows = []
-        for i, run in enumerate(self.runs):
-            outcome = self.outcomes.get(i)
-            if outcome is not None:
-                rows.append({**run.params, "run_id": run.run_id, **{k: outcome.get(k) for k in MAIN_OUTCOMES}})
-        return rows
-
-    def describe(self) -> list[str]:
-        shape = " x ".join(f"{len(v)} {k}" for k, v in self.axes.items())
-        return [f"grid: {shape} = {len(self.runs)} points ({self.runs_estimate()} distinct runs)"]
-
-
-# --------------------------------------------------------------------------- critical Omega
-class OmegaCurve:
-    """The Omega_c search of one wall friction: coarse scan, then bisection of the lowest bracket.
-
-    Pure bookkeeping over outcomes (dicts with at least ``status``, ``centrifugal``); the
-    caller evaluates ``pending()`` and calls ``record`` for each, then ``advance()``.
-    """
-
-    def __init__(self, wall_friction: float, coarse: list[float], tolerance: float):
-        self.wall_friction = wall_friction
-        self.coarse = list(coarse)
-        self.tolerance = tolerance
-        self.outcomes: dict[float, dict[str, Any]] = {}
-        self.stage = "coarse"  # coarse -> bisect -> done
-        self.low: float | None = None  # highest Omega known not centrifugal below omega_high
-        self.high: float | None = None  # lowest Omega known centrifugal (bracket top)
-        self._mid: float | None = None
-
-    def pending(self) -> list[float]:
-        if self.stage == "coarse":
-            return [omega for omega in self.coarse if omega not in self.outcomes]
-        if self.stage == "bisect":
-            return [self._mid] if self._mid not in self.outcomes else []
-        return []
-
-    def record(self, omega: float, outcome: dict[str, Any]) -> None:
-        self.outcomes[omega] = outcome
-
-    def advance(self) -> None:
-        """Move on once the outcomes of the current stage are all in (idempotent otherwise)."""
-        if self.pending():
-            return
-        if self.stage == "coarse":
-            first = next((i for i, om in enumerate(self.coarse) if _centrifugal(self.outcomes[om])), None)
-            if first is None:  # regime I: nothing up to omega.max
-                self.low, self.high, self.stage = self.coarse[-1], None, "done"
-                return
-            if first == 0:  # already omega.min is centrifugal
-                self.low, self.high, self.stage = None, self.coarse[0], "done"
-                return
-            self.low, self.high = self.coarse[first - 1], self.coarse[first]
-            self.stage = "bisect"
-        elif self.stage == "bisect":
-            if _centrifugal(self.outcomes[self._mid]):
-                self.high = self._mid
-            else:
-                self.low = self._mid
-        if self.stage == "bisect":
-            if self.high - self.low <= self.tolerance * (1 + 1e-12):
-                self.stage, self._mid = "done", None
-            else:
-                self._mid = round(0.5 * (self.low + self.high), 12)
-
-    @property
-    def done(self) -> bool:
-        return self.stage == "done"
-
-    @property
-    def omega_c(self) -> float:
-        return self.high if self.done and self.high is not None else math.nan
-
-    def bisection_rounds_left(self) -> int:
-        if self.stage == "coarse":
-            spacing = (self.coarse[-1] - self.coarse[0]) / max(1, len(self.coarse) - 1)
-            return _halvings(spacing, self.tolerance)
-        if self.stage == "bisect":
-            return _halvings(self.high - self.low, self.tolerance) - (0 if self._mid not in self.outcomes else 1)
-        return 0
-
-    def runs_estimate(self) -> int:
-        coarse_left = len(self.pending()) if self.stage == "coarse" else 0
-        return len(self.outcomes) + coarse_left + self.bisection_rounds_left()
-
-    def regime(self) -> str:
-        if not self.done:
-            return ""
-        if self.high is None:
-            return "I"
-        return "III" if self.outcomes[self.high].get("regime") == "III" else "II"
-
-    def non_monotone(self) -> list[float]:
-        """Evaluated Omega above Omega_c whose runs were not centrifugal (sorted)."""
-        omega_c = self.omega_c
-        if math.isnan(omega_c):
-            return []
-        return sorted(om for om, out in self.outcomes.items() if om > omega_c and not _centrifugal(out))
-
-    def summary_row(self) -> dict[str, Any]:
-        at_c = self.outcomes.get(self.high) if self.done and self.high is not None else None
-        failed = sorted(om for om, out in self.outcomes.items() if out.get("status") != "ok")
-        notes = []
-        if self.done and self.high is not None and self.low is None:
-            notes.append("centrifugal already at omega.min")
-        if failed:
-            notes.append("failed runs (counted as not centrifugal) at Omega " + ";".join(_fmt(om) for om in failed))
-        if not self.done:
-            notes.append(f"incomplete ({self.stage})")
-        return {
-            "wall_friction": self.wall_friction,
-            "omega_c": self.omega_c,
-            "omega_low": self.low if self.low is not None and (self.done or self.stage == "bisect") else math.nan,
-            "omega_high": self.high if self.high is not None else math.nan,
-            "regime": self.regime(),
-            "non_monotone": ";".join(_fmt(om) for om in self.non_monotone()),
-            "t_centrifugal_s": at_c["t_centrifugal_s"] if at_c else math.nan,
-            "revolutions_to_centrifugal": at_c["revolutions_to_centrifugal"] if at_c else math.nan,
-            "runs": len(self.outcomes),
-            "complete": self.done,
-            "notes": "; ".join(notes),
-        }
-
-
-def _halvings(width: float, tolerance: float) -> int:
-    """Bisection steps that bring a bracket of ``width`` to at most ``tolerance``."""
-    if width <= tolerance * (1 + 1e-12):
-        return 0
-    return math.ceil(math.log2(width / tolerance) - 1e-12)
-
-
-class CriticalOmegaSearch(Search):
-    """``kind: critical_omega`` (see the module docstring)."""
-
-    kind = "critical_omega"
-    parameter_columns = ("wall_friction", "omega")
-    overrides = {"particles.count": 1, "particles.rotating": False}
-
-    def __init__(self, scene: Scene, sweep: CriticalOmegaSweep):
-        self.base = _changed(scene, self.overrides, "sweep (critical_omega one-particle scene)")
-        search = sweep.omega
-        self.coarse = [round(v, 12) for v in _linspace(search.min, search.max, search.coarse_points)]
-        self.wall_frictions = value_list(sweep.wall_friction)
-        if not self.wall_frictions:
-            raise ConfigError("sweep.wall_friction: give at least one value")
-        self.curves = {mu: OmegaCurve(mu, self.coarse, search.tolerance) for mu in dict.fromkeys(self.wall_frictions)}
-        self._runs: dict[tuple[float, float], PlannedRun] = {}
-
-    def _run(self, mu: float, omega: float) -> PlannedRun:
-        key = (mu, omega)
-        if key not in self._runs:
-            changes = {"contact.wall_friction": mu, "drum.omega": omega}
-            scene = _changed(self.base, changes, f"sweep.wall_friction = {mu}, omega = {omega}")
-            self._runs[key] = PlannedRun({"wall_friction": mu, "omega": omega}, resolve(scene))
-        return self._runs[key]
-
-    def next_round(self) -> list[PlannedRun]:
-        runs = []
-        for mu, curve in self.curves.items():
-            curve.advance()
-            runs.extend(self._run(mu, omega) for omega in curve.pending())
-        return runs
-
-    def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
-        self.curves[run.params["wall_friction"]].record(run.params["omega"], outcome)
-
-    def runs_estimate(self) -> int:
-        return sum(curve.runs_estimate() for curve in self.curves.values())
-
-    def swept_values(self) -> dict[str, Any]:
-        return {"wall_friction": list(self.curves), "omega_coarse": self.coarse}
-
-    def summary_rows(self) -> list[dict[str, Any]]:
-        return [curve.summary_row() for curve in self.curves.values()]
-
-    def describe(self) -> list[str]:
-        curve = next(iter(self.curves.values()))
-        return [
-            f"critical_omega: {len(self.curves)} wall_friction values x ({len(self.coarse)} coarse Omega in "
-            f"[{self.coarse[0]:g}, {self.coarse[-1]:g}] rad/s + up to {curve.bisection_rounds_left()} bisection "
-            f"steps to {curve.tolerance:g} rad/s) = at most {self.runs_estimate()} runs",
-            "one non-rotating particle per run (particles.count = 1, particles.rotating = false)",
-        ]
-
-
-def _linspace(start: float, stop: float, num: int) -> list[float]:
-    if num == 1:
-        return [start]
-    step = (stop - start) / (num - 1)
-    return [start + i * step for i in range(num - 1)] + [stop]
-
-
-# --------------------------------------------------------------------------- critical N
-class CountBracket:
-    """Bisection bracket over N of one predicate of a critical_n curve.
-
-    ``low`` is the largest N known false (n_min - 1: nothing below is searched), ``high`` the
-    smallest N known true (None: false at count.max, so no N_c for this predicate).  Only an
-    N strictly inside narrows it, so it shrinks whatever order results come in.  ``probe`` is
-    the N this bracket asked for last and ``probe_halvings`` its halvings when it did.
-    """
-
-    def __init__(self, low: int, high: int | None):
-        self.low, self.high = low, high
-        self.probe: int | None = None
-        self.probe_halvings = 0
-
-    @property
-    def closed(self) -> bool:
-        return self.high is None or self.high - self.low <= 1
-
-    def inside(self, count: int) -> bool:
-        return self.high is not None and self.low < count < self.high
-
-    def narrow(self, count: int, true: bool) -> None:
-        if self.inside(count):
-            if true:
-                self.high = count
-            else:
-                self.low = count
-
-    def halvings(self) -> int:
-        return 0 if self.closed else _halvings(self.high - self.low, 1)
-
-    def propose(self) -> int:
-        """The midpoint to evaluate next (remembered as ``probe``)."""
-        self.probe, self.probe_halvings = (self.low + self.high) // 2, self.halvings()
-        return self.probe
-
-    def proposals_left(self, active: set[int]) -> int:
-        """Upper bound of the N this bracket will still propose.
-
-        Between two proposals the bracket halves at least once; while its last probe is still
-        running inside it, the next proposal needs one halving less than it had then.
-        """
-        left = self.halvings()
-        if self.probe is not None and self.probe in active and self.inside(self.probe):
-            left = min(left, self.probe_halvings - 1)
-        return max(left, 0)
-
-
-#: The three predicates of a critical_n curve over N, in the order their brackets propose N,
-#: with the summary column each one decides: the point fraction, the interval's upper bound
-#: and the interval's lower bound reach success_fraction.
-COUNT_PREDICATES = {"point": "n_c", "upper": "n_c_low", "lower": "n_c_high"}
-
-
-class CountCurve:
-    """The N_c search of one (mu, mu_w): N = count.max first, then bisection over N.
-
-    Bookkeeping only, like :class:`OmegaCurve`; outcomes (dicts with ``state`` and
-    ``orbit_rate``) are keyed by (N, seed).  Every N evaluated gets the first ``start`` of
-    ``seeds`` (None: all of them); while its interval straddles ``success_fraction`` it gets
-    up to ``start`` more, until all of ``seeds`` ran.  An N is *settled* once its seeds are
-    final.  Three brackets (:data:`COUNT_PREDICATES`) bisect N on the settled N: each round
-    every open bracket with no running N inside proposes its midpoint, so a result inside
-    several brackets narrows them all.  Assumes each predicate turns true once as N grows.
-    """
-
-    def __init__(self, friction: float, wall_friction: float, n_min: int, n_max: int,
-                 seeds: Sequence[int], success_fraction: float, start: int | None = None):
-        self.friction, self.wall_friction = friction, wall_friction
-        self.n_min, self.n_max = n_min, n_max
-        self.seeds = list(seeds)
-        self.start = len(self.seeds) if start is None else start  # seeds at every N, and the batch size
-        self.success_fraction = success_fraction
-        self.outcomes: dict[tuple[int, int], dict[str, Any]] = {}
-        self.planned: dict[int, int] = {n_max: self.start}  # N -> how many of ``seeds`` it gets
-        self.settled: set[int] = set()
-        self.brackets: dict[str, CountBracket] | None = None  # once count.max is settled
-
-    # ------------------------------------------------------------------ rounds
-    def active(self) -> set[int]:
-        """N evaluated whose seeds are not final yet."""
-        return {n for n in self.planned if n not in self.settled}
-
-    def pending(self) -> list[tuple[int, int]]:
-        return [(n, seed) for n in sorted(self.active()) for seed in self.seeds[:self.planned[n]]
-                if (n, seed) not in self.outcomes]
-
-    def record(self, count: int, seed: int, outcome: dict[str, Any]) -> None:
-        self.outcomes[(count, seed)] = outcome
-
-    def advance(self) -> None:
-        """Once every planned run is in: add seeds where needed, settle the rest, propose N."""
-        if self.pending():
-            return
-        newly = []
-        for n in sorted(self.active()):
-            if self.planned[n] < len(self.seeds) and self.tally(n).straddles(self.success_fraction):
-                self.planned[n] = min(self.planned[n] + self.start, len(self.seeds))
-            else:
-                self.settled.add(n)
-                newly.append(n)
-        for n in newly:
-            self._narrow(n)
-        if self.brackets is None:
-            return
-        for bracket in self.brackets.values():
-            if not bracket.closed and not any(bracket.inside(n) for n in self.active()):
-                self.planned[bracket.propose()] = self.start
-
-    def _narrow(self, count: int) -> None:
-        truth = self.predicates(count)
-        if self.brackets is None:  # count == n_max, the first N
-            self.brackets = {name: CountBracket(self.n_min - 1, self.n_max if truth[name] else None)
-                             for name in COUNT_PREDICATES}
-            return
-        for name, bracket in self.brackets.items():
-            bracket.narrow(count, truth[name])
-
-    @property
-    def done(self) -> bool:
-        return self.brackets is not None and not self.active()
-
-    # ------------------------------------------------------------------ per N
-    def tally(self, count: int) -> Tally:
-        """States of the runs of N recorded so far."""
-        return Tally.of_states(self.outcomes[(count, s)]["state"] for s in self.seeds[:self.planned[count]]
-                               if (count, s) in self.outcomes)
-
-    def fraction(self, count: int) -> float:
-        return self.tally(count).fraction()
-
-    def predicates(self, count: int) -> dict[str, bool]:
-        """Point fraction, interval upper bound and interval lower bound >= success_fraction."""
-        tally, s = self.tally(count), self.success_fraction
-        low, high = tally.interval()
-        return {"point": tally.fraction() >= s, "upper": high >= s, "lower": low >= s}
-
-    def evaluated(self) -> list[int]:
-        return sorted({n for n, _ in self.outcomes})
-
-    # ------------------------------------------------------------------ results
-    def critical(self, name: str) -> int | None:
-        """Smallest N for predicate ``name`` once its bracket is closed; None if none or not yet."""
-        if self.brackets is None or not self.brackets[name].closed:
-            return None
-        return self.brackets[name].high
-
-    @property
-    def n_c(self) -> int | None:
-        return self.critical("point")
-
-    def runs_estimate(self) -> int:
-        cap = len(self.seeds)
-        active = self.active()
-        running = sum(cap - sum((n, s) in self.outcomes for s in self.seeds) for n in active)
-        if self.brackets is None:
-            brackets = CountBracket(self.n_min - 1, self.n_max)
-            proposals = len(COUNT_PREDICATES) * brackets.halvings()
-        else:
-            proposals = sum(b.proposals_left(active) for b in self.brackets.values())
-        return len(self.outcomes) + running + cap * proposals
-
-    def summary_row(self, drum_diameter: float, particle_diameter: float) -> dict[str, Any]:
-        n_c = self.n_c
-        at_c = [self.outcomes[(n_c, s)] for s in self.seeds if (n_c, s) in self.outcomes] if n_c else []
-        orbit = [o["orbit_rate"] for o in at_c if o["state"] == "centrifugal" and not math.isnan(o["orbit_rate"])]
-        evaluated = self.evaluated()
-        tallies = {n: self.tally(n) for n in evaluated}
-        return {
-            "friction": self.friction,
-            "wall_friction": self.wall_friction,
-            **{column: _or_na(self.critical(name)) for name, column in COUNT_PREDICATES.items()},
-            "n_c_analytic": analytic.critical_count(self.wall_friction, drum_diameter, particle_diameter),
-            "n_c_bound": analytic.critical_count_bound(self.wall_friction, drum_diameter, particle_diameter),
-            "fractions": ";".join(f"{n}:{t.fraction():.4g}" for n, t in tallies.items()),
-            "fraction_bounds": ";".join(f"{n}:{_fixed(t.interval()[0])}-{_fixed(t.interval()[1])}"
-                                        for n, t in tallies.items()),
-            "undecided": sum(t.undecided for t in tallies.values()),
-            "orbit_rate_at_n_c": sum(orbit) / len(orbit) if orbit else math.nan,
-            "runs": len(self.outcomes),
-            "complete": self.done,
-            "notes": "; ".join(self._notes(tallies)),
-        }
-
-    def _notes(self, tallies: dict[int, Tally]) -> list[str]:
-        notes = []
-        s = f"{self.success_fraction:g}"
-        if self.done:
-            if self.n_c is None:
-                notes.append(f"not centrifugal at count.max = {self.n_max}")
-            if self.critical("upper") is None:
-                notes.append(f"n_c_low NA: the upper bound stays below {s} up to count.max = {self.n_max}")
-            if self.critical("lower") is None:
-                notes.append(f"n_c_high NA: the lower bound stays below {s} up to count.max = {self.n_max}")
-        if self.n_c is not None:
-            below = [n for n, t in tallies.items() if n > self.n_c and not t.fraction() >= self.success_fraction]
-            if below:
-                notes.append(f"fraction below {s} above n_c at N " + ";".join(map(str, below)))
-        states = [o["state"] for o in self.outcomes.values()]
-        if states.count("undecided"):
-            notes.append(f"{states.count('undecided')} undecided runs (they widen the interval)")
-        if states.count("failed"):
-            notes.append(f"{states.count('failed')} failed runs (counted as undecided)")
-        if not self.done:
-            notes.append("incomplete (" + ("count.max" if self.brackets is None else "bisect") + ")")
-        return notes
-
-
-def _or_na(value: int | None):
-    return pd.NA if value is None else value
-
-
-def _fixed(value: float) -> str:
-    """A bound in [0, 1] to 4 decimals, trailing zeros dropped, never in exponent form."""
-    return f"{value:.4f}".rstrip("0").rstrip(".")
-
-
-class CriticalNSearch(Search):
-    """``kind: critical_n`` (see the module docstring)."""
-
-    kind = "critical_n"
-    parameter_columns = ("friction", "wall_friction", "count", "seed")
-
-    def __init__(self, scene: Scene, sweep: CriticalNSweep):
-        self.base = scene
-        self.drum_diameter, self.particle_diameter = scene.drum.diameter, scene.particles.diameter
-        capacity = analytic.ring_capacity(self.drum_diameter, self.particle_diameter)
-        n_max = sweep.count.max if sweep.count.max is not None else capacity
-        n_min = sweep.count.min
-        if n_min > n_max:
-            raise ConfigError(f"sweep.count: min ({n_min}) is above max ({n_max}"
-                              + (", the ring capacity of the drum)" if sweep.count.max is None else ")"))
-        self.n_min, self.n_max = n_min, n_max
-        self.frictions = list(dict.fromkeys(value_list(sweep.friction)))
-        self.wall_frictions = list(dict.fromkeys(value_list(sweep.wall_friction)))
-        if not self.frictions or not self.wall_frictions:
-            raise ConfigError("sweep.friction and sweep.wall_friction need at least one value each")
-        if isinstance(sweep.seeds, SeedPlan):
-            self.seeds, self.seeds_start = list(range(1, sweep.seeds.max + 1)), sweep.seeds.start
-        else:
-            self.seeds = list(dict.fromkeys(sweep.seeds))
-            self.seeds_start = len(self.seeds)
-        self.adaptive = self.seeds_start < len(self.seeds)
-        self.success_fraction = sweep.success_fraction
-        self.curves = {
-            (mu, mu_w): CountCurve(mu, mu_w, n_min, n_max, self.seeds, sweep.success_fraction, self.seeds_start)
-            for mu in self.frictions for mu_w in self.wall_frictions
-        }
-        self._runs: dict[tuple, PlannedRun] = {}
-        # validate both ends of the count range now, before anything is written
-        for mu, mu_w in self.curves:
-            self._run(mu, mu_w, n_min, self.seeds[0])
-
-    def _run(self, mu: float, mu_w: float, count: int, seed: int) -> PlannedRun:
-        key = (mu, mu_w, count, seed)
-        if key not in self._runs:
-            changes = {"contact.friction": mu, "contact.wall_friction": mu_w, "particles.count": count, "seed": seed}
-            where = f"sweep point friction = {mu}, wall_friction = {mu_w}, count = {count}, seed = {seed}"
-            params = {"friction": mu, "wall_friction": mu_w, "count": count, "seed": seed}
-            self._runs[key] = PlannedRun(params, resolve(_changed(self.base, changes, where)))
-        return self._runs[key]
-
-    def next_round(self) -> list[PlannedRun]:
-        runs = []
-        for (mu, mu_w), curve in self.curves.items():
-            curve.advance()
-            runs.extend(self._run(mu, mu_w, n, seed) for n, seed in curve.pending())
-        return runs
-
-    def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
-        p = run.params
-        self.curves[(p["friction"], p["wall_friction"])].record(p["count"], p["seed"], outcome)
-
-    def runs_estimate(self) -> int:
-        return sum(curve.runs_estimate() for curve in self.curves.values())
-
-    def swept_values(self) -> dict[str, Any]:
-        return {"friction": self.frictions, "wall_friction": self.wall_frictions,
-                "count": {"min": self.n_min, "max": self.n_max}, "seeds": self.seeds,
-                "seeds_per_count": {"start": self.seeds_start, "max": len(self.seeds)}}
-
-    def summary_rows(self) -> list[dict[str, Any]]:
-        return [curve.summary_row(self.drum_diameter, self.particle_diameter) for curve in self.curves.values()]
-
-    def describe(self) -> list[str]:
-        if self.adaptive:
-            seeds = (f"seeds 1..{self.seeds_start} per N, {self.seeds_start} more at a time up to 1..{len(self.seeds)} "
-                     f"where the interval straddles {self.success_fraction:g}")
-        else:
-            seeds = f"{len(self.seeds)} seeds per N"
-        confidence = f"{100 * CONFIDENCE:g} %"
-        return [
-            f"critical_n: {len(self.frictions)} friction x {len(self.wall_frictions)} wall_friction curves, "
-            f"N in [{self.n_min}, {self.n_max}] by bisection, {seeds} = at most {self.runs_estimate()} runs",
-            f"n_c: smallest N with centrifugal fraction >= {self.success_fraction:g}; n_c_low / n_c_high: smallest N "
-            f"whose {confidence} Wilson upper / lower bound reaches it (undecided and failed runs widen the interval)",
-        ]
-
-
-# --------------------------------------------------------------------------- hysteresis
-class HysteresisSearch(Search):
-    """``kind: hysteresis`` (see the module docstring): one ramp run per (mu_w, rate), one round."""
-
-    kind = "hysteresis"
-    parameter_columns = ("wall_friction", "rate")
-
-    def __init__(self, scene: Scene, sweep: HysteresisSweep):
-        search = sweep.omega
-        self.omega_min, self.omega_max, self.order = search.min, search.max, search.order
-        self.rates = list(dict.fromkeys(search.rate))
-        self.wall_frictions = list(dict.fromkeys(value_list(sweep.wall_friction)))
-        if not self.wall_frictions:
-            raise ConfigError("sweep.wall_friction: give at least one value")
-        start, turn = (search.min, search.max) if search.order == "up_down" else (search.max, search.min)
-        ramp = {rate: (search.max - search.min) / rate for rate in self.rates}
-        self.ramp_times = ramp
-        self.end_times = {rate: 2.0 * ramp[rate] + HYSTERESIS_TAIL_S for rate in self.rates}
-        self.overrides = {
-            "outcome.early_stop": False, "outcome.max_end_factor": 1.0,
-            "drum.omega_start": start, "drum.omega": turn,
-            "drum.spin_up_time": {_fmt(r): t for r, t in ramp.items()},
-            "drum.spin_down_time": {_fmt(r): t for r, t in ramp.items()},
-            "time.end": {_fmt(r): t for r, t in self.end_times.items()},
-        }
-        self.base = _changed(scene, {"outcome.early_stop": False, "outcome.max_end_factor": 1.0},
-                             "sweep (hysteresis ramp)")
-        self.bound = math.nan
-        if scene.particles.count == 1 and not scene.particles.rotating:
-            self.bound = analytic.omega_contact_over_top(
-                analytic.centre_radius(scene.drum.diameter, scene.particles.diameter), 0.5 * scene.drum.diameter,
-                scene.gravity)
-        self.runs: dict[tuple[float, float], PlannedRun] = {}
-        for mu in self.wall_frictions:
-            for rate in self.rates:
-                changes = {"contact.wall_friction": mu, "drum.omega_start": start, "drum.omega": turn,
-                           "drum.spin_up_time": ramp[rate],
-                           "drum.spin_down_time": ramp[rate], "time.end": self.end_times[rate]}
-                changed = _changed(self.base, changes, f"sweep.wall_friction = {mu}, rate = {rate}")
-                self.runs[(mu, rate)] = PlannedRun({"wall_friction": mu, "rate": rate}, resolve(changed))
-        self.outcomes: dict[tuple[float, float], dict[str, Any]] = {}
-
-    def next_round(self) -> list[PlannedRun]:
-        return [run for key, run in self.runs.items() if key not in self.outcomes]
-
-    def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
-        self.outcomes[(run.params["wall_friction"], run.params["rate"])] = outcome
-
-    def runs_estimate(self) -> int:
-        return len({run.run_id for run in self.runs.values()})
-
-    def swept_values(self) -> dict[str, Any]:
-        return {"wall_friction": self.wall_frictions, "rate": self.rates,
-                "omega": {"min": self.omega_min, "max": self.omega_max, "order": self.order},
-                "ramp_time_s": [self.ramp_times[r] for r in self.rates],
-                "time_end_s": [self.end_times[r] for r in self.rates]}
-
-    def summary_rows(self) -> list[dict[str, Any]]:
-        rows = []
-        for (mu, rate), run in self.runs.items():
-            outcome = self.outcomes.get((mu, rate))
-            up = down = math.nan
-            notes = []
-            if outcome is None:
-                notes.append("incomplete")
-            elif outcome.get("status") != "ok":
-                notes.append(f"failed: {outcome.get('failure_reason', '')}")
-            else:
-                up, down = float(outcome["omega_up_rad_s"]), float(outcome["omega_down_rad_s"])
-                if math.isnan(up):
-                    notes.append("no pass over the top while Omega rose")
-                if math.isnan(down):
-                    notes.append("no loss while Omega fell")
-                elif down < self.bound:
-                    notes.append("omega_down below the contact-over-the-top bound")
-            rows.append({
-                "wall_friction": mu, "rate": rate, "omega_up": up, "omega_down": down,
-                "omega_down_bound": self.bound, "runs": int(outcome is not None), "notes": "; ".join(notes),
-            })
-        return rows
-
-    def describe(self) -> list[str]:
-        low, high = self.omega_min, self.omega_max
-        path = f"{low:g} -> {high:g} -> {low:g}" if self.order == "up_down" else f"{high:g} -> {low:g} -> {high:g}"
-        times = ", ".join(f"{self.ramp_times[r]:g}" for r in self.rates)
-        return [
-            f"hysteresis: {len(self.wall_frictions)} wall_friction values x {len(self.rates)} rates = "
-            f"{self.runs_estimate()} runs",
-            f"drum ramp {path} rad/s at each rate; ramp time (max - min)/rate = {times} s each way, "
-            f"time.end = 2 ramp times + {HYSTERESIS_TAIL_S:g} s; early stop off, no extension",
-        ]
-
-
-def plan(config: Config) -> Search:
-    """The search of a config; resolves its first round, so bad input raises here.
-
-    Raises ``ConfigError`` (a swept value the scene schema refuses) or ``SceneError`` (a
-    scene that cannot run, e.g. a dt above a stability limit).
-    """
-    sweep = config.sweep
-    if sweep is None:
-        search: Search = SingleSceneSearch(config.scene)
-    elif isinstance(sweep, GridSweep):
-        search = GridSearch(config.scene, sweep)
-    elif isinstance(sweep, CriticalOmegaSweep):
-        search = CriticalOmegaSearch(config.scene, sweep)
-    elif isinstance(sweep, CriticalNSweep):
-        search = CriticalNSearch(config.scene, sweep)
-    elif isinstance(sweep, HysteresisSweep):
-        search = HysteresisSearch(config.scene, sweep)
-    else:  # pragma: no cover - the schema has no other kinds
-        raise ConfigError(f"sweep.kind: unknown kind {sweep!r}")
-    search.next_round()  # resolve (and so validate) the first round
-    return search
-
-
-def trajectory_stride(config: Config) -> int | None:
-    """Stored trajectory stride in samples; None when ``output.trajectory`` is false.
-
-    ``output.trajectory_interval`` null means every sample for a single scene and
-    ``SWEEP_TRAJECTORY_INTERVAL`` (0.05 s) in sweeps; the stride is that interval over
-    ``scene.time.sample_interval``, rounded.
-    """
-    if not config.output.trajectory:
-        return None
-    interval = config.output.trajectory_interval
-    sample = config.scene.time.sample_interval
-    if interval is None:
-        if config.sweep is None:
-            return 1
-        interval = SWEEP_TRAJECTORY_INTERVAL
-    if interval < sample * (1 - 1e-9):
-        raise ConfigError(
-            f"output.trajectory_interval: {interval:g} s is shorter than scene.time.sample_interval ({sample:g} s)"
-        )
-    return max(1, round(interval / sample))
-
-
-def sweep_record(config: Config, search: Search, stride: int | None) -> dict[str, Any]:
-    """The content of sweep.yaml: the resolved config and how the sweep was run."""
-    first = search.next_round() or []
-    example = first[0] if first else None
-    return {
-        "drumsweep_version": store.package_version(),
-        "model_version": MODEL_VERSION,
-        "kind": search.kind,
-        "config": config.model_dump(),
-        "scene_overrides": dict(search.overrides),
-        "swept": search.swept_values(),
-        "parameter_columns": list(search.parameter_columns),
-        "trajectory_stride": stride,
-        "trajectory_interval_s": None if stride is None else stride * config.scene.time.sample_interval,
-        "resolved_scene_at": dict(example.params) if example else {},
-        "resolved_scene": example.scene.to_dict() if example else None,
-    }
-
-
-# =========================================================================== execution
 class _Tables:
     """results.csv and summary.csv of a running sweep, rewritten atomically now and then."""
 
@@ -1078,8 +233,6 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
     if jobs < 1:
         raise ConfigError(f"-j/--jobs: must be at least 1, got {jobs}")
     folder = store.OutputFolder(outdir)
-    counters = {"done": 0, "skipped": 0, "failed": 0}
-    outcomes: dict[str, dict[str, Any]] = {}  # run_id -> outcome of every run seen
     with contextlib.ExitStack() as stack:
         interrupts = stack.enter_context(_Interrupts().installed())
         # Order: compile (or load) the kernels in the parent first, so numba's on-disk cache is
@@ -1099,33 +252,50 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
         folder.ensure()
         finished = folder.finished_run_ids() if resume else set()
         store.write_yaml(folder.sweep_yaml, record)
-        tables = _Tables(folder, search)
-        bar = _Progress(search.runs_estimate(), progress)
+        sweep = _Running(search=search, folder=folder, finished=finished, stride=stride,
+                         tables=_Tables(folder, search), bar=_Progress(search.runs_estimate(), progress),
+                         interrupts=interrupts, began=began)
         try:
-            _run_rounds(search, executor, folder, finished, stride, tables, bar, counters, outcomes, interrupts)
+            _run_rounds(sweep, executor)
         except BaseException as exc:
             with contextlib.suppress(Exception):
-                tables.flush(force=True)
-            bar.close()
+                sweep.tables.flush(force=True)
+            sweep.bar.close()
             if isinstance(exc, KeyboardInterrupt):
-                exc.sweep_report = _report(outdir, outcomes, counters, began)
+                exc.sweep_report = sweep.report(outdir)
             raise
-        tables.flush(force=True)
-        bar.close()
-    return _report(outdir, outcomes, counters, began)
+        sweep.tables.flush(force=True)
+        sweep.bar.close()
+    return sweep.report(outdir)
 
 
-def _report(outdir: Path, outcomes: dict, counters: dict, began: float) -> SweepReport:
-    return SweepReport(
-        outdir=outdir, runs_total=len(outcomes), runs_done=counters["done"], runs_skipped=counters["skipped"],
-        runs_failed=sum(o.get("status") != "ok" for o in outcomes.values()),
-        wall_time_s=time.perf_counter() - began,
-    )
+@dataclass
+class _Running:
+    """One sweep while it runs: what it needs to go on and what it has done so far."""
+
+    search: Search
+    folder: store.OutputFolder
+    finished: set[str]  # run ids with a file in the folder (not recomputed); shrinks if one is unreadable
+    stride: int | None  # stored trajectory stride of every run file
+    tables: _Tables
+    bar: _Progress
+    interrupts: _Interrupts
+    began: float  # time.perf_counter() when execute began
+    outcomes: dict[str, dict[str, Any]] = field(default_factory=dict)  # run_id -> outcome of every run seen
+    done: int = 0  # runs computed
+    skipped: int = 0  # runs read back from their files
+
+    def report(self, outdir: Path) -> SweepReport:
+        return SweepReport(
+            outdir=outdir, runs_total=len(self.outcomes), runs_done=self.done, runs_skipped=self.skipped,
+            runs_failed=sum(o.get("status") != "ok" for o in self.outcomes.values()),
+            wall_time_s=time.perf_counter() - self.began,
+        )
 
 
-def _run_rounds(search: Search, executor, folder: store.OutputFolder, finished: set[str], stride: int | None,
-                tables: _Tables, bar: _Progress, counters: dict, outcomes: dict, interrupts: _Interrupts) -> None:
+def _run_rounds(sweep: _Running, executor) -> None:
     """Plan, skip what is on disk, compute the rest, write each run as it arrives; repeat."""
+    search, outcomes = sweep.search, sweep.outcomes
     reported_exception = False
     while True:
         planned = search.next_round()
@@ -1136,34 +306,34 @@ def _run_rounds(search: Search, executor, folder: store.OutputFolder, finished: 
         resumed = 0
         for run in planned:
             rid = run.run_id
-            if rid not in outcomes and rid in finished and rid not in waiting:
+            if rid not in outcomes and rid in sweep.finished and rid not in waiting:
                 try:
-                    row = store.read_outcome(folder.run_path(rid))
+                    row = store.read_outcome(sweep.folder.run_path(rid))
                 except store.StoreError:
-                    finished.discard(rid)  # unreadable after all: compute it again
+                    sweep.finished.discard(rid)  # unreadable after all: compute it again
                 else:
                     row.pop("run_id", None)
                     outcomes[rid] = row
-                    counters["skipped"] += 1
+                    sweep.skipped += 1
                     resumed += 1
             if rid in outcomes:
                 search.record(run, outcomes[rid])
-                tables.add(run, outcomes[rid])
+                sweep.tables.add(run, outcomes[rid])
             else:
                 if rid not in waiting:
                     to_run.append(run.scene)
                 waiting.setdefault(rid, []).append(run)
-        bar.set_total(search.runs_estimate())
-        bar.update(resumed, computed=False)
+        sweep.bar.set_total(search.runs_estimate())
+        sweep.bar.update(resumed, computed=False)
 
         tasks = make_tasks(to_run, executor.workers)
-        with contextlib.closing(executor.results(tasks, stride)) as results:
+        with contextlib.closing(executor.results(tasks, sweep.stride)) as results:
             for batch in results:
                 for result in batch:
-                    with interrupts.deferred():  # a file on disk is a row in results.csv
+                    with sweep.interrupts.deferred():  # a file on disk is a row in results.csv
                         exception = result.extra.get(EXCEPTION_KEY)
                         if exception is None:
-                            store.write_run_bytes(folder, result.run_id, result.extra.pop(ENCODED_KEY))
+                            store.write_run_bytes(sweep.folder, result.run_id, result.extra.pop(ENCODED_KEY))
                         elif not reported_exception:
                             reported_exception = True
                             print(f"drumsweep: run {result.run_id} raised (not stored, a rerun retries it):\n"
@@ -1171,14 +341,13 @@ def _run_rounds(search: Search, executor, folder: store.OutputFolder, finished: 
                         result.trajectory = None  # written: drop the arrays
                         outcome = result.outcome
                         outcomes[result.run_id] = outcome
-                        counters["done"] += 1
-                        counters["failed"] += outcome.get("status") != "ok"
+                        sweep.done += 1
                         for run in waiting.pop(result.run_id, ()):
                             search.record(run, outcome)
-                            tables.add(run, outcome)
-                        bar.update(1)
+                            sweep.tables.add(run, outcome)
+                        sweep.bar.update(1)
                 del batch
-                tables.flush()
+                sweep.tables.flush()
         if waiting:  # an executor that lost results would otherwise loop forever
             raise RuntimeError(f"{len(waiting)} runs of this round came back from no worker")
 

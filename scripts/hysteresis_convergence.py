@@ -30,7 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from drumsweep import analytic, engine  # noqa: E402
 from drumsweep.config import Scene, parse_config  # noqa: E402
 from drumsweep.scene import resolve  # noqa: E402
-from drumsweep.sweep import plan  # noqa: E402
+from drumsweep.search import plan  # noqa: E402
 
 FRICTIONS = (0.9, 1.0)
 RATES = (4.0, 2.0, 1.0, 0.5, 0.25, 0.125)

@@ -21,7 +21,8 @@ from drumsweep.cli import main
 from drumsweep.config import ConfigError, Scene, Time, parse_config
 from drumsweep.hysteresis import ramp_omega, ramp_thresholds, top_passes
 from drumsweep.scene import resolve
-from drumsweep.sweep import execute, plan
+from drumsweep.search import plan
+from drumsweep.sweep import execute
 
 SUMMARY_COLUMNS = ["wall_friction", "rate", "omega_up", "omega_down", "omega_down_bound", "runs", "notes"]
 BOUND = analytic.omega_contact_over_top(0.045, 0.05)  # one non-rotating particle, D = 0.1 m, d = 0.01 m

@@ -15,7 +15,7 @@ from scipy.stats import binomtest
 
 from drumsweep.config import parse_config
 from drumsweep.stats import Tally, normal_quantile, wilson_interval
-from drumsweep.sweep import CountCurve, plan
+from drumsweep.search import CountCurve, plan
 
 
 # --------------------------------------------------------------------------- Wilson interval

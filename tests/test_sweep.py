@@ -23,7 +23,8 @@ from drumsweep import store
 from drumsweep.config import ConfigError, parse_config
 from drumsweep.executor import make_tasks
 from drumsweep.scene import SceneError, resolve
-from drumsweep.sweep import CountCurve, OmegaCurve, _Interrupts, execute, plan, trajectory_stride
+from drumsweep.search import CountCurve, OmegaCurve, plan, trajectory_stride
+from drumsweep.sweep import _Interrupts, execute
 
 REPO = Path(__file__).resolve().parents[1]
 
