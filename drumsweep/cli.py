@@ -155,7 +155,7 @@ def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, poo
                      pool=pool)
     click.echo(
         f"drumsweep: {report.runs_total} runs in {outdir} ({report.runs_done} computed, "
-        f"{report.runs_skipped} resumed, {report.runs_failed} failed) in {report.wall_time_s:.1f} s"
+        f"{report.runs_skipped} resumed, {report.runs_failed} failed) in {report.wall_time_s:.2f} s"
     )
 
 

@@ -24,13 +24,13 @@ import signal
 import sys
 import threading
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from . import engine, store
 from .config import Config, ConfigError
-from .executor import ENCODED_KEY, EXCEPTION_KEY, POOLS, WorkerLost, make_tasks, open_executor
+from .executor import ENCODED_KEY, EXCEPTION_KEY, make_tasks, open_executor
 from .scene import ResolvedScene
 from .search import PlannedRun, Search, plan, sweep_record, trajectory_stride
 
@@ -350,48 +350,3 @@ def _run_rounds(sweep: _Running, executor) -> None:
                 sweep.tables.flush()
         if waiting:  # an executor that lost results would otherwise loop forever
             raise RuntimeError(f"{len(waiting)} runs of this round came back from no worker")
-
-
-# =========================================================================== python -m
-def main(argv: list[str] | None = None) -> int:
-    """``python -m drumsweep.sweep CONFIG OUTDIR [-j N] [--scheduler ADDR] [--no-resume] [--pool P]``.
-
-    A thin runner for scripts and tests; ``drumsweep run`` is the user-facing command.
-    """
-    import argparse
-
-    from .scene import SceneError
-
-    parser = argparse.ArgumentParser(prog="python -m drumsweep.sweep", description=main.__doc__.splitlines()[0])
-    parser.add_argument("config")
-    parser.add_argument("outdir")
-    parser.add_argument("-j", "--jobs", type=int, default=2)
-    parser.add_argument("--scheduler", default=None)
-    parser.add_argument("--no-resume", action="store_true")
-    parser.add_argument("--pool", choices=POOLS, default="auto")
-    parser.add_argument("--no-progress", action="store_true")
-    args = parser.parse_args(argv)
-    from .config import load_config
-
-    try:
-        report = execute(load_config(args.config), Path(args.outdir), jobs=args.jobs, scheduler=args.scheduler,
-                         progress=False if args.no_progress else None, resume=not args.no_resume,
-                         pool=args.pool)
-    except (ConfigError, SceneError) as err:
-        print(f"drumsweep: {err}", file=sys.stderr)
-        return 2
-    except store.FolderLocked as err:
-        print(f"drumsweep: {err}", file=sys.stderr)
-        return 3
-    except WorkerLost as err:
-        print(f"drumsweep: {err}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print("drumsweep: interrupted; finished runs are on disk, rerun to resume", file=sys.stderr)
-        return 130
-    print(" ".join(f"{k}={v}" for k, v in asdict(report).items()))
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

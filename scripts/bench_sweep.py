@@ -15,16 +15,18 @@
 3. The parent's own cost per run (resolve a scene, write one run file), which bounds how
    many runs per second any number of workers can deliver.
 
-Every sweep runs as ``python -m drumsweep.sweep`` in a fresh folder and is sampled with
-psutil every 20 ms (parent = that process, worker = any of its child processes).  The wall
-time is the sweep's own (``SweepReport.wall_time_s``: planning, warm-up, pool start-up,
-runs, writes), without the interpreter start-up.  Run it on a quiet machine (see the load
+Every sweep runs as ``drumsweep run`` (``python -m drumsweep.cli run``) in a fresh folder and
+is sampled with psutil every 20 ms (parent = that process, worker = any of its child
+processes).  The wall time is the sweep's own, from the last line ``drumsweep run`` prints
+(``SweepReport.wall_time_s``: planning, warm-up, pool start-up, runs, writes), without the
+interpreter start-up.  Run it on a quiet machine (see the load
 printed first).
 """
 from __future__ import annotations
 
 import argparse
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -36,6 +38,9 @@ import psutil
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
+#: The last line ``drumsweep run`` prints: runs, failed runs and the sweep's own wall time.
+REPORT_LINE = re.compile(r"^drumsweep: (?P<runs>\d+) runs in .* \(\d+ computed, \d+ resumed, (?P<failed>\d+) failed\) "
+                         r"in (?P<wall_s>[0-9.]+) s$", re.MULTILINE)
 CRITICAL_OMEGA = REPO / "configs" / "critical_omega.yaml"
 
 GRID = {
@@ -69,8 +74,8 @@ def run_sweep(config: Path, outdir: Path, jobs: int, repeat: int = 1, pool: str 
 
 def _run_sweep_once(config: Path, outdir: Path, jobs: int, pool: str) -> dict:
     """Run one sweep in a subprocess; its report plus sampled peak memory."""
-    cmd = [sys.executable, "-m", "drumsweep.sweep", str(config), str(outdir), "-j", str(jobs), "--no-progress",
-           "--pool", pool]
+    cmd = [sys.executable, "-m", "drumsweep.cli", "run", str(config), "-o", str(outdir), "-j", str(jobs),
+           "--no-progress", "--pool", pool]
     proc = psutil.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO)
     peak_parent = peak_worker = 0
     workers_seen = set()
@@ -89,11 +94,13 @@ def _run_sweep_once(config: Path, outdir: Path, jobs: int, pool: str) -> dict:
     out, err = proc.communicate()
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}):\n{err.decode()}")
-    report = dict(item.split("=", 1) for item in out.decode().split())
+    report = REPORT_LINE.search(out.decode())
+    if report is None:
+        raise SystemExit(f"{' '.join(cmd)}: no report line in its output:\n{out.decode()}")
     return {
-        "wall_s": float(report["wall_time_s"]),
-        "runs": int(report["runs_total"]),
-        "failed": int(report["runs_failed"]),
+        "wall_s": float(report["wall_s"]),
+        "runs": int(report["runs"]),
+        "failed": int(report["failed"]),
         "peak_parent_mb": peak_parent / 2**20,
         "peak_worker_mb": peak_worker / 2**20,
         "processes": len(workers_seen),

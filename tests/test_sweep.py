@@ -45,8 +45,8 @@ def _write_config(path: Path, data: dict) -> Path:
 
 def _sweep_subprocess(config: Path, outdir: Path, jobs: int, pool: str = "auto") -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "drumsweep.sweep", str(config), str(outdir), "-j", str(jobs), "--no-progress",
-         "--pool", pool],
+        [sys.executable, "-m", "drumsweep.cli", "run", str(config), "-o", str(outdir), "-j", str(jobs),
+         "--no-progress", "--pool", pool],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO,
     )
 
