@@ -20,41 +20,53 @@ EXIT_LOCKED = 3
 EXIT_INTERRUPTED = 130
 
 
-class BadInput(click.ClickException):
-    exit_code = EXIT_BAD_INPUT
+class CommandError(click.ClickException):
+    """A command that cannot go on: one ``error: ...`` line per line of the message, and the
+    exit code (bad input unless said otherwise)."""
+
+    def __init__(self, message: str, exit_code: int = EXIT_BAD_INPUT):
+        super().__init__(message)
+        self.exit_code = exit_code
 
     def show(self, file=None) -> None:
         for line in self.format_message().splitlines():
             click.echo(f"error: {line}", err=True)
 
 
+def exit_code(err: BaseException) -> int | None:
+    """The exit code a library error ends a command with; None for anything else (a bug,
+    shown with its traceback).  The one table from errors to exit codes."""
+    from .config import ConfigError
+    from .executor import WorkerLost
+    from .plot import PlotError, PlotInputError
+    from .scene import SceneError
+    from .store import FolderLocked, StoreError
+
+    table = (  # the first match wins: a subclass before its base
+        (KeyboardInterrupt, EXIT_INTERRUPTED),
+        (FolderLocked, EXIT_LOCKED),
+        ((ConfigError, SceneError, StoreError, PlotInputError), EXIT_BAD_INPUT),
+        ((WorkerLost, PlotError), EXIT_FAILED),
+    )
+    return next((code for kinds, code in table if isinstance(err, kinds)), None)
+
+
 def friendly_errors(command):
-    """Turn library errors into one-line messages and meaningful exit codes (never a traceback)."""
+    """Turn library errors into one-line messages and their exit codes (:func:`exit_code`),
+    never a traceback."""
 
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
-        from .config import ConfigError
-        from .scene import SceneError
-
-        try:
-            from .executor import WorkerLost
-            from .store import FolderLocked, StoreError
-        except ImportError:  # pragma: no cover - both are part of the package
-            FolderLocked = StoreError = WorkerLost = ()  # type: ignore[assignment]
         try:
             return command(*args, **kwargs)
-        except (ConfigError, SceneError) as err:
-            raise BadInput(str(err)) from None
-        except FolderLocked as err:
-            click.echo(f"error: {err}", err=True)
-            sys.exit(EXIT_LOCKED)
-        except StoreError as err:
-            raise BadInput(str(err)) from None
-        except WorkerLost as err:
-            raise Failed(str(err)) from None
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as err:
             click.echo("drumsweep: interrupted; finished runs are kept, rerun the same command to resume", err=True)
-            sys.exit(EXIT_INTERRUPTED)
+            sys.exit(exit_code(err))
+        except Exception as err:
+            code = exit_code(err)
+            if code is None:
+                raise
+            raise CommandError(str(err), code) from None
 
     return wrapper
 
@@ -177,13 +189,6 @@ def bench(args: tuple[str, ...]) -> None:
     sys.exit(bench_main(arguments))
 
 
-class Failed(click.ClickException):
-    """The work ran but failed (exit code 1), shown like BadInput."""
-
-    exit_code = EXIT_FAILED
-    show = BadInput.show
-
-
 def _times(ctx, param, value: str | None) -> list[float] | None:
     if value is None:
         return None
@@ -225,18 +230,13 @@ def plot(path: Path, outdir: Path | None, fmt: str, column: str | None, run_limi
       drumsweep plot out/fig5/runs/0123456789abcdef.h5 --times 0,0.5,1.5
     """
     from .analysis import load_run, load_sweep
-    from .plot import PlotError, PlotInputError, default_figure_dir, make_figures, make_run_figures
+    from .plot import default_figure_dir, make_figures, make_run_figures
 
     figdir = outdir if outdir is not None else default_figure_dir(path)
-    try:
-        if path.suffix == ".h5":
-            written = make_run_figures(load_run(path), figdir, fmt, times)
-        else:
-            written = make_figures(load_sweep(path), figdir, fmt, column=column, run_limit=run_limit, times=times)
-    except PlotInputError as err:
-        raise BadInput(str(err)) from None
-    except PlotError as err:
-        raise Failed(str(err)) from None
+    if path.suffix == ".h5":
+        written = make_run_figures(load_run(path), figdir, fmt, times)
+    else:
+        written = make_figures(load_sweep(path), figdir, fmt, column=column, run_limit=run_limit, times=times)
     for figure in written:
         click.echo(f"  {figure}")
     click.echo(f"drumsweep: wrote {len(written)} figures to {figdir}")
@@ -294,7 +294,7 @@ def animate(run_file: Path, output: Path | None, stride: int | None, max_frames:
     run = load_run(run_file)
     output = output if output is not None else default_figure_dir(run_file) / f"run_{run.run_id}.gif"
     if output.suffix.lower() != ".gif":
-        raise BadInput(f"--output {output}: the animation is a GIF; give a file name ending in .gif")
+        raise CommandError(f"--output {output}: the animation is a GIF; give a file name ending in .gif")
     info = animate_run(run, output, stride=stride, max_frames=max_frames, fps=fps, dpi=dpi)
     note = f" (stride raised from {stride} to stay within {max_frames} frames)" if info.stride_raised else ""
     click.echo(f"drumsweep: wrote {info.path}: {info.frames} frames (stride {info.stride} samples), "
