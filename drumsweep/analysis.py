@@ -33,7 +33,7 @@ import pandas as pd
 import yaml
 
 from .outcome import turning_points
-from .result import OUTCOME_COLUMNS, Trajectory
+from .result import MAIN_OUTCOMES, OUTCOME_COLUMNS, Trajectory, format_number
 from .store import OutputFolder, StoreError, load_results, load_summary, read_outcome, read_scene, read_trajectory
 
 #: Sweep kinds a folder can hold; "scene" is a run of one scene (no ``sweep:`` block).
@@ -51,10 +51,6 @@ COLUMN_UNITS: dict[str, str] = {
     "rate": "rad/s^2", "omega_up": "rad/s", "omega_down": "rad/s", "omega_down_bound": "rad/s",
     "omega_up_rad_s": "rad/s", "omega_down_rad_s": "rad/s",
 }
-
-#: Columns of summary.csv that are the "main outcomes" when a grid's summary is missing.
-MAIN_OUTCOMES = ("centrifugal", "regime", "t_centrifugal_s", "mean_phi_deg", "amplitude_deg",
-                 "first_turning_point_deg", "oscillation_omega_rad_s", "orbit_rate")
 
 
 class MissingData(StoreError):
@@ -280,33 +276,8 @@ def summary_frame(data: SweepData) -> pd.DataFrame:
     """
     if data.summary is not None:
         return data.summary
-    keep = ["run_id", *data.parameter_columns, "status", *[c for c in MAIN_OUTCOMES if c in data.results]]
+    keep = ["run_id", *data.parameter_columns, *[c for c in MAIN_OUTCOMES if c in data.results]]
     return data.results[[c for c in keep if c in data.results]]
-
-
-def format_number(value: Any, digits: int | None = None) -> str:
-    """One cell as text: floats in their shortest round-trip form (what summary.csv holds),
-    whole floats without ".0", missing values as "-"; ``digits`` rounds to that many
-    significant digits instead."""
-    if value is None:
-        return "-"
-    if isinstance(value, (bool, np.bool_)):
-        return str(bool(value))
-    if isinstance(value, (int, np.integer)):
-        return str(int(value))
-    if isinstance(value, (float, np.floating)):
-        x = float(value)
-        if math.isnan(x):
-            return "-"
-        if digits is not None:
-            return f"{x:.{digits}g}"
-        if x.is_integer() and abs(x) < 1e15:
-            return str(int(x))
-        return repr(x)
-    if isinstance(value, float) and math.isnan(value):
-        return "-"
-    text = str(value)
-    return text if text else "-"
 
 
 def _header(column: str) -> str:

@@ -6,7 +6,7 @@ typo is an error that names the dotted key.  Units are SI (m, kg, s, N, rad, rad
 are given in each field's description.  Nothing here runs anything: ``drumsweep.scene``
 turns a validated ``Scene`` into the numbers a kernel needs.
 
-Shape (SPEC section 8)::
+Shape::
 
     name: fig3a-critical-omega
     scene:
@@ -18,6 +18,7 @@ Shape (SPEC section 8)::
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
@@ -169,10 +170,7 @@ class Range(_Model):
     num: int = Field(ge=1)
 
     def values(self) -> list[float]:
-        if self.num == 1:
-            return [self.start]
-        step = (self.stop - self.start) / (self.num - 1)
-        return [round(self.start + i * step, 12) for i in range(self.num)]
+        return linspace(self.start, self.stop, self.num)
 
 
 Values = Union[list[float], Range]
@@ -367,19 +365,55 @@ def _axis_values(key: str, raw: Any) -> list:
     raise ValueError(f"sweep.{key}: give a list of values or {{start, stop, num}}")
 
 
+def linspace(start: float, stop: float, num: int) -> list[float]:
+    """``num`` evenly spaced values from ``start`` to ``stop`` inclusive, rounded to 12 decimals
+    (so that a value reads the same however it was reached); one value: ``[start]``."""
+    if num == 1:
+        return [start]
+    step = (stop - start) / (num - 1)
+    return [round(start + i * step, 12) for i in range(num - 1)] + [round(stop, 12)]
+
+
+def dotted_get(node: Any, dotted: str, default: Any = None) -> Any:
+    """The value at a dotted key (``"contact.wall_friction"``) of a scene, a model or nested
+    mappings; ``default`` where the key does not exist."""
+    for part in dotted.split("."):
+        if isinstance(node, Mapping):
+            node = node.get(part, _ABSENT)
+        elif isinstance(node, BaseModel):
+            node = getattr(node, part, _ABSENT)
+        else:
+            return default
+        if node is _ABSENT:
+            return default
+    return node
+
+
+def dotted_set(data: dict[str, Any], dotted: str, value: Any) -> None:
+    """Replace the value at an existing dotted key of nested dicts (a scene's ``model_dump()``);
+    ``KeyError`` if there is no such key, or it names a whole group."""
+    node = data
+    *groups, key = dotted.split(".")
+    for part in groups:
+        if not isinstance(node.get(part), dict):
+            raise KeyError(dotted)
+        node = node[part]
+    if key not in node or isinstance(node[key], dict):
+        raise KeyError(dotted)
+    node[key] = value
+
+
+_ABSENT = object()
+
+
 def scene_with(scene: Scene, changes: dict[str, Any]) -> Scene:
     """A copy of ``scene`` with dotted keys replaced (``{"contact.wall_friction": 0.5}``), validated."""
     data = scene.model_dump()
     for dotted, value in changes.items():
-        node = data
-        parts = dotted.split(".")
-        for part in parts[:-1]:
-            if not isinstance(node.get(part), dict):
-                raise ValueError(f"sweep.{dotted}: no such scene key (scene.{dotted})")
-            node = node[part]
-        if parts[-1] not in node or isinstance(node[parts[-1]], dict):
-            raise ValueError(f"sweep.{dotted}: no such scene key (scene.{dotted})")
-        node[parts[-1]] = value
+        try:
+            dotted_set(data, dotted, value)
+        except KeyError:
+            raise ValueError(f"sweep.{dotted}: no such scene key (scene.{dotted})") from None
     try:
         return Scene.model_validate(data)
     except ValidationError as err:

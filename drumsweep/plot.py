@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from . import analytic
+from .config import dotted_get
 from .analysis import (
     RunData,
     SweepData,
@@ -585,10 +586,8 @@ def _fixed(results: pd.DataFrame, scene: dict, dotted: str, default: Any = None)
     """Values of a scene key in a grid: the swept ones, else the base scene's."""
     if dotted in results:
         return list(results[dotted].unique())
-    node: Any = scene
-    for part in dotted.split("."):
-        node = node.get(part) if isinstance(node, dict) else None
-    return [node if node is not None else default]
+    value = dotted_get(scene, dotted)
+    return [value if value is not None else default]
 
 
 def _overlay_closed_form(ax, results: pd.DataFrame, x: str, column: str, xs: np.ndarray, scene: dict) -> None:

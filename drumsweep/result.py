@@ -1,8 +1,12 @@
-"""What one run hands back: its outcome (SPEC section 3) and, optionally, its trajectory.
+"""What one run hands back: its outcome and, optionally, its trajectory; and plain values.
 
 This is the contract between the engine (``drumsweep.engine``), which fills it, and
 everything downstream (``drumsweep.store`` writes it, ``drumsweep.analysis`` and
 ``drumsweep.plot`` read it).  Plain data only: numpy arrays, numbers, strings.
+
+:func:`plain` turns numpy and HDF5 values into plain Python values (for YAML, JSON, the run
+id hash and values read back from run files); :func:`format_number` writes one number as
+table text.
 
 Angles are radians in arrays and degrees in outcome columns whose names end in ``_deg``.
 φ is measured from the downward vertical, positive in the drum's rotation direction
@@ -10,6 +14,9 @@ Angles are radians in arrays and degrees in outcome columns whose names end in `
 """
 from __future__ import annotations
 
+import math
+import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -47,6 +54,55 @@ OUTCOME_COLUMNS: dict[str, str] = {
                    "cap (still undecided at max_end_factor x time.end)",
     "skipped_time_s": "simulated time before time.end not run because of the early stop [s]",
 }
+
+#: The outcome columns a summary repeats for each run: one row per grid point, or the one run
+#: of a config without a sweep (and ``drumsweep summary`` of a folder without summary.csv).
+MAIN_OUTCOMES = (
+    "status", "centrifugal", "regime", "t_centrifugal_s", "revolutions_to_centrifugal",
+    "free_flight", "phi_max_deg", "mean_phi_deg", "amplitude_deg", "oscillation_omega_rad_s",
+    "orbit_rate", "spin_rate",
+)
+
+
+def plain(obj: Any) -> Any:
+    """``obj`` as plain Python values: numpy scalars become int, float, bool or str, arrays and
+    tuples lists, bytes UTF-8 text, paths strings, mappings dicts with text keys."""
+    if isinstance(obj, bytes):  # before np.generic: np.bytes_ is both
+        return obj.decode("utf-8")
+    if isinstance(obj, Mapping):
+        return {str(k): plain(v) for k, v in obj.items()}
+    if isinstance(obj, np.ndarray):
+        return plain(obj.tolist())
+    if isinstance(obj, (list, tuple)):
+        return [plain(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
+    return obj
+
+
+def format_number(value: Any, digits: int | None = None) -> str:
+    """One cell as text: floats in their shortest round-trip form (what summary.csv holds),
+    whole floats without ".0", missing values as "-"; ``digits`` rounds to that many
+    significant digits instead."""
+    if value is None:
+        return "-"
+    if isinstance(value, (bool, np.bool_)):
+        return str(bool(value))
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        x = float(value)
+        if math.isnan(x):
+            return "-"
+        if digits is not None:
+            return f"{x:.{digits}g}"
+        if x.is_integer() and abs(x) < 1e15:
+            return str(int(x))
+        return repr(x)
+    text = str(value)
+    return text if text else "-"
 
 
 @dataclass

@@ -75,6 +75,7 @@ from typing import Any
 import numpy as np
 
 from .config import Scene
+from .result import plain
 
 #: Bumped when a change alters simulation results; part of every run id.
 MODEL_VERSION = 2  # 2: final held state (state, undecided, extension), drum angle windows, drum profiles
@@ -182,7 +183,7 @@ class ResolvedScene:
         }
         out: dict[str, Any] = {"model_version": MODEL_VERSION}
         for group, keys in groups.items():
-            out[group] = {key: _plain(flat[key]) for key in keys}
+            out[group] = {key: plain(flat[key]) for key in keys}
         out["limits"] = {key: float(value) for key, value in self.limits.items()}
         return out
 
@@ -198,14 +199,6 @@ class ResolvedScene:
         data["outcome"] = {k: v for k, v in data["outcome"].items() if k != "early_stop"}
         canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(canonical.encode()).hexdigest()[:16]
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, (np.floating, float)):
-        return float(value)
-    if isinstance(value, (np.integer,)):
-        return int(value)
-    return value
 
 
 # --------------------------------------------------------------------------- contact numbers

@@ -76,9 +76,12 @@ from .config import (
     HysteresisSweep,
     Scene,
     SeedPlan,
+    dotted_get,
+    linspace,
     scene_with,
     value_list,
 )
+from .result import MAIN_OUTCOMES, format_number
 from .scene import MODEL_VERSION, ResolvedScene, resolve
 from .stats import CONFIDENCE, Tally
 
@@ -86,12 +89,6 @@ from .stats import CONFIDENCE, Tally
 SWEEP_TRAJECTORY_INTERVAL = 0.05
 #: Simulated time after the ramp of a hysteresis run, at the final Omega [s].
 HYSTERESIS_TAIL_S = 0.5
-#: Outcome columns repeated in the summary of a grid (and of a single run).
-MAIN_OUTCOMES = (
-    "status", "centrifugal", "regime", "t_centrifugal_s", "revolutions_to_centrifugal",
-    "free_flight", "phi_max_deg", "mean_phi_deg", "amplitude_deg", "oscillation_omega_rad_s",
-    "orbit_rate", "spin_rate",
-)
 
 
 
@@ -111,15 +108,9 @@ def _centrifugal(outcome: dict[str, Any]) -> bool:
     return outcome.get("status") == "ok" and bool(outcome.get("centrifugal"))
 
 
-def _fmt(value: float) -> str:
-    return format(float(value), ".12g")
-
-
-def _dotted_get(scene: Scene, dotted: str) -> Any:
-    node: Any = scene
-    for part in dotted.split("."):
-        node = getattr(node, part)
-    return node
+def _text(value: float) -> str:
+    """A swept value as text in notes and sweep.yaml keys: 12 significant digits."""
+    return format_number(float(value), 12)
 
 
 def _changed(scene: Scene, changes: dict[str, Any], what: str) -> Scene:
@@ -206,7 +197,7 @@ class GridSearch(Search):
             where = ", ".join(f"{key} = {value}" for key, value in point.items())
             changed = _changed(scene, point, f"sweep point {where}")
             # the validated value (a range's 3.0 for an integer key like seed becomes 3)
-            params = {key: _dotted_get(changed, key) for key in point}
+            params = {key: dotted_get(changed, key) for key in point}
             self.runs.append(PlannedRun(params, resolve(changed)))
         self.outcomes: dict[int, dict[str, Any]] = {}
         self._index = {id(run): i for i, run in enumerate(self.runs)}
@@ -330,7 +321,7 @@ class OmegaCurve:
         if self.done and self.high is not None and self.low is None:
             notes.append("centrifugal already at omega.min")
         if failed:
-            notes.append("failed runs (counted as not centrifugal) at Omega " + ";".join(_fmt(om) for om in failed))
+            notes.append("failed runs (counted as not centrifugal) at Omega " + ";".join(_text(om) for om in failed))
         if not self.done:
             notes.append(f"incomplete ({self.stage})")
         return {
@@ -339,7 +330,7 @@ class OmegaCurve:
             "omega_low": self.low if self.low is not None and (self.done or self.stage == "bisect") else math.nan,
             "omega_high": self.high if self.high is not None else math.nan,
             "regime": self.regime(),
-            "non_monotone": ";".join(_fmt(om) for om in self.non_monotone()),
+            "non_monotone": ";".join(_text(om) for om in self.non_monotone()),
             "t_centrifugal_s": at_c["t_centrifugal_s"] if at_c else math.nan,
             "revolutions_to_centrifugal": at_c["revolutions_to_centrifugal"] if at_c else math.nan,
             "runs": len(self.outcomes),
@@ -365,7 +356,7 @@ class CriticalOmegaSearch(Search):
     def __init__(self, scene: Scene, sweep: CriticalOmegaSweep):
         self.base = _changed(scene, self.overrides, "sweep (critical_omega one-particle scene)")
         search = sweep.omega
-        self.coarse = [round(v, 12) for v in _linspace(search.min, search.max, search.coarse_points)]
+        self.coarse = linspace(search.min, search.max, search.coarse_points)
         self.wall_frictions = value_list(sweep.wall_friction)
         if not self.wall_frictions:
             raise ConfigError("sweep.wall_friction: give at least one value")
@@ -407,13 +398,6 @@ class CriticalOmegaSearch(Search):
             f"steps to {curve.tolerance:g} rad/s) = at most {self.runs_estimate()} runs",
             "one non-rotating particle per run (particles.count = 1, particles.rotating = false)",
         ]
-
-
-def _linspace(start: float, stop: float, num: int) -> list[float]:
-    if num == 1:
-        return [start]
-    step = (stop - start) / (num - 1)
-    return [start + i * step for i in range(num - 1)] + [stop]
 
 
 # --------------------------------------------------------------------------- critical N
@@ -737,9 +721,9 @@ class HysteresisSearch(Search):
         self.overrides = {
             "outcome.early_stop": False, "outcome.max_end_factor": 1.0,
             "drum.omega_start": start, "drum.omega": turn,
-            "drum.spin_up_time": {_fmt(r): t for r, t in ramp.items()},
-            "drum.spin_down_time": {_fmt(r): t for r, t in ramp.items()},
-            "time.end": {_fmt(r): t for r, t in self.end_times.items()},
+            "drum.spin_up_time": {_text(r): t for r, t in ramp.items()},
+            "drum.spin_down_time": {_text(r): t for r, t in ramp.items()},
+            "time.end": {_text(r): t for r, t in self.end_times.items()},
         }
         self.base = _changed(scene, {"outcome.early_stop": False, "outcome.max_end_factor": 1.0},
                              "sweep (hysteresis ramp)")

@@ -79,7 +79,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from drumsweep.result import OUTCOME_COLUMNS, RunResult, Trajectory
+from drumsweep.result import OUTCOME_COLUMNS, RunResult, Trajectory, plain
 
 #: Version of drumsweep's own conventions inside the H5MD run file (``/parameters``).
 FORMAT_VERSION = 1
@@ -112,6 +112,20 @@ class StoreError(Exception):
 
 class FolderLocked(StoreError):
     """Another drumsweep process holds the output folder's lock."""
+
+
+@lru_cache(maxsize=1)
+def git_commit() -> str:
+    """The short commit hash of the git checkout drumsweep is imported from; "" when it is
+    not in one (an installed copy) or git is missing."""
+    import subprocess
+
+    with contextlib.suppress(OSError, subprocess.SubprocessError):
+        done = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=10,
+                              cwd=Path(__file__).resolve().parent)
+        if done.returncode == 0:
+            return done.stdout.strip()
+    return ""
 
 
 @lru_cache(maxsize=1)
@@ -184,21 +198,6 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:
     """:func:`atomic_write_bytes` for UTF-8 text."""
     atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def plain(obj: Any) -> Any:
-    """``obj`` with numpy scalars/arrays, tuples and paths turned into plain YAML-safe values."""
-    if isinstance(obj, Mapping):
-        return {str(k): plain(v) for k, v in obj.items()}
-    if isinstance(obj, np.ndarray):
-        return plain(obj.tolist())
-    if isinstance(obj, (list, tuple)):
-        return [plain(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, os.PathLike):
-        return os.fspath(obj)
-    return obj
 
 
 def write_yaml(path: str | os.PathLike, data: Mapping[str, Any]) -> None:
@@ -658,21 +657,6 @@ def _open_run(path: str | os.PathLike) -> Iterator[h5py.File]:
         f.close()
 
 
-def _from_attr(value: Any) -> Any:
-    """An attribute value back as a plain Python value."""
-    if isinstance(value, bytes):
-        return value.decode("utf-8")
-    if isinstance(value, np.bool_):
-        return bool(value)
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.floating):
-        return float(value)
-    if isinstance(value, np.ndarray):
-        return [_from_attr(v) for v in value.tolist()] if value.dtype.kind in "OS" else value.tolist()
-    return value
-
-
 def read_outcome(path: str | os.PathLike) -> dict[str, Any]:
     """``{"run_id": ..., **outcome}`` of a run file, types restored (bool, int, float, str).
 
@@ -680,9 +664,9 @@ def read_outcome(path: str | os.PathLike) -> dict[str, Any]:
     """
     with _open_run(path) as f:
         try:
-            row = {"run_id": _from_attr(f["parameters"].attrs["run_id"])}
+            row = {"run_id": plain(f["parameters"].attrs["run_id"])}
             for key, value in f["parameters/outcome"].attrs.items():
-                row[key] = _from_attr(value)
+                row[key] = plain(value)
         except (KeyError, OSError) as exc:
             raise StoreError(f"{path}: cannot read the outcome ({exc})") from None
     return row
@@ -692,7 +676,7 @@ def read_scene(path: str | os.PathLike) -> dict[str, Any]:
     """The resolved scene a run file was written from (from ``/parameters/scene_yaml``)."""
     with _open_run(path) as f:
         try:
-            text = _from_attr(f["parameters"].attrs["scene_yaml"])
+            text = plain(f["parameters"].attrs["scene_yaml"])
             scene = yaml.safe_load(text)
         except (KeyError, OSError, yaml.YAMLError) as exc:
             raise StoreError(f"{path}: cannot read the scene ({exc})") from None
