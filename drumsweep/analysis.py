@@ -3,7 +3,7 @@
 Downstream of ``drumsweep.store`` (which owns the folder layout) and upstream of
 ``drumsweep.plot``.  Nothing here draws or writes files.
 
-What a sweep folder holds (SPEC section 6) and what this module makes of it:
+What a sweep folder holds (its layout: ``drumsweep.store``) and what this module makes of it:
 
 - :func:`load_sweep` -> :class:`SweepData`: the sweep record (``sweep.yaml``: the resolved
   config under ``config``, the ``kind`` -- ``critical_omega``, ``critical_n``, ``grid``, or

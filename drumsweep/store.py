@@ -1,6 +1,6 @@
 """The output folder of a sweep: its layout, its atomic writes and its run files.
 
-This is the one module that knows where things live on disk (SPEC section 6).  Only the
+This is the one module that knows where things live on disk.  Only the
 parent process calls it; workers hand their :class:`~drumsweep.result.RunResult` back and
 the parent writes it here, so one process owns each folder (see :meth:`OutputFolder.lock`).
 
@@ -37,7 +37,7 @@ Run file layout (H5MD 1.1, https://www.nongnu.org/h5md/h5md.html)::
         drum_angle            (S,) [rad]
     /parameters               run_id, scene_yaml, drumsweep_version, format_version, units_note
         scene/...             the scene as nested groups, one attribute per scalar key
-        outcome               one attribute per outcome column (SPEC section 3)
+        outcome               one attribute per outcome column (result.OUTCOME_COLUMNS)
 
 All time-dependent elements share one ``step`` (int64) and one ``time`` (float64, unit "s")
 dataset through HDF5 hard links, as H5MD allows.

@@ -1,7 +1,7 @@
 """omega_up and omega_down of one non-rotating particle as the ramp rate goes to 0.
 
 For mu_w = 0.9 and 1.0 and ramp rates 4, 2, 1, 0.5, 0.25 rad/s^2 this runs the ramps of a
-``hysteresis`` sweep (the runs ``sweep.plan`` makes, computed in this process with
+``hysteresis`` sweep (the runs ``search.plan`` makes, computed in this process with
 ``engine.run_scene``, nothing written) in both orders between 10 and 20 rad/s:
 
 * ``up_down``: impulsive start at 10 rad/s from rest, up to 20 and back: omega_up;

@@ -1,7 +1,8 @@
-"""Tests of drumsweep.sweep and drumsweep.executor.
+"""Tests of drumsweep.search, drumsweep.sweep and drumsweep.executor.
 
 Search bookkeeping on made-up outcomes first (no simulation), then the two adaptive searches
-on the real model (numbers from SPEC section 4 and the paper), then the machinery: identical
+on the real model (Omega_c between the contact-over-the-top speed and the paper's values,
+N_c against long runs), then the machinery: identical
 results from -j 1, -j 2 and a Dask cluster, resume after SIGKILL, clean stop on SIGTERM, and
 the folder lock.  The whole file takes about a minute on 2 cores.
 """
