@@ -181,17 +181,21 @@ def value_list(values: Values) -> list[float]:
     return list(values) if isinstance(values, list) else values.values()
 
 
-class OmegaSearch(_Model):
+class _OmegaInterval(_Model):
+    """An Omega interval of a sweep: its subclasses give ``min`` and ``max``, min below max."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "_OmegaInterval":
+        if self.min >= self.max:
+            raise ValueError(f"omega.min ({self.min}) must be below omega.max ({self.max})")
+        return self
+
+
+class OmegaSearch(_OmegaInterval):
     min: float = Field(5.0, ge=0, description="lowest Omega searched [rad/s]")
     max: float = Field(80.0, gt=0, description="highest Omega searched (Omega_max) [rad/s]")
     tolerance: float = Field(0.25, gt=0, description="bisection stops when the bracket is narrower [rad/s]")
     coarse_points: int = Field(16, ge=2, description="points of the coarse scan over [min, max]")
-
-    @model_validator(mode="after")
-    def _ordered(self) -> "OmegaSearch":
-        if self.min >= self.max:
-            raise ValueError(f"omega.min ({self.min}) must be below omega.max ({self.max})")
-        return self
 
 
 class CountSearch(_Model):
@@ -279,7 +283,7 @@ class CriticalNSweep(_Model):
         raise ValueError("give a list of seeds, e.g. [1, 2, 3], or {start, max}, e.g. {start: 5, max: 20}")
 
 
-class HysteresisOmega(_Model):
+class HysteresisOmega(_OmegaInterval):
     min: float = Field(5.0, ge=0, description="Omega at the low end of the ramp [rad/s]")
     max: float = Field(25.0, gt=0, description="Omega at the high end of the ramp [rad/s]")
     rate: list[float] = Field([1.0], description="ramp rates |dOmega/dt| [rad/s^2], a number or a list; one run "
@@ -301,12 +305,6 @@ class HysteresisOmega(_Model):
             if not rate > 0:
                 raise ValueError(f"every rate must be > 0 [rad/s^2], got {rate}")
         return [float(rate) for rate in values]
-
-    @model_validator(mode="after")
-    def _ordered(self) -> "HysteresisOmega":
-        if self.min >= self.max:
-            raise ValueError(f"omega.min ({self.min}) must be below omega.max ({self.max})")
-        return self
 
 
 class HysteresisSweep(_Model):
