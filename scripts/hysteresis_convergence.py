@@ -1,7 +1,7 @@
 """omega_up and omega_down of one non-rotating particle as the ramp rate goes to 0.
 
 For mu_w = 0.9 and 1.0 and ramp rates 4, 2, 1, 0.5, 0.25 rad/s^2 this runs the ramps of a
-``hysteresis`` sweep (the runs ``sweep.plan`` makes, computed in this process with
+``hysteresis`` sweep (the runs ``search.plan`` makes, computed in this process with
 ``engine.run_scene``, nothing written) in both orders between 10 and 20 rad/s:
 
 * ``up_down``: impulsive start at 10 rad/s from rest, up to 20 and back: omega_up;
@@ -30,7 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from drumsweep import analytic, engine  # noqa: E402
 from drumsweep.config import Scene, parse_config  # noqa: E402
 from drumsweep.scene import resolve  # noqa: E402
-from drumsweep.sweep import plan  # noqa: E402
+from drumsweep.search import plan  # noqa: E402
 
 FRICTIONS = (0.9, 1.0)
 RATES = (4.0, 2.0, 1.0, 0.5, 0.25, 0.125)

@@ -1,7 +1,8 @@
-"""Tests of drumsweep.sweep and drumsweep.executor.
+"""Tests of drumsweep.search, drumsweep.sweep and drumsweep.executor.
 
 Search bookkeeping on made-up outcomes first (no simulation), then the two adaptive searches
-on the real model (numbers from SPEC section 4 and the paper), then the machinery: identical
+on the real model (Omega_c between the contact-over-the-top speed and the paper's values,
+N_c against long runs), then the machinery: identical
 results from -j 1, -j 2 and a Dask cluster, resume after SIGKILL, clean stop on SIGTERM, and
 the folder lock.  The whole file takes about a minute on 2 cores.
 """
@@ -23,7 +24,8 @@ from drumsweep import store
 from drumsweep.config import ConfigError, parse_config
 from drumsweep.executor import make_tasks
 from drumsweep.scene import SceneError, resolve
-from drumsweep.sweep import CountCurve, OmegaCurve, _Interrupts, execute, plan, trajectory_stride
+from drumsweep.search import CountCurve, OmegaCurve, plan, trajectory_stride
+from drumsweep.sweep import _Interrupts, execute
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -44,8 +46,8 @@ def _write_config(path: Path, data: dict) -> Path:
 
 def _sweep_subprocess(config: Path, outdir: Path, jobs: int, pool: str = "auto") -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "drumsweep.sweep", str(config), str(outdir), "-j", str(jobs), "--no-progress",
-         "--pool", pool],
+        [sys.executable, "-m", "drumsweep.cli", "run", str(config), "-o", str(outdir), "-j", str(jobs),
+         "--no-progress", "--pool", pool],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO,
     )
 
