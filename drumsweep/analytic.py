@@ -3,7 +3,7 @@ Rotating Drums", sections 2, 4 and 5 of the paper, plus a few elementary thresho
 
 All functions are pure, take and return SI units (m, s, rad, rad/s); an angle is in radians
 unless the function's name ends in ``_deg``.  The paper writes angular velocities in "Hz" but
-means rad/s (SPEC section 1); drumsweep uses rad/s throughout.
+means rad/s; drumsweep uses rad/s throughout.
 
 φ is the angle of the particle centre from the *downward* vertical, positive in the drum's
 rotation direction.  ``radius`` (R) is always the distance drum centre -> particle centre,
@@ -32,7 +32,12 @@ Not in the paper but elementary: the centrifugal thresholds for a particle ridin
 wall (:func:`omega_centrifugal_threshold`, :func:`omega_contact_over_top`,
 :func:`omega_stick_all_round`) and the ring capacity of a drum (:func:`ring_capacity`).
 
-DEM versus the one-particle theory (SPEC section 5): in the DEM the wall *surface* moves at
+The rigid-contact reference: :func:`rigid_centrifugal` integrates the stick-slip motion of one
+non-rotating particle on a rigid wall with exact Coulomb friction (the limit k_n -> inf,
+γ_s -> inf, dt -> 0 of the DEM) and :func:`rigid_critical_omega` bisects the lowest Ω at which
+it rides over the top; the DEM's Ω_c converges to it.
+
+DEM versus the one-particle theory: in the DEM the wall *surface* moves at
 Ω·D/2, so a non-rotating particle stuck to the wall orbits with centre speed Ω·D/2, i.e. at the
 angular rate Ω·(D/2)/R (11 % faster than Ω for D/d = 10), whereas the paper writes the sliding
 condition as |φ̇| < Ω.  The functions here that involve the wall speed take ``wall_radius``
@@ -65,9 +70,11 @@ __all__ = [
     "ring_capacity",
     "full_sliding_trajectory",
     "first_turning_point",
+    "rigid_centrifugal",
+    "rigid_critical_omega",
 ]
 
-#: Gravitational acceleration [m/s²] (SPEC section 1).
+#: Gravitational acceleration [m/s²].
 GRAVITY: float = 9.81
 
 #: μ_w = 1/√2: above it eq. one_part3 has no turning point (the prefactor 1 - 2μ_w² changes sign).
@@ -390,3 +397,88 @@ def first_turning_point(
         if t_turn > 1e-9 * period:
             return float(t_turn), float(sol.y_events[0][k][0])
     raise RuntimeError("first_turning_point: no turning point within 20 oscillation periods")
+
+
+def rigid_centrifugal(
+    omega: float,
+    wall_friction: float,
+    radius: float = 0.045,
+    wall_radius: float = 0.05,
+    gravity: float = GRAVITY,
+    turns: float = 2.0,
+) -> bool:
+    """Does a rigid, non-rotating particle started at rest at φ = 0 ride over the top?
+
+    The rigid-contact limit of the DEM (k_n -> inf, γ_s -> inf, dt -> 0): the particle stays
+    on the circle of radius R while the normal force per mass n = R φ̇² + g cos φ is positive;
+    the wall surface moves at Ω·wall_radius, so a stuck particle orbits at w = Ω·wall_radius/R.
+    Phases: slipping behind the wall (friction +μ_w n, eq. one_part1), stuck (φ̇ = w while
+    g |sin φ| <= μ_w n), slipping ahead (friction -μ_w n).  Returns True if it completes
+    ``turns`` revolutions without n reaching 0 (detachment) and without turning back.
+    The defaults are R = 0.045 m, wall_radius = 0.05 m (D = 0.1 m, d = 0.01 m).
+    """
+    mu, g, R = float(wall_friction), gravity, radius
+    w = omega * wall_radius / R
+    phi, rate, mode = 0.0, 0.0, -1  # -1 slower than the wall, 0 stuck, +1 faster
+    goal = 2.0 * math.pi * turns
+    for _ in range(200):
+        if phi >= goal:
+            return True
+        if mode == 0:
+            def excess(p):
+                return g * abs(math.sin(p)) - mu * (R * w * w + g * math.cos(p))
+            grid = np.linspace(phi, phi + 2.0 * math.pi, 4001)
+            values = np.array([excess(p) for p in grid])
+            above = np.nonzero(values[1:] > 0.0)[0]
+            if above.size == 0:
+                return True  # sticks all the way round
+            j = int(above[0]) + 1
+            phi = brentq(excess, grid[j - 1], grid[j], xtol=1e-13) if values[j - 1] <= 0 else grid[j]
+            mode = -1 if math.sin(phi) > 0 else 1
+            rate = w * (1.0 - 1e-12 * mode)
+            continue
+        sign = 1.0 if mode == -1 else -1.0
+
+        def rhs(_t, y, sign=sign):
+            return [y[1], (-g * math.sin(y[0]) + sign * mu * (g * math.cos(y[0]) + R * y[1] ** 2)) / R]
+
+        def catch(_t, y):
+            return y[1] - w
+
+        def detach(_t, y):
+            return R * y[1] ** 2 + g * math.cos(y[0])
+
+        def turn(_t, y):
+            return y[1]
+
+        catch.terminal = detach.terminal = turn.terminal = True  # type: ignore[attr-defined]
+        catch.direction = 1.0 if mode == -1 else -1.0  # type: ignore[attr-defined]
+        detach.direction = turn.direction = -1.0  # type: ignore[attr-defined]
+        sol = solve_ivp(rhs, (0.0, 20.0), [phi, rate], events=[catch, detach, turn], rtol=1e-11, atol=1e-12,
+                        max_step=1e-3)
+        if sol.t_events[1].size or sol.t_events[2].size or not sol.t_events[0].size:
+            return False
+        phi, rate = float(sol.y_events[0][0][0]), w
+        n = R * w * w + g * math.cos(phi)
+        if g * abs(math.sin(phi)) <= mu * n:
+            mode = 0
+        else:
+            mode = 1 if -g * math.sin(phi) > mu * n else -1
+            rate = w * (1.0 + 1e-12 * mode)
+    return phi >= goal
+
+
+def rigid_critical_omega(
+    wall_friction: float = 0.9, tolerance: float = 1e-4, radius: float = 0.045, wall_radius: float = 0.05
+) -> float:
+    """Lowest Ω [rad/s] at which :func:`rigid_centrifugal` holds (bisection to ``tolerance``).
+
+    Bracketed by contact over the top (:func:`omega_contact_over_top`, 13.3 rad/s) and sticking
+    all the way round (:func:`omega_stick_all_round`, 16.2 rad/s at μ_w = 0.9).
+    """
+    low = omega_contact_over_top(radius, wall_radius)
+    high = omega_stick_all_round(wall_friction, radius, wall_radius) * 1.001
+    while high - low > tolerance:
+        mid = 0.5 * (low + high)
+        low, high = (low, mid) if rigid_centrifugal(mid, wall_friction, radius, wall_radius) else (mid, high)
+    return 0.5 * (low + high)

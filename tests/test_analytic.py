@@ -1,4 +1,5 @@
-"""Numbers of Ristow (1998) sections 2, 4, 5 reproduced by drumsweep.analytic (SPEC section 5)."""
+"""Numbers of Ristow (1998) sections 2, 4, 5 reproduced by drumsweep.analytic, and the rigid-contact
+stick-slip reference of the DEM's Omega_c."""
 from __future__ import annotations
 
 import math
@@ -156,3 +157,11 @@ def test_critical_count():
 
 def test_ring_capacity():
     assert an.ring_capacity(D, d) == 28
+
+
+def test_rigid_stick_slip_threshold_lies_between_the_analytic_bounds():
+    assert not an.rigid_centrifugal(14.0, 0.9, R, WALL_RADIUS)  # above contact over the top, below Omega_c
+    assert an.rigid_centrifugal(16.0, 0.9, R, WALL_RADIUS)  # below sticking all round, above Omega_c
+    omega_c = an.rigid_critical_omega(0.9, tolerance=0.02, radius=R, wall_radius=WALL_RADIUS)
+    assert omega_c == pytest.approx(15.585, abs=0.02)
+    assert an.omega_contact_over_top(R, WALL_RADIUS) < omega_c < an.omega_stick_all_round(0.9, R, WALL_RADIUS)
