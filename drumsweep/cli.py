@@ -159,22 +159,55 @@ def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, poo
     )
 
 
-@main.command(context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
-@click.argument("args", nargs=-1, type=click.UNPROCESSED)
-def bench(args: tuple[str, ...]) -> None:
-    """Measure run time against error, stability limits and ns per step; write docs/benchmarks.md.
+# bench.SECTIONS, spelled out so that `--help` does not import numba
+BENCH_SECTIONS = ("work-precision", "stability", "early-stop", "performance")
 
-    Options are passed to the benchmark (see `drumsweep bench --help-bench`), e.g. --quick.
+
+@main.command()
+@click.option("--quick", is_flag=True, help="Small grids and few repeats (about 3 minutes; a CI smoke test, "
+              "not the published numbers).")
+@click.option("--only", "sections", multiple=True, type=click.Choice(BENCH_SECTIONS), metavar="SECTION",
+              help=f"Run only this section; repeatable [default: all of {', '.join(BENCH_SECTIONS)}].")
+@click.option("--out", type=click.Path(dir_okay=False, allow_dash=True, path_type=Path),
+              default=Path("docs/benchmarks.md"), show_default=True,
+              help="Markdown report; a relative path is taken from the current directory (run it in the "
+                   "repository to update the published report); '-' prints it instead.")
+@click.option("--figures", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="Folder for bench_*.png [default: figures/ next to --out; none with --out -].")
+@click.option("--repeats", type=click.IntRange(min=1), default=3, show_default=True,
+              help="Timing repeats of the work-precision runs; the minimum is reported.")
+@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Also write the raw results as JSON.")
+@friendly_errors
+def bench(quick: bool, sections: tuple[str, ...], out: Path, figures: Path | None, repeats: int,
+          json_path: Path | None) -> None:
+    """Measure run time against error, stability limits, early stops and ns per step.
+
+    Writes a Markdown report (every finding computed from the measured numbers) and its
+    figures.  A full run takes several minutes on 2 cores; --quick is a smoke test.
 
     \b
     Examples:
-      drumsweep bench --quick
-      drumsweep bench --out docs/benchmarks.md
+      drumsweep bench                                  # docs/benchmarks.md, docs/figures/bench_*.png
+      drumsweep bench --quick --out /tmp/bench.md      # /tmp/figures/bench_*.png
+      drumsweep bench --only stability --out -         # one section to the terminal
     """
-    from .bench import main as bench_main
+    import json
 
-    arguments = ["--help" if a == "--help-bench" else a for a in args]
-    sys.exit(bench_main(arguments))
+    from . import bench as benchmarks
+    from .bench.report import jsonable
+
+    to_stdout = str(out) == "-"
+    if figures is None and not to_stdout:
+        figures = out.parent / "figures"
+    chosen = [s for s in BENCH_SECTIONS if s in sections] if sections else list(BENCH_SECTIONS)
+    command = "drumsweep bench" + (" --quick" if quick else "") + "".join(f" --only {s}" for s in sections)
+    results = benchmarks.run(chosen, quick=quick, repeats=repeats)
+    text = benchmarks.write(results, None if to_stdout else out, figures, command)
+    if json_path is not None:
+        json_path.write_text(json.dumps(jsonable(results), indent=1))
+    if to_stdout:
+        click.echo(text, nl=False)
 
 
 class Failed(click.ClickException):

@@ -1,12 +1,12 @@
 #!/usr/bin/env python
-"""Issue 2's kernel benchmark: ns per step, numba compile time cold and cached, the first CLI run.
+"""Kernel benchmark: ns per step, numba compile time cold and cached, the first CLI run.
 
     python scripts/bench_kernels.py            # everything (cold compile ~10 s)
     python scripts/bench_kernels.py --no-cold  # skip the cold compile
 
 Targets: <= 40 ns/step for one non-rotating particle, <= 0.6 us/step for 20 rotating particles
 (both at the default dt, full run), first CLI run < 3 s with a warm cache.  Prints a table;
-exit code 1 if a target is missed.  The numbers come from ``drumsweep.bench`` (min of repeats).
+exit code 1 if a target is missed.  The numbers come from ``drumsweep.bench.performance`` (min of repeats).
 """
 from __future__ import annotations
 
@@ -14,7 +14,10 @@ import argparse
 import json
 import sys
 
-from drumsweep import bench
+from drumsweep import engine
+from drumsweep.bench import performance as bench
+from drumsweep.bench.common import load_average
+from drumsweep.bench.report import jsonable
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -24,8 +27,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", action="store_true", help="print the raw numbers as JSON instead")
     args = parser.parse_args(argv)
 
-    bench.engine.warm_up()
-    load = bench.load_average()
+    engine.warm_up()
+    load = load_average()
     paths = {row["path"]: row for row in bench.paths_table(quick=False, repeats=args.repeats)}
     compiled = bench.compile_times(cold=not args.no_cold, repeats=2)
     cli = bench.cli_first_run(repeats=3)
@@ -33,9 +36,9 @@ def main(argv: list[str] | None = None) -> int:
     twenty = paths["20 rotating, full run (integrate, default dt)"]["ns_per_step"]
     first_cli = max(cli.get("check_s", float("inf")), cli.get("run_one_scene_s", float("inf")))
     if args.json:
-        print(json.dumps(bench._jsonable({"paths": paths, "compile": compiled, "cli": cli, "load": load}), indent=1))
+        print(json.dumps(jsonable({"paths": paths, "compile": compiled, "cli": cli, "load": load}), indent=1))
     else:
-        print(f"load average before: {load}, after: {bench.load_average()}")
+        print(f"load average before: {load}, after: {load_average()}")
         for name, row in paths.items():
             print(f"  {name:<58} {row['ns_per_step']:8.1f} ns/step")
         for kind in ("cold", "cached"):

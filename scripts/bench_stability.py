@@ -1,13 +1,13 @@
 #!/usr/bin/env python
-"""Stability stress test (issue 5, part 2): ``python -m drumsweep.bench --only stability``.
+"""Stability stress test: ``drumsweep bench --only stability --out -``.
 
     python scripts/bench_stability.py [--quick] [--out FILE.md] [--figures DIR]
 
-Without --out the markdown goes to stdout.  See ``drumsweep/bench.py`` for the grid.
+Without --out the markdown goes to stdout.  See ``drumsweep/bench/stability.py`` for the grid.
 """
 import sys
 
-from drumsweep.bench import main
+from drumsweep.cli import main
 
 if __name__ == "__main__":
-    sys.exit(main(["--only", "stability", *sys.argv[1:]]))
+    main(["bench", "--only", "stability", "--out", "-", *sys.argv[1:]], prog_name="drumsweep")

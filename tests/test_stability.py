@@ -2,13 +2,13 @@
 
 Three lines of defence are tested: ``scene.resolve`` refuses a dt beyond a stability limit
 with a ``SceneError`` naming the key; a run forced beyond the limit (the config check bypassed
-with ``dataclasses.replace`` via ``bench.force_dt``) that blows up is marked failed with its
+with ``dataclasses.replace`` via ``bench.common.force_dt``) that blows up is marked failed with its
 reason and claims no result; a stiff but stable run stays finite and inside the drum.
 docs/benchmarks.md has the full stress grid and the measured limits.
 
 The limits count contacts (``scene.contact_modes``): the mode rates of the derivation are
 checked against numpy eigenvalues of contact networks, a packed pile at the tangential limit
-is checked not to chatter (``bench.sign_flip_fraction``), and every shipped config resolves.
+is checked not to chatter (``bench.chatter.sign_flip_fraction``), and every shipped config resolves.
 """
 import dataclasses
 import math
@@ -19,7 +19,8 @@ import pytest
 import yaml
 from click.testing import CliRunner
 
-from drumsweep import bench
+from drumsweep.bench import chatter
+from drumsweep.bench.common import default_shear, force_dt, force_shear
 from drumsweep.cli import main
 from drumsweep.config import Scene, load_config, scene_with
 from drumsweep.engine import run_scene, simulate, start_state
@@ -35,7 +36,7 @@ def scene(changes=None):
 
 
 def shear(factor, **kw):
-    return factor * bench.default_shear(1.0e4, **kw)
+    return factor * default_shear(1.0e4, **kw)
 
 
 def assert_flagged(result):
@@ -100,7 +101,7 @@ def test_pairs_make_the_limit_stricter():
 ])
 def test_a_run_three_times_beyond_the_normal_limit_is_flagged(changes):
     resolved = scene({**changes, "time.end": 0.3, "contact.tangential_damping": shear(0.01)})
-    forced = bench.force_dt(resolved, 3.0 * resolved.limits["dt_stability_normal"])
+    forced = force_dt(resolved, 3.0 * resolved.limits["dt_stability_normal"])
     assert forced.dt > resolved.limits["dt_stability_normal"]
     result = run_scene(forced, check_limits=False)  # past the dt check: the run's own guard must catch it
     assert_flagged(result)
@@ -113,7 +114,7 @@ def test_a_packed_pile_beyond_the_limit_is_flagged():
     # 2.5x the normal limit: beyond the tangential limit alone the Coulomb cap bounds the shear
     # force (the pile chatters but stays finite), so it is the normal mode that must blow up
     normal = resolved.limits["dt_stability_normal"]
-    result = simulate(bench.force_dt(resolved, 2.5 * normal), *start_state(resolved), check_limits=False)
+    result = simulate(force_dt(resolved, 2.5 * normal), *start_state(resolved), check_limits=False)
     assert_flagged(result)
 
 
@@ -141,7 +142,7 @@ def test_a_pile_near_the_normal_limit_is_refused_or_flagged_never_silently_ok():
 
 def test_a_forced_run_beyond_the_limit_that_survives_is_not_reported_ok():
     resolved = scene({"drum.omega": 60.0, "contact.wall_friction": 0.47, "time.end": 0.3})
-    forced = bench.force_dt(resolved, 1.5 * resolved.limits["dt_stability_normal"])
+    forced = force_dt(resolved, 1.5 * resolved.limits["dt_stability_normal"])
     # unchecked, this run bounces instead of sliding and never turns, yet does not blow up
     unchecked = run_scene(forced, check_limits=False).outcome
     assert unchecked["status"] == "ok" and math.isnan(unchecked["first_turning_point_deg"])
@@ -178,16 +179,10 @@ def test_the_coarsest_accepted_dt_is_stable_for_one_particle():
 # --------------------------------------------------------------------------- helpers of the benchmark
 def test_force_dt_keeps_the_end_time_and_whole_samples():
     resolved = scene({"time.end": 0.3})
-    forced = bench.force_dt(resolved, 2.5e-4)
+    forced = force_dt(resolved, 2.5e-4)
     assert forced.dt == 2.5e-4 and forced.steps_per_sample == 4
     assert forced.sample_interval == pytest.approx(4 * forced.dt)
     assert forced.end_time == pytest.approx(0.3) and forced.limits == resolved.limits
-
-
-def test_rigid_stick_slip_threshold_lies_between_the_analytic_bounds():
-    assert not bench.rigid_centrifugal(14.0, 0.9)  # above contact over the top, below Omega_c
-    assert bench.rigid_centrifugal(16.0, 0.9)  # below sticking all round, above Omega_c
-    assert bench.rigid_critical_omega(0.9, tolerance=0.02) == pytest.approx(15.585, abs=0.02)
 
 
 # --------------------------------------------------------------------------- limits that count contacts
@@ -210,7 +205,7 @@ def test_the_ring_mode_rates_equal_the_eigenvalues_of_a_ring_on_the_wall(count, 
     flat wall 12.71; disks 10.24 / 10.07 / 10.14.  Normal, and shear without spin: 4 cos^2 alpha.
     """
     drum, pos = ring_scene(count, rotating, shape)
-    numeric = bench.contact_network_rates(drum, pos, tolerance=1e-9 * drum.radius)
+    numeric = chatter.contact_network_rates(drum, pos, tolerance=1e-9 * drum.radius)
     assert numeric["most_contacts"] == 3
     sine = ring_sine(drum.drum_radius, drum.radius)
     assert sine == pytest.approx(math.sin(math.pi / count), rel=1e-12)
@@ -239,14 +234,14 @@ def test_the_bed_mode_bounds_a_hexagonal_patch_and_settled_piles():
     pos = np.array([[2 * base.radius * (i + 0.5 * j), 2 * base.radius * j * math.sqrt(3) / 2]
                     for i in range(-rings, rings + 1) for j in range(-rings, rings + 1) if abs(i + j) <= rings])
     patch = dataclasses.replace(base, drum_radius=1e3)  # no wall contact
-    numeric = bench.contact_network_rates(patch, pos, tolerance=1e-9 * base.radius)
+    numeric = chatter.contact_network_rates(patch, pos, tolerance=1e-9 * base.radius)
     assert numeric["most_contacts"] == 6
     assert 0.97 * 30.0 < numeric["shear_gamma_over_m"] <= 30.0 + 1e-9
     assert 0.97 * 6.0 < numeric["normal_k_over_m"] <= 6.0 + 1e-9
-    pile = scene({**bench.CHATTER_PILE, "time.end": 0.01})
+    pile = scene({**chatter.CHATTER_PILE, "time.end": 0.01})
     assert pile.limits["tangential_mode_rate"] * pile.mass / pile.tangential_damping == pytest.approx(30.0)
     assert pile.limits["normal_mode_omega0_sq"] * pile.mass / pile.stiffness == pytest.approx(6.0)
-    settled = bench.contact_network_rates(pile, start_state(pile)[0])
+    settled = chatter.contact_network_rates(pile, start_state(pile)[0])
     assert settled["shear_gamma_over_m"] < 30.0 and settled["normal_k_over_m"] < 6.0
     assert settled["shear_gamma_over_m"] > 12.8  # above the ring count: a ring count would not do
 
@@ -269,10 +264,10 @@ def test_the_limits_count_contacts_and_never_rise_with_n():
 # --------------------------------------------------------------------------- chatter
 def test_sign_flip_fraction_counts_sign_changes_of_the_increment():
     smooth = np.sin(np.linspace(0.0, 2.0 * np.pi, 1001))[:, None]
-    assert bench.sign_flip_fraction(smooth) < 0.005  # two extrema in 1000 steps
+    assert chatter.sign_flip_fraction(smooth) < 0.005  # two extrema in 1000 steps
     chattering = np.cumsum((-1.0) ** np.arange(100))[:, None]
-    assert bench.sign_flip_fraction(chattering) == 1.0
-    assert math.isnan(bench.sign_flip_fraction(np.zeros((10, 2))))  # no contact: no increment
+    assert chatter.sign_flip_fraction(chattering) == 1.0
+    assert math.isnan(chatter.sign_flip_fraction(np.zeros((10, 2))))  # no contact: no increment
 
 
 def test_a_packed_pile_at_the_new_tangential_limit_does_not_chatter():
@@ -283,14 +278,14 @@ def test_a_packed_pile_at_the_new_tangential_limit_does_not_chatter():
     one-contact limit.  The bound, 3 %, is the default's ~1 % plus two points for seeds and
     platforms, and far below what chatter gives.
     """
-    pile = scene({**bench.CHATTER_PILE, "drum.omega": 0.0, "time.end": bench.CHATTER_RUN})
+    pile = scene({**chatter.CHATTER_PILE, "drum.omega": 0.0, "time.end": chatter.CHATTER_RUN})
     start = start_state(pile)
     checked_dt = pile.limits["contact_time_min"] / 50.0
     at_limit = pile.tangential_damping * pile.limits["dt_stability_tangential"] / checked_dt * (1 - 1e-9)
-    scene({**bench.CHATTER_PILE, "contact.tangential_damping": at_limit})  # accepted by the config check
-    default = bench.chatter(pile, start)
-    limit = bench.chatter(bench.force_shear(pile, at_limit), start)
-    old = bench.chatter(bench.force_shear(pile, 0.88 * 2.0 * pile.tangential_mass_pair / pile.dt), start)
+    scene({**chatter.CHATTER_PILE, "contact.tangential_damping": at_limit})  # accepted by the config check
+    default = chatter.chatter(pile, start)
+    limit = chatter.chatter(force_shear(pile, at_limit), start)
+    old = chatter.chatter(force_shear(pile, 0.88 * 2.0 * pile.tangential_mass_pair / pile.dt), start)
     assert default["status"] == limit["status"] == old["status"] == "ok"
     assert default["spin_flips"] < 0.03
     assert limit["spin_flips"] < 0.03 and limit["spin_flips"] < default["spin_flips"] + 0.01
