@@ -203,9 +203,9 @@ def bench(quick: bool, sections: tuple[str, ...], out: Path, figures: Path | Non
     chosen = [s for s in BENCH_SECTIONS if s in sections] if sections else list(BENCH_SECTIONS)
     command = "drumsweep bench" + (" --quick" if quick else "") + "".join(f" --only {s}" for s in sections)
     results = benchmarks.run(chosen, quick=quick, repeats=repeats)
-    text = benchmarks.write(results, None if to_stdout else out, figures, command)
-    if json_path is not None:
+    if json_path is not None:  # before the report, so that the measurements survive a failing report
         json_path.write_text(json.dumps(jsonable(results), indent=1))
+    text = benchmarks.write(results, None if to_stdout else out, figures, command)
     if to_stdout:
         click.echo(text, nl=False)
 

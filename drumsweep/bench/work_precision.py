@@ -150,11 +150,25 @@ def _many_mean_angle(setting: Setting, omega: float, seed: int, end: float) -> t
     return mean, out["wall_time_s"] / out["simulated_time_s"], out
 
 
+def _refusal(setting: Setting, changes: dict[str, Any]) -> str:
+    """Why the config check refuses ``setting`` for the 20 rotating particles ('' if it accepts it)."""
+    try:
+        build({**MANY_CHANGES, **changes, **setting.changes(rotating=True)})
+    except SceneError as err:
+        return str(err).split(";")[0]
+    return ""
+
+
 def measure_many(settings: Sequence[Setting], reference: Setting, seeds: Sequence[int], end: float,
                  omega: float = 5.0) -> dict[str, Any]:
     """(d) time-averaged <phi> (t >= 1 s) of 20 rotating particles, averaged over seeds."""
     rows = []
     for setting in [reference, *settings]:
+        refusal = _refusal(setting, {"drum.omega": omega, "time.end": end})
+        if refusal:
+            rows.append({**setting.as_dict(), "refused": refusal, "mean_phi_deg": math.nan, "per_seed": [],
+                         "scatter_deg": math.nan, "cost": math.nan, "reference": setting == reference})
+            continue
         means, costs = [], []
         for seed in seeds:
             mean, cost, _ = _many_mean_angle(setting, omega, seed, end)
@@ -178,6 +192,11 @@ def measure_many_outcome(settings: Sequence[Setting], reference: Setting, seeds:
     """(d') the suggested Omega = 30 rad/s case: outcome and <phi> per seed and setting."""
     rows = []
     for setting in [reference, *settings]:
+        refusal = _refusal(setting, {"drum.omega": omega, "time.end": end})
+        if refusal:
+            rows.append({**setting.as_dict(), "refused": refusal, "reference": setting == reference, "per_seed": [],
+                         "cost": math.nan})
+            continue
         per_seed = []
         for seed in seeds:
             scene = build({**MANY_CHANGES, "drum.omega": omega, "time.end": end, "seed": seed,
@@ -494,8 +513,8 @@ def report(wp: dict[str, Any], figures: str | None) -> tuple[list[str], list[lis
               f"~{fmt(many['floor_deg'], '.2f')} deg is noise, not discretisation error.", ""]
     lines += table(["setting", "<phi> [deg]", "per seed [deg]", "abs. error [deg]", "cost [s/s]"],
                    [[setting_of(r).label + (" (reference)" if r["reference"] else ""), fmt(r["mean_phi_deg"], ".3f"),
-                     ", ".join(fmt(v, ".2f") for v in r["per_seed"]), fmt(r["error"], ".3f"), fmt(r["cost"])]
-                    for r in rows])
+                     ", ".join(fmt(v, ".2f") for v in r["per_seed"]) or "refused by the config check",
+                     fmt(r["error"], ".3f"), fmt(r["cost"])] for r in rows])
     s = summarize([r for r in rows if not r["reference"]])
     summary_rows.append(_summary_row("(d) 20 particles <phi> [deg]", many["floor_deg"], s, ".3f",
                                      note="target: below the seed floor"))
@@ -514,7 +533,8 @@ def report(wp: dict[str, Any], figures: str | None) -> tuple[list[str], list[lis
                      " ".join("C" if x["centrifugal"] else "-" for x in r["per_seed"]),
                      ", ".join(fmt(x["orbit_rate"], ".2f") for x in r["per_seed"]),
                      ", ".join(fmt(x["mean_phi_deg"], ".0f") for x in r["per_seed"]),
-                     f"{r['agree']}/{len(r['per_seed'])}", fmt(r["cost"])] for r in ring["rows"]])
+                     f"{r['agree']}/{len(r['per_seed'])}" if r["per_seed"] else "refused by the config check",
+                     fmt(r["cost"])] for r in ring["rows"]])
 
     # (e)
     rest = wp["restitution"]
@@ -798,7 +818,7 @@ def guidance(wp: dict[str, Any]) -> list[str]:
     many = wp["many"]
     by_stiffness: dict[float, list[float]] = {}
     for r in many["rows"]:
-        if not r["reference"] and r["shear_factor"] == 1.0:
+        if not r["reference"] and r["shear_factor"] == 1.0 and math.isfinite(r["mean_phi_deg"]):
             by_stiffness.setdefault(r["stiffness"], []).append(r["mean_phi_deg"])
     ref = many["rows"][0]
     stiff_text = ", ".join(f"k_n {kn:.0e}: {np.mean(v):.2f} deg" for kn, v in sorted(by_stiffness.items()))
