@@ -212,7 +212,8 @@ def report(chatter_rows: list[dict[str, Any]]) -> list[str]:
         chattering = [r for r in probes.values() if r["spin_flips"] > CHATTERING]
         if chattering:
             passed = [r["probe"] for r in chattering if not r["refused_by"]]
-            text += (f" Chattering (more than {percent(CHATTERING)} flips): {', '.join(r['probe'] for r in chattering)}; "
+            names = ", ".join(r["probe"] for r in chattering)
+            text += (f" Chattering (more than {percent(CHATTERING)} flips): {names}; "
                      + (f"accepted by the config check: {', '.join(passed)}." if passed else
                         "every one of them is refused by the config check."))
         else:

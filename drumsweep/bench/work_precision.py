@@ -565,7 +565,8 @@ def _frequency_sentence(wp) -> str:
     if len(by_kn) >= 2 and all(v > 0 for v in by_kn.values()):
         x = np.log(list(by_kn)), np.log(list(by_kn.values()))
         slope = float(np.polyfit(*x, 1)[0])
-        text += f" The numerical part (median over dt) scales as k_n^{slope:.2f} over k_n {min(by_kn):.0e} - {max(by_kn):.0e}."
+        text += (f" The numerical part (median over dt) scales as k_n^{slope:.2f} over k_n {min(by_kn):.0e} - "
+                 f"{max(by_kn):.0e}.")
     return text + " " + _dt_sentence(freq, "the numerical part", "numerical_error")
 
 
@@ -683,7 +684,8 @@ def _cheapest_sentence(wp) -> str:
     if not parts:
         return ""
     return (f"The cheapest setting with the defaults' error is at {', '.join(parts)}: {coarser} of {len(parts)} "
-            f"one-particle measures reach it at a coarser dt than the default t_c/{DEFAULT_SETTING.steps_per_contact:g}.")
+            "one-particle measures reach it at a coarser dt than the default "
+            f"t_c/{DEFAULT_SETTING.steps_per_contact:g}.")
 
 
 def joint_settings(wp: dict[str, Any]) -> dict[str, Any]:
