@@ -26,8 +26,11 @@ import time
 
 import numpy as np
 
-from drumsweep import bench, engine
+from drumsweep import engine
 from drumsweep import kernels as k
+from drumsweep.bench import performance
+from drumsweep.bench.common import MANY_CHANGES, build, load_average
+from drumsweep.bench.report import jsonable
 
 
 def _step_paths():
@@ -35,13 +38,13 @@ def _step_paths():
     one = {"drum.omega": 20.0, "contact.wall_friction": 0.47, "time.end": 2.0}
     paths = []
     for label, changes in (("1 non-rotating", one), ("1 rotating", {**one, "particles.rotating": True})):
-        scene = bench.build(changes)
-        paths.append((label, scene, bench._kernel_state(scene), scene.rotating))
-    for label, changes in (("20 rotating, settled pile, Omega 5", {**bench.MANY_CHANGES, "drum.omega": 5.0}),
-                           ("20 rotating, settled pile, Omega 50", {**bench.MANY_CHANGES, "drum.omega": 50.0}),
+        scene = build(changes)
+        paths.append((label, scene, performance._kernel_state(scene), scene.rotating))
+    for label, changes in (("20 rotating, settled pile, Omega 5", {**MANY_CHANGES, "drum.omega": 5.0}),
+                           ("20 rotating, settled pile, Omega 50", {**MANY_CHANGES, "drum.omega": 50.0}),
                            ("20 non-rotating, settled pile, Omega 20",
-                            {**bench.MANY_CHANGES, "particles.rotating": False, "drum.omega": 20.0})):
-        scene = bench.build({**changes, "time.end": 1.0})
+                            {**MANY_CHANGES, "particles.rotating": False, "drum.omega": 20.0})):
+        scene = build({**changes, "time.end": 1.0})
         paths.append((label, scene, engine.start_state(scene), scene.rotating))
     return paths
 
@@ -97,28 +100,28 @@ def main(argv: list[str] | None = None) -> int:
     if args.steps:
         began = time.perf_counter()
         engine.ensure_compiled()
-        print(f"load average: {bench.load_average()}; ensure_compiled {time.perf_counter() - began:.2f} s")
+        print(f"load average: {load_average()}; ensure_compiled {time.perf_counter() - began:.2f} s")
         rows = step_table(args.repeats, args.quick)
         if args.json:
             print(json.dumps(rows, indent=1))
         for row in rows:
             print(f"  {row['path']:<40} {row['kind']:<12} first call {row['first_call_s']:7.3f} s, "
                   f"{row['ns_per_step_median']:8.1f} ns/step median, {row['ns_per_step_min']:8.1f} min")
-        print(f"load average after: {bench.load_average()}")
+        print(f"load average after: {load_average()}")
         return 0
 
-    bench.engine.warm_up()
-    load = bench.load_average()
-    paths = {row["path"]: row for row in bench.paths_table(quick=False, repeats=args.repeats)}
-    compiled = bench.compile_times(cold=not args.no_cold, repeats=2)
-    cli = bench.cli_first_run(repeats=3)
+    engine.warm_up()
+    load = load_average()
+    paths = {row["path"]: row for row in performance.paths_table(quick=False, repeats=args.repeats)}
+    compiled = performance.compile_times(cold=not args.no_cold, repeats=2)
+    cli = performance.cli_first_run(repeats=3)
     one = paths["1 non-rotating, full run (integrate, default dt)"]["ns_per_step"]
     twenty = paths["20 rotating, full run (integrate, default dt)"]["ns_per_step"]
     first_cli = max(cli.get("check_s", float("inf")), cli.get("run_one_scene_s", float("inf")))
     if args.json:
-        print(json.dumps(bench._jsonable({"paths": paths, "compile": compiled, "cli": cli, "load": load}), indent=1))
+        print(json.dumps(jsonable({"paths": paths, "compile": compiled, "cli": cli, "load": load}), indent=1))
     else:
-        print(f"load average before: {load}, after: {bench.load_average()}")
+        print(f"load average before: {load}, after: {load_average()}")
         for name, row in paths.items():
             print(f"  {name:<58} {row['ns_per_step']:8.1f} ns/step")
         for kind in ("cold", "cached"):
@@ -128,9 +131,9 @@ def main(argv: list[str] | None = None) -> int:
                       f"{c.get('warm_up_first_s', float('nan')):.2f} s, whole process {c.get('process_s', float('nan')):.2f} s")
         print(f"  first CLI run ({cli['command']}): check {cli.get('check_s', float('nan')):.2f} s, "
               f"one-scene run {cli.get('run_one_scene_s', float('nan')):.2f} s")
-    checks = [("N = 1 non-rotating", one, bench.TARGET_NS_ONE, "ns/step"),
-              ("N = 20 rotating", twenty, bench.TARGET_NS_TWENTY, "ns/step"),
-              ("first CLI run", first_cli, bench.TARGET_FIRST_CLI_S, "s")]
+    checks = [("N = 1 non-rotating", one, performance.TARGET_NS_ONE, "ns/step"),
+              ("N = 20 rotating", twenty, performance.TARGET_NS_TWENTY, "ns/step"),
+              ("first CLI run", first_cli, performance.TARGET_FIRST_CLI_S, "s")]
     missed = 0
     for name, value, target, unit in checks:
         ok = value <= target
