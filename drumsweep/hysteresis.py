@@ -35,6 +35,8 @@ import math
 
 import numpy as np
 
+from . import kernels
+
 #: A particle whose last pass on the falling branch is followed by at least this many drum
 #: revolutions of that branch has been lost; otherwise it still rides at the branch's end.
 LOSS_REVOLUTIONS = 1.0
@@ -42,17 +44,15 @@ LOSS_REVOLUTIONS = 1.0
 
 def ramp_omega(time: np.ndarray, omega_start: float, omega: float, spin_up_time: float,
                spin_down_time: float) -> np.ndarray:
-    """Omega(t) [rad/s] of the drum profile (the numpy twin of ``kernels.drum_omega``).
+    """Omega(t) [rad/s] of the drum profile at every entry of ``time`` (``kernels.drum_omega``).
 
     From ``omega_start`` at t = 0 linearly to ``omega`` at ``spin_up_time``, then, if
     ``spin_down_time`` > 0, linearly back to ``omega_start`` over ``spin_down_time``;
     constant after.  A spin_up_time of 0 is an impulsive start at ``omega``.
     """
-    time = np.asarray(time, dtype=float)
     end = omega_start if spin_down_time > 0 else omega
-    knots_t = [0.0, spin_up_time, spin_up_time + spin_down_time]
-    knots_w = [omega_start if spin_up_time > 0 else omega, omega, end]
-    return np.interp(time, knots_t, knots_w)
+    return kernels.drum_omegas(np.ascontiguousarray(time, dtype=np.float64), float(omega_start), float(omega),
+                               float(end), float(spin_up_time), float(spin_up_time + spin_down_time))
 
 
 def top_passes(time: np.ndarray, phi: np.ndarray, on_wall: np.ndarray, direction: float = 1.0) -> np.ndarray:

@@ -213,6 +213,15 @@ def drum_angle(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
 
 
 @njit(cache=True)
+def drum_omegas(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
+    """``drum_omega`` at every entry of ``time`` [rad/s]."""
+    out = np.empty(time.size)
+    for i in range(time.size):
+        out[i] = drum_omega(time[i], omega_start, omega, omega_end, spin_up_time, ramp_end)
+    return out
+
+
+@njit(cache=True)
 def drum_angles(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     """``drum_angle`` at every entry of ``time`` [rad]."""
     out = np.empty(time.size)

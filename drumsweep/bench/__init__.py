@@ -16,11 +16,9 @@ states.
 """
 from __future__ import annotations
 
-import contextlib
 import datetime as _dt
 import os
 import platform
-import subprocess
 import time
 from pathlib import Path
 from typing import Any, Sequence
@@ -28,6 +26,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .. import engine
+from ..store import git_commit
 from . import early_stop, performance, stability, work_precision
 from .common import load_average, log
 from .report import write_atomically
@@ -48,7 +47,7 @@ def run(sections: Sequence[str] = SECTIONS, quick: bool = False, repeats: int = 
     if unknown:
         raise ValueError(f"unknown section {unknown[0]!r} (use {', '.join(SECTIONS)})")
     began = time.perf_counter()
-    results: dict[str, Any] = {"load_start": load_average(), "commit": _commit(), "quick": quick,
+    results: dict[str, Any] = {"load_start": load_average(), "commit": git_commit(), "quick": quick,
                                "sections": [s for s in SECTIONS if s in sections]}
     engine.warm_up()
     timing_repeats = max(repeats, 7) if not quick else 2
@@ -129,12 +128,3 @@ def _numba_version() -> str:
     import numba
 
     return numba.__version__
-
-
-def _commit() -> str:
-    with contextlib.suppress(Exception):
-        done = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=10,
-                              cwd=Path(__file__).resolve().parent)
-        if done.returncode == 0:
-            return done.stdout.strip()
-    return ""
