@@ -18,6 +18,13 @@ Definitions (documented in the README too):
   parabola through the three samples around each extreme.
 * **after the transient**: the second half of the simulated time, or, for a run stopped as
   periodic, its last ``periodic_cycles`` cycles; cut to whole cycles.
+* **oscillation** of <phi> after the transient (``mean_phi_deg``, ``amplitude_deg``,
+  ``oscillation_omega_rad_s``; :func:`oscillation`, the one definition that figures and
+  comparisons use too, there with other windows): whole cycles run from the first to the
+  last extreme of the kind that occurs more often; the mean is the time average over them,
+  the amplitude half the difference of the mean maximum and the mean minimum, the angular
+  frequency 2 pi / period of successive extremes of that kind.  Empty (NaN) for a
+  centrifugal run; amplitude and frequency NaN without a whole cycle.
 * **ramp thresholds** of a run whose drum ramps up and back down (spin_up_time and
   spin_down_time > 0): ``omega_up_rad_s`` and ``omega_down_rad_s`` of
   ``hysteresis.ramp_thresholds`` (passes over the top on the wall, on the rising and the
@@ -26,6 +33,7 @@ Definitions (documented in the README too):
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -49,28 +57,75 @@ def turning_points(time: np.ndarray, angle: np.ndarray, hysteresis: float = TURN
     return times, values, kinds.astype(int)
 
 
-def oscillation(time: np.ndarray, mean_angle: np.ndarray, since: float | None = None) -> tuple[float, float, float]:
-    """(mean angle, amplitude, angular frequency) of <phi> from ``since`` on; nan if it does not oscillate.
+class Oscillation(NamedTuple):
+    """The oscillation of a sampled angle in a window (see :func:`oscillation`); angles in rad."""
 
-    ``since`` defaults to half the simulated time.  The mean is taken over whole cycles
-    (between the first and last extreme of the kind that occurs more often), the period
-    from successive extremes of the same kind.
+    mean: float  #: time average over whole cycles [rad]
+    amplitude: float  #: half the mean peak-to-peak: (mean of the maxima - mean of the minima) / 2 [rad]
+    omega: float  #: angular frequency 2 pi / period [rad/s], from successive extremes of one kind
+    maximum: float  #: mean of the maxima [rad]
+    minimum: float  #: mean of the minima [rad]
+
+    def degrees(self) -> dict[str, float]:
+        """The same in degrees: ``mean_deg``, ``amplitude_deg``, ``max_deg``, ``min_deg`` and ``omega_rad_s``."""
+        return {"mean_deg": math.degrees(self.mean), "amplitude_deg": math.degrees(self.amplitude),
+                "max_deg": math.degrees(self.maximum), "min_deg": math.degrees(self.minimum),
+                "omega_rad_s": self.omega}
+
+
+def oscillation(time: np.ndarray, angle: np.ndarray, since: float | None = None, until: float | None = None,
+                last_cycles: int | None = None, hysteresis: float = TURNING_HYSTERESIS) -> Oscillation:
+    """Mean, amplitude, angular frequency and mean extremes of ``angle``(``time``) in a window.
+
+    The one definition behind the outcome columns ``mean_phi_deg``, ``amplitude_deg`` and
+    ``oscillation_omega_rad_s`` (``time`` the samples, ``angle`` <phi>, defaults for the
+    rest) and behind every figure or comparison that quotes the oscillation of an angle.
+
+    Window: the samples with ``since`` <= t <= ``until``.  ``until`` defaults to the last
+    sample; ``since`` to half of ``until`` (the second half of a run that starts at t = 0).
+    With ``last_cycles`` = c, the window starts instead at the (c+1)-th last maximum of the
+    samples up to ``until`` -- the last c cycles -- if there are more than c maxima.
+
+    In the window the turning points (:func:`turning_points`, with ``hysteresis``) are
+    found; the kind of extreme that occurs more often (maxima on a tie) delimits whole
+    cycles.  ``mean`` is the time average (trapezoidal) from the first to the last extreme
+    of that kind, ``omega`` is 2 pi (number of such extremes - 1) / the time between the
+    first and last of them, ``amplitude`` half the difference of the mean maximum and the
+    mean minimum.  With fewer than two extremes of that kind or no extreme of the other
+    kind there are no whole cycles: ``mean`` is the plain average of the window's samples,
+    ``amplitude`` and ``omega`` are nan; ``maximum`` and ``minimum`` are nan only when there
+    is no maximum or minimum at all.  All nan with fewer than three samples in the window.
     """
-    since = time[-1] / 2.0 if since is None else since
-    keep = time >= since - 1e-12
-    t, a = time[keep], mean_angle[keep]
+    time = np.asarray(time, dtype=np.float64)
+    angle = np.asarray(angle, dtype=np.float64)
+    nan = float("nan")
+    if time.size == 0:
+        return Oscillation(nan, nan, nan, nan, nan)
+    until = float(time[-1]) if until is None else until
+    if last_cycles is not None:
+        upto = time <= until + 1e-12
+        times, _, kinds = turning_points(time[upto], angle[upto], hysteresis)
+        maxima = times[kinds == 1]
+        if maxima.size > last_cycles:
+            since = float(maxima[-(last_cycles + 1)])
+    since = min(until, float(time[-1])) / 2.0 if since is None else since
+    keep = (time >= since - 1e-12) & (time <= until + 1e-12)
+    t, a = time[keep], angle[keep]
     if t.size < 3:
-        return float("nan"), float("nan"), float("nan")
-    times, values, kinds = turning_points(t, a)
+        return Oscillation(nan, nan, nan, nan, nan)
+    times, values, kinds = turning_points(t, a, hysteresis)
     max_times, min_times = times[kinds == 1], times[kinds == -1]
+    max_values, min_values = values[kinds == 1], values[kinds == -1]
+    maximum = float(max_values.mean()) if max_values.size else nan
+    minimum = float(min_values.mean()) if min_values.size else nan
     if max(max_times.size, min_times.size) < 2 or min(max_times.size, min_times.size) < 1:
-        return float(a.mean()), float("nan"), float("nan")
+        return Oscillation(float(a.mean()), nan, nan, maximum, minimum)
     cycle_times = max_times if max_times.size >= min_times.size else min_times
     whole = (t >= cycle_times[0]) & (t <= cycle_times[-1])
     mean = float(np.trapezoid(a[whole], t[whole]) / (t[whole][-1] - t[whole][0]))
-    amplitude = 0.5 * (float(values[kinds == 1].mean()) - float(values[kinds == -1].mean()))
-    omega = 2.0 * math.pi * (cycle_times.size - 1) / (cycle_times[-1] - cycle_times[0])
-    return mean, amplitude, omega
+    amplitude = 0.5 * (maximum - minimum)
+    omega = 2.0 * math.pi * (cycle_times.size - 1) / float(cycle_times[-1] - cycle_times[0])
+    return Oscillation(mean, amplitude, omega, maximum, minimum)
 
 
 def first_turning_point(time: np.ndarray, mean_angle: np.ndarray) -> float:
@@ -109,13 +164,8 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
     mean_angle = phi.mean(axis=1)
     mean_deg = amplitude_deg = omega_osc = float("nan")
     if not centrifugal and time.size >= 3:
-        since = None
-        if stop_code == k.STOPPED_PERIODIC:  # the last cycles are periodic: analyse exactly those
-            times, _, kinds = turning_points(time, mean_angle)
-            maxima = times[kinds == 1]
-            if maxima.size > scene.periodic_cycles:
-                since = float(maxima[-(scene.periodic_cycles + 1)])
-        mean, amplitude, omega_osc = oscillation(time, mean_angle, since)
+        periodic = scene.periodic_cycles if stop_code == k.STOPPED_PERIODIC else None
+        mean, amplitude, omega_osc, _, _ = oscillation(time, mean_angle, last_cycles=periodic)
         mean_deg, amplitude_deg = math.degrees(mean), math.degrees(amplitude)
 
     # rates over the last window of the run: the final state

@@ -18,6 +18,7 @@ from click.testing import CliRunner
 from drumsweep import analysis
 from drumsweep.cli import main
 from drumsweep.config import parse_config
+from drumsweep.outcome import oscillation, turning_points
 from drumsweep.result import Trajectory
 from drumsweep.store import OutputFolder, StoreError
 
@@ -300,6 +301,54 @@ def test_orbital_rate_and_oscillation_of_a_known_motion():
     assert analysis.rate_on_first_rise(run, 0.2) == pytest.approx(
         0.4 * 3.0 * math.cos(math.asin(0.5)), rel=1e-2)
     assert math.isnan(analysis.rate_on_first_rise(run, 1.0))
+
+
+def test_oscillation_of_a_sinusoid():
+    """<phi> = 0.3 + 0.05 sin(2 pi 1.7 t), 1 ms samples over 10 s: the known mean, amplitude,
+    extremes and angular frequency, over the second half by default."""
+    t = np.arange(0.0, 10.0005, 1e-3)
+    omega = 2 * math.pi * 1.7
+    osc = oscillation(t, 0.3 + 0.05 * np.sin(omega * t))
+    assert osc.mean == pytest.approx(0.3, abs=5e-5)  # whole cycles, cut at sampled maxima
+    assert osc.amplitude == pytest.approx(0.05, rel=1e-8)
+    assert osc.maximum == pytest.approx(0.35, rel=1e-8)
+    assert osc.minimum == pytest.approx(0.25, rel=1e-8)
+    assert osc.omega == pytest.approx(omega, rel=1e-8)
+    degrees = osc.degrees()
+    assert degrees["mean_deg"] == pytest.approx(math.degrees(0.3), abs=3e-3)
+    assert degrees["amplitude_deg"] == pytest.approx(math.degrees(0.05), rel=1e-8)
+    assert degrees["omega_rad_s"] == osc.omega
+    # a window that starts and ends at a minimum: cycles from minimum to minimum, same numbers
+    since, until = 5.0, 7.0  # 8.5 to 11.9 cycles: minima at 8.75 ... 11.75 cycles
+    window = (t >= since) & (t <= until)
+    _, _, kinds = turning_points(t[window], 0.3 + 0.05 * np.sin(omega * t[window]))
+    assert list(kinds) == [-1, 1, -1, 1, -1, 1, -1]
+    late = oscillation(t, 0.3 + 0.05 * np.sin(omega * t), since=since, until=until)
+    assert late.mean == pytest.approx(0.3, abs=5e-5)
+    assert late.amplitude == pytest.approx(0.05, rel=1e-8)
+    assert late.omega == pytest.approx(omega, rel=1e-8)
+
+
+def test_oscillation_windows():
+    """Amplitude 0.1 up to t = 8 s, then 0.05 (about 0.2, 2 Hz): since/until and the last
+    cycles select either part; without whole cycles only the plain mean is left."""
+    t = np.arange(0.0, 10.0005, 1e-3)
+    omega = 2 * math.pi * 2.0
+    angle = 0.2 + np.where(t < 8.0, 0.1, 0.05) * np.sin(omega * t)
+    early = oscillation(t, angle, since=1.0, until=7.0)
+    assert early.amplitude == pytest.approx(0.1, rel=1e-8)
+    assert early.mean == pytest.approx(0.2, abs=5e-5)
+    assert early.omega == pytest.approx(omega, rel=1e-8)
+    last = oscillation(t, angle, last_cycles=3)  # maxima at 8.125 ... 9.625 s: the last 3 cycles
+    assert last.amplitude == pytest.approx(0.05, rel=1e-8)
+    assert last.mean == pytest.approx(0.2, abs=1e-12)
+    assert last.omega == pytest.approx(omega, rel=1e-8)
+    mixed = oscillation(t, angle)  # 5..10 s: three cycles of each amplitude
+    assert mixed.amplitude == pytest.approx(0.08, rel=1e-8)
+    ramp = oscillation(t, 0.1 * t)
+    assert ramp.mean == pytest.approx(0.75)
+    assert math.isnan(ramp.amplitude) and math.isnan(ramp.omega) and math.isnan(ramp.maximum)
+    assert all(math.isnan(x) for x in oscillation(t[:2], angle[:2]))
 
 
 def test_one_particle_run_follows_the_fixpoint(sweeps):

@@ -81,7 +81,7 @@ def oscillation_ode_bias() -> float:
     start = analytic.fixpoint_angle(mu) + math.radians(OSCILLATION_OFFSET_DEG)
     t, phi, _ = analytic.full_sliding_trajectory(mu, CENTRE_RADIUS, 5.0, phi0=start, max_step=2e-4)
     grid = np.arange(0.0, 5.0, 1e-3)
-    _, _, omega = oscillation(grid, np.interp(grid, t, phi))
+    omega = oscillation(grid, np.interp(grid, t, phi)).omega
     return omega / analytic.small_oscillation_omega(mu, CENTRE_RADIUS) - 1.0
 
 
