@@ -16,7 +16,8 @@ What a sweep folder holds (its layout: ``drumsweep.store``) and what this module
   float), unless a number of significant digits is asked for.
 - :func:`load_run` -> :class:`RunData`: one ``runs/<id>.h5`` file with its scene, outcome and
   trajectory, and the derived series the figures need: orbital rate dphi/dt
-  (:func:`orbital_rate`), the steady oscillation of <phi> (:func:`steady_oscillation`).
+  (:func:`orbital_rate`), the steady oscillation of <phi> (:func:`steady_oscillation`, the
+  rule of the outcome columns: ``outcome.oscillation``).
 
 Units: SI; angles in radians in arrays, degrees in columns ending in ``_deg``; Omega in rad/s.
 """
@@ -32,7 +33,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from .outcome import turning_points
+from .outcome import oscillation
 from .result import MAIN_OUTCOMES, OUTCOME_COLUMNS, Trajectory, format_number
 from .store import OutputFolder, StoreError, load_results, load_summary, read_outcome, read_scene, read_trajectory
 
@@ -468,31 +469,18 @@ def revolution_rate(traj: Trajectory, revolutions: float = 1.0) -> np.ndarray:
     return out
 
 
-def steady_oscillation(run: RunData, since: float | None = None) -> dict[str, float]:
-    """Extremes of <phi>(t) after the transient: mean of the maxima and minima, mean angle
-    and angular frequency, all from the stored trajectory.
+def steady_oscillation(run: RunData, since: float | None = None, until: float | None = None) -> dict[str, float]:
+    """The oscillation of <phi>(t) of the stored trajectory in [``since``, ``until``] [s]:
+    ``outcome.oscillation`` (the rule of the outcome columns) in degrees.
 
-    ``since`` [s] defaults to half the stored time.  Keys: ``max_deg``, ``min_deg``,
-    ``mean_deg`` (time average over whole cycles), ``omega_rad_s`` (2 pi / period of
-    successive maxima); nan where <phi> does not oscillate.
+    Defaults: after the transient, the second half of the stored time (the outcome columns
+    of a run stopped as periodic use its last cycles instead).  Keys: ``mean_deg`` (time
+    average over whole cycles), ``amplitude_deg``, ``max_deg`` and ``min_deg`` (means of
+    the maxima and of the minima), ``omega_rad_s`` (2 pi / period); nan where <phi> does not
+    oscillate (see ``outcome.oscillation``).
     """
     traj = run.require_trajectory()
-    t, a = traj.time, traj.mean_phi
-    since = t[-1] / 2.0 if since is None else since
-    keep = t >= since
-    times, values, kinds = turning_points(t[keep], a[keep])
-    out = dict.fromkeys(("max_deg", "min_deg", "mean_deg", "omega_rad_s"), math.nan)
-    maxima, minima = values[kinds == 1], values[kinds == -1]
-    if maxima.size:
-        out["max_deg"] = math.degrees(float(maxima.mean()))
-    if minima.size:
-        out["min_deg"] = math.degrees(float(minima.mean()))
-    max_times = times[kinds == 1]
-    if max_times.size >= 2:
-        out["omega_rad_s"] = 2.0 * math.pi * (max_times.size - 1) / (max_times[-1] - max_times[0])
-        whole = keep & (t >= max_times[0]) & (t <= max_times[-1])
-        out["mean_deg"] = math.degrees(float(np.trapezoid(a[whole], t[whole]) / (t[whole][-1] - t[whole][0])))
-    return out
+    return oscillation(traj.time, traj.mean_phi, since=since, until=until).degrees()
 
 
 def rate_on_first_rise(run: RunData, angle: float, particle: int = 0) -> float:

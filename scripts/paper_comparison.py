@@ -34,6 +34,7 @@ from drumsweep.analysis import (
     regime_boundaries,
     steady_oscillation,
 )
+from drumsweep.outcome import oscillation
 from drumsweep.plot import (
     COLUMN_WIDTH_IN,
     LINE_COLOURS,
@@ -253,21 +254,16 @@ def table(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def curve_oscillation(t: np.ndarray, phi_deg: np.ndarray, since: float, until: float = math.inf) -> dict[str, float]:
-    """max/min/mean [deg] and angular frequency [rad/s] of a digitised angle curve in [since, until]."""
-    from drumsweep.outcome import turning_points
+#: Smallest swing [rad] between a maximum and a minimum of a digitised curve that counts as a
+#: turn: the curves are read to about 0.1-0.3 deg, so the kernel's 0.05 deg would count noise.
+CURVE_HYSTERESIS = math.radians(0.5)
 
-    keep = (t >= since) & (t <= until)
-    times, values, kinds = turning_points(t[keep], np.radians(phi_deg[keep]), hysteresis=math.radians(0.5))
-    maxima, minima, max_t = values[kinds == 1], values[kinds == -1], times[kinds == 1]
-    out = {"max_deg": math.degrees(maxima.mean()) if maxima.size else math.nan,
-           "min_deg": math.degrees(minima.mean()) if minima.size else math.nan,
-           "mean_deg": math.nan, "omega_rad_s": math.nan}
-    if max_t.size >= 2:
-        out["omega_rad_s"] = 2 * math.pi * (max_t.size - 1) / (max_t[-1] - max_t[0])
-        whole = keep & (t >= max_t[0]) & (t <= max_t[-1])
-        out["mean_deg"] = float(np.trapezoid(phi_deg[whole], t[whole]) / (t[whole][-1] - t[whole][0]))
-    return out
+
+def curve_oscillation(t: np.ndarray, phi_deg: np.ndarray, since: float, until: float | None = None) -> dict[str, float]:
+    """The oscillation of a digitised angle curve [deg] in [since, until] [s], by the rule of the
+    outcome columns (``outcome.oscillation``, with ``CURVE_HYSTERESIS``); keys as
+    ``analysis.steady_oscillation``."""
+    return oscillation(t, np.radians(phi_deg), since=since, until=until, hysteresis=CURVE_HYSTERESIS).degrees()
 
 
 def the_run(data):
@@ -697,7 +693,7 @@ def fig6a(out: Path, figdir: Path, notes: dict) -> Section:
     off_wall = np.nonzero(~run.trajectory.wall_contact.all(axis=1))[0]
     one_layer = float(run.trajectory.time[off_wall[-1] + 1]) if off_wall.size and off_wall[-1] + 1 < len(
         run.trajectory.time) else math.nan
-    early_p_amp = 0.5 * (curve_oscillation(t_p, phi_p, 0.0, 1.2)["max_deg"] - curve_oscillation(t_p, phi_p, 0.0, 1.2)["min_deg"])
+    early_p_amp = curve_oscillation(t_p, phi_p, 0.0, 1.2)["amplitude_deg"]
     first_p = float(phi_p[t_p < 0.35].max())
     rows = [["first maximum of ⟨φ⟩ (deg)", fmt(first_p), fmt(first), fmt_diff(first, first_p)],
             ["after t = 1.5 s: maximum of ⟨φ⟩ (deg)", fmt(late_p["max_deg"]), fmt(late["max_deg"]),
@@ -714,9 +710,9 @@ def fig6a(out: Path, figdir: Path, notes: dict) -> Section:
     s = Section("Fig. 6a — ⟨φ⟩(t) of N = 5 rotating particles, Ω = 50 rad/s, μ = 0.75, μ_w = 0.35")
     s.add("Config `configs/paper/fig6a.yaml` (seed 1).\n\n![Fig. 6a](figures/fig6a.png)")
     s.add(table(["quantity", "paper", "drumsweep", "difference"], rows))
-    amp = 0.5 * (late["max_deg"] - late["min_deg"])
+    amp = late["amplitude_deg"]
     start_on_wall = int(run.trajectory.wall_contact[0].sum())
-    amp_p = 0.5 * (late_p["max_deg"] - late_p["min_deg"])
+    amp_p = late_p["amplitude_deg"]
     s.add("After the transient both oscillate about arctan μ_w = 19.3 deg like one non-rotating particle (the "
           "frustrated rotations the paper describes), with the same frequency.  Both piles start in two layers "
           f"(drumsweep: {start_on_wall} of the five on the wall at t = 0) and spread into one; drumsweep's does so by "

@@ -351,6 +351,13 @@ def test_oscillation_windows():
     assert all(math.isnan(x) for x in oscillation(t[:2], angle[:2]))
 
 
+def test_steady_oscillation_is_the_outcome_rule():
+    traj = _circle_trajectory()
+    run = analysis.RunData(path=Path("x.h5"), run_id="x", scene={}, outcome={}, trajectory=traj)
+    assert analysis.steady_oscillation(run, since=1.0, until=6.0) == oscillation(
+        traj.time, traj.mean_phi, since=1.0, until=6.0).degrees()
+
+
 def test_one_particle_run_follows_the_fixpoint(sweeps):
     data = analysis.load_sweep(sweeps["scene"])
     run = analysis.load_run(data.run_path(data.results["run_id"].iloc[0]))
