@@ -232,7 +232,8 @@ def drum_angles(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
 
 # --------------------------------------------------------------------------- contacts
 @njit(cache=True, inline="always")
-def wall_contact(x, y, vx, vy, spin, radius, drum_radius, stiffness, damping, shear, friction, clamp, wall_speed):
+def wall_contact(x, y, vx, vy, spin, radius, drum_radius, stiffness, damping, tangential_damping, friction, clamp,
+                 wall_speed):
     """Force of the wall on one particle: (f_x, f_y, torque, f_n, overlap); zeros without contact."""
     dist = math.sqrt(x * x + y * y)
     overlap = dist + radius - drum_radius
@@ -242,12 +243,13 @@ def wall_contact(x, y, vx, vy, spin, radius, drum_radius, stiffness, damping, sh
     ny = y / dist
     f_n = normal_force(overlap, vx * nx + vy * ny, stiffness, damping, clamp)
     v_rel = -vx * ny + vy * nx + spin * radius - wall_speed  # t = (-n_y, n_x)
-    f_s = tangential_force(v_rel, f_n, shear, friction)
+    f_s = tangential_force(v_rel, f_n, tangential_damping, friction)
     return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, radius * f_s, f_n, overlap
 
 
 @njit(cache=True, inline="always")
-def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_sum, radius, stiffness, damping, shear, friction, clamp):
+def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_sum, radius, stiffness, damping, tangential_damping, friction,
+                 clamp):
     """Force of particle j on i for centres dx, dy apart: (f_x, f_y, torque on each, overlap)."""
     dist = math.sqrt(dist_sq)
     overlap = 2.0 * radius - dist
@@ -255,7 +257,7 @@ def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_sum, radius, stiffness, damping
     ny = dy / dist
     f_n = normal_force(overlap, dvx * nx + dvy * ny, stiffness, damping, clamp)
     v_rel = -dvx * ny + dvy * nx + spin_sum * radius
-    f_s = tangential_force(v_rel, f_n, shear, friction)
+    f_s = tangential_force(v_rel, f_n, tangential_damping, friction)
     return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, radius * f_s, overlap
 
 
@@ -286,12 +288,13 @@ def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, cl
     drum_radius = params[P_DRUM_RADIUS]
     stiffness = params[P_STIFFNESS]
     damping = params[P_DAMPING_WALL]
-    shear = params[P_TANGENTIAL_DAMPING]
+    tangential_damping = params[P_TANGENTIAL_DAMPING]
     friction = params[P_WALL_FRICTION]
     largest = 0.0
     for i in range(pos.shape[0]):
         fx, fy, tq, f_n, overlap = wall_contact(pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin[i], radius,
-                                                drum_radius, stiffness, damping, shear, friction, clamp, wall_speed)
+                                                drum_radius, stiffness, damping, tangential_damping, friction, clamp,
+                                                wall_speed)
         force[i, 0] = fx
         force[i, 1] = fy - gravity_force
         torque[i] = tq
@@ -310,7 +313,7 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
     radius = params[P_RADIUS]
     stiffness = params[P_STIFFNESS]
     damping = params[P_DAMPING_PAIR]
-    shear = params[P_TANGENTIAL_DAMPING]
+    tangential_damping = params[P_TANGENTIAL_DAMPING]
     friction = params[P_FRICTION]
     reach_sq = 4.0 * radius * radius
     largest = 0.0
@@ -323,7 +326,8 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
         if dist_sq >= reach_sq:
             continue
         fx, fy, tq, overlap = pair_contact(dx, dy, dist_sq, vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1],
-                                           spin[i] + spin[j], radius, stiffness, damping, shear, friction, clamp)
+                                           spin[i] + spin[j], radius, stiffness, damping, tangential_damping, friction,
+                                           clamp)
         force[i, 0] += fx
         force[i, 1] += fy
         force[j, 0] -= fx
@@ -423,7 +427,7 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
     c = step_constants(params)
     stiffness = params[P_STIFFNESS]
     damping = params[P_DAMPING_WALL]
-    shear = params[P_TANGENTIAL_DAMPING]
+    tangential_damping = params[P_TANGENTIAL_DAMPING]
     friction = params[P_WALL_FRICTION]
     x, y, vx, vy, w = pos[0, 0], pos[0, 1], vel[0, 0], vel[0, 1], spin[0]
     fx, fy, tq = force[0, 0], force[0, 1], torque[0]
@@ -433,8 +437,8 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
     for s in range(step + 1, step + n_steps + 1):
         vx, vy, w = kick(vx, vy, w, fx, fy, tq, c, rotating)
         x, y = drift(x, y, vx, vy, c)
-        fx, fy, tq, f_n, overlap = wall_contact(x, y, vx, vy, w, c.radius, c.drum_radius, stiffness, damping, shear,
-                                                friction, clamp, wall_speed_at(s, c))
+        fx, fy, tq, f_n, overlap = wall_contact(x, y, vx, vy, w, c.radius, c.drum_radius, stiffness, damping,
+                                                tangential_damping, friction, clamp, wall_speed_at(s, c))
         fy -= c.gravity_force
         if overlap > largest:
             largest = overlap

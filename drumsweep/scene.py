@@ -360,10 +360,10 @@ def resolve(scene: Scene) -> ResolvedScene:
     drum_radius = 0.5 * scene.drum.diameter
     mass, inertia = particle_mass_inertia(p.shape, radius, p.density)
 
-    if p.count > 1 and p.count > ring_capacity_hard(drum_radius, radius):
+    if p.count > 1 and p.count > placement_capacity(drum_radius, radius):
         raise SceneError(
             f"scene.particles.count: {p.count} particles of d = {p.diameter} m do not fit in a drum of "
-            f"D = {scene.drum.diameter} m (at most {ring_capacity_hard(drum_radius, radius)})"
+            f"D = {scene.drum.diameter} m (at most {placement_capacity(drum_radius, radius)})"
         )
 
     m_wall, m_pair = mass, 0.5 * mass
@@ -454,7 +454,7 @@ def resolve(scene: Scene) -> ResolvedScene:
     )
 
 
-def ring_capacity_hard(drum_radius: float, radius: float) -> int:
+def placement_capacity(drum_radius: float, radius: float) -> int:
     """The most particles ``engine.place_particles`` can place without overlap.
 
     Random sequential placement jams near an area fraction of 0.55 of the disk the centres

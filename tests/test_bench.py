@@ -19,7 +19,7 @@ def test_the_command_knows_the_sections_and_refuses_others():
 
 
 def _row(steps, stiffness, error):
-    return {"steps_per_contact": steps, "stiffness": stiffness, "shear_factor": 1.0, "error": error}
+    return {"steps_per_contact": steps, "stiffness": stiffness, "tangential_damping_factor": 1.0, "error": error}
 
 
 def test_dt_does_not_matter_only_if_the_spread_over_dt_says_so():

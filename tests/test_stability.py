@@ -24,7 +24,7 @@ from drumsweep.bench.common import default_shear, force_dt, force_shear
 from drumsweep.cli import main
 from drumsweep.config import Scene, load_config, scene_with
 from drumsweep.engine import run_scene, simulate, start_state
-from drumsweep.scene import SceneError, contact_modes, resolve, ring_capacity_hard, ring_sine, ring_spin_rate
+from drumsweep.scene import SceneError, contact_modes, resolve, placement_capacity, ring_sine, ring_spin_rate
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 
@@ -342,7 +342,7 @@ def test_every_shipped_config_resolves_with_its_extreme_sweep_points(path):
     assert resolved.dt <= min(resolved.limits["dt_stability_normal"], resolved.limits["dt_stability_tangential"])
     # the sweeps vary count, friction and wall friction at the default gamma_s and dt: the most
     # contacted particle (N = ring capacity, mu = 0.5) must be accepted as well
-    capacity = ring_capacity_hard(resolved.drum_radius, resolved.radius)
+    capacity = placement_capacity(resolved.drum_radius, resolved.radius)
     for count in (2, 3, 4, capacity):
         resolve(scene_with(config.scene, {"particles.count": count, "contact.friction": 0.5,
                                           "initial.angle": 0.0, "initial.angular_velocity": 0.0}))

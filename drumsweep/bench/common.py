@@ -34,30 +34,30 @@ class Setting:
 
     steps_per_contact: float = DEFAULT_STEPS_PER_CONTACT
     stiffness: float = DEFAULT_STIFFNESS  # k_n [N/m]
-    shear_factor: float = 1.0  # gamma_s / (5 m_t / t_c)
+    tangential_damping_factor: float = 1.0  # gamma_s / (5 m_t / t_c)
 
     @property
     def is_default(self) -> bool:
         return (self.steps_per_contact == DEFAULT_STEPS_PER_CONTACT and self.stiffness == DEFAULT_STIFFNESS
-                and self.shear_factor == 1.0)
+                and self.tangential_damping_factor == 1.0)
 
     @property
     def label(self) -> str:
         text = f"t_c/{self.steps_per_contact:g}, k_n {self.stiffness:.0e}"
-        if self.shear_factor != 1.0:
-            text += f", gamma_s x{self.shear_factor:g}"
+        if self.tangential_damping_factor != 1.0:
+            text += f", gamma_s x{self.tangential_damping_factor:g}"
         return text
 
     def changes(self, rotating: bool = False) -> dict[str, Any]:
         shear = None
-        if self.shear_factor != 1.0:
-            shear = self.shear_factor * default_shear(self.stiffness, rotating)
+        if self.tangential_damping_factor != 1.0:
+            shear = self.tangential_damping_factor * default_shear(self.stiffness, rotating)
         return {"time.steps_per_contact": self.steps_per_contact, "contact.stiffness": self.stiffness,
                 "contact.tangential_damping": shear}
 
     def as_dict(self) -> dict[str, float]:
         return {"steps_per_contact": self.steps_per_contact, "stiffness": self.stiffness,
-                "shear_factor": self.shear_factor}
+                "tangential_damping_factor": self.tangential_damping_factor}
 
 
 DEFAULT_SETTING = Setting()
@@ -65,7 +65,7 @@ DEFAULT_SETTING = Setting()
 
 def setting_of(row: dict[str, Any]) -> Setting:
     """The setting a result row was measured at."""
-    return Setting(row["steps_per_contact"], row["stiffness"], row.get("shear_factor", 1.0))
+    return Setting(row["steps_per_contact"], row["stiffness"], row.get("tangential_damping_factor", 1.0))
 
 
 def default_shear(stiffness: float, rotating: bool = False, restitution: float = 0.9) -> float:

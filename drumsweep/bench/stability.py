@@ -114,10 +114,10 @@ def _dt_variants(quick: bool) -> list[tuple[str, Any]]:
     steps, beyond = _dt_steps(quick)
     return [(f"t_c/{s}", ("steps", s)) for s in steps] + [(f"{f:g}x limit", ("beyond", f)) for f in beyond]
 
-def _stress_scene(changes: dict[str, Any], variant, stiffness: float, restitution: float, shear_factor: float,
+def _stress_scene(changes: dict[str, Any], variant, stiffness: float, restitution: float, tangential_damping_factor: float,
                   rotating: bool) -> tuple[ResolvedScene | None, str, ResolvedScene | None]:
     """(scene as the config check resolves it or None, refusal text, forced scene beyond the limit)."""
-    shear = None if shear_factor == 1.0 else shear_factor * default_shear(stiffness, rotating, restitution)
+    shear = None if tangential_damping_factor == 1.0 else tangential_damping_factor * default_shear(stiffness, rotating, restitution)
     base = {**changes, "contact.stiffness": stiffness, "contact.restitution": restitution,
             "contact.tangential_damping": shear, "particles.rotating": rotating}
     kind, value = variant
@@ -155,7 +155,7 @@ def stress_one_particle(quick: bool) -> list[dict[str, Any]]:
 def _stress_run(changes, variant, label, stiffness, restitution, shear, rotating, omega, count, error_name,
                 start=None) -> list[dict[str, Any]]:
     common = {"count": count, "rotating": rotating, "omega": omega, "stiffness": stiffness,
-              "restitution": restitution, "shear_factor": shear, "dt_label": label, "error_name": error_name}
+              "restitution": restitution, "tangential_damping_factor": shear, "dt_label": label, "error_name": error_name}
     try:
         scene, refusal, forced = _stress_scene(changes, variant, stiffness, restitution, shear, rotating)
     except (SceneError, ValueError) as err:  # the base scene itself is refused
@@ -229,7 +229,7 @@ def stress_pile(quick: bool, count: int = PILE_COUNT) -> list[dict[str, Any]]:
 class LimitCase:
     name: str
     changes: dict[str, Any]
-    shear_factor: float = 1.0
+    tangential_damping_factor: float = 1.0
     end: float = 0.5
     known: tuple[bool, float] | None = None  # (rotating, Omega) of a ONE_PARTICLE_CASES known answer
 
@@ -270,7 +270,7 @@ def measured_limit(case: LimitCase, quick: bool) -> dict[str, Any]:
     rotating = bool(case.changes.get("particles.rotating", False))
     stiffness = case.changes.get("contact.stiffness", DEFAULT_STIFFNESS)
     restitution = case.changes.get("contact.restitution", 0.9)
-    shear = None if case.shear_factor == 1.0 else case.shear_factor * default_shear(stiffness, rotating, restitution)
+    shear = None if case.tangential_damping_factor == 1.0 else case.tangential_damping_factor * default_shear(stiffness, rotating, restitution)
     scene = build({**case.changes, "contact.tangential_damping": shear, "time.end": case.end,
                    "time.steps_per_contact": 50.0})
     start = engine.start_state(scene)
@@ -332,7 +332,7 @@ def measure(quick: bool) -> dict[str, Any]:
 
 # =========================================================================== report
 def _setting_stress(r: dict[str, Any]) -> str:
-    return f"k_n {r['stiffness']:.0e}, e_n {r['restitution']:g}, gamma_s x{r['shear_factor']:g}, {r['dt_label']}"
+    return f"k_n {r['stiffness']:.0e}, e_n {r['restitution']:g}, gamma_s x{r['tangential_damping_factor']:g}, {r['dt_label']}"
 
 
 def _values(values) -> str:
@@ -388,7 +388,7 @@ def report(st: dict[str, Any], figures: str | None) -> list[str]:
     if bad:
         lines += table(["N", "Omega", "k_n", "e_n", "gamma_s x", "dt", "class", "reason"],
                         [[r["count"], fmt(r["omega"]), fmt(r["stiffness"], ".0e"), fmt(r["restitution"]),
-                          fmt(r["shear_factor"]), r["dt_label"], r["klass"], r.get("reason", "")[:80]]
+                          fmt(r["tangential_damping_factor"]), r["dt_label"], r["klass"], r.get("reason", "")[:80]]
                          for r in bad[:30]])
     # ok runs within the limit: bounded error
     accepted = [r for r in rows if r["klass"] == "ok" and not r.get("forced")]
@@ -404,7 +404,7 @@ def report(st: dict[str, Any], figures: str | None) -> list[str]:
             finite = [r for r in subset if not math.isnan(r.get("error", math.nan))]
             return max(finite, key=lambda r: r["error"]) if finite else None
         worst = worst_of(sel)
-        worst_stiff = worst_of([r for r in sel if r["shear_factor"] >= 1.0])
+        worst_stiff = worst_of([r for r in sel if r["tangential_damping_factor"] >= 1.0])
         cells.append([count, "yes" if rotating else "no", fmt(omega), len(sel), name or "- (bounds only)",
                       error_text(worst["error"]) if worst else "-", _setting_stress(worst) if worst else "-",
                       error_text(worst_stiff["error"]) if worst_stiff else "-",
@@ -420,7 +420,7 @@ def report(st: dict[str, Any], figures: str | None) -> list[str]:
                   "speed: a physical, not a numerical failure, which the overlap guard rightly reports):", ""]
         lines += table(["N", "rotating", "Omega", "k_n", "e_n", "gamma_s x", "dt", "impact overlap / r", "reason"],
                         [[r["count"], fmt(r["rotating"]), fmt(r["omega"]), fmt(r["stiffness"], ".0e"),
-                          fmt(r["restitution"]), fmt(r["shear_factor"]), r["dt_label"],
+                          fmt(r["restitution"]), fmt(r["tangential_damping_factor"]), r["dt_label"],
                           fmt(r.get("max_overlap_impact_r"), ".2f"), r.get("reason", "")[:70]] for r in flagged[:25]])
         if len(flagged) > 25:
             lines += [f"... and {len(flagged) - 25} more.", ""]

@@ -246,7 +246,7 @@ def omega_c_sensitivity(reference: dict[str, Any], quick: bool) -> list[dict[str
     """Omega_c at mu_w = 0.9 when one knob moves away from the defaults."""
     cases: list[tuple[str, Setting, dict[str, Any]]] = [("defaults", DEFAULT_SETTING, {})]
     shear = (0.1, 0.3, 3.0, 10.0) if not quick else (0.3,)
-    cases += [(f"gamma_s x{f:g}", Setting(shear_factor=f), {}) for f in shear]
+    cases += [(f"gamma_s x{f:g}", Setting(tangential_damping_factor=f), {}) for f in shear]
     stiff = (1e3, 1e5, 1e6, 1e7) if not quick else (1e5,)
     cases += [(f"k_n {kn:.0e}", Setting(stiffness=kn), {}) for kn in stiff]
     rest = (0.1, 0.5, 1.0) if not quick else (0.5,)
@@ -257,7 +257,7 @@ def omega_c_sensitivity(reference: dict[str, Any], quick: bool) -> list[dict[str
                   ("wall gap tol. 1e-5 m", DEFAULT_SETTING, {"outcome.wall_gap_tolerance": 1e-5}),
                   ("wall gap tol. 1e-6 m", DEFAULT_SETTING, {"outcome.wall_gap_tolerance": 1e-6}),
                   ("k_n 1e6, gap tol. 1e-6 m", Setting(stiffness=1e6), {"outcome.wall_gap_tolerance": 1e-6}),
-                  ("k_n 1e6, gamma_s x10, gap 1e-6", Setting(stiffness=1e6, shear_factor=10, steps_per_contact=100),
+                  ("k_n 1e6, gamma_s x10, gap 1e-6", Setting(stiffness=1e6, tangential_damping_factor=10, steps_per_contact=100),
                    {"outcome.wall_gap_tolerance": 1e-6})]
     rows = []
     for name, setting, extra in cases:
@@ -348,7 +348,7 @@ def _groups(rows, by: str, key: str = "error") -> dict[float, list[float]]:
     """Values of ``key`` per value of the knob ``by`` (rows with the default gamma_s only)."""
     out: dict[float, list[float]] = {}
     for r in rows:
-        if r.get("shear_factor", 1.0) == 1.0 and math.isfinite(r.get(key, math.nan)):
+        if r.get("tangential_damping_factor", 1.0) == 1.0 and math.isfinite(r.get(key, math.nan)):
             out.setdefault(r[by], []).append(abs(r[key]))
     return out
 
@@ -693,7 +693,7 @@ def joint_settings(wp: dict[str, Any]) -> dict[str, Any]:
     def key(r):
         return (r["steps_per_contact"], r["stiffness"])
 
-    tables = {name: {key(r): r for r in wp[name] if r.get("shear_factor", 1.0) == 1.0 and "error" in r}
+    tables = {name: {key(r): r for r in wp[name] if r.get("tangential_damping_factor", 1.0) == 1.0 and "error" in r}
               for name in ("turning", "frequency", "critical", "restitution")}
     keys = set.intersection(*(set(t) for t in tables.values()))
     rows = []
@@ -800,7 +800,7 @@ def guidance(wp: dict[str, Any]) -> list[str]:
            "; it is not monotone in gamma_s")
         + " (sensitivity table). gamma_s is bounded by the tangential stability limit: the config check refuses "
         f"t_c/dt below {_tangential_floor()}.")
-    dt_c = [r for r in wp["critical"] if "error" in r and r["shear_factor"] == 1.0 and r["stiffness"] == 1e4]
+    dt_c = [r for r in wp["critical"] if "error" in r and r["tangential_damping_factor"] == 1.0 and r["stiffness"] == 1e4]
     dt_c_spread = spread([r["omega_c"] for r in dt_c])
     lines.append(
         f"- **Collisions and dt.** The rms restitution error of a wall impact is ~ {c_rest:.2g} / (t_c/dt) "
@@ -820,7 +820,7 @@ def guidance(wp: dict[str, Any]) -> list[str]:
     many = wp["many"]
     by_stiffness: dict[float, list[float]] = {}
     for r in many["rows"]:
-        if not r["reference"] and r["shear_factor"] == 1.0 and math.isfinite(r["mean_phi_deg"]):
+        if not r["reference"] and r["tangential_damping_factor"] == 1.0 and math.isfinite(r["mean_phi_deg"]):
             by_stiffness.setdefault(r["stiffness"], []).append(r["mean_phi_deg"])
     ref = many["rows"][0]
     stiff_text = ", ".join(f"k_n {kn:.0e}: {np.mean(v):.2f} deg" for kn, v in sorted(by_stiffness.items()))
@@ -892,7 +892,7 @@ def plot(results: dict[str, Any], path: Path) -> None:
         errors = np.array([max(r["error"], floor) for r in rows])
         steps = np.array([r["steps_per_contact"] for r in rows])
         sizes = 12 + 14 * np.log2(steps / steps.min() + 1)
-        shear = np.array([r.get("shear_factor", 1.0) for r in rows])
+        shear = np.array([r.get("tangential_damping_factor", 1.0) for r in rows])
         markers = {0.3: "v", 1.0: "o", 3.0: "^", 10.0: "s"}
         for factor in sorted(set(shear)):
             sel = shear == factor
