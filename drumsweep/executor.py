@@ -2,10 +2,12 @@
 
 Contract.  A *task* is a list of resolved scenes; :func:`run_task` runs them one after another
 in a worker and returns their :class:`~drumsweep.result.RunResult` objects, each carrying
-its run file already encoded in memory by ``store.encode_run`` (trajectory decimated to the
-stored stride, or none) and no arrays.  Workers compute and return; they never touch the
-output folder: only the parent writes, through ``store.write_run_bytes``, as soon as a
-task's results arrive (``drumsweep.sweep``).
+its stored form already encoded in memory and no arrays: the run file by ``store.encode_run``
+(trajectory decimated to the stored stride), or, when no trajectory is stored
+(``trajectory_stride`` None), its line of the sweep's run table by
+``store.encode_run_record``.  Workers compute and return; they never touch the output
+folder: only the parent writes, through ``store.write_run_bytes`` or
+``store.append_run_records``, as soon as a task's results arrive (``drumsweep.sweep``).
 
 Four executors share three methods: ``start()`` (begin starting workers in the background,
 return at once), ``results(tasks, trajectory_stride)``, a generator of ``list[RunResult]`` in
@@ -66,7 +68,8 @@ MAX_RUNS_PER_TASK = 64
 #: Key in ``RunResult.extra`` marking a run that raised a Python exception in the worker: it
 #: is reported as failed but not stored, so a rerun tries it again.
 EXCEPTION_KEY = "exception"
-#: Key in ``RunResult.extra`` holding the run file's bytes (``store.encode_run``).
+#: Key in ``RunResult.extra`` holding the run's encoded bytes (``store.encode_run``, or
+#: ``store.encode_run_record`` without a trajectory).
 ENCODED_KEY = "encoded_run_file"
 
 
@@ -89,7 +92,7 @@ def _worker_lost(detail: str) -> WorkerLost:
 # --------------------------------------------------------------------------- worker side
 def run_task(scenes: Sequence[ResolvedScene], trajectory_stride: int | None) -> list[RunResult]:
     """Run ``scenes`` in order; each result carries its encoded run file (trajectory every
-    ``trajectory_stride``-th sample, None: outcomes only) instead of arrays.
+    ``trajectory_stride``-th sample) or, for None, its run-table line, instead of arrays.
 
     A scene whose run raises is returned as a failed result (``failure_reason`` "error: ...",
     ``extra["exception"]`` set) instead of taking the whole task down.
@@ -102,9 +105,13 @@ def run_task(scenes: Sequence[ResolvedScene], trajectory_stride: int | None) -> 
             result = failed_result(scene, f"error: {type(exc).__name__}: {exc}")
             result.extra[EXCEPTION_KEY] = traceback.format_exc(limit=8)
         else:
-            # The worker builds the run file's bytes (store owns the layout); the parent only
-            # writes them, so its serial work per run stays ~1 ms and the arrays never travel.
-            result.extra[ENCODED_KEY] = store.encode_run(result, trajectory_stride)
+            # The worker builds the run's bytes (store owns the layout): its H5MD run file, or
+            # without a trajectory its line of the sweep's run table; the parent only writes
+            # them, so its serial work per run stays small and the arrays never travel.
+            if trajectory_stride is None:
+                result.extra[ENCODED_KEY] = store.encode_run_record(result)
+            else:
+                result.extra[ENCODED_KEY] = store.encode_run(result, trajectory_stride)
             result.trajectory = None
         results.append(result)
     return results

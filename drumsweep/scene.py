@@ -66,10 +66,11 @@ over the modes of the assumed particle and of the smaller configurations it cont
 from __future__ import annotations
 
 import functools
+from functools import cached_property
 import hashlib
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -79,6 +80,9 @@ from .result import plain
 
 #: Bumped when a change alters simulation results; part of every run id.
 MODEL_VERSION = 2  # 2: final held state (state, undecided, extension), drum angle windows, drum profiles
+
+#: Field types ``ResolvedScene.to_dict`` copies as they are (anything else goes through ``plain``).
+_PLAIN_SCALARS = (float, int, bool, str, type(None))
 
 
 class SceneError(ValueError):
@@ -164,7 +168,6 @@ class ResolvedScene:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain nested dict (json/yaml-safe), grouped like the config."""
-        flat = asdict(self)
         groups = {
             "particles": ["count", "radius", "mass", "inertia", "rotating", "shape"],
             "drum": ["drum_radius", "omega", "spin_up_time", "omega_start", "spin_down_time", "gravity",
@@ -183,16 +186,23 @@ class ResolvedScene:
         }
         out: dict[str, Any] = {"model_version": MODEL_VERSION}
         for group, keys in groups.items():
-            out[group] = {key: plain(flat[key]) for key in keys}
+            # getattr, not dataclasses.asdict (which deep-copies every field): the values are
+            # scalars, and plain() is only needed for what is not a plain Python scalar
+            values = {}
+            for key in keys:
+                value = getattr(self, key)
+                values[key] = value if type(value) in _PLAIN_SCALARS else plain(value)
+            out[group] = values
         out["limits"] = {key: float(value) for key, value in self.limits.items()}
         return out
 
-    @property
+    @cached_property
     def run_id(self) -> str:
         """16 hex digits of sha256 over the resolved physics and the model version.
 
         The ``limits`` are derived numbers and the early-stop switch does not change what a
-        finished run found, so neither enters the hash.
+        finished run found, so neither enters the hash.  Computed once per scene (the scene is
+        frozen; ``dataclasses.replace`` makes a new one).
         """
         data = self.to_dict()
         data.pop("limits")

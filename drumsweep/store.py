@@ -63,8 +63,10 @@ the nested groups are there for people browsing the file with h5ls or HDFView.
 from __future__ import annotations
 
 import contextlib
+import copy
 import fcntl
 import io
+import json
 import math
 import numbers
 import os
@@ -102,6 +104,8 @@ UNITS_NOTE = (
 )
 
 _TMP_SUFFIX = ".tmp"
+#: The sweep-level table of runs stored without a trajectory, in the output folder.
+RUN_TABLE = "runs.jsonl"
 _CHUNK_BYTES = 128 * 1024  # target size of one compressed chunk (uncompressed bytes)
 _GZIP_LEVEL = 4
 
@@ -264,6 +268,11 @@ class OutputFolder:
     def lock_path(self) -> Path:
         return self.root / ".drumsweep.lock"
 
+    @property
+    def run_table(self) -> Path:
+        """``runs.jsonl``: the runs stored without a trajectory (see :func:`append_run_records`)."""
+        return self.root / RUN_TABLE
+
     def run_path(self, run_id: str) -> Path:
         """``runs/<run_id>.h5``."""
         run_id = str(run_id)
@@ -271,9 +280,10 @@ class OutputFolder:
             raise ValueError(f"invalid run id {run_id!r}: must be a plain name not starting with '.'")
         return self.runs_dir / f"{run_id}.h5"
 
-    def ensure(self) -> None:
-        """Create the folder and ``runs/`` if they do not exist."""
-        self.runs_dir.mkdir(parents=True, exist_ok=True)
+    def ensure(self, runs: bool = True) -> None:
+        """Create the folder and, with ``runs``, ``runs/`` if they do not exist (a sweep that
+        stores no trajectory writes ``runs.jsonl`` instead and needs no ``runs/``)."""
+        (self.runs_dir if runs else self.root).mkdir(parents=True, exist_ok=True)
 
     @contextlib.contextmanager
     def lock(self) -> Iterator["OutputFolder"]:
@@ -343,16 +353,17 @@ class OutputFolder:
         return removed
 
     def finished_run_ids(self) -> set[str]:
-        """Ids of runs whose file exists and opens cleanly (a resumed sweep skips these).
+        """Ids of runs stored in the folder (a resumed sweep skips these): a run file that
+        opens cleanly, or a complete record of ``runs.jsonl``.
 
         Temp files (``.…tmp``) are never counted, and stale ones are deleted first (see
         :meth:`remove_stale_temp_files`).  A truncated or corrupt ``.h5`` is not counted, so
-        the run is redone and its file replaced.
+        the run is redone and its file replaced; neither is a torn last line of the table.
         """
         self.remove_stale_temp_files()
+        done = set(_table_records(self.run_table))
         if not self.runs_dir.is_dir():
-            return set()
-        done = set()
+            return done
         for path in self.runs_dir.glob("*.h5"):
             if path.name.startswith(".") or not path.is_file():
                 continue
@@ -568,6 +579,107 @@ def write_run_bytes(folder: OutputFolder, run_id: str, data: bytes) -> Path:
     return path
 
 
+# --------------------------------------------------------------------------------------
+# The run table: runs without a trajectory
+# --------------------------------------------------------------------------------------
+
+def encode_run_record(result: RunResult) -> bytes:
+    """One line of ``runs.jsonl`` for a run stored without its trajectory; nothing is written.
+
+    A JSON object ``{"run_id", "format_version", "drumsweep_version", "outcome", "scene"}``
+    and a newline; outcome values that are None or NaN are written as null (read back as
+    nan, as from a run file).  Sweep workers call this; the parent appends the bytes.
+    """
+    outcome = {}
+    for key, value in _ordered_outcome(result.outcome):
+        value = plain(_outcome_attr(key, value))
+        outcome[key] = None if isinstance(value, float) and math.isnan(value) else value
+    record = {"run_id": str(result.run_id), "format_version": FORMAT_VERSION,
+              "drumsweep_version": package_version(), "outcome": outcome, "scene": plain(result.scene)}
+    return (json.dumps(record, ensure_ascii=False, separators=(",", ":")) + "\n").encode("utf-8")
+
+
+def append_run_records(folder: OutputFolder, records: Sequence[bytes]) -> None:
+    """Append lines made by :func:`encode_run_record` to ``runs.jsonl`` (only the lock holder).
+
+    One ``write`` on a descriptor opened with ``O_APPEND``, then ``fsync``: a reader sees a
+    line once it is complete.  A line torn by a crash (no final newline) is cut off first, so
+    every line of the file stays a whole record; readers skip a torn last line in any case.
+    A run recorded twice (a rerun with ``resume=False``) counts with its last record.
+    """
+    if not records:
+        return
+    folder.root.mkdir(parents=True, exist_ok=True)
+    fd = os.open(folder.run_table, os.O_RDWR | os.O_APPEND | os.O_CREAT, _file_mode())
+    try:
+        size = os.fstat(fd).st_size
+        if size and os.pread(fd, 1, size - 1) != b"\n":  # torn by a crash: cut back to the last newline
+            data = os.pread(fd, size, 0)
+            os.ftruncate(fd, data.rfind(b"\n") + 1)
+        data = b"".join(records)
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view):]
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+#: Parsed ``runs.jsonl`` files: path -> (inode, bytes parsed, {run_id: record}); appends are
+#: parsed incrementally.
+_TABLE_CACHE: dict[str, tuple[int, int, dict[str, dict[str, Any]]]] = {}
+
+
+def _table_records(path: Path) -> dict[str, dict[str, Any]]:
+    """The complete records of a ``runs.jsonl`` by run id (the last record of an id wins)."""
+    key = os.path.abspath(path)
+    try:
+        stat = os.stat(key)
+    except FileNotFoundError:
+        _TABLE_CACHE.pop(key, None)
+        return {}
+    except OSError as exc:
+        raise StoreError(f"{path}: unreadable run table ({exc})") from None
+    inode, offset, records = _TABLE_CACHE.get(key, (None, 0, {}))
+    if inode != stat.st_ino or stat.st_size < offset:
+        offset, records = 0, {}
+    if stat.st_size > offset:
+        with open(key, "rb") as fh:
+            fh.seek(offset)
+            data = fh.read()
+        end = data.rfind(b"\n") + 1  # a torn last line is left for later (or for ever)
+        for line in data[:end].splitlines():
+            try:
+                record = json.loads(line)
+                run_id = record["run_id"]
+                if isinstance(record["outcome"], dict) and isinstance(record["scene"], dict):
+                    records[str(run_id)] = record
+            except (ValueError, KeyError, TypeError):
+                continue  # not a whole record: never counts as a finished run
+        offset += end
+    _TABLE_CACHE[key] = (stat.st_ino, offset, records)
+    return records
+
+
+def _table_record(path: Path) -> dict[str, Any] | None:
+    """The ``runs.jsonl`` record a run address ``OUTDIR/runs/<id>.h5`` stands for, if any."""
+    path = Path(path)
+    if path.suffix != ".h5" or path.parent.name != "runs":
+        return None
+    record = _table_records(path.parent.parent / RUN_TABLE).get(path.stem)
+    if record is not None and int(record.get("format_version", 0)) > FORMAT_VERSION:
+        raise StoreError(f"{path.parent.parent / RUN_TABLE}: run {path.stem} written by a newer drumsweep "
+                         f"(format {record['format_version']} > {FORMAT_VERSION}); upgrade drumsweep")
+    return record
+
+
+def _record_outcome(record: Mapping[str, Any]) -> dict[str, Any]:
+    row = {"run_id": str(record["run_id"])}
+    for key, value in record["outcome"].items():
+        row[key] = float("nan") if value is None else value
+    return row
+
+
 def _write_h5md_header(f: h5py.File) -> None:
     h5md = f.create_group("h5md")
     h5md.attrs["version"] = np.array(H5MD_VERSION, dtype=np.int32)
@@ -660,8 +772,11 @@ def _open_run(path: str | os.PathLike) -> Iterator[h5py.File]:
 def read_outcome(path: str | os.PathLike) -> dict[str, Any]:
     """``{"run_id": ..., **outcome}`` of a run file, types restored (bool, int, float, str).
 
-    Outcome values written as None come back as nan.
+    Outcome values written as None come back as nan.  ``path`` may also be the address
+    ``OUTDIR/runs/<id>.h5`` of a run stored without a trajectory in ``OUTDIR/runs.jsonl``.
     """
+    if not os.path.exists(path) and (record := _table_record(path)) is not None:
+        return _record_outcome(record)
     with _open_run(path) as f:
         try:
             row = {"run_id": plain(f["parameters"].attrs["run_id"])}
@@ -673,7 +788,10 @@ def read_outcome(path: str | os.PathLike) -> dict[str, Any]:
 
 
 def read_scene(path: str | os.PathLike) -> dict[str, Any]:
-    """The resolved scene a run file was written from (from ``/parameters/scene_yaml``)."""
+    """The resolved scene a run file was written from (from ``/parameters/scene_yaml``), or
+    that of a run of ``runs.jsonl`` (see :func:`read_outcome`)."""
+    if not os.path.exists(path) and (record := _table_record(path)) is not None:
+        return copy.deepcopy(record["scene"])
     with _open_run(path) as f:
         try:
             text = plain(f["parameters"].attrs["scene_yaml"])
@@ -686,7 +804,10 @@ def read_scene(path: str | os.PathLike) -> dict[str, Any]:
 
 
 def read_trajectory(path: str | os.PathLike) -> Trajectory | None:
-    """The stored (possibly decimated) trajectory of a run file, or None if none was stored."""
+    """The stored (possibly decimated) trajectory of a run file, or None if none was stored
+    (always None for a run of ``runs.jsonl``, see :func:`read_outcome`)."""
+    if not os.path.exists(path) and _table_record(path) is not None:
+        return None
     with _open_run(path) as f:
         if "particles/all/position" not in f:
             return None

@@ -249,7 +249,7 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
         record = sweep_record(config, search, stride)
 
         stack.enter_context(folder.lock())
-        folder.ensure()
+        folder.ensure(runs=stride is not None)
         finished = folder.finished_run_ids() if resume else set()
         store.write_yaml(folder.sweep_yaml, record)
         sweep = _Running(search=search, folder=folder, finished=finished, stride=stride,
@@ -329,11 +329,15 @@ def _run_rounds(sweep: _Running, executor) -> None:
         tasks = make_tasks(to_run, executor.workers)
         with contextlib.closing(executor.results(tasks, sweep.stride)) as results:
             for batch in results:
-                for result in batch:
-                    with sweep.interrupts.deferred():  # a file on disk is a row in results.csv
+                with sweep.interrupts.deferred():  # a run on disk is a row in results.csv
+                    if sweep.stride is None:  # no trajectories: the batch's lines of runs.jsonl in one append
+                        store.append_run_records(sweep.folder, [r.extra.pop(ENCODED_KEY) for r in batch
+                                                                if r.extra.get(EXCEPTION_KEY) is None])
+                    for result in batch:
                         exception = result.extra.get(EXCEPTION_KEY)
                         if exception is None:
-                            store.write_run_bytes(sweep.folder, result.run_id, result.extra.pop(ENCODED_KEY))
+                            if sweep.stride is not None:
+                                store.write_run_bytes(sweep.folder, result.run_id, result.extra.pop(ENCODED_KEY))
                         elif not reported_exception:
                             reported_exception = True
                             print(f"drumsweep: run {result.run_id} raised (not stored, a rerun retries it):\n"
