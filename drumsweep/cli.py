@@ -147,7 +147,8 @@ def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, poo
         progress: bool | None) -> None:
     """Run CONFIG: one scene, or the sweep its `sweep:` block describes.
 
-    Writes OUTDIR/sweep.yaml, results.csv, summary.csv and runs/<run id>.h5 (H5MD).
+    Writes OUTDIR/sweep.yaml, results.csv, summary.csv and runs/<run id>.h5 (H5MD),
+    or runs.jsonl (one line per run) with output.trajectory: false.
     Finished runs are skipped when the command is repeated, so an interrupted sweep
     resumes where it stopped.
 

@@ -10,7 +10,8 @@ Layout of one output folder::
         sweep.yaml            resolved config (every default filled in)
         results.csv           one row per run: run_id, swept parameters, outcome columns
         summary.csv           one row per curve point (Omega_c per mu_w, or N_c per (mu, mu_w))
-        runs/<run_id>.h5      one run in H5MD 1.1 layout (below)
+        runs/<run_id>.h5      one run in H5MD 1.1 layout (below), when trajectories are stored
+        runs.jsonl            the runs stored without a trajectory, one JSON line each (below)
         .drumsweep.lock       flock'ed by the process writing the folder; holds its pid
 
 Atomicity: every file is written to a temporary file in the same folder (a name starting with
@@ -18,6 +19,16 @@ Atomicity: every file is written to a temporary file in the same folder (a name 
 :func:`os.replace`.  A reader therefore sees the old file or the new one, never half of one; a
 crash leaves at most a ``.…tmp`` file, which :meth:`OutputFolder.remove_stale_temp_files`
 deletes and which never counts as a finished run.
+
+``runs.jsonl`` (a sweep with ``output.trajectory: false``): one line per run, the JSON object
+``{"run_id", "format_version", "drumsweep_version", "outcome", "scene"}`` (outcome None/NaN as
+null), made by :func:`encode_run_record` in the worker and appended by the parent
+(:func:`append_run_records`: one ``write`` with ``O_APPEND`` and an ``fsync`` per batch).  It
+is append-only instead of written atomically: a line without its final newline (a crash in
+the middle of an append) is no run, is skipped by readers and cut off by the next append.
+A run's address is still ``runs/<run_id>.h5``: :func:`read_outcome`, :func:`read_scene` and
+:func:`read_trajectory` (None) read its line when no such file exists, so callers need not
+know which kind of folder they read; the last line of a run id counts.
 
 Run file layout (H5MD 1.1, https://www.nongnu.org/h5md/h5md.html)::
 

@@ -6,15 +6,18 @@ module runs them, round by round, and owns everything with side effects while th
 skipping what is on disk, handing the rest to the workers, writing each result, the progress
 display, and stopping cleanly on Ctrl-C / SIGTERM.
 
-Runs are identified by ``ResolvedScene.run_id`` (a hash of the resolved physics).  A run whose
-``runs/<run_id>.h5`` is already in the folder is not recomputed (resume): its outcome row is
-read back from the file, and the search takes the same path as it did the first time.
+Runs are identified by ``ResolvedScene.run_id`` (a hash of the resolved physics).  A run
+already stored in the folder (``store.OutputFolder.finished_run_ids``) is not recomputed
+(resume): its outcome row is read back, and the search takes the same path as it did the
+first time.
 
 Output (through ``drumsweep.store``, the only module that writes): sweep.yaml, results.csv,
-summary.csv and runs/<run_id>.h5; see :func:`execute`.  Workers only compute
-(``drumsweep.executor``); the parent writes each run file as soon as its result arrives and
-then drops the arrays, and rewrites results.csv and summary.csv atomically at most every
-``TABLE_FLUSH_S`` seconds and at the end (also after Ctrl-C / SIGTERM).
+summary.csv and runs/<run_id>.h5, or without trajectories one runs.jsonl; see
+:func:`execute`.  Workers compute and encode (``drumsweep.executor``); the parent writes each
+task's runs as soon as its results arrive (run files one by one, run-table lines in one
+append) and records them in the same interrupt-deferred section, and rewrites results.csv
+and summary.csv atomically at most every ``TABLE_FLUSH_S`` seconds and at the end (also
+after Ctrl-C / SIGTERM).
 """
 from __future__ import annotations
 
@@ -217,7 +220,7 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
     Writes sweep.yaml (:func:`sweep_record`), results.csv (one row per run: run_id, the swept
     parameters, every ``OUTCOME_COLUMNS`` key; rows sorted by the parameters, then run_id),
     summary.csv (one row per mu_w, per (mu, mu_w), per grid point, or the one run) and
-    runs/<run_id>.h5.  ``jobs`` local worker processes (1: in this process) or the Dask
+    runs/<run_id>.h5 (``output.trajectory: false``: runs.jsonl).  ``jobs`` local worker processes (1: in this process) or the Dask
     scheduler at ``scheduler``; ``progress`` None = bar on a TTY, plain lines otherwise;
     ``resume`` False recomputes runs whose files exist (and replaces the files); ``pool``
     how local workers start (``executor.open_executor``: "auto", "fork", "loky").

@@ -1,6 +1,7 @@
 """Benchmark of the sweep machinery (prints numbers, asserts nothing).
 
-    python scripts/bench_sweep.py [--jobs 2] [--repeat 1] [--keep DIR] [--skip-critical-omega] [--out FILE.md]
+    python scripts/bench_sweep.py [--jobs 2] [--repeat 1] [--keep DIR] [--skip-critical-omega] [--per-run-only]
+                                  [--out FILE.md]
 
 1. configs/critical_omega.yaml (41 mu_w in [0.6, 1.0], Omega <= 80 rad/s, tolerance
    0.25 rad/s, time.end 10 s) with -j JOBS: wall time, runs, runs/s, disk size of the output
@@ -12,8 +13,11 @@
    with the parent.
    Target: >= 80 %.  The same grid with early stop off (every run integrates the full 10 s)
    and 200 runs of 10 rotating particles show how the efficiency depends on the work per run.
-3. The parent's own cost per run (resolve a scene, write one run file), which bounds how
-   many runs per second any number of workers can deliver.
+3. The parent's own cost per run (resolve a scene, write one run file or append one line of
+   runs.jsonl), which bounds how many runs per second any number of workers can deliver.
+4. A worker's split of one run: kernel, the rest of ``run_scene`` (start state, outcomes,
+   scene dict), and encoding what is stored (H5MD run file, or the runs.jsonl line of a run
+   without a trajectory), against the target: work outside the kernel <= the kernel.
 
 Every sweep runs as ``drumsweep run`` (``python -m drumsweep.cli run``) in a fresh folder and
 is sampled with psutil every 20 ms (parent = that process, worker = any of its child
@@ -109,7 +113,10 @@ def _run_sweep_once(config: Path, outdir: Path, jobs: int, pool: str) -> dict:
 
 
 def parent_cost_per_run(samples: int = 60) -> dict:
-    """Time the serial work per run: resolve one scene (parent), encode its file (worker), write the bytes (parent)."""
+    """Time the serial work per run: resolve one scene (parent), encode its stored form
+    (worker), write the bytes (parent); and a worker's split of one run (medians)."""
+    import statistics
+
     from drumsweep import store
     from drumsweep.config import parse_config, scene_with
     from drumsweep.engine import run_scene, warm_up
@@ -121,14 +128,28 @@ def parent_cost_per_run(samples: int = 60) -> dict:
     began = time.perf_counter()
     resolved = [resolve(s) for s in scenes]
     resolve_ms = (time.perf_counter() - began) / samples * 1e3
-    began = time.perf_counter()
+    split = {}
+    for keep in (True, False):  # a worker's run_scene as a sweep calls it, with and without a trajectory
+        kernel, whole = [], []
+        for scene in resolved[:20]:
+            fresh = resolve(scene_with(base, {"contact.wall_friction": 0.9, "drum.omega": scene.omega}))  # no cached id
+            began = time.perf_counter()
+            result = run_scene(fresh, keep_trajectory=keep)
+            whole.append((time.perf_counter() - began) * 1e3)
+            kernel.append(result.outcome["wall_time_s"] * 1e3)
+        split[keep] = (statistics.median(kernel), statistics.median(whole))
     result = run_scene(resolved[0])
-    run_ms = (time.perf_counter() - began) * 1e3
-    compute_ms = result.outcome["wall_time_s"] * 1e3
-    began = time.perf_counter()
-    for _ in range(samples):
-        encoded = store.encode_run(result, trajectory_stride=50)
-    encode_ms = (time.perf_counter() - began) / samples * 1e3
+    timings = {}
+    for name, encode in (("encode_ms", lambda: store.encode_run(result, trajectory_stride=50)),
+                         ("encode_record_ms", lambda: store.encode_run_record(result))):
+        times = []
+        for _ in range(samples):
+            began = time.perf_counter()
+            encoded = encode()
+            times.append((time.perf_counter() - began) * 1e3)
+        timings[name] = statistics.median(times)
+    encoded = store.encode_run(result, trajectory_stride=50)
+    record = store.encode_run_record(result)
     with tempfile.TemporaryDirectory() as tmp:
         folder = store.OutputFolder(tmp)
         folder.ensure()
@@ -136,8 +157,13 @@ def parent_cost_per_run(samples: int = 60) -> dict:
         for i in range(samples):
             store.write_run_bytes(folder, f"bench{i:04d}", encoded)
         write_ms = (time.perf_counter() - began) / samples * 1e3
-    return {"resolve_ms": resolve_ms, "write_run_ms": write_ms, "encode_ms": encode_ms,
-            "compute_ms_one_run": compute_ms, "run_scene_ms_one_run": run_ms}
+        began = time.perf_counter()
+        for i in range(0, samples, 8):  # the parent appends a task's records at once; tasks of 8 here
+            store.append_run_records(folder, [record] * 8)
+        append_ms = (time.perf_counter() - began) / samples * 1e3
+    return {"resolve_ms": resolve_ms, "write_run_ms": write_ms, "append_record_ms": append_ms, **timings,
+            "kernel_ms": split[True][0], "run_scene_ms": split[True][1],
+            "kernel_ms_no_traj": split[False][0], "run_scene_ms_no_traj": split[False][1]}
 
 
 def mean_worker_time_ms(outdir: Path) -> float:
@@ -151,6 +177,7 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--keep", type=Path, default=None, help="keep the output folders here")
     parser.add_argument("--skip-critical-omega", action="store_true")
+    parser.add_argument("--per-run-only", action="store_true", help="only sections 3 and 4 (a few seconds)")
     parser.add_argument("--repeat", type=int, default=1, help="run each sweep this often, keep the fastest")
     parser.add_argument("--out", type=Path, default=None, help="also write what is printed to this Markdown file")
     args = parser.parse_args()
@@ -192,7 +219,7 @@ def _measure(args: argparse.Namespace) -> None:
     root = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="drumsweep-bench-"))
     root.mkdir(parents=True, exist_ok=True)
 
-    if not args.skip_critical_omega:
+    if not args.skip_critical_omega and not args.per_run_only:
         out = root / "critical_omega"
         shutil.rmtree(out, ignore_errors=True)
         m = run_sweep(CRITICAL_OMEGA, out, jobs, args.repeat)
@@ -226,7 +253,7 @@ def _measure(args: argparse.Namespace) -> None:
         ("single particle, early stop off (full 10 s per run)", flat_path),
         ("10 rotating particles, 2 s, early stop off (for contrast: compute-bound)", ring_path),
     )
-    for label, path in variants:
+    for label, path in variants if not args.per_run_only else ():
         settings = [(1, "auto"), (jobs, "fork"), (jobs, "loky")]
         measured = {}
         for j, pool in settings:
@@ -250,13 +277,26 @@ def _measure(args: argparse.Namespace) -> None:
 
     cost = parent_cost_per_run()
     serial = cost["resolve_ms"] + cost["write_run_ms"]
+    serial_table = cost["resolve_ms"] + cost["append_record_ms"]
     print("\n3. parent's serial work per run (bounds runs/s whatever the number of workers)")
-    print(f"   resolve a scene  {cost['resolve_ms']:.1f} ms")
-    print(f"   write a run file {cost['write_run_ms']:.1f} ms (bytes encoded by the worker, fsync + rename)")
-    print(f"   -> at most {1e3 / serial:.0f} runs/s from one parent")
-    print("\n4. a worker's work per run (mu_w 0.9, Omega 10)")
-    print(f"   kernel {cost['compute_ms_one_run']:.1f} ms, whole run_scene with outcomes "
-          f"{cost['run_scene_ms_one_run']:.1f} ms, encode its H5MD file {cost['encode_ms']:.1f} ms")
+    print(f"   resolve a scene  {cost['resolve_ms']:.2f} ms")
+    print(f"   write a run file {cost['write_run_ms']:.2f} ms (bytes encoded by the worker, fsync + rename)")
+    print(f"   append a run-table line {cost['append_record_ms']:.3f} ms (output.trajectory: false; "
+          "one append + fsync per task of 8)")
+    print(f"   -> at most {1e3 / serial:.0f} runs/s from one parent with run files, "
+          f"{1e3 / serial_table:.0f} runs/s without trajectories")
+    print("\n4. a worker's work per run (mu_w 0.9, Omega 10; medians of 20 runs)")
+    for label, kernel, whole, encode, name in (
+        ("trajectory every 50th sample", cost["kernel_ms"], cost["run_scene_ms"], cost["encode_ms"],
+         "encode its H5MD file"),
+        ("no trajectory (output.trajectory: false)", cost["kernel_ms_no_traj"], cost["run_scene_ms_no_traj"],
+         cost["encode_record_ms"], "encode its runs.jsonl line"),
+    ):
+        outside = whole - kernel + encode
+        print(f"   {label}: kernel {kernel:.2f} ms, run_scene with outcomes {whole:.2f} ms "
+              f"({whole - kernel:.2f} ms outside the kernel), {name} {encode:.2f} ms")
+        print(f"      -> work outside the kernel {outside:.2f} ms = {outside / kernel:.2f} x the kernel "
+              f"(target <= 1: {'met' if outside <= kernel else 'NOT met'})")
     if not args.keep:
         shutil.rmtree(root, ignore_errors=True)
     else:

@@ -36,3 +36,27 @@ def test_one_scene_run_writes_the_spec_files(tmp_path):
         assert "phi" in f["observables"] and "scene_yaml" in f["parameters"].attrs
     again = CliRunner().invoke(main, ["run", str(config), "-o", str(out), "--no-progress"])
     assert again.exit_code == 0 and "1 resumed" in again.output
+
+
+def test_summary_plot_and_load_run_read_a_folder_without_run_files(tmp_path):
+    from drumsweep import analysis
+
+    config = tmp_path / "grid.yaml"
+    config.write_text(yaml.safe_dump({
+        "name": "no-trajectories", "scene": {"time": {"end": 2.0}}, "output": {"trajectory": False},
+        "sweep": {"kind": "grid", "contact.wall_friction": [0.5, 0.9], "drum.omega": [10.0, 20.0]},
+    }))
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["run", str(config), "-o", str(out), "-j", "1", "--no-progress"])
+    assert result.exit_code == 0, result.output
+    assert (out / "runs.jsonl").is_file() and not (out / "runs").exists()
+    summary = CliRunner().invoke(main, ["summary", str(out)])
+    assert summary.exit_code == 0 and "0.9" in summary.output
+    plotted = CliRunner().invoke(main, ["plot", str(out)])
+    assert plotted.exit_code == 0, plotted.output
+    assert list((out / "figures").glob("*.png"))
+    data = analysis.load_sweep(out)
+    run = analysis.load_run(data.run_path(str(data.results["run_id"].iloc[0])))
+    assert run.trajectory is None and run.scene["drum"]["omega"] in (10.0, 20.0)
+    assert run.outcome["state"] == data.results["state"].iloc[0]
+    assert not analysis.has_trajectory(data.run_path(run.run_id))

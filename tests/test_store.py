@@ -512,3 +512,43 @@ def test_load_results_corrupt(folder):
     folder.results_csv.write_bytes(b"")
     with pytest.raises(StoreError, match="results.csv"):
         load_results(folder)
+
+
+# ---------------------------------------------------------------- runs.jsonl: runs without a trajectory
+
+def test_run_table_round_trip(folder):
+    from drumsweep.store import append_run_records, encode_run_record
+
+    result = make_result()
+    append_run_records(folder, [encode_run_record(result)])
+    address = folder.run_path("a1b2c3")
+    assert not address.exists() and folder.run_table.is_file()
+    row = read_outcome(address)
+    assert row["run_id"] == "a1b2c3"
+    for key, value in OUTCOME.items():
+        assert same_value(value, row[key]), key
+    assert read_scene(address) == SCENE
+    assert read_trajectory(address) is None
+    assert folder.finished_run_ids() == {"a1b2c3"}
+    with pytest.raises(StoreError, match="other.h5"):
+        read_outcome(folder.run_path("other"))  # not in the table: a missing run
+
+
+def test_run_table_torn_line_is_ignored_and_cut_off(folder):
+    from drumsweep.store import append_run_records, encode_run_record
+
+    first, second = make_result(), make_result("d4e5f6")
+    append_run_records(folder, [encode_run_record(first)])
+    line = encode_run_record(second)
+    with open(folder.run_table, "ab") as fh:  # a crash in the middle of an append
+        fh.write(line[: len(line) // 2])
+    assert folder.finished_run_ids() == {"a1b2c3"}
+    with pytest.raises(StoreError):
+        read_outcome(folder.run_path("d4e5f6"))
+    changed = make_result("d4e5f6")
+    changed.outcome["regime"] = "III"
+    append_run_records(folder, [line, encode_run_record(changed)])  # the torn half goes, the last record wins
+    lines = folder.run_table.read_bytes().splitlines(keepends=True)
+    assert len(lines) == 3 and all(x.endswith(b"\n") for x in lines)
+    assert folder.finished_run_ids() == {"a1b2c3", "d4e5f6"}
+    assert read_outcome(folder.run_path("d4e5f6"))["regime"] == "III"

@@ -8,6 +8,7 @@ the folder lock.  The whole file takes about a minute on 2 cores.
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import signal
@@ -382,6 +383,56 @@ def test_sigkill_then_rerun_recomputes_nothing_finished(tmp_path, jobs):
     execute(config, tmp_path / "whole", jobs=2, progress=False)
     pd.testing.assert_frame_equal(_results(out), _results(tmp_path / "whole"))
     assert (out / "summary.csv").read_text() == (tmp_path / "whole" / "summary.csv").read_text()
+
+
+def _table_ids(outdir: Path) -> list[str]:
+    """Run ids of the complete lines of runs.jsonl (a sweep without trajectories)."""
+    path = outdir / store.RUN_TABLE
+    if not path.is_file():
+        return []
+    data = path.read_bytes()
+    return [json.loads(line)["run_id"] for line in data[: data.rfind(b"\n") + 1].splitlines()]
+
+
+def test_sweep_without_trajectories_writes_one_run_table_and_resumes(tmp_path):
+    config = _cfg({**GRID, "output": {"trajectory": False}})
+    first = execute(config, tmp_path, jobs=2, progress=False)
+    assert (first.runs_total, first.runs_done) == (12, 12)
+    assert not (tmp_path / "runs").exists()  # no per-run file
+    results = store.load_results(store.OutputFolder(tmp_path))
+    assert sorted(_table_ids(tmp_path)) == sorted(results.run_id)
+    again = execute(config, tmp_path, jobs=2, progress=False)
+    assert (again.runs_done, again.runs_skipped) == (0, 12)
+    row = store.read_outcome(store.OutputFolder(tmp_path).run_path(results.run_id[0]))
+    assert row["state"] == results.state[0] and row["wall_time_s"] == results.wall_time_s[0]
+    with_files = execute(_cfg(GRID), tmp_path / "files", jobs=2, progress=False)
+    assert with_files.runs_done == 12
+    pd.testing.assert_frame_equal(_results(tmp_path), _results(tmp_path / "files"))
+
+
+def test_sigkill_without_trajectories_keeps_every_finished_run(tmp_path):
+    psutil = pytest.importorskip("psutil")
+    data = {**SLOW_GRID, "output": {"trajectory": False}}
+    config_path = _write_config(tmp_path / "grid.yaml", data)
+    out = tmp_path / "killed"
+    proc = _sweep_subprocess(config_path, out, jobs=2)
+    try:
+        deadline = time.monotonic() + 60
+        while len(_table_ids(out)) < 8 and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.005)
+        workers = psutil.Process(proc.pid).children(recursive=True)
+    finally:
+        proc.kill()
+        proc.wait()
+    psutil.wait_procs(workers, timeout=10)
+    finished = _table_ids(out)
+    assert 8 <= len(finished) < 40
+    assert store.OutputFolder(out).finished_run_ids() == set(finished)
+    report = execute(_cfg(data), out, jobs=2, progress=False)
+    assert (report.runs_skipped, report.runs_done) == (len(finished), 40 - len(finished))
+    assert sorted(_table_ids(out)) == sorted(store.load_results(store.OutputFolder(out)).run_id)
+    execute(_cfg(data), tmp_path / "whole", jobs=2, progress=False)
+    pd.testing.assert_frame_equal(_results(out), _results(tmp_path / "whole"))
 
 
 @pytest.mark.parametrize("pool", ["fork", "loky"])
