@@ -1,8 +1,7 @@
 """Tests of drumsweep.analysis: reading sweep folders, the summary table, per-run series.
 
-The sweeps are tiny real ones (``sweep.execute`` in this process, a few seconds in all),
-made once per test session in a temporary folder; ``make_sweeps`` is shared with
-tests/test_plot.py.
+The sweeps are tiny real ones, made once per test session by the ``sweeps`` fixture of
+tests/conftest.py (shared with tests/test_plot.py).
 """
 from __future__ import annotations
 
@@ -17,74 +16,12 @@ from click.testing import CliRunner
 
 from drumsweep import analysis
 from drumsweep.cli import main
-from drumsweep.config import parse_config
 from drumsweep.result import Trajectory
 from drumsweep.store import OutputFolder, StoreError
 
-#: Tiny configs, one per kind (seconds of simulated time kept short; early stop on).
-CONFIGS = {
-    "critical_omega": {
-        "name": "tiny-critical-omega",
-        "scene": {"time": {"end": 3.0}},
-        "sweep": {"kind": "critical_omega", "wall_friction": [0.5, 0.9],
-                  "omega": {"min": 5.0, "max": 30.0, "tolerance": 2.0, "coarse_points": 4}},
-        "output": {"trajectory": True, "trajectory_interval": 0.01},
-    },
-    "critical_n": {
-        "name": "tiny-critical-n",
-        "scene": {"drum": {"omega": 50.0}, "particles": {"rotating": True},
-                  "contact": {"wall_friction": 0.6, "friction": 0.5}, "time": {"end": 1.0, "settle_time": 0.2}},
-        "sweep": {"kind": "critical_n", "wall_friction": [0.6], "friction": [0.5],
-                  "count": {"min": 4, "max": 10}, "seeds": [1, 2]},
-        "output": {"trajectory": True, "trajectory_interval": 0.01},
-    },
-    "grid_1d": {
-        "name": "tiny-grid-1d",
-        "scene": {"contact": {"wall_friction": 0.47}, "time": {"end": 1.0}, "outcome": {"early_stop": False}},
-        "sweep": {"kind": "grid", "drum.omega": [1.0, 5.0, 20.0]},
-        "output": {"trajectory": True, "trajectory_interval": 0.002},
-    },
-    "grid_2d": {
-        "name": "tiny-grid-2d",
-        "scene": {"time": {"end": 2.0}},
-        "sweep": {"kind": "grid", "contact.wall_friction": [0.5, 0.9], "drum.omega": [10.0, 20.0]},
-        "output": {"trajectory": False},
-    },
-    "grid_many": {
-        "name": "tiny-grid-many",
-        "scene": {"drum": {"omega": 50.0}, "particles": {"rotating": True, "count": 5},
-                  "contact": {"wall_friction": 0.35, "friction": 0.75},
-                  "time": {"end": 0.6, "settle_time": 0.2}, "outcome": {"early_stop": False}},
-        "sweep": {"kind": "grid", "particles.count": [3, 6]},
-        "output": {"trajectory": True, "trajectory_interval": 0.01},
-    },
-    "scene": {
-        "name": "tiny-scene",
-        "scene": {"drum": {"omega": 1.0}, "contact": {"wall_friction": 0.47}, "time": {"end": 1.5},
-                  "outcome": {"early_stop": False}},
-    },
-}
-
-
-def make_sweeps(root: Path) -> dict[str, Path]:
-    """Run every config of CONFIGS into root/<key> (in this process) and return the folders."""
-    from drumsweep.sweep import execute
-
-    folders = {}
-    for key, data in CONFIGS.items():
-        outdir = root / key
-        execute(parse_config(data), outdir, jobs=1, progress=False)
-        folders[key] = outdir
-    return folders
-
-
-@pytest.fixture(scope="module")
-def sweeps(tmp_path_factory) -> dict[str, Path]:
-    return make_sweeps(tmp_path_factory.mktemp("sweeps"))
-
 
 # --------------------------------------------------------------------------- reading folders
-def test_load_sweep_knows_each_kind(sweeps):
+def test_load_sweep_knows_each_kind(sweeps, sweep_configs):
     expected = {"critical_omega": "critical_omega", "critical_n": "critical_n", "grid_1d": "grid",
                 "grid_2d": "grid", "grid_many": "grid", "scene": "scene"}
     for key, kind in expected.items():
@@ -92,7 +29,7 @@ def test_load_sweep_knows_each_kind(sweeps):
         assert data.kind == kind
         assert len(data.results) >= 1
         assert data.summary is not None
-        assert data.name == CONFIGS[key]["name"]
+        assert data.name == sweep_configs[key]["name"]
 
 
 def test_parameter_columns(sweeps):

@@ -2,7 +2,7 @@
 
 Every figure must be a real image: a PNG of more than a few KB that PIL opens and that is
 not blank (many distinct colours, ink on the page).  The sweeps are the tiny real ones of
-tests/test_analysis.py.
+the ``sweeps`` fixture in tests/conftest.py.
 """
 from __future__ import annotations
 
@@ -18,14 +18,8 @@ from PIL import Image
 from drumsweep import analysis, plot
 from drumsweep.animate import animate_run, frame_indices
 from drumsweep.cli import main
-from tests.test_analysis import make_sweeps
 
 MIN_BYTES = 5_000
-
-
-@pytest.fixture(scope="module")
-def sweeps(tmp_path_factory) -> dict[str, Path]:
-    return make_sweeps(tmp_path_factory.mktemp("sweeps"))
 
 
 def assert_real_image(path: Path) -> None:
