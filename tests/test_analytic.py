@@ -95,6 +95,7 @@ def test_sliding_rate_squared_matches_ode():
     np.testing.assert_allclose(rate[rising] ** 2, expected, rtol=1e-7, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_small_oscillation_frequency_from_ode():
     mu = 0.47
     phi_fix = an.fixpoint_angle(mu)

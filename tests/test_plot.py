@@ -47,6 +47,7 @@ def written(output: str) -> list[Path]:
 
 
 # --------------------------------------------------------------------------- drumsweep plot
+@pytest.mark.slow
 def test_plot_critical_omega(sweeps):
     out = run_cli("plot", str(sweeps["critical_omega"]))
     files = written(out)
@@ -58,6 +59,7 @@ def test_plot_critical_omega(sweeps):
         assert_real_image(f)
 
 
+@pytest.mark.slow
 def test_plot_critical_n(sweeps, tmp_path):
     files = written(run_cli("plot", str(sweeps["critical_n"]), "-o", str(tmp_path / "figs")))
     names = {f.name for f in files}
@@ -67,6 +69,7 @@ def test_plot_critical_n(sweeps, tmp_path):
         assert_real_image(f)
 
 
+@pytest.mark.slow
 def test_plot_grids(sweeps, tmp_path):
     files = written(run_cli("plot", str(sweeps["grid_2d"]), "-o", str(tmp_path / "g2")))
     assert [f.name for f in files] == ["grid_centrifugal.png"]  # outcomes only: no per-run figures
@@ -80,6 +83,7 @@ def test_plot_grids(sweeps, tmp_path):
         assert_real_image(f)
 
 
+@pytest.mark.slow
 def test_plot_one_run_file_with_times_and_formats(sweeps, tmp_path):
     data = analysis.load_sweep(sweeps["scene"])
     run_file = data.run_path(str(data.results["run_id"].iloc[0]))

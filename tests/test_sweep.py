@@ -267,6 +267,7 @@ def _critical_n_config(**outcome):
     })
 
 
+@pytest.mark.slow
 def test_critical_n_at_10_s_contains_the_long_run_answer(tmp_path):
     # The ring criterion (default min_orbit_rate 0.5, held 4 revolutions): runs of 100 s give
     # N_c = 6 at mu = 0.25 for mu_w 0.5 and 0.6, intervals [6, 7] and [5, 7]
@@ -282,6 +283,7 @@ def test_critical_n_at_10_s_contains_the_long_run_answer(tmp_path):
     assert summary["complete"].all()
 
 
+@pytest.mark.slow
 def test_critical_n_depends_on_the_centrifugal_criterion(tmp_path):
     # Co-rotation (min_orbit_rate 0.9): a ring rolling along the wall does not count until its
     # spin has decayed, which takes tens of seconds; at 10 s N_c is 10 for both mu_w (measured,
@@ -299,6 +301,7 @@ GRID = {
 }
 
 
+@pytest.mark.slow
 def test_grid_results_identical_with_one_two_jobs_both_pools_and_dask(tmp_path):
     from distributed import LocalCluster
 
@@ -353,6 +356,7 @@ SLOW_GRID = {  # 40 runs of ~0.1 s each: long enough to interrupt halfway
 
 
 @pytest.mark.parametrize("jobs", [1, 2])
+@pytest.mark.slow
 def test_sigkill_then_rerun_recomputes_nothing_finished(tmp_path, jobs):
     psutil = pytest.importorskip("psutil")
     config_path = _write_config(tmp_path / "grid.yaml", SLOW_GRID)
@@ -385,6 +389,7 @@ def test_sigkill_then_rerun_recomputes_nothing_finished(tmp_path, jobs):
 
 
 @pytest.mark.parametrize("pool", ["fork", "loky"])
+@pytest.mark.slow
 def test_sigterm_stops_workers_and_keeps_finished_runs(tmp_path, pool):
     psutil = pytest.importorskip("psutil")
     config_path = _write_config(tmp_path / "grid.yaml", SLOW_GRID)
@@ -413,6 +418,7 @@ def test_sigterm_stops_workers_and_keeps_finished_runs(tmp_path, pool):
 
 
 @pytest.mark.parametrize("pool", ["fork", "loky"])
+@pytest.mark.slow
 def test_a_killed_worker_ends_the_sweep_with_a_message_and_a_rerun_resumes(tmp_path, pool):
     psutil = pytest.importorskip("psutil")
     config_path = _write_config(tmp_path / "grid.yaml", SLOW_GRID)
