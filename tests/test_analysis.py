@@ -176,7 +176,7 @@ def test_summary_digits_rounds(sweeps):
     headers, rows = _parse_table(result.output)
     column = [h.split(" [")[0] for h in headers].index("omega_c")
     stored = pd.read_csv(OutputFolder(sweeps["critical_omega"]).summary_csv)["omega_c"]
-    for row, value in zip(rows, stored):
+    for row, value in zip(rows, stored, strict=True):
         if not math.isnan(value):
             assert row[column] == f"{value:.3g}"
 

@@ -1,6 +1,7 @@
 """drumsweep.config and drumsweep.scene: validation, resolution, run ids, and the CLI's bad-input contract."""
 import math
 
+import pydantic
 import pytest
 import yaml
 from click.testing import CliRunner
@@ -73,7 +74,8 @@ BAD_INPUTS = [
     ({"scene": {"drum": {"omega": "fast"}}}, "scene.drum.omega: Input should be a valid number"),
     ({"scene": {"particles": {"diameter": -0.01}}}, "scene.particles.diameter: Input should be greater than 0"),
     ({"scene": {"contact": {"friction": -0.2}}}, "scene.contact.friction: Input should be greater than or equal to 0"),
-    ({"scene": {"contact": {"restitution": 1.5}}}, "scene.contact.restitution: Input should be less than or equal to 1"),
+    ({"scene": {"contact": {"restitution": 1.5}}},
+     "scene.contact.restitution: Input should be less than or equal to 1"),
     ({"scene": {"contact": {"restitution": 0.0}}}, "scene.contact.restitution: Input should be greater than 0"),
     ({"scene": {"time": {"dt": 1.0e-3}}}, "scene.time.dt: dt = 0.001 s exceeds the stability limit"),
     ({"sweep": {"kind": "grid", "contact.wal": [0.1]}}, "sweep.contact.wal: no such scene key"),
@@ -115,7 +117,7 @@ def test_critical_n_seeds_take_a_list_or_start_and_max(tmp_path):
     plan = seeds({"start": 5, "max": 20})
     assert isinstance(plan, SeedPlan) and (plan.start, plan.max) == (5, 20)
     assert (seeds({"start": 4, "max": 4}).start, seeds({"start": 4, "max": 4}).max) == (4, 4)
-    with pytest.raises(Exception):  # frozen
+    with pytest.raises(pydantic.ValidationError, match="frozen"):
         plan.start = 3
     # the resolved config (sweep.yaml) keeps the mapping, and reads back the same
     dumped = parse_config({"sweep": {"kind": "critical_n", "wall_friction": [0.5], "seeds": {"start": 5, "max": 20}}})

@@ -14,8 +14,8 @@ import pytest
 from scipy.stats import binomtest
 
 from drumsweep.config import parse_config
-from drumsweep.stats import Tally, normal_quantile, wilson_interval
 from drumsweep.search import CountCurve, plan
+from drumsweep.stats import Tally, normal_quantile, wilson_interval
 
 
 # --------------------------------------------------------------------------- Wilson interval
@@ -88,7 +88,7 @@ def _seeds_per_count(curve: CountCurve) -> dict[int, int]:
 
 
 def _assert_estimate_shrinks_to_the_runs(estimates: list[int], runs: int) -> None:
-    assert all(a >= b for a, b in zip(estimates, estimates[1:])), estimates
+    assert all(a >= b for a, b in zip(estimates, estimates[1:], strict=False)), estimates
     assert estimates[-1] == runs
 
 

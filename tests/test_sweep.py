@@ -297,7 +297,8 @@ def test_critical_n_depends_on_the_centrifugal_criterion(tmp_path):
 GRID = {
     "name": "test-grid",
     "scene": {"time": {"end": 3.0}},
-    "sweep": {"kind": "grid", "contact.wall_friction": [0.5, 0.7, 0.9], "drum.omega": {"start": 10.0, "stop": 30.0, "num": 4}},
+    "sweep": {"kind": "grid", "contact.wall_friction": [0.5, 0.7, 0.9],
+              "drum.omega": {"start": 10.0, "stop": 30.0, "num": 4}},
 }
 
 
@@ -446,7 +447,8 @@ def test_a_killed_worker_ends_the_sweep_with_a_message_and_a_rerun_resumes(tmp_p
 
 
 def test_describe_lists_the_plan():
-    lines = plan(_cfg({"sweep": {"kind": "critical_omega", "wall_friction": {"start": 0.6, "stop": 1.0, "num": 41}}})).describe()
+    config = _cfg({"sweep": {"kind": "critical_omega", "wall_friction": {"start": 0.6, "stop": 1.0, "num": 41}}})
+    lines = plan(config).describe()
     assert "41 wall_friction values" in lines[0] and "at most 861 runs" in lines[0]
 
 
