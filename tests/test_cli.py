@@ -1,4 +1,6 @@
 """drumsweep.cli: every command teaches through --help; a one-scene run writes the SPEC files."""
+import re
+
 import h5py
 import pandas as pd
 import pytest
@@ -6,6 +8,8 @@ import yaml
 from click.testing import CliRunner
 
 from drumsweep.cli import main
+from drumsweep.config import parse_config
+from drumsweep.scene import resolve
 
 
 @pytest.mark.parametrize("name", sorted(main.commands))
@@ -16,23 +20,46 @@ def test_every_command_has_help_with_an_example(name):
 
 
 def test_one_scene_run_writes_the_spec_files(tmp_path):
-    config = tmp_path / "one.yaml"
-    config.write_text(yaml.safe_dump({
+    data = {
         "name": "one",
         "scene": {"drum": {"omega": 20.0}, "contact": {"wall_friction": 0.9}, "time": {"end": 2.0}},
-    }))
+    }
+    config = tmp_path / "one.yaml"
+    config.write_text(yaml.safe_dump(data))
     out = tmp_path / "out"
     result = CliRunner().invoke(main, ["run", str(config), "-o", str(out), "--no-progress"])
     assert result.exit_code == 0, result.output
-    resolved = yaml.safe_load((out / "sweep.yaml").read_text())
-    assert resolved  # every default filled in, dt included somewhere below
-    assert "dt" in yaml.safe_dump(resolved)
+    assert re.fullmatch(rf"drumsweep: 1 runs in {re.escape(str(out))} \(1 computed, 0 resumed, 0 failed\) "
+                        r"in \d+\.\d\d s\n", result.output), result.output
+    # sweep.yaml: the config with every default filled in, and the scene as resolved (dt included)
+    stored = yaml.safe_load((out / "sweep.yaml").read_text())
+    parsed = parse_config(data)
+    resolved = resolve(parsed.scene)
+    assert stored["kind"] == "scene"
+    assert stored["config"] == parsed.model_dump()
+    assert stored["config"]["scene"]["time"]["dt"] is None  # not set: derived from steps_per_contact
+    assert stored["resolved_scene"] == resolved.to_dict()
+    time = stored["resolved_scene"]["time"]
+    contact_time = stored["resolved_scene"]["contact"]["contact_time_wall"]
+    assert 0.0 < time["dt"] <= contact_time / 50.0  # t_c / steps_per_contact, rounded down to whole samples
+    assert time["dt"] * time["steps_per_sample"] == pytest.approx(0.001)
+    assert time["dt"] <= min(stored["resolved_scene"]["limits"]["dt_stability_normal"],
+                             stored["resolved_scene"]["limits"]["dt_stability_tangential"])
     rows = pd.read_csv(out / "results.csv", dtype={"run_id": str})
     assert len(rows) == 1 and bool(rows.loc[0, "centrifugal"]) and rows.loc[0, "regime"] == "III"
+    assert rows.loc[0, "status"] == "ok"
+    assert (out / "summary.csv").is_file()
     run_file = out / "runs" / f"{rows.loc[0, 'run_id']}.h5"
+    assert sorted(p.name for p in (out / "runs").iterdir()) == [run_file.name]
     with h5py.File(run_file) as f:
         assert list(f["h5md"].attrs["version"]) == [1, 1]
         assert f["particles/all/position/value"].shape[1:] == (1, 3)
         assert "phi" in f["observables"] and "scene_yaml" in f["parameters"].attrs
+    # the same command again resumes: nothing recomputed, the run file and the table untouched
+    written = run_file.stat().st_mtime_ns
+    table = (out / "results.csv").read_text()
     again = CliRunner().invoke(main, ["run", str(config), "-o", str(out), "--no-progress"])
-    assert again.exit_code == 0 and "1 resumed" in again.output
+    assert again.exit_code == 0, again.output
+    assert "(0 computed, 1 resumed, 0 failed)" in again.output, again.output
+    assert run_file.stat().st_mtime_ns == written
+    assert (out / "results.csv").read_text() == table
