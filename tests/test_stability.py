@@ -118,26 +118,28 @@ def test_a_packed_pile_beyond_the_limit_is_flagged():
     assert_flagged(result)
 
 
-def test_a_pile_near_the_normal_limit_is_refused_or_flagged_never_silently_ok():
-    """The isolated-pair limit is not conservative for a packed pile (it fails at ~0.9x of it).
+def test_a_pile_just_inside_the_packed_bed_normal_limit_is_accepted_and_stable():
+    """28 rotating particles at 0.95x the normal limit: the config check accepts it and the run is stable.
 
-    Today the config check accepts 0.95x and the guard flags the run; if the limit is made
-    stricter for N > 1 (recommended), the config check refuses it.  Either is fine.
+    The limit counts the 6 neighbours of a packed-bed particle (6 k_n/m), which a settled pile
+    does not exceed, so just inside it the pile neither blows up nor is flagged.  dt rounds down
+    to whole samples (0.25 ms, 0.897x the limit).  Deterministic: max overlap 1.184e-4 m, 2.4 %
+    of r, against 1.006e-4 m at the default dt (t_c/50).
     """
     changes = {"particles.count": 28, "particles.rotating": True, "contact.friction": 0.25,
                "contact.wall_friction": 0.5, "drum.omega": 20.0, "time.end": 0.2}
     small_shear = {"contact.tangential_damping": shear(0.01, rotating=True)}
     reference = scene({**changes, **small_shear})
-    try:
-        resolved = scene({**changes, **small_shear, "time.dt": 0.95 * reference.limits["dt_stability_normal"]})
-    except SceneError as err:
-        assert "scene.time.dt" in str(err)
-        return
+    normal = reference.limits["dt_stability_normal"]
+    resolved = scene({**changes, **small_shear, "time.dt": 0.95 * normal})  # accepted: no SceneError
+    assert resolved.dt == pytest.approx(2.5e-4) and resolved.dt / normal == pytest.approx(0.897, abs=1e-3)
     result = simulate(resolved, *start_state(reference))
-    if result.outcome["status"] == "ok":
-        assert_finite_and_inside(resolved, result)
-    else:
-        assert_flagged(result)
+    assert_finite_and_inside(resolved, result)
+    assert result.outcome["stop_reason"] == "end" and result.outcome["steps"] == 800
+    assert result.extra["max_overlap_m"] == pytest.approx(1.184e-4, rel=1e-3)
+    fine = simulate(reference, *start_state(reference))
+    assert_finite_and_inside(reference, fine)
+    assert result.extra["max_overlap_m"] < 1.25 * fine.extra["max_overlap_m"]
 
 
 def test_a_forced_run_beyond_the_limit_that_survives_is_not_reported_ok():
