@@ -2,7 +2,7 @@
 
 Every figure must be a real image: a PNG of more than a few KB that PIL opens and that is
 not blank (many distinct colours, ink on the page).  The sweeps are the tiny real ones of
-tests/test_analysis.py.
+the ``sweeps`` fixture in tests/conftest.py.
 """
 from __future__ import annotations
 
@@ -18,14 +18,8 @@ from PIL import Image
 from drumsweep import analysis, plot
 from drumsweep.animate import animate_run, frame_indices
 from drumsweep.cli import main
-from tests.test_analysis import make_sweeps
 
 MIN_BYTES = 5_000
-
-
-@pytest.fixture(scope="module")
-def sweeps(tmp_path_factory) -> dict[str, Path]:
-    return make_sweeps(tmp_path_factory.mktemp("sweeps"))
 
 
 def assert_real_image(path: Path) -> None:
@@ -53,6 +47,7 @@ def written(output: str) -> list[Path]:
 
 
 # --------------------------------------------------------------------------- drumsweep plot
+@pytest.mark.slow
 def test_plot_critical_omega(sweeps):
     out = run_cli("plot", str(sweeps["critical_omega"]))
     files = written(out)
@@ -64,6 +59,7 @@ def test_plot_critical_omega(sweeps):
         assert_real_image(f)
 
 
+@pytest.mark.slow
 def test_plot_critical_n(sweeps, tmp_path):
     files = written(run_cli("plot", str(sweeps["critical_n"]), "-o", str(tmp_path / "figs")))
     names = {f.name for f in files}
@@ -73,6 +69,7 @@ def test_plot_critical_n(sweeps, tmp_path):
         assert_real_image(f)
 
 
+@pytest.mark.slow
 def test_plot_grids(sweeps, tmp_path):
     files = written(run_cli("plot", str(sweeps["grid_2d"]), "-o", str(tmp_path / "g2")))
     assert [f.name for f in files] == ["grid_centrifugal.png"]  # outcomes only: no per-run figures
@@ -86,6 +83,7 @@ def test_plot_grids(sweeps, tmp_path):
         assert_real_image(f)
 
 
+@pytest.mark.slow
 def test_plot_one_run_file_with_times_and_formats(sweeps, tmp_path):
     data = analysis.load_sweep(sweeps["scene"])
     run_file = data.run_path(str(data.results["run_id"].iloc[0]))

@@ -268,6 +268,7 @@ def _critical_n_config(**outcome):
     })
 
 
+@pytest.mark.slow
 def test_critical_n_at_10_s_contains_the_long_run_answer(tmp_path):
     # The ring criterion (default min_orbit_rate 0.5, held 4 revolutions): runs of 100 s give
     # N_c = 6 at mu = 0.25 for mu_w 0.5 and 0.6, intervals [6, 7] and [5, 7]
@@ -283,6 +284,7 @@ def test_critical_n_at_10_s_contains_the_long_run_answer(tmp_path):
     assert summary["complete"].all()
 
 
+@pytest.mark.slow
 def test_critical_n_depends_on_the_centrifugal_criterion(tmp_path):
     # Co-rotation (min_orbit_rate 0.9): a ring rolling along the wall does not count until its
     # spin has decayed, which takes tens of seconds; at 10 s N_c is 10 for both mu_w (measured,
@@ -296,10 +298,12 @@ def test_critical_n_depends_on_the_centrifugal_criterion(tmp_path):
 GRID = {
     "name": "test-grid",
     "scene": {"time": {"end": 3.0}},
-    "sweep": {"kind": "grid", "contact.wall_friction": [0.5, 0.7, 0.9], "drum.omega": {"start": 10.0, "stop": 30.0, "num": 4}},
+    "sweep": {"kind": "grid", "contact.wall_friction": [0.5, 0.7, 0.9],
+              "drum.omega": {"start": 10.0, "stop": 30.0, "num": 4}},
 }
 
 
+@pytest.mark.slow
 def test_grid_results_identical_with_one_two_jobs_both_pools_and_dask(tmp_path):
     from distributed import LocalCluster
 
@@ -354,6 +358,7 @@ SLOW_GRID = {  # 40 runs of ~0.1 s each: long enough to interrupt halfway
 
 
 @pytest.mark.parametrize("jobs", [1, 2])
+@pytest.mark.slow
 def test_sigkill_then_rerun_recomputes_nothing_finished(tmp_path, jobs):
     psutil = pytest.importorskip("psutil")
     config_path = _write_config(tmp_path / "grid.yaml", SLOW_GRID)
@@ -436,6 +441,7 @@ def test_sigkill_without_trajectories_keeps_every_finished_run(tmp_path):
 
 
 @pytest.mark.parametrize("pool", ["fork", "loky"])
+@pytest.mark.slow
 def test_sigterm_stops_workers_and_keeps_finished_runs(tmp_path, pool):
     psutil = pytest.importorskip("psutil")
     config_path = _write_config(tmp_path / "grid.yaml", SLOW_GRID)
@@ -464,6 +470,7 @@ def test_sigterm_stops_workers_and_keeps_finished_runs(tmp_path, pool):
 
 
 @pytest.mark.parametrize("pool", ["fork", "loky"])
+@pytest.mark.slow
 def test_a_killed_worker_ends_the_sweep_with_a_message_and_a_rerun_resumes(tmp_path, pool):
     psutil = pytest.importorskip("psutil")
     config_path = _write_config(tmp_path / "grid.yaml", SLOW_GRID)
@@ -491,7 +498,8 @@ def test_a_killed_worker_ends_the_sweep_with_a_message_and_a_rerun_resumes(tmp_p
 
 
 def test_describe_lists_the_plan():
-    lines = plan(_cfg({"sweep": {"kind": "critical_omega", "wall_friction": {"start": 0.6, "stop": 1.0, "num": 41}}})).describe()
+    config = _cfg({"sweep": {"kind": "critical_omega", "wall_friction": {"start": 0.6, "stop": 1.0, "num": 41}}})
+    lines = plan(config).describe()
     assert "41 wall_friction values" in lines[0] and "at most 861 runs" in lines[0]
 
 
