@@ -50,7 +50,7 @@ class Drum(_Model):
     )
 
     @model_validator(mode="after")
-    def _start_needs_ramp(self) -> "Drum":
+    def _start_needs_ramp(self) -> Drum:
         if self.omega_start != 0 and self.spin_up_time == 0 and self.spin_down_time == 0:
             raise ValueError("drum.omega_start: only used by a ramp; set spin_up_time or spin_down_time > 0, "
                              "or remove omega_start")
@@ -150,7 +150,7 @@ class Scene(_Model):
     seed: int = Field(1, ge=0, description="random seed for placing N > 1 particles")
 
     @model_validator(mode="after")
-    def _particles_fit(self) -> "Scene":
+    def _particles_fit(self) -> Scene:
         if self.particles.diameter >= self.drum.diameter:
             raise ValueError(
                 f"particles.diameter ({self.particles.diameter}) must be smaller than drum.diameter ({self.drum.diameter})"
@@ -185,7 +185,7 @@ class _OmegaInterval(_Model):
     """An Omega interval of a sweep: its subclasses give ``min`` and ``max``, min below max."""
 
     @model_validator(mode="after")
-    def _ordered(self) -> "_OmegaInterval":
+    def _ordered(self) -> _OmegaInterval:
         if self.min >= self.max:
             raise ValueError(f"omega.min ({self.min}) must be below omega.max ({self.max})")
         return self
@@ -228,7 +228,7 @@ class SeedPlan(_Model):
     max: int = Field(ge=1, description="an N whose interval straddles success_fraction gets seeds up to 1..max")
 
     @model_validator(mode="after")
-    def _ordered(self) -> "SeedPlan":
+    def _ordered(self) -> SeedPlan:
         if self.max < self.start:
             raise ValueError(f"max ({self.max}) must be at least start ({self.start})")
         return self
@@ -242,7 +242,7 @@ class CriticalNSweep(_Model):
     wall_friction: Values = Field(description="mu_w values")
     friction: Values = Field([0.0], description="particle-particle mu values")
     count: CountSearch = CountSearch()
-    seeds: Union[list[int], SeedPlan] = Field(
+    seeds: list[int] | SeedPlan = Field(
         [1, 2, 3],
         description="placement seeds: a list (every seed at every N) or {start, max} (seeds 1..start, more up to "
         "1..max only where the interval of the centrifugal fraction straddles success_fraction)",
@@ -313,7 +313,7 @@ class HysteresisSweep(_Model):
     omega: HysteresisOmega = HysteresisOmega()
 
 
-Sweep = Annotated[Union[GridSweep, CriticalOmegaSweep, CriticalNSweep, HysteresisSweep], Field(discriminator="kind")]
+Sweep = Annotated[GridSweep | CriticalOmegaSweep | CriticalNSweep | HysteresisSweep, Field(discriminator="kind")]
 
 
 class Output(_Model):
@@ -339,7 +339,7 @@ class Config(_Model):
         return value
 
     @model_validator(mode="after")
-    def _grid_keys_exist(self) -> "Config":
+    def _grid_keys_exist(self) -> Config:
         if isinstance(self.sweep, GridSweep):
             axes = self.sweep.axes()
             if not axes:

@@ -49,7 +49,6 @@ import warnings
 from collections.abc import Iterable, Iterator, Sequence
 from concurrent.futures.process import BrokenProcessPool
 
-
 from . import store
 from .config import ConfigError
 from .engine import failed_result, run_scene

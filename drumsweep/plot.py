@@ -22,25 +22,25 @@ import numpy as np
 import pandas as pd
 
 from . import analytic
-from .config import dotted_get
 from .analysis import (
     RunData,
     SweepData,
     drum_omega_series,
     fraction_spread,
+    has_trajectory,
     load_run,
     nearest_sample,
     orbital_rate,
     parameter_columns,
     parse_fraction_bounds,
     parse_fractions,
-    has_trajectory,
     parse_values,
     regime_spans,
     representative_runs,
     revolution_rate,
     runs_with_trajectories,
 )
+from .config import dotted_get
 
 #: Width of one paper column [in] and the default figure size.
 COLUMN_WIDTH_IN = 3.4

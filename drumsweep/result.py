@@ -131,7 +131,7 @@ class Trajectory:
         """⟨φ⟩(t): the unwrapped angle averaged over particles [rad], shape (S,)."""
         return self.phi_unwrapped.mean(axis=1)
 
-    def every(self, stride: int) -> "Trajectory":
+    def every(self, stride: int) -> Trajectory:
         """Every ``stride``-th sample (decimation for storage)."""
         return Trajectory(**{name: getattr(self, name)[::stride] for name in self.__dataclass_fields__})
 

@@ -66,11 +66,11 @@ over the modes of the assumed particle and of the smaller configurations it cont
 from __future__ import annotations
 
 import functools
-from functools import cached_property
 import hashlib
 import json
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np

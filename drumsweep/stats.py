@@ -75,7 +75,7 @@ class Tally:
     runs: int
 
     @classmethod
-    def of_states(cls, states: Iterable[str]) -> "Tally":
+    def of_states(cls, states: Iterable[str]) -> Tally:
         """Count run states; a state outside centrifugal / not_centrifugal / undecided / failed raises ValueError."""
         k = u = n = 0
         for state in states:

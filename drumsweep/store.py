@@ -297,7 +297,7 @@ class OutputFolder:
         (self.runs_dir if runs else self.root).mkdir(parents=True, exist_ok=True)
 
     @contextlib.contextmanager
-    def lock(self) -> Iterator["OutputFolder"]:
+    def lock(self) -> Iterator[OutputFolder]:
         """Hold an exclusive lock on the folder for the duration of the ``with`` block.
 
         A non-blocking ``fcntl.flock`` on ``.drumsweep.lock``; the holder's pid is written into

@@ -24,8 +24,6 @@ import statistics
 import sys
 import time
 
-import numpy as np
-
 from drumsweep import engine
 from drumsweep import kernels as k
 from drumsweep.bench import performance

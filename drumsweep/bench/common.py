@@ -6,8 +6,9 @@ import dataclasses
 import math
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from .. import analytic, engine
 from ..config import Scene, scene_with

@@ -3,8 +3,9 @@ pyplot, and the small statistics the generated sentences test before they state 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 import numpy as np
 

@@ -24,16 +24,28 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
 from .. import analytic, engine
 from ..outcome import oscillation
 from ..scene import ResolvedScene, SceneError
-from .common import (CENTRE_RADIUS, DEFAULT_SETTING, MANY_CHANGES, WALL_RADIUS, Setting, build, effective_steps,
-                     log, pareto_front, setting_of, timed_run)
+from .common import (
+    CENTRE_RADIUS,
+    DEFAULT_SETTING,
+    MANY_CHANGES,
+    WALL_RADIUS,
+    Setting,
+    build,
+    effective_steps,
+    log,
+    pareto_front,
+    setting_of,
+    timed_run,
+)
 from .report import FLAT, fmt, met, relative_spread, spread, table
 
 #: Targets for the default settings.
