@@ -831,7 +831,7 @@ def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
         "from 10 s to 100 s for μ = 0.25, μ_w = 0.5).  A criterion that asks for riding with the wall "
         "(co-rotation, min_orbit_rate 0.9) is not: a ring forms rolling along the wall at an orbit rate of "
         "about 0.8 and a spin of several Ω, and reaches co-rotation only as particle friction spins it down, "
-        "over 10–50 s, so its N_c falls from 15–16 at 3 s to 6 at 100 s.  With co-rotation observed for 3 s "
+        "over 10–50 s, so its N_c falls from 15 at 3 s to 6 at 100 s (μ = 0.25, μ_w = 0.5).  With co-rotation observed for 3 s "
         "(`configs/paper/fig6b_corotation.yaml`, dashed in the second figure) drumsweep's N_c is "
         + (f"close to the paper's (median differences {med_c[0.25]:+.0f} and {med_c[0.5]:+.0f}; plateaus "
            f"{plateau(corotation, 0.25):.0f} and {plateau(corotation, 0.5):.0f} against "

@@ -1,7 +1,7 @@
 # N_c under the co-rotation criterion at the paper's observation time: fig6b.yaml with
 # min_orbit_rate 0.9 (every particle advances >= 0.9 x the drum: riding with the wall, not
 # rolling along it) and runs of 3 s, the span of the paper's Fig. 6a.  A rolling ring reaches
-# co-rotation only as its spin decays, so this N_c falls with the run length (16 at 3 s, 6 at
+# co-rotation only as its spin decays, so this N_c falls with the run length (15 at 3 s, 6 at
 # 100 s for mu = 0.25, mu_w = 0.5: docs/thresholds.md).
 #   drumsweep run configs/paper/fig6b_corotation.yaml -o out/fig6b_corotation
 name: fig6b-corotation-3s
