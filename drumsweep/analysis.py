@@ -144,7 +144,8 @@ def sweep_kind(record: dict[str, Any]) -> str:
         sweep = config.get("sweep")
         kind = sweep.get("kind") if isinstance(sweep, dict) else "scene"
     if kind not in SWEEP_KINDS:
-        raise StoreError(f"sweep.yaml: unknown sweep kind {kind!r} (expected grid, critical_omega, critical_n, hysteresis or scene)")
+        raise StoreError(f"sweep.yaml: unknown sweep kind {kind!r} "
+                         "(expected grid, critical_omega, critical_n, hysteresis or scene)")
     return kind
 
 

@@ -65,7 +65,8 @@ class Particles(_Model):
         False, description="true: translation + spin; false: translation only (the paper's glued-spheres particle)"
     )
     shape: Literal["sphere", "disk"] = Field(
-        "sphere", description="sphere: m = rho 4/3 pi r^3, I = 2/5 m r^2; disk (per metre of length): m = rho pi r^2, I = 1/2 m r^2"
+        "sphere", description="sphere: m = rho 4/3 pi r^3, I = 2/5 m r^2; disk (per metre of length): "
+        "m = rho pi r^2, I = 1/2 m r^2"
     )
 
 
@@ -89,7 +90,8 @@ class Time(_Model):
     end: float = Field(10.0, gt=0, description="simulated time after the drum starts [s]")
     steps_per_contact: float = Field(50.0, gt=0, description="dt = t_c / steps_per_contact for the stiffest contact")
     dt: float | None = Field(None, gt=0, description="explicit time step [s]; overrides steps_per_contact")
-    sample_interval: float = Field(1.0e-3, gt=0, description="observation interval [s]: outcomes and trajectory samples")
+    sample_interval: float = Field(1.0e-3, gt=0,
+                                   description="observation interval [s]: outcomes and trajectory samples")
     settle_time: float = Field(
         0.5, ge=0, description="for N > 1: settling under gravity with the drum at rest before t = 0 [s]"
     )
@@ -153,7 +155,8 @@ class Scene(_Model):
     def _particles_fit(self) -> Scene:
         if self.particles.diameter >= self.drum.diameter:
             raise ValueError(
-                f"particles.diameter ({self.particles.diameter}) must be smaller than drum.diameter ({self.drum.diameter})"
+                f"particles.diameter ({self.particles.diameter}) must be smaller than drum.diameter "
+                f"({self.drum.diameter})"
             )
         if self.particles.count > 1 and self.initial != Initial():
             raise ValueError(
@@ -435,7 +438,8 @@ def _error_lines(err: ValidationError, prefix: str = "") -> list[str]:
 
 
 def _is_union_tag(part: Any) -> bool:
-    return isinstance(part, str) and part in {"grid", "critical_omega", "critical_n", "hysteresis", "list[float]", "Range"}
+    return isinstance(part, str) and part in {"grid", "critical_omega", "critical_n", "hysteresis", "list[float]",
+                                              "Range"}
 
 
 def parse_config(data: Any, source: str = "config") -> Config:

@@ -52,7 +52,8 @@ def kernel_parameters(scene: ResolvedScene, n_steps: int | None = None, stop_on:
     params[k.P_MIN_ORBIT_RATE] = scene.min_orbit_rate
     params[k.P_PERIODIC_TOLERANCE] = scene.periodic_tolerance
     params[k.P_OVERLAP_LIMIT] = scene.radius
-    physical_speed = max(abs(omega), abs(scene.omega_start)) * scene.drum_radius + math.sqrt(2.0 * scene.gravity * scene.drum_diameter) + 0.1
+    physical_speed = (max(abs(omega), abs(scene.omega_start)) * scene.drum_radius
+                      + math.sqrt(2.0 * scene.gravity * scene.drum_diameter) + 0.1)
     params[k.P_SPEED_LIMIT] = SPEED_LIMIT_FACTOR * physical_speed
     params[k.P_SETTLED_SPEED] = SETTLED_SPEED
     if drum_at_rest:
@@ -222,9 +223,9 @@ def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
     from .result import OUTCOME_COLUMNS
 
     outcome = {key: float("nan") for key in OUTCOME_COLUMNS}
-    outcome.update(status="failed", failure_reason=reason, centrifugal=False, state="failed", regime="", free_flight=False,
-                   steps=0, simulated_time_s=0.0, wall_time_s=0.0, stopped_early=False, stop_reason="failed",
-                   skipped_time_s=0.0)
+    outcome.update(status="failed", failure_reason=reason, centrifugal=False, state="failed", regime="",
+                   free_flight=False, steps=0, simulated_time_s=0.0, wall_time_s=0.0, stopped_early=False,
+                   stop_reason="failed", skipped_time_s=0.0)
     return RunResult(run_id=scene.run_id, scene=scene.to_dict(), outcome=outcome)
 
 

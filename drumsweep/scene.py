@@ -390,7 +390,8 @@ def resolve(scene: Scene) -> ResolvedScene:
     dt_normal = min(stability_limit(omega0_sq, damping, t_c_min / 50) for _, omega0_sq, damping in modes.normal)
     tangential_rate = max(rate for _, rate in modes.tangential)
     dt_tangential = stability_limit(0.0, tangential_rate, 1.0 / tangential_rate)
-    max_rate = (max(abs(scene.drum.omega), abs(scene.drum.omega_start)) * drum_radius + math.sqrt(2.0 * scene.gravity * 2 * drum_radius) + 1e-12) / (
+    fastest_wall = max(abs(scene.drum.omega), abs(scene.drum.omega_start)) * drum_radius
+    max_rate = (fastest_wall + math.sqrt(2.0 * scene.gravity * 2 * drum_radius) + 1e-12) / (
         drum_radius - radius
     )
     sample_max = 0.5 * math.pi / max_rate

@@ -108,7 +108,8 @@ TEXT_COLUMNS = ("run_id", "status", "failure_reason", "regime", "stop_reason")
 
 UNITS_NOTE = (
     "SI units throughout: lengths m, time s, velocities m/s, angular velocities rad/s, "
-    "angles rad, forces N, masses kg (kg per metre of length for disks). particles/all/position carries no unit attribute "
+    "angles rad, forces N, masses kg (kg per metre of length for disks). "
+    "particles/all/position carries no unit attribute "
     "because MDAnalysis' H5MD reader rejects the length unit 'm'; it is in metres. "
     "Positions and velocities are 2D (drum plane) stored with z = 0. Outcome attributes "
     "ending in _deg are degrees, as in results.csv."

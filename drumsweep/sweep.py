@@ -220,9 +220,9 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
     Writes sweep.yaml (:func:`sweep_record`), results.csv (one row per run: run_id, the swept
     parameters, every ``OUTCOME_COLUMNS`` key; rows sorted by the parameters, then run_id),
     summary.csv (one row per mu_w, per (mu, mu_w), per grid point, or the one run) and
-    runs/<run_id>.h5 (``output.trajectory: false``: runs.jsonl).  ``jobs`` local worker processes (1: in this process) or the Dask
-    scheduler at ``scheduler``; ``progress`` None = bar on a TTY, plain lines otherwise;
-    ``resume`` False recomputes runs whose files exist (and replaces the files); ``pool``
+    runs/<run_id>.h5 (``output.trajectory: false``: runs.jsonl).  ``jobs`` local worker processes
+    (1: in this process) or the Dask scheduler at ``scheduler``; ``progress`` None = bar on a TTY,
+    plain lines otherwise; ``resume`` False recomputes runs whose files exist (and replaces the files); ``pool``
     how local workers start (``executor.open_executor``: "auto", "fork", "loky").
 
     Raises ``ConfigError``/``SceneError`` before anything is written (bad input, including an
