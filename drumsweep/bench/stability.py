@@ -197,7 +197,7 @@ def _impact_overlap(scene: ResolvedScene) -> float:
 
 
 def stress_pile(quick: bool, count: int = PILE_COUNT) -> list[dict[str, Any]]:
-    """28 rotating particles packed and settled (once per material at t_c/50), then stressed."""
+    """28 rotating particles packed and settled (once per material, ``_settling_scene``), then stressed."""
     grid = PILE_GRID[quick]
     rows = []
     for stiffness in grid["stiffness"]:
@@ -207,7 +207,7 @@ def stress_pile(quick: bool, count: int = PILE_COUNT) -> list[dict[str, Any]]:
                 material = {"particles.count": count, "particles.rotating": True, "contact.friction": 0.25,
                             "contact.wall_friction": 0.5, "contact.stiffness": stiffness,
                             "contact.restitution": restitution, "contact.tangential_damping": shear_value}
-                settled = engine.start_state(build({**material, "time.steps_per_contact": 50.0}))
+                settled = engine.start_state(_settling_scene(material))
                 for omega in grid["omega"]:
                     changes = {"particles.count": count, "contact.friction": 0.25, "contact.wall_friction": 0.5,
                                "drum.omega": omega, "time.end": 0.1}
@@ -223,6 +223,15 @@ def stress_pile(quick: bool, count: int = PILE_COUNT) -> list[dict[str, Any]]:
                             row["error"] = float(np.degrees(abs(series.mean() - finest.mean())))
                     rows.extend(group)
     return rows
+
+
+def _settling_scene(material: dict[str, Any]) -> ResolvedScene:
+    """The scene a pile of ``material`` settles in: at t_c/50, or at t_c/200 where the config check
+    refuses t_c/50 (a gamma_s of 10x the default beyond the packed-bed tangential limit)."""
+    try:
+        return build({**material, "time.steps_per_contact": 50.0})
+    except SceneError:
+        return build({**material, "time.steps_per_contact": 200.0})
 
 
 @dataclasses.dataclass
