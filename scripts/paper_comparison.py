@@ -463,9 +463,10 @@ def fig3a(out: Path, figdir: Path, notes: dict) -> Section:
         f"{stick[1]:.3g} at 1.0, dashed): the particle slips on part of the way and still rides over.  The "
         "paper's values sit at sqrt(g/R) = 14.8 rad/s, the contact-over-the-top speed of a particle that "
         "orbits at Ω.  Two model differences account for the offset: (i) drumsweep's wall surface moves at "
-        "Ω·D/2, so a particle riding with it orbits at up to Ω·(D/2)/R = 1.11 Ω (SPEC section 5), while the "
+        "Ω·D/2, so a particle riding with it orbits at up to Ω·(D/2)/R = 1.11 Ω, while the "
         "paper's particle sticks at φ̇ = Ω (Fig. 4); (ii) drumsweep's centrifugal criterion (every particle "
-        "on the wall and advancing ≥ 0.9 × the drum over two revolutions) asks for more than the paper's "
+        "on the wall and advancing at least half as fast as the drum over two revolutions, held for four "
+        "more) asks for more than the paper's "
         "\"makes overturns ... and touches the wall all the time\".  In regime II the paper's Ω_c rises "
         "steeply towards the I/II boundary (43 rad/s at μ_w = 0.665, 72 at 0.655); drumsweep's stays at "
         f"{notes['fig3a'][5]:.3g}–{notes['fig3a'][6]:.3g} rad/s.  The bisection finds the lowest Ω at which "
@@ -615,7 +616,7 @@ def fig4(out: Path, figdir: Path, notes: dict) -> Section:
           "into an orbit about arctan μ_w; at 11 and 20 rad/s it slides from the start and the orbits of 11 and 20 "
           "coincide in (φ, φ̇), as the full-sliding theory says (Ω does not enter eq. one_part1).  The sticking "
           f"line is the one systematic difference: φ̇/Ω = {stuck:.2f} in drumsweep and 1.00 in the paper.  "
-          "drumsweep's wall surface moves at Ω·D/2 (SPEC section 5), so a non-rotating particle stuck to it "
+          "drumsweep's wall surface moves at Ω·D/2 (the contact-point velocity), so a non-rotating particle stuck to it "
           f"orbits at Ω·(D/2)/R = {stuck:.2f} Ω; the paper's particle orbits at exactly Ω, i.e. its wall moved at "
           "Ω·R at the particle centre, or its φ̇ was normalised so.  In full sliding (Ω = 11, 20) drumsweep's "
           f"φ̇ is that of eq. one_part2 for R = 4.5 cm, {100 * min(sliding):.0f}–{100 * max(sliding):.0f} % above "
@@ -886,7 +887,7 @@ def parameters_section(out: Path) -> str:
          f"{cn.get('tangential_damping', float('nan')):.3g} N s/m (rotating), = 5 m_t / t_c"],
         ["time step", "not given", f"dt = t_c/50: {t1.get('dt', float('nan')):.3g} s (one particle), "
                                    f"{tn.get('dt', float('nan')):.3g} s (pairs)"],
-        ["wall speed", "not stated (sticking at φ̇ = Ω in Fig. 4)", "Ω·D/2 at the wall surface (SPEC section 5)"],
+        ["wall speed", "not stated (sticking at φ̇ = Ω in Fig. 4)", "Ω·D/2 at the wall surface (contact-point velocities)"],
         ["start", "one particle at rest at φ = 0; N particles: not described",
          "one particle at rest at φ = 0; N placed from the seed, settled 0.5 s with the drum at rest, "
          "then the drum starts impulsively"],

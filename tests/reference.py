@@ -1,7 +1,7 @@
 """Slow, obviously-correct NumPy versions of the contact law and one integrator step.
 
-They follow SPEC section 2 literally (vectors, no shortcuts) so the numba kernels can be
-compared against them.
+They follow the contact model of the kernels' docstring literally (vectors, no shortcuts) so
+the numba kernels can be compared against them.
 """
 from __future__ import annotations
 

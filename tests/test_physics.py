@@ -1,4 +1,5 @@
-"""Physics of one run against SPEC section 5, conservation laws and the paper's reference values.
+"""Physics of one run against the closed forms of drumsweep.analytic, conservation laws and the
+paper's reference values.
 
 Tolerances: with k_n = 1e4 N/m the static overlap m g / k_n = 1.3e-6 m changes R = 0.045 m
 by 3e-5, and with dt = t_c/50 Verlet's phase error per contact is O((omega0 dt)^2) ~ 4e-3 of
