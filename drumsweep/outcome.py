@@ -38,7 +38,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import kernels as k
-from .hysteresis import ramp_omega, ramp_thresholds
+from .hysteresis import ramp_thresholds
 
 #: Smallest swing of <phi> [rad] between a maximum and a minimum that counts as a turn.
 TURNING_HYSTERESIS = math.radians(0.05)
@@ -178,7 +178,8 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
 
     omega_up = omega_down = float("nan")
     if not failed and on_wall is not None and scene.spin_up_time > 0 and scene.spin_down_time > 0:
-        omega_t = ramp_omega(time, scene.omega_start, scene.omega, scene.spin_up_time, scene.spin_down_time)
+        omega_t = k.drum_omegas(np.ascontiguousarray(time, dtype=np.float64), scene.omega_start, scene.omega,
+                                scene.omega_end, scene.spin_up_time, scene.ramp_end)
         found = ramp_thresholds(time, phi, drum, on_wall, omega_t)
         omega_up, omega_down = found["omega_up"], found["omega_down"]
 
