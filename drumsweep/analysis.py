@@ -33,8 +33,10 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from .kernels import drum_omegas
 from .outcome import oscillation
 from .result import MAIN_OUTCOMES, OUTCOME_COLUMNS, Trajectory, format_number
+from .scene import ResolvedScene
 from .store import OutputFolder, StoreError, load_results, load_summary, read_outcome, read_scene, read_trajectory
 
 #: Sweep kinds a folder can hold; "scene" is a run of one scene (no ``sweep:`` block).
@@ -108,17 +110,18 @@ def parameter_columns(results: pd.DataFrame) -> list[str]:
 
 
 def scene_geometry(scene: dict[str, Any]) -> dict[str, float]:
-    """Geometry of a config-shaped scene mapping (defaults of ``config.Scene`` where absent)."""
+    """Drum and particle diameter [m] and gravity [m/s^2] of a config-shaped scene mapping
+    (as ``sweep.yaml`` stores it), validated as a ``config.Scene``."""
+    from pydantic import ValidationError
+
     from .config import Scene
 
-    default = Scene()
-    drum = scene.get("drum") or {}
-    particles = scene.get("particles") or {}
-    return {
-        "drum_diameter": float(drum.get("diameter", default.drum.diameter)),
-        "particle_diameter": float(particles.get("diameter", default.particles.diameter)),
-        "gravity": float(scene.get("gravity", default.gravity)),
-    }
+    try:
+        parsed = Scene.model_validate(scene)
+    except ValidationError as exc:
+        raise StoreError(f"the stored scene is not a valid scene of this drumsweep: {exc.errors()[0]['msg']}") from None
+    return {"drum_diameter": parsed.drum.diameter, "particle_diameter": parsed.particles.diameter,
+            "gravity": parsed.gravity}
 
 
 def read_record(folder: OutputFolder) -> dict[str, Any]:
@@ -346,54 +349,51 @@ def summary_title(data: SweepData) -> str:
 # --------------------------------------------------------------------------- runs
 @dataclass
 class RunData:
-    """One run file: its resolved scene (``scene.to_dict()`` layout), outcome and trajectory."""
+    """One run file: its resolved scene, outcome and trajectory."""
 
     path: Path
     run_id: str
-    scene: dict[str, Any]
+    scene: ResolvedScene
     outcome: dict[str, Any]
     trajectory: Trajectory | None
 
-    def _get(self, group: str, key: str, default: float = math.nan) -> Any:
-        return (self.scene.get(group) or {}).get(key, default)
-
     @property
     def omega(self) -> float:
-        """Drum angular velocity Omega [rad/s]."""
-        return float(self._get("drum", "omega"))
+        """Drum angular velocity Omega [rad/s] (the plateau of its profile)."""
+        return self.scene.omega
 
     @property
     def wall_friction(self) -> float:
-        return float(self._get("contact", "wall_friction"))
+        return self.scene.wall_friction
 
     @property
     def friction(self) -> float:
-        return float(self._get("contact", "friction"))
+        return self.scene.friction
 
     @property
     def count(self) -> int:
-        return int(self._get("particles", "count", 1))
+        return self.scene.count
 
     @property
     def rotating(self) -> bool:
-        return bool(self._get("particles", "rotating", False))
+        return self.scene.rotating
 
     @property
     def drum_radius(self) -> float:
-        return float(self._get("drum", "drum_radius"))
+        return self.scene.drum_radius
 
     @property
     def particle_radius(self) -> float:
-        return float(self._get("particles", "radius"))
+        return self.scene.radius
 
     @property
     def centre_radius(self) -> float:
         """R = D/2 - d/2 [m]."""
-        return float(self._get("drum", "centre_radius", self.drum_radius - self.particle_radius))
+        return self.scene.centre_radius
 
     @property
     def gravity(self) -> float:
-        return float(self._get("drum", "gravity", 9.81))
+        return self.scene.gravity
 
     @property
     def label(self) -> str:
@@ -416,7 +416,11 @@ def load_run(path: str | Path) -> RunData:
     """Read one ``runs/<id>.h5`` file (StoreError naming the file if it is missing or bad)."""
     path = Path(path)
     outcome = read_outcome(path)
-    return RunData(path=path, run_id=str(outcome.pop("run_id")), scene=read_scene(path), outcome=outcome,
+    try:
+        scene = ResolvedScene.from_dict(read_scene(path))
+    except (TypeError, ValueError) as exc:
+        raise StoreError(f"{path}: {exc}") from None
+    return RunData(path=path, run_id=str(outcome.pop("run_id")), scene=scene, outcome=outcome,
                    trajectory=read_trajectory(path))
 
 
@@ -439,14 +443,10 @@ def orbital_rate(traj: Trajectory) -> np.ndarray:
 
 
 def drum_omega_series(run: RunData) -> np.ndarray:
-    """Omega(t) [rad/s] at the stored samples, from the run's drum profile (omega_start, omega,
-    spin_up_time, spin_down_time; ``hysteresis.ramp_omega``)."""
-    from .hysteresis import ramp_omega
-
-    traj = run.require_trajectory()
-    drum = run.scene.get("drum") or {}
-    return ramp_omega(traj.time, float(drum.get("omega_start", 0.0)), float(drum.get("omega", math.nan)),
-                      float(drum.get("spin_up_time", 0.0)), float(drum.get("spin_down_time", 0.0)))
+    """Omega(t) [rad/s] at the stored samples, from the run's drum profile (``kernels.drum_omegas``)."""
+    scene = run.scene
+    return drum_omegas(np.asarray(run.require_trajectory().time, dtype=float), scene.omega_start, scene.omega,
+                       scene.omega_end, scene.spin_up_time, scene.ramp_end)
 
 
 def revolution_rate(traj: Trajectory, revolutions: float = 1.0) -> np.ndarray:

@@ -204,7 +204,7 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
             phi_unwrapped=s_phi, wall_contact=(s_contacts & 1).astype(bool), wall_normal_force=s_wall,
             drum_angle=s_drum,
         )
-    return RunResult(run_id=scene.run_id, scene=scene.to_dict(), outcome=outcome, trajectory=trajectory,
+    return RunResult(run_id=scene.run_id, scene=scene, outcome=outcome, trajectory=trajectory,
                      extra={"max_overlap_m": float(summary[k.S_MAX_OVERLAP])})
 
 
@@ -226,7 +226,7 @@ def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
     outcome.update(status="failed", failure_reason=reason, centrifugal=False, state="failed", regime="",
                    free_flight=False, steps=0, simulated_time_s=0.0, wall_time_s=0.0, stopped_early=False,
                    stop_reason="failed", skipped_time_s=0.0)
-    return RunResult(run_id=scene.run_id, scene=scene.to_dict(), outcome=outcome)
+    return RunResult(run_id=scene.run_id, scene=scene, outcome=outcome)
 
 
 def ensure_compiled() -> None:

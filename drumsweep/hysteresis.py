@@ -42,19 +42,6 @@ from . import kernels
 LOSS_REVOLUTIONS = 1.0
 
 
-def ramp_omega(time: np.ndarray, omega_start: float, omega: float, spin_up_time: float,
-               spin_down_time: float) -> np.ndarray:
-    """Omega(t) [rad/s] of the drum profile at every entry of ``time`` (``kernels.drum_omega``).
-
-    From ``omega_start`` at t = 0 linearly to ``omega`` at ``spin_up_time``, then, if
-    ``spin_down_time`` > 0, linearly back to ``omega_start`` over ``spin_down_time``;
-    constant after.  A spin_up_time of 0 is an impulsive start at ``omega``.
-    """
-    end = omega_start if spin_down_time > 0 else omega
-    return kernels.drum_omegas(np.ascontiguousarray(time, dtype=np.float64), float(omega_start), float(omega),
-                               float(end), float(spin_up_time), float(spin_up_time + spin_down_time))
-
-
 def top_passes(time: np.ndarray, phi: np.ndarray, on_wall: np.ndarray, direction: float = 1.0) -> np.ndarray:
     """Passes over the top of one particle: (P, 2) array of (sample index j, time).
 

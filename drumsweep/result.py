@@ -18,9 +18,12 @@ import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:  # scene imports this module
+    from .scene import ResolvedScene
 
 #: Outcome columns of one run, in the order results.csv uses, with their meaning.
 OUTCOME_COLUMNS: dict[str, str] = {
@@ -141,7 +144,7 @@ class RunResult:
     """One run: its id, the resolved scene it ran, its outcome row and its trajectory."""
 
     run_id: str
-    scene: dict[str, Any]
+    scene: ResolvedScene
     outcome: dict[str, Any]
     trajectory: Trajectory | None = None
     extra: dict[str, Any] = field(default_factory=dict)

@@ -71,6 +71,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -83,6 +84,20 @@ MODEL_VERSION = 2  # 2: final held state (state, undecided, extension), drum ang
 
 #: Field types ``ResolvedScene.to_dict`` copies as they are (anything else goes through ``plain``).
 _PLAIN_SCALARS = (float, int, bool, str, type(None))
+
+#: The groups of ``ResolvedScene.to_dict`` (and of the run file's /parameters/scene): every
+#: field of ``ResolvedScene`` but ``limits``, each in exactly one group.
+SCENE_GROUPS: dict[str, tuple[str, ...]] = {
+    "particles": ("count", "radius", "mass", "inertia", "rotating", "shape"),
+    "drum": ("drum_radius", "omega", "spin_up_time", "omega_start", "spin_down_time", "gravity", "centre_radius"),
+    "contact": ("stiffness", "restitution", "wall_friction", "friction", "clamp_normal_force", "damping_wall",
+                "damping_pair", "tangential_damping", "tangential_mass_wall", "tangential_mass_pair",
+                "contact_time_wall", "contact_time_pair"),
+    "time": ("dt", "steps_per_sample", "sample_interval", "n_steps", "n_steps_cap", "end_time", "settle_time"),
+    "initial": ("initial_angle", "initial_angular_velocity", "seed"),
+    "outcome": ("window_revolutions", "min_orbit_rate", "hold_revolutions", "drift_tolerance", "max_end_factor",
+                "wall_gap_tolerance", "free_flight_gap", "early_stop", "periodic_cycles", "periodic_tolerance"),
+}
 
 
 class SceneError(ValueError):
@@ -167,25 +182,9 @@ class ResolvedScene:
         return self.omega * self.drum_radius
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain nested dict (json/yaml-safe), grouped like the config."""
-        groups = {
-            "particles": ["count", "radius", "mass", "inertia", "rotating", "shape"],
-            "drum": ["drum_radius", "omega", "spin_up_time", "omega_start", "spin_down_time", "gravity",
-                     "centre_radius"],
-            "contact": [
-                "stiffness", "restitution", "wall_friction", "friction", "clamp_normal_force",
-                "damping_wall", "damping_pair", "tangential_damping", "tangential_mass_wall",
-                "tangential_mass_pair", "contact_time_wall", "contact_time_pair",
-            ],
-            "time": ["dt", "steps_per_sample", "sample_interval", "n_steps", "n_steps_cap", "end_time", "settle_time"],
-            "initial": ["initial_angle", "initial_angular_velocity", "seed"],
-            "outcome": [
-                "window_revolutions", "min_orbit_rate", "hold_revolutions", "drift_tolerance", "max_end_factor",
-                "wall_gap_tolerance", "free_flight_gap", "early_stop", "periodic_cycles", "periodic_tolerance",
-            ],
-        }
+        """Plain nested dict (json/yaml-safe), grouped like the config (``SCENE_GROUPS``)."""
         out: dict[str, Any] = {"model_version": MODEL_VERSION}
-        for group, keys in groups.items():
+        for group, keys in SCENE_GROUPS.items():
             # getattr, not dataclasses.asdict (which deep-copies every field): the values are
             # scalars, and plain() is only needed for what is not a plain Python scalar
             values = {}
@@ -195,6 +194,24 @@ class ResolvedScene:
             out[group] = values
         out["limits"] = {key: float(value) for key, value in self.limits.items()}
         return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> ResolvedScene:
+        """The scene ``to_dict`` wrote, typed again; ``ValueError`` naming the first missing key.
+
+        Nothing is guessed: a dict from another model version that lacks a field is refused.
+        """
+        version = data.get("model_version")
+        values: dict[str, Any] = {}
+        for group, keys in SCENE_GROUPS.items():
+            section = data.get(group)
+            for key in keys:
+                if not isinstance(section, Mapping) or key not in section:
+                    raise ValueError(f"the resolved scene has no {group}.{key} (written by model version "
+                                     f"{version}, this drumsweep writes {MODEL_VERSION}); rerun the run")
+                values[key] = section[key]
+        values["limits"] = {key: float(value) for key, value in (data.get("limits") or {}).items()}
+        return cls(**values)
 
     @cached_property
     def run_id(self) -> str:

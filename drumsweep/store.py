@@ -462,27 +462,11 @@ def _xyz(a: np.ndarray) -> np.ndarray:
     return out
 
 
-def _particle_mass(result: RunResult, n: int) -> tuple[np.ndarray, str] | None:
-    """Particle masses (N,) and their unit, or None when the scene does not say.
-
-    Taken from ``result.extra["mass"]``, else the resolved scene's ``particles.mass``, else
-    spheres of ``particles.diameter`` and ``particles.density``.  A disk's mass is per metre
-    of length, unit "kg m-1"; a sphere's is "kg".
-    """
-    particles = result.scene.get("particles") if isinstance(result.scene, Mapping) else None
-    particles = particles if isinstance(particles, Mapping) else {}
-    unit = "kg m-1" if str(particles.get("shape", "sphere")).lower() == "disk" else "kg"
-    mass = result.extra.get("mass", particles.get("mass"))
-    if mass is None:
-        d, rho = particles.get("diameter"), particles.get("density")
-        if unit != "kg" or not isinstance(d, numbers.Real) or not isinstance(rho, numbers.Real):
-            return None
-        mass = rho * 4.0 / 3.0 * math.pi * (d / 2.0) ** 3
-    try:
-        values = np.broadcast_to(np.asarray(mass, dtype=np.float64), (n,)).copy()
-    except (TypeError, ValueError):
-        return None
-    return values, unit
+def _particle_mass(result: RunResult, n: int) -> tuple[np.ndarray, str]:
+    """Particle masses (N,) [kg] and their unit: a disk's mass is per metre of length,
+    "kg m-1"; a sphere's is "kg"."""
+    unit = "kg m-1" if result.scene.shape == "disk" else "kg"
+    return np.full(n, float(result.scene.mass)), unit
 
 
 def _scene_attr(value: Any) -> Any:
@@ -607,7 +591,7 @@ def encode_run_record(result: RunResult) -> bytes:
         value = plain(_outcome_attr(key, value))
         outcome[key] = None if isinstance(value, float) and math.isnan(value) else value
     record = {"run_id": str(result.run_id), "format_version": FORMAT_VERSION,
-              "drumsweep_version": package_version(), "outcome": outcome, "scene": plain(result.scene)}
+              "drumsweep_version": package_version(), "outcome": outcome, "scene": result.scene.to_dict()}
     return (json.dumps(record, ensure_ascii=False, separators=(",", ":")) + "\n").encode("utf-8")
 
 
@@ -704,7 +688,7 @@ def _write_h5md_header(f: h5py.File) -> None:
     units.attrs["system"] = _fixed_str("SI")
 
 
-def _write_trajectory(f: h5py.File, traj: Trajectory, mass: tuple[np.ndarray, str] | None,
+def _write_trajectory(f: h5py.File, traj: Trajectory, mass: tuple[np.ndarray, str],
                       compression) -> None:
     particles = f.create_group("particles").create_group("all")
     box = particles.create_group("box")
@@ -722,9 +706,8 @@ def _write_trajectory(f: h5py.File, traj: Trajectory, mass: tuple[np.ndarray, st
     _time_element(particles, "velocity", _xyz(traj.velocity), "m s-1", clock, compression)
     _time_element(particles, "angular_velocity", np.asarray(traj.spin, dtype=np.float64),
                   "rad s-1", clock, compression)
-    if mass is not None:
-        values, unit = mass
-        _set_unit(particles.create_dataset("mass", data=values), unit)
+    values, unit = mass
+    _set_unit(particles.create_dataset("mass", data=values), unit)
 
     obs = f.create_group("observables", track_order=True)
     for name, value, unit in (
@@ -741,12 +724,13 @@ def _write_trajectory(f: h5py.File, traj: Trajectory, mass: tuple[np.ndarray, st
 def _write_parameters(f: h5py.File, result: RunResult) -> None:
     params = f.create_group("parameters", track_order=True)
     params.attrs["run_id"] = str(result.run_id)
-    params.attrs["scene_yaml"] = yaml.dump(plain(result.scene), Dumper=_FAST_SAFE_DUMPER, sort_keys=False,
+    scene = result.scene.to_dict()
+    params.attrs["scene_yaml"] = yaml.dump(scene, Dumper=_FAST_SAFE_DUMPER, sort_keys=False,
                                            allow_unicode=True)
     params.attrs["drumsweep_version"] = package_version()
     params.attrs["format_version"] = np.int32(FORMAT_VERSION)
     params.attrs["units_note"] = UNITS_NOTE
-    _write_scene_groups(params.create_group("scene", track_order=True), result.scene)
+    _write_scene_groups(params.create_group("scene", track_order=True), scene)
     outcome = params.create_group("outcome", track_order=True)
     for key, value in _ordered_outcome(result.outcome):
         outcome.attrs[key] = _outcome_attr(key, value)

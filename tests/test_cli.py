@@ -84,6 +84,6 @@ def test_summary_plot_and_load_run_read_a_folder_without_run_files(tmp_path):
     assert list((out / "figures").glob("*.png"))
     data = analysis.load_sweep(out)
     run = analysis.load_run(data.run_path(str(data.results["run_id"].iloc[0])))
-    assert run.trajectory is None and run.scene["drum"]["omega"] in (10.0, 20.0)
+    assert run.trajectory is None and run.scene.omega in (10.0, 20.0)
     assert run.outcome["state"] == data.results["state"].iloc[0]
     assert not analysis.has_trajectory(data.run_path(run.run_id))

@@ -7,7 +7,7 @@ import yaml
 from click.testing import CliRunner
 
 from drumsweep.cli import main
-from drumsweep.config import ConfigError, Contact, Particles, Scene, SeedPlan, Time, parse_config, scene_with
+from drumsweep.config import ConfigError, Contact, Drum, Particles, Scene, SeedPlan, Time, parse_config, scene_with
 from drumsweep.scene import SceneError, contact_time, resolve, stability_limit
 
 
@@ -152,3 +152,18 @@ def test_check_prints_the_resolved_scene(tmp_path):
     assert result.exit_code == 0, result.output
     for needle in ("t_c wall / pair", "dt ", "stability limit (normal)", "stability limit (tangential)", "gamma_s"):
         assert needle in result.output
+
+
+def test_every_resolved_field_is_in_one_group_and_round_trips():
+    """``to_dict`` / ``from_dict`` are inverse: a field missing from the groups would be
+    neither hashed into the run id nor stored."""
+    import dataclasses
+
+    from drumsweep.scene import SCENE_GROUPS, ResolvedScene
+
+    grouped = [key for keys in SCENE_GROUPS.values() for key in keys]
+    fields = [f.name for f in dataclasses.fields(ResolvedScene) if f.name != "limits"]
+    assert sorted(grouped) == sorted(fields) and len(set(grouped)) == len(grouped)
+    scene = resolve(Scene(particles=Particles(count=3, rotating=True), drum=Drum(omega=12.5)))
+    again = ResolvedScene.from_dict(scene.to_dict())
+    assert again == scene and again.run_id == scene.run_id

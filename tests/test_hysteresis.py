@@ -19,7 +19,7 @@ from drumsweep import analytic, engine
 from drumsweep import kernels as k
 from drumsweep.cli import main
 from drumsweep.config import ConfigError, Scene, Time, parse_config
-from drumsweep.hysteresis import ramp_omega, ramp_thresholds, top_passes
+from drumsweep.hysteresis import ramp_thresholds, top_passes
 from drumsweep.scene import resolve
 from drumsweep.search import plan
 from drumsweep.sweep import execute
@@ -32,7 +32,7 @@ BOUND = analytic.omega_contact_over_top(0.045, 0.05)  # one non-rotating particl
 def _ramp(dt: float = 1e-3):
     """Omega 10 -> 20 over 10 s and back over 10 s, then 0.5 s at 10: time, omega, drum angle."""
     time = np.arange(0.0, 20.5 + dt / 2, dt)
-    omega = ramp_omega(time, 10.0, 20.0, 10.0, 10.0)
+    omega = k.drum_omegas(time, 10.0, 20.0, 10.0, 10.0, 20.0)
     drum = k.drum_angles(time, 10.0, 20.0, 10.0, 10.0, 20.0)
     return time, omega, drum
 
@@ -40,13 +40,6 @@ def _ramp(dt: float = 1e-3):
 def _rider(time, t_on, t_off, rev_per_s=2.0):
     """phi at rest until t_on, then 2 revolutions per second until t_off, then at rest."""
     return 2.0 * math.pi * rev_per_s * (np.clip(time, t_on, t_off) - t_on)
-
-
-def test_ramp_omega_is_the_kernel_profile():
-    for t in (0.0, 2.5, 10.0, 13.0, 20.0, 25.0):
-        assert ramp_omega(np.array([t]), 10.0, 20.0, 10.0, 10.0)[0] == pytest.approx(
-            k.drum_omega(t, 10.0, 20.0, 10.0, 10.0, 20.0))
-    assert ramp_omega(np.array([3.0]), 0.0, 20.0, 0.0, 0.0)[0] == 20.0  # impulsive start
 
 
 def test_thresholds_of_a_made_up_ride():

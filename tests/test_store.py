@@ -12,7 +12,9 @@ import pandas as pd
 import pytest
 import yaml
 
+from drumsweep.config import Drum, Particles, Scene
 from drumsweep.result import OUTCOME_COLUMNS, RunResult, Trajectory
+from drumsweep.scene import ResolvedScene, resolve
 from drumsweep.store import (
     FORMAT_VERSION,
     FolderLocked,
@@ -34,16 +36,8 @@ from drumsweep.store import (
 S, N = 50, 3
 R_ORBIT = 0.045  # m
 
-SCENE = {
-    "drum": {"diameter": 0.10, "omega": 20.0},
-    "particles": {"count": N, "diameter": 0.01, "density": 2500.0, "rotating": True},
-    "contact": {"stiffness": 1.0e4, "restitution": 0.9, "wall_friction": 0.47, "friction": 0.0,
-                "clamp_normal": False, "damping": {"gamma_n": None, "gamma_s": 0.12}},
-    "time": {"end": 10.0, "steps_per_contact": 50, "sample_interval": 1.0e-3, "dt": 2.1e-5},
-    "initial": {"phi": [0.0, 0.3, -0.3], "placement": "settled"},
-    "seed": 7,
-    "note": None,
-}
+RESOLVED = resolve(Scene(drum=Drum(omega=20.0), particles=Particles(count=N, rotating=True), seed=7))
+SCENE = RESOLVED.to_dict()
 
 OUTCOME = {
     "status": "ok",
@@ -97,7 +91,7 @@ def make_trajectory(samples: int = S, n: int = N, seed: int = 0) -> Trajectory:
 
 
 def make_result(run_id: str = "a1b2c3", trajectory: Trajectory | None = None) -> RunResult:
-    return RunResult(run_id=run_id, scene=SCENE, outcome=dict(OUTCOME),
+    return RunResult(run_id=run_id, scene=RESOLVED, outcome=dict(OUTCOME),
                      trajectory=make_trajectory() if trajectory is None else trajectory)
 
 
@@ -169,12 +163,12 @@ def test_box_and_particles(run_file):
 
 @pytest.mark.parametrize("shape, unit", [("sphere", "kg"), ("disk", "kg m-1")])
 def test_mass_from_resolved_scene(folder, shape, unit):
-    """The resolved scene (scene.ResolvedScene.to_dict) carries particles.mass directly."""
+    """particles/all/mass is the resolved scene's mass: kg for a sphere, kg per metre for a disk."""
     result = make_result()
-    result.scene = {"particles": {"count": N, "radius": 0.005, "mass": 1.309e-3, "shape": shape}}
+    result.scene = resolve(Scene(particles=Particles(count=N, shape=shape)))
     path = write_run(folder, result)
     with h5py.File(path, "r") as f:
-        np.testing.assert_array_equal(f["particles/all/mass"][()], [1.309e-3] * N)
+        np.testing.assert_array_equal(f["particles/all/mass"][()], [result.scene.mass] * N)
         assert f["particles/all/mass"].attrs["unit"] == unit
 
 
@@ -211,10 +205,10 @@ def test_parameters(run_file):
         assert scene["drum"].attrs["omega"] == 20.0
         assert scene["particles"].attrs["count"] == N
         assert scene["particles"].attrs["rotating"] is np.True_
-        assert scene["contact/damping"].attrs["gamma_n"] == "null"
-        assert scene["contact/damping"].attrs["gamma_s"] == 0.12
-        assert scene.attrs["note"] == "null" and scene.attrs["seed"] == 7
-        assert list(scene["initial"].attrs["phi"]) == [0.0, 0.3, -0.3]
+        assert scene["initial"].attrs["seed"] == 7
+        assert scene["contact"].attrs["tangential_damping"] == RESOLVED.tangential_damping
+        assert scene.attrs["model_version"] == SCENE["model_version"]
+        assert set(scene["limits"].attrs) == set(RESOLVED.limits)
         outcome = params["outcome"]
         assert list(outcome.attrs) == list(OUTCOME_COLUMNS)
         assert isinstance(outcome.attrs["centrifugal"], np.bool_)
@@ -235,6 +229,14 @@ def test_read_outcome_round_trip(run_file):
 
 def test_read_scene_round_trip(run_file):
     assert read_scene(run_file) == SCENE
+    assert ResolvedScene.from_dict(read_scene(run_file)) == RESOLVED
+
+
+def test_a_scene_without_a_field_is_refused_naming_it():
+    data = RESOLVED.to_dict()
+    del data["contact"]["friction"]
+    with pytest.raises(ValueError, match="contact.friction"):
+        ResolvedScene.from_dict(data)
 
 
 def test_read_trajectory_round_trip(run_file):
