@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, field_validator, model_validator
@@ -176,7 +176,7 @@ class Range(_Model):
         return linspace(self.start, self.stop, self.num)
 
 
-Values = Union[list[float], Range]
+Values = list[float] | Range
 
 
 def value_list(values: Values) -> list[float]:

@@ -35,8 +35,6 @@ import math
 
 import numpy as np
 
-from . import kernels
-
 #: A particle whose last pass on the falling branch is followed by at least this many drum
 #: revolutions of that branch has been lost; otherwise it still rides at the branch's end.
 LOSS_REVOLUTIONS = 1.0

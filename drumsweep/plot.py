@@ -723,7 +723,7 @@ def draw_drum(ax, run: RunData, index: int, *, marks: int = 8) -> dict[str, Any]
         ax.add_line(line)
         ticks.append(line)
     discs = []
-    for i in range(traj.position.shape[1]):
+    for _ in range(traj.position.shape[1]):
         disc = Circle((0, 0), run.particle_radius, facecolor="#9aa5b1", edgecolor="k", lw=0.5)
         ax.add_patch(disc)
         discs.append(disc)

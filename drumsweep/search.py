@@ -759,7 +759,7 @@ class HysteresisSearch(Search):
 
     def summary_rows(self) -> list[dict[str, Any]]:
         rows = []
-        for (mu, rate), run in self.runs.items():
+        for mu, rate in self.runs:
             outcome = self.outcomes.get((mu, rate))
             up = down = math.nan
             notes = []

@@ -158,7 +158,7 @@ def parent_cost_per_run(samples: int = 60) -> dict:
             store.write_run_bytes(folder, f"bench{i:04d}", encoded)
         write_ms = (time.perf_counter() - began) / samples * 1e3
         began = time.perf_counter()
-        for i in range(0, samples, 8):  # the parent appends a task's records at once; tasks of 8 here
+        for _ in range(0, samples, 8):  # the parent appends a task's records at once; tasks of 8 here
             store.append_run_records(folder, [record] * 8)
         append_ms = (time.perf_counter() - began) / samples * 1e3
     return {"resolve_ms": resolve_ms, "write_run_ms": write_ms, "append_record_ms": append_ms, **timings,

@@ -14,14 +14,14 @@ def cross_z(vector: np.ndarray) -> np.ndarray:
 
 
 def contact_forces(pos, vel, spin, *, radius, drum_radius, stiffness, damping_wall, damping_pair,
-                   shear, wall_friction, friction, wall_speed, gravity, mass, clamp=False):
+                   tangential_damping, wall_friction, friction, wall_speed, gravity, mass, clamp=False):
     n = pos.shape[0]
     force = np.zeros((n, 2))
     torque = np.zeros(n)
     force[:, 1] -= mass * gravity
 
     def tangential(v_rel, f_n, mu):
-        return -np.sign(v_rel) * min(shear * abs(v_rel), mu * abs(f_n))
+        return -np.sign(v_rel) * min(tangential_damping * abs(v_rel), mu * abs(f_n))
 
     for i in range(n):
         dist = np.linalg.norm(pos[i])

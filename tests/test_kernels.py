@@ -37,7 +37,8 @@ def _reference_forces(scene, wall_speed):
     def forces_at(pos, vel, spin):
         return reference.contact_forces(
             pos, vel, spin, radius=scene.radius, drum_radius=scene.drum_radius, stiffness=scene.stiffness,
-            damping_wall=scene.damping_wall, damping_pair=scene.damping_pair, shear=scene.tangential_damping,
+            damping_wall=scene.damping_wall, damping_pair=scene.damping_pair,
+            tangential_damping=scene.tangential_damping,
             wall_friction=scene.wall_friction, friction=scene.friction, wall_speed=wall_speed,
             gravity=scene.gravity, mass=scene.mass, clamp=scene.clamp_normal_force)
     return forces_at

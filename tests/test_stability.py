@@ -20,7 +20,7 @@ import yaml
 from click.testing import CliRunner
 
 from drumsweep.bench import chatter
-from drumsweep.bench.common import default_shear, force_dt, force_shear
+from drumsweep.bench.common import default_tangential_damping, force_dt, force_tangential_damping
 from drumsweep.cli import main
 from drumsweep.config import Scene, load_config, scene_with
 from drumsweep.engine import run_scene, simulate, start_state
@@ -35,8 +35,8 @@ def scene(changes=None):
     return resolve(scene_with(Scene(), changes or {}))
 
 
-def shear(factor, **kw):
-    return factor * default_shear(1.0e4, **kw)
+def gamma_s(factor, **kw):
+    return factor * default_tangential_damping(1.0e4, **kw)
 
 
 def assert_flagged(result):
@@ -63,7 +63,7 @@ def assert_finite_and_inside(scene_, result):
 def test_dt_beyond_the_normal_limit_is_refused_naming_the_key():
     limits = scene().limits
     with pytest.raises(SceneError, match=r"^scene\.time\.dt: .*stability limit .* normal spring-dashpot"):
-        scene({"time.dt": 1.1 * limits["dt_stability_normal"], "contact.tangential_damping": shear(0.01)})
+        scene({"time.dt": 1.1 * limits["dt_stability_normal"], "contact.tangential_damping": gamma_s(0.01)})
 
 
 def test_dt_beyond_the_tangential_limit_is_refused_naming_gamma_s():
@@ -75,7 +75,7 @@ def test_dt_beyond_the_tangential_limit_is_refused_naming_gamma_s():
     with pytest.raises(SceneError, match=r"^scene\.time\.steps_per_contact: .*steps_per_contact >= 2\.5"):
         scene({"time.steps_per_contact": 2.0})
     with pytest.raises(SceneError, match=r"tangential damping gamma_s"):  # a large gamma_s at the default dt
-        scene({"contact.tangential_damping": shear(50.0)})
+        scene({"contact.tangential_damping": gamma_s(50.0)})
 
 
 def test_dt_just_below_both_limits_is_accepted():
@@ -100,7 +100,7 @@ def test_pairs_make_the_limit_stricter():
     {"drum.omega": 0.0},  # resting at the bottom: only round-off to amplify
 ])
 def test_a_run_three_times_beyond_the_normal_limit_is_flagged(changes):
-    resolved = scene({**changes, "time.end": 0.3, "contact.tangential_damping": shear(0.01)})
+    resolved = scene({**changes, "time.end": 0.3, "contact.tangential_damping": gamma_s(0.01)})
     forced = force_dt(resolved, 3.0 * resolved.limits["dt_stability_normal"])
     assert forced.dt > resolved.limits["dt_stability_normal"]
     result = run_scene(forced, check_limits=False)  # past the dt check: the run's own guard must catch it
@@ -128,10 +128,10 @@ def test_a_pile_just_inside_the_packed_bed_normal_limit_is_accepted_and_stable()
     """
     changes = {"particles.count": 28, "particles.rotating": True, "contact.friction": 0.25,
                "contact.wall_friction": 0.5, "drum.omega": 20.0, "time.end": 0.2}
-    small_shear = {"contact.tangential_damping": shear(0.01, rotating=True)}
-    reference = scene({**changes, **small_shear})
+    small_damping = {"contact.tangential_damping": gamma_s(0.01, rotating=True)}
+    reference = scene({**changes, **small_damping})
     normal = reference.limits["dt_stability_normal"]
-    resolved = scene({**changes, **small_shear, "time.dt": 0.95 * normal})  # accepted: no SceneError
+    resolved = scene({**changes, **small_damping, "time.dt": 0.95 * normal})  # accepted: no SceneError
     assert resolved.dt == pytest.approx(2.5e-4) and resolved.dt / normal == pytest.approx(0.897, abs=1e-3)
     result = simulate(resolved, *start_state(reference))
     assert_finite_and_inside(resolved, result)
@@ -212,12 +212,12 @@ def test_the_ring_mode_rates_equal_the_eigenvalues_of_a_ring_on_the_wall(count, 
     sine = ring_sine(drum.drum_radius, drum.radius)
     assert sine == pytest.approx(math.sin(math.pi / count), rel=1e-12)
     rotational_mass = drum.inertia / drum.radius**2
-    shear = ring_spin_rate(drum.mass, rotational_mass, sine) if rotating else 4.0 * (1.0 - sine**2) / drum.mass
-    assert numeric["shear_gamma_over_m"] == pytest.approx(shear * drum.mass, rel=1e-9)
+    shear_rate = ring_spin_rate(drum.mass, rotational_mass, sine) if rotating else 4.0 * (1.0 - sine**2) / drum.mass
+    assert numeric["shear_gamma_over_m"] == pytest.approx(shear_rate * drum.mass, rel=1e-9)
     assert numeric["normal_k_over_m"] == pytest.approx(4.0 * (1.0 - sine**2), rel=1e-9)
     modes = contact_modes(3, rotating, drum.mass, drum.inertia, drum.radius, drum.drum_radius, drum.stiffness,
                           drum.restitution, drum.tangential_damping, drum.friction)
-    assert dict(modes.tangential)["ring"] == pytest.approx(drum.tangential_damping * shear, rel=1e-12)
+    assert dict(modes.tangential)["ring"] == pytest.approx(drum.tangential_damping * shear_rate, rel=1e-12)
     if rotating and shape == "sphere":
         assert numeric["shear_gamma_over_m"] == pytest.approx({6: 12.733, 28: 12.566, 60: 12.635}[count], abs=1e-3)
 
@@ -286,8 +286,8 @@ def test_a_packed_pile_at_the_new_tangential_limit_does_not_chatter():
     at_limit = pile.tangential_damping * pile.limits["dt_stability_tangential"] / checked_dt * (1 - 1e-9)
     scene({**chatter.CHATTER_PILE, "contact.tangential_damping": at_limit})  # accepted by the config check
     default = chatter.chatter(pile, start)
-    limit = chatter.chatter(force_shear(pile, at_limit), start)
-    old = chatter.chatter(force_shear(pile, 0.88 * 2.0 * pile.tangential_mass_pair / pile.dt), start)
+    limit = chatter.chatter(force_tangential_damping(pile, at_limit), start)
+    old = chatter.chatter(force_tangential_damping(pile, 0.88 * 2.0 * pile.tangential_mass_pair / pile.dt), start)
     assert default["status"] == limit["status"] == old["status"] == "ok"
     assert default["spin_flips"] < 0.03
     assert limit["spin_flips"] < 0.03 and limit["spin_flips"] < default["spin_flips"] + 0.01

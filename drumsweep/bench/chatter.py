@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import engine
 from ..scene import ResolvedScene, SceneError
-from .common import DEFAULT_STEPS_PER_CONTACT, build, force_shear
+from .common import DEFAULT_STEPS_PER_CONTACT, build, force_tangential_damping
 from .report import fmt, percent, table
 
 #: Pile of the chatter measurement: rotating spheres, mu = mu_w = 0.5, settled, then run
@@ -145,7 +145,7 @@ def measure(quick: bool) -> list[dict[str, Any]]:
                        "contact.tangential_damping": gamma})
             except SceneError as err:
                 refused = str(err).split(":")[0]
-            measured = chatter(force_shear(scene, gamma), start)
+            measured = chatter(force_tangential_damping(scene, gamma), start)
             rows.append({"omega": omega, "probe": label, "gamma_s": gamma, "gamma_over_default": gamma / default,
                          "gamma_dt_over_m": gamma * scene.dt / scene.mass,
                          "network_rate_dt": network["shear_gamma_over_m"] * gamma * scene.dt / scene.mass,
@@ -183,7 +183,8 @@ def report(chatter_rows: list[dict[str, Any]]) -> list[str]:
     lines = ["### Chatter of a packed pile", "",
              f"{CHATTER_PILE['particles.count']} rotating spheres, mu = mu_w = 0.5, settled, then "
              f"{CHATTER_RUN:g} s at the default dt (t_c/{DEFAULT_STEPS_PER_CONTACT:g}), sampled every step, with "
-             "gamma_s set past the config check (`bench.common.force_shear`, `check_limits=False`). 'Flips': "
+             "gamma_s set past the config check (`bench.common.force_tangential_damping`, `check_limits=False`). "
+             "'Flips': "
              "fraction of steps at which the increment of a particle's spin (or of its velocity along the wall) "
              "changes sign, over the steps with nonzero increments (`bench.chatter.sign_flip_fraction`). 'New "
              "limit': gamma_s at which dt equals `dt_stability_tangential` (a packed-bed particle, 6 neighbours: "

@@ -50,11 +50,11 @@ class Setting:
         return text
 
     def changes(self, rotating: bool = False) -> dict[str, Any]:
-        shear = None
+        gamma_s = None
         if self.tangential_damping_factor != 1.0:
-            shear = self.tangential_damping_factor * default_shear(self.stiffness, rotating)
+            gamma_s = self.tangential_damping_factor * default_tangential_damping(self.stiffness, rotating)
         return {"time.steps_per_contact": self.steps_per_contact, "contact.stiffness": self.stiffness,
-                "contact.tangential_damping": shear}
+                "contact.tangential_damping": gamma_s}
 
     def as_dict(self) -> dict[str, float]:
         return {"steps_per_contact": self.steps_per_contact, "stiffness": self.stiffness,
@@ -69,7 +69,7 @@ def setting_of(row: dict[str, Any]) -> Setting:
     return Setting(row["steps_per_contact"], row["stiffness"], row.get("tangential_damping_factor", 1.0))
 
 
-def default_shear(stiffness: float, rotating: bool = False, restitution: float = 0.9) -> float:
+def default_tangential_damping(stiffness: float, rotating: bool = False, restitution: float = 0.9) -> float:
     """The resolved default gamma_s = 5 m_t / t_c of a wall contact [N s/m]."""
     scene = scene_with(Scene(), {"contact.stiffness": stiffness, "particles.rotating": rotating,
                                  "contact.restitution": restitution})
@@ -93,7 +93,7 @@ def force_dt(scene: ResolvedScene, dt: float) -> ResolvedScene:
                                n_steps=n_steps, end_time=n_steps * dt)
 
 
-def force_shear(scene: ResolvedScene, gamma_s: float) -> ResolvedScene:
+def force_tangential_damping(scene: ResolvedScene, gamma_s: float) -> ResolvedScene:
     """The same scene with a gamma_s the config check may refuse (bypasses ``resolve``; limits kept)."""
     return dataclasses.replace(scene, tangential_damping=gamma_s)
 

@@ -95,7 +95,8 @@ def paths_table(quick: bool, repeats: int) -> list[dict[str, Any]]:
     free_state = (np.zeros((1, 2)), np.zeros((1, 2)), np.zeros(1))
     for label, path in (("1 in free flight (no contact), scalar path", "one"),
                         ("1 in free flight (no contact), general path", "many")):
-        rows.append({"path": label, "count": 1, **kernel_ns_per_step(free, free_state, path, False, one_steps, repeats)})
+        timing = kernel_ns_per_step(free, free_state, path, False, one_steps, repeats)
+        rows.append({"path": label, "count": 1, **timing})
     twenty = build({**MANY_CHANGES, "drum.omega": 30.0, "time.end": 1.0})
     twenty_state = _kernel_state(twenty)
     for label, rotating in (("20 rotating, neighbour list (advance_many)", True),

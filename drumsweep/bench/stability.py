@@ -23,20 +23,20 @@ import numpy as np
 from .. import analytic, engine
 from ..scene import ResolvedScene, SceneError
 from . import chatter
-from .common import CENTRE_RADIUS, DEFAULT_STIFFNESS, WALL_RADIUS, build, default_shear, force_dt, log
+from .common import CENTRE_RADIUS, DEFAULT_STIFFNESS, WALL_RADIUS, build, default_tangential_damping, force_dt, log
 from .report import error_text, fmt, table
 
 #: The stress grid: full and quick.
 ONE_PARTICLE_GRID = {
-    False: {"stiffness": (1e3, 1e4, 1e5, 1e6, 1e7), "restitution": (0.1, 0.5, 1.0), "shear": (0.01, 1.0, 10.0),
+    False: {"stiffness": (1e3, 1e4, 1e5, 1e6, 1e7), "restitution": (0.1, 0.5, 1.0), "damping_factor": (0.01, 1.0, 10.0),
             "omega": (0.0, 20.0, 60.0, 200.0), "rotating": (False, True)},
-    True: {"stiffness": (1e4, 1e7), "restitution": (0.5,), "shear": (1.0,), "omega": (20.0, 200.0),
+    True: {"stiffness": (1e4, 1e7), "restitution": (0.5,), "damping_factor": (1.0,), "omega": (20.0, 200.0),
            "rotating": (False,)},
 }
 PILE_GRID = {
-    False: {"stiffness": (1e3, 1e5, 1e7), "restitution": (0.1, 1.0), "shear": (0.01, 1.0, 10.0),
+    False: {"stiffness": (1e3, 1e5, 1e7), "restitution": (0.1, 1.0), "damping_factor": (0.01, 1.0, 10.0),
             "omega": (20.0, 200.0)},
-    True: {"stiffness": (1e4,), "restitution": (0.5,), "shear": (1.0,), "omega": (20.0,)},
+    True: {"stiffness": (1e4,), "restitution": (0.5,), "damping_factor": (1.0,), "omega": (20.0,)},
 }
 PILE_COUNT = 28
 ONE_PARTICLE_CASES = {
@@ -114,12 +114,14 @@ def _dt_variants(quick: bool) -> list[tuple[str, Any]]:
     steps, beyond = _dt_steps(quick)
     return [(f"t_c/{s}", ("steps", s)) for s in steps] + [(f"{f:g}x limit", ("beyond", f)) for f in beyond]
 
-def _stress_scene(changes: dict[str, Any], variant, stiffness: float, restitution: float, tangential_damping_factor: float,
+def _stress_scene(changes: dict[str, Any], variant, stiffness: float, restitution: float,
+                  tangential_damping_factor: float,
                   rotating: bool) -> tuple[ResolvedScene | None, str, ResolvedScene | None]:
     """(scene as the config check resolves it or None, refusal text, forced scene beyond the limit)."""
-    shear = None if tangential_damping_factor == 1.0 else tangential_damping_factor * default_shear(stiffness, rotating, restitution)
+    gamma_s = (None if tangential_damping_factor == 1.0
+               else tangential_damping_factor * default_tangential_damping(stiffness, rotating, restitution))
     base = {**changes, "contact.stiffness": stiffness, "contact.restitution": restitution,
-            "contact.tangential_damping": shear, "particles.rotating": rotating}
+            "contact.tangential_damping": gamma_s, "particles.rotating": rotating}
     kind, value = variant
     if kind == "steps":
         try:
@@ -145,19 +147,20 @@ def stress_one_particle(quick: bool) -> list[dict[str, Any]]:
             changes = {**changes, "drum.omega": omega, "time.end": end}
             for stiffness in grid["stiffness"]:
                 for restitution in grid["restitution"]:
-                    for shear in grid["shear"]:
+                    for factor in grid["damping_factor"]:
                         for label, variant in _dt_variants(quick):
-                            rows.extend(_stress_run(changes, variant, label, stiffness, restitution, shear, rotating,
+                            rows.extend(_stress_run(changes, variant, label, stiffness, restitution, factor, rotating,
                                                     omega, 1, error_name))
     return rows
 
 
-def _stress_run(changes, variant, label, stiffness, restitution, shear, rotating, omega, count, error_name,
+def _stress_run(changes, variant, label, stiffness, restitution, damping_factor, rotating, omega, count, error_name,
                 start=None) -> list[dict[str, Any]]:
     common = {"count": count, "rotating": rotating, "omega": omega, "stiffness": stiffness,
-              "restitution": restitution, "tangential_damping_factor": shear, "dt_label": label, "error_name": error_name}
+              "restitution": restitution, "tangential_damping_factor": damping_factor,
+              "dt_label": label, "error_name": error_name}
     try:
-        scene, refusal, forced = _stress_scene(changes, variant, stiffness, restitution, shear, rotating)
+        scene, refusal, forced = _stress_scene(changes, variant, stiffness, restitution, damping_factor, rotating)
     except (SceneError, ValueError) as err:  # the base scene itself is refused
         return [{**common, "klass": "refused", "reason": str(err).split(";")[0], "forced": False}]
     rows = []
@@ -175,7 +178,8 @@ def _stress_run(changes, variant, label, stiffness, restitution, shear, rotating
     else:
         result = engine.simulate(scene, *start, check_limits=not is_forced)
     row = {**common, **classify(scene, result), "forced": is_forced, "dt": scene.dt,
-           "dt_over_limit": scene.dt / min(scene.limits["dt_stability_normal"], scene.limits["dt_stability_tangential"]),
+           "dt_over_limit": scene.dt / min(scene.limits["dt_stability_normal"],
+                                           scene.limits["dt_stability_tangential"]),
            "max_overlap_impact_r": _impact_overlap(scene) / scene.radius}
     if count == 1 and row["status"] == "ok":
         row["error"] = _known_error(rotating, omega, result)
@@ -202,18 +206,18 @@ def stress_pile(quick: bool, count: int = PILE_COUNT) -> list[dict[str, Any]]:
     rows = []
     for stiffness in grid["stiffness"]:
         for restitution in grid["restitution"]:
-            for shear in grid["shear"]:
-                shear_value = None if shear == 1.0 else shear * default_shear(stiffness, True, restitution)
+            for factor in grid["damping_factor"]:
+                gamma_s = None if factor == 1.0 else factor * default_tangential_damping(stiffness, True, restitution)
                 material = {"particles.count": count, "particles.rotating": True, "contact.friction": 0.25,
                             "contact.wall_friction": 0.5, "contact.stiffness": stiffness,
-                            "contact.restitution": restitution, "contact.tangential_damping": shear_value}
+                            "contact.restitution": restitution, "contact.tangential_damping": gamma_s}
                 settled = engine.start_state(_settling_scene(material))
                 for omega in grid["omega"]:
                     changes = {"particles.count": count, "contact.friction": 0.25, "contact.wall_friction": 0.5,
                                "drum.omega": omega, "time.end": 0.1}
                     group = []
                     for label, variant in _dt_variants(quick):
-                        group.extend(_stress_run(changes, variant, label, stiffness, restitution, shear, True, omega,
+                        group.extend(_stress_run(changes, variant, label, stiffness, restitution, factor, True, omega,
                                                  count, "mean <phi> vs t_c/200 [deg]", start=settled))
                     finest = next((r["mean_phi"] for r in group if r.get("dt_label") == "t_c/200"
                                    and r.get("mean_phi") is not None), None)
@@ -279,8 +283,9 @@ def measured_limit(case: LimitCase, quick: bool) -> dict[str, Any]:
     rotating = bool(case.changes.get("particles.rotating", False))
     stiffness = case.changes.get("contact.stiffness", DEFAULT_STIFFNESS)
     restitution = case.changes.get("contact.restitution", 0.9)
-    shear = None if case.tangential_damping_factor == 1.0 else case.tangential_damping_factor * default_shear(stiffness, rotating, restitution)
-    scene = build({**case.changes, "contact.tangential_damping": shear, "time.end": case.end,
+    factor = case.tangential_damping_factor
+    gamma_s = None if factor == 1.0 else factor * default_tangential_damping(stiffness, rotating, restitution)
+    scene = build({**case.changes, "contact.tangential_damping": gamma_s, "time.end": case.end,
                    "time.steps_per_contact": 50.0})
     start = engine.start_state(scene)
     predicted = min(scene.limits["dt_stability_normal"], scene.limits["dt_stability_tangential"])
@@ -341,7 +346,8 @@ def measure(quick: bool) -> dict[str, Any]:
 
 # =========================================================================== report
 def _setting_stress(r: dict[str, Any]) -> str:
-    return f"k_n {r['stiffness']:.0e}, e_n {r['restitution']:g}, gamma_s x{r['tangential_damping_factor']:g}, {r['dt_label']}"
+    return (f"k_n {r['stiffness']:.0e}, e_n {r['restitution']:g}, gamma_s x{r['tangential_damping_factor']:g}, "
+            f"{r['dt_label']}")
 
 
 def _values(values) -> str:
@@ -355,10 +361,10 @@ def _grid_text(quick: bool) -> str:
     dts = ", ".join([f"t_c/{s}" for s in steps] + [f"{f:g}x the limit" for f in beyond])
     kinds = " and ".join("rotating" if r else "non-rotating" for r in one["rotating"])
     return (f"One particle ({kinds}) x Omega {_values(one['omega'])} rad/s x k_n {_values(one['stiffness'])} N/m x "
-            f"e_n {_values(one['restitution'])} x gamma_s {_values(one['shear'])} x default x dt {{{dts}}}; "
+            f"e_n {_values(one['restitution'])} x gamma_s {_values(one['damping_factor'])} x default x dt {{{dts}}}; "
             f"{PILE_COUNT} rotating particles packed and settled (mu 0.25, mu_w 0.5) x Omega {_values(pile['omega'])} "
             f"x k_n {_values(pile['stiffness'])} x e_n {_values(pile['restitution'])} x gamma_s "
-            f"{_values(pile['shear'])} x default and the same dt.")
+            f"{_values(pile['damping_factor'])} x default and the same dt.")
 
 
 def report(st: dict[str, Any], figures: str | None) -> list[str]:
@@ -458,7 +464,8 @@ def report(st: dict[str, Any], figures: str | None) -> list[str]:
               "integrator step for the fastest normal (spring-dashpot) and tangential (viscous) mode of the most-"
               "contacted particle the scene can have: the wall alone for one particle, a ring particle (wall + 2 "
               "neighbours) for N = 2, 3, a packed-bed particle (6 neighbours: 6 k_n/m, 30 gamma_s/m for rotating "
-              "spheres) for N >= 4; see `scene.contact_modes`); the smaller governs. Measured: dt / predicted scanned from 0.5 to 4 on a geometric grid with "
+              "spheres) for N >= 4; see `scene.contact_modes`); the smaller governs. Measured: dt / predicted scanned "
+              "from 0.5 to 4 on a geometric grid with "
               "real runs (forced past the config check), the first failure bisected to ~1 %. A one-sided contact "
               "(the particle can leave the wall) cuts the linear blow-up off, so between the first failure and "
               "'every probe above fails' some runs survive -- with wrong physics.", ""]
@@ -470,7 +477,8 @@ def report(st: dict[str, Any], figures: str | None) -> list[str]:
                       "never (up to 4x)" if r["measured_ratio"] == math.inf else fmt(r["measured_ratio"], ".3f"),
                       "-" if r.get("always_fails_above") == math.inf else fmt(r.get("always_fails_above"), ".2f"),
                       f"{r.get('ok_beyond', '-')}/{r.get('probes_beyond', '-')}",
-                      f"{error_text(r.get('worst_error_within', math.nan))} / {error_text(r.get('worst_error_beyond', math.nan))}",
+                      f"{error_text(r.get('worst_error_within', math.nan))} / "
+                      f"{error_text(r.get('worst_error_beyond', math.nan))}",
                       fmt(r["run_s"])] for r in st["limits"]])
     never = [r["case"] for r in st["limits"] if r["measured_ratio"] == math.inf]
     if never:

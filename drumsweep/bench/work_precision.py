@@ -257,8 +257,8 @@ def measure_restitution(setting: Setting, restitution: float = 0.9, phases: int 
 def omega_c_sensitivity(reference: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
     """Omega_c at mu_w = 0.9 when one knob moves away from the defaults."""
     cases: list[tuple[str, Setting, dict[str, Any]]] = [("defaults", DEFAULT_SETTING, {})]
-    shear = (0.1, 0.3, 3.0, 10.0) if not quick else (0.3,)
-    cases += [(f"gamma_s x{f:g}", Setting(tangential_damping_factor=f), {}) for f in shear]
+    damping_factors = (0.1, 0.3, 3.0, 10.0) if not quick else (0.3,)
+    cases += [(f"gamma_s x{f:g}", Setting(tangential_damping_factor=f), {}) for f in damping_factors]
     stiff = (1e3, 1e5, 1e6, 1e7) if not quick else (1e5,)
     cases += [(f"k_n {kn:.0e}", Setting(stiffness=kn), {}) for kn in stiff]
     rest = (0.1, 0.5, 1.0) if not quick else (0.5,)
@@ -269,7 +269,8 @@ def omega_c_sensitivity(reference: dict[str, Any], quick: bool) -> list[dict[str
                   ("wall gap tol. 1e-5 m", DEFAULT_SETTING, {"outcome.wall_gap_tolerance": 1e-5}),
                   ("wall gap tol. 1e-6 m", DEFAULT_SETTING, {"outcome.wall_gap_tolerance": 1e-6}),
                   ("k_n 1e6, gap tol. 1e-6 m", Setting(stiffness=1e6), {"outcome.wall_gap_tolerance": 1e-6}),
-                  ("k_n 1e6, gamma_s x10, gap 1e-6", Setting(stiffness=1e6, tangential_damping_factor=10, steps_per_contact=100),
+                  ("k_n 1e6, gamma_s x10, gap 1e-6",
+                   Setting(stiffness=1e6, tangential_damping_factor=10, steps_per_contact=100),
                    {"outcome.wall_gap_tolerance": 1e-6})]
     rows = []
     for name, setting, extra in cases:
@@ -812,7 +813,8 @@ def guidance(wp: dict[str, Any]) -> list[str]:
            "; it is not monotone in gamma_s")
         + " (sensitivity table). gamma_s is bounded by the tangential stability limit: the config check refuses "
         f"t_c/dt below {_tangential_floor()}.")
-    dt_c = [r for r in wp["critical"] if "error" in r and r["tangential_damping_factor"] == 1.0 and r["stiffness"] == 1e4]
+    dt_c = [r for r in wp["critical"]
+            if "error" in r and r["tangential_damping_factor"] == 1.0 and r["stiffness"] == 1e4]
     dt_c_spread = spread([r["omega_c"] for r in dt_c])
     lines.append(
         f"- **Collisions and dt.** The rms restitution error of a wall impact is ~ {c_rest:.2g} / (t_c/dt) "
@@ -904,13 +906,13 @@ def plot(results: dict[str, Any], path: Path) -> None:
         errors = np.array([max(r["error"], floor) for r in rows])
         steps = np.array([r["steps_per_contact"] for r in rows])
         sizes = 12 + 14 * np.log2(steps / steps.min() + 1)
-        shear = np.array([r.get("tangential_damping_factor", 1.0) for r in rows])
+        damping_factor = np.array([r.get("tangential_damping_factor", 1.0) for r in rows])
         markers = {0.3: "v", 1.0: "o", 3.0: "^", 10.0: "s"}
-        for factor in sorted(set(shear)):
-            sel = shear == factor
+        for factor in sorted(set(damping_factor)):
+            sel = damping_factor == factor
             sc = ax.scatter(costs[sel], errors[sel], c=[r["stiffness"] for r, s in zip(rows, sel) if s], s=sizes[sel],
                             cmap="viridis", norm=norm, marker=markers.get(factor, "o"), alpha=0.8,
-                            label=f"gamma_s x{factor:g}" if len(set(shear)) > 1 else None, edgecolors="none")
+                            label=f"gamma_s x{factor:g}" if len(set(damping_factor)) > 1 else None, edgecolors="none")
         summary = _front_line(ax, rows, floor)
         if summary.get("default"):
             d = summary["default"]
