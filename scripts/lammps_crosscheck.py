@@ -20,7 +20,7 @@ c. ``drum``: one particle in the rotating drum, started at rest at the bottom; t
    angle and its oscillation amplitude, and the centrifugal outcome on both sides of the
    threshold.
 
-How each law maps onto LAMMPS (``Law.pair_coeff``, ``Law.wall_coeff``; the definitions are
+How each law maps onto LAMMPS (``pair_coeff``, ``wall_coeff``; the definitions are
 quoted in docs/lammps-crosscheck.md):
 
 - normal linear spring-dashpot f_n = k_n h + gamma_n dh/dt: ``hooke k_n gamma_n damping
@@ -43,27 +43,34 @@ quoted in docs/lammps-crosscheck.md):
 
 The laws another branch adds to drumsweep (a tangential spring with static friction, rolling
 friction, Hertz normal force) have their LAMMPS side here already (``tangential
-linear_history``, ``rolling sds``, ``hertz``).  Until drumsweep's config accepts their keys,
-``drumsweep_contact`` raises ``NotAvailable`` and the scene reports a skip; the key names are
-in ``DRUMSWEEP_KEYS``.
+linear_history``, ``rolling sds``, ``hertz/material ... damping tsuji``).  Until drumsweep's
+config accepts their keys, ``drumsweep_scene`` raises ``NotAvailable``: the scene then runs
+LAMMPS alone, with the scene's numbers (masses, gamma_n, gamma_s, dt) resolved for the paper's
+law, and its drumsweep column says why it is empty.  The key names are in ``DRUMSWEEP_KEYS``.
 
 Tolerances.  Both codes integrate with velocity Verlet (kick, drift, forces at the new
 position and the half-step velocity, kick) at the same dt, so away from the differences
-listed below they should agree to round-off.  A difference that a correct second-order
-integrator may still make is bounded by the time-step error, measured per quantity by rerunning
-drumsweep at 2 dt: err(dt) ~ |q(2 dt) - q(dt)| / 3 for an O(dt^2) method, and two such codes
-may differ by up to twice that.  Added to it, where they apply:
+listed below they agree to round-off (the head-on collisions and the drum runs do, to
+1e-13 and better).  A difference that a correct second-order integrator may still make is
+bounded by the time-step error, measured per quantity by rerunning drumsweep at 2 dt:
+err(dt) ~ |q(2 dt) - q(dt)| / 3 for an O(dt^2) method, or |q(dt) - closed form| where there
+is one, whichever is larger; two such codes may differ by twice that (``dt_tolerance``).
+Added to it, where they apply:
 
 - the pair torque arm: LAMMPS applies the tangential force at r - h/2 from each centre
   (``dist_to_contact = radi - 0.5*delta``), drumsweep at r.  The spin change in a collision
-  therefore differs by up to h_max / (2 r) of itself, h_max the largest overlap, which is
-  set by k_n (h_max ~ v_n sqrt(m_eff / k_n)); the velocities, coupled to the spins through the
-  tangential force, get the same relative term on their own change.
-- the drum's first step: LAMMPS's rotating region has zero velocity at step 0 (its velocity
-  is the difference of the angle between steps), drumsweep's wall moves at Omega D/2 from
-  t = 0.  The first half kick differs by at most dt/2 mu_w g; its effect is far below the
-  time-step error of the run, which bounds it.
+  therefore differs by h_T / (2 r) of itself to first order, h_T the overlap averaged with
+  the torque impulse as weight (at most h_max ~ v_n sqrt(m_eff / k_n), which k_n sets); the
+  tangential velocity components, coupled to the spins through the tangential force, get the
+  same relative term on their own change.  The oblique impacts run at dt = t_c/200, so that
+  this term, not the time-step error of the viscous tangential law (gamma_s dt / m_t = 0.14
+  at t_c/50), sets their tolerance.
 - a floor of 1e-9 of the quantity's scale, for round-off.
+
+The drum's wall: LAMMPS's rotating region has zero velocity at step 0 (its velocity is the
+difference of its angle between steps), drumsweep's wall moves at Omega D/2 from t = 0.  The
+LAMMPS run therefore starts at a step > 0 with the angle zero one step before it
+(``drum_lammps``), so its wall, too, moves from the first force evaluation.
 """
 from __future__ import annotations
 
@@ -133,7 +140,7 @@ class Row(NamedTuple):
         """Within tolerance (None for a skipped row)."""
         if self.difference is None or self.tolerance is None:
             return None
-        return abs(self.difference) <= self.tolerance
+        return bool(abs(self.difference) <= self.tolerance)
 
 
 # --------------------------------------------------------------------------- contact laws
@@ -222,6 +229,8 @@ def _granular_model(law: Law, damping: float, tangential_damping: float, frictio
     elif law.normal == "hertz":
         # hertz/material E e nu with damping tsuji: F = 4/3 E* sqrt(R_eff) h^{3/2} - eta(e) sqrt(m_eff k_n(h)) dh/dt,
         # the coefficient given being the restitution e, which LAMMPS turns into eta by Tsuji's fit.
+        # (x_gamma stays gamma_s / gamma_n of the linear law: the shear damping is then x_gamma times Tsuji's
+        # prefactor, to be matched to drumsweep's Hertz shear damping once it exists)
         normal = (f"hertz/material {law.youngs_modulus:.17g} {law.restitution:.17g} {law.poisson_ratio:.17g} "
                   "damping tsuji")
     else:
@@ -361,7 +370,12 @@ def collision(times: np.ndarray, pos: np.ndarray, vel: np.ndarray, spin: np.ndar
     start, end = crossing(times, overlap, True), crossing(times, overlap, False)
     rel_in = float(np.dot(vel[0, 1] - vel[0, 0], normal))
     rel_out = float(np.dot(vel[-1, 1] - vel[-1, 0], normal))
+    # the overlap averaged with the torque impulse as weight (the spin change per step)
+    kick = np.abs(np.diff(spin[:, 0]))
+    middle = np.clip(0.5 * (overlap[1:] + overlap[:-1]), 0.0, None)
+    torque_overlap = float(np.sum(middle * kick) / np.sum(kick)) if np.sum(kick) > 0 else 0.0
     return {"t_c": end - start, "e_n": -rel_out / rel_in, "overlap_max": float(overlap.max()),
+            "overlap_torque": torque_overlap,
             "v1x": vel[-1, 0, 0], "v1y": vel[-1, 0, 1], "v2x": vel[-1, 1, 0], "v2y": vel[-1, 1, 1],
             "w1": spin[-1, 0], "w2": spin[-1, 1]}
 
@@ -472,41 +486,51 @@ def head_on(law: Law, executable: str, speeds: Sequence[float] = (0.05, 0.5, 2.0
     return rows
 
 
-#: Oblique impacts of scene b: (label, speed [m/s], angle from the line of centres [deg], spins [rad/s]).
+#: Oblique impacts of scene b: (label, speed [m/s], angle from the line of centres [deg], spins [rad/s],
+#: gamma_s / drumsweep's default gamma_s).  With the default gamma_s a sticking contact is Coulomb-limited;
+#: at 1/30 of it the shear force stays viscous (gamma_s |v_t| < mu |f_n|) for most of the contact.
 OBLIQUE_CASES = (
-    ("sliding", 0.5, 60.0, (0.0, 0.0)),
-    ("viscous", 0.5, 5.0, (0.0, 0.0)),
-    ("spinning", 0.3, 30.0, (40.0, -20.0)),
+    ("sliding", 0.5, 80.0, (0.0, 0.0), 1.0),  # tan 80 deg > 7 mu (1 + e_n) / 2: slides throughout
+    ("sticking", 0.5, 5.0, (0.0, 0.0), 1.0),
+    ("spinning", 0.3, 30.0, (40.0, -20.0), 1.0),
+    ("viscous", 0.5, 30.0, (0.0, 0.0), 1.0 / 30.0),
 )
 
 
-def oblique(law: Law, executable: str, shape: str = "sphere", steps_per_contact: float = 50.0,
-            cases: Sequence[tuple[str, float, float, tuple[float, float]]] = OBLIQUE_CASES) -> list[Row]:
+def oblique(law: Law, executable: str, shape: str = "sphere", steps_per_contact: float = 200.0,
+            cases: Sequence[tuple[str, float, float, tuple[float, float], float]] = OBLIQUE_CASES) -> list[Row]:
     """Scene b: oblique impacts of two rotating particles with friction; outgoing velocities and spins."""
     rows = []
     law = law if law.friction > 0 else dataclasses.replace(law, friction=0.5)
     why = unavailable(law)
-    scene_law = base_law(law) if why else law
-    scene = pair_scene(scene_law, True, shape, steps_per_contact)
-    coarse_scene = pair_scene(scene_law, True, shape, steps_per_contact / 2.0)
-    for name, speed, angle_deg, spins in cases:
-        label = (f"b: oblique {name} ({shape}s, mu = {law.friction:g}, v = {speed:g} m/s at {angle_deg:g} deg, "
-                 f"w = {spins[0]:g}, {spins[1]:g} rad/s)")
+    for name, speed, angle_deg, spins, gamma_factor in cases:
+        case_law = law
+        if gamma_factor != 1.0:
+            default = pair_scene(base_law(law), True, shape, steps_per_contact).tangential_damping
+            case_law = dataclasses.replace(law, tangential_damping=gamma_factor * default)
+        scene_law = base_law(case_law) if why else case_law
+        scene = pair_scene(scene_law, True, shape, steps_per_contact)
+        coarse_scene = pair_scene(scene_law, True, shape, steps_per_contact / 2.0)
+        label = (f"b: oblique {name} ({shape}s, mu = {law.friction:g}, gamma_s = {scene.tangential_damping:.3g} N s/m, "
+                 f"v = {speed:g} m/s at {angle_deg:g} deg, w = {spins[0]:g}, {spins[1]:g} rad/s)")
         angle = math.radians(angle_deg)
         start = pair_start(scene, speed, angle, spins)
         before = {"v1x": start[1][0, 0], "v1y": start[1][0, 1], "v2x": 0.0, "v2y": 0.0, "w1": spins[0], "w2": spins[1]}
-        other = pair_lammps(law, scene, *start, executable)
+        other = pair_lammps(case_law, scene, *start, executable)
         fine = coarse = None
-        overlap = other["overlap_max"]
+        overlap = other["overlap_torque"]
         if not why:
             fine = pair_drumsweep(scene, *start)
             coarse = pair_drumsweep(coarse_scene, *pair_start(coarse_scene, speed, angle, spins))
-            overlap = max(overlap, fine["overlap_max"])
+            overlap = max(overlap, fine["overlap_torque"])
         arm = 0.5 * overlap / scene.radius  # LAMMPS's torque arm r - h/2 against drumsweep's r
         for key, unit in (("v1x", "m/s"), ("v1y", "m/s"), ("v2x", "m/s"), ("v2y", "m/s"),
                           ("w1", "rad/s"), ("w2", "rad/s")):
-            change = abs((fine or other)[key] - before[key])
-            note = why or (f"h_max/2r = {arm:.2g}" if key == "v1x" else "")
+            # the torque arm acts through the tangential force: on the spins and on the velocity
+            # components along the tangent of the first touch (y); the normal components (x) only
+            # see it through the turning of the normal during the contact, which is second order
+            change = abs((fine or other)[key] - before[key]) if key[-1] != "x" else 0.0
+            note = why or (f"dt = t_c/{steps_per_contact:g}; h_T/2r = {arm:.2g}" if key == "v1x" else "")
             rows.append(compared(label, f"{key} after [{unit}]", key, fine, coarse, other, speed,
                                  extra=arm * change, note=note))
             why = why and "as above"
@@ -683,15 +707,129 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def write_docs(results: dict[str, list[Row]], executable: str, seconds: float, scenes: Sequence[str]) -> None:
-    template = (REPO / "docs" / "lammps-crosscheck.template.md")
-    text = template.read_text() if template.exists() else "{tables}\n"
-    tables = []
-    for name, rows in results.items():
-        tables.append(f"### {name}\n\n{table(rows)}\n")
-    stamp = (f"Generated by `python scripts/lammps_crosscheck.py --write-docs` on "
-             f"{datetime.date.today().isoformat()} ({seconds:.0f} s, {platform.node() or 'this machine'}), "
-             f"LAMMPS {lammps_version(executable)}, scenes {','.join(scenes)}.")
-    DOC.write_text(text.replace("{stamp}", stamp).replace("{tables}", "\n".join(tables)))
+    tables = "\n".join(f"### {name}\n\n{table(rows)}\n" for name, rows in results.items())
+    stamp = (f"Generated by `python scripts/lammps_crosscheck.py --write-docs` "
+             f"({datetime.date.today().isoformat()}, {seconds:.0f} s on {platform.node() or 'this machine'}; "
+             f"LAMMPS {lammps_version(executable)}, scenes {','.join(scenes)}).  Do not edit by hand.")
+    DOC.write_text(DOC_TEXT.replace("{stamp}", stamp).replace("{tables}", tables))
+
+
+DOC_TEXT = r"""# drumsweep against LAMMPS
+
+{stamp}
+
+drumsweep's contact law and time step are checked against an independent DEM code, LAMMPS
+(GRANULAR package: `pair_style granular`, `fix wall/gran/region`), on the same scenes: each
+scene runs in both codes at the same dt from the same start, and one function measures both
+trajectories.  How the scenes, the mapping of the law and the tolerances are built is in the
+docstring of `scripts/lammps_crosscheck.py`; `tests/test_lammps_crosscheck.py` runs scenes a
+and b (and c, marked slow) whenever `lmp` is on PATH.
+
+## What agrees, and what differs
+
+- **Head-on collisions (a)** and **one particle in the drum (c)**: the two codes agree to
+  round-off (1e-13 and below) at dt = t_c/50: same force law, same velocity-Verlet step (kick,
+  drift, forces at the new position and the half-step velocity, kick).  Both lie within their
+  time-step error of the closed forms t_c = pi / sqrt(k_n/m_eff - beta^2) and e_n.
+- **Oblique impacts with friction and spin (b)**: the velocities agree to round-off while the
+  contact slides; the spins differ by LAMMPS's torque arm.  LAMMPS applies the tangential force
+  of a pair at r - h/2 from each centre (`dist_to_contact = radi - 0.5*delta` in
+  `pair_granular.cpp`), drumsweep at r (the paper's law: torque r F_s on each partner).  The
+  measured spin difference of the sliding impact is h_T/2r times the spin change (0.15 %, h_T
+  the torque-weighted mean overlap); where the contact ends sticking the difference is smaller,
+  since the final spin is then set by the rolling condition.  At the drum wall both codes use r.
+- The **centrifugal outcome** near the threshold (mu_w = 0.9, Omega = 15, 15.5 not; 15.75, 16.5
+  centrifugal in both) is the same, though the runs with flights (15, 15.5 rad/s) are the
+  kind whose details depend on every collision.
+
+## The mapping
+
+- f_n = k_n h + gamma_n dh/dt: `hooke k_n gamma_n damping velocity`; `clamp_normal_force`
+  (f_n >= 0) is `limit_damping`.
+- F_s = -sign(v_t) min(gamma_s abs(v_t), mu abs(f_n)): `tangential linear_nohistory x_gamma mu`,
+  x_gamma = gamma_s / gamma_n.
+- the drum wall at Omega D/2: `region drum cylinder z 0 0 D/2 INF INF side in rotate v_theta
+  0 0 0 0 0 1` with theta = Omega t, and `fix wall/gran/region granular <model> region drum`.
+- sphere (I = 2/5 m r^2), disk (I = 1/2 m r^2), non-rotating: `fix nve/sphere`,
+  `fix nve/sphere disc`, `fix nve`; gravity: `fix gravity all gravity g vector 0 -1 0`.
+
+Details that matter:
+
+- LAMMPS's default damping model is `viscoelastic` (coefficient times m_eff sqrt(h R_eff)); only
+  `damping velocity` gives drumsweep's constant gamma_n.
+- `linear_nohistory` multiplies its x_gamma by the normal damping prefactor, so gamma_s is
+  tied to gamma_n: e_n = 1 (gamma_n = 0) has no LAMMPS counterpart with shear damping.
+- `fix wall/gran ... zcylinder R shear x v` does not turn the drum: in `post_force` the wall
+  velocity starts as (v, 0, 0) for `shear x` and the rotating-cylinder term
+  `vwall[0] += vshear*y/r; vwall[1] += -vshear*x/r` is added on top, and accumulates over
+  the atoms of a step (vwall is not reset per atom).  The rotating region has none of this:
+  `Region::velocity_contact` gives Omega x (contact point), the contact point on the wall.
+- The region's angular velocity is the difference of its angle between steps and is 0 at
+  step 0, so a LAMMPS run that starts at step 0 begins with the wall at rest for the first
+  force evaluation.  The script starts LAMMPS at step N > 0 with theta = Omega (step - N + 1) dt.
+- A 2D LAMMPS sphere keeps the 3D inertia 2/5 m r^2 unless `fix nve/sphere disc` is used;
+  masses are set per atom from drumsweep's resolved scene, so LAMMPS's density conventions in
+  2D play no part.
+
+## LAMMPS's definitions of the laws drumsweep is adding
+
+Read from `src/GRANULAR/pair_granular.cpp` and `fix_wall_gran.cpp` of the LAMMPS version above
+(the pre-2023 monolithic code; later versions moved it into `gran_sub_mod_*.cpp`) and checked
+on the installed binary with one-step force probes.  Notation: n the unit normal from j to i,
+delta the overlap, R_eff = r_i r_j / (r_i + r_j), m_eff = m_i m_j / (m_i + m_j), v_t the
+relative tangential velocity of the contact points, F_n,tot the total normal force (elastic
++ damping), F_crit = abs(F_n,tot).
+
+**Normal.**
+- `hooke k_n eta`: F_ne = k_n delta.
+- `hertz k_n eta`: F_ne = k_n delta a, a = sqrt(delta R_eff) (i.e. k_n sqrt(R_eff) delta^{3/2}).
+- `hertz/material E eta nu`: as `hertz` with k_n = 4/3 E*, E* = E / (2 (1 - nu^2)) for equal
+  materials (probe: F = 0.036630 N at delta = 1e-4 m, R_eff = 2.5 mm, E = 1e6 Pa, nu = 0.3).
+- damping F_damp = -eta_p (v_rel . n), with eta_p = eta (`velocity`), eta m_eff
+  (`mass_velocity`), eta a m_eff (`viscoelastic`, the default), or eta sqrt(m_eff k_n,eff)
+  (`tsuji`; k_n,eff = k_n for hooke, k_n a for Hertz; the eta given is read as a restitution e
+  and converted by Tsuji's fit eta = 1.2728 - 4.2783 e + 11.087 e^2 - 22.348 e^3 + 27.467 e^4
+  - 18.022 e^5 + 4.8218 e^6).  Measured here: Hertz with `damping tsuji` and e = 0.9 gives
+  e_n = 0.928 at 0.05-2 m/s (table below), not 0.9.
+- `limit_damping`: F_n,tot = max(F_ne + F_damp, 0).
+
+**Tangential** (gamma_t = x_gamma eta_p in every model):
+- `linear_nohistory x_gamma mu`: F_t = -min(gamma_t abs(v_t), mu F_crit) v_t / abs(v_t).
+- `linear_history k_t x_gamma mu` (Cundall-Strack): history xi, each step (not in setup) first
+  rotated into the tangent plane (projected and rescaled to its old length), then
+  xi += v_t dt; F_t = -k_t xi - gamma_t v_t; if abs(F_t) > mu F_crit: F_t rescaled to
+  mu F_crit and xi = -(mu F_crit F_t/abs(F_t) + gamma_t v_t) / k_t.  xi is updated with the
+  half-step velocity before the force is computed, and reset to 0 when the contact opens.
+- `mindlin k_t x_gamma mu`: as `linear_history` with the stiffness k_t a (a = sqrt(delta R_eff));
+  `mindlin_rescale` also scales xi by a_now / a_before when the contact unloads.
+- torque on i and on j: -(r - delta/2) n x F_t for a pair; -r n x F_t at a wall.
+
+**Rolling** (`rolling sds k_r gamma_r mu_r`; the only rolling model): rolling velocity
+v_roll = R_eff (omega_i - omega_j) x n; history xi_r += v_roll dt (rotated into the tangent
+plane as xi); F_r = -k_r xi_r - gamma_r v_roll; if abs(F_r) > mu_r F_crit: F_r rescaled to
+mu_r F_crit and xi_r = -(mu_r F_crit F_r/abs(F_r) + gamma_r v_roll) / k_r.  Torque R_eff n x F_r
+on i, its negative on j; so the largest rolling torque is mu_r R_eff F_crit.  A constant-torque
+model (M_r = -mu_r R_eff abs(f_n) sign(omega_rel)) is the slider of this model with a stiff
+spring; k_r = 0 is not usable (LAMMPS divides by k_r when the slider yields).  The epsd model
+(Ai et al. 2011: torque stiffness 2.25 k_n mu_r^2 R_eff^2) is `sds` with k_r = 2.25 k_n mu_r^2.
+The script uses k_r = k_n for `constant_torque`, 2.25 k_n mu_r^2 for `epsd`, gamma_r = 0.
+
+**Walls.**  `fix wall/gran/region` uses the same formulas with m_eff = m and the wall's
+velocity at the contact point.  Its R_eff at the inside of the drum is r 2R/(2R - r) = 5.26 mm
+for r = 5 mm, R = 50 mm (probe: hertz k_n = 1000, delta = 1e-4 m gives F = 7.2548e-5 N), not
+the geometric r R/(R - r) = 5.56 mm: the Hertz force and the rolling torque at the drum wall
+depend on it.
+
+## Tables
+
+Rows whose drumsweep column is empty (`skip`) are laws this drumsweep does not have yet
+(the note says which key its config rejects): their LAMMPS column is LAMMPS alone, with the
+scene's masses, gamma_n, gamma_s and dt resolved for the paper's law (Hertz: E = 2.6e7 Pa,
+nu = 0.3).  Once drumsweep accepts the keys (`DRUMSWEEP_KEYS` in the script), the same rows
+compare the two codes.
+
+{tables}
+"""
 
 
 if __name__ == "__main__":
