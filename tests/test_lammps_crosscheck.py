@@ -84,6 +84,7 @@ def test_the_laws_drumsweep_adds_agree_with_lammps(law):
 
 
 @needs_lammps
+@pytest.mark.slow
 @pytest.mark.parametrize("law", lc.LAWS[1:], ids=lambda law: law.name)
 def test_lammps_runs_the_laws_drumsweep_adds(law):
     # the LAMMPS side of a law drumsweep does not have yet: a collision that ends, e_n in (0, 1)
