@@ -1,0 +1,836 @@
+"""Cross-check drumsweep's DEM against LAMMPS, an independent code, scene by scene.
+
+For each scene the same physics is run twice: by drumsweep through its public API and by
+LAMMPS (``lmp``, GRANULAR package; 2D: ``dimension 2``, ``fix enforce2d``) from an input
+file this script writes into a temporary folder.  The same function then measures both
+trajectories, and a table says, per quantity: closed form (where there is one), drumsweep,
+LAMMPS, their difference and the tolerance it must stay within.
+
+    python scripts/lammps_crosscheck.py                    # all scenes, print the tables
+    python scripts/lammps_crosscheck.py --scenes a,b       # the two pair collisions only
+    python scripts/lammps_crosscheck.py --write-docs       # also rewrite docs/lammps-crosscheck.md
+
+Scenes (each a function of the contact law, ``Law``):
+
+a. ``head_on``: two equal particles collide head on without gravity; contact time t_c and
+   restitution e_n at several impact speeds.
+b. ``oblique``: two rotating particles collide obliquely with friction; their outgoing
+   velocities and spins.
+c. ``drum``: one particle in the rotating drum, started at rest at the bottom; the steady mean
+   angle and its oscillation amplitude, and the centrifugal outcome on both sides of the
+   threshold.
+
+How each law maps onto LAMMPS (``pair_coeff``, ``wall_coeff``; the definitions are
+quoted in docs/lammps-crosscheck.md):
+
+- normal linear spring-dashpot f_n = k_n h + gamma_n dh/dt: ``hooke k_n gamma_n damping
+  velocity`` (the velocity damping model multiplies the given coefficient by nothing; the
+  default ``viscoelastic`` would multiply it by m_eff sqrt(h R_eff)).  ``limit_damping`` is
+  drumsweep's ``clamp_normal_force``.
+- the paper's tangential law F_t = -sign(v_t) min(gamma_s |v_t|, mu |f_n|):
+  ``tangential linear_nohistory x_gamma mu`` with x_gamma = gamma_s / gamma_n, since LAMMPS
+  scales its tangential damping by the normal damping prefactor.  Hence e_n = 1
+  (gamma_n = 0) cannot be mapped, and every scene here has e_n < 1.
+- the drum: ``fix wall/gran/region`` on ``region cylinder ... side in rotate v_theta``, the
+  angle theta = Omega t.  LAMMPS takes the wall velocity at the contact point on the wall,
+  Omega x (contact point), i.e. the surface speed Omega D/2 as in drumsweep.  (``fix wall/gran
+  ... zcylinder ... shear x v`` does not give a turning drum: it adds the translation
+  (v, 0, 0) to the rotation, and the rotation part accumulates over the atoms of a step.)
+- shape: a sphere (I = 2/5 m r^2) integrates with ``fix nve/sphere``, a disk (I = 1/2 m r^2)
+  with ``fix nve/sphere disc``; a non-rotating particle with ``fix nve`` (spin stays 0).
+  Masses are set per atom from drumsweep's resolved scene (``set atom * mass``), so the 3D /
+  2D density conventions of LAMMPS play no part.
+
+The laws another branch adds to drumsweep (a tangential spring with static friction, rolling
+friction, Hertz normal force) have their LAMMPS side here already (``tangential
+linear_history``, ``rolling sds``, ``hertz/material ... damping tsuji``).  Until drumsweep's
+config accepts their keys, ``drumsweep_scene`` raises ``NotAvailable``: the scene then runs
+LAMMPS alone, with the scene's numbers (masses, gamma_n, gamma_s, dt) resolved for the paper's
+law, and its drumsweep column says why it is empty.  The key names are in ``DRUMSWEEP_KEYS``.
+
+Tolerances.  Both codes integrate with velocity Verlet (kick, drift, forces at the new
+position and the half-step velocity, kick) at the same dt, so away from the differences
+listed below they agree to round-off (the head-on collisions and the drum runs do, to
+1e-13 and better).  A difference that a correct second-order integrator may still make is
+bounded by the time-step error, measured per quantity by rerunning drumsweep at 2 dt:
+err(dt) ~ |q(2 dt) - q(dt)| / 3 for an O(dt^2) method, or |q(dt) - closed form| where there
+is one, whichever is larger; two such codes may differ by twice that (``dt_tolerance``).
+Added to it, where they apply:
+
+- the pair torque arm: LAMMPS applies the tangential force at r - h/2 from each centre
+  (``dist_to_contact = radi - 0.5*delta``), drumsweep at r.  The spin change in a collision
+  therefore differs by h_T / (2 r) of itself to first order, h_T the overlap averaged with
+  the torque impulse as weight (at most h_max ~ v_n sqrt(m_eff / k_n), which k_n sets); the
+  tangential velocity components, coupled to the spins through the tangential force, get the
+  same relative term on their own change.  The oblique impacts run at dt = t_c/200, so that
+  this term, not the time-step error of the viscous tangential law (gamma_s dt / m_t = 0.14
+  at t_c/50), sets their tolerance.
+- a floor of 1e-9 of the quantity's scale, for round-off.
+
+The drum's wall: LAMMPS's rotating region has zero velocity at step 0 (its velocity is the
+difference of its angle between steps), drumsweep's wall moves at Omega D/2 from t = 0.  The
+LAMMPS run therefore starts at a step > 0 with the angle zero one step before it
+(``drum_lammps``), so its wall, too, moves from the first force evaluation.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import datetime
+import math
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+from pydantic import ValidationError
+
+from drumsweep import engine
+from drumsweep.config import Scene
+from drumsweep.outcome import oscillation
+from drumsweep.scene import ResolvedScene, resolve
+
+REPO = Path(__file__).resolve().parents[1]
+DOC = REPO / "docs" / "lammps-crosscheck.md"
+
+#: Relative round-off floor of every tolerance.
+ROUND_OFF = 1e-9
+
+#: drumsweep's config keys of the laws that are not on main yet (set where the config has them).
+DRUMSWEEP_KEYS = {
+    "normal": "normal",  # "linear" | "hertz"
+    "tangential": "tangential",  # "viscous" | "spring"
+    "tangential_stiffness": "tangential_stiffness",  # k_t [N/m]
+    "rolling_friction": "rolling_friction",  # mu_r
+    "rolling_model": "rolling_model",  # "constant_torque" | "epsd"
+    "youngs_modulus": "youngs_modulus",  # E [Pa], Hertz
+    "poisson_ratio": "poisson_ratio",  # nu, Hertz
+}
+
+
+class NotAvailable(Exception):
+    """The law is not in this drumsweep: its config rejects the keys (the message says which)."""
+
+
+class Row(NamedTuple):
+    """One line of a scene's table."""
+
+    scene: str
+    quantity: str
+    closed_form: float | None
+    drumsweep: float | None
+    lammps: float | None
+    tolerance: float | None
+    note: str = ""
+
+    @property
+    def difference(self) -> float | None:
+        if self.drumsweep is None or self.lammps is None:
+            return None
+        return self.lammps - self.drumsweep
+
+    @property
+    def ok(self) -> bool | None:
+        """Within tolerance (None for a skipped row)."""
+        if self.difference is None or self.tolerance is None:
+            return None
+        return bool(abs(self.difference) <= self.tolerance)
+
+
+# --------------------------------------------------------------------------- contact laws
+@dataclasses.dataclass(frozen=True)
+class Law:
+    """A contact law with its parameters, in drumsweep's terms; ``None`` = drumsweep's default.
+
+    ``normal``: linear | hertz; ``tangential``: viscous (the paper's capped viscous law) |
+    spring (Cundall-Strack, static friction); ``rolling``: none | constant_torque | epsd.
+    """
+
+    stiffness: float = 1.0e4
+    restitution: float = 0.9
+    friction: float = 0.0
+    wall_friction: float = 0.47
+    tangential_damping: float | None = None
+    clamp_normal_force: bool = False
+    normal: str = "linear"
+    tangential: str = "viscous"
+    tangential_stiffness: float | None = None  # spring only; drumsweep's default 2/7 k_n
+    rolling: str = "none"
+    rolling_friction: float = 0.0
+    # Hertz: F = 4/3 E* sqrt(R_eff) h^{3/2}, E* = E / (2 (1 - nu^2)) for equal materials.  E = 2.6e7 Pa gives a
+    # pair contact time of about 0.8 ms at 0.5 m/s, close to the linear law's at the default k_n.
+    youngs_modulus: float = 2.6e7
+    poisson_ratio: float = 0.3
+
+    @property
+    def name(self) -> str:
+        parts = [f"{self.normal} normal", f"{self.tangential} tangential"]
+        if self.rolling != "none":
+            parts.append(f"{self.rolling} rolling")
+        return ", ".join(parts)
+
+
+def drumsweep_contact(law: Law) -> dict[str, Any]:
+    """The ``contact`` block of drumsweep's config for ``law`` (only keys that differ from main's)."""
+    contact: dict[str, Any] = {"stiffness": law.stiffness, "restitution": law.restitution, "friction": law.friction,
+                               "wall_friction": law.wall_friction, "clamp_normal_force": law.clamp_normal_force}
+    if law.tangential_damping is not None:
+        contact["tangential_damping"] = law.tangential_damping
+    if law.normal != "linear":
+        contact[DRUMSWEEP_KEYS["normal"]] = law.normal
+        if law.normal == "hertz":
+            contact[DRUMSWEEP_KEYS["youngs_modulus"]] = law.youngs_modulus
+            contact[DRUMSWEEP_KEYS["poisson_ratio"]] = law.poisson_ratio
+    if law.tangential != "viscous":
+        contact[DRUMSWEEP_KEYS["tangential"]] = law.tangential
+        if law.tangential_stiffness is not None:
+            contact[DRUMSWEEP_KEYS["tangential_stiffness"]] = law.tangential_stiffness
+    if law.rolling != "none":
+        contact[DRUMSWEEP_KEYS["rolling_friction"]] = law.rolling_friction
+        contact[DRUMSWEEP_KEYS["rolling_model"]] = law.rolling
+    return contact
+
+
+def drumsweep_scene(law: Law, **groups: Any) -> Scene:
+    """A validated ``Scene`` with ``law``'s contact block; ``NotAvailable`` if the config rejects it."""
+    data = {key: dict(value) if isinstance(value, dict) else value for key, value in groups.items()}
+    data["contact"] = {**drumsweep_contact(law), **data.get("contact", {})}
+    try:
+        return Scene.model_validate(data)
+    except ValidationError as err:
+        keys = sorted({".".join(str(p) for p in e["loc"]) for e in err.errors()})
+        raise NotAvailable(f"not available in this drumsweep ({law.name}): the config rejects "
+                           f"{', '.join(keys)}") from None
+
+
+def pair_coeff(law: Law, scene: ResolvedScene) -> str:
+    """``pair_coeff * * ...`` of LAMMPS's ``pair_style granular`` for particle-particle contacts."""
+    return "pair_coeff * * " + _granular_model(law, scene.damping_pair, scene.tangential_damping, law.friction,
+                                               scene.radius)
+
+
+def wall_coeff(law: Law, scene: ResolvedScene) -> str:
+    """The model part of ``fix wall/gran/region ... granular <model> region drum``."""
+    return _granular_model(law, scene.damping_wall, scene.tangential_damping, law.wall_friction, scene.radius)
+
+
+def _granular_model(law: Law, damping: float, tangential_damping: float, friction: float, radius: float) -> str:
+    if damping <= 0.0:
+        raise NotAvailable("LAMMPS scales its tangential damping by the normal damping: e_n = 1 cannot be mapped")
+    x_gamma = tangential_damping / damping
+    if law.normal == "linear":
+        normal = f"hooke {law.stiffness:.17g} {damping:.17g} damping velocity"
+    elif law.normal == "hertz":
+        # hertz/material E e nu with damping tsuji: F = 4/3 E* sqrt(R_eff) h^{3/2} - eta(e) sqrt(m_eff k_n(h)) dh/dt,
+        # the coefficient given being the restitution e, which LAMMPS turns into eta by Tsuji's fit.
+        # (x_gamma stays gamma_s / gamma_n of the linear law: the shear damping is then x_gamma times Tsuji's
+        # prefactor, to be matched to drumsweep's Hertz shear damping once it exists)
+        normal = (f"hertz/material {law.youngs_modulus:.17g} {law.restitution:.17g} {law.poisson_ratio:.17g} "
+                  "damping tsuji")
+    else:
+        raise ValueError(f"normal law {law.normal!r}")
+    if law.clamp_normal_force:
+        normal += " limit_damping"
+    if law.tangential == "viscous":
+        tangential = f"tangential linear_nohistory {x_gamma:.17g} {friction:.17g}"
+    elif law.tangential == "spring":
+        k_t = law.tangential_stiffness if law.tangential_stiffness is not None else 2.0 / 7.0 * law.stiffness
+        tangential = f"tangential linear_history {k_t:.17g} {x_gamma:.17g} {friction:.17g}"
+    else:
+        raise ValueError(f"tangential law {law.tangential!r}")
+    rolling = ""
+    if law.rolling in ("epsd", "constant_torque"):
+        # LAMMPS's one rolling model, sds: torque R_eff n x F_r, F_r = -k_r xi_r - gamma_r v_roll,
+        # |F_r| <= mu_r |F_n|, xi_r the rolling displacement (R_eff times the relative rolling angle).
+        # epsd is that spring-slider with the torque stiffness 2.25 k_n mu_r^2 R_eff^2 of Ai et al. (2011),
+        # i.e. k_r = 2.25 k_n mu_r^2.
+        # A constant torque is the slider alone: k_r = k_n lets the spring yield after a rolling displacement
+        # mu_r |F_n| / k_n (a fraction of the overlap), after which the torque is mu_r R_eff |F_n|.  (k_r = 0 is
+        # not possible: LAMMPS divides by k_r when the slider yields.)  No rolling damping in either.
+        k_roll = 2.25 * law.stiffness * law.rolling_friction**2 if law.rolling == "epsd" else law.stiffness
+        rolling = f" rolling sds {k_roll:.17g} 0.0 {law.rolling_friction:.17g}"
+    return f"{normal} {tangential}{rolling}"
+
+
+# --------------------------------------------------------------------------- LAMMPS
+def lammps_executable() -> str | None:
+    """Path of ``lmp`` (LAMMPS_EXECUTABLE overrides), None when there is none."""
+    return os.environ.get("LAMMPS_EXECUTABLE") or shutil.which("lmp")
+
+
+def lammps_version(executable: str) -> str:
+    out = subprocess.run([executable, "-h"], capture_output=True, text=True, check=False).stdout
+    for line in out.splitlines():
+        if line.startswith("Large-scale Atomic/Molecular Massively Parallel Simulator"):
+            return line.split(" - ", 1)[1].strip()
+    return "unknown"
+
+
+def run_lammps(script: str, executable: str) -> dict[str, np.ndarray]:
+    """Run an input in a temporary folder; its ``traj.dump`` as {column: (steps, atoms)}, plus ``step``."""
+    with tempfile.TemporaryDirectory(prefix="lammps-crosscheck-") as folder:
+        Path(folder, "in.lmp").write_text(script)
+        done = subprocess.run([executable, "-in", "in.lmp", "-log", "log.lammps", "-screen", "none", "-nocite"],
+                              cwd=folder, capture_output=True, text=True, check=False)
+        log = Path(folder, "log.lammps")
+        if done.returncode != 0:
+            tail = log.read_text().splitlines()[-5:] if log.exists() else [done.stderr]
+            raise RuntimeError("LAMMPS failed: " + " / ".join(tail))
+        return parse_dump(Path(folder, "traj.dump").read_text())
+
+
+def parse_dump(text: str) -> dict[str, np.ndarray]:
+    """A LAMMPS ``dump custom`` file (sorted by id) as {column: array (frames, atoms)} and ``step``."""
+    lines = text.splitlines()
+    steps, frames, columns = [], [], None
+    i = 0
+    while i < len(lines):
+        if lines[i].startswith("ITEM: TIMESTEP"):
+            steps.append(int(lines[i + 1]))
+            n = int(lines[i + 3])
+            columns = lines[i + 8].split()[2:]
+            frames.append(np.array([[float(v) for v in row.split()] for row in lines[i + 9:i + 9 + n]]))
+            i += 9 + n
+        else:
+            i += 1
+    data = np.array(frames)  # (frames, atoms, columns)
+    out = {name: data[:, :, k] for k, name in enumerate(columns or [])}
+    out["step"] = np.array(steps)
+    return out
+
+
+def lammps_header(half_width: float, dt: float) -> str:
+    return f"""units si
+dimension 2
+boundary f f p
+atom_style sphere
+atom_modify map array
+comm_modify vel yes
+neighbor {0.2 * half_width:.17g} bin
+neigh_modify delay 0 every 1 check yes
+region box block {-half_width:.17g} {half_width:.17g} {-half_width:.17g} {half_width:.17g} -0.5 0.5
+create_box 1 box
+timestep {dt:.17g}
+"""
+
+
+def lammps_atoms(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.ndarray) -> str:
+    lines = []
+    for i in range(pos.shape[0]):
+        lines.append(f"create_atoms 1 single {pos[i, 0]:.17g} {pos[i, 1]:.17g} 0.0 units box")
+    lines.append(f"set atom * diameter {2.0 * scene.radius:.17g}")
+    lines.append(f"set atom * mass {scene.mass:.17g}")
+    for i in range(pos.shape[0]):
+        lines.append(f"set atom {i + 1} vx {vel[i, 0]:.17g} vy {vel[i, 1]:.17g}")
+        lines.append(f"set atom {i + 1} omega 0.0 0.0 {spin[i]:.17g}")
+    return "\n".join(lines) + "\n"
+
+
+def lammps_integrator(scene: ResolvedScene) -> str:
+    if not scene.rotating:
+        return "fix integrate all nve\nfix flat all enforce2d\n"
+    disc = " disc" if scene.shape == "disk" else ""
+    return f"fix integrate all nve/sphere{disc}\nfix flat all enforce2d\n"
+
+
+def lammps_dump(every: int, steps: int) -> str:
+    return (f"dump traj all custom {every} traj.dump id x y vx vy omegaz\n"
+            "dump_modify traj sort id format float %.17g\n"
+            "thermo 0\n"
+            f"run {steps}\n")
+
+
+# --------------------------------------------------------------------------- measurements
+def crossing(times: np.ndarray, values: np.ndarray, rising: bool) -> float:
+    """Linearly interpolated time of the first sign change of ``values`` (- to + if ``rising``)."""
+    sign = values > 0.0
+    change = np.nonzero(sign[1:] & ~sign[:-1])[0] if rising else np.nonzero(~sign[1:] & sign[:-1])[0]
+    if change.size == 0:
+        return math.nan
+    k = int(change[0])
+    return float(times[k] - values[k] * (times[k + 1] - times[k]) / (values[k + 1] - values[k]))
+
+
+def collision(times: np.ndarray, pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, radius: float) -> dict:
+    """Contact time, restitution and the outgoing state of a two-particle collision.
+
+    pos, vel (frames, 2, 2), spin (frames, 2); the first frame is before the contact and the last
+    after it.  t_c runs between the interpolated zero crossings of the overlap h = 2r - |x_2 - x_1|;
+    e_n = -(relative normal speed after) / (before), the normal taken at the first frame.
+    """
+    gap = pos[:, 1] - pos[:, 0]
+    overlap = 2.0 * radius - np.hypot(gap[:, 0], gap[:, 1])
+    normal = gap[0] / np.hypot(*gap[0])
+    start, end = crossing(times, overlap, True), crossing(times, overlap, False)
+    rel_in = float(np.dot(vel[0, 1] - vel[0, 0], normal))
+    rel_out = float(np.dot(vel[-1, 1] - vel[-1, 0], normal))
+    # the overlap averaged with the torque impulse as weight (the spin change per step)
+    kick = np.abs(np.diff(spin[:, 0]))
+    middle = np.clip(0.5 * (overlap[1:] + overlap[:-1]), 0.0, None)
+    torque_overlap = float(np.sum(middle * kick) / np.sum(kick)) if np.sum(kick) > 0 else 0.0
+    return {"t_c": end - start, "e_n": -rel_out / rel_in, "overlap_max": float(overlap.max()),
+            "overlap_torque": torque_overlap,
+            "v1x": vel[-1, 0, 0], "v1y": vel[-1, 0, 1], "v2x": vel[-1, 1, 0], "v2y": vel[-1, 1, 1],
+            "w1": spin[-1, 0], "w2": spin[-1, 1]}
+
+
+# --------------------------------------------------------------------------- scene a, b: pair collisions
+def pair_scene(law: Law, rotating: bool, shape: str, steps_per_contact: float) -> ResolvedScene:
+    """Two particles in a drum too large to touch, no gravity; sampled every step."""
+    groups = {"drum": {"diameter": 1.0, "omega": 0.0}, "gravity": 0.0,
+              "particles": {"count": 2, "rotating": rotating, "shape": shape},
+              "outcome": {"early_stop": False, "max_end_factor": 1.0}}
+    first = resolve(drumsweep_scene(law, time={"steps_per_contact": steps_per_contact}, **groups))
+    dt = first.contact_time_pair / steps_per_contact
+    end = 3.0 * first.contact_time_pair + 12.0 * dt  # approach over ~6 steps, contact, ~6 steps after
+    return resolve(drumsweep_scene(law, time={"dt": dt, "sample_interval": dt, "end": end}, **groups))
+
+
+def pair_start(scene: ResolvedScene, speed: float, angle: float, spins: tuple[float, float]):
+    """Particle 1 moves at ``speed`` towards particle 2 (at rest), ``angle`` off the line of centres;
+    their gap closes in 5.5 steps."""
+    r = scene.radius
+    approach = speed * math.cos(angle)
+    gap = 5.5 * approach * scene.dt  # contact starts mid-step, away from round-off at a step boundary
+    pos = np.array([[-r - gap, 0.0], [r, 0.0]])
+    vel = np.array([[approach, speed * math.sin(angle)], [0.0, 0.0]])
+    return pos, vel, np.array(spins, dtype=float)
+
+
+def pair_drumsweep(scene: ResolvedScene, pos, vel, spin) -> dict:
+    run = engine.simulate(scene, pos, vel, spin)
+    if run.outcome["status"] != "ok":
+        raise RuntimeError(f"drumsweep run failed: {run.outcome['failure_reason']}")
+    t = run.trajectory
+    return collision(t.time, t.position, t.velocity, t.spin, scene.radius)
+
+
+def pair_lammps(law: Law, scene: ResolvedScene, pos, vel, spin, executable: str) -> dict:
+    script = (lammps_header(0.1, scene.dt) + lammps_atoms(scene, pos, vel, spin)
+              + "pair_style granular\n" + pair_coeff(law, scene) + "\n"
+              + lammps_integrator(scene) + lammps_dump(1, scene.n_steps))
+    data = run_lammps(script, executable)
+    times = data["step"] * scene.dt
+    position = np.stack([data["x"], data["y"]], axis=-1)
+    velocity = np.stack([data["vx"], data["vy"]], axis=-1)
+    return collision(times, position, velocity, data["omegaz"], scene.radius)
+
+
+def dt_tolerance(fine: float, coarse: float, scale: float, closed_form: float | None = None) -> float:
+    """Twice the time-step error of a second-order method at dt, with the round-off floor.
+
+    The error is estimated from the run at 2 dt, |q(2 dt) - q(dt)| / 3, or, where there is a
+    closed form, is the larger of that and the measured |q(dt) - closed form|.
+    """
+    error = abs(coarse - fine) / 3.0
+    if closed_form is not None:
+        error = max(error, abs(fine - closed_form))
+    return 2.0 * error + ROUND_OFF * abs(scale)
+
+
+def unavailable(law: Law) -> str:
+    """Why this drumsweep cannot run ``law`` ('' if it can)."""
+    try:
+        drumsweep_scene(law)
+    except NotAvailable as why:
+        return str(why)
+    return ""
+
+
+def base_law(law: Law) -> Law:
+    """The law on main with ``law``'s coefficients: it resolves masses, gamma_n, gamma_s and dt for the
+    LAMMPS side of a law that drumsweep does not have yet."""
+    return dataclasses.replace(law, normal="linear", tangential="viscous", rolling="none")
+
+
+def compared(label: str, quantity: str, key: str, fine: dict | None, coarse: dict | None, other: dict,
+             scale: float, closed_form: float | None = None, extra: float = 0.0, note: str = "",
+             unit: float = 1.0) -> Row:
+    """The row of one quantity; drumsweep's side empty (a skip) when ``fine`` is None."""
+    if fine is None or coarse is None:
+        return Row(label, quantity, None if closed_form is None else unit * closed_form, None, unit * other[key],
+                   None, note)
+    tolerance = dt_tolerance(fine[key], coarse[key], scale, closed_form) + extra
+    return Row(label, quantity, None if closed_form is None else unit * closed_form, unit * fine[key],
+               unit * other[key], unit * tolerance, note)
+
+
+def head_on(law: Law, executable: str, speeds: Sequence[float] = (0.05, 0.5, 2.0),
+            steps_per_contact: float = 50.0) -> list[Row]:
+    """Scene a: head-on collisions of two non-rotating spheres; t_c and e_n against the closed form."""
+    rows = []
+    why = unavailable(law)
+    scene_law = base_law(law) if why else law
+    scene = pair_scene(scene_law, False, "sphere", steps_per_contact)
+    coarse_scene = pair_scene(scene_law, False, "sphere", steps_per_contact / 2.0)
+    linear = law.normal == "linear" and not law.clamp_normal_force
+    for speed in speeds:
+        label = f"a: head-on, v = {speed:g} m/s"
+        start = pair_start(scene, speed, 0.0, (0.0, 0.0))
+        other = pair_lammps(law, scene, *start, executable)
+        fine = coarse = None
+        if not why:
+            fine = pair_drumsweep(scene, *start)
+            coarse = pair_drumsweep(coarse_scene, *pair_start(coarse_scene, speed, 0.0, (0.0, 0.0)))
+        rows.append(compared(label, "t_c [ms]", "t_c", fine, coarse, other, other["t_c"],
+                             scene.contact_time_pair if linear else None, unit=1e3,
+                             note=why or f"dt = t_c/{steps_per_contact:g}"))
+        rows.append(compared(label, "e_n", "e_n", fine, coarse, other, 1.0, law.restitution if linear else None))
+        why = why and "as above"
+    return rows
+
+
+#: Oblique impacts of scene b: (label, speed [m/s], angle from the line of centres [deg], spins [rad/s],
+#: gamma_s / drumsweep's default gamma_s).  With the default gamma_s a sticking contact is Coulomb-limited;
+#: at 1/30 of it the shear force stays viscous (gamma_s |v_t| < mu |f_n|) for most of the contact.
+OBLIQUE_CASES = (
+    ("sliding", 0.5, 80.0, (0.0, 0.0), 1.0),  # tan 80 deg > 7 mu (1 + e_n) / 2: slides throughout
+    ("sticking", 0.5, 5.0, (0.0, 0.0), 1.0),
+    ("spinning", 0.3, 30.0, (40.0, -20.0), 1.0),
+    ("viscous", 0.5, 30.0, (0.0, 0.0), 1.0 / 30.0),
+)
+
+
+def oblique(law: Law, executable: str, shape: str = "sphere", steps_per_contact: float = 200.0,
+            cases: Sequence[tuple[str, float, float, tuple[float, float], float]] = OBLIQUE_CASES) -> list[Row]:
+    """Scene b: oblique impacts of two rotating particles with friction; outgoing velocities and spins."""
+    rows = []
+    law = law if law.friction > 0 else dataclasses.replace(law, friction=0.5)
+    why = unavailable(law)
+    for name, speed, angle_deg, spins, gamma_factor in cases:
+        case_law = law
+        if gamma_factor != 1.0:
+            default = pair_scene(base_law(law), True, shape, steps_per_contact).tangential_damping
+            case_law = dataclasses.replace(law, tangential_damping=gamma_factor * default)
+        scene_law = base_law(case_law) if why else case_law
+        scene = pair_scene(scene_law, True, shape, steps_per_contact)
+        coarse_scene = pair_scene(scene_law, True, shape, steps_per_contact / 2.0)
+        label = (f"b: oblique {name} ({shape}s, mu = {law.friction:g}, gamma_s = {scene.tangential_damping:.3g} N s/m, "
+                 f"v = {speed:g} m/s at {angle_deg:g} deg, w = {spins[0]:g}, {spins[1]:g} rad/s)")
+        angle = math.radians(angle_deg)
+        start = pair_start(scene, speed, angle, spins)
+        before = {"v1x": start[1][0, 0], "v1y": start[1][0, 1], "v2x": 0.0, "v2y": 0.0, "w1": spins[0], "w2": spins[1]}
+        other = pair_lammps(case_law, scene, *start, executable)
+        fine = coarse = None
+        overlap = other["overlap_torque"]
+        if not why:
+            fine = pair_drumsweep(scene, *start)
+            coarse = pair_drumsweep(coarse_scene, *pair_start(coarse_scene, speed, angle, spins))
+            overlap = max(overlap, fine["overlap_torque"])
+        arm = 0.5 * overlap / scene.radius  # LAMMPS's torque arm r - h/2 against drumsweep's r
+        for key, unit in (("v1x", "m/s"), ("v1y", "m/s"), ("v2x", "m/s"), ("v2y", "m/s"),
+                          ("w1", "rad/s"), ("w2", "rad/s")):
+            # the torque arm acts through the tangential force: on the spins and on the velocity
+            # components along the tangent of the first touch (y); the normal components (x) only
+            # see it through the turning of the normal during the contact, which is second order
+            change = abs((fine or other)[key] - before[key]) if key[-1] != "x" else 0.0
+            note = why or (f"dt = t_c/{steps_per_contact:g}; h_T/2r = {arm:.2g}" if key == "v1x" else "")
+            rows.append(compared(label, f"{key} after [{unit}]", key, fine, coarse, other, speed,
+                                 extra=arm * change, note=note))
+            why = why and "as above"
+    return rows
+
+
+# --------------------------------------------------------------------------- scene c: the drum
+def drum_scene(law: Law, omega: float, end: float, rotating: bool, steps_per_contact: float) -> ResolvedScene:
+    return resolve(drumsweep_scene(
+        law, drum={"omega": omega}, particles={"rotating": rotating},
+        time={"end": end, "steps_per_contact": steps_per_contact},
+        outcome={"early_stop": False, "max_end_factor": 1.0}))
+
+
+def drum_lammps(law: Law, scene: ResolvedScene, pos, vel, spin, executable: str) -> dict[str, np.ndarray]:
+    drum = scene.drum_radius
+    # The region's velocity is its angle's difference from the previous step, and 0 at step 0.
+    # Counting from step `first` > 0 (with the angle 0 one step before it) gives it Omega already at
+    # the start, as drumsweep's wall has; a multiple of the sample interval keeps the dumps on its samples.
+    first = scene.steps_per_sample
+    script = (lammps_header(1.2 * drum, scene.dt) + lammps_atoms(scene, pos, vel, spin)
+              + f"pair_style granular\n{pair_coeff(law, scene)}\n"
+              + f"variable theta equal {scene.omega:.17g}*(step-{first - 1})*dt\n"
+              + f"region drum cylinder z 0 0 {drum:.17g} INF INF side in rotate v_theta 0 0 0 0 0 1\n"
+              + f"fix wall all wall/gran/region granular {wall_coeff(law, scene)} region drum\n"
+              + f"fix gravity all gravity {scene.gravity:.17g} vector 0 -1 0\n"
+              + lammps_integrator(scene) + f"reset_timestep {first}\n"
+              + lammps_dump(scene.steps_per_sample, scene.n_steps))
+    data = run_lammps(script, executable)
+    return {"time": (data["step"] - first) * scene.dt, "x": data["x"][:, 0], "y": data["y"][:, 0]}
+
+
+def drum_measures(scene: ResolvedScene, time: np.ndarray, x: np.ndarray, y: np.ndarray) -> dict[str, float]:
+    """Mean angle and amplitude (drumsweep's ``oscillation`` over the second half), and the final
+    window's orbit rate (orbital advance / drum turn over the last two drum revolutions) and gap."""
+    phi = np.unwrap(np.arctan2(x, -y))
+    swing = oscillation(time, phi)
+    window = 2.0 * 2.0 * math.pi / abs(scene.omega)
+    last = time >= time[-1] - window
+    gap = scene.drum_radius - scene.radius - np.hypot(x, y)
+    rate = (phi[-1] - phi[last][0]) / (scene.omega * (time[-1] - time[last][0]))
+    return {"mean_deg": math.degrees(swing.mean), "amplitude_deg": math.degrees(swing.amplitude),
+            "orbit_rate": float(rate), "max_gap_mm": 1e3 * float(gap[last].max()),
+            "centrifugal": float(rate >= scene.min_orbit_rate and gap[last].max() <= scene.wall_gap_tolerance)}
+
+
+def drum_drumsweep(scene: ResolvedScene, start: tuple[np.ndarray, np.ndarray, np.ndarray]) -> dict[str, float]:
+    run = engine.simulate(scene, *start)
+    if run.outcome["status"] != "ok":
+        raise RuntimeError(f"drumsweep run failed: {run.outcome['failure_reason']}")
+    t = run.trajectory
+    return drum_measures(scene, t.time, t.position[:, 0, 0], t.position[:, 0, 1])
+
+
+#: Drum runs of scene c: (Omega [rad/s], wall friction, rotating particle, simulated time [s], compared).
+#: "oscillation": the steady mean angle and amplitude (regime I, the particle stays on the wall);
+#: "outcome": centrifugal or not, and the orbit rate when centrifugal, either side of the threshold
+#: (drumsweep's Omega_c lies between 15.5 and 15.75 rad/s at mu_w = 0.9 for this 3 s run).
+DRUM_CASES = (
+    (2.0, 0.47, False, 2.0, "oscillation"),
+    (10.0, 0.47, False, 2.0, "oscillation"),
+    (20.0, 0.47, False, 2.0, "oscillation"),
+    (10.0, 0.47, True, 2.0, "oscillation"),
+    (15.0, 0.9, False, 3.0, "outcome"),
+    (15.5, 0.9, False, 3.0, "outcome"),
+    (15.75, 0.9, False, 3.0, "outcome"),
+    (16.5, 0.9, False, 3.0, "outcome"),
+)
+
+
+def drum(law: Law, executable: str, cases: Sequence[tuple[float, float, bool, float, str]] = DRUM_CASES,
+         steps_per_contact: float = 50.0) -> list[Row]:
+    """Scene c: one particle started at rest at the bottom of the drum; steady angle, amplitude, outcome."""
+    rows = []
+    why = unavailable(law)
+    for omega, wall_friction, rotating, end, what in cases:
+        case_law = dataclasses.replace(law, wall_friction=wall_friction)
+        scene_law = base_law(case_law) if why else case_law
+        label = (f"c: drum, Omega = {omega:g} rad/s, mu_w = {wall_friction:g}, "
+                 f"{'rotating' if rotating else 'non-rotating'}, {end:g} s")
+        scene = drum_scene(scene_law, omega, end, rotating, steps_per_contact)
+        start = engine.start_state(scene)
+        trace = drum_lammps(case_law, scene, *start, executable)
+        other = drum_measures(scene, trace["time"], trace["x"], trace["y"])
+        fine = coarse = None
+        if not why:
+            fine = drum_drumsweep(scene, start)
+            coarse_scene = drum_scene(scene_law, omega, end, rotating, steps_per_contact / 2.0)
+            coarse = drum_drumsweep(coarse_scene, engine.start_state(coarse_scene))
+        note = why or f"dt = t_c/{scene.contact_time_wall / scene.dt:.3g}"
+        if what == "oscillation":
+            keys: tuple[tuple[str, float], ...] = (("mean_deg", 90.0), ("amplitude_deg", 90.0))
+        else:
+            keys = (("orbit_rate", 1.0),) if (fine or other)["centrifugal"] else ()
+        for key, scale in keys:
+            rows.append(compared(label, key, key, fine, coarse, other, scale, note=note))
+            note = "" if not why else "as above"
+        rows.append(Row(label, "centrifugal (1 = yes)", None, None if fine is None else fine["centrifugal"],
+                        other["centrifugal"], None if fine is None else 0.0, note))
+        why = why and "as above"
+    return rows
+
+
+# --------------------------------------------------------------------------- tables
+SCENES: dict[str, Callable[[Law, str], list[Row]]] = {"a": head_on, "b": oblique, "c": drum}
+
+#: The laws checked: the paper's law on main; the others switch on once drumsweep has them.
+LAWS = (
+    Law(),
+    Law(tangential="spring"),
+    Law(rolling="constant_torque", rolling_friction=0.05),
+    Law(rolling="epsd", rolling_friction=0.05),
+    Law(normal="hertz"),
+)
+
+
+def fmt(value: float | None) -> str:
+    if value is None:
+        return "–"
+    if value == 0.0:
+        return "0"
+    return f"{value:.6g}" if 1e-3 <= abs(value) < 1e5 else f"{value:.3e}"
+
+
+def table(rows: Sequence[Row]) -> str:
+    """A Markdown table of the rows."""
+    out = ["| case | quantity | closed form | drumsweep | LAMMPS | LAMMPS − drumsweep | tolerance | ok | note |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    previous = None
+    for row in rows:
+        ok = {True: "yes", False: "**NO**", None: "skip"}[row.ok]
+        case = row.scene if row.scene != previous else ""
+        previous = row.scene
+        out.append(f"| {case} | {row.quantity} | {fmt(row.closed_form)} | {fmt(row.drumsweep)} | {fmt(row.lammps)} "
+                   f"| {fmt(row.difference)} | {fmt(row.tolerance)} | {ok} | {row.note} |")
+    return "\n".join(out)
+
+
+def run_all(scenes: Sequence[str], laws: Sequence[Law], executable: str) -> dict[str, list[Row]]:
+    results = {}
+    for law in laws:
+        rows: list[Row] = []
+        for key in scenes:
+            rows.extend(SCENES[key](law, executable))
+        results[law.name] = rows
+    return results
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenes", default="a,b,c", help="comma-separated subset of a, b, c")
+    parser.add_argument("--laws", default="all", help="'paper' (the law on main) or 'all'")
+    parser.add_argument("--write-docs", action="store_true", help=f"rewrite {DOC.relative_to(REPO)}")
+    args = parser.parse_args(argv)
+    executable = lammps_executable()
+    if executable is None:
+        print("lmp not found on PATH (set LAMMPS_EXECUTABLE); nothing to compare", file=sys.stderr)
+        return 2
+    scenes = [s.strip() for s in args.scenes.split(",") if s.strip()]
+    laws = LAWS if args.laws == "all" else LAWS[:1]
+    began = datetime.datetime.now()
+    results = run_all(scenes, laws, executable)
+    seconds = (datetime.datetime.now() - began).total_seconds()
+    failed = 0
+    for name, rows in results.items():
+        print(f"\n## {name}\n")
+        print(table(rows))
+        failed += sum(row.ok is False for row in rows)
+    print(f"\n{failed} quantities outside tolerance; {seconds:.0f} s")
+    if args.write_docs:
+        write_docs(results, executable, seconds, scenes)
+        print(f"wrote {DOC}")
+    return 1 if failed else 0
+
+
+def write_docs(results: dict[str, list[Row]], executable: str, seconds: float, scenes: Sequence[str]) -> None:
+    tables = "\n".join(f"### {name}\n\n{table(rows)}\n" for name, rows in results.items())
+    stamp = (f"Generated by `python scripts/lammps_crosscheck.py --write-docs` "
+             f"({datetime.date.today().isoformat()}, {seconds:.0f} s on {platform.node() or 'this machine'}; "
+             f"LAMMPS {lammps_version(executable)}, scenes {','.join(scenes)}).  Do not edit by hand.")
+    DOC.write_text(DOC_TEXT.replace("{stamp}", stamp).replace("{tables}", tables))
+
+
+DOC_TEXT = r"""# drumsweep against LAMMPS
+
+{stamp}
+
+drumsweep's contact law and time step are checked against an independent DEM code, LAMMPS
+(GRANULAR package: `pair_style granular`, `fix wall/gran/region`), on the same scenes: each
+scene runs in both codes at the same dt from the same start, and one function measures both
+trajectories.  How the scenes, the mapping of the law and the tolerances are built is in the
+docstring of `scripts/lammps_crosscheck.py`; `tests/test_lammps_crosscheck.py` runs scenes a
+and b (and c, marked slow) whenever `lmp` is on PATH.
+
+## What agrees, and what differs
+
+- **Head-on collisions (a)** and **one particle in the drum (c)**: the two codes agree to
+  round-off (1e-13 and below) at dt = t_c/50: same force law, same velocity-Verlet step (kick,
+  drift, forces at the new position and the half-step velocity, kick).  Both lie within their
+  time-step error of the closed forms t_c = pi / sqrt(k_n/m_eff - beta^2) and e_n.
+- **Oblique impacts with friction and spin (b)**: the velocities agree to round-off while the
+  contact slides; the spins differ by LAMMPS's torque arm.  LAMMPS applies the tangential force
+  of a pair at r - h/2 from each centre (`dist_to_contact = radi - 0.5*delta` in
+  `pair_granular.cpp`), drumsweep at r (the paper's law: torque r F_s on each partner).  The
+  measured spin difference of the sliding impact is h_T/2r times the spin change (0.15 %, h_T
+  the torque-weighted mean overlap); where the contact ends sticking the difference is smaller,
+  since the final spin is then set by the rolling condition.  At the drum wall both codes use r.
+- The **centrifugal outcome** near the threshold (mu_w = 0.9, Omega = 15, 15.5 not; 15.75, 16.5
+  centrifugal in both) is the same, though the runs with flights (15, 15.5 rad/s) are the
+  kind whose details depend on every collision.
+
+## The mapping
+
+- f_n = k_n h + gamma_n dh/dt: `hooke k_n gamma_n damping velocity`; `clamp_normal_force`
+  (f_n >= 0) is `limit_damping`.
+- F_s = -sign(v_t) min(gamma_s abs(v_t), mu abs(f_n)): `tangential linear_nohistory x_gamma mu`,
+  x_gamma = gamma_s / gamma_n.
+- the drum wall at Omega D/2: `region drum cylinder z 0 0 D/2 INF INF side in rotate v_theta
+  0 0 0 0 0 1` with theta = Omega t, and `fix wall/gran/region granular <model> region drum`.
+- sphere (I = 2/5 m r^2), disk (I = 1/2 m r^2), non-rotating: `fix nve/sphere`,
+  `fix nve/sphere disc`, `fix nve`; gravity: `fix gravity all gravity g vector 0 -1 0`.
+
+Details that matter:
+
+- LAMMPS's default damping model is `viscoelastic` (coefficient times m_eff sqrt(h R_eff)); only
+  `damping velocity` gives drumsweep's constant gamma_n.
+- `linear_nohistory` multiplies its x_gamma by the normal damping prefactor, so gamma_s is
+  tied to gamma_n: e_n = 1 (gamma_n = 0) has no LAMMPS counterpart with shear damping.
+- `fix wall/gran ... zcylinder R shear x v` does not turn the drum: in `post_force` the wall
+  velocity starts as (v, 0, 0) for `shear x` and the rotating-cylinder term
+  `vwall[0] += vshear*y/r; vwall[1] += -vshear*x/r` is added on top, and accumulates over
+  the atoms of a step (vwall is not reset per atom).  The rotating region has none of this:
+  `Region::velocity_contact` gives Omega x (contact point), the contact point on the wall.
+- The region's angular velocity is the difference of its angle between steps and is 0 at
+  step 0, so a LAMMPS run that starts at step 0 begins with the wall at rest for the first
+  force evaluation.  The script starts LAMMPS at step N > 0 with theta = Omega (step - N + 1) dt.
+- A 2D LAMMPS sphere keeps the 3D inertia 2/5 m r^2 unless `fix nve/sphere disc` is used;
+  masses are set per atom from drumsweep's resolved scene, so LAMMPS's density conventions in
+  2D play no part.
+
+## LAMMPS's definitions of the laws drumsweep is adding
+
+Read from `src/GRANULAR/pair_granular.cpp` and `fix_wall_gran.cpp` of the LAMMPS version above
+(the pre-2023 monolithic code; later versions moved it into `gran_sub_mod_*.cpp`) and checked
+on the installed binary with one-step force probes.  Notation: n the unit normal from j to i,
+delta the overlap, R_eff = r_i r_j / (r_i + r_j), m_eff = m_i m_j / (m_i + m_j), v_t the
+relative tangential velocity of the contact points, F_n,tot the total normal force (elastic
++ damping), F_crit = abs(F_n,tot).
+
+**Normal.**
+- `hooke k_n eta`: F_ne = k_n delta.
+- `hertz k_n eta`: F_ne = k_n delta a, a = sqrt(delta R_eff) (i.e. k_n sqrt(R_eff) delta^{3/2}).
+- `hertz/material E eta nu`: as `hertz` with k_n = 4/3 E*, E* = E / (2 (1 - nu^2)) for equal
+  materials (probe: F = 0.036630 N at delta = 1e-4 m, R_eff = 2.5 mm, E = 1e6 Pa, nu = 0.3).
+- damping F_damp = -eta_p (v_rel . n), with eta_p = eta (`velocity`), eta m_eff
+  (`mass_velocity`), eta a m_eff (`viscoelastic`, the default), or eta sqrt(m_eff k_n,eff)
+  (`tsuji`; k_n,eff = k_n for hooke, k_n a for Hertz; the eta given is read as a restitution e
+  and converted by Tsuji's fit eta = 1.2728 - 4.2783 e + 11.087 e^2 - 22.348 e^3 + 27.467 e^4
+  - 18.022 e^5 + 4.8218 e^6).  Measured here: Hertz with `damping tsuji` and e = 0.9 gives
+  e_n = 0.928 at 0.05-2 m/s (table below), not 0.9.
+- `limit_damping`: F_n,tot = max(F_ne + F_damp, 0).
+
+**Tangential** (gamma_t = x_gamma eta_p in every model):
+- `linear_nohistory x_gamma mu`: F_t = -min(gamma_t abs(v_t), mu F_crit) v_t / abs(v_t).
+- `linear_history k_t x_gamma mu` (Cundall-Strack): history xi, each step (not in setup) first
+  rotated into the tangent plane (projected and rescaled to its old length), then
+  xi += v_t dt; F_t = -k_t xi - gamma_t v_t; if abs(F_t) > mu F_crit: F_t rescaled to
+  mu F_crit and xi = -(mu F_crit F_t/abs(F_t) + gamma_t v_t) / k_t.  xi is updated with the
+  half-step velocity before the force is computed, and reset to 0 when the contact opens.
+- `mindlin k_t x_gamma mu`: as `linear_history` with the stiffness k_t a (a = sqrt(delta R_eff));
+  `mindlin_rescale` also scales xi by a_now / a_before when the contact unloads.
+- torque on i and on j: -(r - delta/2) n x F_t for a pair; -r n x F_t at a wall.
+
+**Rolling** (`rolling sds k_r gamma_r mu_r`; the only rolling model): rolling velocity
+v_roll = R_eff (omega_i - omega_j) x n; history xi_r += v_roll dt (rotated into the tangent
+plane as xi); F_r = -k_r xi_r - gamma_r v_roll; if abs(F_r) > mu_r F_crit: F_r rescaled to
+mu_r F_crit and xi_r = -(mu_r F_crit F_r/abs(F_r) + gamma_r v_roll) / k_r.  Torque R_eff n x F_r
+on i, its negative on j; so the largest rolling torque is mu_r R_eff F_crit.  A constant-torque
+model (M_r = -mu_r R_eff abs(f_n) sign(omega_rel)) is the slider of this model with a stiff
+spring; k_r = 0 is not usable (LAMMPS divides by k_r when the slider yields).  The epsd model
+(Ai et al. 2011: torque stiffness 2.25 k_n mu_r^2 R_eff^2) is `sds` with k_r = 2.25 k_n mu_r^2.
+The script uses k_r = k_n for `constant_torque`, 2.25 k_n mu_r^2 for `epsd`, gamma_r = 0.
+
+**Walls.**  `fix wall/gran/region` uses the same formulas with m_eff = m and the wall's
+velocity at the contact point.  Its R_eff at the inside of the drum is r 2R/(2R - r) = 5.26 mm
+for r = 5 mm, R = 50 mm (probe: hertz k_n = 1000, delta = 1e-4 m gives F = 7.2548e-5 N), not
+the geometric r R/(R - r) = 5.56 mm: the Hertz force and the rolling torque at the drum wall
+depend on it.
+
+## Tables
+
+Rows whose drumsweep column is empty (`skip`) are laws this drumsweep does not have yet
+(the note says which key its config rejects): their LAMMPS column is LAMMPS alone, with the
+scene's masses, gamma_n, gamma_s and dt resolved for the paper's law (Hertz: E = 2.6e7 Pa,
+nu = 0.3).  Once drumsweep accepts the keys (`DRUMSWEEP_KEYS` in the script), the same rows
+compare the two codes.
+
+{tables}
+"""
+
+
+if __name__ == "__main__":
+    sys.exit(main())
