@@ -172,6 +172,53 @@ def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, poo
     )
 
 
+@main.command()
+@config_argument
+@click.option("-o", "--outdir", type=click.Path(path_type=Path), default=None,
+              help="Output folder [default: out/<config name>].")
+@click.option("-j", "--jobs", type=click.IntRange(min=1), default=2, show_default=True,
+              help="Worker processes on this machine.")
+@click.option("--scheduler", metavar="ADDRESS", default=None,
+              help="Run the evaluations on a Dask cluster instead, e.g. tcp://10.0.0.5:8786.")
+@click.option("--pool", type=click.Choice(["auto", "fork", "loky"]), default="auto", show_default=True,
+              help="How local workers start (as for `drumsweep run`).")
+@click.option("--progress/--no-progress", default=None,
+              help="Progress bar with the best loss [default: on a terminal].")
+@friendly_errors
+def calibrate(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, pool: str,
+              progress: bool | None) -> None:
+    """Fit the parameters of CONFIG's `calibrate:` block to its target table.
+
+    Each evaluation runs the target's points with candidate parameters (a sweep folder in
+    OUTDIR/evaluations/); the loss is the weighted sum of squared residuals.  Writes
+    calibration.csv (one row per evaluation), calibration.yaml (best parameters, standard
+    errors, residuals), fit.csv, best.yaml (loadable by `drumsweep run`) and the figures.
+    Rerunning the same command continues an interrupted calibration.
+
+    \b
+    Examples:
+      drumsweep calibrate configs/calibrate_synthetic.yaml -o out/calibrate
+      drumsweep summary out/calibrate
+      drumsweep run out/calibrate/best.yaml -o out/best
+    """
+    signal.signal(signal.SIGTERM, _raise_interrupt)
+    cfg = _load(config)
+    from .calibrate import calibrate as run_calibration
+    from .plot import make_calibration_figures
+
+    outdir = outdir if outdir is not None else Path("out") / cfg.name
+    report = run_calibration(cfg, config.parent, outdir, jobs=jobs, scheduler=scheduler, progress=progress,
+                             pool=pool)
+    make_calibration_figures(outdir, outdir / "figures")
+    values = ", ".join(
+        f"{name} = {value:.6g}" + (f" +- {report.standard_error[name]:.2g}" if name in report.standard_error else "")
+        if isinstance(value, float) else f"{name} = {value}" for name, value in report.best.items())
+    click.echo(f"drumsweep: calibration in {outdir}: {report.evaluations} evaluations ({report.computed} computed, "
+               f"{report.reused} reused) in {report.wall_time_s:.2f} s; best {values}, loss {report.loss:.6g}")
+    for note in report.notes:
+        click.echo(f"  note: {note}")
+
+
 # bench.SECTIONS, spelled out so that `--help` does not import numba
 BENCH_SECTIONS = ("work-precision", "stability", "early-stop", "performance")
 
@@ -256,6 +303,7 @@ def plot(path: Path, outdir: Path | None, fmt: str, column: str | None, run_limi
     spread; grid: a map (or lines) of one outcome column; hysteresis: omega_up and omega_down
     against the ramp rate, and per mu_w the loop of the riding state against Omega(t).  Every kind also gets phi(t),
     phase space and drum snapshots of a few representative runs that stored a trajectory.
+    A calibration folder gets the target against the best fit and the loss history.
 
     \b
     Examples:
@@ -264,10 +312,13 @@ def plot(path: Path, outdir: Path | None, fmt: str, column: str | None, run_limi
       drumsweep plot out/fig5/runs/0123456789abcdef.h5 --times 0,0.5,1.5
     """
     from .analysis import load_run, load_sweep
-    from .plot import default_figure_dir, make_figures, make_run_figures
+    from .calibrate import is_calibration_folder
+    from .plot import default_figure_dir, make_calibration_figures, make_figures, make_run_figures
 
     figdir = outdir if outdir is not None else default_figure_dir(path)
-    if path.suffix == ".h5":
+    if is_calibration_folder(path):
+        written = make_calibration_figures(path, figdir, fmt)
+    elif path.suffix == ".h5":
         written = make_run_figures(load_run(path), figdir, fmt, times)
     else:
         written = make_figures(load_sweep(path), figdir, fmt, column=column, run_limit=run_limit, times=times)
@@ -285,7 +336,9 @@ def plot(path: Path, outdir: Path | None, fmt: str, column: str | None, run_limi
 @friendly_errors
 def summary(outdir: Path, fmt: str, digits: int | None) -> None:
     """Print the summary of a sweep folder: Omega_c and regime per mu_w, N_c per (mu, mu_w),
-    omega_up / omega_down per (mu_w, rate), or a grid's main outcomes (one scene: its outcome).
+    omega_up / omega_down per (mu_w, rate), or a grid's main outcomes (one scene: its outcome);
+    of a calibration folder: the best parameters with their standard errors and the residual
+    per target point.
 
     Numbers are printed exactly as summary.csv holds them unless --digits rounds them;
     --format csv prints summary.csv itself.
@@ -294,9 +347,17 @@ def summary(outdir: Path, fmt: str, digits: int | None) -> None:
     Examples:
       drumsweep summary out/fig3a
       drumsweep summary out/fig6b --format markdown --digits 4
+      drumsweep summary out/calibrate
     """
     from .analysis import load_sweep, summary_text
+    from .calibrate import is_calibration_folder
 
+    if is_calibration_folder(outdir):
+        from .calibrate import load_calibration
+        from .calibrate import summary_text as calibration_text
+
+        click.echo(calibration_text(load_calibration(outdir), fmt, digits), nl=False)
+        return
     click.echo(summary_text(load_sweep(outdir), fmt, digits), nl=False)
 
 

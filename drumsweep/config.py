@@ -18,6 +18,7 @@ Shape::
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
@@ -319,6 +320,88 @@ class HysteresisSweep(_Model):
 Sweep = Annotated[GridSweep | CriticalOmegaSweep | CriticalNSweep | HysteresisSweep, Field(discriminator="kind")]
 
 
+# --------------------------------------------------------------------------- calibration
+class ParameterRange(_Model):
+    """A continuous parameter to fit: the optimiser searches [min, max]."""
+
+    min: float = Field(description="lower bound (in the key's unit)")
+    max: float = Field(description="upper bound (in the key's unit)")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> ParameterRange:
+        if not (math.isfinite(self.min) and math.isfinite(self.max)):
+            raise ValueError(f"min ({self.min}) and max ({self.max}) must be finite numbers")
+        if self.min >= self.max:
+            raise ValueError(f"min ({self.min}) must be below max ({self.max})")
+        return self
+
+
+class ParameterChoices(_Model):
+    """A categorical parameter to fit: every choice is fitted, the best one kept."""
+
+    choices: list[Any] = Field(min_length=1, description="the values to try, e.g. [viscous, spring]")
+
+
+class Calibrate(_Model):
+    """``calibrate:``: fit scene parameters so that runs reproduce a table of target values.
+
+    The loss is sum_i w_i (simulated_i - observed_i)^2 over the target's rows: w_i = 1 /
+    sigma_i^2 with the ``uncertainty`` column as sigma, or that column itself if it is named
+    ``weight``, or 1 without one.  ``drumsweep.calibrate`` reads the target and runs the fit.
+    """
+
+    target: str = Field(description="CSV file, relative to the config file: one column per swept key "
+                        "(a dotted scene key; wall_friction / friction for a critical sweep), the observe column "
+                        "and optionally the uncertainty column")
+    observe: str = Field(description="the fitted outcome: a results.csv column (e.g. mean_phi_deg), or omega_c / "
+                         "n_c together with a critical_omega / critical_n sweep block")
+    uncertainty: str | None = Field(
+        None, description="optional target column: a standard deviation sigma (weight 1/sigma^2), or, if it is "
+        "named weight, the weight itself; none = every point weighs 1")
+    parameters: dict[str, ParameterRange | ParameterChoices] = Field(
+        description="dotted scene key -> {min, max} (continuous) or {choices: [...]} (each choice fitted, the "
+        "best kept)")
+    max_evaluations: int = Field(40, ge=1, description="evaluations of the search, per combination of choices "
+                                 "(the uncertainty estimate adds 2 per continuous parameter)")
+    seed: int = Field(1, ge=0, description="seed of the randomised method (differential_evolution); the others "
+                      "are deterministic")
+    method: Literal["auto", "bounded", "nelder-mead", "powell", "differential_evolution"] = Field(
+        "auto", description="auto: bounded (Brent) for one continuous parameter, nelder-mead for several")
+    tolerance: float = Field(1.0e-3, gt=0, lt=1, description="the search stops when the candidates agree within "
+                             "this fraction of each parameter's range")
+    step: float = Field(0.01, gt=0, le=0.25, description="finite-difference step of the uncertainty estimate, "
+                        "as a fraction of each parameter's range")
+    missing_residual: float | None = Field(
+        None, gt=0, description="residual of a target point whose run failed, was undecided or has no value "
+        "(in the observed unit); null = 10 x the standard deviation of the observed values (1 if they are all "
+        "equal)")
+
+    @field_validator("parameters", mode="before")
+    @classmethod
+    def _parameter_forms(cls, value: Any) -> Any:
+        """One message per parameter naming it (the union alone would complain once per member)."""
+        if not isinstance(value, dict) or not value:
+            raise ValueError("give at least one dotted scene key, e.g. contact.wall_friction: {min: 0.3, max: 0.7}")
+        out = {}
+        for key, spec in value.items():
+            if isinstance(spec, (ParameterRange, ParameterChoices)):
+                out[key] = spec
+                continue
+            if not isinstance(spec, dict):
+                raise ValueError(f"{key}: give {{min, max}} or {{choices: [...]}}")
+            model = ParameterChoices if "choices" in spec else ParameterRange
+            try:
+                out[key] = model.model_validate(spec)
+            except ValidationError as err:
+                problem = err.errors()[0]
+                where = ".".join(str(part) for part in problem["loc"])
+                message = problem["msg"].removeprefix("Value error, ")
+                if problem["type"] == "extra_forbidden":
+                    message = "unknown key: give {min, max} or {choices: [...]}"
+                raise ValueError(f"{key}{'.' + where if where else ''}: {message}") from None
+        return out
+
+
 class Output(_Model):
     trajectory: bool = Field(True, description="store sampled trajectories in runs/<id>.h5 (false: outcomes only)")
     trajectory_interval: float | None = Field(
@@ -333,6 +416,7 @@ class Config(_Model):
     scene: Scene = Scene()
     sweep: Sweep | None = None
     output: Output = Output()
+    calibrate: Calibrate | None = None
 
     @field_validator("sweep", mode="before")
     @classmethod

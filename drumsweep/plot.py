@@ -926,3 +926,88 @@ def _grid_overlays(data: SweepData, figdir: Path, fmt: str, times: Sequence[floa
         fig = snapshot_figure(runs, times, titles=labels)
         written.append(save(fig, figdir / f"overlay_snapshots.{fmt}"))
     return written
+
+
+# --------------------------------------------------------------------------- calibration
+def plot_calibration_fit(fit: pd.DataFrame, ax=None, *, keys: Sequence[str] = (), observe: str = "observed",
+                         uncertainty: str | None = None):
+    """Target (filled dots, with +-1/sqrt(weight) bars when the weights are 1/sigma^2) against
+    the best fit (open circles) over the first key column with more than one value; further
+    keys are separate series.  Missing simulated points are left out of the fit markers.
+
+    ``fit`` is fit.csv of a calibration folder: the key columns, observed, weight, simulated.
+    """
+    ax = _axes(ax)
+    varying = [k for k in keys if k in fit and fit[k].nunique() > 1]
+    x_key = varying[0] if varying else None
+    groups = [((), fit)] if len(varying) < 2 else list(fit.groupby(varying[1:], sort=True))
+    for i, (group, rows) in enumerate(groups):
+        style = SERIES_STYLES[i % len(SERIES_STYLES)]
+        rows = rows.sort_values(x_key) if x_key else rows
+        x = rows[x_key].to_numpy(float) if x_key else np.arange(1, len(rows) + 1, dtype=float)
+        values = np.atleast_1d(group)
+        name = "" if not group else ", ".join(value_label(k, v) for k, v in zip(varying[1:], values, strict=True))
+        errors = None
+        if uncertainty is not None and uncertainty != "weight" and "weight" in rows:
+            errors = 1.0 / np.sqrt(rows["weight"].to_numpy(float))
+        ax.errorbar(x, rows["observed"].to_numpy(float), yerr=errors, ls="none", marker="o", ms=3.5,
+                    color=style["color"], mfc=style["color"], elinewidth=0.6, capsize=1.5,
+                    label=f"target{' ' + name if name else ''}")
+        ax.plot(x, rows["simulated"].to_numpy(float), ls="-", lw=0.8, marker="o", mfc="white", ms=4.2,
+                color=style["color"], label=f"best fit{' ' + name if name else ''}")
+    ax.set_xlabel(label(x_key) if x_key else "target point")
+    ax.set_ylabel(label(observe))
+    ax.legend()
+    return ax
+
+
+def plot_loss_history(table: pd.DataFrame, ax=None):
+    """The loss of every evaluation (dots; uncertainty probes as crosses) and the best loss so
+    far (line) against the evaluation number; a log axis when every loss is positive."""
+    ax = _axes(ax)
+    if table.empty:
+        raise PlotError("calibration.csv has no evaluations yet")
+    index = table["evaluation"].to_numpy(int)
+    loss = table["loss"].to_numpy(float)
+    search = (table["purpose"] == "search").to_numpy()
+    ax.plot(index[search], loss[search], ls="none", marker="o", mfc="white", color="#1f4e9c", label="evaluation")
+    if (~search).any():
+        ax.plot(index[~search], loss[~search], ls="none", marker="x", color="#c0392b",
+                label="uncertainty probe")
+    best = np.minimum.accumulate(np.where(search, loss, np.inf))
+    ax.step(index[np.isfinite(best)], best[np.isfinite(best)], where="post", color="k", lw=0.8, label="best so far")
+    if np.all(loss > 0):
+        ax.set_yscale("log")
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel("loss $\\sum_i w_i (s_i - y_i)^2$")
+    ax.legend()
+    return ax
+
+
+def make_calibration_figures(outdir: str | Path, figdir: str | Path, fmt: str = "png") -> list[Path]:
+    """``calibration_fit`` (target against the best fit) and ``calibration_loss`` (the loss
+    history) of a calibration folder; the fit figure only once the calibration has finished."""
+    from .calibrate import load_calibration
+
+    if fmt not in FORMATS:
+        raise PlotInputError(f"unknown format {fmt!r}: use one of {', '.join(FORMATS)}")
+    data = load_calibration(outdir)
+    figdir = Path(figdir)
+    written = []
+    uncertainty = ((data.record.get("config") or {}).get("calibrate") or {}).get("uncertainty")
+    with paper_style():
+        if data.fit is not None:
+            fig, ax = new_figure()
+            plot_calibration_fit(data.fit, ax, keys=data.keys, observe=data.observe, uncertainty=uncertainty)
+            best = data.record.get("best") or {}
+            errors = (data.record.get("uncertainty") or {}).get("standard_error") or {}
+            ax.set_title("; ".join(f"{label(k)} = {v:.4g}" + (f" $\\pm$ {errors[k]:.2g}"
+                                                             if isinstance(errors.get(k), float)
+                                                             and math.isfinite(errors[k]) else "")
+                                   if isinstance(v, float) else f"{label(k)} = {v}" for k, v in best.items()),
+                         fontsize=7)
+            written.append(save(fig, figdir / f"calibration_fit.{fmt}"))
+        fig, ax = new_figure()
+        plot_loss_history(data.table, ax)
+        written.append(save(fig, figdir / f"calibration_loss.{fmt}"))
+    return written
