@@ -458,21 +458,69 @@ def _round(value: float) -> float:
     return float(f"{float(value):.{CANDIDATE_DIGITS}g}")
 
 
+class _PhaseDone(Exception):
+    """The global phase of the hybrid search has used its share of the budget."""
+
+
+#: Share of the budget the global phase (differential evolution) of the default search of
+#: several parameters gets; the Nelder-Mead polish from its best point gets the rest.
+GLOBAL_SHARE = 0.5
+#: Initial simplex of a Nelder-Mead search, in units of each range: from the start point (a
+#: quarter range) and from the global phase's best point (a twentieth).
+SIMPLEX_START, SIMPLEX_POLISH = 0.25, 0.05
+#: Differential evolution: population = this x number of parameters (scipy's popsize).
+POPULATION_PER_PARAMETER = 5
+
+
 def search(objective: Callable[[list[float]], float], bounds: Bounds, start: Sequence[float], method: str,
            budget: int, tolerance: float, seed: int) -> None:
     """Minimise ``objective`` (parameter values -> loss) within ``bounds`` with ``method``,
     starting at ``start`` (values); returns when converged or when the objective raises
-    ``_BudgetSpent``.  Works in unit coordinates; the caller keeps the evaluations."""
+    ``_BudgetSpent``.  Works in unit coordinates; the caller keeps the evaluations.
+
+    ``auto``: ``bounded`` for one parameter; for several ``differential_evolution+nelder-mead``:
+    differential evolution (seeded, population 5 per parameter, ``GLOBAL_SHARE`` of the budget)
+    finds the basin, then Nelder-Mead polishes from its best point.
+    """
     from scipy import optimize
 
     d = len(bounds.names)
     x0 = np.clip(bounds.unit(start), 0.0, 1.0)
+    best: list[Any] = [math.inf, x0]
 
     def f(u) -> float:
-        return objective(bounds.values(np.atleast_1d(u)))
+        u = np.clip(np.atleast_1d(np.asarray(u, dtype=float)), 0.0, 1.0)
+        loss = objective(bounds.values(u))
+        if loss < best[0]:
+            best[0], best[1] = loss, u.copy()
+        return loss
+
+    def nelder_mead(x_start: np.ndarray, size: float) -> None:
+        simplex = [x_start]
+        for j in range(d):  # one step along each axis, turned inwards at an upper bound
+            vertex = x_start.copy()
+            vertex[j] += size if x_start[j] + size <= 1.0 else -size
+            simplex.append(vertex)
+        optimize.minimize(f, x_start, method="Nelder-Mead", bounds=[(0.0, 1.0)] * d,
+                          options={"xatol": tolerance, "fatol": math.inf, "maxfev": budget,
+                                   "initial_simplex": np.array(simplex)})
+
+    def evolve(share: int) -> None:
+        calls = [0]
+
+        def limited(u) -> float:
+            if calls[0] >= share:
+                raise _PhaseDone
+            calls[0] += 1
+            return f(u)
+
+        with contextlib.suppress(_PhaseDone):
+            optimize.differential_evolution(limited, [(0.0, 1.0)] * d, seed=seed, popsize=POPULATION_PER_PARAMETER,
+                                            maxiter=share, tol=tolerance, atol=0.0, polish=False, x0=x0,
+                                            updating="immediate")
 
     if method == "auto":
-        method = "bounded" if d == 1 else "nelder-mead"
+        method = "bounded" if d == 1 else "differential_evolution+nelder-mead"
     with contextlib.suppress(_BudgetSpent):
         if method == "bounded":
             if d != 1:
@@ -481,22 +529,15 @@ def search(objective: Callable[[list[float]], float], bounds: Bounds, start: Seq
             optimize.minimize_scalar(lambda u: f([u]), bounds=(0.0, 1.0), method="bounded",
                                      options={"xatol": tolerance, "maxiter": budget})
         elif method == "nelder-mead":
-            # a simplex of steps of a quarter range, turned inwards at an upper bound
-            simplex = [x0]
-            for j in range(d):
-                vertex = x0.copy()
-                vertex[j] += 0.25 if x0[j] + 0.25 <= 1.0 else -0.25
-                simplex.append(vertex)
-            optimize.minimize(f, x0, method="Nelder-Mead", bounds=[(0.0, 1.0)] * d,
-                              options={"xatol": tolerance, "fatol": math.inf, "maxfev": budget,
-                                       "initial_simplex": np.array(simplex)})
+            nelder_mead(x0, SIMPLEX_START)
         elif method == "powell":
             optimize.minimize(f, x0, method="Powell", bounds=[(0.0, 1.0)] * d,
                               options={"xtol": tolerance, "ftol": 1e-12, "maxfev": budget})
         elif method == "differential_evolution":
-            optimize.differential_evolution(f, [(0.0, 1.0)] * d, seed=seed, popsize=max(2, min(5, budget // (4 * d))),
-                                            maxiter=budget, tol=0.0, atol=0.0, polish=False, init="sobol",
-                                            x0=x0, updating="immediate")
+            evolve(budget)
+        elif method == "differential_evolution+nelder-mead":
+            evolve(max(1, int(GLOBAL_SHARE * budget)))
+            nelder_mead(best[1], SIMPLEX_POLISH)
         else:  # pragma: no cover - the schema has no other methods
             raise ConfigError(f"calibrate.method: unknown method {method!r}")
 
@@ -842,13 +883,14 @@ def _finish(outdir: Path, config: Config, target: Target, print_: str, penalty: 
 def _method_name(method: str, continuous: int) -> str:
     if method != "auto":
         return method
-    return "bounded" if continuous == 1 else ("nelder-mead" if continuous else "enumeration")
+    return "bounded" if continuous == 1 else ("differential_evolution+nelder-mead" if continuous else "enumeration")
 
 
 def best_config(config: Config, target: Target, values: dict[str, Any]) -> dict[str, Any]:
     """The config with ``values`` filled in and the sweep of the target's points, as a plain
     mapping that ``drumsweep run`` loads."""
     evaluated = evaluation_config(config, target, values).model_dump()
+    evaluated.pop("calibrate", None)
     evaluated["name"] = f"{config.name}-best"
     return copy.deepcopy(plain(evaluated))
 

@@ -365,8 +365,10 @@ class Calibrate(_Model):
                                  "(the uncertainty estimate adds 2 per continuous parameter)")
     seed: int = Field(1, ge=0, description="seed of the randomised method (differential_evolution); the others "
                       "are deterministic")
-    method: Literal["auto", "bounded", "nelder-mead", "powell", "differential_evolution"] = Field(
-        "auto", description="auto: bounded (Brent) for one continuous parameter, nelder-mead for several")
+    method: Literal["auto", "bounded", "nelder-mead", "powell", "differential_evolution",
+                    "differential_evolution+nelder-mead"] = Field(
+        "auto", description="auto: bounded (Brent) for one continuous parameter; for several, differential "
+        "evolution for half the budget, then Nelder-Mead from its best point")
     tolerance: float = Field(1.0e-3, gt=0, lt=1, description="the search stops when the candidates agree within "
                              "this fraction of each parameter's range")
     step: float = Field(0.01, gt=0, le=0.25, description="finite-difference step of the uncertainty estimate, "
