@@ -66,10 +66,15 @@ def targets() -> str:
     rows = pd.read_csv(out / "results.csv")[["drum.omega", "mean_phi_deg"]]
     rows.to_csv(CONFIGS / "calibrate_synthetic_target.csv", index=False)
     fig2b_experiment().to_csv(CONFIGS / "calibrate_fig2b_target.csv", index=False)
-    return (f"synthetic target (mu_w = 0.52, time.end = 3 s): "
+    example = load_config(CONFIGS / "calibrate_synthetic.yaml")
+    fit, wall = _fit("synthetic_example", example.model_dump(), CONFIGS)
+    record = fit["record"]
+    return (f"Synthetic target (mu_w = 0.52, time.end = 3 s): "
             + ", ".join(f"{o:g} rad/s: {p:.3f} deg" for o, p in zip(rows["drum.omega"], rows["mean_phi_deg"],
                                                                      strict=True))
-            + f"; Fig. 2b: {len(FIG2B_EXPERIMENT_PICTURE)} experimental points")
+            + f".  `drumsweep calibrate configs/calibrate_synthetic.yaml` fits mu_w = "
+            f"{record['best']['contact.wall_friction']:.5f} in {record['search_evaluations']} search evaluations "
+            f"(+ 2 probes), {wall:.1f} s wall time.  Fig. 2b: {len(FIG2B_EXPERIMENT_PICTURE)} experimental points.")
 
 
 def _fit(name: str, data: dict, config_dir: Path) -> tuple[dict, float]:
@@ -149,7 +154,8 @@ def main() -> None:
     for text in texts.values():
         print(text + "\n")
     if args.section == "all":
-        body = (f"Made by `python scripts/calibration_study.py all` ({time.perf_counter() - began:.0f} s).\n\n"
+        body = (f"Made by `python scripts/calibration_study.py all` ({time.perf_counter() - began:.0f} s, reusing "
+                "what out/calibration_study/ held).\n\n"
                 f"{texts['targets']}\n\n"
                 "Two parameters, (mu_w, gamma_s) = (0.52, 0.2 N s/m) from (0.4, 0.3), five drum speeds:\n\n"
                 f"{texts['methods']}\n\n"
