@@ -69,7 +69,7 @@ def targets() -> str:
     example = load_config(CONFIGS / "calibrate_synthetic.yaml")
     fit, wall = _fit("synthetic_example", example.model_dump(), CONFIGS)
     record = fit["record"]
-    return (f"Synthetic target (mu_w = 0.52, time.end = 3 s): "
+    return ("Synthetic target (mu_w = 0.52, time.end = 3 s): "
             + ", ".join(f"{o:g} rad/s: {p:.3f} deg" for o, p in zip(rows["drum.omega"], rows["mean_phi_deg"],
                                                                      strict=True))
             + f".  `drumsweep calibrate configs/calibrate_synthetic.yaml` fits mu_w = "
