@@ -26,8 +26,10 @@ workers, pools and Dask as ``drumsweep run``), one sweep per evaluation into
 
 The search (:func:`search`) works in coordinates scaled to [0, 1] per parameter:
 ``bounded`` (Brent's bounded minimiser, ``scipy.optimize.minimize_scalar``) for one
-continuous parameter, ``nelder-mead`` with bounds for several (``auto`` picks these),
-``powell`` with bounds, or ``differential_evolution`` (seeded, small population).  Each
+continuous parameter; for several ``differential_evolution+nelder-mead``: seeded
+differential evolution for half the budget, then Nelder-Mead with bounds from its best point
+(``auto`` picks these two); or ``nelder-mead``, ``powell`` (with bounds) or
+``differential_evolution`` alone.  Each
 combination of categorical ``choices`` is fitted on its own and the best kept.  Candidates
 are rounded to 12 significant digits, every distinct candidate is one evaluation, and the
 search stops after ``max_evaluations`` of them (per combination) or when the candidates
