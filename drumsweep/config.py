@@ -19,6 +19,7 @@ Shape::
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -31,23 +32,39 @@ class ConfigError(Exception):
     """Bad input: the message is one line per problem, each naming the key or file."""
 
 
+#: Most runs one sweep may ask for in a round (a grid's points, a first round's runs): beyond it
+#: planning alone would take minutes and its tables gigabytes.  Also the longest range.
+MAX_SWEEP_RUNS = 100_000
+#: Most bytes of sample arrays one run may allocate (``engine`` keeps every sample of a run in
+#: memory, about ``BYTES_PER_SAMPLE`` per particle and sample): beyond it a run would die of
+#: memory instead of being refused.
+MAX_SAMPLE_BYTES = 4.0e9
+#: Bytes of the sample arrays per particle and sample (position, velocity, spin, phi, wall gap,
+#: contacts) and per sample (drum angle, orbit rate).
+BYTES_PER_SAMPLE = (60, 16)
+
+
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # allow_inf_nan=False: a NaN or an infinity in any float field is refused here, naming the
+    # key, instead of failing deep in the resolution or the kernel
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 # --------------------------------------------------------------------------- scene
 class Drum(_Model):
-    diameter: float = Field(0.10, gt=0, description="inner drum diameter D [m]")
-    omega: float = Field(20.0, description="drum angular velocity Omega [rad/s]; > 0 turns counter-clockwise")
+    diameter: float = Field(0.10, gt=0, le=1.0e3, description="inner drum diameter D [m]")
+    omega: float = Field(20.0, ge=-1.0e6, le=1.0e6,
+                         description="drum angular velocity Omega [rad/s]; > 0 turns counter-clockwise")
     spin_up_time: float = Field(
-        0.0, ge=0, description="time over which Omega ramps linearly from omega_start to omega [s]; 0 = impulsive start"
+        0.0, ge=0, le=1.0e9,
+        description="time over which Omega ramps linearly from omega_start to omega [s]; 0 = impulsive start"
     )
     omega_start: float = Field(
-        0.0, description="Omega at t = 0 of a ramp (spin_up_time or spin_down_time > 0) [rad/s]"
+        0.0, ge=-1.0e6, le=1.0e6, description="Omega at t = 0 of a ramp (spin_up_time or spin_down_time > 0) [rad/s]"
     )
     spin_down_time: float = Field(
-        0.0, ge=0, description="after the spin-up, Omega ramps linearly from omega back to omega_start over this "
-        "time and stays there [s]; 0 = no ramp down"
+        0.0, ge=0, le=1.0e9, description="after the spin-up, Omega ramps linearly from omega back to omega_start "
+        "over this time and stays there [s]; 0 = no ramp down"
     )
 
     @model_validator(mode="after")
@@ -59,9 +76,9 @@ class Drum(_Model):
 
 
 class Particles(_Model):
-    count: int = Field(1, ge=1, description="number of particles N")
-    diameter: float = Field(0.01, gt=0, description="particle diameter d [m]")
-    density: float = Field(2500.0, gt=0, description="material density rho [kg/m^3]")
+    count: int = Field(1, ge=1, le=10_000_000, description="number of particles N")
+    diameter: float = Field(0.01, ge=1.0e-9, le=1.0e3, description="particle diameter d [m]")
+    density: float = Field(2500.0, ge=1.0e-6, le=1.0e6, description="material density rho [kg/m^3]")
     rotating: bool = Field(
         False, description="true: translation + spin; false: translation only (the paper's glued-spheres particle)"
     )
@@ -72,13 +89,14 @@ class Particles(_Model):
 
 
 class Contact(_Model):
-    stiffness: float = Field(1.0e4, gt=0, description="normal spring constant k_n [N/m]")
+    stiffness: float = Field(1.0e4, ge=1.0e-6, le=1.0e12, description="normal spring constant k_n [N/m]")
     restitution: float = Field(0.9, gt=0, le=1, description="normal restitution coefficient e_n, in (0, 1]")
-    wall_friction: float = Field(0.47, ge=0, description="particle-wall Coulomb friction coefficient mu_w")
-    friction: float = Field(0.0, ge=0, description="particle-particle Coulomb friction coefficient mu")
+    wall_friction: float = Field(0.47, ge=0, le=1.0e6, description="particle-wall Coulomb friction coefficient mu_w")
+    friction: float = Field(0.0, ge=0, le=1.0e6, description="particle-particle Coulomb friction coefficient mu")
     tangential_damping: float | None = Field(
         None,
-        gt=0,
+        ge=1.0e-12,
+        le=1.0e12,
         description="viscous shear coefficient gamma_s [N s/m]; null = 5 m_t / t_c (m_t the tangential mass "
         "of a wall contact), which makes sticking Coulomb-limited and stays far below the stability limit",
     )
@@ -89,18 +107,21 @@ class Contact(_Model):
 
 class Time(_Model):
     end: float = Field(10.0, gt=0, description="simulated time after the drum starts [s]")
-    steps_per_contact: float = Field(50.0, gt=0, description="dt = t_c / steps_per_contact for the stiffest contact")
-    dt: float | None = Field(None, gt=0, description="explicit time step [s]; overrides steps_per_contact")
+    steps_per_contact: float = Field(50.0, gt=0, le=1.0e6,
+                                     description="dt = t_c / steps_per_contact for the stiffest contact")
+    dt: float | None = Field(None, ge=1.0e-15, description="explicit time step [s]; overrides steps_per_contact")
     sample_interval: float = Field(1.0e-3, gt=0,
                                    description="observation interval [s]: outcomes and trajectory samples")
     settle_time: float = Field(
-        0.5, ge=0, description="for N > 1: settling under gravity with the drum at rest before t = 0 [s]"
+        0.5, ge=0, le=1.0e6, description="for N > 1: settling under gravity with the drum at rest before t = 0 [s]"
     )
 
 
 class Initial(_Model):
-    angle: float = Field(0.0, description="one particle: start angle phi from the downward vertical [rad]")
-    angular_velocity: float = Field(0.0, description="one particle: start orbital rate dphi/dt [rad/s]")
+    angle: float = Field(0.0, ge=-1.0e6, le=1.0e6,
+                         description="one particle: start angle phi from the downward vertical [rad]")
+    angular_velocity: float = Field(0.0, ge=-1.0e6, le=1.0e6,
+                                    description="one particle: start orbital rate dphi/dt [rad/s]")
 
 
 class Outcome(_Model):
@@ -137,7 +158,8 @@ class Outcome(_Model):
     )
     early_stop: bool = Field(True, description="stop once the outcome is decided (held centrifugal, or periodic)")
     periodic_cycles: int = Field(
-        3, ge=1, description="periodic stop: this many successive cycles with equal extrema, all below 90 deg"
+        3, ge=1, le=1_000_000,
+        description="periodic stop: this many successive cycles with equal extrema, all below 90 deg"
     )
     periodic_tolerance_deg: float = Field(0.01, gt=0, description="periodic stop: extrema agree within this [deg]")
 
@@ -149,8 +171,8 @@ class Scene(_Model):
     time: Time = Time()
     initial: Initial = Initial()
     outcome: Outcome = Outcome()
-    gravity: float = Field(9.81, ge=0, description="gravitational acceleration g along -y [m/s^2]")
-    seed: int = Field(1, ge=0, description="random seed for placing N > 1 particles")
+    gravity: float = Field(9.81, ge=0, le=1.0e6, description="gravitational acceleration g along -y [m/s^2]")
+    seed: int = Field(1, ge=0, le=2**63 - 1, description="random seed for placing N > 1 particles")
 
     @model_validator(mode="after")
     def _particles_fit(self) -> Scene:
@@ -159,6 +181,7 @@ class Scene(_Model):
                 f"particles.diameter ({self.particles.diameter}) must be smaller than drum.diameter "
                 f"({self.drum.diameter})"
             )
+        self._samples_fit()
         if self.particles.count > 1 and self.initial != Initial():
             raise ValueError(
                 "initial: sets the start of one particle only; with particles.count > 1 the particles are "
@@ -167,11 +190,27 @@ class Scene(_Model):
         return self
 
 
+    def _samples_fit(self) -> None:
+        """Refuse a run whose sample arrays (every sample to the cap, or of the settling) would
+        not fit in memory; the sample count alone overflows nothing, the bytes do."""
+        t = self.time
+        samples = max(self.outcome.max_end_factor * t.end, t.settle_time) / t.sample_interval
+        count = self.particles.count if isinstance(self.particles.count, int) else 1
+        per_particle, per_sample = BYTES_PER_SAMPLE
+        needed = samples * (per_particle * count + per_sample)
+        if needed > MAX_SAMPLE_BYTES:
+            raise ValueError(
+                f"time.end: time.end / time.sample_interval gives {samples:.3g} samples "
+                f"(x {self.outcome.max_end_factor:g} outcome.max_end_factor, or time.settle_time) of {count} "
+                f"particles, {needed / 1e9:.3g} GB of sample arrays (at most {MAX_SAMPLE_BYTES / 1e9:g} GB); shorten time.end or lengthen time.sample_interval"
+            )
+
+
 # --------------------------------------------------------------------------- sweeps
 class Range(_Model):
     start: float
     stop: float
-    num: int = Field(ge=1)
+    num: int = Field(ge=1, le=MAX_SWEEP_RUNS)
 
     def values(self) -> list[float]:
         return linspace(self.start, self.stop, self.num)
@@ -196,21 +235,23 @@ class _OmegaInterval(_Model):
 
 
 class OmegaSearch(_OmegaInterval):
-    min: float = Field(5.0, ge=0, description="lowest Omega searched [rad/s]")
-    max: float = Field(80.0, gt=0, description="highest Omega searched (Omega_max) [rad/s]")
-    tolerance: float = Field(0.25, gt=0, description="bisection stops when the bracket is narrower [rad/s]")
-    coarse_points: int = Field(16, ge=2, description="points of the coarse scan over [min, max]")
+    min: float = Field(5.0, ge=0, le=1.0e6, description="lowest Omega searched [rad/s]")
+    max: float = Field(80.0, gt=0, le=1.0e6, description="highest Omega searched (Omega_max) [rad/s]")
+    # at least 1e-9: the midpoints are rounded to 12 decimals, so a finer bracket never closes
+    tolerance: float = Field(0.25, ge=1.0e-9, description="bisection stops when the bracket is narrower [rad/s]")
+    coarse_points: int = Field(16, ge=2, le=MAX_SWEEP_RUNS, description="points of the coarse scan over [min, max]")
 
 
 class CountSearch(_Model):
-    min: int = Field(2, ge=1, description="smallest N searched")
-    max: int | None = Field(None, ge=1, description="largest N searched; null = the ring capacity (28 for D/d = 10)")
+    min: int = Field(2, ge=1, le=10_000_000, description="smallest N searched")
+    max: int | None = Field(None, ge=1, le=10_000_000,
+                            description="largest N searched; null = the ring capacity (28 for D/d = 10)")
 
 
 class GridSweep(BaseModel):
     """``kind: grid`` plus one entry per dotted scene key, e.g. ``contact.wall_friction: [0.3, 0.5]``."""
 
-    model_config = ConfigDict(extra="allow", frozen=True)
+    model_config = ConfigDict(extra="allow", frozen=True, allow_inf_nan=False)
     kind: Literal["grid"]
 
     def axes(self) -> dict[str, list]:
@@ -228,8 +269,9 @@ class SeedPlan(_Model):
     ``start`` at a time (fewer for the last batch), while the N's interval straddles
     success_fraction, up to seeds 1..max."""
 
-    start: int = Field(ge=1, description="seeds 1..start are run at every N evaluated")
-    max: int = Field(ge=1, description="an N whose interval straddles success_fraction gets seeds up to 1..max")
+    start: int = Field(ge=1, le=MAX_SWEEP_RUNS, description="seeds 1..start are run at every N evaluated")
+    max: int = Field(ge=1, le=MAX_SWEEP_RUNS,
+                     description="an N whose interval straddles success_fraction gets seeds up to 1..max")
 
     @model_validator(mode="after")
     def _ordered(self) -> SeedPlan:
@@ -288,8 +330,8 @@ class CriticalNSweep(_Model):
 
 
 class HysteresisOmega(_OmegaInterval):
-    min: float = Field(5.0, ge=0, description="Omega at the low end of the ramp [rad/s]")
-    max: float = Field(25.0, gt=0, description="Omega at the high end of the ramp [rad/s]")
+    min: float = Field(5.0, ge=0, le=1.0e6, description="Omega at the low end of the ramp [rad/s]")
+    max: float = Field(25.0, gt=0, le=1.0e6, description="Omega at the high end of the ramp [rad/s]")
     rate: list[float] = Field([1.0], description="ramp rates |dOmega/dt| [rad/s^2], a number or a list; one run "
                               "per rate and wall friction")
     order: Literal["up_down", "down_up"] = Field(
@@ -306,8 +348,10 @@ class HysteresisOmega(_OmegaInterval):
         for rate in values:
             if isinstance(rate, bool) or not isinstance(rate, (int, float)):
                 raise ValueError(f"{rate!r} is not a number [rad/s^2]")
-            if not rate > 0:
-                raise ValueError(f"every rate must be > 0 [rad/s^2], got {rate}")
+            if not 0 < rate <= 1.0e9:  # also refuses NaN and infinities
+                raise ValueError(f"every rate must be > 0 and at most 1e9 [rad/s^2], got {rate}")
+        if len(values) > MAX_SWEEP_RUNS:
+            raise ValueError(f"{len(values)} rates; give at most {MAX_SWEEP_RUNS}")
         return [float(rate) for rate in values]
 
 
@@ -432,19 +476,51 @@ class Config(_Model):
         if isinstance(self.sweep, GridSweep):
             axes = self.sweep.axes()
             if not axes:
-                raise ValueError("a grid sweep needs at least one dotted scene key, e.g. drum.omega: [10, 20]")
-            for key, values in axes.items():
-                scene_with(self.scene, {key: values[0]})
+                raise ValueError("sweep: a grid sweep needs at least one dotted scene key, e.g. drum.omega: [10, 20]")
+            points = math.prod(len(values) for values in axes.values())
+            if points > MAX_SWEEP_RUNS:
+                shape = " x ".join(f"{len(values)} {key}" for key, values in axes.items())
+                raise ValueError(f"sweep: the grid has {shape} = {points} points; give at most {MAX_SWEEP_RUNS}")
+            for key, values in axes.items():  # every value, alone in the scene: a bad one names its key
+                for value in dict.fromkeys(values) if all(_hashable(v) for v in values) else values:
+                    try:
+                        scene_with(self.scene, {key: value})
+                    except ValueError as err:
+                        reason = str(err).removeprefix(f"scene.{key}: ")
+                        raise ValueError(f"sweep.{key}: value {value!r}: {reason}") from None
+        elif self.sweep is not None:
+            runs, what = _first_round_runs(self.sweep)
+            if runs > MAX_SWEEP_RUNS:
+                raise ValueError(f"sweep: {what} = {runs} runs in one round; give at most {MAX_SWEEP_RUNS}")
         return self
+
+
+def _hashable(value: Any) -> bool:
+    return isinstance(value, (int, float, str, bool, type(None)))
+
+
+def _first_round_runs(sweep: CriticalOmegaSweep | CriticalNSweep | HysteresisSweep) -> tuple[int, str]:
+    """How many runs the first round of a search asks for (an upper bound), and how."""
+    walls = len(value_list(sweep.wall_friction))
+    if isinstance(sweep, CriticalOmegaSweep):
+        return walls * sweep.omega.coarse_points, f"{walls} wall_friction x {sweep.omega.coarse_points} coarse_points"
+    if isinstance(sweep, CriticalNSweep):
+        frictions = len(value_list(sweep.friction))
+        seeds = len(sweep.seeds) if isinstance(sweep.seeds, list) else sweep.seeds.start
+        return walls * frictions * seeds, f"{walls} wall_friction x {frictions} friction x {seeds} seeds"
+    return walls * len(sweep.omega.rate), f"{walls} wall_friction x {len(sweep.omega.rate)} rates"
 
 
 # --------------------------------------------------------------------------- helpers
 def _axis_values(key: str, raw: Any) -> list:
     if isinstance(raw, dict):
         try:
-            return Range(**raw).values()
+            return Range.model_validate(raw).values()
         except ValidationError as err:
-            raise ValueError(f"sweep.{key}: a range needs start, stop and num ({err.errors()[0]['msg']})") from None
+            problem = err.errors()[0]
+            where = ".".join(str(part) for part in problem["loc"])
+            raise ValueError(f"sweep.{key}{'.' + where if where else ''}: a range needs start, stop and num "
+                             f"({problem['msg']})") from None
     if isinstance(raw, list) and raw:
         return list(raw)
     if isinstance(raw, (int, float, bool)):
@@ -510,17 +586,37 @@ def scene_with(scene: Scene, changes: dict[str, Any]) -> Scene:
 def _error_lines(err: ValidationError, prefix: str = "") -> list[str]:
     lines: dict[str, str] = {}
     for problem in err.errors():
-        loc = [str(part) for part in problem["loc"] if not _is_union_tag(part)]
+        loc = [key_part(part) for part in problem["loc"] if not _is_union_tag(part)]
         key = ".".join(([prefix] if prefix else []) + loc)
         message = problem["msg"]
         if problem["type"] == "extra_forbidden":
             message = "unknown key (check the spelling; `drumsweep check --help` lists the keys)"
         elif message.startswith("Value error, "):
             message = message[len("Value error, "):]
+            named = _LEADING_KEY.match(message)
+            if named and key:  # a model's check names a key below it: one dotted key says it
+                key, message = _joined_key(key, named.group(1)), message[named.end():]
         if key in lines:  # the members of a union each complain: one line says it better
             message = "expected a list of numbers or {start, stop, num}"
         lines[key] = message
     return [f"{key}: {message}" if key else message for key, message in lines.items()]
+
+
+def _joined_key(outer: str, inner: str) -> str:
+    """``scene`` + ``time.end`` -> ``scene.time.end``; ``scene.drum`` + ``drum.omega`` -> ``scene.drum.omega``."""
+    first, second = outer.split("."), inner.split(".")
+    overlap = next((k for k in range(min(len(first), len(second)), 0, -1) if first[-k:] == second[:k]), 0)
+    return ".".join(first + second[overlap:])
+
+
+def key_part(part: Any) -> str:
+    """One part of a dotted key as messages print it: a plain name as it is, anything else
+    (an empty or spaced key, a number, a list index) quoted, so that the line still names it."""
+    text = str(part)
+    return text if re.fullmatch(r"[A-Za-z0-9_]+", text) and not isinstance(part, int) else repr(part)
+
+
+_LEADING_KEY = re.compile(r"([a-z_]+(?:\.[a-z_]+)+): ")
 
 
 def _is_union_tag(part: Any) -> bool:
@@ -546,11 +642,20 @@ def load_config(path: str | Path) -> Config:
     if not path.is_file():
         raise ConfigError(f"{path}: no such config file")
     try:
-        data = yaml.safe_load(path.read_text())
+        text = path.read_text()
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a text file (a YAML config is UTF-8 text)") from None
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read: {err.strerror or err}") from None
+    try:
+        data = yaml.safe_load(text)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark is not None else ""
-        raise ConfigError(f"{path}: not valid YAML{where}: {getattr(err, 'problem', err)}") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise ConfigError(f"{path}: cannot read: {err}") from None
+        problem = " ".join(str(getattr(err, "problem", None) or err).split())
+        raise ConfigError(f"{path}: not valid YAML{where}: {problem}") from None
+    except (ValueError, RecursionError) as err:  # a bad date (2001-13-01), nesting too deep for the parser
+        raise ConfigError(f"{path}: not valid YAML: {' '.join(str(err).split()) or type(err).__name__}") from None
+    if data is None:
+        raise ConfigError(f"{path}: the file is empty; give at least a scene, e.g. scene: {{drum: {{omega: 20.0}}}}")
     return parse_config(data, source=str(path))

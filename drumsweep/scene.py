@@ -82,6 +82,10 @@ from .result import plain
 #: Bumped when a change alters simulation results; part of every run id.
 MODEL_VERSION = 2  # 2: final held state (state, undecided, extension), drum angle windows, drum profiles
 
+#: Most steps of one run (or of its settling): the kernel counts steps in int64, and a run this
+#: long takes minutes per particle already.
+MAX_STEPS = 2_000_000_000
+
 #: Field types ``ResolvedScene.to_dict`` copies as they are (anything else goes through ``plain``).
 _PLAIN_SCALARS = (float, int, bool, str, type(None))
 
@@ -454,9 +458,13 @@ def resolve(scene: Scene) -> ResolvedScene:
     dt = t.sample_interval / steps_per_sample
     n_steps = math.ceil(t.end / dt - 1e-9)
     n_steps_cap = math.ceil(scene.outcome.max_end_factor * t.end / dt - 1e-9)
-    if n_steps_cap > 2_000_000_000:
-        raise SceneError(f"scene.time.end: {n_steps_cap} steps (with outcome.max_end_factor) is too many; "
-                         "shorten time.end or raise dt")
+    settle_steps = math.ceil(t.settle_time / dt - 1e-9) if p.count > 1 else 0
+    if max(n_steps_cap, settle_steps) > MAX_STEPS:
+        key, what = ("time.end", "time.end x outcome.max_end_factor") if n_steps_cap >= settle_steps else (
+            "time.settle_time", "time.settle_time")
+        raise SceneError(f"scene.{key}: {what} / dt gives {max(n_steps_cap, settle_steps):.3g} steps of "
+                         f"dt = {dt:.3g} s (at most {MAX_STEPS:.0e}); shorten {key} or raise dt (time.dt, "
+                         "time.steps_per_contact, a softer contact.stiffness)")
 
     return ResolvedScene(
         count=p.count, radius=radius, mass=mass, inertia=inertia, rotating=p.rotating, shape=p.shape,

@@ -72,7 +72,8 @@ def test_scene_with_dotted_keys():
 BAD_INPUTS = [
     ({"scene": {"contact": {"frictoin": 0.1}}}, "scene.contact.frictoin: unknown key"),
     ({"scene": {"drum": {"omega": "fast"}}}, "scene.drum.omega: Input should be a valid number"),
-    ({"scene": {"particles": {"diameter": -0.01}}}, "scene.particles.diameter: Input should be greater than 0"),
+    ({"scene": {"particles": {"diameter": -0.01}}},
+     "scene.particles.diameter: Input should be greater than or equal to 0.000000001"),
     ({"scene": {"contact": {"friction": -0.2}}}, "scene.contact.friction: Input should be greater than or equal to 0"),
     ({"scene": {"contact": {"restitution": 1.5}}},
      "scene.contact.restitution: Input should be less than or equal to 1"),
