@@ -1,9 +1,13 @@
 """The ``drumsweep`` command line: thin click commands over the library.
 
-Exit codes: 0 done; 1 the work ran but failed (e.g. a plot could not be drawn, a worker
-process died);
-2 bad input (config, key, value, missing file); 3 the output folder is in use by another
-drumsweep run; 130 interrupted (Ctrl-C or SIGTERM; finished runs are kept).
+Exit codes (:func:`exit_code` is the one table from errors to them): 0 done, including a
+sweep that finished with failed runs (results.csv lists them with status failed, and a
+warning line counts them); 1 the work ran but failed: the run of a config without a sweep
+ended failed, an output file could not be written (disk full, no permission, the folder
+removed; the line names the path and how many runs are stored), a plot could not be drawn,
+a worker process died; 2 bad input (config, key, value, missing file); 3 the output folder
+is in use by another drumsweep run; 130 interrupted (Ctrl-C or SIGTERM; finished runs are
+kept).
 """
 from __future__ import annotations
 
@@ -18,6 +22,11 @@ EXIT_FAILED = 1
 EXIT_BAD_INPUT = 2
 EXIT_LOCKED = 3
 EXIT_INTERRUPTED = 130
+
+
+class RunFailed(Exception):
+    """The one run of a config without a sweep ended with status failed (it is stored, with
+    its reason, in results.csv)."""
 
 
 class CommandError(click.ClickException):
@@ -40,13 +49,13 @@ def exit_code(err: BaseException) -> int | None:
     from .executor import WorkerLost
     from .plot import PlotError, PlotInputError
     from .scene import SceneError
-    from .store import FolderLocked, StoreError
+    from .store import FolderLocked, StoreError, WriteFailed
 
     table = (  # the first match wins: a subclass before its base
         (KeyboardInterrupt, EXIT_INTERRUPTED),
         (FolderLocked, EXIT_LOCKED),
         ((ConfigError, SceneError, StoreError, PlotInputError), EXIT_BAD_INPUT),
-        ((WorkerLost, PlotError), EXIT_FAILED),
+        ((WorkerLost, PlotError, WriteFailed, RunFailed), EXIT_FAILED),
     )
     return next((code for kinds, code in table if isinstance(err, kinds)), None)
 
@@ -114,18 +123,17 @@ def check(config: Path) -> None:
       drumsweep check configs/smoke.yaml
     """
     from .scene import describe, resolve
+    from .search import plan
 
     cfg = _load(config)
     resolved = resolve(cfg.scene)
+    search = plan(cfg) if cfg.sweep is not None else None  # before "valid": planning refuses swept values
     click.echo(f"{config}: valid ({cfg.name})")
     width = max(len(name) for name, _ in describe(resolved))
     for name, value in describe(resolved):
         click.echo(f"  {name:<{width}}  {value}")
-    if cfg.sweep is not None:
-        from .search import plan
-
-        for line in plan(cfg).describe():
-            click.echo(f"  {'sweep':<{width}}  {line}")
+    for line in search.describe() if search is not None else ():
+        click.echo(f"  {'sweep':<{width}}  {line}")
 
 
 @main.command()
@@ -136,6 +144,9 @@ def check(config: Path) -> None:
               help="Worker processes on this machine.")
 @click.option("--scheduler", metavar="ADDRESS", default=None,
               help="Run on a Dask cluster instead, e.g. tcp://10.0.0.5:8786.")
+@click.option("--scheduler-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Run on the Dask cluster whose scheduler wrote this JSON file (dask scheduler "
+                   "--scheduler-file, dask-mpi, dask-jobqueue), e.g. $HOME/scheduler.json.")
 # executor.POOLS, spelled out so that `--help` does not import h5py and numba
 @click.option("--pool", type=click.Choice(["auto", "fork", "loky"]), default="auto", show_default=True,
               help="How local workers start: fork (Linux; ready at once, they inherit the loaded "
@@ -143,8 +154,8 @@ def check(config: Path) -> None:
 @click.option("--no-resume", is_flag=True, help="Recompute runs whose files already exist.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar [default: on a terminal].")
 @friendly_errors
-def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, pool: str, no_resume: bool,
-        progress: bool | None) -> None:
+def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, scheduler_file: Path | None,
+        pool: str, no_resume: bool, progress: bool | None) -> None:
     """Run CONFIG: one scene, or the sweep its `sweep:` block describes.
 
     Writes OUTDIR/sweep.yaml, results.csv, summary.csv and runs/<run id>.h5 (H5MD),
@@ -152,24 +163,69 @@ def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, poo
     Finished runs are skipped when the command is repeated, so an interrupted sweep
     resumes where it stopped.
 
+    Exit code 1 when the one run of a config without a sweep fails, or when an output
+    file cannot be written (disk full, no permission, the folder removed: the runs
+    stored so far are kept, and the same command resumes).  A sweep that finishes exits
+    0 even if some of its runs failed: results.csv lists them with status failed and
+    their failure_reason, and a warning line counts them.
+
     \b
     Examples:
       drumsweep run configs/smoke.yaml -o out/smoke
       drumsweep run configs/paper/fig3a.yaml -j 2
       drumsweep run big.yaml --scheduler tcp://scheduler:8786
+      drumsweep run big.yaml --scheduler-file ~/scheduler.json
     """
     # SIGTERM before the sweep installs its own handler (while importing, validating) exits 130 too
     signal.signal(signal.SIGTERM, _raise_interrupt)
+    if scheduler and scheduler_file:
+        raise CommandError("--scheduler and --scheduler-file: give one of them")
     cfg = _load(config)
+    from .executor import SchedulerFile
+    from .store import WriteFailed
     from .sweep import execute
 
     outdir = outdir if outdir is not None else Path("out") / cfg.name
-    report = execute(cfg, outdir, jobs=jobs, scheduler=scheduler, progress=progress, resume=not no_resume,
-                     pool=pool)
+    cluster = SchedulerFile(scheduler_file) if scheduler_file is not None else scheduler
+    try:
+        report = execute(cfg, outdir, jobs=jobs, scheduler=cluster, progress=progress, resume=not no_resume,
+                         pool=pool)
+    except WriteFailed as err:
+        stored = _stored_runs(outdir)
+        raise WriteFailed(f"{err}; {stored} finished runs are stored in {outdir}; make room (or fix the folder) "
+                          f"and run `drumsweep run {config} -o {outdir}` again to resume") from None
     click.echo(
         f"drumsweep: {report.runs_total} runs in {outdir} ({report.runs_done} computed, "
         f"{report.runs_skipped} resumed, {report.runs_failed} failed) in {report.wall_time_s:.2f} s"
     )
+    if report.runs_failed and cfg.sweep is None:
+        raise RunFailed(f"the run failed: {_failure_reason(outdir)} (status failed in {outdir / 'results.csv'})")
+    if report.runs_failed:
+        click.echo(f"drumsweep: warning: {report.runs_failed} of {report.runs_total} runs failed; results.csv "
+                   f"lists them with status failed and failure_reason (`drumsweep report {outdir}` shows them)",
+                   err=True)
+
+
+def _stored_runs(outdir: Path) -> int:
+    """Runs stored in an output folder (0 if it is gone or unreadable)."""
+    from .store import OutputFolder, StoreError
+
+    try:
+        return len(OutputFolder(outdir).finished_run_ids()) if outdir.is_dir() else 0
+    except (OSError, StoreError):
+        return 0
+
+
+def _failure_reason(outdir: Path) -> str:
+    """The failure_reason of the failed runs in results.csv (first one), or "unknown"."""
+    from .store import OutputFolder, StoreError, load_results
+
+    try:
+        results = load_results(OutputFolder(outdir))
+    except (OSError, StoreError):
+        return "unknown reason"
+    reasons = [str(r) for r in results.loc[results["status"] != "ok", "failure_reason"] if str(r)]
+    return reasons[0] if reasons else "unknown reason"
 
 
 @main.command()

@@ -202,7 +202,8 @@ class Scene(_Model):
             raise ValueError(
                 f"time.end: time.end / time.sample_interval gives {samples:.3g} samples "
                 f"(x {self.outcome.max_end_factor:g} outcome.max_end_factor, or time.settle_time) of {count} "
-                f"particles, {needed / 1e9:.3g} GB of sample arrays (at most {MAX_SAMPLE_BYTES / 1e9:g} GB); shorten time.end or lengthen time.sample_interval"
+                f"particles, {needed / 1e9:.3g} GB of sample arrays (at most {MAX_SAMPLE_BYTES / 1e9:g} GB); "
+                "shorten time.end or lengthen time.sample_interval"
             )
 
 

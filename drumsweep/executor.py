@@ -26,7 +26,9 @@ in the middle of a task (killed, out of memory) makes ``results`` raise :class:`
   workers.  ``start()`` dispatches one :func:`warm_up_worker` per worker, so the processes
   start and load the kernels from numba's cache while the parent plans.  A round of a single
   task runs in the parent (in every local executor).
-* :class:`DaskExecutor` (``--scheduler tcp://HOST:PORT``): ``distributed.Client(address)``,
+* :class:`DaskExecutor` (``--scheduler tcp://HOST:PORT``, or ``--scheduler-file PATH``: the
+  JSON file a scheduler started by an HPC launcher writes, ``dask scheduler --scheduler-file``,
+  dask-mpi, dask-jobqueue): ``distributed.Client(address)`` or ``Client(scheduler_file=PATH)``,
   ``client.submit`` per task, consumed with ``distributed.as_completed``; closing early
   cancels what is still queued.  The workers need drumsweep importable.
 
@@ -39,6 +41,7 @@ from __future__ import annotations
 
 import collections
 import contextlib
+import json
 import math
 import os
 import re
@@ -48,6 +51,8 @@ import traceback
 import warnings
 from collections.abc import Iterable, Iterator, Sequence
 from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
 
 from . import store
 from .config import ConfigError
@@ -73,7 +78,16 @@ ENCODED_KEY = "encoded_run_file"
 
 
 class SchedulerUnavailable(ConfigError):
-    """``--scheduler`` names an address no Dask scheduler answers at (bad input: exit 2)."""
+    """``--scheduler`` names an address no Dask scheduler answers at, or ``--scheduler-file``
+    a file that is missing, is not a scheduler file, or names such an address (bad input: exit 2)."""
+
+
+@dataclass(frozen=True)
+class SchedulerFile:
+    """Where a Dask scheduler wrote its address (``--scheduler-file``); pass it as
+    ``scheduler`` to :func:`open_executor` (or ``sweep.execute``) instead of an address."""
+
+    path: Path
 
 
 class WorkerLost(RuntimeError):
@@ -418,18 +432,23 @@ def _worker_lost_forked(workers: list[_ForkedWorker]) -> WorkerLost:
 
 
 class DaskExecutor:
-    """--scheduler ADDRESS: tasks submitted to a Dask distributed cluster."""
+    """--scheduler ADDRESS or --scheduler-file PATH: tasks submitted to a Dask distributed cluster."""
 
-    def __init__(self, address: str, timeout_s: float = 10.0):
+    def __init__(self, address: str | SchedulerFile, timeout_s: float = 10.0):
+        option = "--scheduler-file" if isinstance(address, SchedulerFile) else "--scheduler"
         try:
             from distributed import Client
         except ImportError as exc:  # pragma: no cover - a dependency
-            raise SchedulerUnavailable(f"--scheduler: dask.distributed is not installed ({exc})") from None
+            raise SchedulerUnavailable(f"{option}: dask.distributed is not installed ({exc})") from None
+        where: dict = {"address": address}
+        if isinstance(address, SchedulerFile):  # read it first, so a bad file is one line naming it
+            where = {"scheduler_file": str(address.path)}
+            address = _scheduler_address(address.path)
         try:
-            self.client = Client(address, timeout=timeout_s)
+            self.client = Client(**where, timeout=timeout_s)
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
             raise SchedulerUnavailable(
-                f"--scheduler: no Dask scheduler answers at {address!r} ({type(exc).__name__}: {exc})"
+                f"{option}: no Dask scheduler answers at {address!r} ({type(exc).__name__}: {exc})"
             ) from None
         threads = sum(self.client.nthreads().values())
         self.workers = max(1, threads)
@@ -459,12 +478,28 @@ class DaskExecutor:
         self.client.close()
 
 
+def _scheduler_address(path: Path) -> str:
+    """The address in a Dask scheduler file (JSON with an ``address`` entry, as
+    ``Client(scheduler_file=...)`` reads it); ``SchedulerUnavailable`` naming the file otherwise."""
+    try:
+        info = json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise SchedulerUnavailable(f"--scheduler-file: {path}: no such file (has the scheduler started?)") from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise SchedulerUnavailable(f"--scheduler-file: {path}: not a Dask scheduler file ({exc})") from None
+    address = info.get("address") if isinstance(info, dict) else None
+    if not isinstance(address, str) or not address:
+        raise SchedulerUnavailable(f"--scheduler-file: {path}: not a Dask scheduler file (no address in it)")
+    return address
+
+
 #: Values of ``pool`` in :func:`open_executor` (``--pool`` of ``drumsweep run``).
 POOLS = ("auto", "fork", "loky")
 
 
-def open_executor(jobs: int, scheduler: str | None = None, pool: str = "auto"):
-    """The executor for ``-j jobs`` / ``--scheduler`` / ``--pool``; call ``close()`` when done.
+def open_executor(jobs: int, scheduler: str | SchedulerFile | None = None, pool: str = "auto"):
+    """The executor for ``-j jobs`` / ``--scheduler`` (an address or a :class:`SchedulerFile`) /
+    ``--pool``; call ``close()`` when done.
 
     ``pool`` picks how local workers start: "fork" (Linux), "loky" (fresh interpreters, any
     platform) or "auto" (fork on Linux when the calling process runs no other thread, else

@@ -20,6 +20,11 @@ Atomicity: every file is written to a temporary file in the same folder (a name 
 crash leaves at most a ``.…tmp`` file, which :meth:`OutputFolder.remove_stale_temp_files`
 deletes and which never counts as a finished run.
 
+Write errors: when the system refuses a write (disk full, a read-only folder, a folder removed
+while the sweep runs) the writers raise :class:`WriteFailed` naming the path, never a bare
+``OSError``; the files written before stay whole, and a folder removed under a sweep is not
+silently made anew (:meth:`OutputFolder.check_present`).
+
 ``runs.jsonl`` (a sweep with ``output.trajectory: false``): one line per run, the JSON object
 ``{"run_id", "format_version", "drumsweep_version", "outcome", "scene"}`` (outcome None/NaN as
 null), made by :func:`encode_run_record` in the worker and appended by the parent
@@ -130,6 +135,17 @@ class FolderLocked(StoreError):
     """Another drumsweep process holds the output folder's lock."""
 
 
+class WriteFailed(Exception):
+    """A file of the output folder could not be written: the disk is full, the folder is
+    read-only, or it was removed while a sweep wrote to it.  The message names the path;
+    what was written before stays intact (every file is replaced atomically)."""
+
+
+def _write_failed(path: str | os.PathLike, exc: OSError) -> WriteFailed:
+    reason = exc.strerror or str(exc) or type(exc).__name__
+    return WriteFailed(f"{path}: cannot write: {reason}")
+
+
 @lru_cache(maxsize=1)
 def git_commit() -> str:
     """The short commit hash of the git checkout drumsweep is imported from; "" when it is
@@ -194,10 +210,15 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
 
     The bytes go to ``.<name>.<random>.tmp`` in the same folder, are flushed and fsync'ed,
     then :func:`os.replace` moves the temp file onto ``path``.  On any error the temp file is
-    removed and ``path`` is untouched.
+    removed and ``path`` is untouched;
+    ``WriteFailed`` naming ``path`` when the system refuses (disk full, no permission, the
+    folder gone).
     """
     path = Path(path)
-    tmp = _temp_path(path)
+    try:
+        tmp = _temp_path(path)
+    except OSError as exc:
+        raise _write_failed(path, exc) from None
     try:
         with open(tmp, "wb") as fh:
             fh.write(data)
@@ -206,8 +227,11 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
         os.chmod(tmp, _file_mode())  # mkstemp makes it 0600
         os.replace(tmp, path)
         _fsync_dir(path.parent)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise _write_failed(path, exc) from None
         raise
 
 
@@ -295,7 +319,18 @@ class OutputFolder:
     def ensure(self, runs: bool = True) -> None:
         """Create the folder and, with ``runs``, ``runs/`` if they do not exist (a sweep that
         stores no trajectory writes ``runs.jsonl`` instead and needs no ``runs/``)."""
-        (self.runs_dir if runs else self.root).mkdir(parents=True, exist_ok=True)
+        folder = self.runs_dir if runs else self.root
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise _write_failed(folder, exc) from None
+
+    def check_present(self) -> None:
+        """While this object holds the lock: ``WriteFailed`` if the folder was removed (its
+        lock file has no name any more), instead of writing into a new, unlocked folder."""
+        if self._lock_fd is not None and os.fstat(self._lock_fd).st_nlink == 0:
+            raise WriteFailed(f"{self.root}: cannot write: the output folder was removed while drumsweep wrote "
+                              "to it")
 
     @contextlib.contextmanager
     def lock(self) -> Iterator[OutputFolder]:
@@ -308,9 +343,12 @@ class OutputFolder:
         """
         if self._lock_fd is not None:
             raise RuntimeError(f"{self.root} is already locked by this OutputFolder")
-        self.root.mkdir(parents=True, exist_ok=True)
-        # O_RDWR without O_TRUNC: the holder's pid must survive until we own the lock.
-        fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+            # O_RDWR without O_TRUNC: the holder's pid must survive until we own the lock.
+            fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o666)
+        except OSError as exc:
+            raise _write_failed(self.lock_path, exc) from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -324,10 +362,13 @@ class OutputFolder:
             os.close(fd)
             raise
         try:
-            os.ftruncate(fd, 0)
-            os.pwrite(fd, f"{os.getpid()}\n".encode("ascii"), 0)
-            os.fsync(fd)
-            os.utime(fd)  # its mtime marks "now": older temp files are a crashed run's
+            try:
+                os.ftruncate(fd, 0)
+                os.pwrite(fd, f"{os.getpid()}\n".encode("ascii"), 0)
+                os.fsync(fd)
+                os.utime(fd)  # its mtime marks "now": older temp files are a crashed run's
+            except OSError as exc:
+                raise _write_failed(self.lock_path, exc) from None
             self._lock_fd = fd
             yield self
         finally:
@@ -570,7 +611,11 @@ def encode_run(result: RunResult, trajectory_stride: int | None = 1, compression
 def write_run_bytes(folder: OutputFolder, run_id: str, data: bytes) -> Path:
     """Put a run file made by ``encode_run`` in place, atomically; returns its path."""
     path = folder.run_path(run_id)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    folder.check_present()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _write_failed(path.parent, exc) from None
     atomic_write_bytes(path, data)
     return path
 
@@ -605,8 +650,12 @@ def append_run_records(folder: OutputFolder, records: Sequence[bytes]) -> None:
     """
     if not records:
         return
-    folder.root.mkdir(parents=True, exist_ok=True)
-    fd = os.open(folder.run_table, os.O_RDWR | os.O_APPEND | os.O_CREAT, _file_mode())
+    folder.check_present()
+    try:
+        folder.root.mkdir(parents=True, exist_ok=True)
+        fd = os.open(folder.run_table, os.O_RDWR | os.O_APPEND | os.O_CREAT, _file_mode())
+    except OSError as exc:
+        raise _write_failed(folder.run_table, exc) from None
     try:
         size = os.fstat(fd).st_size
         if size and os.pread(fd, 1, size - 1) != b"\n":  # torn by a crash: cut back to the last newline
@@ -617,6 +666,8 @@ def append_run_records(folder: OutputFolder, records: Sequence[bytes]) -> None:
         while view:
             view = view[os.write(fd, view):]
         os.fsync(fd)
+    except OSError as exc:  # a part written before the disk filled is a torn line: no run, cut off next time
+        raise _write_failed(folder.run_table, exc) from None
     finally:
         os.close(fd)
 
@@ -853,14 +904,23 @@ def write_results(
     folder: OutputFolder, rows: Sequence[Mapping[str, Any]], parameter_columns: Sequence[str]
 ) -> None:
     """Write results.csv (one row per run, see :func:`results_table`) atomically."""
-    folder.root.mkdir(parents=True, exist_ok=True)
+    folder.check_present()
+    _make_root(folder)
     atomic_write_text(folder.results_csv, results_table(rows, parameter_columns).to_csv(index=False))
 
 
 def write_summary(folder: OutputFolder, rows: Sequence[Mapping[str, Any]]) -> None:
     """Write summary.csv (one row per curve point; columns in order of first appearance)."""
-    folder.root.mkdir(parents=True, exist_ok=True)
+    folder.check_present()
+    _make_root(folder)
     write_csv(folder.summary_csv, rows)
+
+
+def _make_root(folder: OutputFolder) -> None:
+    try:
+        folder.root.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _write_failed(folder.root, exc) from None
 
 
 def _read_table(path: Path, what: str) -> pd.DataFrame:
