@@ -192,8 +192,9 @@ def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, sch
                          pool=pool)
     except WriteFailed as err:
         stored = _stored_runs(outdir)
-        raise WriteFailed(f"{err}; {stored} finished runs are stored in {outdir}; make room (or fix the folder) "
-                          f"and run `drumsweep run {config} -o {outdir}` again to resume") from None
+        fix = "make room (or fix the folder)" if outdir.is_dir() else "the folder is gone: check -o"
+        raise WriteFailed(f"{err}; {stored} finished runs are stored in {outdir}; {fix} and run "
+                          f"`drumsweep run {config} -o {outdir}` again to resume") from None
     click.echo(
         f"drumsweep: {report.runs_total} runs in {outdir} ({report.runs_done} computed, "
         f"{report.runs_skipped} resumed, {report.runs_failed} failed) in {report.wall_time_s:.2f} s"

@@ -143,6 +143,8 @@ class WriteFailed(Exception):
 
 def _write_failed(path: str | os.PathLike, exc: OSError) -> WriteFailed:
     reason = exc.strerror or str(exc) or type(exc).__name__
+    if isinstance(exc, FileNotFoundError) and not Path(path).parent.exists():
+        reason = f"its folder was removed while drumsweep wrote to it ({reason})"
     return WriteFailed(f"{path}: cannot write: {reason}")
 
 
@@ -205,6 +207,23 @@ def _fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
+def _write_file(path: Path, data: bytes) -> None:
+    """Put ``data`` into a new file and onto the disk (the one place the bytes of every
+    atomically written file go through)."""
+    with open(path, "wb") as fh:
+        fh.write(data)
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def _append(fd: int, data: bytes) -> None:
+    """Append ``data`` to an ``O_APPEND`` descriptor and onto the disk (runs.jsonl)."""
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
+    os.fsync(fd)
+
+
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     """Write ``data`` to ``path`` so that readers see the old file or the new one, never half.
 
@@ -220,10 +239,7 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     except OSError as exc:
         raise _write_failed(path, exc) from None
     try:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
+        _write_file(tmp, data)
         os.chmod(tmp, _file_mode())  # mkstemp makes it 0600
         os.replace(tmp, path)
         _fsync_dir(path.parent)
@@ -661,11 +677,7 @@ def append_run_records(folder: OutputFolder, records: Sequence[bytes]) -> None:
         if size and os.pread(fd, 1, size - 1) != b"\n":  # torn by a crash: cut back to the last newline
             data = os.pread(fd, size, 0)
             os.ftruncate(fd, data.rfind(b"\n") + 1)
-        data = b"".join(records)
-        view = memoryview(data)
-        while view:
-            view = view[os.write(fd, view):]
-        os.fsync(fd)
+        _append(fd, b"".join(records))
     except OSError as exc:  # a part written before the disk filled is a torn line: no run, cut off next time
         raise _write_failed(folder.run_table, exc) from None
     finally:
