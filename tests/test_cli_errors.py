@@ -226,7 +226,8 @@ def test_scheduler_file_bad_input_is_one_line(tmp_path):
     missing = tmp_path / "none.json"
     result = _run(config, "-o", tmp_path / "out", "--scheduler-file", missing)
     assert result.exit_code == EXIT_BAD_INPUT, result.output
-    assert _error_line(result.output) == f"error: --scheduler-file: {missing}: no such file (has the scheduler started?)"
+    assert _error_line(result.output) == (f"error: --scheduler-file: {missing}: no such file "
+                                          "(has the scheduler started?)")
     garbage = tmp_path / "garbage.json"
     garbage.write_text(json.dumps({"type": "Scheduler"}))
     result = _run(config, "-o", tmp_path / "out", "--scheduler-file", garbage)
