@@ -107,6 +107,7 @@ def main() -> None:
       drumsweep run configs/smoke.yaml -o out/smoke
       drumsweep summary out/smoke
       drumsweep plot out/smoke
+      drumsweep report out/smoke              # out/smoke/report.html
     """
 
 
@@ -416,6 +417,27 @@ def summary(outdir: Path, fmt: str, digits: int | None) -> None:
         click.echo(calibration_text(load_calibration(outdir), fmt, digits), nl=False)
         return
     click.echo(summary_text(load_sweep(outdir), fmt, digits), nl=False)
+
+
+@main.command()
+@click.argument("outdir", type=click.Path(path_type=Path))
+@friendly_errors
+def report(outdir: Path) -> None:
+    """Write OUTDIR/report.html: one self-contained page about a sweep folder.
+
+    The summary table, the figures of `drumsweep plot`, the failed runs and their
+    reasons, run-time statistics (runs, wall time, its distribution per run, stop
+    reasons) and provenance (config, version, commit, machine).  Figures are embedded
+    (base64 PNG) and nothing is fetched: the page can be mailed or archived alone.
+
+    \b
+    Example:
+      drumsweep report out/smoke        # then open out/smoke/report.html
+    """
+    from .report import write_report
+
+    path = write_report(outdir)
+    click.echo(f"drumsweep: wrote {path} ({path.stat().st_size / 1e3:.0f} kB)")
 
 
 @main.command()
