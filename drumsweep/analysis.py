@@ -18,6 +18,8 @@ What a sweep folder holds (its layout: ``drumsweep.store``) and what this module
   trajectory, and the derived series the figures need: orbital rate dphi/dt
   (:func:`orbital_rate`), the steady oscillation of <phi> (:func:`steady_oscillation`, the
   rule of the outcome columns: ``outcome.oscillation``).
+- :meth:`SweepData.to_xarray`: a grid sweep as a labelled N-dimensional ``xarray.Dataset``
+  (dimensions named by the swept dotted keys, outcomes as data variables).
 
 Units: SI; angles in radians in arrays, degrees in columns ending in ``_deg``; Omega in rad/s.
 """
@@ -96,6 +98,33 @@ class SweepData:
 
     def run_path(self, run_id: str) -> Path:
         return OutputFolder(self.root).run_path(run_id)
+
+    def to_xarray(self):
+        """A grid sweep as an ``xarray.Dataset``: one dimension per swept dotted key (named by it,
+        e.g. ``"drum.omega"``, coordinates its sorted values), one data variable per outcome
+        column of results.csv and ``run_id``; a grid point without a row (a sweep still running)
+        is NaN.  Units (``COLUMN_UNITS``) are in each variable's ``attrs["units"]``; the sweep's
+        name and kind in the Dataset's attrs.
+
+        Needs xarray (``pip install drumsweep[xarray]``).  Only grid sweeps: the points of a
+        critical search do not fill a grid (``summary`` holds their curves).
+        """
+        if self.kind != "grid":
+            raise MissingData(f"{self.root}: to_xarray needs a grid sweep, this is a {self.kind} sweep; "
+                              "its curves are in .summary")
+        try:
+            import xarray  # noqa: F401  (pandas' to_xarray needs it)
+        except ImportError:
+            raise MissingData("to_xarray needs xarray: pip install 'drumsweep[xarray]'") from None
+        dims = list(self.parameter_columns)
+        keep = dims + ["run_id"] + [c for c in self.results.columns if c in OUTCOME_COLUMNS and c not in dims]
+        table = self.results[keep].drop_duplicates(subset=dims, keep="last").set_index(dims).sort_index()
+        data = table.to_xarray()
+        for name in list(data.coords) + list(data.data_vars):
+            if name in COLUMN_UNITS:
+                data[name].attrs["units"] = COLUMN_UNITS[name]
+        data.attrs.update(name=self.name, kind=self.kind, source=str(self.root))
+        return data
 
 
 def parameter_columns(results: pd.DataFrame) -> list[str]:
