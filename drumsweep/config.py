@@ -490,6 +490,9 @@ class Config(_Model):
                         reason = str(err).removeprefix(f"scene.{key}: ")
                         raise ValueError(f"sweep.{key}: value {value!r}: {reason}") from None
         elif self.sweep is not None:
+            if isinstance(self.sweep, HysteresisSweep) and self.scene.gravity <= 0:
+                raise ValueError("scene.gravity: a hysteresis sweep needs gravity > 0 (its bound omega_down_bound is "
+                                 "where the wall carries a particle over the top against g)")
             runs, what = _first_round_runs(self.sweep)
             if runs > MAX_SWEEP_RUNS:
                 raise ValueError(f"sweep: {what} = {runs} runs in one round; give at most {MAX_SWEEP_RUNS}")

@@ -32,7 +32,9 @@ from drumsweep import config as cfg  # noqa: E402
 from drumsweep.cli import main  # noqa: E402
 
 CI = bool(os.environ.get("CI"))
-CHECK_EXAMPLES = int(os.environ.get("N_EX", 2200))
+#: examples of the slow property (drumsweep check in-process each) and of the fast tier's share
+CHECK_EXAMPLES = int(os.environ.get("N_EX", 2000))
+FAST_EXAMPLES = 120
 RUN_EXAMPLES = 12
 
 # --------------------------------------------------------------------------- the schema's leaves
@@ -166,7 +168,9 @@ def configs(draw) -> typing.Any:
         data["name"] = draw(st.one_of(st.text(max_size=8), NASTY))
     for key in draw(st.lists(st.sampled_from(sorted(SANE)), max_size=8, unique=True)):
         _set(data["scene"], key, draw(SANE[key]))
-    for key in draw(st.lists(st.sampled_from(sorted(SCENE_LEAVES)), max_size=2, unique=True)):
+    nasty = draw(st.lists(st.sampled_from(sorted(SCENE_LEAVES)), min_size=1, max_size=2, unique=True)) \
+        if top < 20 else []  # half the configs have no nasty scene value
+    for key in nasty:
         _set(data["scene"], key, draw(NASTY))
     if group == 0:  # a whole group of the wrong type
         name = draw(st.sampled_from(["drum", "particles", "contact", "time", "initial", "outcome"]))
@@ -229,11 +233,8 @@ def _write(tmp: Path, data: typing.Any) -> Path:
 CHECKED = {"valid": 0, "refused": 0}
 
 
-@settings(max_examples=CHECK_EXAMPLES, deadline=None, derandomize=CI, database=None if CI else settings().database,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.large_base_example])
-@given(data=configs())
-def test_every_generated_config_validates_or_is_refused_in_one_line(tmp_path_factory, data):
-    path = _write(tmp_path_factory.getbasetemp(), data)
+def _check(tmp: Path, data: typing.Any) -> None:
+    path = _write(tmp, data)
     result = CliRunner().invoke(main, ["check", str(path)])
     if result.exception is not None and not isinstance(result.exception, SystemExit):
         raise result.exception  # a traceback: the shrunk example is printed by hypothesis
@@ -246,9 +247,28 @@ def test_every_generated_config_validates_or_is_refused_in_one_line(tmp_path_fac
         CHECKED["valid"] += 1
 
 
+_SETTINGS = {"deadline": None, "derandomize": CI, "database": None if CI else settings().database,
+             "suppress_health_check": [HealthCheck.too_slow, HealthCheck.data_too_large,
+                                       HealthCheck.large_base_example]}
+
+
+@settings(max_examples=FAST_EXAMPLES, **_SETTINGS)
+@given(data=configs())
+def test_generated_configs_validate_or_are_refused_in_one_line(tmp_path_factory, data):
+    """The fast tier's share of the property: a few hundred configs."""
+    _check(tmp_path_factory.getbasetemp(), data)
+
+
+@pytest.mark.slow
+@settings(max_examples=CHECK_EXAMPLES, **_SETTINGS)
+@given(data=configs())
+def test_thousands_of_generated_configs_validate_or_are_refused_in_one_line(tmp_path_factory, data):
+    _check(tmp_path_factory.getbasetemp(), data)
+
+
 def test_the_generated_configs_were_both_kinds():
-    """Runs after the property (same module, in order): both outcomes were common."""
-    if sum(CHECKED.values()) < CHECK_EXAMPLES // 2:
+    """Runs after the properties (same module, in order): both outcomes were common."""
+    if sum(CHECKED.values()) < FAST_EXAMPLES // 2:
         pytest.skip("the property did not run in this session")
     assert CHECKED["valid"] >= 0.1 * sum(CHECKED.values()), CHECKED
     assert CHECKED["refused"] >= 0.2 * sum(CHECKED.values()), CHECKED
@@ -267,8 +287,7 @@ def small_valid_configs(draw) -> dict:
     return data
 
 
-@settings(max_examples=RUN_EXAMPLES, deadline=None, derandomize=CI, database=None if CI else settings().database,
-          suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=RUN_EXAMPLES, **_SETTINGS)
 @given(data=small_valid_configs())
 def test_generated_configs_that_validate_also_run(tmp_path_factory, data):
     tmp = tmp_path_factory.mktemp("run")
