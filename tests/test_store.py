@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import time
 import warnings
 
@@ -12,6 +13,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from drumsweep import store
 from drumsweep.config import Drum, Particles, Scene
 from drumsweep.result import OUTCOME_COLUMNS, RunResult, Trajectory
 from drumsweep.scene import ResolvedScene, resolve
@@ -366,7 +368,8 @@ def test_write_run_failure_leaves_nothing(folder, monkeypatch):
     monkeypatch.setattr(os, "replace", broken_replace)
     changed = make_result()
     changed.outcome["regime"] = "III"
-    with pytest.raises(OSError, match="simulated"):
+    # the system's refusal becomes one WriteFailed naming the file (the CLI's exit 1 line)
+    with pytest.raises(store.WriteFailed, match=rf"^{re.escape(str(path))}: cannot write: disk full \(simulated\)$"):
         write_run(folder, changed)
     assert path.read_bytes() == before
     assert sorted(p.name for p in folder.runs_dir.iterdir()) == [path.name]
@@ -454,7 +457,7 @@ def test_write_csv_atomic(tmp_path, monkeypatch):
         raise OSError("crash before rename (simulated)")
 
     monkeypatch.setattr(os, "replace", broken_replace)
-    with pytest.raises(OSError, match="simulated"):
+    with pytest.raises(store.WriteFailed, match=rf"^{re.escape(str(path))}: cannot write: .*\(simulated\)$"):
         write_csv(path, [{"a": 3, "b": 3.0}] * 1000, ["a", "b"])
     assert path.read_bytes() == before  # the target was never partially written
     assert not list(tmp_path.glob(".*"))  # and the temp file is gone
