@@ -257,7 +257,7 @@ GOOD_PARAMETERS = {"contact.wall_friction": {"min": 0.3, "max": 0.7}}
     ("integer parameter", GOOD_TARGET, {"parameters": {"particles.count": {"min": 1, "max": 3}}}, {},
      "calibrate.parameters.particles.count: scene.particles.count is not a real number"),
     ("min >= max", GOOD_TARGET, {"parameters": {"contact.wall_friction": {"min": 0.7, "max": 0.3}}}, {},
-     "calibrate.parameters: contact.wall_friction: min (0.7) must be below max (0.3)"),
+     "calibrate.parameters.contact.wall_friction: min (0.7) must be below max (0.3)"),
     ("bound out of range", GOOD_TARGET, {"parameters": {"contact.restitution": {"min": 0.5, "max": 1.5}}}, {},
      "calibrate.parameters.contact.restitution: 1.5 cannot be run"),
     ("not an outcome", GOOD_TARGET, {"observe": "phi_mean"}, {}, "calibrate.observe: 'phi_mean' is not a numeric"),
