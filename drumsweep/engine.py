@@ -7,8 +7,10 @@ drum at rest), ``kernel_parameters`` packs the scene into the kernel's two small
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time as _time
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -83,6 +85,7 @@ def kernel_parameters(scene: ResolvedScene, n_steps: int | None = None, stop_on:
 def _run_kernel(pos, vel, spin, params, iparams):
     """Samples (pos, vel, spin, phi, wall f_n, contacts, drum angle, window rate) and the summary."""
     n = pos.shape[0]
+    kernel = KERNELS[_step_path(n)]
     n_samples = math.ceil(iparams[k.I_STEPS_CAP] / iparams[k.I_STEPS_PER_SAMPLE])
     s_pos = np.empty((n_samples + 1, n, 2))
     s_vel = np.empty((n_samples + 1, n, 2))
@@ -93,8 +96,7 @@ def _run_kernel(pos, vel, spin, params, iparams):
     s_drum = np.empty(n_samples + 1)
     s_rate = np.empty(n_samples + 1)
     summary = np.zeros(k.N_SUMMARY)
-    k.integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate,
-                summary)
+    kernel(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate, summary)
     used = int(summary[k.S_SAMPLES])
     samples = tuple(a[:used] for a in (s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate))
     return samples, summary
@@ -187,7 +189,7 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
         return failed_result(scene, reason)
     pos, vel, spin = (np.array(a, dtype=np.float64, order="C", copy=True) for a in (pos, vel, spin))
     params, iparams = kernel_parameters(scene)
-    ensure_compiled()
+    ensure_compiled([scene])  # compiling is not part of the run's wall time
     began = _time.perf_counter()
     samples, summary = _run_kernel(pos, vel, spin, params, iparams)
     wall_time = _time.perf_counter() - began
@@ -229,26 +231,91 @@ def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
     return RunResult(run_id=scene.run_id, scene=scene.to_dict(), outcome=outcome)
 
 
-def ensure_compiled() -> None:
-    """Compile ``kernels.integrate`` (or load it from the cache) before anything is timed."""
-    if not k.integrate.signatures:
-        from .config import Scene, Time
-        from .scene import resolve
+# --------------------------------------------------------------------------- compiled code
+#: The time-loop kernel of each step path, the first entry of ``kernel_path``.  A kernel
+#: specialised for more (a contact law with its own step) adds its key part in ``kernel_path``,
+#: its kernel here and a scene of it in ``PATH_SCENES``.
+KERNELS = {"one": k.integrate_one, "many": k.integrate_many}
 
-        tiny = resolve(Scene(time=Time(end=1e-3)))
-        params, iparams = kernel_parameters(tiny, n_steps=1)
-        pos, vel, spin = one_particle_start(tiny)
-        _run_kernel(pos, vel, spin, params, iparams)
+#: Config changes (dotted keys) of a small scene of every kernel path, for ``warm_up``.
+PATH_SCENES = (
+    {"particles.count": 1},
+    {"particles.count": 2, "particles.rotating": True},
+    {"particles.count": 1, "drum.spin_up_time": 0.001, "drum.spin_down_time": 0.001},
+    {"particles.count": 2, "drum.spin_up_time": 0.001, "drum.spin_down_time": 0.001},
+)
+
+#: Kernel paths compiled (or loaded from the cache) in this process; a forked worker inherits them.
+_COMPILED: set[tuple[str, ...]] = set()
+
+
+def _step_path(count: int) -> str:
+    return "one" if count == 1 else "many"
+
+
+def kernel_path(scene: ResolvedScene) -> tuple[str, ...]:
+    """The key of the compiled code a run of ``scene`` calls: runs with equal keys call the same.
+
+    (step path: "one" particle or "many"; "ramp" if the outcome reads the ramp thresholds of a
+    drum that ramps up and back down, which calls ``kernels.drum_omegas``, else "steady").
+    """
+    ramp = scene.spin_up_time > 0 and scene.spin_down_time > 0
+    return (_step_path(scene.count), "ramp" if ramp else "steady")
+
+
+def representatives(scenes: Iterable[ResolvedScene]) -> list[ResolvedScene]:
+    """The first scene of each distinct ``kernel_path`` among ``scenes`` that can run."""
+    first: dict[tuple[str, ...], ResolvedScene] = {}
+    for scene in scenes:
+        if not beyond_stability_limit(scene):  # refused without running: compiles nothing
+            first.setdefault(kernel_path(scene), scene)
+    return list(first.values())
+
+
+def _short(scene: ResolvedScene) -> ResolvedScene:
+    """``scene`` cut to two sample intervals and at most one of settling: the same code, no time."""
+    steps = 2 * scene.steps_per_sample
+    return dataclasses.replace(scene, n_steps=steps, n_steps_cap=steps, end_time=steps * scene.dt,
+                               settle_time=min(scene.settle_time, scene.sample_interval))
+
+
+def ensure_compiled(scenes: Iterable[ResolvedScene] | None = None) -> dict[tuple[str, ...], float]:
+    """Compile (or load from numba's on-disk cache) the kernels runs of ``scenes`` call, each
+    ``kernel_path`` once per process; None: every path (``PATH_SCENES``).
+
+    A path is compiled by a short run of its first scene (``_short``: start state, time loop and
+    outcome, the code a real run calls and nothing else).  Returns the seconds of each path
+    compiled now.  A sweep calls this in the parent before its workers start (forked workers
+    inherit the code, others load what the parent wrote to the cache) and before each round.
+    """
+    if scenes is None:
+        scenes = path_scenes()
+    took = {}
+    for scene in representatives(scenes):
+        key = kernel_path(scene)
+        if key in _COMPILED:
+            continue
+        _COMPILED.add(key)  # first: the short run's own simulate() finds it compiled
+        began = _time.perf_counter()
+        try:
+            run_scene(_short(scene), keep_trajectory=False)
+        except BaseException:
+            _COMPILED.discard(key)
+            raise
+        took[key] = _time.perf_counter() - began
+    return took
+
+
+def path_scenes() -> list[ResolvedScene]:
+    """A small scene of every kernel path (``PATH_SCENES``)."""
+    from .config import Scene, scene_with
+    from .scene import resolve
+
+    return [resolve(scene_with(Scene(), changes)) for changes in PATH_SCENES]
 
 
 def warm_up() -> float:
     """Compile (or load from the on-disk cache) every kernel path; returns seconds taken."""
-    from .config import Particles, Scene, Time
-    from .scene import resolve
-
     began = _time.perf_counter()
-    for count, rotating in ((1, False), (2, True)):
-        scene = resolve(Scene(particles=Particles(count=count, rotating=rotating),
-                              time=Time(end=0.002, settle_time=0.001)))
-        run_scene(scene, keep_trajectory=False)
+    ensure_compiled()
     return _time.perf_counter() - began

@@ -9,8 +9,9 @@ its stored form already encoded in memory and no arrays: the run file by ``store
 folder: only the parent writes, through ``store.write_run_bytes`` or
 ``store.append_run_records``, as soon as a task's results arrive (``drumsweep.sweep``).
 
-Four executors share three methods: ``start()`` (begin starting workers in the background,
-return at once), ``results(tasks, trajectory_stride)``, a generator of ``list[RunResult]`` in
+Four executors share three methods: ``start(scenes)`` (compile in the parent the kernel paths
+of ``scenes``, the first round's, then begin starting workers in the background),
+``results(tasks, trajectory_stride)``, a generator of ``list[RunResult]`` in
 completion order (not submission order), and ``close()``.  A local worker process that dies
 in the middle of a task (killed, out of memory) makes ``results`` raise :class:`WorkerLost`
 (Dask reschedules such a task itself).  The executors:
@@ -23,9 +24,10 @@ in the middle of a task (killed, out of memory) makes ``results`` raise :class:`
   ``joblib.Parallel(n_jobs=jobs, backend="loky", return_as="generator_unordered")``.  loky
   keeps its worker processes between calls, so the rounds of an adaptive search reuse them;
   closing the generator early (Ctrl-C, SIGTERM, an error) makes joblib abort and kill the
-  workers.  ``start()`` dispatches one :func:`warm_up_worker` per worker, so the processes
-  start and load the kernels from numba's cache while the parent plans.  A round of a single
-  task runs in the parent (in every local executor).
+  workers.  ``start(scenes)`` dispatches one :func:`warm_up_worker` per worker, so the
+  processes start and load those kernel paths from numba's cache (the parent compiled them
+  just before) while the parent goes on.  A round of a single task runs in the parent (in
+  every local executor).
 * :class:`DaskExecutor` (``--scheduler tcp://HOST:PORT``): ``distributed.Client(address)``,
   ``client.submit`` per task, consumed with ``distributed.as_completed``; closing early
   cancels what is still queued.  The workers need drumsweep importable.
@@ -51,7 +53,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 from . import store
 from .config import ConfigError
-from .engine import failed_result, run_scene
+from .engine import ensure_compiled, failed_result, representatives, run_scene
 from .result import RunResult
 from .scene import ResolvedScene
 
@@ -140,11 +142,16 @@ def make_tasks(scenes: Sequence[ResolvedScene], workers: int) -> list[list[Resol
 
 
 # --------------------------------------------------------------------------- executors
-def warm_up_worker() -> float:
-    """Load the kernels from numba's on-disk cache in a worker (the parent filled it)."""
-    from .engine import warm_up
+def warm_up_worker(scenes: Sequence[ResolvedScene]) -> float:
+    """Load the kernel paths of ``scenes`` from numba's on-disk cache in a worker (the parent
+    filled it); returns seconds taken."""
+    import time
 
-    return warm_up()
+    from .engine import ensure_compiled
+
+    began = time.perf_counter()
+    ensure_compiled(scenes)
+    return time.perf_counter() - began
 
 
 class InProcessExecutor:
@@ -152,8 +159,8 @@ class InProcessExecutor:
 
     workers = 1
 
-    def start(self) -> None:
-        pass
+    def start(self, scenes: Sequence[ResolvedScene] = ()) -> None:
+        pass  # the parent compiles each kernel path when its first run starts
 
     def results(self, tasks: Iterable[Sequence[ResolvedScene]], trajectory_stride: int | None
                 ) -> Iterator[list[RunResult]]:
@@ -208,16 +215,20 @@ class LokyExecutor:
         return Parallel(n_jobs=n_jobs, backend="loky", return_as="generator_unordered", batch_size=1,
                         pre_dispatch="4*n_jobs")
 
-    def start(self) -> None:
-        """Start the worker processes in the background, each loading the kernels.
+    def start(self, scenes: Sequence[ResolvedScene] = ()) -> None:
+        """Compile the kernel paths of ``scenes`` here, then start the worker processes in the
+        background, each loading those paths from numba's cache (none compiles them again).
 
-        Returns at once (joblib dispatches when called); the parent plans meanwhile, and
-        the first ``results`` call waits for the start to finish.
+        Returns once the parent has compiled (joblib dispatches when called); the first
+        ``results`` call waits for the workers' start to finish.
         """
         from joblib import delayed
 
         if self._starting is None:
-            self._starting = self._parallel(self.workers)(delayed(warm_up_worker)() for _ in range(self.workers))
+            scenes = representatives(scenes)
+            ensure_compiled(scenes)
+            self._starting = self._parallel(self.workers)(delayed(warm_up_worker)(scenes)
+                                                          for _ in range(self.workers))
 
     def _started(self) -> None:
         if self._starting is not None:
@@ -334,9 +345,11 @@ class ForkExecutor:
         self.workers = jobs
         self._pool: list[_ForkedWorker] = []
 
-    def start(self) -> None:
-        """Fork the workers now (the parent has loaded the kernels and started no threads yet)."""
+    def start(self, scenes: Sequence[ResolvedScene] = ()) -> None:
+        """Compile the kernel paths of ``scenes`` here, then fork the workers (they inherit the
+        code; the parent has started no threads yet)."""
         if not self._pool:
+            ensure_compiled(scenes)
             import multiprocessing
 
             sys.stdout.flush()  # a forked worker flushes its copy of the buffers when it ends
@@ -434,7 +447,7 @@ class DaskExecutor:
         threads = sum(self.client.nthreads().values())
         self.workers = max(1, threads)
 
-    def start(self) -> None:
+    def start(self, scenes: Sequence[ResolvedScene] = ()) -> None:
         pass  # the cluster's workers are running already; each loads the kernels with its first task
 
     def results(self, tasks: Iterable[Sequence[ResolvedScene]], trajectory_stride: int | None

@@ -836,10 +836,23 @@ def settled(vel, spin, params):
 
 
 # --------------------------------------------------------------------------- the time loop
-@njit(cache=True, error_model="numpy")
-def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum, s_rate,
-              summary):
+@njit(cache=True, inline="always")
+def advance_one_interval(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, params,
+                         rotating, clamp, step, n_steps):
+    """``advance_one`` called like ``advance_many``: (largest overlap [m], ``n_pairs`` unchanged)."""
+    return advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp, step,
+                       n_steps), n_pairs
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def integrate(advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts,
+              s_drum, s_rate, summary):
     """Run the time loop; fill the sample arrays (index 0 = the start) and ``summary``.
+
+    ``advance`` steps one sample interval (``advance_one_interval`` or ``advance_many``).  It is
+    an argument, and this loop is inlined into one kernel per step function
+    (``integrate_one``, ``integrate_many``), so that compiling a kernel compiles only the step
+    function it calls: a sweep of one-particle runs never compiles ``advance_many``.
 
     pos, vel (N, 2) and spin (N,) hold the start and are advanced in place.
     s_pos, s_vel (S+1, N, 2); s_spin, s_phi (unwrapped), s_wall_normal (S+1, N) float64;
@@ -849,7 +862,7 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
 
     The run ends at time.end (``I_STEPS``) if its state is decided there; an undecided run
     goes on until its state is decided or it reaches ``I_STEPS_CAP``.  Per sample: advance one
-    sample interval (``advance_one`` / ``advance_many``), then the observers.
+    sample interval (``advance``), then the observers.
     """
     n = pos.shape[0]
     dt = params[P_DT]
@@ -875,8 +888,10 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
 
     overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
                           wall_speed_at(0, step_constants(params)), params[P_GRAVITY] / params[P_INV_MASS])
-    sample = 0
-    step = 0
+    # int64, not the literal 0: a literal start makes numba compile every callee of the loop
+    # twice, once for Literal[int](0) and once for int64 (about a third of the cold compile)
+    sample = np.int64(0)
+    step = np.int64(0)
     while True:
         # ---- observe sample `sample` (sample 0 is the start)
         mean_phi = record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, phi_wrapped,
@@ -909,12 +924,8 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
 
         # ---- advance one sample interval
         steps_now = min(per_sample, (end_steps if step < end_steps else cap_steps) - step)
-        if n == 1:
-            overlap = advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp,
-                                  step, steps_now)
-        else:
-            overlap, n_pairs = advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs,
-                                            reference, params, rotating, clamp, step, steps_now)
+        overlap, n_pairs = advance(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
+                                   params, rotating, clamp, step, steps_now)
         step += steps_now
         sample += 1
 
@@ -924,3 +935,19 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
     summary[S_STATE] = state
     summary[S_T_CENTRIFUGAL] = track[T_ONSET] * per_sample * dt if state == STATE_CENTRIFUGAL else np.nan
     summary[S_WINDOW_START] = track[T_WINDOW_START]
+
+
+@njit(cache=True, error_model="numpy")
+def integrate_one(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum,
+                  s_rate, summary):
+    """``integrate`` of one particle (``advance_one``)."""
+    integrate(advance_one_interval, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal,
+              s_contacts, s_drum, s_rate, summary)
+
+
+@njit(cache=True, error_model="numpy")
+def integrate_many(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum,
+                   s_rate, summary):
+    """``integrate`` of N particles (``advance_many``, neighbour list); also right for N = 1, slower."""
+    integrate(advance_many, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal,
+              s_contacts, s_drum, s_rate, summary)

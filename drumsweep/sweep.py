@@ -238,16 +238,15 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
     folder = store.OutputFolder(outdir)
     with contextlib.ExitStack() as stack:
         interrupts = stack.enter_context(_Interrupts().installed())
-        # Order: compile (or load) the kernels in the parent first, so numba's on-disk cache is
-        # filled once; then start the workers: forked ones inherit the loaded kernels, loky ones
-        # load them from the cache while the parent plans.  Nothing is written before planning
-        # has validated every run of the first round.
-        engine.warm_up()
+        # Order: plan (nothing is written before planning has validated every run of the first
+        # round), then start the workers: ``start`` first compiles (or loads) in the parent the
+        # kernel paths the first round's scenes use, and only those, so numba's on-disk cache is
+        # filled once; forked workers inherit the code, loky ones load it from the cache.
         executor = open_executor(jobs, scheduler, pool)  # an unreachable scheduler raises here
         stack.callback(executor.close)
-        if config.sweep is not None:  # one scene runs in the parent: no pool needed
-            executor.start()
         search = plan(config)
+        if config.sweep is not None:  # one scene runs in the parent: no pool needed
+            executor.start([run.scene for run in search.next_round()])
         stride = trajectory_stride(config)
         record = sweep_record(config, search, stride)
 
@@ -329,6 +328,9 @@ def _run_rounds(sweep: _Running, executor) -> None:
         sweep.bar.set_total(search.runs_estimate())
         sweep.bar.update(resumed, computed=False)
 
+        # a round may need a kernel path the first did not (critical N reaching N = 1 or N > 1):
+        # the parent compiles it once and writes the cache before the workers need it
+        engine.ensure_compiled(to_run)
         tasks = make_tasks(to_run, executor.workers)
         with contextlib.closing(executor.results(tasks, sweep.stride)) as results:
             for batch in results:
