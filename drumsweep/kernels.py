@@ -473,7 +473,9 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
                 moved = ddx * ddx + ddy * ddy
         if moved > c.half_skin_sq:
             n_pairs = build_neighbours(pos, 2.0 * c.radius + c.skin, pairs)
-            reference[:, :] = pos
+            for i in range(n):  # not reference[:, :] = pos: its shape check's error message compiles ~5 s
+                reference[i, 0] = pos[i, 0]
+                reference[i, 1] = pos[i, 1]
         overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
                               wall_speed_at(s, c), c.gravity_force)
         if overlap > largest:
