@@ -1,0 +1,129 @@
+"""Which kernels a sweep compiles: only the paths its scenes use, in the parent, once.
+
+Each sweep runs in a fresh interpreter (``sys.executable -c``), so what that process compiled
+or loaded is what the sweep asked for, not what earlier tests left in this one.  The fast
+tests share the session's numba cache (loading is enough to show which top-level kernel a
+process asked for); the slow one starts from an empty cache and shows that the step function
+of the other path is never compiled and that the forked workers compile nothing.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from drumsweep import engine
+from drumsweep.config import Scene, scene_with
+from drumsweep.scene import resolve
+
+ONE_PARTICLE = {"name": "one", "scene": {"time": {"end": 0.2}},
+                "sweep": {"kind": "grid", "drum.omega": [5.0, 10.0, 20.0, 30.0]}, "output": {"trajectory": False}}
+TWO_PARTICLES = {"name": "two", "scene": {"particles": {"count": 2}, "time": {"end": 0.2, "settle_time": 0.01}},
+                 "sweep": {"kind": "grid", "drum.omega": [5.0, 10.0, 20.0, 30.0]}, "output": {"trajectory": False}}
+
+#: Runs a sweep with -j 2 (forked workers) and prints, as JSON, the kernels this process holds
+#: compiled code of and the outermost numba compiles of the parent and of the workers.
+SWEEP_IN_FRESH_PROCESS = textwrap.dedent("""
+    import json, os, sys, time
+    from numba.core import event
+    log = sys.argv[3]
+
+    class Outermost(event.Listener):
+        depth = 0
+        def on_start(self, ev):
+            self.depth += 1
+        def on_end(self, ev):
+            self.depth -= 1
+            if self.depth == 0:
+                with open(log, "a") as out:
+                    out.write(json.dumps([os.getpid(), ev.data["dispatcher"].py_func.__name__]) + "\\n")
+
+    event.register("numba:compile", Outermost())
+    from drumsweep import kernels as k
+    from drumsweep.config import parse_config
+    from drumsweep.sweep import execute
+    report = execute(parse_config(json.loads(sys.argv[1])), sys.argv[2], jobs=2, progress=False, pool="fork")
+    held = sorted(name for name, d in vars(k).items() if getattr(d, "signatures", None))
+    print(json.dumps({"pid": os.getpid(), "held": held, "runs": report.runs_done, "failed": report.runs_failed}))
+""")
+
+
+def sweep_in_fresh_process(config: dict, tmp_path: Path, cache: Path | None = None) -> dict:
+    log = tmp_path / "compiles.jsonl"
+    log.write_text("")
+    env = dict(os.environ)
+    if cache is not None:
+        env["NUMBA_CACHE_DIR"] = str(cache)
+    done = subprocess.run([sys.executable, "-c", SWEEP_IN_FRESH_PROCESS, json.dumps(config), str(tmp_path / "out"),
+                           str(log)], env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout.strip().splitlines()[-1])
+    compiles = [json.loads(line) for line in log.read_text().splitlines()]
+    result["parent_compiled"] = sorted({name for pid, name in compiles if pid == result["pid"]})
+    result["workers_compiled"] = sorted({name for pid, name in compiles if pid != result["pid"]})
+    return result
+
+
+def test_kernel_path_keys_one_or_many_steady_or_ramp():
+    one = resolve(Scene())
+    many = resolve(scene_with(Scene(), {"particles.count": 3}))
+    ramp = resolve(scene_with(Scene(), {"drum.spin_up_time": 1.0, "drum.spin_down_time": 1.0}))
+    spin_up = resolve(scene_with(Scene(), {"drum.spin_up_time": 1.0}))
+    assert engine.kernel_path(one) == ("one", "steady")
+    assert engine.kernel_path(many) == ("many", "steady")
+    assert engine.kernel_path(ramp) == ("one", "ramp")
+    assert engine.kernel_path(spin_up) == ("one", "steady")  # no ramp down: no ramp thresholds
+    # one scene per key, the first; scenes of equal key differ only in values the kernels read
+    other_omega = dataclasses.replace(one, omega=30.0)
+    assert engine.representatives([one, many, other_omega, ramp, many]) == [one, many, ramp]
+    # every key has its time-loop kernel, and warm_up's scenes cover every key
+    assert {engine.kernel_path(s) for s in engine.path_scenes()} == {(a, b) for a in engine.KERNELS
+                                                                    for b in ("steady", "ramp")}
+
+
+def test_short_compile_run_keeps_the_physics_and_cuts_the_time():
+    scene = resolve(scene_with(Scene(), {"particles.count": 4, "drum.omega": 12.0}))
+    short = engine._short(scene)
+    assert short.n_steps == short.n_steps_cap == 2 * scene.steps_per_sample
+    assert short.settle_time <= scene.sample_interval
+    assert engine.kernel_path(short) == engine.kernel_path(scene)
+    assert (short.dt, short.omega, short.count, short.rotating) == (scene.dt, scene.omega, scene.count,
+                                                                    scene.rotating)
+
+
+def test_one_particle_sweep_loads_only_the_one_particle_kernel(tmp_path):
+    result = sweep_in_fresh_process(ONE_PARTICLE, tmp_path)
+    assert (result["runs"], result["failed"]) == (4, 0)
+    assert "integrate_one" in result["held"]
+    assert "integrate_many" not in result["held"] and "advance_many" not in result["held"]
+    assert result["workers_compiled"] == []
+
+
+def test_many_particle_sweep_loads_only_the_many_particle_kernel(tmp_path):
+    result = sweep_in_fresh_process(TWO_PARTICLES, tmp_path)
+    assert (result["runs"], result["failed"]) == (4, 0)
+    assert "integrate_many" in result["held"]
+    assert "integrate_one" not in result["held"] and "advance_one" not in result["held"]
+    assert result["workers_compiled"] == []
+
+
+@pytest.mark.slow
+def test_cold_one_particle_sweep_compiles_one_path_in_the_parent_only(tmp_path):
+    """Empty cache: the parent compiles integrate_one (and with it advance_one, never
+    advance_many) and the outcome kernels; the forked workers compile nothing.  ~20-50 s."""
+    cache = tmp_path / "numba_cache"
+    cache.mkdir()
+    result = sweep_in_fresh_process(ONE_PARTICLE, tmp_path, cache)
+    assert (result["runs"], result["failed"]) == (4, 0)
+    assert "integrate_one" in result["parent_compiled"]
+    assert "advance_one" in result["held"]  # compiled as integrate_one's callee
+    assert not {"integrate_many", "advance_many", "replay_states"} & set(result["held"])
+    assert result["workers_compiled"] == []
+    assert any(p.name.startswith("kernels.integrate_one-") for p in cache.rglob("*.nbi"))
+    assert not any(p.name.startswith("kernels.integrate_many-") for p in cache.rglob("*.nbi"))
