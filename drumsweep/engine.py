@@ -4,6 +4,11 @@
 ``start_state`` builds the particles' positions and velocities at t = 0 (one particle on
 the wall at the configured angle; N particles placed from the seed and settled with the
 drum at rest), ``kernel_parameters`` packs the scene into the kernel's two small arrays.
+
+Compiling: a run calls the time-loop kernel of its path (``KERNELS``: one particle or N) and
+the outcome's kernels; ``kernel_path(scene)`` names that code, and ``ensure_compiled(scenes)``
+compiles (or loads from numba's on-disk cache) each distinct path once per process, by a
+short run of one of its scenes, so a one-particle sweep never compiles the N-particle step.
 """
 from __future__ import annotations
 
@@ -264,11 +269,10 @@ def kernel_path(scene: ResolvedScene) -> tuple[str, ...]:
 
 
 def representatives(scenes: Iterable[ResolvedScene]) -> list[ResolvedScene]:
-    """The first scene of each distinct ``kernel_path`` among ``scenes`` that can run."""
+    """The first scene of each distinct ``kernel_path`` among ``scenes``."""
     first: dict[tuple[str, ...], ResolvedScene] = {}
     for scene in scenes:
-        if not beyond_stability_limit(scene):  # refused without running: compiles nothing
-            first.setdefault(kernel_path(scene), scene)
+        first.setdefault(kernel_path(scene), scene)
     return list(first.values())
 
 
@@ -298,7 +302,8 @@ def ensure_compiled(scenes: Iterable[ResolvedScene] | None = None) -> dict[tuple
         _COMPILED.add(key)  # first: the short run's own simulate() finds it compiled
         began = _time.perf_counter()
         try:
-            run_scene(_short(scene), keep_trajectory=False)
+            # unchecked: a scene beyond a stability limit still compiles (a benchmark times it)
+            run_scene(_short(scene), keep_trajectory=False, check_limits=False)
         except BaseException:
             _COMPILED.discard(key)
             raise

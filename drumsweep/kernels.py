@@ -23,12 +23,13 @@ specialised because it is measurably faster: written as the N = 1 case of the ar
 for the register version (min of 6 interleaved runs each, non-rotating / rotating, on a busy
 2-core machine), i.e. every step pays the store-to-load round trips of the arrays.
 
-Time loop (``integrate``): sample 0 is the start; then, until the run ends, advance one
-sample interval (``steps_per_sample`` steps of ``advance_one`` / ``advance_many``) and
-observe the new sample, each observer a small kernel run once per sample:
-``record_sample`` (sample arrays, unwrapped phi, wall gap), ``free_flight``,
-``stability_guard``, ``observe_state`` (the centrifugal state), ``periodic_oscillation``
-(state in one array, ``periodic_detector``), ``settled``.  The run stops early if the
+Time loop (``integrate``, inlined into one kernel per step function: ``integrate_one`` calls
+``advance_one``, ``integrate_many`` ``advance_many``, so compiling one path never compiles the
+other's step): sample 0 is the start; then, until the run ends, advance one sample interval
+(``steps_per_sample`` steps of ``advance_one`` / ``advance_many``) and observe the new sample,
+each observer a small kernel run once per sample: ``record_sample`` (sample arrays, unwrapped
+phi, wall gap), ``free_flight``, ``stability_guard``, ``observe_state`` (the centrifugal
+state), ``periodic_oscillation`` (state in one array, ``periodic_detector``), ``settled``.  The run stops early if the
 outcome is decided; at time.end it stops if the state is decided, else it goes on until it
 is, up to the cap.  The run's record (status, failed particle, free-flight time, largest
 overlap) lives in ``summary`` while it runs.
