@@ -23,12 +23,13 @@ specialised because it is measurably faster: written as the N = 1 case of the ar
 for the register version (min of 6 interleaved runs each, non-rotating / rotating, on a busy
 2-core machine), i.e. every step pays the store-to-load round trips of the arrays.
 
-Time loop (``integrate``): sample 0 is the start; then, until the run ends, advance one
-sample interval (``steps_per_sample`` steps of ``advance_one`` / ``advance_many``) and
-observe the new sample, each observer a small kernel run once per sample:
-``record_sample`` (sample arrays, unwrapped phi, wall gap), ``free_flight``,
-``stability_guard``, ``observe_state`` (the centrifugal state), ``periodic_oscillation``
-(state in one array, ``periodic_detector``), ``settled``.  The run stops early if the
+Time loop (``integrate``, inlined into one kernel per step function: ``integrate_one`` calls
+``advance_one``, ``integrate_many`` ``advance_many``, so compiling one path never compiles the
+other's step): sample 0 is the start; then, until the run ends, advance one sample interval
+(``steps_per_sample`` steps of ``advance_one`` / ``advance_many``) and observe the new sample,
+each observer a small kernel run once per sample: ``record_sample`` (sample arrays, unwrapped
+phi, wall gap), ``free_flight``, ``stability_guard``, ``observe_state`` (the centrifugal
+state), ``periodic_oscillation`` (state in one array, ``periodic_detector``), ``settled``.  The run stops early if the
 outcome is decided; at time.end it stops if the state is decided, else it goes on until it
 is, up to the cap.  The run's record (status, failed particle, free-flight time, largest
 overlap) lives in ``summary`` while it runs.
@@ -473,7 +474,9 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
                 moved = ddx * ddx + ddy * ddy
         if moved > c.half_skin_sq:
             n_pairs = build_neighbours(pos, 2.0 * c.radius + c.skin, pairs)
-            reference[:, :] = pos
+            for i in range(n):  # not reference[:, :] = pos: its shape check's error message compiles ~5 s
+                reference[i, 0] = pos[i, 0]
+                reference[i, 1] = pos[i, 1]
         overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
                               wall_speed_at(s, c), c.gravity_force)
         if overlap > largest:
@@ -836,10 +839,23 @@ def settled(vel, spin, params):
 
 
 # --------------------------------------------------------------------------- the time loop
-@njit(cache=True, error_model="numpy")
-def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum, s_rate,
-              summary):
+@njit(cache=True, inline="always")
+def advance_one_interval(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, params,
+                         rotating, clamp, step, n_steps):
+    """``advance_one`` called like ``advance_many``: (largest overlap [m], ``n_pairs`` unchanged)."""
+    return advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp, step,
+                       n_steps), n_pairs
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def integrate(advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts,
+              s_drum, s_rate, summary):
     """Run the time loop; fill the sample arrays (index 0 = the start) and ``summary``.
+
+    ``advance`` steps one sample interval (``advance_one_interval`` or ``advance_many``).  It is
+    an argument, and this loop is inlined into one kernel per step function
+    (``integrate_one``, ``integrate_many``), so that compiling a kernel compiles only the step
+    function it calls: a sweep of one-particle runs never compiles ``advance_many``.
 
     pos, vel (N, 2) and spin (N,) hold the start and are advanced in place.
     s_pos, s_vel (S+1, N, 2); s_spin, s_phi (unwrapped), s_wall_normal (S+1, N) float64;
@@ -849,7 +865,7 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
 
     The run ends at time.end (``I_STEPS``) if its state is decided there; an undecided run
     goes on until its state is decided or it reaches ``I_STEPS_CAP``.  Per sample: advance one
-    sample interval (``advance_one`` / ``advance_many``), then the observers.
+    sample interval (``advance``), then the observers.
     """
     n = pos.shape[0]
     dt = params[P_DT]
@@ -875,8 +891,10 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
 
     overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
                           wall_speed_at(0, step_constants(params)), params[P_GRAVITY] / params[P_INV_MASS])
-    sample = 0
-    step = 0
+    # int64, not the literal 0: a literal start makes numba compile every callee of the loop
+    # twice, once for Literal[int](0) and once for int64 (about a third of the cold compile)
+    sample = np.int64(0)
+    step = np.int64(0)
     while True:
         # ---- observe sample `sample` (sample 0 is the start)
         mean_phi = record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, phi_wrapped,
@@ -909,12 +927,8 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
 
         # ---- advance one sample interval
         steps_now = min(per_sample, (end_steps if step < end_steps else cap_steps) - step)
-        if n == 1:
-            overlap = advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp,
-                                  step, steps_now)
-        else:
-            overlap, n_pairs = advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs,
-                                            reference, params, rotating, clamp, step, steps_now)
+        overlap, n_pairs = advance(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
+                                   params, rotating, clamp, step, steps_now)
         step += steps_now
         sample += 1
 
@@ -924,3 +938,19 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
     summary[S_STATE] = state
     summary[S_T_CENTRIFUGAL] = track[T_ONSET] * per_sample * dt if state == STATE_CENTRIFUGAL else np.nan
     summary[S_WINDOW_START] = track[T_WINDOW_START]
+
+
+@njit(cache=True, error_model="numpy")
+def integrate_one(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum,
+                  s_rate, summary):
+    """``integrate`` of one particle (``advance_one``)."""
+    integrate(advance_one_interval, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal,
+              s_contacts, s_drum, s_rate, summary)
+
+
+@njit(cache=True, error_model="numpy")
+def integrate_many(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum,
+                   s_rate, summary):
+    """``integrate`` of N particles (``advance_many``, neighbour list); also right for N = 1, slower."""
+    integrate(advance_many, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal,
+              s_contacts, s_drum, s_rate, summary)
