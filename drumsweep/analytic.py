@@ -49,8 +49,6 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
 __all__ = [
     "GRAVITY",
@@ -178,6 +176,8 @@ def turning_angle(wall_friction: float) -> float:
     and deliberately not returned.  Values above π/2 are formal too: the particle detaches
     from the wall before it turns (paper section 4).
     """
+    from scipy.optimize import brentq
+
     mu = float(wall_friction)
     if not math.isfinite(mu) or mu <= 0.0 or mu >= SLIDING_LIMIT_FRICTION:
         return math.nan
@@ -208,6 +208,8 @@ def critical_friction_for_90deg() -> float:
     Above it the one-particle theory lets the particle rise past the horizontal, where it
     detaches on its way down (paper section 4).  Found with brentq on Δφ(μ_w) - π/2.
     """
+    from scipy.optimize import brentq
+
     return float(
         brentq(lambda m: turning_angle(m) - 0.5 * math.pi, 0.3, 0.7, xtol=1e-13, rtol=1e-13)
     )
@@ -339,6 +341,8 @@ def full_sliding_trajectory(
     t = 0 with φ(0) = phi0 [rad], φ̇(0) = phi_rate0 [rad/s].  Returns the solver's points
     (t [s], φ [rad], φ̇ [rad/s]) as arrays.
     """
+    from scipy.integrate import solve_ivp
+
     _check_positive("radius", radius)
     _check_positive("t_end", t_end)
     _check_positive("max_step", max_step)
@@ -369,6 +373,8 @@ def first_turning_point(
     A start exactly at a maximum (φ̇ = 0, φ̈ < 0) does not count; the next maximum is returned.
     Raises RuntimeError if no turning point occurs within 20 small-oscillation periods.
     """
+    from scipy.integrate import solve_ivp
+
     _check_positive("radius", radius)
     mu = float(wall_friction)
     gravity = GRAVITY
@@ -417,6 +423,9 @@ def rigid_centrifugal(
     ``turns`` revolutions without n reaching 0 (detachment) and without turning back.
     The defaults are R = 0.045 m, wall_radius = 0.05 m (D = 0.1 m, d = 0.01 m).
     """
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+
     mu, g, R = float(wall_friction), gravity, radius
     w = omega * wall_radius / R
     phi, rate, mode = 0.0, 0.0, -1  # -1 slower than the wall, 0 stuck, +1 faster
