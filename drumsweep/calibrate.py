@@ -697,6 +697,7 @@ def calibrate(config: Config, config_dir: str | Path, outdir: str | Path, jobs: 
     if another process holds the folder; a KeyboardInterrupt leaves calibration.csv with
     every finished evaluation (a rerun continues).
     """
+    from .executor import open_executor
     from .sweep import execute
 
     began = time.perf_counter()
@@ -736,6 +737,10 @@ def calibrate(config: Config, config_dir: str | Path, outdir: str | Path, jobs: 
         seen: dict[tuple, Evaluation] = {}
         counts = {"computed": 0, "reused": 0}
         combos = list(itertools.product(*[parameters[n].choices for n in categorical])) or [()]
+        # one pool for every evaluation: an evaluation is a small sweep, and starting workers
+        # for each cost more than its runs
+        executor = open_executor(jobs, scheduler, pool)
+        stack.callback(executor.close)
         bar = _Progress(calibrate_block.max_evaluations * len(combos) + 2 * len(continuous), progress)
         stack.callback(bar.close)
 
@@ -756,7 +761,7 @@ def calibrate(config: Config, config_dir: str | Path, outdir: str | Path, jobs: 
                 note = ""
                 try:
                     sweep_config = evaluation_config(config, target, values)
-                    execute(sweep_config, sub, jobs=jobs, scheduler=scheduler, progress=False, resume=True, pool=pool)
+                    execute(sweep_config, sub, progress=False, resume=True, executor=executor)
                     simulated = simulated_values(target, sub)
                 except (ConfigError, ValueError) as err:  # SceneError: a candidate the scene cannot run
                     simulated = np.full(target.size, np.nan)

@@ -506,11 +506,14 @@ def _scheduler_address(path: Path) -> str:
     return address
 
 
+#: What :func:`open_executor` returns: ``start(scenes)``, ``results(tasks, stride)``, ``close()``.
+Executor = InProcessExecutor | LokyExecutor | ForkExecutor | DaskExecutor
+
 #: Values of ``pool`` in :func:`open_executor` (``--pool`` of ``drumsweep run``).
 POOLS = ("auto", "fork", "loky")
 
 
-def open_executor(jobs: int, scheduler: str | SchedulerFile | None = None, pool: str = "auto"):
+def open_executor(jobs: int, scheduler: str | SchedulerFile | None = None, pool: str = "auto") -> Executor:
     """The executor for ``-j jobs`` / ``--scheduler`` (an address or a :class:`SchedulerFile`) /
     ``--pool``; call ``close()`` when done.
 

@@ -33,7 +33,7 @@ from typing import Any
 
 from . import engine, store
 from .config import Config, ConfigError
-from .executor import ENCODED_KEY, EXCEPTION_KEY, make_tasks, open_executor
+from .executor import ENCODED_KEY, EXCEPTION_KEY, Executor, make_tasks, open_executor
 from .scene import ResolvedScene
 from .search import PlannedRun, Search, plan, sweep_record, trajectory_stride
 
@@ -214,7 +214,8 @@ class _Interrupts:
 
 
 def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None = None,
-            progress: bool | None = None, resume: bool = True, pool: str = "auto") -> SweepReport:
+            progress: bool | None = None, resume: bool = True, pool: str = "auto",
+            executor: Executor | None = None) -> SweepReport:
     """Run ``config`` (its sweep, or its one scene) into the output folder ``outdir``.
 
     Writes sweep.yaml (:func:`sweep_record`), results.csv (one row per run: run_id, the swept
@@ -223,7 +224,9 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
     runs/<run_id>.h5 (``output.trajectory: false``: runs.jsonl).  ``jobs`` local worker processes
     (1: in this process) or the Dask scheduler at ``scheduler``; ``progress`` None = bar on a TTY,
     plain lines otherwise; ``resume`` False recomputes runs whose files exist (and replaces the files); ``pool``
-    how local workers start (``executor.open_executor``: "auto", "fork", "loky").
+    how local workers start (``executor.open_executor``: "auto", "fork", "loky").  An open
+    ``executor`` (from ``open_executor``) is used instead of ``jobs``/``scheduler``/``pool`` and left
+    open, so a caller that runs many small sweeps (``calibrate``) starts its workers once.
 
     Raises ``ConfigError``/``SceneError`` before anything is written (bad input, including an
     unreachable scheduler: ``executor.SchedulerUnavailable``), ``store.FolderLocked`` if
@@ -242,8 +245,9 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
         # round), then start the workers: ``start`` first compiles (or loads) in the parent the
         # kernel paths the first round's scenes use, and only those, so numba's on-disk cache is
         # filled once; forked workers inherit the code, loky ones load it from the cache.
-        executor = open_executor(jobs, scheduler, pool)  # an unreachable scheduler raises here
-        stack.callback(executor.close)
+        if executor is None:
+            executor = open_executor(jobs, scheduler, pool)  # an unreachable scheduler raises here
+            stack.callback(executor.close)
         search = plan(config)
         if config.sweep is not None:  # one scene runs in the parent: no pool needed
             executor.start([run.scene for run in search.next_round()])
