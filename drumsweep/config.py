@@ -84,6 +84,64 @@ class Contact(_Model):
     clamp_normal_force: bool = Field(
         False, description="clamp f_n = k_n h + gamma_n dh/dt at 0 (no dashpot pull at separation); paper: false"
     )
+    normal: Literal["linear", "hertz"] = Field(
+        "linear", description="normal law: linear = k_n h + gamma_n dh/dt (the paper); hertz = k_h h^1.5 + a "
+        "dashpot gamma(h) = alpha sqrt(m_eff k_h) h^0.25 whose alpha gives restitution e_n at every impact speed"
+    )
+    hertz_stiffness: float = Field(
+        5.7e5, gt=0, description="Hertz spring constant k_h [N/m^1.5] of normal: hertz; the default gives the "
+        "default sphere (d = 1 cm, rho = 2500) hitting the wall at 1 m/s the contact time of the linear default "
+        "(k_n = 1e4 N/m, e_n = 0.9)"
+    )
+    tangential: Literal["viscous", "spring"] = Field(
+        "viscous", description="tangential law: viscous = -sign(v) min(gamma_s |v|, mu f_n) (the paper; creeps "
+        "under any load); spring = Cundall-Strack spring k_t plus dashpot gamma_s per contact, sticking up to "
+        "mu_static f_n and sliding at mu f_n"
+    )
+    tangential_stiffness: float | None = Field(
+        None, gt=0, description="tangential spring k_t [N/m] of tangential: spring; null = 2/7 k_n (k_n: the "
+        "linear law's stiffness, also under normal: hertz)"
+    )
+    wall_friction_static: float | None = Field(
+        None, ge=0, description="static particle-wall friction mu_w,static of tangential: spring; null = "
+        "wall_friction; must be >= wall_friction"
+    )
+    friction_static: float | None = Field(
+        None, ge=0, description="static particle-particle friction mu_static of tangential: spring; null = "
+        "friction; must be >= friction"
+    )
+    rolling_friction: float = Field(
+        0.0, ge=0, description="rolling friction mu_r (dimensionless): the rolling torque is capped at "
+        "mu_r r_eff f_n (r_eff = r at the wall, r/2 for a pair); 0 = off; needs particles.rotating"
+    )
+    rolling_model: Literal["epsd", "constant_torque"] = Field(
+        "epsd", description="rolling resistance (Ai et al. 2011): epsd = model C, a rolling spring k_r = 2.25 "
+        "k_n mu_r^2 r_eff^2 plus dashpot, capped at mu_r r_eff f_n (holds a static load); constant_torque = "
+        "model A, -mu_r r_eff f_n sign(w_rel), made continuous below |w_rel| = mu_r r_eff f_n / C_r (creeps "
+        "at w_rel = M / C_r under a load M below the cap)"
+    )
+    rolling_damping: float = Field(
+        0.3, ge=0, description="rolling dashpot C_r as a fraction of critical, 2 sqrt(I_r k_r) (I_r: the "
+        "moment of inertia about the contact point, halved for a pair); epsd: damping while below the cap; "
+        "constant_torque: its slope at w_rel = 0 (must be > 0 there)"
+    )
+
+    @model_validator(mode="after")
+    def _static_at_least_dynamic(self) -> Contact:
+        for static, dynamic in (("wall_friction_static", "wall_friction"), ("friction_static", "friction")):
+            value = getattr(self, static)
+            if value is not None and value < getattr(self, dynamic):
+                raise ValueError(f"contact.{static}: {value:g} is below {dynamic} = {getattr(self, dynamic):g}; "
+                                 f"a static friction must be >= the dynamic one (or null = equal)")
+        if self.tangential != "spring":
+            for key in ("tangential_stiffness", "wall_friction_static", "friction_static"):
+                if getattr(self, key) is not None:
+                    raise ValueError(f"contact.{key}: only used by tangential: spring; set tangential: spring "
+                                     f"or remove {key}")
+        if self.rolling_friction > 0 and self.rolling_model == "constant_torque" and self.rolling_damping == 0:
+            raise ValueError("contact.rolling_damping: constant_torque needs a slope at w_rel = 0 to stay "
+                             "continuous (no chatter); use rolling_damping > 0 (default 0.3)")
+        return self
 
 
 class Time(_Model):

@@ -33,9 +33,14 @@ def kernel_parameters(scene: ResolvedScene, n_steps: int | None = None, stop_on:
     cap_steps = scene.n_steps_cap if n_steps is None else n_steps  # an explicit step count is never extended
     n_steps = scene.n_steps if n_steps is None else n_steps
     params = np.zeros(k.N_FLOAT_PARAMS)
-    params[k.P_STIFFNESS] = scene.stiffness
-    params[k.P_DAMPING_WALL] = scene.damping_wall
-    params[k.P_DAMPING_PAIR] = scene.damping_pair
+    if scene.normal_law == "hertz":  # the Hertz law reads k_h and its dashpot prefactors from the same slots
+        params[k.P_STIFFNESS] = scene.hertz_stiffness
+        params[k.P_DAMPING_WALL] = scene.hertz_damping_wall
+        params[k.P_DAMPING_PAIR] = scene.hertz_damping_pair
+    else:
+        params[k.P_STIFFNESS] = scene.stiffness
+        params[k.P_DAMPING_WALL] = scene.damping_wall
+        params[k.P_DAMPING_PAIR] = scene.damping_pair
     params[k.P_TANGENTIAL_DAMPING] = scene.tangential_damping
     params[k.P_WALL_FRICTION] = scene.wall_friction
     params[k.P_FRICTION] = scene.friction
@@ -66,6 +71,14 @@ def kernel_parameters(scene: ResolvedScene, n_steps: int | None = None, stop_on:
     params[k.P_WINDOW_ANGLE] = 2.0 * math.pi * scene.window_revolutions
     params[k.P_HOLD_ANGLE] = 2.0 * math.pi * scene.hold_revolutions
     params[k.P_DRIFT_TOLERANCE] = scene.drift_tolerance
+    params[k.P_TANGENTIAL_STIFFNESS] = scene.tangential_stiffness
+    params[k.P_WALL_FRICTION_STATIC] = scene.wall_friction_static
+    params[k.P_FRICTION_STATIC] = scene.friction_static
+    params[k.P_ROLLING_FRICTION] = scene.rolling_friction
+    params[k.P_ROLLING_STIFFNESS_WALL] = scene.rolling_stiffness_wall
+    params[k.P_ROLLING_STIFFNESS_PAIR] = scene.rolling_stiffness_pair
+    params[k.P_ROLLING_DAMPING_WALL] = scene.rolling_damping_wall
+    params[k.P_ROLLING_DAMPING_PAIR] = scene.rolling_damping_pair
 
     iparams = np.zeros(k.N_INT_PARAMS, dtype=np.int64)
     iparams[k.I_STEPS] = n_steps
@@ -80,7 +93,17 @@ def kernel_parameters(scene: ResolvedScene, n_steps: int | None = None, stop_on:
     return params, iparams
 
 
-def _run_kernel(pos, vel, spin, params, iparams):
+def contact_laws(scene: ResolvedScene) -> k.ContactLaws:
+    """The kernel's law types of the scene (they pick the compiled kernel; ``kernels.PAPER_LAWS``
+    for the paper's)."""
+    rolling = k.NoRolling()
+    if scene.rolling_friction > 0.0:
+        rolling = k.EpsdRolling() if scene.rolling_model == "epsd" else k.ConstantTorqueRolling()
+    return k.ContactLaws(k.HertzNormal() if scene.normal_law == "hertz" else k.LinearNormal(),
+                         k.SpringShear() if scene.tangential_law == "spring" else k.ViscousShear(), rolling)
+
+
+def _run_kernel(pos, vel, spin, params, iparams, laws=k.PAPER_LAWS):
     """Samples (pos, vel, spin, phi, wall f_n, contacts, drum angle, window rate) and the summary."""
     n = pos.shape[0]
     n_samples = math.ceil(iparams[k.I_STEPS_CAP] / iparams[k.I_STEPS_PER_SAMPLE])
@@ -94,7 +117,7 @@ def _run_kernel(pos, vel, spin, params, iparams):
     s_rate = np.empty(n_samples + 1)
     summary = np.zeros(k.N_SUMMARY)
     k.integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate,
-                summary)
+                summary, laws)
     used = int(summary[k.S_SAMPLES])
     samples = tuple(a[:used] for a in (s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate))
     return samples, summary
@@ -147,7 +170,7 @@ def settle(scene: ResolvedScene, pos: np.ndarray) -> tuple[np.ndarray, np.ndarra
     if n_steps == 0:
         return pos, vel, spin
     params, iparams = kernel_parameters(scene, n_steps=n_steps, stop_on=k.STOP_SETTLED, drum_at_rest=True)
-    _, summary = _run_kernel(pos, vel, spin, params, iparams)
+    _, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene))
     if summary[k.S_STATUS] != k.STATUS_OK:
         raise RuntimeError(f"settling failed: {k.STATUS_NAMES[int(summary[k.S_STATUS])]}")
     vel[:] = 0.0  # the drum starts from rest, and so do the particles
@@ -169,7 +192,7 @@ def beyond_stability_limit(scene: ResolvedScene) -> str:
     ``scene.resolve`` never builds such a scene; one made by hand (``dataclasses.replace``)
     may, and its result would not be trustworthy even where it happens not to blow up.
     """
-    for key in ("dt_stability_normal", "dt_stability_tangential"):
+    for key in ("dt_stability_normal", "dt_stability_tangential", "dt_stability_rolling"):
         limit = scene.limits.get(key)
         if limit is not None and scene.dt > limit * (1 + 1e-9):
             return f"dt: {scene.dt:.3g} s exceeds the stability limit {key} = {limit:.3g} s"
@@ -189,7 +212,7 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
     params, iparams = kernel_parameters(scene)
     ensure_compiled()
     began = _time.perf_counter()
-    samples, summary = _run_kernel(pos, vel, spin, params, iparams)
+    samples, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene))
     wall_time = _time.perf_counter() - began
     s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate = samples
     steps = np.arange(s_pos.shape[0], dtype=np.int64) * scene.steps_per_sample

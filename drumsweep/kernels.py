@@ -69,6 +69,7 @@ from collections import namedtuple
 
 import numpy as np
 from numba import njit
+from numba.extending import overload
 
 #: Neighbour-list skin, in particle radii: pairs closer than 2r + skin are listed.
 NEIGHBOUR_SKIN = 0.5
@@ -101,7 +102,16 @@ P_RAMP_END = 23  # end of the ramp down (= P_SPIN_UP_TIME without one) [s]
 P_WINDOW_ANGLE = 24  # drum angle of the centrifugal window [rad]
 P_HOLD_ANGLE = 25  # drum angle the state must hold beyond its first window [rad]
 P_DRIFT_TOLERANCE = 26  # rise of the mean orbit rate over a hold that counts as still changing
-N_FLOAT_PARAMS = 27
+# the contact laws beyond the paper's (read only by the kernel paths of those laws)
+P_TANGENTIAL_STIFFNESS = 27  # k_t of the spring law [N/m]
+P_WALL_FRICTION_STATIC = 28  # mu_w,static of the spring law
+P_FRICTION_STATIC = 29  # mu_static of the spring law
+P_ROLLING_FRICTION = 30  # mu_r
+P_ROLLING_STIFFNESS_WALL = 31  # k_r of a wall contact [N m/rad]
+P_ROLLING_STIFFNESS_PAIR = 32  # k_r of a pair contact [N m/rad]
+P_ROLLING_DAMPING_WALL = 33  # C_r of a wall contact [N m s/rad]
+P_ROLLING_DAMPING_PAIR = 34  # C_r of a pair contact [N m s/rad]
+N_FLOAT_PARAMS = 35
 
 # integer parameters
 I_STEPS = 0  # steps to time.end
@@ -164,26 +174,203 @@ T_LAST_OFF_WALL = 4  # last sample at which some particle was off the wall (-1: 
 N_TRACK = 5
 
 
+# slots of a contact's history (``contact_history``; one row per particle for its wall contact,
+# one per row of the neighbour list for a pair)
+H_SHEAR = 0  # accumulated tangential displacement xi of the spring law [m]
+H_SLIDING = 1  # 1.0 while the spring law slides, else 0.0
+H_ROLLING = 2  # the rolling spring's torque M_k of the epsd law [N m]
+N_HISTORY = 3
+
+# --------------------------------------------------------------------------- law types
+# Each law is a type: the kernels take a ``ContactLaws`` tuple of them, and the overloads below
+# pick each law's code from the type when numba compiles, so every combination of laws is its
+# own specialised kernel (one cache entry per combination) and the paper's laws compile only
+# the paper's code.  A Python value picks nothing at run time.
+LinearNormal = namedtuple("LinearNormal", ())  # f_n = k_n h + gamma_n dh/dt (eq. fn)
+HertzNormal = namedtuple("HertzNormal", ())  # f_n = k_h h^1.5 + alpha sqrt(m_eff k_h) h^0.25 dh/dt
+ViscousShear = namedtuple("ViscousShear", ())  # eq. fs
+SpringShear = namedtuple("SpringShear", ())  # Cundall-Strack spring and dashpot, Coulomb-truncated
+NoRolling = namedtuple("NoRolling", ())
+ConstantTorqueRolling = namedtuple("ConstantTorqueRolling", ())  # Ai et al. 2011, model A (made continuous)
+EpsdRolling = namedtuple("EpsdRolling", ())  # Ai et al. 2011, model C
+ContactLaws = namedtuple("ContactLaws", ("normal", "tangential", "rolling"))
+#: The paper's laws: the default, and the path the reference runs pin.
+PAPER_LAWS = ContactLaws(LinearNormal(), ViscousShear(), NoRolling())
+
+#: What a contact reads of the parameters (``wall_constants`` / ``pair_constants``).  Under the
+#: Hertz law ``stiffness`` is k_h [N/m^1.5] and ``damping`` the prefactor alpha sqrt(m_eff k_h).
+ContactConstants = namedtuple("ContactConstants", (
+    "stiffness", "damping", "tangential_damping", "friction", "friction_static", "tangential_stiffness",
+    "rolling_friction", "rolling_radius", "rolling_stiffness", "rolling_damping", "dt"))
+
+#: The history a run carries from step to step (``contact_history``): ``wall`` (N, N_HISTORY),
+#: ``pair`` (rows of the neighbour list, N_HISTORY) and, for the rebuild, a copy of the old
+#: list and its history (``old_pairs``, ``old_pair``).
+ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old_pair"))
+
+
 # --------------------------------------------------------------------------- force laws
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def normal_force(overlap, overlap_rate, stiffness, damping, clamp):
-    """Linear spring-dashpot f_n = k_n h + gamma_n dh/dt [N], > 0 pushes apart (eq. fn)."""
-    force = stiffness * overlap + damping * overlap_rate
-    if clamp and force < 0.0:
-        force = 0.0
-    return force
+    """Linear spring-dashpot f_n = k_n h + gamma_n dh/dt [N], > 0 pushes apart (eq. fn): ``normal_law``
+    of the paper's law, for calls from Python."""
+    return normal_law(LinearNormal(), overlap, overlap_rate, stiffness, damping, clamp)
+
+
+@njit(cache=True)
+def tangential_force(relative_velocity, normal, damping, friction):
+    """Viscous shear capped by Coulomb: -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|) [N] (eq. fs):
+    ``tangential_law`` of the paper's law, for calls from Python."""
+    c = ContactConstants(0.0, 0.0, damping, friction, friction, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return tangential_law(ViscousShear(), relative_velocity, normal, c, 0.0, 0.0)[0]
+
+
+# The law functions below are stubs that numba replaces by the implementation their first
+# argument's type selects (``numba.extending.overload``, inlined); they run only inside kernels.
+def normal_law(law, overlap, overlap_rate, stiffness, damping, clamp):
+    """f_n [N] of the normal law ``law`` (> 0 pushes apart)."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(normal_law, inline="always")
+def _normal_law(law, overlap, overlap_rate, stiffness, damping, clamp):
+    # (the implementations assign each variable once: numba's inliner warns about a variable
+    # reassigned in a branch of an inlined overload)
+    if law.instance_class is HertzNormal:
+        def hertz(law, overlap, overlap_rate, stiffness, damping, clamp):
+            # k_h h^1.5 + (alpha sqrt(m_eff k_h) h^0.25) dh/dt: the dashpot grows with the contact
+            # area as the spring stiffens, which keeps e_n the same at every impact speed
+            root = math.sqrt(overlap)
+            force = root * stiffness * overlap + math.sqrt(root) * damping * overlap_rate
+            if clamp and force < 0.0:
+                return 0.0
+            return force
+        return hertz
+
+    def linear(law, overlap, overlap_rate, stiffness, damping, clamp):
+        # eq. fn
+        force = stiffness * overlap + damping * overlap_rate
+        if clamp and force < 0.0:
+            return 0.0
+        return force
+    return linear
+
+
+def tangential_law(law, relative_velocity, normal, c, shear, sliding):
+    """(F_s [N] along t, new shear displacement [m], new sliding flag) of the tangential law ``law``."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(tangential_law, inline="always")
+def _tangential_law(law, relative_velocity, normal, c, shear, sliding):
+    if law.instance_class is SpringShear:
+        def spring(law, relative_velocity, normal, c, shear, sliding):
+            # Cundall-Strack: xi grows with the slip of the contact point over the step; the trial
+            # force -k_t xi - gamma_s v sticks up to mu_static |f_n| (a sliding contact: up to
+            # mu |f_n|, so it slides at the dynamic cap until it stops or turns back)
+            grown = shear + relative_velocity * c.dt
+            force = -c.tangential_stiffness * grown - c.tangential_damping * relative_velocity
+            load = abs(normal)
+            limit = load * (c.friction * sliding + c.friction_static * (1.0 - sliding))  # sliding is 0 or 1
+            if abs(force) <= limit:
+                return force, grown, 0.0
+            # sliding: the spring alone carries the dynamic cap, so xi stays along the slip
+            cap = c.friction * load
+            if force > 0.0:
+                return cap, -cap / c.tangential_stiffness, 1.0
+            return -cap, cap / c.tangential_stiffness, 1.0
+        return spring
+
+    def viscous(law, relative_velocity, normal, c, shear, sliding):
+        # eq. fs: -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|), no history
+        cap = c.friction * abs(normal)
+        force = c.tangential_damping * abs(relative_velocity)
+        if force > cap:
+            if relative_velocity > 0.0:
+                return -cap, shear, sliding
+            return cap, shear, sliding
+        if relative_velocity > 0.0:
+            return -force, shear, sliding
+        return force, shear, sliding
+    return viscous
+
+
+def rolling_law(law, torque_i, torque_j, omega_rel, normal, c, moment):
+    """(torque on i, torque on j, new rolling-spring torque) with the rolling resistance of ``law``
+    added to the shear torques ``torque_i``, ``torque_j``: M_r on i, -M_r on j, w_rel = w_i - w_j."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(rolling_law, inline="always")
+def _rolling_law(law, torque_i, torque_j, omega_rel, normal, c, moment):
+    if law.instance_class is EpsdRolling:
+        def epsd(law, torque_i, torque_j, omega_rel, normal, c, moment):
+            # Ai et al. model C: the spring torque M_k turns with the relative rotation and is
+            # capped at mu_r r_eff |f_n|; the dashpot acts only below the cap (their f = 0)
+            cap = c.rolling_friction * c.rolling_radius * abs(normal)
+            spring = moment - c.rolling_stiffness * omega_rel * c.dt
+            if spring > cap:
+                return torque_i + cap, torque_j - cap, cap
+            if spring < -cap:
+                return torque_i - cap, torque_j + cap, -cap
+            applied = spring - c.rolling_damping * omega_rel
+            return torque_i + applied, torque_j - applied, spring
+        return epsd
+    if law.instance_class is ConstantTorqueRolling:
+        def constant_torque(law, torque_i, torque_j, omega_rel, normal, c, moment):
+            # Ai et al. model A, -mu_r r_eff |f_n| sign(w_rel), whose sign flips every step at
+            # w_rel ~ 0 (chatter); here the torque is C_r |w_rel| below the cap instead, so it
+            # is continuous (it creeps at w_rel = M / C_r under a load M below the cap)
+            cap = c.rolling_friction * c.rolling_radius * abs(normal)
+            viscous = c.rolling_damping * abs(omega_rel)
+            if viscous > cap:
+                if omega_rel > 0.0:
+                    return torque_i - cap, torque_j + cap, moment
+                return torque_i + cap, torque_j - cap, moment
+            if omega_rel > 0.0:
+                return torque_i - viscous, torque_j + viscous, moment
+            return torque_i + viscous, torque_j - viscous, moment
+        return constant_torque
+
+    def none(law, torque_i, torque_j, omega_rel, normal, c, moment):
+        return torque_i, torque_j, moment
+    return none
+
+
+def keeps_history(laws):
+    """Whether the laws carry a contact history from step to step (a constant for numba)."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(keeps_history, inline="always")
+def _keeps_history(laws):
+    keeps = laws.types[1].instance_class is SpringShear or laws.types[2].instance_class is EpsdRolling
+    if keeps:
+        return lambda laws: True
+    return lambda laws: False
+
+
+def uses_history(laws: ContactLaws) -> bool:
+    """``keeps_history`` from Python: whether a run of these laws carries a contact history."""
+    return isinstance(laws.tangential, SpringShear) or isinstance(laws.rolling, EpsdRolling)
 
 
 @njit(cache=True, inline="always")
-def tangential_force(relative_velocity, normal, damping, friction):
-    """Viscous shear capped by Coulomb: -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|) [N] (eq. fs)."""
-    cap = friction * abs(normal)
-    force = damping * abs(relative_velocity)
-    if force > cap:
-        force = cap
-    if relative_velocity > 0.0:
-        return -force
-    return force
+def wall_constants(params):
+    """The ``ContactConstants`` of a wall contact."""
+    return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_WALL], params[P_TANGENTIAL_DAMPING],
+                            params[P_WALL_FRICTION], params[P_WALL_FRICTION_STATIC], params[P_TANGENTIAL_STIFFNESS],
+                            params[P_ROLLING_FRICTION], params[P_RADIUS], params[P_ROLLING_STIFFNESS_WALL],
+                            params[P_ROLLING_DAMPING_WALL], params[P_DT])
+
+
+@njit(cache=True, inline="always")
+def pair_constants(params):
+    """The ``ContactConstants`` of a pair contact (rolling radius r/2: two equal particles)."""
+    return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_PAIR], params[P_TANGENTIAL_DAMPING],
+                            params[P_FRICTION], params[P_FRICTION_STATIC], params[P_TANGENTIAL_STIFFNESS],
+                            params[P_ROLLING_FRICTION], 0.5 * params[P_RADIUS], params[P_ROLLING_STIFFNESS_PAIR],
+                            params[P_ROLLING_DAMPING_PAIR], params[P_DT])
 
 
 @njit(cache=True, inline="always")
@@ -232,38 +419,46 @@ def drum_angles(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
 
 # --------------------------------------------------------------------------- contacts
 @njit(cache=True, inline="always")
-def wall_contact(x, y, vx, vy, spin, radius, drum_radius, stiffness, damping, tangential_damping, friction, clamp,
-                 wall_speed):
-    """Force of the wall on one particle: (f_x, f_y, torque, f_n, overlap); zeros without contact."""
+def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, clamp, wall_speed, wall_omega, laws, shear, sliding,
+                 moment):
+    """Force of the wall on one particle: (f_x, f_y, torque, f_n, overlap) and the contact's new
+    history (shear, sliding, moment); zeros without contact (a separated contact forgets its history).
+
+    ``c`` the wall's ``ContactConstants``; the rolling rate is w_i - Omega(t) (``wall_omega``).
+    """
     dist = math.sqrt(x * x + y * y)
     overlap = dist + radius - drum_radius
     if overlap <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, overlap
+        return 0.0, 0.0, 0.0, 0.0, overlap, 0.0, 0.0, 0.0
     nx = x / dist
     ny = y / dist
-    f_n = normal_force(overlap, vx * nx + vy * ny, stiffness, damping, clamp)
+    f_n = normal_law(laws.normal, overlap, vx * nx + vy * ny, c.stiffness, c.damping, clamp)
     v_rel = -vx * ny + vy * nx + spin * radius - wall_speed  # t = (-n_y, n_x)
-    f_s = tangential_force(v_rel, f_n, tangential_damping, friction)
-    return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, radius * f_s, f_n, overlap
+    f_s, shear, sliding = tangential_law(laws.tangential, v_rel, f_n, c, shear, sliding)
+    torque, _, moment = rolling_law(laws.rolling, radius * f_s, 0.0, spin - wall_omega, f_n, c, moment)
+    return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque, f_n, overlap, shear, sliding, moment
 
 
 @njit(cache=True, inline="always")
-def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_sum, radius, stiffness, damping, tangential_damping, friction,
-                 clamp):
-    """Force of particle j on i for centres dx, dy apart: (f_x, f_y, torque on each, overlap)."""
+def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_sum, spin_diff, radius, c, clamp, laws, shear, sliding, moment):
+    """Force of particle j on i for centres dx, dy apart: (f_x, f_y, torque on i, torque on j,
+    overlap) and the contact's new history (shear, sliding, moment).  The rolling rate is
+    ``spin_diff`` = w_i - w_j."""
     dist = math.sqrt(dist_sq)
     overlap = 2.0 * radius - dist
     nx = dx / dist
     ny = dy / dist
-    f_n = normal_force(overlap, dvx * nx + dvy * ny, stiffness, damping, clamp)
+    f_n = normal_law(laws.normal, overlap, dvx * nx + dvy * ny, c.stiffness, c.damping, clamp)
     v_rel = -dvx * ny + dvy * nx + spin_sum * radius
-    f_s = tangential_force(v_rel, f_n, tangential_damping, friction)
-    return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, radius * f_s, overlap
+    f_s, shear, sliding = tangential_law(laws.tangential, v_rel, f_n, c, shear, sliding)
+    shear_torque = radius * f_s
+    torque_i, torque_j, moment = rolling_law(laws.rolling, shear_torque, shear_torque, spin_diff, f_n, c, moment)
+    return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque_i, torque_j, overlap, shear, sliding, moment
 
 
 @njit(cache=True)
 def build_neighbours(pos, reach, pairs):
-    """Pairs closer than ``reach`` into ``pairs`` (M, 2); returns their number."""
+    """Pairs closer than ``reach`` into ``pairs`` (M, 2), sorted by (i, j); returns their number."""
     reach_sq = reach * reach
     count = 0
     n = pos.shape[0]
@@ -278,23 +473,59 @@ def build_neighbours(pos, reach, pairs):
     return count
 
 
+@njit(cache=True)
+def rebuild_keeping_history(pos, reach, pairs, n_pairs, history):
+    """``build_neighbours``, carrying each pair's history (``history.pair``, row-aligned with
+    ``pairs``) to the pair's row in the new list; returns the new number of pairs.
+
+    Both lists are sorted by (i, j), so one merge pass finds every pair's old row.  Every
+    touching pair is in both lists (the list's reach exceeds 2r), so no live history is lost;
+    pairs new to the list start from zero.
+    """
+    old_pairs = history.old_pairs
+    old = history.old_pair
+    current = history.pair
+    for p in range(n_pairs):
+        old_pairs[p, 0] = pairs[p, 0]
+        old_pairs[p, 1] = pairs[p, 1]
+        for h in range(N_HISTORY):
+            old[p, h] = current[p, h]
+    count = build_neighbours(pos, reach, pairs)
+    q = 0
+    for p in range(count):
+        i = pairs[p, 0]
+        j = pairs[p, 1]
+        while q < n_pairs and (old_pairs[q, 0] < i or (old_pairs[q, 0] == i and old_pairs[q, 1] < j)):
+            q += 1
+        same = q < n_pairs and old_pairs[q, 0] == i and old_pairs[q, 1] == j
+        for h in range(N_HISTORY):
+            current[p, h] = old[q, h] if same else 0.0
+    return count
+
+
 @njit(cache=True, inline="always", error_model="numpy")
-def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp, wall_speed, gravity_force):
+def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp, wall_speed, gravity_force,
+                wall_omega, laws, history):
     """Gravity and the wall force on every particle; returns the largest wall overlap [m].
 
-    Overwrites force, torque, wall_normal and contacts (1 if touching the wall, else 0).
+    Overwrites force, torque, wall_normal and contacts (1 if touching the wall, else 0), and
+    ``history.wall`` if the laws keep one.
     """
     radius = params[P_RADIUS]
     drum_radius = params[P_DRUM_RADIUS]
-    stiffness = params[P_STIFFNESS]
-    damping = params[P_DAMPING_WALL]
-    tangential_damping = params[P_TANGENTIAL_DAMPING]
-    friction = params[P_WALL_FRICTION]
+    c = wall_constants(params)
+    wall_history = history.wall
     largest = 0.0
     for i in range(pos.shape[0]):
-        fx, fy, tq, f_n, overlap = wall_contact(pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin[i], radius,
-                                                drum_radius, stiffness, damping, tangential_damping, friction, clamp,
-                                                wall_speed)
+        if keeps_history(laws):
+            shear, sliding, moment = wall_history[i, H_SHEAR], wall_history[i, H_SLIDING], wall_history[i, H_ROLLING]
+        else:
+            shear, sliding, moment = 0.0, 0.0, 0.0
+        fx, fy, tq, f_n, overlap, shear, sliding, moment = wall_contact(
+            pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin[i], radius, drum_radius, c, clamp, wall_speed,
+            wall_omega, laws, shear, sliding, moment)
+        if keeps_history(laws):
+            wall_history[i, H_SHEAR], wall_history[i, H_SLIDING], wall_history[i, H_ROLLING] = shear, sliding, moment
         force[i, 0] = fx
         force[i, 1] = fy - gravity_force
         torque[i] = tq
@@ -306,15 +537,14 @@ def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, cl
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp):
+def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp, laws, history):
     """Add the forces of the touching pairs among the first ``n_pairs`` rows of ``pairs`` to
     force, torque and contacts (+1 per touching pair); returns the largest pair overlap [m].
+    Row p of ``history.pair`` is the history of row p of ``pairs`` (reset when apart).
     """
     radius = params[P_RADIUS]
-    stiffness = params[P_STIFFNESS]
-    damping = params[P_DAMPING_PAIR]
-    tangential_damping = params[P_TANGENTIAL_DAMPING]
-    friction = params[P_FRICTION]
+    c = pair_constants(params)
+    pair_history = history.pair
     reach_sq = 4.0 * radius * radius
     largest = 0.0
     for p in range(n_pairs):
@@ -324,16 +554,24 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
         dy = pos[j, 1] - pos[i, 1]
         dist_sq = dx * dx + dy * dy
         if dist_sq >= reach_sq:
+            if keeps_history(laws):
+                pair_history[p, H_SHEAR], pair_history[p, H_SLIDING], pair_history[p, H_ROLLING] = 0.0, 0.0, 0.0
             continue
-        fx, fy, tq, overlap = pair_contact(dx, dy, dist_sq, vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1],
-                                           spin[i] + spin[j], radius, stiffness, damping, tangential_damping, friction,
-                                           clamp)
+        if keeps_history(laws):
+            shear, sliding, moment = pair_history[p, H_SHEAR], pair_history[p, H_SLIDING], pair_history[p, H_ROLLING]
+        else:
+            shear, sliding, moment = 0.0, 0.0, 0.0
+        fx, fy, tq_i, tq_j, overlap, shear, sliding, moment = pair_contact(
+            dx, dy, dist_sq, vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], spin[i] + spin[j], spin[i] - spin[j],
+            radius, c, clamp, laws, shear, sliding, moment)
+        if keeps_history(laws):
+            pair_history[p, H_SHEAR], pair_history[p, H_SLIDING], pair_history[p, H_ROLLING] = shear, sliding, moment
         force[i, 0] += fx
         force[i, 1] += fy
         force[j, 0] -= fx
         force[j, 1] -= fy
-        torque[i] += tq
-        torque[j] += tq
+        torque[i] += tq_i
+        torque[j] += tq_j
         contacts[i] += 1
         contacts[j] += 1
         if overlap > largest:
@@ -343,14 +581,16 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
 
 @njit(cache=True, inline="always", error_model="numpy")
 def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
-                wall_speed, gravity_force):
+                wall_speed, gravity_force, wall_omega, laws, history):
     """Gravity, wall and pair forces on every particle; returns the largest overlap [m].
 
     Pairs come from the neighbour list: every pair that can touch before the next rebuild.
+    ``wall_omega`` is Omega(t) (the rolling laws' wall rate), ``history`` a ``ContactHistory``
+    (advanced here if the laws keep one).
     """
     largest = wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp, wall_speed,
-                          gravity_force)
-    pair_largest = pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp)
+                          gravity_force, wall_omega, laws, history)
+    pair_largest = pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp, laws, history)
     if pair_largest > largest:
         largest = pair_largest
     return largest
@@ -383,9 +623,15 @@ def drum_profile(params):
 
 
 @njit(cache=True, inline="always")
+def wall_omega_at(step, c):
+    """Omega(t) of the wall [rad/s] after ``step`` steps."""
+    return drum_omega(step * c.dt, c.omega_start, c.omega, c.omega_end, c.spin_up_time, c.ramp_end)
+
+
+@njit(cache=True, inline="always")
 def wall_speed_at(step, c):
     """Speed of the wall Omega(t) R_drum [m/s] after ``step`` steps."""
-    return drum_omega(step * c.dt, c.omega_start, c.omega, c.omega_end, c.spin_up_time, c.ramp_end) * c.drum_radius
+    return wall_omega_at(step, c) * c.drum_radius
 
 
 @njit(cache=True)
@@ -398,6 +644,14 @@ def contact_workspace(pos, radius):
     pairs = np.zeros((max(n * (n - 1) // 2, 1), 2), dtype=np.int64)
     n_pairs = build_neighbours(pos, 2.0 * radius + NEIGHBOUR_SKIN * radius, pairs)
     return (np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int32), pairs, n_pairs, pos.copy())
+
+
+@njit(cache=True)
+def contact_history(n):
+    """A zeroed ``ContactHistory`` for N particles (pair rows as in ``contact_workspace``)."""
+    rows = max(n * (n - 1) // 2, 1)
+    return ContactHistory(np.zeros((n, N_HISTORY)), np.zeros((rows, N_HISTORY)), np.zeros((rows, 2), dtype=np.int64),
+                          np.zeros((rows, N_HISTORY)))
 
 
 @njit(cache=True, inline="always")
@@ -417,28 +671,34 @@ def drift(x, y, vx, vy, c):
 
 
 @njit(cache=True)
-def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp, step, n_steps):
+def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp, step, n_steps, laws,
+                history):
     """``n_steps`` steps of one particle (no pair search), its state held in registers.
 
     The step of ``advance_many`` for N = 1 without pairs, of the same helpers (``kick``,
     ``drift``, ``wall_contact``).  Returns the largest overlap [m].  Spin is integrated only
-    for a rotating particle.
+    for a rotating particle.  The wall contact's history (``history.wall[0]``) is held in
+    registers too, if the laws keep one.
     """
     c = step_constants(params)
-    stiffness = params[P_STIFFNESS]
-    damping = params[P_DAMPING_WALL]
-    tangential_damping = params[P_TANGENTIAL_DAMPING]
-    friction = params[P_WALL_FRICTION]
+    cw = wall_constants(params)
     x, y, vx, vy, w = pos[0, 0], pos[0, 1], vel[0, 0], vel[0, 1], spin[0]
     fx, fy, tq = force[0, 0], force[0, 1], torque[0]
     f_n = wall_normal[0]
+    wall_history = history.wall
+    if keeps_history(laws):
+        shear, sliding, moment = wall_history[0, H_SHEAR], wall_history[0, H_SLIDING], wall_history[0, H_ROLLING]
+    else:
+        shear, sliding, moment = 0.0, 0.0, 0.0
     overlap = 0.0
     largest = 0.0
     for s in range(step + 1, step + n_steps + 1):
         vx, vy, w = kick(vx, vy, w, fx, fy, tq, c, rotating)
         x, y = drift(x, y, vx, vy, c)
-        fx, fy, tq, f_n, overlap = wall_contact(x, y, vx, vy, w, c.radius, c.drum_radius, stiffness, damping,
-                                                tangential_damping, friction, clamp, wall_speed_at(s, c))
+        wall_omega = wall_omega_at(s, c)
+        fx, fy, tq, f_n, overlap, shear, sliding, moment = wall_contact(
+            x, y, vx, vy, w, c.radius, c.drum_radius, cw, clamp, wall_omega * c.drum_radius, wall_omega, laws,
+            shear, sliding, moment)
         fy -= c.gravity_force
         if overlap > largest:
             largest = overlap
@@ -447,15 +707,18 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
     force[0, 0], force[0, 1], torque[0] = fx, fy, tq
     wall_normal[0] = f_n
     contacts[0] = 1 if overlap > 0.0 else 0
+    if keeps_history(laws):
+        wall_history[0, H_SHEAR], wall_history[0, H_SLIDING], wall_history[0, H_ROLLING] = shear, sliding, moment
     return largest
 
 
 @njit(cache=True, error_model="numpy")
 def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, params,
-                 rotating, clamp, step, n_steps):
+                 rotating, clamp, step, n_steps, laws, history):
     """``n_steps`` steps of N particles with a neighbour list (skin ``NEIGHBOUR_SKIN`` radii).
 
-    The list is rebuilt when some particle has moved half the skin since the last build.
+    The list is rebuilt when some particle has moved half the skin since the last build (the
+    pairs' history moves with them to their new rows, if the laws keep one).
     Returns (largest overlap [m], number of pairs in the list).
     """
     n = pos.shape[0]
@@ -472,10 +735,14 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
             if ddx * ddx + ddy * ddy > moved:
                 moved = ddx * ddx + ddy * ddy
         if moved > c.half_skin_sq:
-            n_pairs = build_neighbours(pos, 2.0 * c.radius + c.skin, pairs)
+            if keeps_history(laws):
+                n_pairs = rebuild_keeping_history(pos, 2.0 * c.radius + c.skin, pairs, n_pairs, history)
+            else:
+                n_pairs = build_neighbours(pos, 2.0 * c.radius + c.skin, pairs)
             reference[:, :] = pos
+        wall_omega = wall_omega_at(s, c)
         overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
-                              wall_speed_at(s, c), c.gravity_force)
+                              wall_omega * c.drum_radius, c.gravity_force, wall_omega, laws, history)
         if overlap > largest:
             largest = overlap
         for i in range(n):
@@ -838,7 +1105,7 @@ def settled(vel, spin, params):
 # --------------------------------------------------------------------------- the time loop
 @njit(cache=True, error_model="numpy")
 def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum, s_rate,
-              summary):
+              summary, laws):
     """Run the time loop; fill the sample arrays (index 0 = the start) and ``summary``.
 
     pos, vel (N, 2) and spin (N,) hold the start and are advanced in place.
@@ -850,6 +1117,9 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
     The run ends at time.end (``I_STEPS``) if its state is decided there; an undecided run
     goes on until its state is decided or it reaches ``I_STEPS_CAP``.  Per sample: advance one
     sample interval (``advance_one`` / ``advance_many``), then the observers.
+
+    ``laws`` (a ``ContactLaws``) picks the contact laws, i.e. which compiled kernel runs; the
+    contact history of laws that keep one starts at zero (every contact fresh at t = 0).
     """
     n = pos.shape[0]
     dt = params[P_DT]
@@ -873,8 +1143,14 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
     stop = STOPPED_AT_END
     state = STATE_UNDECIDED
 
+    history = contact_history(n)
+    start_omega = wall_omega_at(0, step_constants(params))
     overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
-                          wall_speed_at(0, step_constants(params)), params[P_GRAVITY] / params[P_INV_MASS])
+                          start_omega * params[P_DRUM_RADIUS], params[P_GRAVITY] / params[P_INV_MASS], start_omega, laws,
+                          history)
+    if keeps_history(laws):  # the start's forces took no step: no contact has slipped yet
+        history.wall[:, :] = 0.0
+        history.pair[:, :] = 0.0
     sample = 0
     step = 0
     while True:
@@ -911,10 +1187,10 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
         steps_now = min(per_sample, (end_steps if step < end_steps else cap_steps) - step)
         if n == 1:
             overlap = advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp,
-                                  step, steps_now)
+                                  step, steps_now, laws, history)
         else:
             overlap, n_pairs = advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs,
-                                            reference, params, rotating, clamp, step, steps_now)
+                                            reference, params, rotating, clamp, step, steps_now, laws, history)
         step += steps_now
         sample += 1
 

@@ -75,11 +75,14 @@ from typing import Any
 
 import numpy as np
 
-from .config import Scene
+from .config import Contact, Scene
 from .result import plain
 
 #: Bumped when a change alters simulation results; part of every run id.
 MODEL_VERSION = 2  # 2: final held state (state, undecided, extension), drum angle windows, drum profiles
+
+#: The largest impact speed assumed is at least this [m/s] (a drum at rest without gravity has none).
+IMPACT_SPEED_FLOOR = 0.1
 
 #: Field types ``ResolvedScene.to_dict`` copies as they are (anything else goes through ``plain``).
 _PLAIN_SCALARS = (float, int, bool, str, type(None))
@@ -144,6 +147,22 @@ class ResolvedScene:
     early_stop: bool
     periodic_cycles: int
     periodic_tolerance: float  # [rad]
+    # the contact laws beyond the paper's (defaults: the paper's laws; see ``law_constants``)
+    normal_law: str = "linear"
+    tangential_law: str = "viscous"
+    rolling_model: str = "epsd"
+    hertz_stiffness: float = 0.0  # k_h [N/m^1.5]
+    hertz_damping_factor: float = 0.0  # alpha: gamma(h) = alpha sqrt(m_eff k_h) h^0.25
+    impact_speed_max: float = 0.0  # the largest impact speed expected (Hertz contact time, limits) [m/s]
+    tangential_stiffness: float = 0.0  # k_t [N/m]
+    wall_friction_static: float = 0.0
+    friction_static: float = 0.0
+    rolling_friction: float = 0.0  # mu_r
+    rolling_damping: float = 0.0  # C_r / (2 sqrt(I_r k_r))
+    rolling_stiffness_wall: float = 0.0  # k_r [N m/rad]
+    rolling_stiffness_pair: float = 0.0
+    rolling_damping_wall: float = 0.0  # C_r [N m s/rad]
+    rolling_damping_pair: float = 0.0
     # limits the config check reports
     limits: dict[str, float] = field(default_factory=dict)
 
@@ -165,6 +184,37 @@ class ResolvedScene:
     def wall_speed(self) -> float:
         """Speed of the drum surface Omega D/2 [m/s]."""
         return self.omega * self.drum_radius
+
+    @property
+    def paper_laws(self) -> bool:
+        """Whether the contact laws are the paper's (linear, viscous, no rolling friction)."""
+        return self.normal_law == "linear" and self.tangential_law == "viscous" and self.rolling_friction == 0.0
+
+    @property
+    def hertz_damping_wall(self) -> float:
+        """The Hertz dashpot's prefactor alpha sqrt(m k_h) of a wall contact [N s/m^1.25]."""
+        return self.hertz_damping_factor * math.sqrt(self.mass * self.hertz_stiffness)
+
+    @property
+    def hertz_damping_pair(self) -> float:
+        """alpha sqrt(m/2 k_h) of a pair contact [N s/m^1.25]."""
+        return self.hertz_damping_factor * math.sqrt(0.5 * self.mass * self.hertz_stiffness)
+
+    def law_constants(self) -> dict[str, Any]:
+        """The law names and the constants the chosen laws use (none for the paper's laws)."""
+        out: dict[str, Any] = {}
+        if self.normal_law != "linear":
+            out.update(normal=self.normal_law, hertz_stiffness=self.hertz_stiffness,
+                       hertz_damping_factor=self.hertz_damping_factor, impact_speed_max=self.impact_speed_max)
+        if self.tangential_law != "viscous":
+            out.update(tangential=self.tangential_law, tangential_stiffness=self.tangential_stiffness,
+                       wall_friction_static=self.wall_friction_static, friction_static=self.friction_static)
+        if self.rolling_friction > 0.0:
+            out.update(rolling_model=self.rolling_model, rolling_friction=self.rolling_friction,
+                       rolling_damping=self.rolling_damping, rolling_stiffness_wall=self.rolling_stiffness_wall,
+                       rolling_stiffness_pair=self.rolling_stiffness_pair,
+                       rolling_damping_wall=self.rolling_damping_wall, rolling_damping_pair=self.rolling_damping_pair)
+        return out
 
     def to_dict(self) -> dict[str, Any]:
         """Plain nested dict (json/yaml-safe), grouped like the config."""
@@ -193,6 +243,8 @@ class ResolvedScene:
                 value = getattr(self, key)
                 values[key] = value if type(value) in _PLAIN_SCALARS else plain(value)
             out[group] = values
+        # the laws beyond the paper's only when chosen: the paper's scenes keep their run ids
+        out["contact"].update(self.law_constants())
         out["limits"] = {key: float(value) for key, value in self.limits.items()}
         return out
 
@@ -229,6 +281,57 @@ def contact_time(stiffness: float, effective_mass: float, restitution: float) ->
     omega0_sq = stiffness / effective_mass
     beta = damping_rate(stiffness, effective_mass, restitution)
     return math.pi / math.sqrt(omega0_sq - beta**2)
+
+
+@functools.lru_cache(maxsize=64)
+def hertz_impact(damping_factor: float, step: float = 1e-3) -> tuple[float, float, float]:
+    """(e_n, contact time, largest overlap) of x'' = -x^1.5 - alpha x^0.25 x', x(0) = 0, x'(0) = 1.
+
+    The Hertz law with its dashpot, m h'' = -k_h h^1.5 - alpha sqrt(m k_h) h^0.25 h', in the
+    units h = H x, t = T tau with T = (m / k_h)^0.4 v^-0.2 and H = v T (v: the impact speed):
+    alpha is its only parameter, so e_n does not depend on v, the contact time is tau_c T
+    and the largest overlap x_max H.  Undamped (alpha = 0): tau_c = 3.2181, x_max = 1.0934
+    (the closed forms 2 B(2/5, 1/2) (5/4)^0.4 / 2.5 and (5/4)^0.4).  Classical RK4 in steps
+    of ``step``; the separation is interpolated linearly (error ~1e-6).
+    """
+    def accel(x: float, rate: float) -> float:
+        x = max(x, 0.0)
+        root = math.sqrt(x)
+        return -x * root - damping_factor * math.sqrt(root) * rate
+
+    x, rate, tau, x_max = 0.0, 1.0, 0.0, 0.0
+    while True:
+        k1x, k1v = rate, accel(x, rate)
+        k2x, k2v = rate + 0.5 * step * k1v, accel(x + 0.5 * step * k1x, rate + 0.5 * step * k1v)
+        k3x, k3v = rate + 0.5 * step * k2v, accel(x + 0.5 * step * k2x, rate + 0.5 * step * k2v)
+        k4x, k4v = rate + step * k3v, accel(x + step * k3x, rate + step * k3v)
+        x_new = x + step / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
+        rate_new = rate + step / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+        if x_new <= 0.0 and tau > 0.0:
+            share = x / (x - x_new)
+            return -(rate + share * (rate_new - rate)), tau + share * step, x_max
+        x, rate, tau = x_new, rate_new, tau + step
+        x_max = max(x_max, x)
+
+
+def hertz_damping_factor(restitution: float) -> float:
+    """alpha = sqrt(5) |ln e_n| / sqrt(pi^2 + ln^2 e_n) of the Hertz dashpot (the usual Tsuji-type
+    form, sqrt(5)/2 times the linear law's 2 beta / omega0).
+
+    e_n does not depend on the impact speed with this dashpot (``hertz_impact``), and solving
+    ``hertz_impact`` gives back e_n within 1e-6 for e_n in [0.1, 0.99] (step 2.5e-4; the
+    error shrinks with the step), so the closed form is used as it is.
+    """
+    log_e = math.log(restitution)
+    return -math.sqrt(5.0) * log_e / math.sqrt(math.pi**2 + log_e**2)
+
+
+def hertz_contact(stiffness: float, effective_mass: float, damping_factor: float,
+                  speed: float) -> tuple[float, float]:
+    """(contact time [s], largest overlap [m]) of a Hertz impact at ``speed`` [m/s]."""
+    _, tau, x_max = hertz_impact(damping_factor)
+    time_unit = (effective_mass / stiffness) ** 0.4 * speed**-0.2
+    return tau * time_unit, x_max * speed * time_unit
 
 
 def step_matrix(dt: float, omega0_sq: float, damping: float) -> np.ndarray:
@@ -322,11 +425,14 @@ class ContactModes:
 
 
 def contact_modes(count: int, rotating: bool, mass: float, inertia: float, radius: float, drum_radius: float,
-                  stiffness: float, restitution: float, tangential_damping: float, friction: float) -> ContactModes:
+                  stiffness: float, restitution: float, tangential_damping: float, friction: float, *,
+                  normal_contacts: tuple[float, float, float, float] | None = None) -> ContactModes:
     """The normal and tangential modes whose one-step stability sets the limits (see the module docstring).
 
     A pure function of the resolved numbers.  Each configuration also lists the smaller ones it
     contains (the wall alone, an isolated pair), so the limits never rise with N.
+    ``normal_contacts`` = (k wall, gamma wall, k pair, gamma pair) replaces the linear law's
+    k_n and gamma_n by a linearised law's (the Hertz law at its largest overlap).
     """
     neighbours = assumed_neighbours(count)
     k_over_m = stiffness / mass
@@ -338,12 +444,20 @@ def contact_modes(count: int, rotating: bool, mass: float, inertia: float, radiu
     tangential_wall = 1.0 / (1.0 / mass + radius**2 / inertia) if rotating else mass
     gamma = tangential_damping
 
-    normal = [("wall", k_over_m, 2.0 * beta_wall)]
+    if normal_contacts is None:
+        normal = [("wall", k_over_m, 2.0 * beta_wall)]
+        if neighbours >= 2:
+            normal.append(("ring", 4.0 * cos_sq * k_over_m, 4.0 * cos_sq * beta_pair))
+        if neighbours >= 6:
+            normal.append(("bed", 6.0 * k_over_m, 6.0 * beta_pair))
+    else:
+        k_wall, gamma_wall, k_pair, gamma_pair = normal_contacts
+        normal = [("wall", k_wall / mass, gamma_wall / mass)]
+        if neighbours >= 2:
+            normal.append(("ring", 4.0 * cos_sq * k_pair / mass, 4.0 * cos_sq * gamma_pair / mass))
+        if neighbours >= 6:
+            normal.append(("bed", 6.0 * k_pair / mass, 6.0 * gamma_pair / mass))
     tangential = [("wall", gamma / tangential_wall)]
-    if neighbours >= 2:
-        normal.append(("ring", 4.0 * cos_sq * k_over_m, 4.0 * cos_sq * beta_pair))
-    if neighbours >= 6:
-        normal.append(("bed", 6.0 * k_over_m, 6.0 * beta_pair))
     if neighbours >= 2 and friction > 0.0:  # mu = 0: the Coulomb cap of a pair is 0, no shear
         tangential.append(("pair", 2.0 * gamma / tangential_wall))
         ring = ring_spin_rate(mass, rotational_mass, sine) if rotating else 4.0 * cos_sq / mass
@@ -351,6 +465,34 @@ def contact_modes(count: int, rotating: bool, mass: float, inertia: float, radiu
         if neighbours >= 6:
             tangential.append(("bed", gamma * (12.0 / rotational_mass if rotating else 6.0 / mass)))
     return ContactModes(neighbours, tuple(normal), tuple(tangential))
+
+
+def rolling_modes(count: int, inertia: float, wall: tuple[float, float],
+                  pair: tuple[float, float]) -> tuple[tuple[str, float, float], ...]:
+    """Modes of the rolling laws: (mode, omega0^2 [1/s^2], damping rate c [1/s]) for the spin of
+    the most-contacted particle, from (k_r, C_r) of a wall and of a pair contact.
+
+    The rolling torque acts on the relative rotation (w_i - Omega at the wall, w_i - w_j for a
+    pair) alone, so the spins see the graph Laplacian of the contacts times k_r / I: 1 for the
+    wall, 2 for an isolated pair, 4 (pair) + 1 (wall) for a ring particle (neighbours turning
+    in antiphase), 9 (pair) for the triangular lattice (its zone-edge mode).  The shear couples
+    to the spin too; that coupling is left out, as between the normal and shear limits.
+    """
+    neighbours = assumed_neighbours(count)
+    (k_wall, c_wall), (k_pair, c_pair) = wall, pair
+    modes = [("wall", k_wall / inertia, c_wall / inertia)]
+    if neighbours >= 2:
+        modes.append(("pair", 2.0 * k_pair / inertia, 2.0 * c_pair / inertia))
+        modes.append(("ring", (4.0 * k_pair + k_wall) / inertia, (4.0 * c_pair + c_wall) / inertia))
+    if neighbours >= 6:
+        modes.append(("bed", 9.0 * k_pair / inertia, 9.0 * c_pair / inertia))
+    return tuple(modes)
+
+
+def mode_limit(omega0_sq: float, damping: float) -> float:
+    """``stability_limit`` of one mode, with a first guess from its own time scales."""
+    guess = min(2.0 / omega0_sq**0.5 if omega0_sq > 0 else math.inf, 2.0 / damping if damping > 0 else math.inf)
+    return stability_limit(omega0_sq, damping, 0.1 * guess) if math.isfinite(guess) else math.inf
 
 
 def particle_mass_inertia(shape: str, radius: float, density: float) -> tuple[float, float]:
@@ -376,21 +518,50 @@ def resolve(scene: Scene) -> ResolvedScene:
             f"D = {scene.drum.diameter} m (at most {placement_capacity(drum_radius, radius)})"
         )
 
+    if c.rolling_friction > 0 and not p.rotating:
+        raise SceneError("scene.contact.rolling_friction: rolling resistance acts on the spin, and these particles "
+                         "do not turn; set particles.rotating: true or rolling_friction: 0")
     m_wall, m_pair = mass, 0.5 * mass
-    t_c_wall = contact_time(c.stiffness, m_wall, c.restitution)
-    t_c_pair = contact_time(c.stiffness, m_pair, c.restitution)
+    fastest_wall = max(abs(scene.drum.omega), abs(scene.drum.omega_start)) * drum_radius
+    # the fastest impact expected: the wall's speed plus a fall across the drum
+    impact_speed = max(fastest_wall + math.sqrt(2.0 * scene.gravity * 2 * drum_radius), IMPACT_SPEED_FLOOR)
+    hertz = c.normal == "hertz"
+    alpha = hertz_damping_factor(c.restitution) if hertz else 0.0
+    normal_contacts = None
+    if hertz:  # the shortest contact is the fastest impact's, and its largest overlap the stiffest
+        t_c_wall, overlap_wall = hertz_contact(c.hertz_stiffness, m_wall, alpha, impact_speed)
+        t_c_pair, overlap_pair = hertz_contact(c.hertz_stiffness, m_pair, alpha, impact_speed)
+        normal_contacts = tuple(
+            value for m_eff, h in ((m_wall, overlap_wall), (m_pair, overlap_pair))
+            for value in (1.5 * c.hertz_stiffness * math.sqrt(h), alpha * math.sqrt(m_eff * c.hertz_stiffness) * h**0.25))
+    else:
+        t_c_wall = contact_time(c.stiffness, m_wall, c.restitution)
+        t_c_pair = contact_time(c.stiffness, m_pair, c.restitution)
     t_c_min = t_c_pair if p.count > 1 else t_c_wall
 
     tangential_wall = 1.0 / (1.0 / mass + radius**2 / inertia) if p.rotating else mass
     tangential_pair = 0.5 * tangential_wall
     gamma_s = c.tangential_damping if c.tangential_damping is not None else 5.0 * tangential_wall / t_c_wall
+    spring = c.tangential == "spring"
+    k_t = (c.tangential_stiffness if c.tangential_stiffness is not None else 2.0 / 7.0 * c.stiffness)
 
     modes = contact_modes(p.count, p.rotating, mass, inertia, radius, drum_radius, c.stiffness, c.restitution,
-                          gamma_s, c.friction)
+                          gamma_s, c.friction, normal_contacts=normal_contacts)
     dt_normal = min(stability_limit(omega0_sq, damping, t_c_min / 50) for _, omega0_sq, damping in modes.normal)
     tangential_rate = max(rate for _, rate in modes.tangential)
-    dt_tangential = stability_limit(0.0, tangential_rate, 1.0 / tangential_rate)
-    fastest_wall = max(abs(scene.drum.omega), abs(scene.drum.omega_start)) * drum_radius
+    if spring:  # the spring's K_t = k_t sum t t^T has the dashpot's modes: omega0^2 = k_t rate / gamma_s
+        dt_tangential = mode_limit(k_t * tangential_rate / gamma_s, tangential_rate)
+    else:
+        dt_tangential = stability_limit(0.0, tangential_rate, 1.0 / tangential_rate)
+
+    rolling = rolling_constants(c, mass, inertia, radius, p.rotating)
+    dt_rolling = math.inf
+    if c.rolling_friction > 0:
+        epsd = c.rolling_model == "epsd"
+        rolling_rates = rolling_modes(p.count, inertia, (rolling["rolling_stiffness_wall"] * epsd,
+                                                         rolling["rolling_damping_wall"]),
+                                      (rolling["rolling_stiffness_pair"] * epsd, rolling["rolling_damping_pair"]))
+        dt_rolling = min(mode_limit(omega0_sq, damping) for _, omega0_sq, damping in rolling_rates)
     max_rate = (fastest_wall + math.sqrt(2.0 * scene.gravity * 2 * drum_radius) + 1e-12) / (
         drum_radius - radius
     )
@@ -404,6 +575,15 @@ def resolve(scene: Scene) -> ResolvedScene:
         "normal_mode_omega0_sq": max(omega0_sq for _, omega0_sq, _ in modes.normal),
         "tangential_mode_rate": tangential_rate,
     }
+    if spring:
+        limits["tangential_mode_omega0_sq"] = k_t * tangential_rate / gamma_s
+    if hertz:
+        limits["hertz_overlap_wall"] = overlap_wall
+        limits["hertz_overlap_pair"] = overlap_pair
+    if c.rolling_friction > 0:
+        limits["dt_stability_rolling"] = dt_rolling
+        limits["rolling_mode_omega0_sq"] = max(omega0_sq for _, omega0_sq, _ in rolling_rates)
+        limits["rolling_mode_rate"] = max(damping for _, _, damping in rolling_rates)
 
     if t.sample_interval > sample_max:
         raise SceneError(
@@ -433,6 +613,14 @@ def resolve(scene: Scene) -> ResolvedScene:
             + (f" (steps_per_contact >= {t_c_min / dt_tangential:.2f})" if t.dt is None else "")
             + f" or gamma_s below {gamma_s * dt_tangential / dt_target:.3g} N s/m"
         )
+    if dt_target > dt_rolling:
+        key = key if t.dt is not None else "scene.contact.rolling_damping"
+        raise SceneError(
+            f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {dt_rolling:.3g} s of the rolling "
+            f"{'spring and dashpot' if c.rolling_model == 'epsd' else 'slope'} of {assumed['normal']} "
+            f"(k_r = {rolling['rolling_stiffness_pair']:.3g} N m/rad, C_r = {rolling['rolling_damping_pair']:.3g} "
+            f"N m s/rad per pair); use a dt below {dt_rolling:.3g} s or a smaller rolling_damping"
+        )
     steps_per_sample = max(1, math.ceil(t.sample_interval / dt_target - 1e-9))
     dt = t.sample_interval / steps_per_sample
     n_steps = math.ceil(t.end / dt - 1e-9)
@@ -461,8 +649,29 @@ def resolve(scene: Scene) -> ResolvedScene:
         wall_gap_tolerance=scene.outcome.wall_gap_tolerance, free_flight_gap=scene.outcome.free_flight_gap,
         early_stop=scene.outcome.early_stop, periodic_cycles=scene.outcome.periodic_cycles,
         periodic_tolerance=math.radians(scene.outcome.periodic_tolerance_deg),
+        normal_law=c.normal, tangential_law=c.tangential, rolling_model=c.rolling_model,
+        hertz_stiffness=c.hertz_stiffness, hertz_damping_factor=alpha, impact_speed_max=impact_speed,
+        tangential_stiffness=k_t,
+        wall_friction_static=c.wall_friction_static if c.wall_friction_static is not None else c.wall_friction,
+        friction_static=c.friction_static if c.friction_static is not None else c.friction,
+        rolling_friction=c.rolling_friction, rolling_damping=c.rolling_damping, **rolling,
         limits=limits,
     )
+
+
+def rolling_constants(c: Contact, mass: float, inertia: float, radius: float, rotating: bool) -> dict[str, float]:
+    """k_r and C_r of a wall and of a pair contact (Ai et al. 2011): k_r = 2.25 k_n mu_r^2 r_eff^2
+    (their 3D rolling stiffness; r_eff = r at the wall, r/2 for a pair of equal particles) and
+    C_r = rolling_damping x 2 sqrt(I_r k_r), I_r the moment of inertia about the contact point,
+    I + m r^2 at the wall and half of it for a pair.  Zeros without rolling friction.
+    """
+    out = {}
+    for kind, r_eff, inertia_r in (("wall", radius, inertia + mass * radius**2),
+                                   ("pair", 0.5 * radius, 0.5 * (inertia + mass * radius**2))):
+        k_r = 2.25 * c.stiffness * c.rolling_friction**2 * r_eff**2 if rotating else 0.0
+        out[f"rolling_stiffness_{kind}"] = k_r
+        out[f"rolling_damping_{kind}"] = c.rolling_damping * 2.0 * math.sqrt(inertia_r * k_r)
+    return out
 
 
 def placement_capacity(drum_radius: float, radius: float) -> int:

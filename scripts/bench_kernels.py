@@ -4,13 +4,16 @@
     python scripts/bench_kernels.py            # everything (cold compile ~10 s)
     python scripts/bench_kernels.py --no-cold  # skip the cold compile
     python scripts/bench_kernels.py --steps    # only ns per step of each kernel path (quick)
+    python scripts/bench_kernels.py --steps --laws  # and of each contact law beyond the paper's
 
 ``--steps`` times every path of the time loop twice: the step kernel alone (``advance_one`` /
 ``advance_many`` from a fixed state) and the full loop (``integrate`` via ``engine._run_kernel``,
 sampling and observing included, no early stop), each as the first call (compile or cache load)
 and the median / min of ``--repeats`` steady-state calls.  Paths: one particle non-rotating and
 rotating (Omega 20, mu_w 0.47, from a state 0.2 s into the run); N = 20 rotating from the settled
-pile at Omega 5 and 50; N = 20 non-rotating at Omega 20.
+pile at Omega 5 and 50; N = 20 non-rotating at Omega 20.  ``--laws`` adds the one rotating
+particle and the 20-particle pile at Omega 5 under each law of ``LAW_CHANGES`` (the cost per law:
+compare with the same path under the paper's laws).
 
 Targets: <= 40 ns/step for one non-rotating particle, <= 0.6 us/step for 20 rotating particles
 (both at the default dt, full run), first CLI run < 3 s with a warm cache.  Prints a table;
@@ -31,8 +34,20 @@ from drumsweep.bench.common import MANY_CHANGES, build, load_average
 from drumsweep.bench.report import jsonable
 
 
-def _step_paths():
-    """(label, scene, start state, rotating) of every kernel path ``--steps`` times."""
+#: The contact laws beyond the paper's, each alone and all three together (``--laws``).
+LAW_CHANGES = (
+    ("spring", {"contact.tangential": "spring"}),
+    ("hertz", {"contact.normal": "hertz"}),
+    ("rolling epsd", {"contact.rolling_friction": 0.1}),
+    ("rolling constant_torque", {"contact.rolling_friction": 0.1, "contact.rolling_model": "constant_torque"}),
+    ("spring + hertz + epsd", {"contact.tangential": "spring", "contact.normal": "hertz",
+                               "contact.rolling_friction": 0.1}),
+)
+
+
+def _step_paths(laws: bool = False):
+    """(label, scene, start state, rotating) of every kernel path ``--steps`` times; with
+    ``laws`` also the rotating paths under each of ``LAW_CHANGES`` (from the same start states)."""
     one = {"drum.omega": 20.0, "contact.wall_friction": 0.47, "time.end": 2.0}
     paths = []
     for label, changes in (("1 non-rotating", one), ("1 rotating", {**one, "particles.rotating": True})):
@@ -44,6 +59,15 @@ def _step_paths():
                             {**MANY_CHANGES, "particles.rotating": False, "drum.omega": 20.0})):
         scene = build({**changes, "time.end": 1.0})
         paths.append((label, scene, engine.start_state(scene), scene.rotating))
+    if laws:
+        bases = [(label, changes) for label, changes in
+                 (("1 rotating", {**one, "particles.rotating": True}),
+                  ("20 rotating, settled pile, Omega 5", {**MANY_CHANGES, "drum.omega": 5.0, "time.end": 1.0}))]
+        for base_label, base in bases:
+            state = next(p[2] for p in paths if p[0] == base_label)
+            for law_label, changes in LAW_CHANGES:
+                scene = build({**base, **changes})
+                paths.append((f"{base_label}, {law_label}", scene, state, scene.rotating))
     return paths
 
 
@@ -57,26 +81,30 @@ def _timed(call, repeats):
     return times[0], times[1:]
 
 
-def step_table(repeats: int, quick: bool) -> list[dict]:
+def step_table(repeats: int, quick: bool, laws: bool = False) -> list[dict]:
     """ns per step of the step kernel alone and of the full loop, for every path of ``_step_paths``."""
     rows = []
-    for label, scene, state, rotating in _step_paths():
+    for label, scene, state, rotating in _step_paths(laws):
         steps = (40_000 if quick else 200_000) if scene.count == 1 else (4_000 if quick else 20_000)
         params, iparams = engine.kernel_parameters(scene, n_steps=steps, stop_on=0)
+        contact_laws = engine.contact_laws(scene)
 
         def kernel_only():
             pos, vel, spin = (a.copy() for a in state)
             force, torque, wall_normal, contacts, pairs, n_pairs, reference = k.contact_workspace(pos, scene.radius)
+            history = k.contact_history(pos.shape[0])
             k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False,
-                          scene.omega * scene.drum_radius, scene.gravity * scene.mass)
+                          scene.omega * scene.drum_radius, scene.gravity * scene.mass, scene.omega, contact_laws,
+                          history)
             if scene.count == 1:
-                k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, False, 0, steps)
+                k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, False, 0, steps,
+                              contact_laws, history)
             else:
                 k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
-                               params, rotating, False, 0, steps)
+                               params, rotating, False, 0, steps, contact_laws, history)
 
         def full_loop():
-            engine._run_kernel(*(a.copy() for a in state), params, iparams)
+            engine._run_kernel(*(a.copy() for a in state), params, iparams, contact_laws)
 
         for kind, call in (("step kernel", kernel_only), ("full loop", full_loop)):
             first, steady = _timed(call, repeats)
@@ -93,13 +121,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", action="store_true", help="print the raw numbers as JSON instead")
     parser.add_argument("--steps", action="store_true", help="only ns per step of every kernel path")
     parser.add_argument("--quick", action="store_true", help="with --steps: fewer steps per call")
+    parser.add_argument("--laws", action="store_true",
+                        help="with --steps: also the rotating paths under each contact law beyond the paper's")
     args = parser.parse_args(argv)
 
     if args.steps:
         began = time.perf_counter()
         engine.ensure_compiled()
         print(f"load average: {load_average()}; ensure_compiled {time.perf_counter() - began:.2f} s")
-        rows = step_table(args.repeats, args.quick)
+        rows = step_table(args.repeats, args.quick, args.laws)
         if args.json:
             print(json.dumps(rows, indent=1))
         for row in rows:

@@ -54,7 +54,8 @@ def test_many_forces_match_reference(count, rotating):
     pairs = np.zeros((max(count * (count - 1) // 2, 1), 2), dtype=np.int64)
     n_pairs = k.build_neighbours(pos, 3 * scene.radius, pairs)
     k.many_forces(pos, vel, spin, force, torque, np.zeros(count), np.zeros(count, dtype=np.int32), pairs, n_pairs,
-                  params, scene.clamp_normal_force, scene.wall_speed, scene.mass * scene.gravity)
+                  params, scene.clamp_normal_force, scene.wall_speed, scene.mass * scene.gravity, scene.omega,
+                  k.PAPER_LAWS, k.contact_history(count))
     ref_force, ref_torque = _reference_forces(scene, scene.wall_speed)(pos, vel, spin)
     assert np.abs(ref_force).max() > 10 * scene.mass * scene.gravity  # contacts really act
     np.testing.assert_allclose(force, ref_force, rtol=1e-12, atol=1e-15)

@@ -54,14 +54,16 @@ def kernel_ns_per_step(scene: ResolvedScene, state, path: str, rotating: bool, s
     for _ in range(repeats + 1):
         pos, vel, spin = (a.copy() for a in state)
         force, torque, wall_normal, contacts, pairs, n_pairs, reference = k.contact_workspace(pos, scene.radius)
+        laws, history = engine.contact_laws(scene), k.contact_history(pos.shape[0])
         k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False,
-                      scene.omega * scene.drum_radius, scene.gravity * scene.mass)
+                      scene.omega * scene.drum_radius, scene.gravity * scene.mass, scene.omega, laws, history)
         began = time.perf_counter()
         if path == "one":
-            k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, False, 0, steps)
+            k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, False, 0, steps,
+                          laws, history)
         else:
             k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, params,
-                           rotating, False, 0, steps)
+                           rotating, False, 0, steps, laws, history)
         times.append(time.perf_counter() - began)
     return {"first_call_s": times[0], "ns_per_step": 1e9 * min(times[1:]) / steps,
             "ns_per_step_median": 1e9 * float(np.median(times[1:])) / steps}
