@@ -1146,8 +1146,8 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
     history = contact_history(n)
     start_omega = wall_omega_at(0, step_constants(params))
     overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
-                          start_omega * params[P_DRUM_RADIUS], params[P_GRAVITY] / params[P_INV_MASS], start_omega, laws,
-                          history)
+                          start_omega * params[P_DRUM_RADIUS], params[P_GRAVITY] / params[P_INV_MASS], start_omega,
+                          laws, history)
     if keeps_history(laws):  # the start's forces took no step: no contact has slipped yet
         history.wall[:, :] = 0.0
         history.pair[:, :] = 0.0

@@ -531,9 +531,11 @@ def resolve(scene: Scene) -> ResolvedScene:
     if hertz:  # the shortest contact is the fastest impact's, and its largest overlap the stiffest
         t_c_wall, overlap_wall = hertz_contact(c.hertz_stiffness, m_wall, alpha, impact_speed)
         t_c_pair, overlap_pair = hertz_contact(c.hertz_stiffness, m_pair, alpha, impact_speed)
+        # linearised at the largest overlap: stiffness d f_n / dh = 1.5 k_h h^0.5, dashpot gamma(h)
         normal_contacts = tuple(
             value for m_eff, h in ((m_wall, overlap_wall), (m_pair, overlap_pair))
-            for value in (1.5 * c.hertz_stiffness * math.sqrt(h), alpha * math.sqrt(m_eff * c.hertz_stiffness) * h**0.25))
+            for value in (1.5 * c.hertz_stiffness * math.sqrt(h),
+                          alpha * math.sqrt(m_eff * c.hertz_stiffness) * h**0.25))
     else:
         t_c_wall = contact_time(c.stiffness, m_wall, c.restitution)
         t_c_pair = contact_time(c.stiffness, m_pair, c.restitution)

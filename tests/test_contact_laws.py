@@ -1,0 +1,371 @@
+"""The contact laws beyond the paper's (``contact.normal``, ``contact.tangential``,
+``contact.rolling_friction`` / ``rolling_model``): closed forms they must reproduce.
+
+Scenes are one particle in the default drum (d = 1 cm glass sphere, k_n = 1e4 N/m, t_c = 1.14 ms)
+unless a test says otherwise; every tolerance states what sets it.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from drumsweep import engine
+from drumsweep import kernels as k
+from drumsweep.config import ConfigError, Scene, parse_config, scene_with
+from drumsweep.scene import SceneError, describe, hertz_contact, hertz_damping_factor, hertz_impact, resolve
+
+
+def _scene(**changes):
+    return resolve(scene_with(Scene(), {"outcome.early_stop": False, **changes}))
+
+
+def _orbit_deg(scene):
+    """The particle's angle phi [deg] at every sample of a run from the scene's own start."""
+    run = engine.run_scene(scene)
+    assert run.outcome["status"] == "ok"
+    return np.degrees(run.trajectory.phi_unwrapped[:, 0])
+
+
+AT_REST = {"drum.omega": 0.0}
+
+
+# --------------------------------------------------------------------------- tangential spring
+@pytest.mark.parametrize("angle_deg,holds", [(30.5, True), (31.5, False)])
+def test_spring_law_holds_below_the_static_friction_angle_and_slides_above(angle_deg, holds):
+    """Non-rotating, drum at rest: mu_w,static = 0.6 holds while tan(phi) <= 0.6 (phi <= 30.96 deg).
+
+    Held, the particle only moves by the spring's deflection xi = m g sin(phi) / k_t (2.1 um,
+    0.003 deg of orbit); released above the angle it slides at the dynamic mu_w = 0.5 with
+    g (sin phi - 0.5 cos phi) = 0.96 m/s^2, several degrees in 0.5 s.  The release applies the
+    load at once, and the spring-dashpot's force then overshoots the static load by about
+    k_t m / gamma_s^2 (11 % at the default gamma_s = 5.8 N s/m, which slides at 30.5 deg too):
+    gamma_s = 35 N s/m brings that to 0.3 %, below the 1.8 % margin of 30.5 deg.
+    """
+    scene = _scene(**AT_REST, **{"contact.tangential": "spring", "contact.wall_friction": 0.5,
+                                 "contact.wall_friction_static": 0.6, "contact.tangential_damping": 35.0,
+                                 "initial.angle": math.radians(angle_deg), "time.end": 0.5})
+    phi = _orbit_deg(scene)
+    deflection = math.degrees(scene.mass * scene.gravity * math.sin(math.radians(angle_deg))
+                              / scene.tangential_stiffness / scene.centre_radius)
+    if holds:
+        assert abs(phi[-1] - angle_deg) < 2.0 * deflection
+    else:
+        assert angle_deg - phi[-1] > 5.0
+
+
+def test_viscous_law_creeps_where_the_spring_law_holds():
+    """mu_w = 0.6 at 28 deg (tan = 0.53): the paper's viscous law creeps (v_rel = F_s / gamma_s
+    below the cap), several degrees in 2 s; the spring law holds within its elastic deflection."""
+    base = {**AT_REST, "contact.wall_friction": 0.6, "initial.angle": math.radians(28.0), "time.end": 2.0}
+    creep = _orbit_deg(_scene(**base))
+    spring_scene = _scene(**base, **{"contact.tangential": "spring"})
+    held = _orbit_deg(spring_scene)
+    assert 28.0 - creep[-1] > 2.0
+    deflection = math.degrees(spring_scene.mass * spring_scene.gravity * math.sin(math.radians(28.0))
+                              / spring_scene.tangential_stiffness / spring_scene.centre_radius)
+    assert abs(held[-1] - 28.0) < 2.0 * deflection
+
+
+def _contact_slip(run, scene):
+    """Tangential velocity of the contact point, v.t + w r, at every sample [m/s]."""
+    traj = run.trajectory
+    x, y = traj.position[:, 0, 0], traj.position[:, 0, 1]
+    dist = np.hypot(x, y)
+    return (-traj.velocity[:, 0, 0] * y / dist + traj.velocity[:, 0, 1] * x / dist
+            + traj.spin[:, 0] * scene.radius)
+
+
+def _zero_crossing_period(time, signal):
+    """Mean period of a signal from its upward zero crossings (linear interpolation)."""
+    up = np.nonzero((signal[:-1] < 0) & (signal[1:] >= 0))[0]
+    crossings = time[up] - signal[up] * (time[up + 1] - time[up]) / (signal[up + 1] - signal[up])
+    assert crossings.size >= 4
+    return float(np.mean(np.diff(crossings)))
+
+
+@pytest.mark.parametrize("rotating", [False, True])
+def test_tangential_spring_period(rotating):
+    """A particle stuck at the bottom (mu_w = 2, gamma_s ~ 0), nudged along the wall: the contact
+    point oscillates with period 2 pi sqrt(m_eff / k_t), m_eff = m / (1 + m r^2 / I) (2m/7 for
+    a rotating sphere, m without rotation).
+
+    Tolerance 1e-3: velocity Verlet's phase error (omega dt)^2 / 24 is 1e-4 at dt = 2e-5 s,
+    and the pendulum of the curved wall adds g/R / (k_t/m_t) < 1e-4.
+    """
+    scene = _scene(**AT_REST, **{"contact.tangential": "spring", "contact.wall_friction": 2.0,
+                                 "contact.tangential_damping": 1e-9, "particles.rotating": rotating,
+                                 "initial.angular_velocity": 1e-3 / 0.045, "time.dt": 2e-5,
+                                 "time.sample_interval": 2e-5, "time.end": 0.02})
+    run = engine.run_scene(scene)
+    m_eff = scene.mass / (1.0 + scene.mass * scene.radius**2 / scene.inertia) if rotating else scene.mass
+    expected = 2.0 * math.pi * math.sqrt(m_eff / scene.tangential_stiffness)
+    period = _zero_crossing_period(run.trajectory.time, _contact_slip(run, scene))
+    assert period == pytest.approx(expected, rel=1e-3)
+
+
+def test_spring_energy_is_conserved_without_damping():
+    """e_n = 1, gamma_s ~ 0 and a contact that never slides: kinetic, gravitational, normal-spring
+    and tangential-spring energy (1/2 k_t xi^2, xi read from the contact history) add up to a
+    constant.  Velocity Verlet keeps it within (omega dt)^2 ~ 3e-3 of the oscillation's energy
+    (no drift): the bound is 1e-2 of it, over 50 tangential periods.
+    """
+    scene = _scene(**AT_REST, **{"contact.tangential": "spring", "contact.wall_friction": 2.0,
+                                 "contact.restitution": 1.0, "contact.tangential_damping": 1e-12,
+                                 "particles.rotating": True, "time.end": 1.0})
+    pos, vel, spin = engine.one_particle_start(scene)
+    tangential_speed = 5e-3
+    vel[0] = (tangential_speed, 0.0)  # at the bottom, t = (1, 0)
+    params, _ = engine.kernel_parameters(scene)
+    laws = engine.contact_laws(scene)
+    history = k.contact_history(1)
+    force, torque, wall_normal, contacts, pairs, n_pairs, _ = k.contact_workspace(pos, scene.radius)
+    k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False, 0.0,
+                  scene.mass * scene.gravity, 0.0, laws, history)
+    history.wall[:] = 0.0
+
+    def energy():
+        overlap = math.hypot(*pos[0]) + scene.radius - scene.drum_radius
+        return (0.5 * scene.mass * (vel[0] ** 2).sum() + 0.5 * scene.inertia * spin[0] ** 2
+                + scene.mass * scene.gravity * pos[0, 1] + 0.5 * scene.stiffness * max(overlap, 0.0) ** 2
+                + 0.5 * scene.tangential_stiffness * history.wall[0, k.H_SHEAR] ** 2)
+
+    oscillation = 0.5 * scene.tangential_mass_wall * tangential_speed**2
+    start = energy()
+    period_steps = 2.0 * math.pi * math.sqrt(scene.tangential_mass_wall / scene.tangential_stiffness) / scene.dt
+    deviations = []
+    for block in range(50):
+        k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, True, False, block * 37, 37,
+                      laws, history)
+        deviations.append(energy() - start)
+    assert 50 * 37 > 10 * period_steps  # many periods covered
+    assert history.wall[0, k.H_SLIDING] == 0.0  # it stuck throughout
+    assert max(abs(d) for d in deviations) < 1e-2 * oscillation
+
+
+def test_pair_history_moves_with_its_pair_when_the_list_is_rebuilt():
+    """``rebuild_keeping_history`` gives every pair of the new list the history its (i, j) had in
+    the old list, and zeros to pairs new to the list (a dict keyed by (i, j) as the reference)."""
+    rng = np.random.default_rng(5)
+    n = 12
+    pos = rng.uniform(-0.03, 0.03, size=(n, 2))
+    history = k.contact_history(n)
+    pairs = np.zeros((n * (n - 1) // 2, 2), dtype=np.int64)
+    reach = 0.02  # 15 pairs of 66 listed; after the move below, 9 of them stay and 2 are new
+    n_pairs = k.build_neighbours(pos, reach, pairs)
+    history.pair[:n_pairs] = rng.normal(size=(n_pairs, k.N_HISTORY))
+    before = {(int(i), int(j)): history.pair[p].copy() for p, (i, j) in enumerate(pairs[:n_pairs])}
+    pos += rng.normal(scale=0.01, size=pos.shape)
+    count = k.rebuild_keeping_history(pos, reach, pairs, n_pairs, history)
+    assert 0 < count and 0 < len(before)
+    kept = 0
+    for p in range(count):
+        key = (int(pairs[p, 0]), int(pairs[p, 1]))
+        expected = before.get(key, np.zeros(k.N_HISTORY))
+        np.testing.assert_array_equal(history.pair[p], expected)
+        kept += key in before
+    assert 0 < kept < count  # some pairs stayed, some are new
+
+
+def test_a_pile_comes_to_rest_under_the_spring_laws_and_creeps_under_the_paper_s():
+    """Six rotating particles settled in a drum at rest (mu = mu_w = 0.5), then released again
+    (velocities and contact history zeroed: the pile re-loads its contacts and rearranges at
+    ~0.1 m/s).  With the shear spring and epsd rolling (mu_r = 0.1) every pair and wall contact
+    holds its share of the load in its history and the pile stops (< 1e-8 m/s after 0.5 s); the
+    paper's viscous law needs slip to carry any shear, so the pile still creeps at > 1e-4 m/s.
+    """
+    base = {**AT_REST, "particles.count": 6, "particles.rotating": True, "contact.friction": 0.5,
+            "contact.wall_friction": 0.5, "time.end": 0.5, "time.settle_time": 0.3}
+    final_speed = {}
+    for label, changes in (("spring", {"contact.tangential": "spring", "contact.rolling_friction": 0.1}),
+                           ("viscous", {})):
+        run = engine.run_scene(_scene(**base, **changes))
+        assert run.outcome["status"] == "ok"
+        final_speed[label] = np.hypot(run.trajectory.velocity[-1, :, 0], run.trajectory.velocity[-1, :, 1]).max()
+    assert final_speed["spring"] < 1e-8
+    assert final_speed["viscous"] > 1e-4
+
+
+# --------------------------------------------------------------------------- rolling resistance
+ROLLING = {**AT_REST, "particles.rotating": True, "contact.tangential": "spring", "contact.wall_friction": 1.0,
+           "contact.rolling_friction": 0.2}  # mu_r = 0.2: arctan = 11.31 deg
+
+
+@pytest.mark.parametrize("angle_deg,holds", [(10.5, True), (12.5, False)])
+def test_epsd_rolling_holds_while_tan_phi_is_below_mu_r(angle_deg, holds):
+    """A rotating sphere on the drum at rest (mu_w = 1: it cannot slide) is held by the rolling
+    torque while r m g sin(phi) <= mu_r r m g cos(phi), i.e. tan(phi) <= mu_r.
+
+    Held: it turns only by the rolling spring's deflection M / k_r (~5e-4 rad of spin, 0.003 deg
+    of orbit) and the shear spring's; above, it rolls down with g (sin phi - mu_r cos phi) / 1.4
+    = 0.15 m/s^2 (several degrees in 0.5 s).
+    """
+    phi = _orbit_deg(_scene(**ROLLING, **{"initial.angle": math.radians(angle_deg), "time.end": 0.5}))
+    if holds:
+        assert abs(phi[-1] - angle_deg) < 0.02
+    else:
+        assert angle_deg - phi[-1] > 2.0
+
+
+def test_constant_torque_rolling_creeps_at_its_slope_below_the_cap_and_rolls_above():
+    """Model A made continuous: below the cap its torque is C_r |w_rel|, so a held load creeps at
+    w = M / C_r; rolling without sliding on the drum at rest, M = m g r sin(phi) and the orbit
+    moves at dphi/dt = -w r / R.  Over 0.2 s at 10.5 deg the measured rate matches that within
+    5 % (the angle changes by < 0.5 deg, the rate by < 5 %); at 12.5 deg it rolls away like
+    the epsd law.
+    """
+    changes = {**ROLLING, "contact.rolling_model": "constant_torque", "time.end": 0.4}
+    scene = _scene(**changes, **{"initial.angle": math.radians(10.5)})
+    phi = _orbit_deg(scene)
+    window = slice(len(phi) // 2, None)  # after the start's transient
+    time = np.arange(len(phi)) * scene.sample_interval
+    rate = np.polyfit(time[window], np.radians(phi[window]), 1)[0]
+    angle = math.radians(float(np.mean(phi[window])))
+    spin = scene.mass * scene.gravity * scene.radius * math.sin(angle) / scene.rolling_damping_wall
+    assert rate == pytest.approx(-spin * scene.radius / scene.centre_radius, rel=0.05)
+    above = _orbit_deg(_scene(**changes, **{"initial.angle": math.radians(12.5)}))
+    assert 12.5 - above[-1] > 2.0
+
+
+def test_rolling_friction_needs_rotating_particles():
+    with pytest.raises(SceneError, match="scene.contact.rolling_friction"):
+        _scene(**{"contact.rolling_friction": 0.1})
+
+
+# --------------------------------------------------------------------------- Hertz
+def test_hertz_impact_closed_forms():
+    """The dimensionless Hertz impact: undamped, tau_c = 2 (5/4)^0.4 B(2/5, 1/2) / 2.5 = 3.2181 and
+    x_max = (5/4)^0.4; damped with ``hertz_damping_factor``, e_n is recovered within 1e-5."""
+    e_undamped, tau, x_max = hertz_impact(0.0)
+    beta = math.gamma(0.4) * math.gamma(0.5) / math.gamma(0.9)
+    assert tau == pytest.approx(2.0 * 1.25**0.4 * beta / 2.5, rel=1e-5)
+    assert x_max == pytest.approx(1.25**0.4, rel=1e-5)
+    assert e_undamped == pytest.approx(1.0, abs=1e-6)
+    for restitution in (0.3, 0.9):
+        assert hertz_impact(hertz_damping_factor(restitution))[0] == pytest.approx(restitution, abs=1e-5)
+
+
+def _hertz_impact_run(speed):
+    """One radial impact on the wall at ``speed`` (g = 0, mu_w = 0): (contact time, e_n, scene)."""
+    # the drum turns only so that the stability guard's speed limit (from the wall speed) admits
+    # 3 m/s; with mu_w = 0 the wall's motion does not reach the particle
+    scene = _scene(**{"contact.normal": "hertz", "contact.wall_friction": 0.0, "gravity": 0.0,
+                      "time.dt": 1e-5, "time.sample_interval": 1e-5, "time.end": 0.005})
+    gap = 2e-4
+    pos = np.array([[0.0, -(scene.centre_radius - gap)]])
+    vel = np.array([[0.0, -speed]])
+    run = engine.simulate(scene, pos, vel, np.zeros(1))
+    assert run.outcome["status"] == "ok"
+    traj = run.trajectory
+    overlap = np.hypot(traj.position[:, 0, 0], traj.position[:, 0, 1]) + scene.radius - scene.drum_radius
+    inside = np.nonzero(overlap > 0)[0]
+    first, last = inside[0], inside[-1]
+    assert np.all(overlap[first:last + 1] > 0)  # one contact
+    t = traj.time
+    t_in = t[first - 1] + (t[first] - t[first - 1]) * -overlap[first - 1] / (overlap[first] - overlap[first - 1])
+    t_out = t[last] + (t[last + 1] - t[last]) * overlap[last] / (overlap[last] - overlap[last + 1])
+    v_in = -traj.velocity[first - 1, 0, 1]
+    v_out = traj.velocity[last + 1, 0, 1]
+    return t_out - t_in, v_out / v_in, scene
+
+
+def test_hertz_contact_time_scales_as_v_to_the_minus_one_fifth_and_e_n_holds():
+    """Impacts at 0.3, 1 and 3 m/s: the contact time follows t_c = tau_c (m / k_h)^0.4 v^-0.2
+    (slope -0.2 in log-log within 0.005, each within 0.5 % of the closed form) and e_n = 0.9 at
+    every speed within 0.5 % (dt = 1e-5 s is 1/90 to 1/145 of these contacts: Verlet's error on
+    them is ~(pi / 90)^2 / 4 = 3e-4)."""
+    speeds = np.array([0.3, 1.0, 3.0])
+    results = [_hertz_impact_run(v) for v in speeds]
+    times = np.array([r[0] for r in results])
+    scene = results[0][2]
+    slope = np.polyfit(np.log(speeds), np.log(times), 1)[0]
+    assert slope == pytest.approx(-0.2, abs=0.005)
+    for v, (duration, restitution, _) in zip(speeds, results, strict=True):
+        expected, _ = hertz_contact(scene.hertz_stiffness, scene.mass, scene.hertz_damping_factor, v)
+        assert duration == pytest.approx(expected, rel=5e-3)
+        assert restitution == pytest.approx(scene.restitution, rel=5e-3)
+
+
+def test_hertz_default_stiffness_matches_the_linear_contact_time_at_1_m_s():
+    """contact.hertz_stiffness's default: the default sphere's Hertz contact at 1 m/s lasts as
+    long as the linear default's t_c (within 1 %)."""
+    scene = _scene(**{"contact.normal": "hertz"})
+    linear = _scene()
+    duration, _ = hertz_contact(scene.hertz_stiffness, scene.mass, scene.hertz_damping_factor, 1.0)
+    assert duration == pytest.approx(linear.contact_time_wall, rel=0.01)
+
+
+def test_hertz_energy_is_conserved_with_e_n_1():
+    """e_n = 1, mu_w = 0: a particle bouncing about the drum under gravity keeps its energy
+    (kinetic + gravitational, sampled out of contact) within 1e-3 of its impact energy
+    m g R + m v0^2 / 2 over 1 s of bounces.  Within a contact Verlet's energy error is
+    ~(pi / 50)^2 = 4e-3 of it, but the scheme is time-reversible: what is left after a contact
+    is far smaller, and it does not add up (no drift)."""
+    scene = _scene(**AT_REST, **{"contact.normal": "hertz", "contact.restitution": 1.0,
+                                 "contact.wall_friction": 0.0, "time.end": 1.0})
+    # from the drum's centre, thrown sideways: it bounces about the lower wall
+    run = engine.simulate(scene, np.zeros((1, 2)), np.array([[0.4, 0.0]]), np.zeros(1))
+    assert run.outcome["status"] == "ok"
+    traj = run.trajectory
+    free = ~traj.wall_contact[:, 0] & (np.hypot(traj.position[:, 0, 0], traj.position[:, 0, 1])
+                                       < scene.centre_radius - 1e-4)
+    energy = 0.5 * scene.mass * (traj.velocity[:, 0] ** 2).sum(axis=1) + scene.mass * scene.gravity \
+        * traj.position[:, 0, 1]
+    contacts = np.count_nonzero(np.diff(traj.wall_contact[:, 0].astype(int)) == 1)
+    assert contacts >= 5 and free.sum() > 100
+    impact_energy = scene.mass * (scene.gravity * scene.centre_radius + 0.5 * 0.4**2)
+    assert np.max(np.abs(energy[free] - energy[0])) < 1e-3 * impact_energy
+
+
+# --------------------------------------------------------------------------- sliding to rolling
+@pytest.mark.parametrize("shape,ratio", [("sphere", 5.0 / 7.0), ("disk", 2.0 / 3.0)])
+@pytest.mark.parametrize("tangential", ["viscous", "spring"])
+def test_a_sliding_particle_ends_rolling_at_its_closed_form_speed(shape, ratio, tangential):
+    """g = 0, drum at rest, a rotating particle launched along the wall at 0.5 m/s without spin:
+    friction at the contact conserves I w - m r v_t, so it rolls (v_t + w r = 0) at
+    v0 / (1 + I / (m r^2)): 5/7 v0 for a sphere, 2/3 for a disk.  Within 0.2 %: the tangent
+    turns between steps (the normal force then takes a little of v_t, O(dt) per step).  Rolling
+    to 2e-4 v0: the viscous law carries the residual shear that the turning tangent asks for
+    only by slipping (v_rel = F_s / gamma_s)."""
+    v0 = 0.5
+    scene = _scene(**AT_REST, **{"particles.rotating": True, "particles.shape": shape, "gravity": 0.0,
+                                 "contact.wall_friction": 0.5, "contact.tangential": tangential,
+                                 "initial.angular_velocity": v0 / 0.045, "time.end": 0.3})
+    run = engine.run_scene(scene)
+    traj = run.trajectory
+    x, y = traj.position[-1, 0]
+    dist = math.hypot(x, y)
+    v_t = (-traj.velocity[-1, 0, 0] * y + traj.velocity[-1, 0, 1] * x) / dist
+    start_v_t = v0 * (scene.centre_radius) / 0.045
+    assert v_t + traj.spin[-1, 0] * scene.radius == pytest.approx(0.0, abs=2e-4 * v0)  # rolling
+    assert v_t / start_v_t == pytest.approx(ratio, rel=2e-3)
+
+
+# --------------------------------------------------------------------------- config and check
+def test_static_friction_below_the_dynamic_one_is_refused():
+    with pytest.raises(ConfigError, match="contact.wall_friction_static: 0.4 is below wall_friction = 0.47"):
+        parse_config({"scene": {"contact": {"tangential": "spring", "wall_friction_static": 0.4}}})
+    with pytest.raises(ConfigError, match="contact.friction_static: only used by tangential: spring"):
+        parse_config({"scene": {"contact": {"friction_static": 0.4}}})
+
+
+def test_laws_enter_the_run_id_only_when_chosen():
+    paper = _scene()
+    assert _scene(**{"contact.hertz_stiffness": 1e6}).run_id == paper.run_id  # unused by the linear law
+    assert "normal" not in paper.to_dict()["contact"]
+    hertz = _scene(**{"contact.normal": "hertz"})
+    assert hertz.run_id != paper.run_id
+    assert hertz.to_dict()["contact"]["hertz_stiffness"] == 5.7e5
+
+
+def test_check_lists_each_law_with_its_constants_and_time_scales():
+    scene = _scene(**{"particles.count": 4, "particles.rotating": True, "contact.normal": "hertz",
+                      "contact.tangential": "spring", "contact.rolling_friction": 0.1})
+    rows = dict(describe(scene))
+    assert f"k_t = {scene.tangential_stiffness:.4g} N/m" in rows["tangential spring"]
+    assert f"k_h = {scene.hertz_stiffness:.4g} N/m^1.5" in rows["Hertz normal law"]
+    assert f"k_r = {scene.rolling_stiffness_wall:.4g}" in rows["rolling (epsd)"]
+    assert f"dt <= {scene.limits['dt_stability_rolling']:.4g} s" in rows["stability limit (rolling)"]
+    assert scene.tangential_stiffness == pytest.approx(2.0 / 7.0 * scene.stiffness)
+    assert scene.rolling_stiffness_pair == pytest.approx(2.25 * scene.stiffness * 0.1**2 * (scene.radius / 2) ** 2)
