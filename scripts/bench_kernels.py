@@ -33,7 +33,6 @@ from drumsweep.bench import performance
 from drumsweep.bench.common import MANY_CHANGES, build, load_average
 from drumsweep.bench.report import jsonable
 
-
 #: The contact laws beyond the paper's, each alone and all three together (``--laws``).
 LAW_CHANGES = (
     ("spring", {"contact.tangential": "spring"}),
@@ -82,14 +81,19 @@ def _timed(call, repeats):
 
 
 def step_table(repeats: int, quick: bool, laws: bool = False) -> list[dict]:
-    """ns per step of the step kernel alone and of the full loop, for every path of ``_step_paths``."""
-    rows = []
+    """ns per step of the step kernel alone and of the full loop, for every path of ``_step_paths``.
+
+    Every call is made once first (compile or cache load, timed apart), then the repeats go
+    round all calls in turn, so a change of the machine's load reaches every path alike.
+    """
+    calls = []
     for label, scene, state, rotating in _step_paths(laws):
         steps = (40_000 if quick else 200_000) if scene.count == 1 else (4_000 if quick else 20_000)
         params, iparams = engine.kernel_parameters(scene, n_steps=steps, stop_on=0)
         contact_laws = engine.contact_laws(scene)
 
-        def kernel_only():
+        def kernel_only(scene=scene, state=state, rotating=rotating, steps=steps, params=params,
+                        contact_laws=contact_laws):
             pos, vel, spin = (a.copy() for a in state)
             force, torque, wall_normal, contacts, pairs, n_pairs, reference = k.contact_workspace(pos, scene.radius)
             history = k.contact_history(pos.shape[0])
@@ -103,15 +107,19 @@ def step_table(repeats: int, quick: bool, laws: bool = False) -> list[dict]:
                 k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
                                params, rotating, False, 0, steps, contact_laws, history)
 
-        def full_loop():
+        def full_loop(state=state, params=params, iparams=iparams, contact_laws=contact_laws):
             engine._run_kernel(*(a.copy() for a in state), params, iparams, contact_laws)
 
-        for kind, call in (("step kernel", kernel_only), ("full loop", full_loop)):
-            first, steady = _timed(call, repeats)
-            rows.append({"path": label, "kind": kind, "steps": steps, "first_call_s": first,
-                         "ns_per_step_median": 1e9 * statistics.median(steady) / steps,
-                         "ns_per_step_min": 1e9 * min(steady) / steps})
-    return rows
+        calls += [(label, "step kernel", kernel_only, steps), (label, "full loop", full_loop, steps)]
+    first = [_timed(call, 0)[0] for _, _, call, _ in calls]
+    steady: list[list[float]] = [[] for _ in calls]
+    for _ in range(repeats):
+        for times, (_, _, call, _) in zip(steady, calls, strict=True):
+            times.append(_timed(call, 0)[0])
+    return [{"path": label, "kind": kind, "steps": steps, "first_call_s": first_s,
+             "ns_per_step_median": 1e9 * statistics.median(times) / steps,
+             "ns_per_step_min": 1e9 * min(times) / steps}
+            for (label, kind, _, steps), first_s, times in zip(calls, first, steady, strict=True)]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -156,7 +164,8 @@ def main(argv: list[str] | None = None) -> int:
             c = compiled.get(kind)
             if c:
                 print(f"  compile {kind:<6}: import {c.get('import_s', float('nan')):.2f} s, warm_up "
-                      f"{c.get('warm_up_first_s', float('nan')):.2f} s, whole process {c.get('process_s', float('nan')):.2f} s")
+                      f"{c.get('warm_up_first_s', float('nan')):.2f} s, whole process "
+                      f"{c.get('process_s', float('nan')):.2f} s")
         print(f"  first CLI run ({cli['command']}): check {cli.get('check_s', float('nan')):.2f} s, "
               f"one-scene run {cli.get('run_one_scene_s', float('nan')):.2f} s")
     checks = [("N = 1 non-rotating", one, performance.TARGET_NS_ONE, "ns/step"),

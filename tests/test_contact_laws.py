@@ -324,8 +324,7 @@ def test_hertz_energy_is_conserved_with_e_n_1():
 def test_a_sliding_particle_ends_rolling_at_its_closed_form_speed(shape, ratio, tangential):
     """g = 0, drum at rest, a rotating particle launched along the wall at 0.5 m/s without spin:
     friction at the contact conserves I w - m r v_t, so it rolls (v_t + w r = 0) at
-    v0 / (1 + I / (m r^2)): 5/7 v0 for a sphere, 2/3 for a disk.  Within 0.2 %: the tangent
-    turns between steps (the normal force then takes a little of v_t, O(dt) per step).  Rolling
+    v0 / (1 + I / (m r^2)): 5/7 v0 for a sphere, 2/3 for a disk.  Rolling
     to 2e-4 v0: the viscous law carries the residual shear that the turning tangent asks for
     only by slipping (v_rel = F_s / gamma_s)."""
     v0 = 0.5
@@ -337,9 +336,13 @@ def test_a_sliding_particle_ends_rolling_at_its_closed_form_speed(shape, ratio, 
     x, y = traj.position[-1, 0]
     dist = math.hypot(x, y)
     v_t = (-traj.velocity[-1, 0, 0] * y + traj.velocity[-1, 0, 1] * x) / dist
-    start_v_t = v0 * (scene.centre_radius) / 0.045
+    # the particle sinks into the wall by h = m v^2 / (R k_n) (1.1e-4 m for the disk, which is
+    # 150x heavier per metre than the sphere), and the radial normal force keeps m |x| v_t: v_t
+    # drops by R / (R + h) (0.24 % for the disk).  h shrinks again as the particle slows, while
+    # friction acts, so this accounts for most of it, not all: 1e-3 (the sphere agrees to 2e-5)
+    start_v_t = v0 * scene.centre_radius / dist
     assert v_t + traj.spin[-1, 0] * scene.radius == pytest.approx(0.0, abs=2e-4 * v0)  # rolling
-    assert v_t / start_v_t == pytest.approx(ratio, rel=2e-3)
+    assert v_t / start_v_t == pytest.approx(ratio, rel=1e-3)
 
 
 # --------------------------------------------------------------------------- config and check
