@@ -10,6 +10,17 @@ t = z x n:
     pair:  v_rel = (v_i - v_j).t + (w_i + w_j) r,        force on i: -f_n n + F_s t, on j: the opposite
     torque on each partner: r F_s (same sign for both partners of a pair).
 
+These are the paper's laws, the default.  ``contact.normal: hertz``, ``contact.tangential:
+spring`` and ``contact.rolling_friction`` > 0 replace them (docs/contact-laws.md has the
+equations): each law is a type (``LinearNormal``, ``HertzNormal``, ``ViscousShear``,
+``SpringShear``, ``NoRolling``, ``ConstantTorqueRolling``, ``EpsdRolling``), the kernels take a
+``ContactLaws`` tuple of them, and the overloaded ``normal_law`` / ``tangential_law`` /
+``rolling_law`` pick their code from it while numba compiles, so every combination is its own
+cached kernel and the paper's compiles only the paper's code.  Laws with a memory (the spring's
+xi, epsd's rolling-spring torque) keep it in a ``ContactHistory``: one row per particle for
+its wall contact, one per neighbour-list row for a pair, moved with the pair when the list
+is rebuilt (``rebuild_keeping_history``) and zeroed when the contact opens.
+
 A step (velocity Verlet), in this order:
     1. ``kick``   v += a dt/2, w += alpha dt/2       (spin only if rotating)
     2. ``drift``  x += v dt
@@ -36,7 +47,8 @@ overlap) lives in ``summary`` while it runs.
 The drum turns at Omega(t) (``drum_omega``): a constant, a linear spin-up, or a ramp up and
 back down (hysteresis); every criterion counts drum revolutions as the angle it turned.
 
-Forces, in layers: ``normal_force`` / ``tangential_force`` (the laws), ``wall_contact`` /
+Forces, in layers: ``normal_law`` / ``tangential_law`` / ``rolling_law`` (the laws;
+``normal_force`` / ``tangential_force`` call the paper's from Python), ``wall_contact`` /
 ``pair_contact`` (one contact), ``wall_forces`` / ``pair_forces`` (all particles / listed pairs,
 on arrays), ``many_forces`` (both; used by ``integrate`` for the start and, inlined, by
 ``advance_many`` every step).  ``advance_one`` calls ``wall_contact`` directly.
