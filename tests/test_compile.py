@@ -75,15 +75,18 @@ def test_kernel_path_keys_one_or_many_steady_or_ramp():
     many = resolve(scene_with(Scene(), {"particles.count": 3}))
     ramp = resolve(scene_with(Scene(), {"drum.spin_up_time": 1.0, "drum.spin_down_time": 1.0}))
     spin_up = resolve(scene_with(Scene(), {"drum.spin_up_time": 1.0}))
-    assert engine.kernel_path(one) == ("one", "steady")
-    assert engine.kernel_path(many) == ("many", "steady")
-    assert engine.kernel_path(ramp) == ("one", "ramp")
-    assert engine.kernel_path(spin_up) == ("one", "steady")  # no ramp down: no ramp thresholds
+    paper = ("LinearNormal", "ViscousShear", "NoRolling")
+    assert engine.kernel_path(one) == ("one", "steady", *paper)
+    assert engine.kernel_path(many) == ("many", "steady", *paper)
+    assert engine.kernel_path(ramp) == ("one", "ramp", *paper)
+    spring = resolve(scene_with(Scene(), {"contact.tangential": "spring"}))
+    assert engine.kernel_path(spring) == ("one", "steady", "LinearNormal", "SpringShear", "NoRolling")
+    assert engine.kernel_path(spin_up) == ("one", "steady", *paper)  # no ramp down: no ramp thresholds
     # one scene per key, the first; scenes of equal key differ only in values the kernels read
     other_omega = dataclasses.replace(one, omega=30.0)
     assert engine.representatives([one, many, other_omega, ramp, many]) == [one, many, ramp]
-    # every key has its time-loop kernel, and warm_up's scenes cover every key
-    assert {engine.kernel_path(s) for s in engine.path_scenes()} == {(a, b) for a in engine.KERNELS
+    # every key of the paper's laws has its time-loop kernel, and warm_up's scenes cover them
+    assert {engine.kernel_path(s) for s in engine.path_scenes()} == {(a, b, *paper) for a in engine.KERNELS
                                                                     for b in ("steady", "ramp")}
 
 
