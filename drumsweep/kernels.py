@@ -111,7 +111,8 @@ I_PERIODIC_CYCLES = 3
 I_STOP_ON = 4  # bit mask of STOP_* below
 I_ROTATING = 5
 I_CLAMP = 6
-N_INT_PARAMS = 7
+I_CELL_LIST = 7  # 1: neighbour search by cell list (``build_neighbours_cells``), 0: all pairs
+N_INT_PARAMS = 8
 
 # what may stop a run early (bits of I_STOP_ON)
 STOP_CENTRIFUGAL = 1
@@ -262,9 +263,27 @@ def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_sum, radius, stiffness, damping
 
 
 @njit(cache=True)
+def pair_capacity(n):
+    """Rows of a pair list that cannot overflow while every pair overlap stays within one radius.
+
+    A run fails once an overlap exceeds the particle radius, so in a live run centres are at
+    least r apart: disks of radius r/2 about them are disjoint.  The neighbours within the
+    reach 2r + skin of a centre then have their disks inside a disk of radius reach + r/2,
+    less the centre's own: at most ((2 reach / r + 1)^2 - 1) of them (35 at a skin of r/2), so
+    the list holds at most half that many pairs per particle, and never more than all pairs.
+    """
+    per_particle = (2.0 * (2.0 + NEIGHBOUR_SKIN) + 1.0) ** 2 - 1.0
+    bound = int(math.ceil(0.5 * per_particle * n))
+    return max(1, min(n * (n - 1) // 2, bound))
+
+
+@njit(cache=True, error_model="numpy")
 def build_neighbours(pos, reach, pairs):
-    """Pairs closer than ``reach`` into ``pairs`` (M, 2); returns their number."""
+    """Pairs closer than ``reach`` into ``pairs`` (M, 2), rows (i, j), i < j, in lexicographic
+    order, by testing all pairs; returns their number, which exceeds M if they did not fit
+    (the rows beyond M are dropped)."""
     reach_sq = reach * reach
+    capacity = pairs.shape[0]
     count = 0
     n = pos.shape[0]
     for i in range(n - 1):
@@ -272,10 +291,119 @@ def build_neighbours(pos, reach, pairs):
             dx = pos[j, 0] - pos[i, 0]
             dy = pos[j, 1] - pos[i, 1]
             if dx * dx + dy * dy < reach_sq:
-                pairs[count, 0] = i
-                pairs[count, 1] = j
+                if count < capacity:
+                    pairs[count, 0] = i
+                    pairs[count, 1] = j
                 count += 1
     return count
+
+
+@njit(cache=True)
+def cell_grid_size(drum_radius, reach):
+    """Cells per side of the square grid over the drum whose cells are at least ``reach`` wide."""
+    return max(1, int(2.0 * drum_radius / reach))
+
+
+@njit(cache=True, error_model="numpy")
+def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
+    """``build_neighbours`` in O(N): the same rows in the same order, from a cell list.
+
+    The square [-R_drum, R_drum]^2 is cut into ``cell_grid_size`` cells per side, each at least
+    ``reach`` wide, so a partner closer than ``reach`` sits in the same or an adjacent cell.
+    Particles are bucketed by a counting sort (a centre outside the square, or NaN, goes to
+    the nearest edge cell: such a run fails at its next sample anyway).  For each i in turn
+    the partners j > i of the 3 x 3 cells around it are collected and sorted, so the rows are
+    those of ``build_neighbours``, row for row, and the pair forces add up in the same order.
+
+    ``grid`` (int64) is the workspace: cell starts (cells + 1), then the particles in cell
+    order (N), then each particle's cell (N); ``contact_workspace`` sizes it.
+    """
+    n = pos.shape[0]
+    side = cell_grid_size(drum_radius, reach)
+    n_cells = side * side
+    inv_cell = side / (2.0 * drum_radius)
+    starts = grid[:n_cells + 1]
+    order = grid[n_cells + 1:n_cells + 1 + n]
+    cell_of = grid[n_cells + 1 + n:n_cells + 1 + 2 * n]
+    starts[:] = 0
+    for i in range(n):
+        fx = (pos[i, 0] + drum_radius) * inv_cell
+        fy = (pos[i, 1] + drum_radius) * inv_cell
+        if not fx >= 0.0:  # also NaN
+            fx = 0.0
+        if not fy >= 0.0:
+            fy = 0.0
+        cx = min(int(fx), side - 1)
+        cy = min(int(fy), side - 1)
+        cell = cy * side + cx
+        cell_of[i] = cell
+        starts[cell] += 1
+    total = 0
+    for cell in range(n_cells + 1):  # starts[c] = end of cell c ...
+        total += starts[cell]
+        starts[cell] = total
+    for i in range(n - 1, -1, -1):  # ... and, filled backwards, its start; each cell ascending in i
+        cell = cell_of[i]
+        starts[cell] -= 1
+        order[starts[cell]] = i
+
+    reach_sq = reach * reach
+    capacity = pairs.shape[0]
+    count = 0
+    for i in range(n):
+        cell = cell_of[i]
+        cx = cell % side
+        cy = cell // side
+        first = count
+        for gy in range(max(cy - 1, 0), min(cy + 2, side)):
+            for gx in range(max(cx - 1, 0), min(cx + 2, side)):
+                other = gy * side + gx
+                for slot in range(starts[other], starts[other + 1]):
+                    j = order[slot]
+                    if j <= i:
+                        continue
+                    dx = pos[j, 0] - pos[i, 0]
+                    dy = pos[j, 1] - pos[i, 1]
+                    if dx * dx + dy * dy < reach_sq:
+                        if count < capacity:
+                            pairs[count, 0] = i
+                            pairs[count, 1] = j
+                        count += 1
+        if count <= capacity:  # insertion sort of i's partners (a handful)
+            for a in range(first + 1, count):
+                j = pairs[a, 1]
+                b = a - 1
+                while b >= first and pairs[b, 1] > j:
+                    pairs[b + 1, 1] = pairs[b, 1]
+                    b -= 1
+                pairs[b + 1, 1] = j
+    return count
+
+
+@njit(cache=True)
+def overflow_overlap(overlap, n_pairs, pairs, pos, params):
+    """The largest overlap to report: ``overlap``, or, if the pair list overflowed, at least the
+    overlap limit.  An overflow is only possible once some pair came closer than a radius
+    (``pair_capacity``), and the forces since have missed pairs, so the run must fail as
+    overlapping; the closest pair, found by testing all pairs, says by how much."""
+    if n_pairs <= pairs.shape[0]:
+        return overlap
+    return max(overlap, closest_pair_overlap(pos, params[P_RADIUS]), (1.0 + 1e-9) * params[P_OVERLAP_LIMIT])
+
+
+@njit(cache=True)
+def closest_pair_overlap(pos, radius):
+    """The largest pair overlap 2r - |x_i - x_j| over all pairs [m] (all pairs tested)."""
+    largest = 0.0
+    n = pos.shape[0]
+    for i in range(n - 1):
+        for j in range(i + 1, n):
+            dx = pos[j, 0] - pos[i, 0]
+            dy = pos[j, 1] - pos[i, 1]
+            overlap = 2.0 * radius - math.sqrt(dx * dx + dy * dy)
+            if overlap > largest:
+                largest = overlap
+    return largest
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -389,15 +517,26 @@ def wall_speed_at(step, c):
 
 
 @njit(cache=True)
-def contact_workspace(pos, radius):
+def contact_workspace(pos, radius, drum_radius, cells):
     """Zeroed force, torque, wall f_n and contact-count arrays, and a fresh neighbour list.
 
-    Returns (force, torque, wall_normal, contacts, pairs, n_pairs, reference positions).
+    Returns (force, torque, wall_normal, contacts, pairs, n_pairs, reference positions, grid).
+    ``pairs`` has ``pair_capacity(N)`` rows (O(N), not N(N-1)/2); ``grid`` is the cell
+    list's workspace if ``cells`` (``build_neighbours_cells``), else one unused entry, and
+    its size is what tells ``advance_many`` which search to use.
     """
     n = pos.shape[0]
-    pairs = np.zeros((max(n * (n - 1) // 2, 1), 2), dtype=np.int64)
-    n_pairs = build_neighbours(pos, 2.0 * radius + NEIGHBOUR_SKIN * radius, pairs)
-    return (np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int32), pairs, n_pairs, pos.copy())
+    pairs = np.zeros((pair_capacity(n), 2), dtype=np.int64)
+    reach = 2.0 * radius + NEIGHBOUR_SKIN * radius
+    if cells:
+        side = cell_grid_size(drum_radius, reach)
+        grid = np.zeros(side * side + 1 + 2 * n, dtype=np.int64)
+        n_pairs = build_neighbours_cells(pos, reach, drum_radius, pairs, grid)
+    else:
+        grid = np.zeros(1, dtype=np.int64)
+        n_pairs = build_neighbours(pos, reach, pairs)
+    return (np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int32), pairs, n_pairs, pos.copy(),
+            grid)
 
 
 @njit(cache=True, inline="always")
@@ -451,15 +590,22 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
 
 
 @njit(cache=True, error_model="numpy")
-def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, params,
+def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, params,
                  rotating, clamp, step, n_steps):
     """``n_steps`` steps of N particles with a neighbour list (skin ``NEIGHBOUR_SKIN`` radii).
 
-    The list is rebuilt when some particle has moved half the skin since the last build.
-    Returns (largest overlap [m], number of pairs in the list).
+    The list is rebuilt when some particle has moved half the skin since the last build: by
+    the cell list (``build_neighbours_cells``) if ``grid`` is its workspace (more than one
+    entry), else by testing all pairs; both give the same rows.  Returns (largest overlap [m],
+    number of pairs found).  That number exceeds the rows of ``pairs`` only if some pair
+    overlapped by more than a radius (``pair_capacity``); the forces then use the rows that
+    fit, and ``integrate`` fails the run.
     """
     n = pos.shape[0]
     c = step_constants(params)
+    reach = 2.0 * c.radius + c.skin
+    cells = grid.shape[0] > 1
+    capacity = pairs.shape[0]
     largest = 0.0
     for s in range(step + 1, step + n_steps + 1):
         moved = 0.0
@@ -472,10 +618,13 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
             if ddx * ddx + ddy * ddy > moved:
                 moved = ddx * ddx + ddy * ddy
         if moved > c.half_skin_sq:
-            n_pairs = build_neighbours(pos, 2.0 * c.radius + c.skin, pairs)
+            if cells:
+                n_pairs = build_neighbours_cells(pos, reach, c.drum_radius, pairs, grid)
+            else:
+                n_pairs = build_neighbours(pos, reach, pairs)
             reference[:, :] = pos
-        overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
-                              wall_speed_at(s, c), c.gravity_force)
+        overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, capacity),
+                              params, clamp, wall_speed_at(s, c), c.gravity_force)
         if overlap > largest:
             largest = overlap
         for i in range(n):
@@ -861,7 +1010,8 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
     clamp = iparams[I_CLAMP] != 0
     n_samples = s_pos.shape[0] - 1
 
-    force, torque, wall_normal, contacts, pairs, n_pairs, reference = contact_workspace(pos, params[P_RADIUS])
+    force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = contact_workspace(
+        pos, params[P_RADIUS], params[P_DRUM_RADIUS], iparams[I_CELL_LIST] != 0)
     phi_wrapped = np.zeros(n)
     last_off_wall = np.full(n, -1, dtype=np.int64)  # last sample with gap > tolerance
     track = np.full(N_TRACK, -1, dtype=np.int64)  # of observe_state
@@ -873,8 +1023,9 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
     stop = STOPPED_AT_END
     state = STATE_UNDECIDED
 
-    overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
-                          wall_speed_at(0, step_constants(params)), params[P_GRAVITY] / params[P_INV_MASS])
+    overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, pairs.shape[0]),
+                          params, clamp, wall_speed_at(0, step_constants(params)), params[P_GRAVITY] / params[P_INV_MASS])
+    overlap = overflow_overlap(overlap, n_pairs, pairs, pos, params)
     sample = 0
     step = 0
     while True:
@@ -914,7 +1065,8 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
                                   step, steps_now)
         else:
             overlap, n_pairs = advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs,
-                                            reference, params, rotating, clamp, step, steps_now)
+                                            reference, grid, params, rotating, clamp, step, steps_now)
+            overlap = overflow_overlap(overlap, n_pairs, pairs, pos, params)
         step += steps_now
         sample += 1
 

@@ -66,14 +66,15 @@ def step_table(repeats: int, quick: bool) -> list[dict]:
 
         def kernel_only():
             pos, vel, spin = (a.copy() for a in state)
-            force, torque, wall_normal, contacts, pairs, n_pairs, reference = k.contact_workspace(pos, scene.radius)
+            force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = k.contact_workspace(
+            pos, scene.radius, scene.drum_radius, scene.cell_list)
             k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False,
                           scene.omega * scene.drum_radius, scene.gravity * scene.mass)
             if scene.count == 1:
                 k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, False, 0, steps)
             else:
                 k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
-                               params, rotating, False, 0, steps)
+                               grid, params, rotating, False, 0, steps)
 
         def full_loop():
             engine._run_kernel(*(a.copy() for a in state), params, iparams)

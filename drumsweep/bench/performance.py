@@ -53,14 +53,15 @@ def kernel_ns_per_step(scene: ResolvedScene, state, path: str, rotating: bool, s
     times = []
     for _ in range(repeats + 1):
         pos, vel, spin = (a.copy() for a in state)
-        force, torque, wall_normal, contacts, pairs, n_pairs, reference = k.contact_workspace(pos, scene.radius)
+        force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = k.contact_workspace(
+            pos, scene.radius, scene.drum_radius, scene.cell_list)
         k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False,
                       scene.omega * scene.drum_radius, scene.gravity * scene.mass)
         began = time.perf_counter()
         if path == "one":
             k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, False, 0, steps)
         else:
-            k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, params,
+            k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, params,
                            rotating, False, 0, steps)
         times.append(time.perf_counter() - began)
     return {"first_call_s": times[0], "ns_per_step": 1e9 * min(times[1:]) / steps,
