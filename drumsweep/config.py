@@ -25,6 +25,8 @@ from typing import Annotated, Any, Literal, Union
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, field_validator, model_validator
 
+_ABSENT = object()
+
 
 class ConfigError(Exception):
     """Bad input: the message is one line per problem, each naming the key or file."""
@@ -58,7 +60,14 @@ class Drum(_Model):
 
 
 class Particles(_Model):
-    count: int = Field(1, ge=1, description="number of particles N")
+    count: int | None = Field(
+        1, ge=1, description="number of particles N; null when fill gives it (exactly one of count and fill)"
+    )
+    fill: float | None = Field(
+        None, gt=0, le=0.7, description="filling degree: the fraction of the drum's cross-section the settled bed "
+        "occupies, in (0, 0.7]; N = round(fill x packing fraction x (D/d)^2) particles are placed on a "
+        "hexagonal lattice and settled (an alternative to count: give one of them)"
+    )
     diameter: float = Field(0.01, gt=0, description="particle diameter d [m]")
     density: float = Field(2500.0, gt=0, description="material density rho [kg/m^3]")
     rotating: bool = Field(
@@ -68,6 +77,26 @@ class Particles(_Model):
         "sphere", description="sphere: m = rho 4/3 pi r^3, I = 2/5 m r^2; disk (per metre of length): "
         "m = rho pi r^2, I = 1/2 m r^2"
     )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _count_or_fill(cls, data: Any) -> Any:
+        """A fill replaces the default count; both given (or neither) is refused."""
+        if not isinstance(data, Mapping):
+            return data
+        fill, count = data.get("fill"), data.get("count", _ABSENT)
+        if fill is not None and count is _ABSENT:
+            return {**data, "count": None}
+        if fill is not None and count is not None:
+            raise ValueError("particles: give count or fill, not both (remove one of them)")
+        if fill is None and count is None:
+            raise ValueError("particles.count: give a number of particles, or a fill instead")
+        return data
+
+    @property
+    def is_bed(self) -> bool:
+        """Whether the particles are given as a filling degree (a bed) rather than a count."""
+        return self.fill is not None
 
 
 class Contact(_Model):
@@ -158,9 +187,9 @@ class Scene(_Model):
                 f"particles.diameter ({self.particles.diameter}) must be smaller than drum.diameter "
                 f"({self.drum.diameter})"
             )
-        if self.particles.count > 1 and self.initial != Initial():
+        if (self.particles.is_bed or self.particles.count > 1) and self.initial != Initial():
             raise ValueError(
-                "initial: sets the start of one particle only; with particles.count > 1 the particles are "
+                "initial: sets the start of one particle only; with particles.count > 1 (or a fill) the particles are "
                 "placed from the seed and settled, so remove the initial block"
             )
         return self
@@ -219,6 +248,10 @@ class GridSweep(BaseModel):
 class CriticalOmegaSweep(_Model):
     kind: Literal["critical_omega"]
     wall_friction: Values = Field(description="mu_w values, list or {start, stop, num}")
+    fill: Values | None = Field(
+        None, description="beds: filling degrees (particles.fill), list or {start, stop, num}; the runs keep the "
+        "scene's particles and centrifugal means the whole bed; null = one non-rotating particle"
+    )
     omega: OmegaSearch = OmegaSearch()
 
 
@@ -404,13 +437,16 @@ def dotted_set(data: dict[str, Any], dotted: str, value: Any) -> None:
     node[key] = value
 
 
-_ABSENT = object()
 
 
 def scene_with(scene: Scene, changes: dict[str, Any]) -> Scene:
     """A copy of ``scene`` with dotted keys replaced (``{"contact.wall_friction": 0.5}``), validated."""
     data = scene.model_dump()
     for dotted, value in changes.items():
+        # count and fill are alternatives: setting one (to a value) drops the other
+        alternative = {"particles.count": "fill", "particles.fill": "count"}.get(dotted)
+        if alternative is not None and value is not None:
+            data["particles"][alternative] = None
         try:
             dotted_set(data, dotted, value)
         except KeyError:

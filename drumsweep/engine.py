@@ -77,6 +77,7 @@ def kernel_parameters(scene: ResolvedScene, n_steps: int | None = None, stop_on:
     iparams[k.I_STOP_ON] = stop_on
     iparams[k.I_ROTATING] = int(scene.rotating)
     iparams[k.I_CLAMP] = int(scene.clamp_normal_force)
+    iparams[k.I_CELL_LIST] = int(scene.cell_list)
     return params, iparams
 
 
@@ -139,6 +140,43 @@ def place_particles(scene: ResolvedScene, rng: np.random.Generator) -> np.ndarra
         ceiling += radius
 
 
+#: Lattice spacing of a bed's start, in particle diameters: the particles start just apart.
+LATTICE_SPACING = 1.01
+
+
+def lattice_particles(scene: ResolvedScene, rng: np.random.Generator) -> np.ndarray:
+    """N centres on a hexagonal lattice in the bottom of the drum (a bed before settling).
+
+    Rows of spacing ``LATTICE_SPACING`` d, sqrt(3)/2 of that apart, from the drum's lowest
+    point up; every site whose particle lies inside the drum, a hundredth of a radius off the
+    wall, is a candidate, and the N lowest are taken (the top row from its middle out).  The
+    lattice fills the drum's cross-section up to fill ~0.9, so any fill up to 0.7 is placed.
+    Each centre is then moved by up to 0.004 r along x and y, from the seed: still apart (the
+    gap between neighbours is 0.02 r), and each seed settles into a bed of its own.
+    """
+    n, radius = scene.count, scene.radius
+    spacing = 2.0 * radius * LATTICE_SPACING
+    row_height = spacing * math.sqrt(3.0) / 2.0
+    reach = scene.centre_radius - 1e-2 * radius
+    sites = []
+    for row in range(int(2.0 * reach / row_height) + 1):
+        y = -reach + row * row_height
+        half = math.sqrt(max(reach * reach - y * y, 0.0))
+        shift = 0.5 * spacing if row % 2 else 0.0
+        first = -math.floor((half + shift) / spacing)
+        for j in range(first, math.floor((half - shift) / spacing) + 1):
+            x = j * spacing + shift
+            if x * x + y * y <= reach * reach:
+                sites.append((y, abs(x), x))
+        if len(sites) >= n and y > 0.0:
+            break
+    if len(sites) < n:
+        raise RuntimeError(f"a hexagonal lattice holds {len(sites)} particles in this drum, not {n}")
+    sites.sort()
+    pos = np.array([(x, y) for y, _, x in sites[:n]])
+    return pos + rng.uniform(-0.004 * radius, 0.004 * radius, size=pos.shape)
+
+
 def settle(scene: ResolvedScene, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Let placed particles fall and come to rest with the drum at rest (settle_time at most)."""
     vel = np.zeros_like(pos)
@@ -159,6 +197,8 @@ def start_state(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarra
     if scene.count == 1:
         return one_particle_start(scene)
     rng = np.random.default_rng(scene.seed)
+    if scene.fill is not None:
+        return settle(scene, lattice_particles(scene, rng))
     return settle(scene, place_particles(scene, rng))
 
 
@@ -195,7 +235,8 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
     steps = np.arange(s_pos.shape[0], dtype=np.int64) * scene.steps_per_sample
     steps[-1] = min(steps[-1], int(summary[k.S_STEPS]))
     time = steps * scene.dt
-    outcome = run_outcome(scene, summary, time, s_phi, s_spin, s_drum, wall_time, on_wall=(s_contacts & 1).astype(bool))
+    outcome = run_outcome(scene, summary, time, s_phi, s_spin, s_drum, wall_time, on_wall=(s_contacts & 1).astype(bool),
+                          pos=s_pos, vel=s_vel, contacts=s_contacts)
     trajectory = None
     if keep_trajectory:
         wrapped = np.angle(np.exp(1j * s_phi))
@@ -225,7 +266,8 @@ def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
     outcome = {key: float("nan") for key in OUTCOME_COLUMNS}
     outcome.update(status="failed", failure_reason=reason, centrifugal=False, state="failed", regime="",
                    free_flight=False, steps=0, simulated_time_s=0.0, wall_time_s=0.0, stopped_early=False,
-                   stop_reason="failed", skipped_time_s=0.0)
+                   stop_reason="failed", skipped_time_s=0.0, count=scene.count, froude=scene.froude,
+                   form_of_motion="")
     return RunResult(run_id=scene.run_id, scene=scene.to_dict(), outcome=outcome)
 
 

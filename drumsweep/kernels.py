@@ -1024,7 +1024,8 @@ def integrate(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wa
     state = STATE_UNDECIDED
 
     overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, pairs.shape[0]),
-                          params, clamp, wall_speed_at(0, step_constants(params)), params[P_GRAVITY] / params[P_INV_MASS])
+                          params, clamp, wall_speed_at(0, step_constants(params)),
+                          params[P_GRAVITY] / params[P_INV_MASS])
     overlap = overflow_overlap(overlap, n_pairs, pairs, pos, params)
     sample = 0
     step = 0

@@ -25,6 +25,10 @@ Definitions (documented in the README too):
   the amplitude half the difference of the mean maximum and the mean minimum, the angular
   frequency 2 pi / period of successive extremes of that kind.  Empty (NaN) for a
   centrifugal run; amplitude and frequency NaN without a whole cycle.
+* **beds** (``drumsweep.bed``; a run given by ``particles.fill`` or with ``bed.BED_MIN_COUNT``
+  particles or more): the form of motion, the dynamic angle of repose, the centrifuged
+  fraction and the measures behind them, over the second half of the run; empty for other
+  runs.  ``froude`` = Omega^2 (D/2) / g and ``count`` = N are given for every run.
 * **ramp thresholds** of a run whose drum ramps up and back down (spin_up_time and
   spin_down_time > 0): ``omega_up_rad_s`` and ``omega_down_rad_s`` of
   ``hysteresis.ramp_thresholds`` (passes over the top on the wall, on the rising and the
@@ -37,6 +41,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import bed
 from . import kernels as k
 from .hysteresis import ramp_thresholds
 
@@ -136,12 +141,17 @@ def first_turning_point(time: np.ndarray, mean_angle: np.ndarray) -> float:
 
 
 def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, spin: np.ndarray,
-                drum: np.ndarray, wall_time: float, on_wall: np.ndarray | None = None) -> dict:
+                drum: np.ndarray, wall_time: float, on_wall: np.ndarray | None = None,
+                pos: np.ndarray | None = None, vel: np.ndarray | None = None,
+                contacts: np.ndarray | None = None) -> dict:
     """The outcome row of one run (see ``result.OUTCOME_COLUMNS``).
 
     ``time`` (S,), ``phi`` (S, N) unwrapped, ``spin`` (S, N), ``drum`` (S,) the drum angle
     and ``on_wall`` (S, N) bool (wall contact bit) are the samples the kernel filled;
-    ``summary`` its summary slots.  Without ``on_wall`` the ramp thresholds are NaN.
+    ``summary`` its summary slots.  Without ``on_wall`` the ramp thresholds are NaN.  For a
+    bed (``bed.is_bed``) the bed columns come from ``pos``, ``vel`` (S, N, 2) and ``contacts``
+    (S, N), the kernel's contact samples (``bed.bed_outcomes``); they are empty for any other
+    run, or without those arrays.
     """
     status_code = int(summary[k.S_STATUS])
     stop_code = int(summary[k.S_STOP])
@@ -183,6 +193,10 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
         found = ramp_thresholds(time, phi, drum, on_wall, omega_t)
         omega_up, omega_down = found["omega_up"], found["omega_down"]
 
+    beds = dict(bed.EMPTY)
+    if not failed and bed.is_bed(scene) and pos is not None and vel is not None and contacts is not None:
+        beds = bed.bed_outcomes(scene, time, pos, vel, spin, phi, contacts, drum)
+
     return {
         "status": "failed" if failed else "ok",
         "failure_reason": _failure_text(status_code, summary, scene) if failed else "",
@@ -209,6 +223,9 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
         "stopped_early": stop_code in (k.STOPPED_CENTRIFUGAL, k.STOPPED_PERIODIC),
         "stop_reason": k.STOP_NAMES[stop_code],
         "skipped_time_s": max(0.0, scene.end_time - simulated) if stop_code != k.STOPPED_FAILED else 0.0,
+        "count": scene.count,
+        "froude": scene.froude,
+        **beds,
     }
 
 

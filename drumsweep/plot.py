@@ -80,6 +80,8 @@ LABELS: dict[str, str] = {
     "wall_time_s": "wall time (s)", "stopped_early": "fraction stopped early",
     "skipped_time_s": "skipped time (s)", "rate": "ramp rate $|\\dot\\Omega|$ (rad/s$^2$)",
     "omega_up": "$\\Omega_\\uparrow$ (rad/s)", "omega_down": "$\\Omega_\\downarrow$ (rad/s)",
+    "fill": "filling degree", "particles.fill": "filling degree", "froude": "Froude number $\\Omega^2 D / 2g$",
+    "dynamic_angle_deg": "dynamic angle of repose (deg)", "centrifuged_fraction": "centrifuged fraction",
 }
 
 #: Symbol and unit of a swept parameter, for legends ("Ω = 5 rad/s").
@@ -90,7 +92,21 @@ SYMBOLS: dict[str, tuple[str, str]] = {
     "particles.count": ("$N$", ""), "count": ("$N$", ""), "seed": ("seed", ""),
     "contact.stiffness": ("$k_n$", "N/m"), "contact.restitution": ("$e_n$", ""),
     "rate": ("$|\\dot\\Omega|$", "rad/s$^2$"),
+    "fill": ("fill", ""), "particles.fill": ("fill", ""),
 }
+
+#: Marker and colour of each form of motion in the bed behaviour diagram.
+FORM_STYLES: dict[str, dict[str, Any]] = {
+    "slipping": {"marker": "<", "color": "#7f8c8d"},
+    "slumping": {"marker": "v", "color": "#8e44ad"},
+    "rolling": {"marker": "o", "color": "#1f4e9c"},
+    "cascading": {"marker": "s", "color": "#2e8b57"},
+    "cataracting": {"marker": "D", "color": "#e67e22"},
+    "centrifuging": {"marker": "^", "color": "#c0392b"},
+}
+#: Froude ranges of the forms of motion after Mellmann (2001), for the behaviour diagram.
+MELLMANN_FROUDE = {"slumping": (1e-5, 1e-3), "rolling": (1e-4, 1e-2), "cascading": (1e-3, 1e-1),
+                   "cataracting": (1e-1, 1.0), "centrifuging": (1.0, math.inf)}
 
 REGIME_COLOURS = {"I": "#e6e6e6", "II": "#fbe3c8", "III": "#d9e8f6"}
 SERIES_STYLES = [
@@ -787,6 +803,112 @@ def snapshot_figure(runs: RunData | Sequence[RunData], times: Sequence[float] | 
     return fig
 
 
+# --------------------------------------------------------------------------- beds
+def is_bed_results(results: pd.DataFrame) -> bool:
+    """Whether a results table holds beds (runs with a form of motion)."""
+    if "form_of_motion" not in results:
+        return False
+    forms = results["form_of_motion"].dropna().astype(str)
+    return bool(forms.isin(list(FORM_STYLES)).any())
+
+
+def plot_bed_forms(results: pd.DataFrame, ax=None, *, fill_column: str | None = None, mellmann: bool = True):
+    """The bed behaviour diagram: the form of motion of each run over the Froude number and the fill.
+
+    ``results`` needs ``froude``, ``form_of_motion`` and a fill column (``particles.fill`` of a
+    grid, ``fill`` of a critical_omega sweep; found if not given).  Failed runs are crosses.
+    ``mellmann`` shades the Froude ranges of Mellmann (2001) above the plot, one band per form.
+    """
+    ax = _axes(ax, (COLUMN_WIDTH_IN, 2.8))
+    if fill_column is None:
+        fill_column = next((c for c in ("particles.fill", "fill") if c in results), None)
+    if fill_column is None or "froude" not in results:
+        raise PlotError("a bed diagram needs the froude column and a fill column (particles.fill or fill)")
+    froude = pd.to_numeric(results["froude"], errors="coerce")
+    fill = pd.to_numeric(results[fill_column], errors="coerce")
+    forms = results["form_of_motion"].fillna("").astype(str)
+    for form, style in FORM_STYLES.items():
+        keep = (forms == form).to_numpy()
+        if keep.any():
+            ax.plot(froude[keep], fill[keep], ls="none", ms=4.0, mfc="white", mew=0.9, mec=style["color"],
+                    marker=style["marker"], label=form, zorder=3)
+    failed = (results["status"] != "ok").to_numpy() if "status" in results else np.zeros(len(results), bool)
+    if failed.any():
+        ax.plot(froude[failed], fill[failed], ls="none", marker="x", color="k", ms=4, label="failed", zorder=3)
+    ax.set_xscale("log")
+    finite = froude[np.isfinite(froude) & (froude > 0)]
+    low, high = (float(finite.min()) / 2, float(finite.max()) * 2) if finite.size else (1e-4, 10.0)
+    if mellmann:
+        for row, (form, (start, stop)) in enumerate(MELLMANN_FROUDE.items()):
+            y0 = 1.0 + 0.035 * row
+            ax.plot([max(start, low), min(stop, high)], [y0, y0], transform=ax.get_xaxis_transform(),
+                    color=FORM_STYLES[form]["color"], lw=2.2, solid_capstyle="butt", clip_on=False)
+        ax.text(1.0, 1.0, " Mellmann (2001)", transform=ax.transAxes, fontsize=5.5, va="bottom", ha="left")
+    ax.set_xlim(low, high)
+    ax.set_xlabel(label("froude"))
+    ax.set_ylabel(label("fill"))
+    ax.legend(fontsize=6, loc="best", handletextpad=0.3, borderaxespad=0.3)
+    return ax
+
+
+def plot_bed_speeds(run: RunData, time: float | None = None, ax=None, *, colorbar: bool = True):
+    """A snapshot of a bed at ``time`` [s] (default: the last stored sample), each particle
+    coloured by its speed |v| / (Omega D/2), the wall's speed."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+
+    traj = run.require_trajectory()
+    ax = _axes(ax, (2.4, 2.2))
+    index = nearest_sample(traj, [traj.time[-1] if time is None else time])[0]
+    wall = run.drum_radius
+    ax.add_patch(Circle((0, 0), wall, fill=False, lw=1.4, color="k"))
+    speed = np.hypot(traj.velocity[index, :, 0], traj.velocity[index, :, 1])
+    scale = abs(run.omega) * wall if run.omega else 1.0
+    discs = PatchCollection([Circle((float(x), float(y)), run.particle_radius) for x, y in traj.position[index]],
+                            cmap="viridis", lw=0.1, edgecolor="k")
+    discs.set_array(speed / scale)
+    discs.set_clim(0.0, max(1.0, float(np.percentile(speed / scale, 99))))
+    ax.add_collection(discs)
+    lim = 1.05 * wall
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    ax.set_title(f"t = {float(traj.time[index]):.2f} s, $\\Omega$ = {run.omega:g} rad/s, N = {run.count}", fontsize=6.5)
+    if colorbar:
+        bar = ax.figure.colorbar(discs, ax=ax, fraction=0.045, pad=0.02)
+        bar.set_label("$|v| / (\\Omega D/2)$", fontsize=6.5)
+        bar.ax.tick_params(labelsize=6)
+    return ax
+
+
+def plot_critical_omega_fill(summary: pd.DataFrame, ax=None, *, exponent: float = -0.25):
+    """Omega_c over the filling degree of a bed critical_omega summary, one line per mu_w, with
+    the (1 - fill)^exponent scaling (Juarez, Chen & Lueptow 2011: -1/4) through the
+    lowest fill's point."""
+    ax = _axes(ax)
+    frictions = sorted(pd.to_numeric(summary["wall_friction"], errors="coerce").dropna().unique())
+    for i, mu in enumerate(frictions):
+        rows = summary[np.isclose(pd.to_numeric(summary["wall_friction"], errors="coerce"), mu)].sort_values("fill")
+        fill = rows["fill"].to_numpy(float)
+        omega_c = rows["omega_c"].to_numpy(float)
+        style = SERIES_STYLES[i % len(SERIES_STYLES)]
+        low = rows["omega_low"].to_numpy(float) if "omega_low" in rows else omega_c
+        below = np.clip(np.nan_to_num(omega_c - low, nan=0.0), 0, None)
+        ax.errorbar(fill, omega_c, yerr=[below, np.zeros_like(below)], ls="-", lw=0.8, ms=3.5, capsize=1.2,
+                    elinewidth=0.6, label=f"$\\mu_w$ = {mu:g}", **style)
+        found = np.isfinite(omega_c)
+        if found.any():
+            f0, w0 = fill[found][0], omega_c[found][0]
+            grid = np.linspace(fill.min(), fill.max(), 100)
+            ax.plot(grid, w0 * ((1 - grid) / (1 - f0)) ** exponent, color=style["color"], ls=":", lw=0.8,
+                    label=f"$(1 - f)^{{{exponent:g}}}$" if i == 0 else None)
+    ax.set_xlabel(label("fill"))
+    ax.set_ylabel("$\\Omega_c$ (rad/s), whole bed")
+    ax.legend(fontsize=6)
+    return ax
+
+
 # --------------------------------------------------------------------------- figure sets
 def make_run_figures(run: RunData | str | Path, figdir: str | Path, fmt: str = "png",
                      times: Sequence[float] | None = None, stem: str | None = None) -> list[Path]:
@@ -828,7 +950,12 @@ def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: 
     with paper_style():
         if data.kind in ("critical_omega", "critical_n", "hysteresis") and data.summary is None:
             raise PlotError(f"{data.root}: summary.csv is missing; rerun the sweep to write it")
-        if data.kind == "critical_omega":
+        if data.kind == "critical_omega" and "fill" in data.summary:
+            fig, ax = new_figure()
+            plot_critical_omega_fill(data.summary, ax)
+            written.append(save(fig, figdir / f"critical_omega_fill.{fmt}"))
+            written.extend(_bed_figures(data, figdir, fmt))
+        elif data.kind == "critical_omega":
             omega_max = ((data.config.get("sweep") or {}).get("omega") or {}).get("max")
             fig, ax = new_figure((COLUMN_WIDTH_IN, 2.7))
             plot_regime_map(data.summary, ax, omega_max=omega_max, **geometry)
@@ -852,6 +979,8 @@ def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: 
                 written.append(save(fig, figdir / f"critical_n_fractions.{fmt}"))
         elif data.kind == "hysteresis":
             written.extend(_hysteresis_figures(data, figdir, fmt))
+        elif data.kind == "grid" and is_bed_results(data.results) and column is None:
+            written.extend(_bed_figures(data, figdir, fmt))
         elif data.kind == "grid":
             column = column or default_grid_column(data.results)
             _numeric_column(data.results, column)  # an unknown --column is bad input even without a map
@@ -863,6 +992,33 @@ def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: 
             written.extend(_grid_overlays(data, figdir, fmt, times))
         for run_id in representative_runs(data, run_limit):
             written.extend(make_run_figures(data.run_path(run_id), figdir, fmt, times))
+    return written
+
+
+def _bed_figures(data: SweepData, figdir: Path, fmt: str) -> list[Path]:
+    """``bed_forms`` (the behaviour diagram over Froude number and fill) and ``bed_speeds``
+    (snapshots coloured by speed) of up to four runs with trajectories, one per form of motion."""
+    written = []
+    results = data.results
+    if any(c in results for c in ("particles.fill", "fill")):
+        fig, ax = new_figure((COLUMN_WIDTH_IN, 2.8))
+        plot_bed_forms(results, ax)
+        written.append(save(fig, figdir / f"bed_forms.{fmt}"))
+    ids = set(runs_with_trajectories(data))
+    picked = []
+    for form in FORM_STYLES:
+        rows = results[(results["form_of_motion"].astype(str) == form) & results["run_id"].astype(str).isin(ids)]
+        if len(rows):
+            picked.append(str(rows["run_id"].iloc[len(rows) // 2]))
+    if picked:
+        picked = picked[:4]
+        fig, axes = new_figure((2.0 * len(picked) + 0.3, 2.0), 1, len(picked))
+        by_id = results.set_index(results["run_id"].astype(str))
+        for ax, run_id in zip(np.atleast_1d(axes), picked):
+            plot_bed_speeds(load_run(data.run_path(run_id)), ax=ax)
+            ax.set_title(f"{by_id.loc[run_id, 'form_of_motion']}, Fr = {float(by_id.loc[run_id, 'froude']):.2g}",
+                         fontsize=6.5)
+        written.append(save(fig, figdir / f"bed_speeds.{fmt}"))
     return written
 
 

@@ -53,6 +53,19 @@ OUTCOME_COLUMNS: dict[str, str] = {
     "stop_reason": "end | centrifugal | periodic | failed | extended (undecided at time.end, decided later) | "
                    "cap (still undecided at max_end_factor x time.end)",
     "skipped_time_s": "simulated time before time.end not run because of the early stop [s]",
+    "count": "number of particles N (for a bed: from particles.fill)",
+    "froude": "Froude number Omega^2 (D/2) / g of the plateau speed",
+    "form_of_motion": "beds only: slipping | slumping | rolling | cascading | cataracting | centrifuging "
+                      "(drumsweep.bed, docs/beds.md); empty for other runs",
+    "dynamic_angle_deg": "beds only: dynamic angle of repose, the mean angle of the bed's centre of mass seen from "
+                         "the drum centre over the second half of the run [deg] (nan if centrifuging)",
+    "centrifuged_fraction": "beds only: fraction of particles riding with the wall over the second half of the run "
+                            "(advance >= outcome.min_orbit_rate x the drum's turn and >= one revolution)",
+    "flight_fraction": "beds only: fraction of particle-samples in contactless flights of >= 0.1 s",
+    "wall_speed_ratio": "beds only: median speed of the particles' surfaces at their wall contacts / the wall's speed",
+    "flowing_fraction": "beds only: median fraction of the bed moving faster than 0.25 sqrt(g d) relative to its "
+                        "best-fitting rigid motion",
+    "resting_fraction": "beds only: fraction of the samples at which less than 2 % of the bed flows",
 }
 
 #: The outcome columns a summary repeats for each run: one row per grid point, or the one run
@@ -62,6 +75,10 @@ MAIN_OUTCOMES = (
     "free_flight", "phi_max_deg", "mean_phi_deg", "amplitude_deg", "oscillation_omega_rad_s",
     "orbit_rate", "spin_rate",
 )
+
+
+#: The outcome columns a summary adds for a bed.
+BED_OUTCOMES = ("count", "froude", "form_of_motion", "dynamic_angle_deg", "centrifuged_fraction")
 
 
 def plain(obj: Any) -> Any:

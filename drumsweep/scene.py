@@ -81,6 +81,19 @@ from .result import plain
 #: Bumped when a change alters simulation results; part of every run id.
 MODEL_VERSION = 2  # 2: final held state (state, undecided, extension), drum angle windows, drum profiles
 
+#: Area fraction of a settled monodisperse bed: N = fill x this x (D/d)^2 particles fill the
+#: fraction ``fill`` of the drum's cross-section (measured by scripts/bed_packing.py).
+BED_PACKING_FRACTION = 0.86
+#: From this many particles on the neighbour list is built from a cell list (O(N)) rather
+#: than by testing all pairs (O(N^2)), which is faster below it (scripts/bench_beds.py).
+CELL_LIST_MIN_COUNT = 64
+#: Largest size of a run's sample arrays (positions, velocities, spins, angles, wall forces
+#: and contacts of every particle at every sample up to the cap) [bytes]; a worker holds them
+#: while it runs and must stay under 500 MB resident.
+SAMPLE_MEMORY_LIMIT = 250e6
+#: Bytes per particle per sample of those arrays (7 float64 and one int32).
+SAMPLE_BYTES_PER_PARTICLE = 7 * 8 + 4
+
 #: Field types ``ResolvedScene.to_dict`` copies as they are (anything else goes through ``plain``).
 _PLAIN_SCALARS = (float, int, bool, str, type(None))
 
@@ -146,6 +159,8 @@ class ResolvedScene:
     periodic_tolerance: float  # [rad]
     # limits the config check reports
     limits: dict[str, float] = field(default_factory=dict)
+    # filling degree of a bed (particles.fill; None when particles.count gave N)
+    fill: float | None = None
 
     @property
     def drum_diameter(self) -> float:
@@ -160,6 +175,20 @@ class ResolvedScene:
     def ramp_end(self) -> float:
         """Time after which Omega is constant [s]."""
         return self.spin_up_time + self.spin_down_time
+
+    @property
+    def cell_list(self) -> bool:
+        """Whether the neighbour list comes from a cell list (N >= ``CELL_LIST_MIN_COUNT``).
+
+        Either search gives the same pair rows in the same order, so the choice changes speed
+        only, never a result, and is not part of the run id.
+        """
+        return self.count >= CELL_LIST_MIN_COUNT
+
+    @property
+    def froude(self) -> float:
+        """Froude number Omega^2 (D/2) / g of the plateau speed (inf without gravity)."""
+        return self.omega**2 * self.drum_radius / self.gravity if self.gravity > 0 else math.inf
 
     @property
     def wall_speed(self) -> float:
@@ -193,6 +222,8 @@ class ResolvedScene:
                 value = getattr(self, key)
                 values[key] = value if type(value) in _PLAIN_SCALARS else plain(value)
             out[group] = values
+        if self.fill is not None:  # only beds: the run ids of counted scenes stay what they were
+            out["particles"]["fill"] = self.fill
         out["limits"] = {key: float(value) for key, value in self.limits.items()}
         return out
 
@@ -370,22 +401,30 @@ def resolve(scene: Scene) -> ResolvedScene:
     drum_radius = 0.5 * scene.drum.diameter
     mass, inertia = particle_mass_inertia(p.shape, radius, p.density)
 
-    if p.count > 1 and p.count > placement_capacity(drum_radius, radius):
-        raise SceneError(
-            f"scene.particles.count: {p.count} particles of d = {p.diameter} m do not fit in a drum of "
-            f"D = {scene.drum.diameter} m (at most {placement_capacity(drum_radius, radius)})"
-        )
+    if p.fill is not None:
+        count = bed_count(p.fill, drum_radius, radius)
+        if count < 2:
+            raise SceneError(f"scene.particles.fill: {p.fill:g} of a drum of D = {scene.drum.diameter} m holds "
+                             f"{count} particles of d = {p.diameter} m; raise the fill or lower the diameter")
+    else:
+        count = p.count
+        if count > 1 and count > placement_capacity(drum_radius, radius):
+            raise SceneError(
+                f"scene.particles.count: {count} particles of d = {p.diameter} m do not fit in a drum of "
+                f"D = {scene.drum.diameter} m (at most {placement_capacity(drum_radius, radius)}; "
+                "particles.fill places up to a fill of 0.7)"
+            )
 
     m_wall, m_pair = mass, 0.5 * mass
     t_c_wall = contact_time(c.stiffness, m_wall, c.restitution)
     t_c_pair = contact_time(c.stiffness, m_pair, c.restitution)
-    t_c_min = t_c_pair if p.count > 1 else t_c_wall
+    t_c_min = t_c_pair if count > 1 else t_c_wall
 
     tangential_wall = 1.0 / (1.0 / mass + radius**2 / inertia) if p.rotating else mass
     tangential_pair = 0.5 * tangential_wall
     gamma_s = c.tangential_damping if c.tangential_damping is not None else 5.0 * tangential_wall / t_c_wall
 
-    modes = contact_modes(p.count, p.rotating, mass, inertia, radius, drum_radius, c.stiffness, c.restitution,
+    modes = contact_modes(count, p.rotating, mass, inertia, radius, drum_radius, c.stiffness, c.restitution,
                           gamma_s, c.friction)
     dt_normal = min(stability_limit(omega0_sq, damping, t_c_min / 50) for _, omega0_sq, damping in modes.normal)
     tangential_rate = max(rate for _, rate in modes.tangential)
@@ -414,7 +453,7 @@ def resolve(scene: Scene) -> ResolvedScene:
         dt_target, key = t.dt, "scene.time.dt"
     else:
         dt_target, key = t_c_min / t.steps_per_contact, "scene.time.steps_per_contact"
-    assumed = contact_assumption(p.count, c.friction)
+    assumed = contact_assumption(count, c.friction)
     if dt_target > dt_normal:
         raise SceneError(
             f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {dt_normal:.3g} s of the normal spring-dashpot "
@@ -437,12 +476,21 @@ def resolve(scene: Scene) -> ResolvedScene:
     dt = t.sample_interval / steps_per_sample
     n_steps = math.ceil(t.end / dt - 1e-9)
     n_steps_cap = math.ceil(scene.outcome.max_end_factor * t.end / dt - 1e-9)
+    n_samples = math.ceil(n_steps_cap / steps_per_sample) + 1
+    sample_bytes = n_samples * count * SAMPLE_BYTES_PER_PARTICLE
+    if sample_bytes > SAMPLE_MEMORY_LIMIT:
+        shortest = t.sample_interval * sample_bytes / SAMPLE_MEMORY_LIMIT
+        raise SceneError(
+            f"scene.time.sample_interval: {n_samples} samples (to outcome.max_end_factor x time.end) of {count} "
+            f"particles need {sample_bytes / 1e6:.0f} MB of sample arrays (at most {SAMPLE_MEMORY_LIMIT / 1e6:.0f} "
+            f"MB); use a sample_interval of at least {shortest:.2g} s, or a shorter time.end"
+        )
     if n_steps_cap > 2_000_000_000:
         raise SceneError(f"scene.time.end: {n_steps_cap} steps (with outcome.max_end_factor) is too many; "
                          "shorten time.end or raise dt")
 
     return ResolvedScene(
-        count=p.count, radius=radius, mass=mass, inertia=inertia, rotating=p.rotating, shape=p.shape,
+        count=count, radius=radius, mass=mass, inertia=inertia, rotating=p.rotating, shape=p.shape,
         drum_radius=drum_radius, omega=scene.drum.omega, spin_up_time=scene.drum.spin_up_time,
         omega_start=scene.drum.omega_start, spin_down_time=scene.drum.spin_down_time,
         gravity=scene.gravity, centre_radius=drum_radius - radius,
@@ -453,7 +501,7 @@ def resolve(scene: Scene) -> ResolvedScene:
         tangential_damping=gamma_s, tangential_mass_wall=tangential_wall, tangential_mass_pair=tangential_pair,
         contact_time_wall=t_c_wall, contact_time_pair=t_c_pair,
         dt=dt, steps_per_sample=steps_per_sample, sample_interval=t.sample_interval, n_steps=n_steps,
-        n_steps_cap=n_steps_cap, end_time=n_steps * dt, settle_time=t.settle_time if p.count > 1 else 0.0,
+        n_steps_cap=n_steps_cap, end_time=n_steps * dt, settle_time=t.settle_time if count > 1 else 0.0,
         initial_angle=scene.initial.angle, initial_angular_velocity=scene.initial.angular_velocity, seed=scene.seed,
         window_revolutions=scene.outcome.window_revolutions, min_orbit_rate=scene.outcome.min_orbit_rate,
         hold_revolutions=scene.outcome.hold_revolutions, drift_tolerance=scene.outcome.drift_tolerance,
@@ -461,8 +509,17 @@ def resolve(scene: Scene) -> ResolvedScene:
         wall_gap_tolerance=scene.outcome.wall_gap_tolerance, free_flight_gap=scene.outcome.free_flight_gap,
         early_stop=scene.outcome.early_stop, periodic_cycles=scene.outcome.periodic_cycles,
         periodic_tolerance=math.radians(scene.outcome.periodic_tolerance_deg),
-        limits=limits,
+        limits=limits, fill=p.fill,
     )
+
+
+def bed_count(fill: float, drum_radius: float, radius: float) -> int:
+    """N of a bed filling the fraction ``fill`` of the drum's cross-section when settled.
+
+    N pi r^2 = fill x ``BED_PACKING_FRACTION`` x pi R_drum^2, i.e. N = fill phi (D/d)^2,
+    rounded to the nearest whole particle.
+    """
+    return int(round(fill * BED_PACKING_FRACTION * (drum_radius / radius) ** 2))
 
 
 def placement_capacity(drum_radius: float, radius: float) -> int:
@@ -491,7 +548,8 @@ def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
     r = resolved
     assumed = contact_assumption(r.count, r.friction)
     rows = [
-        ("particles", f"N = {r.count} {'rotating' if r.rotating else 'non-rotating'} {r.shape}s, "
+        ("particles", (f"fill {r.fill:g}: " if r.fill is not None else "")
+         + f"N = {r.count} {'rotating' if r.rotating else 'non-rotating'} {r.shape}s, "
                       f"d = {2 * r.radius:g} m, m = {r.mass:.4g} kg, I = {r.inertia:.4g} kg m^2"),
         ("drum", f"D = {r.drum_diameter:g} m, Omega = {r.omega:g} rad/s (wall speed {r.wall_speed:.4g} m/s), "
                  + describe_profile(r)),
@@ -514,7 +572,10 @@ def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
                                          f"gamma_s/m = {r.limits['tangential_mode_rate']:.4g} 1/s"),
         ("sample interval", f"{r.sample_interval:g} s = {r.steps_per_sample} steps "
                             f"(at most {r.limits['sample_interval_max']:.3g} s)"),
-        ("settling", f"{r.settle_time:g} s with the drum at rest" if r.count > 1 else "none (one particle)"),
+        ("settling", (f"{r.settle_time:g} s at most with the drum at rest, from "
+                      + ("a hexagonal lattice" if r.fill is not None else "random positions")
+                      if r.count > 1 else "none (one particle)")),
+        ("neighbour search", "cell list" if r.cell_list else "all pairs"),
         ("centrifugal criterion", f"every particle within {r.wall_gap_tolerance:g} m of the wall and advancing "
                                   f">= {r.min_orbit_rate:g} x the drum over {r.window_revolutions:g} revolutions, "
                                   f"held {r.hold_revolutions:g} revolutions beyond the first window"),

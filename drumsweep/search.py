@@ -20,7 +20,13 @@ other; the next round depends on the outcomes of the previous ones.  A config wi
   one midpoint per mu_w per round, until the bracket is no wider than ``omega.tolerance``;
   Omega_c is the upper end of the final bracket.  Regime (paper Fig. 3a): I if no run up to
   omega.max is centrifugal (Omega_c = nan), III if the run at Omega_c is centrifugal within its
-  first drum revolution (run regime "III"), II otherwise.  If already omega.min is
+  first drum revolution (run regime "III"), II otherwise.  With a ``fill`` axis the runs are
+  beds instead: the scene's particles (as configured, rotating or not) with
+  ``particles.fill`` set per fill (N follows, reported as ``count``), one curve per
+  (mu_w, fill); a run counts as centrifugal when the whole bed centrifuges (form of motion
+  ``centrifuging``: ``bed.CENTRIFUGED_FRACTION`` of the particles ride with the wall), and the
+  summary adds ``fill``, ``count`` and ``froude_c`` = Omega_c^2 (D/2) / g (regime: I if nothing
+  up to omega.max centrifuges, else empty).  If already omega.min is
   centrifugal, Omega_c = omega.min with no lower bracket end (omega_low = nan).  Any
   evaluated Omega above Omega_c whose run was not centrifugal is reported (``non_monotone``):
   bisection assumes one transition inside the bracket and finds one of them if there are
@@ -67,6 +73,7 @@ from typing import Any
 import pandas as pd
 
 from . import analytic, store
+from .bed import is_bed
 from .config import (
     Config,
     ConfigError,
@@ -81,7 +88,7 @@ from .config import (
     scene_with,
     value_list,
 )
-from .result import MAIN_OUTCOMES, format_number
+from .result import BED_OUTCOMES, MAIN_OUTCOMES, format_number
 from .scene import MODEL_VERSION, ResolvedScene, resolve
 from .stats import CONFIDENCE, Tally
 
@@ -106,6 +113,22 @@ class PlannedRun:
 
 def _centrifugal(outcome: dict[str, Any]) -> bool:
     return outcome.get("status") == "ok" and bool(outcome.get("centrifugal"))
+
+
+def _bed_centrifugal(outcome: dict[str, Any]) -> bool:
+    """A bed is centrifugal when the whole bed is: its form of motion is centrifuging
+    (centrifuged_fraction >= ``bed.CENTRIFUGED_FRACTION``)."""
+    return outcome.get("status") == "ok" and outcome.get("form_of_motion") == "centrifuging"
+
+
+def _bed_params(scene: ResolvedScene) -> dict[str, Any]:
+    """{"count": N} for a bed (results.csv reports the N a fill gave), else nothing."""
+    return {"count": scene.count} if scene.fill is not None else {}
+
+
+def _summary_outcomes(scene: ResolvedScene) -> tuple[str, ...]:
+    """The outcome columns a summary repeats for a run: ``MAIN_OUTCOMES``, and ``BED_OUTCOMES`` for a bed."""
+    return MAIN_OUTCOMES + BED_OUTCOMES if is_bed(scene) else MAIN_OUTCOMES
 
 
 def _text(value: float) -> str:
@@ -161,7 +184,8 @@ class SingleSceneSearch(Search):
     kind = "scene"
 
     def __init__(self, scene: Scene):
-        self.run = PlannedRun({}, resolve(scene))
+        resolved = resolve(scene)
+        self.run = PlannedRun(_bed_params(resolved), resolved)
         self.outcome: dict[str, Any] | None = None
 
     def next_round(self) -> list[PlannedRun]:
@@ -176,7 +200,8 @@ class SingleSceneSearch(Search):
     def summary_rows(self) -> list[dict[str, Any]]:
         if self.outcome is None:
             return []
-        return [{"run_id": self.run.run_id, **{k: self.outcome.get(k) for k in MAIN_OUTCOMES}}]
+        return [{"run_id": self.run.run_id, **self.run.params,
+                 **{k: self.outcome.get(k) for k in _summary_outcomes(self.run.scene)}}]
 
     def describe(self) -> list[str]:
         return [f"one scene, run id {self.run.run_id}"]
@@ -198,7 +223,8 @@ class GridSearch(Search):
             changed = _changed(scene, point, f"sweep point {where}")
             # the validated value (a range's 3.0 for an integer key like seed becomes 3)
             params = {key: dotted_get(changed, key) for key in point}
-            self.runs.append(PlannedRun(params, resolve(changed)))
+            resolved = resolve(changed)
+            self.runs.append(PlannedRun({**params, **_bed_params(resolved)}, resolved))
         self.outcomes: dict[int, dict[str, Any]] = {}
         self._index = {id(run): i for i, run in enumerate(self.runs)}
 
@@ -219,7 +245,8 @@ class GridSearch(Search):
         for i, run in enumerate(self.runs):
             outcome = self.outcomes.get(i)
             if outcome is not None:
-                rows.append({**run.params, "run_id": run.run_id, **{k: outcome.get(k) for k in MAIN_OUTCOMES}})
+                rows.append({**run.params, "run_id": run.run_id,
+                             **{k: outcome.get(k) for k in _summary_outcomes(run.scene)}})
         return rows
 
     def describe(self) -> list[str]:
@@ -235,8 +262,9 @@ class OmegaCurve:
     caller evaluates ``pending()`` and calls ``record`` for each, then ``advance()``.
     """
 
-    def __init__(self, wall_friction: float, coarse: list[float], tolerance: float):
+    def __init__(self, wall_friction: float, coarse: list[float], tolerance: float, centrifugal=_centrifugal):
         self.wall_friction = wall_friction
+        self.centrifugal = centrifugal  # outcome -> whether it counts as centrifugal
         self.coarse = list(coarse)
         self.tolerance = tolerance
         self.outcomes: dict[float, dict[str, Any]] = {}
@@ -260,7 +288,7 @@ class OmegaCurve:
         if self.pending():
             return
         if self.stage == "coarse":
-            first = next((i for i, om in enumerate(self.coarse) if _centrifugal(self.outcomes[om])), None)
+            first = next((i for i, om in enumerate(self.coarse) if self.centrifugal(self.outcomes[om])), None)
             if first is None:  # regime I: nothing up to omega.max
                 self.low, self.high, self.stage = self.coarse[-1], None, "done"
                 return
@@ -270,7 +298,7 @@ class OmegaCurve:
             self.low, self.high = self.coarse[first - 1], self.coarse[first]
             self.stage = "bisect"
         elif self.stage == "bisect":
-            if _centrifugal(self.outcomes[self._mid]):
+            if self.centrifugal(self.outcomes[self._mid]):
                 self.high = self._mid
             else:
                 self.low = self._mid
@@ -312,7 +340,7 @@ class OmegaCurve:
         omega_c = self.omega_c
         if math.isnan(omega_c):
             return []
-        return sorted(om for om, out in self.outcomes.items() if om > omega_c and not _centrifugal(out))
+        return sorted(om for om, out in self.outcomes.items() if om > omega_c and not self.centrifugal(out))
 
     def summary_row(self) -> dict[str, Any]:
         at_c = self.outcomes.get(self.high) if self.done and self.high is not None else None
@@ -354,50 +382,96 @@ class CriticalOmegaSearch(Search):
     overrides = {"particles.count": 1, "particles.rotating": False}
 
     def __init__(self, scene: Scene, sweep: CriticalOmegaSweep):
-        self.base = _changed(scene, self.overrides, "sweep (critical_omega one-particle scene)")
         search = sweep.omega
         self.coarse = linspace(search.min, search.max, search.coarse_points)
         self.wall_frictions = value_list(sweep.wall_friction)
         if not self.wall_frictions:
             raise ConfigError("sweep.wall_friction: give at least one value")
-        self.curves = {mu: OmegaCurve(mu, self.coarse, search.tolerance) for mu in dict.fromkeys(self.wall_frictions)}
-        self._runs: dict[tuple[float, float], PlannedRun] = {}
+        self.fills: list[float | None] = [None]
+        centrifugal = _centrifugal
+        if sweep.fill is not None:  # beds: the scene's particles, N from each fill
+            self.fills = list(dict.fromkeys(value_list(sweep.fill)))
+            if not self.fills:
+                raise ConfigError("sweep.fill: give at least one value")
+            self.overrides = {}
+            self.parameter_columns = ("wall_friction", "fill", "omega")
+            centrifugal = _bed_centrifugal
+            self.base = scene
+        else:
+            self.base = _changed(scene, self.overrides, "sweep (critical_omega one-particle scene)")
+        self.curves = {(mu, fill): OmegaCurve(mu, self.coarse, search.tolerance, centrifugal)
+                       for mu in dict.fromkeys(self.wall_frictions) for fill in self.fills}
+        self._runs: dict[tuple[float, float | None, float], PlannedRun] = {}
+        for mu, fill in self.curves:  # resolve (and so check) every fill now, before anything is written
+            self._run(mu, fill, self.coarse[-1])
 
-    def _run(self, mu: float, omega: float) -> PlannedRun:
-        key = (mu, omega)
+    def _run(self, mu: float, fill: float | None, omega: float) -> PlannedRun:
+        key = (mu, fill, omega)
         if key not in self._runs:
             changes = {"contact.wall_friction": mu, "drum.omega": omega}
-            scene = _changed(self.base, changes, f"sweep.wall_friction = {mu}, omega = {omega}")
-            self._runs[key] = PlannedRun({"wall_friction": mu, "omega": omega}, resolve(scene))
+            params = {"wall_friction": mu, "omega": omega}
+            where = f"sweep.wall_friction = {mu}, omega = {omega}"
+            if fill is not None:
+                changes["particles.fill"] = fill
+                params = {"wall_friction": mu, "fill": fill, "omega": omega}
+                where += f", fill = {fill}"
+            resolved = resolve(_changed(self.base, changes, where))
+            self._runs[key] = PlannedRun({**params, **_bed_params(resolved)}, resolved)
         return self._runs[key]
 
     def next_round(self) -> list[PlannedRun]:
         runs = []
-        for mu, curve in self.curves.items():
+        for (mu, fill), curve in self.curves.items():
             curve.advance()
-            runs.extend(self._run(mu, omega) for omega in curve.pending())
+            runs.extend(self._run(mu, fill, omega) for omega in curve.pending())
         return runs
 
     def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
-        self.curves[run.params["wall_friction"]].record(run.params["omega"], outcome)
+        self.curves[(run.params["wall_friction"], run.params.get("fill"))].record(run.params["omega"], outcome)
 
     def runs_estimate(self) -> int:
         return sum(curve.runs_estimate() for curve in self.curves.values())
 
     def swept_values(self) -> dict[str, Any]:
-        return {"wall_friction": list(self.curves), "omega_coarse": self.coarse}
+        values = {"wall_friction": list(dict.fromkeys(self.wall_frictions)), "omega_coarse": self.coarse}
+        if self.fills != [None]:
+            values["fill"] = self.fills
+            values["count"] = [self._run(self.wall_frictions[0], fill, self.coarse[-1]).scene.count
+                               for fill in self.fills]
+        return values
 
     def summary_rows(self) -> list[dict[str, Any]]:
-        return [curve.summary_row() for curve in self.curves.values()]
+        if self.fills == [None]:
+            return [curve.summary_row() for curve in self.curves.values()]
+        rows = []
+        for (mu, fill), curve in self.curves.items():
+            row = curve.summary_row()
+            scene = self._run(mu, fill, self.coarse[-1]).scene
+            omega_c = row["omega_c"]
+            row = {"wall_friction": mu, "fill": fill, "count": scene.count, **{k: v for k, v in row.items()
+                                                                               if k != "wall_friction"}}
+            row["regime"] = "I" if curve.done and curve.high is None else ""  # the paper's II / III are one particle's
+            row["froude_c"] = omega_c**2 * scene.drum_radius / scene.gravity if scene.gravity > 0 else math.nan
+            rows.append(row)
+        return rows
 
     def describe(self) -> list[str]:
         curve = next(iter(self.curves.values()))
-        return [
-            f"critical_omega: {len(self.curves)} wall_friction values x ({len(self.coarse)} coarse Omega in "
-            f"[{self.coarse[0]:g}, {self.coarse[-1]:g}] rad/s + up to {curve.bisection_rounds_left()} bisection "
-            f"steps to {curve.tolerance:g} rad/s) = at most {self.runs_estimate()} runs",
-            "one non-rotating particle per run (particles.count = 1, particles.rotating = false)",
+        lines = [
+            f"critical_omega: {len(self.curves)} curves ({len(dict.fromkeys(self.wall_frictions))} wall_friction"
+            + (f" x {len(self.fills)} fill" if self.fills != [None] else "") + " values) x "
+            f"({len(self.coarse)} coarse Omega in [{self.coarse[0]:g}, {self.coarse[-1]:g}] rad/s + up to "
+            f"{curve.bisection_rounds_left()} bisection steps to {curve.tolerance:g} rad/s) = at most "
+            f"{self.runs_estimate()} runs",
         ]
+        if self.fills == [None]:
+            lines.append("one non-rotating particle per run (particles.count = 1, particles.rotating = false)")
+        else:
+            counts = ", ".join(f"{fill:g}: N = {self._run(self.wall_frictions[0], fill, self.coarse[-1]).scene.count}"
+                               for fill in self.fills)
+            lines.append(f"beds of the scene's particles, N from each fill ({counts}); centrifugal = the whole bed "
+                         "centrifuging (centrifuged_fraction >= 0.95)")
+        return lines
 
 
 # --------------------------------------------------------------------------- critical N

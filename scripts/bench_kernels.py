@@ -67,7 +67,7 @@ def step_table(repeats: int, quick: bool) -> list[dict]:
         def kernel_only():
             pos, vel, spin = (a.copy() for a in state)
             force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = k.contact_workspace(
-            pos, scene.radius, scene.drum_radius, scene.cell_list)
+                pos, scene.radius, scene.drum_radius, scene.cell_list)
             k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False,
                           scene.omega * scene.drum_radius, scene.gravity * scene.mass)
             if scene.count == 1:

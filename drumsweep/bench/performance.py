@@ -61,8 +61,8 @@ def kernel_ns_per_step(scene: ResolvedScene, state, path: str, rotating: bool, s
         if path == "one":
             k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, False, 0, steps)
         else:
-            k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, params,
-                           rotating, False, 0, steps)
+            k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
+                           params, rotating, False, 0, steps)
         times.append(time.perf_counter() - began)
     return {"first_call_s": times[0], "ns_per_step": 1e9 * min(times[1:]) / steps,
             "ns_per_step_median": 1e9 * float(np.median(times[1:])) / steps}
