@@ -86,7 +86,7 @@ MODEL_VERSION = 2  # 2: final held state (state, undecided, extension), drum ang
 BED_PACKING_FRACTION = 0.86
 #: From this many particles on the neighbour list is built from a cell list (O(N)) rather
 #: than by testing all pairs (O(N^2)), which is faster below it (scripts/bench_beds.py).
-CELL_LIST_MIN_COUNT = 64
+CELL_LIST_MIN_COUNT = 150
 #: Largest size of a run's sample arrays (positions, velocities, spins, angles, wall forces
 #: and contacts of every particle at every sample up to the cap) [bytes]; a worker holds them
 #: while it runs and must stay under 500 MB resident.

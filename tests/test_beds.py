@@ -95,7 +95,7 @@ def _bed_scene(**changes) -> Scene:
 
 def test_a_run_is_the_same_with_either_neighbour_search():
     scene = resolve(_bed_scene())
-    assert scene.count >= CELL_LIST_MIN_COUNT and scene.cell_list
+    assert scene.cell_list == (scene.count >= CELL_LIST_MIN_COUNT)
     pos, vel, spin = engine.start_state(scene)
     params, iparams = engine.kernel_parameters(scene)
     runs = []
@@ -288,3 +288,32 @@ def test_critical_omega_over_fills_bisects_on_the_whole_bed_centrifuging():
     assert rows[0.4]["count"] == bed_count(0.4, 0.05, 0.0025)
     assert rows[0.4]["froude_c"] == pytest.approx(10.0**2 * 0.05 / 9.81)
     assert rounds == 3  # the coarse scan (4, 8, 12), then two halvings of the 4 rad/s bracket to 1 rad/s
+
+
+# --------------------------------------------------------------------------- beds that run (slow)
+def _paper_bed(froude: float) -> Scene:
+    """D = 0.2 m, d = 5 mm, fill 0.3, rotating, mu = mu_w = 0.5, 5 s (scripts/bed_forms.py)."""
+    omega = math.sqrt(froude * 9.81 / 0.1)
+    return Scene(drum=Drum(diameter=0.2, omega=omega), particles=Particles(fill=0.3, diameter=0.005, rotating=True),
+                 contact=Contact(friction=0.5, wall_friction=0.5), time=Time(end=5.0, sample_interval=0.01))
+
+
+@pytest.mark.slow
+def test_a_bed_at_froude_0_03_rolls_at_its_angle_of_repose():
+    scene = resolve(_paper_bed(0.03))
+    assert scene.omega == pytest.approx(1.7155, abs=1e-4) and scene.cell_list
+    out = engine.run_scene(scene, keep_trajectory=False).outcome
+    assert out["status"] == "ok" and out["count"] == scene.count >= 300
+    assert out["form_of_motion"] in ("rolling", "cascading"), out
+    assert 15.0 < out["dynamic_angle_deg"] < 45.0
+    assert out["froude"] == pytest.approx(0.03, rel=1e-9)
+    assert out["centrifuged_fraction"] == 0.0
+
+
+@pytest.mark.slow
+def test_the_form_of_motion_follows_the_documented_order_as_omega_rises():
+    forms = [engine.run_scene(resolve(_paper_bed(fr)), keep_trajectory=False).outcome["form_of_motion"]
+             for fr in (0.001, 0.03, 0.1, 0.3)]
+    order = [bed.FORMS.index(form) for form in forms]
+    assert order == sorted(order), forms
+    assert forms[0] == "slumping" and forms[-1] == "cataracting", forms  # Mellmann: Fr 1e-5..1e-3, 0.1..1

@@ -71,6 +71,15 @@ OUTCOME = {
     "stopped_early": True,
     "stop_reason": "centrifugal",
     "skipped_time_s": 5.0,
+    "count": 3,
+    "froude": 20.4,
+    "form_of_motion": "",
+    "dynamic_angle_deg": float("nan"),
+    "centrifuged_fraction": float("nan"),
+    "flight_fraction": float("nan"),
+    "wall_speed_ratio": float("nan"),
+    "flowing_fraction": float("nan"),
+    "resting_fraction": float("nan"),
 }
 
 
