@@ -18,7 +18,7 @@ from drumsweep.scene import resolve
 FROUDE = (0.001, 0.01, 0.03, 0.1, 0.3, 1.0, 2.0)
 
 
-def bed(froude: float, **changes) -> Scene:
+def bed(froude: float) -> Scene:
     omega = math.sqrt(froude * 9.81 / 0.1)
     return Scene(drum=Drum(diameter=0.2, omega=omega), particles=Particles(fill=0.3, diameter=0.005, rotating=True),
                  contact=Contact(friction=0.5, wall_friction=0.5), time=Time(end=5.0, sample_interval=0.01))
