@@ -120,7 +120,8 @@ def test_spring_energy_is_conserved_without_damping():
     params, _ = engine.kernel_parameters(scene)
     laws = engine.contact_laws(scene)
     history = k.contact_history(1)
-    force, torque, wall_normal, contacts, pairs, n_pairs, _ = k.contact_workspace(pos, scene.radius)
+    force, torque, wall_normal, contacts, pairs, n_pairs, _, _ = k.contact_workspace(
+        pos, scene.radius, scene.drum_radius, False)
     k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False, 0.0,
                   scene.mass * scene.gravity, 0.0, laws, history)
     history.wall[:] = 0.0
@@ -147,25 +148,29 @@ def test_spring_energy_is_conserved_without_damping():
 def test_pair_history_moves_with_its_pair_when_the_list_is_rebuilt():
     """``rebuild_keeping_history`` gives every pair of the new list the history its (i, j) had in
     the old list, and zeros to pairs new to the list (a dict keyed by (i, j) as the reference)."""
-    rng = np.random.default_rng(5)
-    n = 12
-    pos = rng.uniform(-0.03, 0.03, size=(n, 2))
-    history = k.contact_history(n)
-    pairs = np.zeros((n * (n - 1) // 2, 2), dtype=np.int64)
-    reach = 0.02  # 15 pairs of 66 listed; after the move below, 9 of them stay and 2 are new
-    n_pairs = k.build_neighbours(pos, reach, pairs)
-    history.pair[:n_pairs] = rng.normal(size=(n_pairs, k.N_HISTORY))
-    before = {(int(i), int(j)): history.pair[p].copy() for p, (i, j) in enumerate(pairs[:n_pairs])}
-    pos += rng.normal(scale=0.01, size=pos.shape)
-    count = k.rebuild_keeping_history(pos, reach, pairs, n_pairs, history)
-    assert 0 < count and 0 < len(before)
-    kept = 0
-    for p in range(count):
-        key = (int(pairs[p, 0]), int(pairs[p, 1]))
-        expected = before.get(key, np.zeros(k.N_HISTORY))
-        np.testing.assert_array_equal(history.pair[p], expected)
-        kept += key in before
-    assert 0 < kept < count  # some pairs stayed, some are new
+    for cells in (False, True):  # all pairs tested, or the cell list: the same rows
+        rng = np.random.default_rng(5)
+        n = 12
+        drum_radius = 0.05
+        pos = rng.uniform(-0.03, 0.03, size=(n, 2))
+        history = k.contact_history(n)
+        pairs = np.zeros((n * (n - 1) // 2, 2), dtype=np.int64)
+        reach = 0.02  # 15 pairs of 66 listed; after the move below, 9 of them stay and 2 are new
+        side = k.cell_grid_size(drum_radius, reach)
+        grid = np.zeros(side * side + 1 + 2 * n if cells else 1, dtype=np.int64)
+        n_pairs = k.build_neighbours(pos, reach, pairs)
+        history.pair[:n_pairs] = rng.normal(size=(n_pairs, k.N_HISTORY))
+        before = {(int(i), int(j)): history.pair[p].copy() for p, (i, j) in enumerate(pairs[:n_pairs])}
+        pos += rng.normal(scale=0.01, size=pos.shape)
+        count = k.rebuild_keeping_history(pos, reach, drum_radius, pairs, n_pairs, grid, history)
+        assert 0 < count and 0 < len(before)
+        kept = 0
+        for p in range(count):
+            key = (int(pairs[p, 0]), int(pairs[p, 1]))
+            expected = before.get(key, np.zeros(k.N_HISTORY))
+            np.testing.assert_array_equal(history.pair[p], expected)
+            kept += key in before
+        assert 0 < kept < count  # some pairs stayed, some are new
 
 
 def test_a_pile_comes_to_rest_under_the_spring_laws_and_creeps_under_the_paper_s():
