@@ -72,7 +72,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -94,6 +94,9 @@ from .config import (
     value_list,
 )
 from .result import OUTCOME_COLUMNS, format_number, plain
+
+if TYPE_CHECKING:  # executor imports numba: only when calibrating
+    from .executor import SchedulerFile
 
 #: Outcome columns of results.csv that hold text, not a value to fit.
 TEXT_OUTCOMES = ("status", "failure_reason", "state", "regime", "stop_reason")
@@ -689,7 +692,8 @@ def _key(values: dict[str, Any], names: Sequence[str]) -> tuple:
 
 
 def calibrate(config: Config, config_dir: str | Path, outdir: str | Path, jobs: int = 2,
-              scheduler: str | None = None, progress: bool | None = None, pool: str = "auto") -> CalibrationReport:
+              scheduler: str | SchedulerFile | None = None, progress: bool | None = None,
+              pool: str = "auto") -> CalibrationReport:
     """Run the calibration of ``config`` (its ``calibrate:`` block) into ``outdir``.
 
     Raises ``ConfigError`` for a bad target or parameter (before anything is written, or

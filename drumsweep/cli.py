@@ -84,6 +84,38 @@ def _raise_interrupt(signum, frame):
     raise KeyboardInterrupt(f"signal {signum}")
 
 
+def where_to_run(command):
+    """The options of the commands that run sweeps: -o, -j, --scheduler, --scheduler-file, --pool."""
+    for option in reversed((
+        click.option("-o", "--outdir", type=click.Path(path_type=Path), default=None,
+                     help="Output folder [default: out/<config name>]."),
+        click.option("-j", "--jobs", type=click.IntRange(min=1), default=2, show_default=True,
+                     help="Worker processes on this machine."),
+        click.option("--scheduler", metavar="ADDRESS", default=None,
+                     help="Run on a Dask cluster instead, e.g. tcp://10.0.0.5:8786."),
+        click.option("--scheduler-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
+                     help="Run on the Dask cluster whose scheduler wrote this JSON file (dask scheduler "
+                          "--scheduler-file, dask-mpi, dask-jobqueue), e.g. $HOME/scheduler.json."),
+        # executor.POOLS, spelled out so that `--help` does not import h5py and numba
+        click.option("--pool", type=click.Choice(["auto", "fork", "loky"]), default="auto", show_default=True,
+                     help="How local workers start: fork (Linux; ready at once, they inherit the loaded "
+                          "kernels) or loky (fresh interpreters, ~1 s each); auto = fork on Linux."),
+    )):
+        command = option(command)
+    return command
+
+
+def _cluster(scheduler: str | None, scheduler_file: Path | None):
+    """The Dask cluster of --scheduler / --scheduler-file (an address, a SchedulerFile), or None."""
+    if scheduler and scheduler_file:
+        raise CommandError("--scheduler and --scheduler-file: give one of them")
+    if scheduler_file is not None:
+        from .executor import SchedulerFile
+
+        return SchedulerFile(scheduler_file)
+    return scheduler
+
+
 def config_argument(command):
     return click.argument("config", type=click.Path(path_type=Path))(command)
 
@@ -139,19 +171,7 @@ def check(config: Path) -> None:
 
 @main.command()
 @config_argument
-@click.option("-o", "--outdir", type=click.Path(path_type=Path), default=None,
-              help="Output folder [default: out/<config name>].")
-@click.option("-j", "--jobs", type=click.IntRange(min=1), default=2, show_default=True,
-              help="Worker processes on this machine.")
-@click.option("--scheduler", metavar="ADDRESS", default=None,
-              help="Run on a Dask cluster instead, e.g. tcp://10.0.0.5:8786.")
-@click.option("--scheduler-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Run on the Dask cluster whose scheduler wrote this JSON file (dask scheduler "
-                   "--scheduler-file, dask-mpi, dask-jobqueue), e.g. $HOME/scheduler.json.")
-# executor.POOLS, spelled out so that `--help` does not import h5py and numba
-@click.option("--pool", type=click.Choice(["auto", "fork", "loky"]), default="auto", show_default=True,
-              help="How local workers start: fork (Linux; ready at once, they inherit the loaded "
-                   "kernels) or loky (fresh interpreters, ~1 s each); auto = fork on Linux.")
+@where_to_run
 @click.option("--no-resume", is_flag=True, help="Recompute runs whose files already exist.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar [default: on a terminal].")
 @friendly_errors
@@ -179,15 +199,12 @@ def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, sch
     """
     # SIGTERM before the sweep installs its own handler (while importing, validating) exits 130 too
     signal.signal(signal.SIGTERM, _raise_interrupt)
-    if scheduler and scheduler_file:
-        raise CommandError("--scheduler and --scheduler-file: give one of them")
+    cluster = _cluster(scheduler, scheduler_file)
     cfg = _load(config)
-    from .executor import SchedulerFile
     from .store import WriteFailed
     from .sweep import execute
 
     outdir = outdir if outdir is not None else Path("out") / cfg.name
-    cluster = SchedulerFile(scheduler_file) if scheduler_file is not None else scheduler
     try:
         report = execute(cfg, outdir, jobs=jobs, scheduler=cluster, progress=progress, resume=not no_resume,
                          pool=pool)
@@ -232,19 +249,12 @@ def _failure_reason(outdir: Path) -> str:
 
 @main.command()
 @config_argument
-@click.option("-o", "--outdir", type=click.Path(path_type=Path), default=None,
-              help="Output folder [default: out/<config name>].")
-@click.option("-j", "--jobs", type=click.IntRange(min=1), default=2, show_default=True,
-              help="Worker processes on this machine.")
-@click.option("--scheduler", metavar="ADDRESS", default=None,
-              help="Run the evaluations on a Dask cluster instead, e.g. tcp://10.0.0.5:8786.")
-@click.option("--pool", type=click.Choice(["auto", "fork", "loky"]), default="auto", show_default=True,
-              help="How local workers start (as for `drumsweep run`).")
+@where_to_run
 @click.option("--progress/--no-progress", default=None,
               help="Progress bar with the best loss [default: on a terminal].")
 @friendly_errors
-def calibrate(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, pool: str,
-              progress: bool | None) -> None:
+def calibrate(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, scheduler_file: Path | None,
+              pool: str, progress: bool | None) -> None:
     """Fit the parameters of CONFIG's `calibrate:` block to its target table.
 
     Each evaluation runs the target's points with candidate parameters (a sweep folder in
@@ -265,8 +275,8 @@ def calibrate(config: Path, outdir: Path | None, jobs: int, scheduler: str | Non
     from .plot import make_calibration_figures
 
     outdir = outdir if outdir is not None else Path("out") / cfg.name
-    report = run_calibration(cfg, config.parent, outdir, jobs=jobs, scheduler=scheduler, progress=progress,
-                             pool=pool)
+    report = run_calibration(cfg, config.parent, outdir, jobs=jobs, scheduler=_cluster(scheduler, scheduler_file),
+                             progress=progress, pool=pool)
     make_calibration_figures(outdir, outdir / "figures")
     values = ", ".join(
         f"{name} = {value:.6g}" + (f" +- {report.standard_error[name]:.2g}" if name in report.standard_error else "")

@@ -726,6 +726,98 @@ def fig6a(out: Path, figdir: Path, notes: dict) -> Section:
     return s
 
 
+#: The contact-law variants of Fig. 3a and of the reduced Fig. 6b grid (configs/paper/*_<law>.yaml).
+FIG3A_LAWS = (("fig3a", "paper's law (viscous, linear)"), ("fig3a_spring", "tangential spring"),
+              ("fig3a_hertz", "Hertz normal"))
+FIG6B_LAWS = (("fig6b_viscous", "paper's law"), ("fig6b_spring", "tangential spring"),
+              ("fig6b_rolling", "rolling friction μ_r = 0.05"), ("fig6b_hertz", "Hertz normal"))
+
+
+def contact_laws(out: Path, figdir: Path, notes: dict) -> Section:
+    """Fig. 3a and (a reduced) Fig. 6b under the contact laws beyond the paper's."""
+    s = Section("Contact laws — Fig. 3a and Fig. 6b under the laws beyond the paper's")
+    present = [(name, label) for name, label in FIG3A_LAWS if (out / name / "summary.csv").is_file()]
+    mu_p, om_p = FIG3A_MU(FIG3A_CIRCLES[:, 0]), FIG3A_OMEGA(FIG3A_CIRCLES[:, 1])
+    fig, ax = new_figure((COLUMN_WIDTH_IN, 2.6))
+    ax.plot(mu_p, om_p, "s", mfc="none", color=GREY, ms=4, label="paper Fig. 3a")
+    rows, frames = [], {}
+    for (name, label), style in zip(present, ("o-", "^-", "v-")):
+        frame = load_sweep(out / name).summary.sort_values("wall_friction")
+        frames[name] = frame
+        ok = frame["omega_c"].notna()
+        ax.plot(frame["wall_friction"][ok], frame["omega_c"][ok].astype(float), style, ms=2.5, lw=0.8, label=label)
+        bounds = regime_boundaries(frame)
+        second = frame[frame["regime"] == "II"]["omega_c"].astype(float)
+        third = frame[frame["regime"] == "III"]["omega_c"].astype(float)
+        rows.append([label, fmt(bounds["I/II"], 3), fmt(bounds["II/III"], 3),
+                     f"{second.min():.3g}–{second.max():.3g}" if len(second) else "–",
+                     f"{third.min():.3g}–{third.max():.3g}" if len(third) else "–", str(int(frame["runs"].sum()))])
+    for x in FIG3A_BOUNDARIES.values():
+        ax.axvline(float(FIG3A_MU(x)), color=GREY, ls=":", lw=1.0)
+    ax.set_xlabel("wall friction $\\mu_w$")
+    ax.set_ylabel("$\\Omega_c$ (rad/s)")
+    ax.set_ylim(0, 85)
+    ax.legend(fontsize=5.5)
+    save(fig, figdir / "fig3a_laws.png")
+    paper_row = ["paper", fmt(float(FIG3A_MU(FIG3A_BOUNDARIES["I/II"])), 3),
+                 fmt(float(FIG3A_MU(FIG3A_BOUNDARIES["II/III"])), 3),
+                 f"{om_p[(mu_p > 0.65) & (mu_p < 0.715)].min():.3g}–{om_p[(mu_p > 0.65) & (mu_p < 0.715)].max():.3g}",
+                 f"{om_p[mu_p >= 0.715].min():.3g}–{om_p[mu_p >= 0.715].max():.3g}", "–"]
+    s.add("Configs `configs/paper/fig3a.yaml`, `fig3a_spring.yaml` (Cundall–Strack tangential spring, k_t = 2/7 "
+          "k_n, static = dynamic friction), `fig3a_hertz.yaml` (Hertz normal law, k_h = 5.7e5 N/m^1.5): the same "
+          "critical_omega search, one non-rotating particle (so rolling friction does not enter).  The laws are "
+          "defined and validated in [contact-laws.md](contact-laws.md).\n\n![Fig. 3a under the contact laws]"
+          "(figures/fig3a_laws.png)")
+    s.add(table(["law", "I/II boundary μ_w", "II/III boundary μ_w", "Ω_c in regime II (rad/s)",
+                 "Ω_c in regime III (rad/s)", "runs"], [paper_row, *rows]))
+    if "fig3a" in frames and len(frames) > 1:
+        base = frames["fig3a"].set_index("wall_friction")["omega_c"].astype(float)
+        diffs = []
+        for name, label in present[1:]:
+            other = frames[name].set_index("wall_friction")["omega_c"].astype(float)
+            delta = (other - base).dropna()
+            changed = int((delta.abs() > 0.5).sum())
+            diffs.append(f"{label}: Ω_c differs from the paper's law by more than 0.5 rad/s (twice the bisection "
+                         f"tolerance) at {changed} of {len(delta)} μ_w, largest |ΔΩ_c| = {delta.abs().max():.3g} rad/s")
+        s.add("; ".join(diffs) + ".")
+
+    present6 = [(name, label) for name, label in FIG6B_LAWS if (out / name / "summary.csv").is_file()]
+    if present6:
+        fig, ax = new_figure((COLUMN_WIDTH_IN, 2.6))
+        rows6 = []
+        frames6 = {name: load_sweep(out / name).summary.sort_values("wall_friction") for name, _ in present6}
+        mus = sorted(set().union(*[set(np.round(f["wall_friction"].astype(float), 3)) for f in frames6.values()]))
+        for i, (name, label) in enumerate(present6):
+            frame = frames6[name]
+            x = frame["wall_friction"].astype(float) + 0.006 * (i - 1.5)
+            n_c = frame["n_c"].astype(float)
+            err = np.vstack([n_c - frame["n_c_low"].astype(float), frame["n_c_high"].astype(float) - n_c])
+            ax.errorbar(x, n_c, yerr=err, marker="o", ms=2.5, lw=0.8, capsize=1.5, label=label,
+                        color=LINE_COLOURS[i % len(LINE_COLOURS)])
+        x_p, n_p = fig6b_paper(0.25)
+        ax.plot(x_p, n_p - 0.5, ls="none", marker="s", ms=2.5, mfc="none", color=GREY, label="paper μ = 0.25")
+        ax.set_xlabel("wall friction $\\mu_w$")
+        ax.set_ylabel("critical number $N_c$")
+        ax.legend(fontsize=5.5)
+        save(fig, figdir / "fig6b_laws.png")
+        for mu in mus:
+            cells = []
+            for name, _ in present6:
+                row = frames6[name][np.isclose(frames6[name]["wall_friction"].astype(float), mu)]
+                cells.append(f"{fmt(float(row['n_c'].iloc[0]))} [{fmt(float(row['n_c_low'].iloc[0]))}, "
+                             f"{fmt(float(row['n_c_high'].iloc[0]))}]" if len(row) else "–")
+            rows6.append([f"{mu:g}", *cells])
+        runs = [str(int(frames6[name]["runs"].sum())) for name, _ in present6]
+        rows6.append(["runs", *runs])
+        s.add("Configs `configs/paper/fig6b_viscous.yaml`, `fig6b_spring.yaml`, `fig6b_rolling.yaml` (epsd, μ_r = "
+              "0.05 at wall and pair contacts), `fig6b_hertz.yaml`: a reduced Fig. 6b (μ = 0.25, 6 μ_w in [0.2, "
+              "0.7], seeds 1–3 and up to 7 where the interval straddles one half, 10-s runs, the default ring "
+              "criterion); N_c with its 95 % interval.  Grey: the paper's μ = 0.25 points.\n\n"
+              "![Fig. 6b under the contact laws](figures/fig6b_laws.png)")
+        s.add(table(["μ_w", *[label for _, label in present6]], rows6))
+    return s
+
+
 def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
     data = load_sweep(out / "fig6b")
     summary = data.summary
@@ -915,7 +1007,7 @@ def main(argv: list[str] | None = None) -> int:
     notes: dict = {}
     with paper_style():
         sections = [f(args.out, args.figures, notes) for f in (fig1b, fig2a, fig2b, fig3a, fig3a_shear, fig3b, fig4,
-                                                                  fig5, fig6a, fig6b)]
+                                                                  fig5, fig6a, fig6b, contact_laws)]
     own = time.perf_counter() - began
     on_disk, apparent, files = disk_usage(args.out)
     total = (args.wall_time or 0.0) + own

@@ -52,6 +52,13 @@ for name in "${CONFIGS[@]}"; do
     step "drumsweep run configs/paper/$name.yaml" \
         drumsweep run "configs/paper/$name.yaml" -o "$OUT/$name" -j "$JOBS" --no-progress
 done
+# Fig. 3a and a reduced Fig. 6b under the contact laws beyond the paper's (their section of the
+# comparison reads the summaries; no per-figure plots).
+LAW_CONFIGS=(fig3a_spring fig3a_hertz fig6b_viscous fig6b_spring fig6b_rolling fig6b_hertz)
+for name in "${LAW_CONFIGS[@]}"; do
+    step "drumsweep run configs/paper/$name.yaml" \
+        drumsweep run "configs/paper/$name.yaml" -o "$OUT/$name" -j "$JOBS" --no-progress
+done
 
 plot_column() {  # the outcome a grid's map shows
     case "$1" in
