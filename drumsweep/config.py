@@ -208,8 +208,16 @@ class Time(_Model):
 class Initial(_Model):
     angle: float = Field(0.0, ge=-1.0e6, le=1.0e6,
                          description="one particle: start angle phi from the downward vertical [rad]")
-    angular_velocity: float = Field(0.0, ge=-1.0e6, le=1.0e6,
-                                    description="one particle: start orbital rate dphi/dt [rad/s]")
+    orbital_rate: float = Field(0.0, ge=-1.0e6, le=1.0e6,
+                                description="one particle: start orbital rate dphi/dt [rad/s] (not its spin)")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _renamed(cls, data: Any) -> Any:
+        if isinstance(data, dict) and "angular_velocity" in data:
+            raise ValueError("angular_velocity: renamed orbital_rate (the start dphi/dt; the run file's "
+                             "angular_velocity is the spin)")
+        return data
 
 
 class Outcome(_Model):

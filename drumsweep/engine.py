@@ -140,7 +140,7 @@ def one_particle_start(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np
     overlap = normal_load / scene.stiffness
     distance = scene.centre_radius + overlap
     pos = np.array([[distance * math.sin(angle), -distance * math.cos(angle)]])
-    rate = scene.initial_angular_velocity
+    rate = scene.initial_orbital_rate
     vel = np.array([[distance * rate * math.cos(angle), distance * rate * math.sin(angle)]])
     return pos, vel, np.zeros(1)
 

@@ -125,7 +125,7 @@ SCENE_GROUPS: dict[str, tuple[str, ...]] = {
                 "damping_pair", "tangential_damping", "tangential_mass_wall", "tangential_mass_pair",
                 "contact_time_wall", "contact_time_pair"),
     "time": ("dt", "steps_per_sample", "sample_interval", "n_steps", "n_steps_cap", "end_time", "settle_time"),
-    "initial": ("initial_angle", "initial_angular_velocity", "seed"),
+    "initial": ("initial_angle", "initial_orbital_rate", "seed"),
     "outcome": ("window_revolutions", "min_orbit_rate", "hold_revolutions", "drift_tolerance", "max_end_factor",
                 "wall_gap_tolerance", "free_flight_gap", "early_stop", "periodic_cycles", "periodic_tolerance"),
 }
@@ -177,7 +177,7 @@ class ResolvedScene:
     settle_time: float  # [s]
     # start
     initial_angle: float  # [rad]
-    initial_angular_velocity: float  # [rad/s]
+    initial_orbital_rate: float  # [rad/s]
     seed: int
     # outcome criteria
     window_revolutions: float
@@ -744,7 +744,7 @@ def resolve(scene: Scene) -> ResolvedScene:
         contact_time_wall=t_c_wall, contact_time_pair=t_c_pair,
         dt=dt, steps_per_sample=steps_per_sample, sample_interval=t.sample_interval, n_steps=n_steps,
         n_steps_cap=n_steps_cap, end_time=n_steps * dt, settle_time=t.settle_time if count > 1 else 0.0,
-        initial_angle=scene.initial.angle, initial_angular_velocity=scene.initial.angular_velocity, seed=scene.seed,
+        initial_angle=scene.initial.angle, initial_orbital_rate=scene.initial.orbital_rate, seed=scene.seed,
         window_revolutions=scene.outcome.window_revolutions, min_orbit_rate=scene.outcome.min_orbit_rate,
         hold_revolutions=scene.outcome.hold_revolutions, drift_tolerance=scene.outcome.drift_tolerance,
         max_end_factor=scene.outcome.max_end_factor,

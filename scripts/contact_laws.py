@@ -66,7 +66,7 @@ def period_table() -> list[str]:
     for rotating in (False, True):
         resolved = scene(**AT_REST, **{"contact.tangential": "spring", "contact.wall_friction": 2.0,
                                        "contact.tangential_damping": 1e-9, "particles.rotating": rotating,
-                                       "initial.angular_velocity": 1e-3 / 0.045, "time.dt": 2e-5,
+                                       "initial.orbital_rate": 1e-3 / 0.045, "time.dt": 2e-5,
                                        "time.sample_interval": 2e-5, "time.end": 0.02})
         run = engine.run_scene(resolved)
         slip = contact_slip(run, resolved)
@@ -157,7 +157,7 @@ def rolling_speed_table() -> list[str]:
         for law in ("viscous", "spring"):
             resolved = scene(**AT_REST, **{"particles.rotating": True, "particles.shape": shape, "gravity": 0.0,
                                            "contact.wall_friction": 0.5, "contact.tangential": law,
-                                           "initial.angular_velocity": 0.5 / 0.045, "time.end": 0.3})
+                                           "initial.orbital_rate": 0.5 / 0.045, "time.end": 0.3})
             traj = engine.run_scene(resolved).trajectory
             x, y = traj.position[-1, 0]
             v_t = (-traj.velocity[-1, 0, 0] * y + traj.velocity[-1, 0, 1] * x) / math.hypot(x, y)

@@ -193,7 +193,7 @@ def test_a_real_full_disk(tmp_path):
 # --------------------------------------------------------------------------- failed runs
 
 #: A start 1e5 rad/s fast: the stability guard stops the run at t = 0 (failed, speed).
-FAILING = {"initial": {"angular_velocity": 1.0e5}, "time": {"end": 0.05}}
+FAILING = {"initial": {"orbital_rate": 1.0e5}, "time": {"end": 0.05}}
 
 
 def test_a_single_run_that_fails_exits_1_with_its_reason(tmp_path):
@@ -210,7 +210,7 @@ def test_a_single_run_that_fails_exits_1_with_its_reason(tmp_path):
 
 def test_a_sweep_with_failed_runs_exits_0_and_warns(tmp_path):
     data = {"name": "some-fail", "scene": {"time": {"end": 0.05}},
-            "sweep": {"kind": "grid", "initial.angular_velocity": [0.0, 1.0e5]}, "output": {"trajectory": False}}
+            "sweep": {"kind": "grid", "initial.orbital_rate": [0.0, 1.0e5]}, "output": {"trajectory": False}}
     config, outdir = _config(tmp_path, data), tmp_path / "out"
     result = _run(config, "-o", outdir)
     assert result.exit_code == 0, result.output

@@ -79,7 +79,7 @@ SANE = {
     "time.end": st.floats(0.005, 0.05), "time.steps_per_contact": st.floats(30.0, 100.0),
     "time.dt": st.none(), "time.sample_interval": st.floats(1e-4, 1e-3),
     "time.settle_time": st.floats(0.0, 0.02),
-    "initial.angle": st.floats(-1.0, 1.0), "initial.angular_velocity": st.floats(-5.0, 5.0),
+    "initial.angle": st.floats(-1.0, 1.0), "initial.orbital_rate": st.floats(-5.0, 5.0),
     "gravity": st.floats(0.0, 20.0), "seed": st.integers(0, 1000),
 }
 

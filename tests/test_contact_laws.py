@@ -96,7 +96,7 @@ def test_tangential_spring_period(rotating):
     """
     scene = _scene(**AT_REST, **{"contact.tangential": "spring", "contact.wall_friction": 2.0,
                                  "contact.tangential_damping": 1e-9, "particles.rotating": rotating,
-                                 "initial.angular_velocity": 1e-3 / 0.045, "time.dt": 2e-5,
+                                 "initial.orbital_rate": 1e-3 / 0.045, "time.dt": 2e-5,
                                  "time.sample_interval": 2e-5, "time.end": 0.02})
     run = engine.run_scene(scene)
     m_eff = scene.mass / (1.0 + scene.mass * scene.radius**2 / scene.inertia) if rotating else scene.mass
@@ -335,7 +335,7 @@ def test_a_sliding_particle_ends_rolling_at_its_closed_form_speed(shape, ratio, 
     v0 = 0.5
     scene = _scene(**AT_REST, **{"particles.rotating": True, "particles.shape": shape, "gravity": 0.0,
                                  "contact.wall_friction": 0.5, "contact.tangential": tangential,
-                                 "initial.angular_velocity": v0 / 0.045, "time.end": 0.3})
+                                 "initial.orbital_rate": v0 / 0.045, "time.end": 0.3})
     run = engine.run_scene(scene)
     traj = run.trajectory
     x, y = traj.position[-1, 0]

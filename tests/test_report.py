@@ -38,7 +38,7 @@ def failing_sweep(tmp_path_factory):
     """Two runs, one failing at t = 0 (a start 1e5 rad/s fast trips the stability guard)."""
     folder = tmp_path_factory.mktemp("failing") / "out"
     execute(parse_config({"name": "one-fails", "scene": {"time": {"end": 0.05}},
-                          "sweep": {"kind": "grid", "initial.angular_velocity": [0.0, 1.0e5]},
+                          "sweep": {"kind": "grid", "initial.orbital_rate": [0.0, 1.0e5]},
                           "output": {"trajectory": False}}), folder, jobs=1, progress=False)
     return folder
 

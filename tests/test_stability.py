@@ -347,7 +347,7 @@ def test_every_shipped_config_resolves_with_its_extreme_sweep_points(path):
     capacity = placement_capacity(resolved.drum_radius, resolved.radius)
     for count in (2, 3, 4, capacity):
         resolve(scene_with(config.scene, {"particles.count": count, "contact.friction": 0.5,
-                                          "initial.angle": 0.0, "initial.angular_velocity": 0.0}))
+                                          "initial.angle": 0.0, "initial.orbital_rate": 0.0}))
 
 
 @pytest.mark.parametrize("rotating", [False, True])
