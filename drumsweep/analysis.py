@@ -143,10 +143,10 @@ def scene_geometry(scene: dict[str, Any]) -> dict[str, float]:
     (as ``sweep.yaml`` stores it), validated as a ``config.Scene``."""
     from pydantic import ValidationError
 
-    from .config import Scene
+    from .config import Scene, with_renamed_keys
 
     try:
-        parsed = Scene.model_validate(scene)
+        parsed = Scene.model_validate(with_renamed_keys(scene))
     except ValidationError as exc:
         raise StoreError(f"the stored scene is not a valid scene of this drumsweep: {exc.errors()[0]['msg']}") from None
     return {"drum_diameter": parsed.drum.diameter, "particle_diameter": parsed.particles.diameter,

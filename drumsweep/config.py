@@ -205,6 +205,23 @@ class Time(_Model):
     )
 
 
+#: Config keys renamed since (dotted, under the scene) -> their new name.  A config given to a
+#: command with an old key is refused naming the new one; a stored one (sweep.yaml) is read
+#: through ``with_renamed_keys``.
+RENAMED_KEYS = {"initial.angular_velocity": "initial.orbital_rate"}
+
+
+def with_renamed_keys(scene: dict[str, Any]) -> dict[str, Any]:
+    """A copy of a stored, config-shaped scene mapping with its renamed keys under their new names."""
+    out = {group: dict(values) if isinstance(values, dict) else values for group, values in scene.items()}
+    for old, new in RENAMED_KEYS.items():
+        (group, key), (_, new_key) = old.split("."), new.split(".")
+        section = out.get(group)
+        if isinstance(section, dict) and key in section:
+            section[new_key] = section.pop(key)
+    return out
+
+
 class Initial(_Model):
     angle: float = Field(0.0, ge=-1.0e6, le=1.0e6,
                          description="one particle: start angle phi from the downward vertical [rad]")

@@ -89,6 +89,9 @@ MAX_STEPS = 2_000_000_000
 #: The largest impact speed assumed is at least this [m/s] (a drum at rest without gravity has none).
 IMPACT_SPEED_FLOOR = 0.1
 
+#: Fields renamed since model version 2 -> the name run files written before carry.
+RENAMED: dict[str, str] = {"initial_orbital_rate": "initial_angular_velocity"}
+
 #: The keys ``ResolvedScene.law_constants`` adds to the "contact" group -> their fields.
 LAW_FIELDS: dict[str, str] = {
     "normal": "normal_law", "hertz_stiffness": "hertz_stiffness", "hertz_damping_factor": "hertz_damping_factor",
@@ -304,6 +307,10 @@ class ResolvedScene:
         for group, keys in SCENE_GROUPS.items():
             section = data.get(group)
             for key in keys:
+                if isinstance(section, Mapping) and key not in section and RENAMED.get(key) in section:
+                    key_written = RENAMED[key]  # a run file written before the rename
+                    values[key] = section[key_written]
+                    continue
                 if not isinstance(section, Mapping) or key not in section:
                     raise ValueError(f"the resolved scene has no {group}.{key} (written by model version "
                                      f"{version}, this drumsweep writes {MODEL_VERSION}); rerun the run")

@@ -812,7 +812,7 @@ def contact_laws(out: Path, figdir: Path, notes: dict) -> Section:
         s.add("Configs `configs/paper/fig6b_viscous.yaml`, `fig6b_spring.yaml`, `fig6b_rolling.yaml` (epsd, μ_r = "
               "0.05 at wall and pair contacts), `fig6b_hertz.yaml`: a reduced Fig. 6b (μ = 0.25, 6 μ_w in [0.2, "
               "0.7], seeds 1–3 and up to 7 where the interval straddles one half, 10-s runs, the default ring "
-              "criterion); N_c with its 95 % interval.  Grey: the paper's μ = 0.25 points.\n\n"
+              "criterion); N in [2, 20] (below the ring capacity of 28, where a full ring of the spring law pushed particles off the wall in a first run of these configs with N up to 28, and left N_c undefined); N_c with its 95 % interval.  Grey: the paper's μ = 0.25 points.\n\n"
               "![Fig. 6b under the contact laws](figures/fig6b_laws.png)")
         s.add(table(["μ_w", *[label for _, label in present6]], rows6))
     return s

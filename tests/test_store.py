@@ -243,6 +243,12 @@ def test_read_scene_round_trip(run_file):
     assert ResolvedScene.from_dict(read_scene(run_file)) == RESOLVED
 
 
+def test_a_scene_written_before_a_rename_reads_back():
+    data = RESOLVED.to_dict()
+    data["initial"]["initial_angular_velocity"] = data["initial"].pop("initial_orbital_rate")
+    assert ResolvedScene.from_dict(data) == RESOLVED
+
+
 def test_a_scene_without_a_field_is_refused_naming_it():
     data = RESOLVED.to_dict()
     del data["contact"]["friction"]

@@ -1,5 +1,5 @@
 # Paper Fig. 6b under one contact law, on a reduced grid: N_c(mu_w) of N rotating particles
-# at Omega = 50 rad/s, D/d = 10, particle friction mu = 0.25, 6 wall frictions in [0.2, 0.7],
+# at Omega = 50 rad/s, D/d = 10, particle friction mu = 0.25, 6 wall frictions in [0.2, 0.7], N in [2, 20],
 # seeds 1-3 at every N and up to 7 where the interval straddles one half; 10 s runs.
 # Law: the Cundall-Strack tangential spring at wall and pair contacts.
 # Compared in docs/paper-comparison.md, section "Contact laws".
@@ -14,7 +14,7 @@ sweep:
   kind: critical_n
   wall_friction: {start: 0.2, stop: 0.7, num: 6}
   friction: [0.25]
-  count: {min: 2, max: 28}
+  count: {min: 2, max: 20}   # below the ring capacity (28): a ring of 28 pushes particles off the wall
   seeds: {start: 3, max: 7}
 output:
   trajectory: false
