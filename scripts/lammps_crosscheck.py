@@ -6,11 +6,12 @@ file this script writes into a temporary folder.  The same function then measure
 trajectories, and a table says, per quantity: closed form (where there is one), drumsweep,
 LAMMPS, their difference and the tolerance it must stay within.
 
-    python scripts/lammps_crosscheck.py                    # all scenes, print the tables
-    python scripts/lammps_crosscheck.py --scenes a,b       # the two pair collisions only
-    python scripts/lammps_crosscheck.py --write-docs       # also rewrite docs/lammps-crosscheck.md
+    python scripts/lammps_crosscheck.py                         # every law, print the tables
+    python scripts/lammps_crosscheck.py --laws paper --scenes a,b   # the paper's pair collisions only
+    python scripts/lammps_crosscheck.py --laws hertz,epsd       # two of the laws beyond the paper
+    python scripts/lammps_crosscheck.py --write-docs            # also rewrite docs/lammps-crosscheck.md
 
-Scenes (each a function of the contact law, ``Law``):
+Scenes of the paper's law (``--scenes`` picks among them):
 
 a. ``head_on``: two equal particles collide head on without gravity; contact time t_c and
    restitution e_n at several impact speeds.
@@ -20,17 +21,61 @@ c. ``drum``: one particle in the rotating drum, started at rest at the bottom; t
    angle and its oscillation amplitude, and the centrifugal outcome on both sides of the
    threshold.
 
-How each law maps onto LAMMPS (``pair_coeff``, ``wall_coeff``; the definitions are
-quoted in docs/lammps-crosscheck.md):
+Scenes of the laws beyond the paper (``CHECKS``: each law and its scenes):
+
+- ``spring`` (Cundall-Strack): ``oblique`` with ``SPRING_CASES``, a pair impact that slides
+  throughout and one that sticks until the contact unloads.
+- ``hertz``: ``head_on`` over 0.05-2 m/s and ``wall_impact``, radial impacts on the drum wall
+  (its R_eff differs in LAMMPS, see below), against the closed form of ``scene.hertz_contact``.
+- ``epsd`` rolling: ``spin_pair``, head-on impacts of spinning particles without friction (the
+  spins change by the rolling torque alone), one in the rolling spring's range and one on its
+  cap; and ``rolling_wall``, a particle dropped on the wall of a drum at rest that rolls down
+  and swings, braked by the rolling torque.
+- ``constant_torque`` rolling: ``spin_pair`` on the cap (see the mapping).
+
+How each law maps onto LAMMPS (``pair_coeff``, ``wall_coeff``; LAMMPS's definitions are
+quoted in docs/lammps-crosscheck.md; R_L is LAMMPS's R_eff: r/2 for a pair, r 2R/(2R - r) at
+the inside of the drum, ``lammps_wall_radius``):
 
 - normal linear spring-dashpot f_n = k_n h + gamma_n dh/dt: ``hooke k_n gamma_n damping
   velocity`` (the velocity damping model multiplies the given coefficient by nothing; the
   default ``viscoelastic`` would multiply it by m_eff sqrt(h R_eff)).  ``limit_damping`` is
   drumsweep's ``clamp_normal_force``.
+- Hertz f_n = k_h h^1.5 + alpha sqrt(m_eff k_h) h^0.25 dh/dt: ``hertz k_h/sqrt(R_L) e_L damping
+  tsuji``.  LAMMPS's Hertz spring is k sqrt(h R_L) h, and its ``tsuji`` dashpot is
+  eta sqrt(m_eff k sqrt(h R_L)) = eta sqrt(m_eff k_h) h^0.25: drumsweep's form exactly, with
+  eta = Tsuji's polynomial fit of the coefficient given (read as a restitution).  Giving LAMMPS
+  e_L with poly(e_L) = drumsweep's alpha (``tsuji_restitution``; e_L = 0.862 for e_n = 0.9)
+  makes the two laws the same; LAMMPS given e_n itself would have alpha = poly(0.9) = 0.0529
+  instead of 0.0750, i.e. e_n = 0.928.  (``damping viscoelastic`` scales as h^0.5, not h^0.25.)
 - the paper's tangential law F_t = -sign(v_t) min(gamma_s |v_t|, mu |f_n|):
   ``tangential linear_nohistory x_gamma mu`` with x_gamma = gamma_s / gamma_n, since LAMMPS
   scales its tangential damping by the normal damping prefactor.  Hence e_n = 1
-  (gamma_n = 0) cannot be mapped, and every scene here has e_n < 1.
+  (gamma_n = 0) cannot be mapped, and every scene here has e_n < 1.  Under Hertz that
+  prefactor grows as h^0.25, so no x_gamma gives drumsweep's constant gamma_s: the Hertz scenes
+  are head on and frictionless (x_gamma is then matched at the largest overlap, unused).
+- the spring law (xi += v_t dt, F = -k_t xi - gamma_s v_t, capped): ``tangential linear_history
+  k_t x_gamma mu``, the same x_gamma, mu_static = mu (LAMMPS has one friction coefficient).  One
+  difference: on slip LAMMPS sets xi = -(F_cap + gamma_t v_t) / k_t (spring + dashpot = the cap),
+  drumsweep xi = -F_cap / k_t (the spring alone).  While sliding both give the cap; they part
+  when a sliding contact sticks again (the spring then holds cap - gamma_s |v_t| in LAMMPS, the
+  cap in drumsweep).  The spring scenes compared slide throughout or stick until the contact
+  unloads, so the two coincide; ``SPRING_RESTICK_CASES`` (not compared) show the difference
+  otherwise, and that it shrinks with gamma_s.
+- epsd rolling (M_k -= k_r w_rel dt, capped at mu_r r_eff |f_n|, dashpot C_r below the cap):
+  ``rolling sds k_r/R_L^2 C_r/R_L^2 mu_r r_eff/R_L``.  LAMMPS's rolling displacement is
+  xi_r = R_L x (the relative rotation) and its torque R_L x F_r, so its torque stiffness is
+  k R_L^2 and its cap mu R_L |f_n|: drumsweep's k_r, C_r and cap (r_eff = r/2 for a pair, r at the
+  wall).  The dashpots differ: LAMMPS caps spring + dashpot, drumsweep the spring alone and adds
+  the dashpot only below the cap; with rolling_damping = 0 (the scenes here) the laws coincide.
+  The wall's own rotation: drumsweep's rolling rate at the wall is w - Omega, LAMMPS's
+  w (``fix wall/gran`` takes omega[i] alone), so the wall scene has the drum at rest.
+- constant_torque rolling (-sign(w_rel) min(C_r |w_rel|, mu_r r_eff |f_n|)) has no LAMMPS
+  counterpart: LAMMPS's one rolling model is the spring-slider ``sds``.  On its cap it is
+  -mu_r r_eff |f_n| sign(w_rel), which ``sds`` with a stiff spring (k = k_n, gamma_r = 0) gives
+  too once its spring has yielded; the scene keeps |w_rel| C_r far above the cap and the
+  spring's load per step above the cap's rise, so both stay on the cap through the contact.
+  Below the cap (drumsweep's viscous creep, LAMMPS's elastic hold) they are different laws.
 - the drum: ``fix wall/gran/region`` on ``region cylinder ... side in rotate v_theta``, the
   angle theta = Omega t.  LAMMPS takes the wall velocity at the contact point on the wall,
   Omega x (contact point), i.e. the surface speed Omega D/2 as in drumsweep.  (``fix wall/gran
@@ -40,13 +85,6 @@ quoted in docs/lammps-crosscheck.md):
   with ``fix nve/sphere disc``; a non-rotating particle with ``fix nve`` (spin stays 0).
   Masses are set per atom from drumsweep's resolved scene (``set atom * mass``), so the 3D /
   2D density conventions of LAMMPS play no part.
-
-The laws another branch adds to drumsweep (a tangential spring with static friction, rolling
-friction, Hertz normal force) have their LAMMPS side here already (``tangential
-linear_history``, ``rolling sds``, ``hertz/material ... damping tsuji``).  Until drumsweep's
-config accepts their keys, ``drumsweep_scene`` raises ``NotAvailable``: the scene then runs
-LAMMPS alone, with the scene's numbers (masses, gamma_n, gamma_s, dt) resolved for the paper's
-law, and its drumsweep column says why it is empty.  The key names are in ``DRUMSWEEP_KEYS``.
 
 Tolerances.  Both codes integrate with velocity Verlet (kick, drift, forces at the new
 position and the half-step velocity, kick) at the same dt, so away from the differences
@@ -64,13 +102,16 @@ Added to it, where they apply:
   tangential velocity components, coupled to the spins through the tangential force, get the
   same relative term on their own change.  The oblique impacts run at dt = t_c/200, so that
   this term, not the time-step error of the viscous tangential law (gamma_s dt / m_t = 0.14
-  at t_c/50), sets their tolerance.
+  at t_c/50), sets their tolerance.  The rolling torque has no such term: both codes apply it
+  with the undeformed R_eff.
 - a floor of 1e-9 of the quantity's scale, for round-off.
 
 The drum's wall: LAMMPS's rotating region has zero velocity at step 0 (its velocity is the
 difference of its angle between steps), drumsweep's wall moves at Omega D/2 from t = 0.  The
 LAMMPS run therefore starts at a step > 0 with the angle zero one step before it
-(``drum_lammps``), so its wall, too, moves from the first force evaluation.
+(``drum_lammps``), so its wall, too, moves from the first force evaluation.  Every wall
+scene of the new laws starts the particle off the wall, so no contact history exists at the
+first force evaluation (LAMMPS's setup does not advance the history, drumsweep's start does).
 """
 from __future__ import annotations
 
@@ -89,12 +130,11 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
-from pydantic import ValidationError
 
 from drumsweep import engine
 from drumsweep.config import Scene
 from drumsweep.outcome import oscillation
-from drumsweep.scene import ResolvedScene, resolve
+from drumsweep.scene import ResolvedScene, hertz_contact, resolve
 
 REPO = Path(__file__).resolve().parents[1]
 DOC = REPO / "docs" / "lammps-crosscheck.md"
@@ -102,20 +142,9 @@ DOC = REPO / "docs" / "lammps-crosscheck.md"
 #: Relative round-off floor of every tolerance.
 ROUND_OFF = 1e-9
 
-#: drumsweep's config keys of the laws that are not on main yet (set where the config has them).
-DRUMSWEEP_KEYS = {
-    "normal": "normal",  # "linear" | "hertz"
-    "tangential": "tangential",  # "viscous" | "spring"
-    "tangential_stiffness": "tangential_stiffness",  # k_t [N/m]
-    "rolling_friction": "rolling_friction",  # mu_r
-    "rolling_model": "rolling_model",  # "constant_torque" | "epsd"
-    "youngs_modulus": "youngs_modulus",  # E [Pa], Hertz
-    "poisson_ratio": "poisson_ratio",  # nu, Hertz
-}
-
 
 class NotAvailable(Exception):
-    """The law is not in this drumsweep: its config rejects the keys (the message says which)."""
+    """The law, or a coefficient of it, has no LAMMPS counterpart (the message says why)."""
 
 
 class Row(NamedTuple):
@@ -137,7 +166,7 @@ class Row(NamedTuple):
 
     @property
     def ok(self) -> bool | None:
-        """Within tolerance (None for a skipped row)."""
+        """Within tolerance (None for a row without a comparison)."""
         if self.difference is None or self.tolerance is None:
             return None
         return bool(abs(self.difference) <= self.tolerance)
@@ -149,7 +178,10 @@ class Law:
     """A contact law with its parameters, in drumsweep's terms; ``None`` = drumsweep's default.
 
     ``normal``: linear | hertz; ``tangential``: viscous (the paper's capped viscous law) |
-    spring (Cundall-Strack, static friction); ``rolling``: none | constant_torque | epsd.
+    spring (Cundall-Strack); ``rolling``: none | constant_torque | epsd.  The static friction
+    of the spring law stays at drumsweep's default (= the dynamic one): LAMMPS has one.
+    ``rolling_damping`` defaults to 0 here (drumsweep's default is 0.3): only without it do
+    epsd and LAMMPS's ``sds`` coincide (see the module docstring).
     """
 
     stiffness: float = 1.0e4
@@ -159,102 +191,133 @@ class Law:
     tangential_damping: float | None = None
     clamp_normal_force: bool = False
     normal: str = "linear"
+    hertz_stiffness: float | None = None  # k_h [N/m^1.5]; drumsweep's default 5.7e5
     tangential: str = "viscous"
     tangential_stiffness: float | None = None  # spring only; drumsweep's default 2/7 k_n
     rolling: str = "none"
     rolling_friction: float = 0.0
-    # Hertz: F = 4/3 E* sqrt(R_eff) h^{3/2}, E* = E / (2 (1 - nu^2)) for equal materials.  E = 2.6e7 Pa gives a
-    # pair contact time of about 0.8 ms at 0.5 m/s, close to the linear law's at the default k_n.
-    youngs_modulus: float = 2.6e7
-    poisson_ratio: float = 0.3
+    rolling_damping: float = 0.0
+    #: LAMMPS only: give ``damping tsuji`` this restitution as it is (instead of ``tsuji_restitution``)
+    lammps_tsuji_given: float | None = None
 
     @property
     def name(self) -> str:
         parts = [f"{self.normal} normal", f"{self.tangential} tangential"]
         if self.rolling != "none":
-            parts.append(f"{self.rolling} rolling")
+            parts.append(f"{self.rolling} rolling (mu_r = {self.rolling_friction:g}, "
+                         f"rolling_damping = {self.rolling_damping:g})")
         return ", ".join(parts)
 
 
 def drumsweep_contact(law: Law) -> dict[str, Any]:
-    """The ``contact`` block of drumsweep's config for ``law`` (only keys that differ from main's)."""
+    """The ``contact`` block of drumsweep's config for ``law``."""
     contact: dict[str, Any] = {"stiffness": law.stiffness, "restitution": law.restitution, "friction": law.friction,
                                "wall_friction": law.wall_friction, "clamp_normal_force": law.clamp_normal_force}
     if law.tangential_damping is not None:
         contact["tangential_damping"] = law.tangential_damping
     if law.normal != "linear":
-        contact[DRUMSWEEP_KEYS["normal"]] = law.normal
-        if law.normal == "hertz":
-            contact[DRUMSWEEP_KEYS["youngs_modulus"]] = law.youngs_modulus
-            contact[DRUMSWEEP_KEYS["poisson_ratio"]] = law.poisson_ratio
+        contact["normal"] = law.normal
+        if law.hertz_stiffness is not None:
+            contact["hertz_stiffness"] = law.hertz_stiffness
     if law.tangential != "viscous":
-        contact[DRUMSWEEP_KEYS["tangential"]] = law.tangential
+        contact["tangential"] = law.tangential
         if law.tangential_stiffness is not None:
-            contact[DRUMSWEEP_KEYS["tangential_stiffness"]] = law.tangential_stiffness
+            contact["tangential_stiffness"] = law.tangential_stiffness
     if law.rolling != "none":
-        contact[DRUMSWEEP_KEYS["rolling_friction"]] = law.rolling_friction
-        contact[DRUMSWEEP_KEYS["rolling_model"]] = law.rolling
+        contact.update(rolling_friction=law.rolling_friction, rolling_model=law.rolling,
+                       rolling_damping=law.rolling_damping)
     return contact
 
 
 def drumsweep_scene(law: Law, **groups: Any) -> Scene:
-    """A validated ``Scene`` with ``law``'s contact block; ``NotAvailable`` if the config rejects it."""
+    """A validated ``Scene`` with ``law``'s contact block (and the ``contact`` keys of ``groups`` on top)."""
     data = {key: dict(value) if isinstance(value, dict) else value for key, value in groups.items()}
     data["contact"] = {**drumsweep_contact(law), **data.get("contact", {})}
-    try:
-        return Scene.model_validate(data)
-    except ValidationError as err:
-        keys = sorted({".".join(str(p) for p in e["loc"]) for e in err.errors()})
-        raise NotAvailable(f"not available in this drumsweep ({law.name}): the config rejects "
-                           f"{', '.join(keys)}") from None
+    return Scene.model_validate(data)
+
+
+def tsuji_alpha(restitution: float) -> float:
+    """LAMMPS's ``damping tsuji`` coefficient eta for a given restitution (Tsuji's polynomial fit)."""
+    e = restitution
+    return (1.2728 - 4.2783 * e + 11.087 * e**2 - 22.348 * e**3 + 27.467 * e**4 - 18.022 * e**5
+            + 4.8218 * e**6)
+
+
+def tsuji_restitution(alpha: float) -> float:
+    """The restitution to give LAMMPS's ``damping tsuji`` so that its eta is ``alpha`` (bisection;
+    the fit falls monotonically from 1.2728 at e = 0 to 3e-4 at e = 1)."""
+    low, high = 0.0, 1.0
+    if not tsuji_alpha(high) <= alpha <= tsuji_alpha(low):
+        raise NotAvailable(f"alpha = {alpha:g} is outside LAMMPS's Tsuji fit (3e-4 to 1.27)")
+    for _ in range(200):
+        middle = 0.5 * (low + high)
+        if tsuji_alpha(middle) > alpha:
+            low = middle
+        else:
+            high = middle
+    return 0.5 * (low + high)
+
+
+def lammps_wall_radius(radius: float, drum_radius: float) -> float:
+    """LAMMPS's R_eff of a particle inside a cylinder region: r 2R/(2R - r) (the region reports the
+    wall's curvature radius as -2R), not the geometric r R/(R - r)."""
+    return radius * 2.0 * drum_radius / (2.0 * drum_radius - radius)
 
 
 def pair_coeff(law: Law, scene: ResolvedScene) -> str:
     """``pair_coeff * * ...`` of LAMMPS's ``pair_style granular`` for particle-particle contacts."""
-    return "pair_coeff * * " + _granular_model(law, scene.damping_pair, scene.tangential_damping, law.friction,
-                                               scene.radius)
+    return "pair_coeff * * " + _granular_model(law, scene, "pair")
 
 
 def wall_coeff(law: Law, scene: ResolvedScene) -> str:
     """The model part of ``fix wall/gran/region ... granular <model> region drum``."""
-    return _granular_model(law, scene.damping_wall, scene.tangential_damping, law.wall_friction, scene.radius)
+    return _granular_model(law, scene, "wall")
 
 
-def _granular_model(law: Law, damping: float, tangential_damping: float, friction: float, radius: float) -> str:
-    if damping <= 0.0:
-        raise NotAvailable("LAMMPS scales its tangential damping by the normal damping: e_n = 1 cannot be mapped")
-    x_gamma = tangential_damping / damping
-    if law.normal == "linear":
-        normal = f"hooke {law.stiffness:.17g} {damping:.17g} damping velocity"
-    elif law.normal == "hertz":
-        # hertz/material E e nu with damping tsuji: F = 4/3 E* sqrt(R_eff) h^{3/2} - eta(e) sqrt(m_eff k_n(h)) dh/dt,
-        # the coefficient given being the restitution e, which LAMMPS turns into eta by Tsuji's fit.
-        # (x_gamma stays gamma_s / gamma_n of the linear law: the shear damping is then x_gamma times Tsuji's
-        # prefactor, to be matched to drumsweep's Hertz shear damping once it exists)
-        normal = (f"hertz/material {law.youngs_modulus:.17g} {law.restitution:.17g} {law.poisson_ratio:.17g} "
-                  "damping tsuji")
+def _granular_model(law: Law, scene: ResolvedScene, contact: str) -> str:
+    r = scene.radius
+    if contact == "pair":
+        r_lammps, r_eff, m_eff, friction = 0.5 * r, 0.5 * r, 0.5 * scene.mass, scene.friction
+        gamma_n, k_roll, c_roll = scene.damping_pair, scene.rolling_stiffness_pair, scene.rolling_damping_pair
     else:
-        raise ValueError(f"normal law {law.normal!r}")
-    if law.clamp_normal_force:
+        r_lammps, r_eff, m_eff, friction = lammps_wall_radius(r, scene.drum_radius), r, scene.mass, scene.wall_friction
+        gamma_n, k_roll, c_roll = scene.damping_wall, scene.rolling_stiffness_wall, scene.rolling_damping_wall
+    if scene.normal_law == "linear":
+        if gamma_n <= 0.0:
+            raise NotAvailable("LAMMPS scales its tangential damping by the normal damping: e_n = 1 cannot be mapped")
+        normal = f"hooke {scene.stiffness:.17g} {gamma_n:.17g} damping velocity"
+        x_gamma = scene.tangential_damping / gamma_n
+    elif scene.normal_law == "hertz":
+        k_h, alpha = scene.hertz_stiffness, scene.hertz_damping_factor
+        given = tsuji_restitution(alpha) if law.lammps_tsuji_given is None else law.lammps_tsuji_given
+        normal = f"hertz {k_h / math.sqrt(r_lammps):.17g} {given:.17g} damping tsuji"
+        # LAMMPS's shear damping is x_gamma times the normal dashpot alpha sqrt(m_eff k_h) h^0.25:
+        # equal to gamma_s only at one overlap, here the largest of the fastest expected impact
+        overlap = scene.limits[f"hertz_overlap_{contact}"]
+        x_gamma = scene.tangential_damping / (alpha * math.sqrt(m_eff * k_h) * overlap**0.25)
+    else:
+        raise ValueError(f"normal law {scene.normal_law!r}")
+    if scene.clamp_normal_force:
         normal += " limit_damping"
-    if law.tangential == "viscous":
+    if scene.tangential_law == "viscous":
         tangential = f"tangential linear_nohistory {x_gamma:.17g} {friction:.17g}"
-    elif law.tangential == "spring":
-        k_t = law.tangential_stiffness if law.tangential_stiffness is not None else 2.0 / 7.0 * law.stiffness
-        tangential = f"tangential linear_history {k_t:.17g} {x_gamma:.17g} {friction:.17g}"
+    elif scene.tangential_law == "spring":
+        static = scene.friction_static if contact == "pair" else scene.wall_friction_static
+        if static != friction:
+            raise NotAvailable(f"LAMMPS's linear_history has one friction coefficient; mu_static = {static:g} "
+                               f"differs from mu = {friction:g}")
+        tangential = f"tangential linear_history {scene.tangential_stiffness:.17g} {x_gamma:.17g} {friction:.17g}"
     else:
-        raise ValueError(f"tangential law {law.tangential!r}")
+        raise ValueError(f"tangential law {scene.tangential_law!r}")
     rolling = ""
-    if law.rolling in ("epsd", "constant_torque"):
-        # LAMMPS's one rolling model, sds: torque R_eff n x F_r, F_r = -k_r xi_r - gamma_r v_roll,
-        # |F_r| <= mu_r |F_n|, xi_r the rolling displacement (R_eff times the relative rolling angle).
-        # epsd is that spring-slider with the torque stiffness 2.25 k_n mu_r^2 R_eff^2 of Ai et al. (2011),
-        # i.e. k_r = 2.25 k_n mu_r^2.
-        # A constant torque is the slider alone: k_r = k_n lets the spring yield after a rolling displacement
-        # mu_r |F_n| / k_n (a fraction of the overlap), after which the torque is mu_r R_eff |F_n|.  (k_r = 0 is
-        # not possible: LAMMPS divides by k_r when the slider yields.)  No rolling damping in either.
-        k_roll = 2.25 * law.stiffness * law.rolling_friction**2 if law.rolling == "epsd" else law.stiffness
-        rolling = f" rolling sds {k_roll:.17g} 0.0 {law.rolling_friction:.17g}"
+    if scene.rolling_friction > 0.0:
+        # sds: torque R_L n x F_r, F_r = -k xi_r - gamma v_roll capped at mu |f_n|, xi_r = R_L x (relative
+        # rotation): torque stiffness k R_L^2, dashpot gamma R_L^2, cap mu R_L |f_n|
+        mu_roll = scene.rolling_friction * r_eff / r_lammps
+        if scene.rolling_model == "epsd":
+            rolling = (f" rolling sds {k_roll / r_lammps**2:.17g} {c_roll / r_lammps**2:.17g} {mu_roll:.17g}")
+        else:  # constant_torque on its cap: the slider of a stiff sds spring
+            rolling = f" rolling sds {scene.stiffness:.17g} 0.0 {mu_roll:.17g}"
     return f"{normal} {tangential}{rolling}"
 
 
@@ -380,7 +443,7 @@ def collision(times: np.ndarray, pos: np.ndarray, vel: np.ndarray, spin: np.ndar
             "w1": spin[-1, 0], "w2": spin[-1, 1]}
 
 
-# --------------------------------------------------------------------------- scene a, b: pair collisions
+# --------------------------------------------------------------------------- pair collisions
 def pair_scene(law: Law, rotating: bool, shape: str, steps_per_contact: float) -> ResolvedScene:
     """Two particles in a drum too large to touch, no gravity; sampled every step."""
     groups = {"drum": {"diameter": 1.0, "omega": 0.0}, "gravity": 0.0,
@@ -388,7 +451,9 @@ def pair_scene(law: Law, rotating: bool, shape: str, steps_per_contact: float) -
               "outcome": {"early_stop": False, "max_end_factor": 1.0}}
     first = resolve(drumsweep_scene(law, time={"steps_per_contact": steps_per_contact}, **groups))
     dt = first.contact_time_pair / steps_per_contact
-    end = 3.0 * first.contact_time_pair + 12.0 * dt  # approach over ~6 steps, contact, ~6 steps after
+    # approach over ~6 steps, contact, ~6 steps after (3 t_c: a Hertz impact slower than the
+    # scene's reference speed lasts longer, as v^-0.2)
+    end = 3.0 * first.contact_time_pair + 12.0 * dt
     return resolve(drumsweep_scene(law, time={"dt": dt, "sample_interval": dt, "end": end}, **groups))
 
 
@@ -434,28 +499,10 @@ def dt_tolerance(fine: float, coarse: float, scale: float, closed_form: float | 
     return 2.0 * error + ROUND_OFF * abs(scale)
 
 
-def unavailable(law: Law) -> str:
-    """Why this drumsweep cannot run ``law`` ('' if it can)."""
-    try:
-        drumsweep_scene(law)
-    except NotAvailable as why:
-        return str(why)
-    return ""
-
-
-def base_law(law: Law) -> Law:
-    """The law on main with ``law``'s coefficients: it resolves masses, gamma_n, gamma_s and dt for the
-    LAMMPS side of a law that drumsweep does not have yet."""
-    return dataclasses.replace(law, normal="linear", tangential="viscous", rolling="none")
-
-
-def compared(label: str, quantity: str, key: str, fine: dict | None, coarse: dict | None, other: dict,
+def compared(label: str, quantity: str, key: str, fine: dict, coarse: dict, other: dict,
              scale: float, closed_form: float | None = None, extra: float = 0.0, note: str = "",
              unit: float = 1.0) -> Row:
-    """The row of one quantity; drumsweep's side empty (a skip) when ``fine`` is None."""
-    if fine is None or coarse is None:
-        return Row(label, quantity, None if closed_form is None else unit * closed_form, None, unit * other[key],
-                   None, note)
+    """The row of one quantity: drumsweep at dt (``fine``) and 2 dt (``coarse``), LAMMPS (``other``)."""
     tolerance = dt_tolerance(fine[key], coarse[key], scale, closed_form) + extra
     return Row(label, quantity, None if closed_form is None else unit * closed_form, unit * fine[key],
                unit * other[key], unit * tolerance, note)
@@ -463,26 +510,34 @@ def compared(label: str, quantity: str, key: str, fine: dict | None, coarse: dic
 
 def head_on(law: Law, executable: str, speeds: Sequence[float] = (0.05, 0.5, 2.0),
             steps_per_contact: float = 50.0) -> list[Row]:
-    """Scene a: head-on collisions of two non-rotating spheres; t_c and e_n against the closed form."""
+    """Scene a: head-on collisions of two non-rotating spheres; t_c and e_n against the closed form
+    (linear: pi / sqrt(k_n/m_eff - beta^2); Hertz: tau_c(alpha) (m_eff / k_h)^0.4 v^-0.2, e_n at every v)."""
     rows = []
-    why = unavailable(law)
-    scene_law = base_law(law) if why else law
-    scene = pair_scene(scene_law, False, "sphere", steps_per_contact)
-    coarse_scene = pair_scene(scene_law, False, "sphere", steps_per_contact / 2.0)
-    linear = law.normal == "linear" and not law.clamp_normal_force
+    scene = pair_scene(law, False, "sphere", steps_per_contact)
+    coarse_scene = pair_scene(law, False, "sphere", steps_per_contact / 2.0)
     for speed in speeds:
         label = f"a: head-on, v = {speed:g} m/s"
+        if law.normal == "hertz":
+            t_c, e_n = hertz_contact(scene.hertz_stiffness, 0.5 * scene.mass, scene.hertz_damping_factor, speed)[0], \
+                law.restitution
+        elif not law.clamp_normal_force:
+            t_c, e_n = scene.contact_time_pair, law.restitution
+        else:
+            t_c = e_n = None
         start = pair_start(scene, speed, 0.0, (0.0, 0.0))
         other = pair_lammps(law, scene, *start, executable)
-        fine = coarse = None
-        if not why:
-            fine = pair_drumsweep(scene, *start)
-            coarse = pair_drumsweep(coarse_scene, *pair_start(coarse_scene, speed, 0.0, (0.0, 0.0)))
-        rows.append(compared(label, "t_c [ms]", "t_c", fine, coarse, other, other["t_c"],
-                             scene.contact_time_pair if linear else None, unit=1e3,
-                             note=why or f"dt = t_c/{steps_per_contact:g}"))
-        rows.append(compared(label, "e_n", "e_n", fine, coarse, other, 1.0, law.restitution if linear else None))
-        why = why and "as above"
+        fine = pair_drumsweep(scene, *start)
+        coarse = pair_drumsweep(coarse_scene, *pair_start(coarse_scene, speed, 0.0, (0.0, 0.0)))
+        note = f"dt = {scene.dt:.3g} s = t_c/{fine['t_c'] / scene.dt:.3g}"
+        rows.append(compared(label, "t_c [ms]", "t_c", fine, coarse, other, other["t_c"], t_c, unit=1e3, note=note))
+        rows.append(compared(label, "e_n", "e_n", fine, coarse, other, 1.0, e_n))
+        if law.normal == "hertz" and speed == speeds[len(speeds) // 2]:
+            # what LAMMPS gives when handed e_n itself: Tsuji's fit eta(e_n) is not drumsweep's alpha(e_n)
+            naive = dataclasses.replace(law, lammps_tsuji_given=law.restitution)
+            e_naive = pair_lammps(naive, scene, *start, executable)["e_n"]
+            rows.append(Row(label, f"e_n, LAMMPS given e = {law.restitution:g} as it is (not compared)", e_n,
+                            fine["e_n"], e_naive, None, f"eta = {tsuji_alpha(law.restitution):.4g} against alpha = "
+                            f"{scene.hertz_damping_factor:.4g}"))
     return rows
 
 
@@ -496,48 +551,118 @@ OBLIQUE_CASES = (
     ("viscous", 0.5, 30.0, (0.0, 0.0), 1.0 / 30.0),
 )
 
+#: Oblique impacts of the spring law, chosen so that no contact sticks again after sliding (where
+#: LAMMPS's slip rule differs from drumsweep's): "sliding" slides from the first touch to the end;
+#: "sticking" has gamma_s = 1/30 of the default, so the first touch already sticks (gamma_s v_t <
+#: mu gamma_n v_n, i.e. tan 30 deg < mu gamma_n / gamma_s = 1.6) and the spring's load k_t xi stays
+#: below mu k_n h ((2/7) tan 30 deg = 0.16 < mu), until the contact unloads and slides off; the
+#: normal force is clamped at 0 (limit_damping) so that the cap does not pass through zero and grow
+#: again at the end.
+SPRING_CASES = (
+    ("sliding", 0.5, 80.0, (0.0, 0.0), 1.0),
+    ("sticking", 0.5, 30.0, (0.0, 0.0), 1.0 / 30.0),
+)
+
+#: Spring-law impacts that slide and then stick again (not compared): there LAMMPS's slip rule
+#: (spring + dashpot = the cap) and drumsweep's (spring = the cap) part by gamma_s |v_t| at the
+#: slip, so the difference shrinks with gamma_s; run at the default gamma_s and at 1/100 of it.
+SPRING_RESTICK_CASES = tuple(
+    (f"{name}, gamma_s x {factor:g}", speed, angle, spins, factor)
+    for factor in (1.0, 0.01)
+    for name, speed, angle, spins in (("slides, then sticks", 0.5, 5.0, (0.0, 0.0)),
+                                      ("spinning, slides, then sticks", 0.3, 30.0, (40.0, -20.0))))
+
 
 def oblique(law: Law, executable: str, shape: str = "sphere", steps_per_contact: float = 200.0,
-            cases: Sequence[tuple[str, float, float, tuple[float, float], float]] = OBLIQUE_CASES) -> list[Row]:
-    """Scene b: oblique impacts of two rotating particles with friction; outgoing velocities and spins."""
+            cases: Sequence[tuple[str, float, float, tuple[float, float], float]] = OBLIQUE_CASES,
+            compare: bool = True) -> list[Row]:
+    """Scene b: oblique impacts of two rotating particles with friction; outgoing velocities and spins
+    (without a tolerance unless ``compare``: the laws differ there by a known term)."""
     rows = []
     law = law if law.friction > 0 else dataclasses.replace(law, friction=0.5)
-    why = unavailable(law)
     for name, speed, angle_deg, spins, gamma_factor in cases:
         case_law = law
         if gamma_factor != 1.0:
-            default = pair_scene(base_law(law), True, shape, steps_per_contact).tangential_damping
+            default = pair_scene(law, True, shape, steps_per_contact).tangential_damping
             case_law = dataclasses.replace(law, tangential_damping=gamma_factor * default)
-        scene_law = base_law(case_law) if why else case_law
-        scene = pair_scene(scene_law, True, shape, steps_per_contact)
-        coarse_scene = pair_scene(scene_law, True, shape, steps_per_contact / 2.0)
+        scene = pair_scene(case_law, True, shape, steps_per_contact)
+        coarse_scene = pair_scene(case_law, True, shape, steps_per_contact / 2.0)
         label = (f"b: oblique {name} ({shape}s, mu = {law.friction:g}, gamma_s = {scene.tangential_damping:.3g} N s/m, "
-                 f"v = {speed:g} m/s at {angle_deg:g} deg, w = {spins[0]:g}, {spins[1]:g} rad/s)")
+                 f"v = {speed:g} m/s at {angle_deg:g} deg, w = {spins[0]:g}, {spins[1]:g} rad/s"
+                 + (", f_n clamped" if law.clamp_normal_force else "") + ")")
         angle = math.radians(angle_deg)
         start = pair_start(scene, speed, angle, spins)
         before = {"v1x": start[1][0, 0], "v1y": start[1][0, 1], "v2x": 0.0, "v2y": 0.0, "w1": spins[0], "w2": spins[1]}
         other = pair_lammps(case_law, scene, *start, executable)
-        fine = coarse = None
-        overlap = other["overlap_torque"]
-        if not why:
-            fine = pair_drumsweep(scene, *start)
-            coarse = pair_drumsweep(coarse_scene, *pair_start(coarse_scene, speed, angle, spins))
-            overlap = max(overlap, fine["overlap_torque"])
+        fine = pair_drumsweep(scene, *start)
+        coarse = pair_drumsweep(coarse_scene, *pair_start(coarse_scene, speed, angle, spins))
+        overlap = max(other["overlap_torque"], fine["overlap_torque"])
         arm = 0.5 * overlap / scene.radius  # LAMMPS's torque arm r - h/2 against drumsweep's r
         for key, unit in (("v1x", "m/s"), ("v1y", "m/s"), ("v2x", "m/s"), ("v2y", "m/s"),
                           ("w1", "rad/s"), ("w2", "rad/s")):
             # the torque arm acts through the tangential force: on the spins and on the velocity
             # components along the tangent of the first touch (y); the normal components (x) only
             # see it through the turning of the normal during the contact, which is second order
-            change = abs((fine or other)[key] - before[key]) if key[-1] != "x" else 0.0
-            note = why or (f"dt = t_c/{steps_per_contact:g}; h_T/2r = {arm:.2g}" if key == "v1x" else "")
-            rows.append(compared(label, f"{key} after [{unit}]", key, fine, coarse, other, speed,
-                                 extra=arm * change, note=note))
-            why = why and "as above"
+            change = abs(fine[key] - before[key]) if key[-1] != "x" else 0.0
+            note = f"dt = t_c/{steps_per_contact:g}; h_T/2r = {arm:.2g}" if key == "v1x" else ""
+            row = compared(label, f"{key} after [{unit}]", key, fine, coarse, other, speed, extra=arm * change,
+                           note=note)
+            rows.append(row if compare else row._replace(
+                tolerance=None, note="not compared: the slip rules differ" if key == "v1x" else ""))
     return rows
 
 
-# --------------------------------------------------------------------------- scene c: the drum
+def spring_oblique(law: Law, executable: str) -> list[Row]:
+    """The spring law's oblique impacts (``SPRING_CASES``): the sliding one as it is, the sticking one
+    with the normal force clamped at 0."""
+    law = law if law.friction > 0 else dataclasses.replace(law, friction=0.5)
+    return (oblique(law, executable, cases=SPRING_CASES[:1])
+            + oblique(dataclasses.replace(law, clamp_normal_force=True), executable, cases=SPRING_CASES[1:])
+            + oblique(law, executable, cases=SPRING_RESTICK_CASES, compare=False))
+
+
+#: Head-on impacts of spinning particles without friction (``spin_pair``): (label, speed [m/s],
+#: spins [rad/s]).  The spins change by the rolling torque alone (the Coulomb cap mu |f_n| is 0).
+SPIN_CASES = (
+    ("in the spring's range", 0.3, (40.0, -20.0)),
+    ("reaching the cap", 0.3, (200.0, -200.0)),
+)
+
+#: constant_torque's case: C_r |w_rel| stays far above the cap (C_r x 400 rad/s ~ 7e-4 N m against a cap
+#: mu_r (r/2) |f_n| of at most ~1e-4 N m), and LAMMPS's stiff spring (k = k_n) loads k R_L^2 |w_rel| dt
+#: ~ 1e-4 N m a step, against the cap's rise of ~1e-6 N m a step: both sit on the cap throughout.
+CAP_CASES = (("on the cap", 0.3, (200.0, -200.0)),)
+
+
+def spin_pair(law: Law, executable: str, cases: Sequence[tuple[str, float, tuple[float, float]]] = SPIN_CASES,
+              steps_per_contact: float = 200.0) -> list[Row]:
+    """Head-on impacts of two spinning spheres with mu = 0: the outgoing spins, changed by the rolling
+    torque alone, and the rolling torque's impulse against its cap's, mu_r (r/2) J_n."""
+    rows = []
+    law = dataclasses.replace(law, friction=0.0)
+    scene = pair_scene(law, True, "sphere", steps_per_contact)
+    coarse_scene = pair_scene(law, True, "sphere", steps_per_contact / 2.0)
+    for name, speed, spins in cases:
+        label = (f"spin pair {name} (v = {speed:g} m/s head on, w = {spins[0]:g}, {spins[1]:g} rad/s, mu = 0, "
+                 f"mu_r = {law.rolling_friction:g})")
+        start = pair_start(scene, speed, 0.0, spins)
+        other = pair_lammps(law, scene, *start, executable)
+        fine = pair_drumsweep(scene, *start)
+        coarse = pair_drumsweep(coarse_scene, *pair_start(coarse_scene, speed, 0.0, spins))
+        # the largest spin change the rolling torque can make: its cap mu_r (r/2) |f_n| over the
+        # normal impulse J_n = m_eff (1 + e_n) v, divided by I (the spring's range stays below it)
+        cap = law.rolling_friction * 0.5 * scene.radius * 0.5 * scene.mass * (1.0 + law.restitution) * speed
+        for data in (fine, coarse, other):
+            data["dw1"] = data["w1"] - spins[0]
+            data["cap_share"] = -data["dw1"] * scene.inertia / cap * math.copysign(1.0, spins[0] - spins[1])
+        note = f"dt = t_c/{steps_per_contact:g}; cap impulse / I = {cap / scene.inertia:.4g} rad/s"
+        rows.append(compared(label, "w1 after [rad/s]", "w1", fine, coarse, other, abs(spins[0]), note=note))
+        rows.append(compared(label, "w2 after [rad/s]", "w2", fine, coarse, other, abs(spins[0])))
+        rows.append(compared(label, "(w1 change) I / (mu_r r/2 J_n)", "cap_share", fine, coarse, other, 1.0))
+    return rows
+
+
+# --------------------------------------------------------------------------- one particle at the drum wall
 def drum_scene(law: Law, omega: float, end: float, rotating: bool, steps_per_contact: float) -> ResolvedScene:
     return resolve(drumsweep_scene(
         law, drum={"omega": omega}, particles={"rotating": rotating},
@@ -546,6 +671,7 @@ def drum_scene(law: Law, omega: float, end: float, rotating: bool, steps_per_con
 
 
 def drum_lammps(law: Law, scene: ResolvedScene, pos, vel, spin, executable: str) -> dict[str, np.ndarray]:
+    """One particle in the drum, dumped at drumsweep's samples: {time, x, y, vx, vy, w} (one atom)."""
     drum = scene.drum_radius
     # The region's velocity is its angle's difference from the previous step, and 0 at step 0.
     # Counting from step `first` > 0 (with the angle 0 one step before it) gives it Omega already at
@@ -560,7 +686,120 @@ def drum_lammps(law: Law, scene: ResolvedScene, pos, vel, spin, executable: str)
               + lammps_integrator(scene) + f"reset_timestep {first}\n"
               + lammps_dump(scene.steps_per_sample, scene.n_steps))
     data = run_lammps(script, executable)
-    return {"time": (data["step"] - first) * scene.dt, "x": data["x"][:, 0], "y": data["y"][:, 0]}
+    return {"time": (data["step"] - first) * scene.dt, "x": data["x"][:, 0], "y": data["y"][:, 0],
+            "vx": data["vx"][:, 0], "vy": data["vy"][:, 0], "w": data["omegaz"][:, 0]}
+
+
+def drumsweep_trace(scene: ResolvedScene, start: tuple[np.ndarray, np.ndarray, np.ndarray]) -> dict[str, np.ndarray]:
+    """drumsweep's run of one particle, as ``drum_lammps`` returns LAMMPS's."""
+    run = engine.simulate(scene, *start)
+    if run.outcome["status"] != "ok":
+        raise RuntimeError(f"drumsweep run failed: {run.outcome['failure_reason']}")
+    t = run.trajectory
+    return {"time": t.time, "x": t.position[:, 0, 0], "y": t.position[:, 0, 1], "vx": t.velocity[:, 0, 0],
+            "vy": t.velocity[:, 0, 1], "w": t.spin[:, 0]}
+
+
+def wall_impact_measures(scene: ResolvedScene, trace: dict[str, np.ndarray]) -> dict[str, float]:
+    """t_c from the zero crossings of the wall overlap, e_n from the radial speeds before and after."""
+    dist = np.hypot(trace["x"], trace["y"])
+    overlap = dist + scene.radius - scene.drum_radius
+    radial = (trace["x"] * trace["vx"] + trace["y"] * trace["vy"]) / dist
+    start, end = crossing(trace["time"], overlap, True), crossing(trace["time"], overlap, False)
+    return {"t_c": end - start, "e_n": -radial[-1] / radial[0]}
+
+
+def wall_impact_scene(law: Law, steps_per_contact: float, speed: float) -> ResolvedScene:
+    """A radial impact on the drum wall (g = 0, mu_w = 0, drum at rest), sampled every step; dt from
+    the scene's own contact time (at its reference impact speed)."""
+    groups = {"drum": {"omega": 0.0}, "gravity": 0.0, "particles": {"rotating": False},
+              "outcome": {"early_stop": False, "max_end_factor": 1.0}}
+    law = dataclasses.replace(law, wall_friction=0.0)
+    first = resolve(drumsweep_scene(law, time={"steps_per_contact": steps_per_contact}, **groups))
+    dt = first.contact_time_wall / steps_per_contact
+    t_c = hertz_contact(first.hertz_stiffness, first.mass, first.hertz_damping_factor, speed)[0] \
+        if law.normal == "hertz" else first.contact_time_wall
+    end = t_c + 12.0 * dt
+    return resolve(drumsweep_scene(law, time={"dt": dt, "sample_interval": dt, "end": end}, **groups))
+
+
+def wall_impact(law: Law, executable: str, speeds: Sequence[float] = (0.1, 0.5, 1.5),
+                steps_per_contact: float = 50.0) -> list[Row]:
+    """Radial impacts on the drum wall: t_c and e_n against the closed form.  At the wall LAMMPS's Hertz
+    spring k sqrt(h R_L) h has R_L = r 2R/(2R - r), so k = k_h / sqrt(R_L) there (``wall_coeff``)."""
+    rows = []
+    for speed in speeds:
+        scene = wall_impact_scene(law, steps_per_contact, speed)
+        coarse_scene = wall_impact_scene(law, steps_per_contact / 2.0, speed)
+        measures = []
+        for s in (scene, coarse_scene):
+            gap = 5.5 * speed * s.dt  # the contact starts mid-step
+            start = (np.array([[0.0, -(s.drum_radius - s.radius - gap)]]), np.array([[0.0, -speed]]), np.zeros(1))
+            measures.append(wall_impact_measures(s, drumsweep_trace(s, start)))
+            if s is scene:
+                other = wall_impact_measures(s, drum_lammps(law, s, *start, executable))
+        fine, coarse = measures
+        if law.normal == "hertz":
+            t_c, e_n = hertz_contact(scene.hertz_stiffness, scene.mass, scene.hertz_damping_factor, speed)[0], \
+                law.restitution
+        else:
+            t_c, e_n = scene.contact_time_wall, law.restitution
+        label = f"wall impact, v = {speed:g} m/s (radial, g = 0, mu_w = 0)"
+        note = (f"dt = {scene.dt:.3g} s = t_c/{fine['t_c'] / scene.dt:.3g}; R_L = "
+                f"{1e3 * lammps_wall_radius(scene.radius, scene.drum_radius):.4g} mm")
+        rows.append(compared(label, "t_c [ms]", "t_c", fine, coarse, other, other["t_c"], t_c, unit=1e3, note=note))
+        rows.append(compared(label, "e_n", "e_n", fine, coarse, other, 1.0, e_n))
+    return rows
+
+
+def rolling_wall_scene(law: Law, end: float, steps_per_contact: float) -> ResolvedScene:
+    return resolve(drumsweep_scene(
+        law, drum={"omega": 0.0}, particles={"rotating": True},
+        time={"end": end, "steps_per_contact": steps_per_contact, "sample_interval": 1e-3},
+        outcome={"early_stop": False, "max_end_factor": 1.0}))
+
+
+#: The rolling wall scene: (start angle from the bottom [deg], simulated time [s], sample times
+#: compared [s]).  The particle starts at rest 10 um off the wall, so it lands and then rolls.
+ROLLING_WALL = (30.0, 0.6, (0.1, 0.2, 0.4, 0.6))
+
+
+def rolling_wall(law: Law, executable: str, steps_per_contact: float = 50.0) -> list[Row]:
+    """A rotating sphere dropped (from 10 um) onto the wall of a drum at rest at ``ROLLING_WALL``'s
+    angle; it rolls down and swings about the bottom, braked by the rolling torque (capped at
+    mu_r r |f_n|, LAMMPS: mu_r r / R_L at its R_eff R_L).  Its angle and spin at the sample times."""
+    angle_deg, end, times = ROLLING_WALL
+    rows = []
+    traces = []
+    for spc in (steps_per_contact, steps_per_contact / 2.0):
+        scene = rolling_wall_scene(law, end, spc)
+        phi = math.radians(angle_deg)
+        centre = scene.drum_radius - scene.radius - 1e-5
+        start = (np.array([[centre * math.sin(phi), -centre * math.cos(phi)]]), np.zeros((1, 2)), np.zeros(1))
+        traces.append(drumsweep_trace(scene, start))
+        if spc == steps_per_contact:
+            fine_scene = scene
+            other = drum_lammps(law, scene, *start, executable)
+    label = (f"rolling wall (sphere dropped at {angle_deg:g} deg, drum at rest, mu_w = {law.wall_friction:g}, "
+             f"mu_r = {law.rolling_friction:g})")
+
+    def at(trace: dict[str, np.ndarray]) -> dict[str, float]:
+        out = {}
+        for time in times:
+            k = int(np.argmin(np.abs(trace["time"] - time)))
+            out[f"phi {time:g}"] = math.degrees(math.atan2(trace["x"][k], -trace["y"][k]))
+            out[f"w {time:g}"] = trace["w"][k]
+        return out
+
+    fine, coarse, lammps = at(traces[0]), at(traces[1]), at(other)
+    note = (f"dt = t_c/{fine_scene.contact_time_wall / fine_scene.dt:.3g}; R_L = "
+            f"{1e3 * lammps_wall_radius(fine_scene.radius, fine_scene.drum_radius):.4g} mm")
+    for time in times:
+        rows.append(compared(label, f"phi at {time:g} s [deg]", f"phi {time:g}", fine, coarse, lammps, angle_deg,
+                             note=note))
+        rows.append(compared(label, f"w at {time:g} s [rad/s]", f"w {time:g}", fine, coarse, lammps, 10.0))
+        note = ""
+    return rows
 
 
 def drum_measures(scene: ResolvedScene, time: np.ndarray, x: np.ndarray, y: np.ndarray) -> dict[str, float]:
@@ -578,11 +817,8 @@ def drum_measures(scene: ResolvedScene, time: np.ndarray, x: np.ndarray, y: np.n
 
 
 def drum_drumsweep(scene: ResolvedScene, start: tuple[np.ndarray, np.ndarray, np.ndarray]) -> dict[str, float]:
-    run = engine.simulate(scene, *start)
-    if run.outcome["status"] != "ok":
-        raise RuntimeError(f"drumsweep run failed: {run.outcome['failure_reason']}")
-    t = run.trajectory
-    return drum_measures(scene, t.time, t.position[:, 0, 0], t.position[:, 0, 1])
+    t = drumsweep_trace(scene, start)
+    return drum_measures(scene, t["time"], t["x"], t["y"])
 
 
 #: Drum runs of scene c: (Omega [rad/s], wall friction, rotating particle, simulated time [s], compared).
@@ -605,46 +841,47 @@ def drum(law: Law, executable: str, cases: Sequence[tuple[float, float, bool, fl
          steps_per_contact: float = 50.0) -> list[Row]:
     """Scene c: one particle started at rest at the bottom of the drum; steady angle, amplitude, outcome."""
     rows = []
-    why = unavailable(law)
     for omega, wall_friction, rotating, end, what in cases:
         case_law = dataclasses.replace(law, wall_friction=wall_friction)
-        scene_law = base_law(case_law) if why else case_law
         label = (f"c: drum, Omega = {omega:g} rad/s, mu_w = {wall_friction:g}, "
                  f"{'rotating' if rotating else 'non-rotating'}, {end:g} s")
-        scene = drum_scene(scene_law, omega, end, rotating, steps_per_contact)
+        scene = drum_scene(case_law, omega, end, rotating, steps_per_contact)
         start = engine.start_state(scene)
         trace = drum_lammps(case_law, scene, *start, executable)
         other = drum_measures(scene, trace["time"], trace["x"], trace["y"])
-        fine = coarse = None
-        if not why:
-            fine = drum_drumsweep(scene, start)
-            coarse_scene = drum_scene(scene_law, omega, end, rotating, steps_per_contact / 2.0)
-            coarse = drum_drumsweep(coarse_scene, engine.start_state(coarse_scene))
-        note = why or f"dt = t_c/{scene.contact_time_wall / scene.dt:.3g}"
+        fine = drum_drumsweep(scene, start)
+        coarse_scene = drum_scene(case_law, omega, end, rotating, steps_per_contact / 2.0)
+        coarse = drum_drumsweep(coarse_scene, engine.start_state(coarse_scene))
+        note = f"dt = t_c/{scene.contact_time_wall / scene.dt:.3g}"
         if what == "oscillation":
             keys: tuple[tuple[str, float], ...] = (("mean_deg", 90.0), ("amplitude_deg", 90.0))
         else:
-            keys = (("orbit_rate", 1.0),) if (fine or other)["centrifugal"] else ()
+            keys = (("orbit_rate", 1.0),) if fine["centrifugal"] else ()
         for key, scale in keys:
             rows.append(compared(label, key, key, fine, coarse, other, scale, note=note))
-            note = "" if not why else "as above"
-        rows.append(Row(label, "centrifugal (1 = yes)", None, None if fine is None else fine["centrifugal"],
-                        other["centrifugal"], None if fine is None else 0.0, note))
-        why = why and "as above"
+            note = ""
+        rows.append(Row(label, "centrifugal (1 = yes)", None, fine["centrifugal"], other["centrifugal"], 0.0, note))
     return rows
 
 
 # --------------------------------------------------------------------------- tables
+#: The paper law's scenes (``--scenes`` picks among them).
 SCENES: dict[str, Callable[[Law, str], list[Row]]] = {"a": head_on, "b": oblique, "c": drum}
 
-#: The laws checked: the paper's law on main; the others switch on once drumsweep has them.
-LAWS = (
-    Law(),
-    Law(tangential="spring"),
-    Law(rolling="constant_torque", rolling_friction=0.05),
-    Law(rolling="epsd", rolling_friction=0.05),
-    Law(normal="hertz"),
-)
+PAPER = Law()
+SPRING = Law(tangential="spring", friction=0.5)
+HERTZ = Law(normal="hertz")
+EPSD = Law(rolling="epsd", rolling_friction=0.05)
+CONSTANT_TORQUE = Law(rolling="constant_torque", rolling_friction=0.05, rolling_damping=0.3)
+
+#: Each law checked, by name: (law, its scenes).  The paper's scenes are ``SCENES``.
+CHECKS: dict[str, tuple[Law, tuple[Callable[[Law, str], list[Row]], ...]]] = {
+    "paper": (PAPER, (head_on, oblique, drum)),
+    "spring": (SPRING, (spring_oblique,)),
+    "hertz": (HERTZ, (head_on, wall_impact)),
+    "epsd": (EPSD, (spin_pair, lambda law, lmp: rolling_wall(dataclasses.replace(law, rolling_friction=0.2), lmp))),
+    "constant_torque": (CONSTANT_TORQUE, (lambda law, lmp: spin_pair(law, lmp, cases=CAP_CASES),)),
+}
 
 
 def fmt(value: float | None) -> str:
@@ -661,7 +898,7 @@ def table(rows: Sequence[Row]) -> str:
            "|---|---|---|---|---|---|---|---|---|"]
     previous = None
     for row in rows:
-        ok = {True: "yes", False: "**NO**", None: "skip"}[row.ok]
+        ok = {True: "yes", False: "**NO**", None: "–"}[row.ok]
         case = row.scene if row.scene != previous else ""
         previous = row.scene
         out.append(f"| {case} | {row.quantity} | {fmt(row.closed_form)} | {fmt(row.drumsweep)} | {fmt(row.lammps)} "
@@ -669,30 +906,38 @@ def table(rows: Sequence[Row]) -> str:
     return "\n".join(out)
 
 
-def run_all(scenes: Sequence[str], laws: Sequence[Law], executable: str) -> dict[str, list[Row]]:
+def run_checks(names: Sequence[str], scenes: Sequence[str], executable: str) -> dict[str, list[Row]]:
+    """{law name: rows} of the named checks; the paper's law runs ``scenes`` of ``SCENES``."""
     results = {}
-    for law in laws:
+    for name in names:
+        law, functions = CHECKS[name]
+        if name == "paper":
+            functions = tuple(SCENES[key] for key in scenes)
         rows: list[Row] = []
-        for key in scenes:
-            rows.extend(SCENES[key](law, executable))
+        for function in functions:
+            rows.extend(function(law, executable))
         results[law.name] = rows
     return results
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scenes", default="a,b,c", help="comma-separated subset of a, b, c")
-    parser.add_argument("--laws", default="all", help="'paper' (the law on main) or 'all'")
+    parser.add_argument("--laws", default="all", help=f"comma-separated subset of {', '.join(CHECKS)}, or 'all'")
+    parser.add_argument("--scenes", default="a,b,c", help="the paper law's scenes: comma-separated subset of a, b, c")
     parser.add_argument("--write-docs", action="store_true", help=f"rewrite {DOC.relative_to(REPO)}")
     args = parser.parse_args(argv)
     executable = lammps_executable()
     if executable is None:
         print("lmp not found on PATH (set LAMMPS_EXECUTABLE); nothing to compare", file=sys.stderr)
         return 2
+    names = list(CHECKS) if args.laws == "all" else [s.strip() for s in args.laws.split(",") if s.strip()]
+    unknown = [name for name in names if name not in CHECKS]
+    if unknown:
+        print(f"--laws: unknown {', '.join(unknown)}; use {', '.join(CHECKS)} or all", file=sys.stderr)
+        return 2
     scenes = [s.strip() for s in args.scenes.split(",") if s.strip()]
-    laws = LAWS if args.laws == "all" else LAWS[:1]
     began = datetime.datetime.now()
-    results = run_all(scenes, laws, executable)
+    results = run_checks(names, scenes, executable)
     seconds = (datetime.datetime.now() - began).total_seconds()
     failed = 0
     for name, rows in results.items():
@@ -701,16 +946,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         failed += sum(row.ok is False for row in rows)
     print(f"\n{failed} quantities outside tolerance; {seconds:.0f} s")
     if args.write_docs:
-        write_docs(results, executable, seconds, scenes)
+        write_docs(results, executable, seconds, names, scenes)
         print(f"wrote {DOC}")
     return 1 if failed else 0
 
 
-def write_docs(results: dict[str, list[Row]], executable: str, seconds: float, scenes: Sequence[str]) -> None:
+def write_docs(results: dict[str, list[Row]], executable: str, seconds: float, names: Sequence[str],
+               scenes: Sequence[str]) -> None:
     tables = "\n".join(f"### {name}\n\n{table(rows)}\n" for name, rows in results.items())
     stamp = (f"Generated by `python scripts/lammps_crosscheck.py --write-docs` "
              f"({datetime.date.today().isoformat()}, {seconds:.0f} s on {platform.node() or 'this machine'}; "
-             f"LAMMPS {lammps_version(executable)}, scenes {','.join(scenes)}).  Do not edit by hand.")
+             f"LAMMPS {lammps_version(executable)}; laws {','.join(names)}; the paper's scenes "
+             f"{','.join(scenes)}).  Do not edit by hand.")
     DOC.write_text(DOC_TEXT.replace("{stamp}", stamp).replace("{tables}", tables))
 
 

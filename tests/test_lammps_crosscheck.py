@@ -1,11 +1,11 @@
 """drumsweep against LAMMPS (scripts/lammps_crosscheck.py): the fast scenes, when ``lmp`` is on PATH.
 
 The tolerances are the script's (``dt_tolerance``: twice the time-step error at dt, plus the
-torque-arm term h_max/2r for the spins of an oblique pair impact); see its docstring.
+torque-arm term h_T/2r for an oblique pair impact); see its docstring.  Each law beyond the
+paper's has its own scenes (``CHECKS``), mapped so that the two codes' definitions coincide.
 """
 from __future__ import annotations
 
-import dataclasses
 import importlib.util
 import math
 import sys
@@ -21,14 +21,13 @@ _spec.loader.exec_module(lc)
 
 LMP = lc.lammps_executable()
 needs_lammps = pytest.mark.skipif(LMP is None, reason="lmp (LAMMPS) is not on PATH")
-PAPER = lc.Law()
+PAPER = lc.PAPER
 
 
 def assert_agree(rows):
-    assert rows
-    skipped = [row for row in rows if row.ok is None]
-    assert not skipped, lc.table(skipped)
-    outside = [row for row in rows if not row.ok]
+    compared = [row for row in rows if row.tolerance is not None]
+    assert compared
+    outside = [row for row in compared if not row.ok]
     assert not outside, "outside tolerance:\n" + lc.table(outside)
 
 
@@ -45,10 +44,38 @@ def test_the_paper_law_maps_onto_velocity_damping_and_the_ratio_of_the_dampings(
     assert float(wall[2]) == scene.damping_wall and float(wall[-1]) == PAPER.wall_friction
 
 
-def test_a_law_drumsweep_lacks_is_not_available():
-    why = lc.unavailable(lc.Law(normal="hertz"))
-    assert why.startswith("not available in this drumsweep") and "contact.normal" in why
-    assert lc.unavailable(PAPER) == ""
+def test_hertz_maps_onto_lammps_hertz_with_tsuji_damping_at_lammps_r_eff():
+    scene = lc.pair_scene(lc.HERTZ, False, "sphere", 50.0)
+    r, big = scene.radius, scene.drum_radius
+    for coeff, r_lammps in ((lc.pair_coeff(lc.HERTZ, scene).split()[3:], 0.5 * r),
+                            (lc.wall_coeff(lc.HERTZ, scene).split(), r * 2 * big / (2 * big - r))):
+        assert coeff[0] == "hertz" and coeff[3:5] == ["damping", "tsuji"]
+        # LAMMPS's spring k sqrt(h R_L) h = k_h h^1.5; its dashpot eta sqrt(m_eff k sqrt(h R_L))
+        # = eta sqrt(m_eff k_h) h^0.25, drumsweep's with eta = alpha
+        assert float(coeff[1]) * math.sqrt(r_lammps) == pytest.approx(scene.hertz_stiffness, rel=1e-14)
+        assert lc.tsuji_alpha(float(coeff[2])) == pytest.approx(scene.hertz_damping_factor, rel=1e-12)
+    assert lc.lammps_wall_radius(0.005, 0.05) == pytest.approx(0.0052632, rel=1e-4)  # the probed R_eff
+
+
+def test_rolling_maps_onto_sds_with_drumsweep_torque_stiffness_and_cap():
+    law = lc.EPSD
+    scene = lc.pair_scene(law, True, "sphere", 50.0)
+    r = scene.radius
+    pair = lc.pair_coeff(law, scene).split()
+    k, gamma, mu = (float(v) for v in pair[pair.index("sds") + 1:])
+    assert k * (0.5 * r) ** 2 == pytest.approx(scene.rolling_stiffness_pair, rel=1e-14) and gamma == 0.0
+    assert mu == pytest.approx(law.rolling_friction, rel=1e-15)
+    wall = lc.wall_coeff(law, scene).split()
+    k, gamma, mu = (float(v) for v in wall[wall.index("sds") + 1:])
+    r_lammps = lc.lammps_wall_radius(r, scene.drum_radius)
+    assert k * r_lammps**2 == pytest.approx(scene.rolling_stiffness_wall, rel=1e-14)
+    assert mu * r_lammps == pytest.approx(law.rolling_friction * r, rel=1e-14)  # cap mu_r r |f_n| at the wall
+
+
+def test_a_static_friction_above_the_dynamic_one_has_no_lammps_counterpart():
+    scene = lc.resolve(lc.drumsweep_scene(lc.SPRING, contact={"friction_static": 0.6}))
+    with pytest.raises(lc.NotAvailable, match="one friction coefficient"):
+        lc.pair_coeff(lc.SPRING, scene)
 
 
 @needs_lammps
@@ -76,20 +103,40 @@ def test_one_particle_in_the_drum_agrees_with_lammps():
 
 
 @needs_lammps
-@pytest.mark.parametrize("law", lc.LAWS[1:], ids=lambda law: law.name)
-def test_the_laws_drumsweep_adds_agree_with_lammps(law):
-    if why := lc.unavailable(law):
-        pytest.skip(why)
-    assert_agree(lc.head_on(law, LMP) + lc.oblique(law, LMP))
+def test_hertz_impacts_agree_with_lammps_and_the_closed_form():
+    rows = lc.head_on(lc.HERTZ, LMP) + lc.wall_impact(lc.HERTZ, LMP)
+    assert_agree(rows)
+    for row in rows:
+        if row.tolerance is not None:  # t_c = tau_c (m_eff / k_h)^0.4 v^-0.2 and e_n at every speed
+            assert abs(row.lammps - row.closed_form) <= row.tolerance
+    # LAMMPS handed e_n itself: Tsuji's fit gives a weaker dashpot, e_n = 0.928 instead of 0.9
+    (naive,) = [row for row in rows if "as it is" in row.quantity]
+    assert naive.lammps - naive.closed_form > 0.02 and abs(naive.drumsweep - naive.closed_form) < 1e-3
 
 
 @needs_lammps
-@pytest.mark.slow
-@pytest.mark.parametrize("law", lc.LAWS[1:], ids=lambda law: law.name)
-def test_lammps_runs_the_laws_drumsweep_adds(law):
-    # the LAMMPS side of a law drumsweep does not have yet: a collision that ends, e_n in (0, 1)
-    (t_c, e_n) = lc.head_on(law, LMP, speeds=(0.5,))
-    assert 0.3e-3 < t_c.lammps * 1e-3 < 3e-3 and 0.0 < e_n.lammps < 1.0
-    sliding = dataclasses.replace(law, friction=0.5)
-    outgoing = lc.oblique(sliding, LMP, cases=lc.OBLIQUE_CASES[2:])
-    assert all(math.isfinite(row.lammps) for row in outgoing)
+def test_spring_law_impacts_agree_with_lammps_where_the_slip_rules_coincide():
+    rows = lc.spring_oblique(lc.SPRING, LMP)
+    assert_agree(rows)
+    # where a contact slides and sticks again the slip rules part by gamma_s |v_t|: the spin
+    # difference shrinks with gamma_s (by > 100x from gamma_s to gamma_s / 100 here)
+    spins = {row.scene: abs(row.difference) for row in rows if row.tolerance is None and row.quantity.startswith("w1")}
+    for name in ("slides, then sticks", "spinning, slides, then sticks"):
+        (full,) = [d for scene, d in spins.items() if scene.startswith(f"b: oblique {name}, gamma_s x 1 ")]
+        (small,) = [d for scene, d in spins.items() if scene.startswith(f"b: oblique {name}, gamma_s x 0.01 ")]
+        assert full > 0.5 and small < full / 100
+
+
+@needs_lammps
+def test_epsd_rolling_agrees_with_lammps_sds_in_a_pair_and_at_the_wall():
+    law, scenes = lc.CHECKS["epsd"]
+    assert_agree([row for scene in scenes for row in scene(law, LMP)])
+
+
+@needs_lammps
+def test_constant_torque_on_its_cap_agrees_with_lammps_sds_on_its_cap():
+    law, (scene,) = lc.CHECKS["constant_torque"]
+    rows = scene(law, LMP)
+    assert_agree(rows)
+    (share,) = [row for row in rows if row.quantity.startswith("(w1 change)")]
+    assert share.drumsweep > 0.99  # on the cap throughout: the torque's impulse is mu_r (r/2) J_n
