@@ -537,7 +537,8 @@ def head_on(law: Law, executable: str, speeds: Sequence[float] = (0.05, 0.5, 2.0
             e_naive = pair_lammps(naive, scene, *start, executable)["e_n"]
             rows.append(Row(label, f"e_n, LAMMPS given e = {law.restitution:g} as it is (not compared)", e_n,
                             fine["e_n"], e_naive, None, f"eta = {tsuji_alpha(law.restitution):.4g} against alpha = "
-                            f"{scene.hertz_damping_factor:.4g}"))
+                            f"{scene.hertz_damping_factor:.4g}; compared: LAMMPS given e_L = "
+                            f"{tsuji_restitution(scene.hertz_damping_factor):.4g}"))
     return rows
 
 
@@ -607,8 +608,9 @@ def oblique(law: Law, executable: str, shape: str = "sphere", steps_per_contact:
             note = f"dt = t_c/{steps_per_contact:g}; h_T/2r = {arm:.2g}" if key == "v1x" else ""
             row = compared(label, f"{key} after [{unit}]", key, fine, coarse, other, speed, extra=arm * change,
                            note=note)
-            rows.append(row if compare else row._replace(
-                tolerance=None, note="not compared: the slip rules differ" if key == "v1x" else ""))
+            rows.append(row if compare else row._replace(tolerance=None, note=(
+                f"not compared: the slip rules differ (gamma_s / gamma_n = "
+                f"{scene.tangential_damping / scene.damping_pair:.3g})" if key == "v1x" else "")))
     return rows
 
 
@@ -965,14 +967,17 @@ DOC_TEXT = r"""# drumsweep against LAMMPS
 
 {stamp}
 
-drumsweep's contact law and time step are checked against an independent DEM code, LAMMPS
+drumsweep's contact laws and time step are checked against an independent DEM code, LAMMPS
 (GRANULAR package: `pair_style granular`, `fix wall/gran/region`), on the same scenes: each
 scene runs in both codes at the same dt from the same start, and one function measures both
-trajectories.  How the scenes, the mapping of the law and the tolerances are built is in the
-docstring of `scripts/lammps_crosscheck.py`; `tests/test_lammps_crosscheck.py` runs scenes a
-and b (and c, marked slow) whenever `lmp` is on PATH.
+trajectories.  How the scenes, the mapping of each law and the tolerances are built is in the
+docstring of `scripts/lammps_crosscheck.py`; `tests/test_lammps_crosscheck.py` runs every law's
+scenes (the paper's drum scene c marked slow) whenever `lmp` is on PATH.  Run one law with
+`python scripts/lammps_crosscheck.py --laws hertz` (paper, spring, hertz, epsd, constant_torque).
 
 ## What agrees, and what differs
+
+The paper's law (linear spring-dashpot, viscous tangential force capped by Coulomb):
 
 - **Head-on collisions (a)** and **one particle in the drum (c)**: the two codes agree to
   round-off (1e-13 and below) at dt = t_c/50: same force law, same velocity-Verlet step (kick,
@@ -989,12 +994,57 @@ and b (and c, marked slow) whenever `lmp` is on PATH.
   centrifugal in both) is the same, though the runs with flights (15, 15.5 rad/s) are the
   kind whose details depend on every collision.
 
+The laws beyond the paper (`contact.normal`, `contact.tangential`, `contact.rolling_*`; see
+docs/contact-laws.md):
+
+- **Hertz** agrees to round-off (< 1e-13), head on between two particles at 0.05-2 m/s and in
+  radial impacts on the drum wall at 0.1-1.5 m/s, and both codes lie within their time-step
+  error of the closed form t_c = tau_c(alpha) (m_eff/k_h)^0.4 v^-0.2 and of e_n = 0.9 at every
+  speed.  The mapping that makes the laws the same: `hertz k_h/sqrt(R_L) e_L damping tsuji`.
+  LAMMPS's `tsuji` dashpot eta sqrt(m_eff k sqrt(h R_L)) is drumsweep's alpha sqrt(m_eff k_h)
+  h^0.25 exactly, but LAMMPS computes eta from the restitution it is given by Tsuji's
+  polynomial fit, which is not drumsweep's alpha(e_n): given e_L with fit(e_L) = alpha (0.862 for
+  e_n = 0.9) the two coincide; given 0.9 itself LAMMPS bounces with e_n = 0.928 (row "as it is"
+  below).  (`damping viscoelastic` scales as h^0.5, `velocity` not at all: neither is the form.)
+  At the drum wall LAMMPS's R_eff is R_L = r 2R/(2R - r) = 5.263 mm (the region reports the
+  curvature radius -2R), so its k there is k_h/sqrt(R_L) too.
+- **Tangential spring** (`linear_history k_t x_gamma mu`, mu_static = mu): an impact that slides
+  throughout and one that sticks until the contact unloads agree as the paper's law does (the
+  sliding one to round-off in its velocities; the spins, and the sticking one's tangential
+  velocities, within the torque-arm term).  Where a contact slides
+  and then sticks again the codes differ by their slip rules: on slip LAMMPS sets the spring to
+  cap - gamma_s |v_t| (spring + dashpot = the cap), drumsweep to the cap (the spring alone,
+  docs/contact-laws.md).  With drumsweep's default gamma_s (large: gamma_s/gamma_n = 9.6 for a
+  pair) this changes the outgoing spins by 3-11 rad/s (the rows "not compared" below); at
+  gamma_s/100 the difference falls below the tolerance, so it is this rule and nothing else.
+  drumsweep's static friction above the dynamic one has no LAMMPS counterpart.
+- **Rolling, epsd**: `rolling sds k_r/R_L^2 C_r/R_L^2 mu_r r_eff/R_L` (LAMMPS's rolling
+  displacement is R_L times the relative rotation, and its torque R_L F_r) gives drumsweep's
+  torque stiffness, dashpot and cap mu_r r_eff |f_n|.  With rolling_damping = 0 the laws are the
+  same, and spinning pairs (in the spring's range and reaching the cap) and a sphere rolling down
+  the wall of a drum at rest and swinging to a hold agree to 1e-12.  With a dashpot they differ:
+  LAMMPS caps spring + dashpot, drumsweep caps the spring and adds the dashpot below the cap.
+  LAMMPS's wall takes the particle's spin alone as the rolling rate, drumsweep w - Omega: the
+  wall scene has the drum at rest.
+- **Rolling, constant_torque** has no LAMMPS counterpart (LAMMPS has one rolling model, the
+  spring-slider `sds`).  On its cap it is -mu_r r_eff |f_n| sign(w_rel), which `sds` with a
+  stiff spring gives too once the spring has yielded: a spinning pair kept on the cap (the
+  rolling impulse is 1.002 times mu_r (r/2) J_n) agrees to round-off.  Below the cap drumsweep's
+  continuous form creeps at w_rel = M / C_r where `sds` would hold elastically: different laws,
+  not compared.
+
 ## The mapping
 
 - f_n = k_n h + gamma_n dh/dt: `hooke k_n gamma_n damping velocity`; `clamp_normal_force`
   (f_n >= 0) is `limit_damping`.
+- f_n = k_h h^1.5 + alpha sqrt(m_eff k_h) h^0.25 dh/dt: `hertz k_h/sqrt(R_L) e_L damping tsuji`,
+  fit(e_L) = alpha; R_L = r/2 for a pair, r 2R/(2R - r) at the drum wall.
 - F_s = -sign(v_t) min(gamma_s abs(v_t), mu abs(f_n)): `tangential linear_nohistory x_gamma mu`,
-  x_gamma = gamma_s / gamma_n.
+  x_gamma = gamma_s / gamma_n (under Hertz no x_gamma gives a constant gamma_s: LAMMPS's is
+  x_gamma times the h^0.25 dashpot; the Hertz scenes are frictionless).
+- the spring law: `tangential linear_history k_t x_gamma mu`.
+- epsd: `rolling sds k_r/R_L^2 C_r/R_L^2 mu_r r_eff/R_L` (C_r = 0 for the laws to coincide);
+  constant_torque on its cap: `rolling sds k_n 0 mu_r r_eff/R_L`.
 - the drum wall at Omega D/2: `region drum cylinder z 0 0 D/2 INF INF side in rotate v_theta
   0 0 0 0 0 1` with theta = Omega t, and `fix wall/gran/region granular <model> region drum`.
 - sphere (I = 2/5 m r^2), disk (I = 1/2 m r^2), non-rotating: `fix nve/sphere`,
@@ -1014,18 +1064,23 @@ Details that matter:
 - The region's angular velocity is the difference of its angle between steps and is 0 at
   step 0, so a LAMMPS run that starts at step 0 begins with the wall at rest for the first
   force evaluation.  The script starts LAMMPS at step N > 0 with theta = Omega (step - N + 1) dt.
+- LAMMPS's setup (step 0) does not advance a contact's history, drumsweep's first force
+  evaluation does; the wall scenes of the laws with a history start the particle off the wall.
 - A 2D LAMMPS sphere keeps the 3D inertia 2/5 m r^2 unless `fix nve/sphere disc` is used;
   masses are set per atom from drumsweep's resolved scene, so LAMMPS's density conventions in
   2D play no part.
+- drumsweep's stability guard fails a run faster than 20 times its physical speed bound
+  (0.1 m/s + the wall's speed + a fall across the drum): 2 m/s in the frictionless g = 0
+  scenes, hence their largest impact speeds.
 
-## LAMMPS's definitions of the laws drumsweep is adding
+## LAMMPS's definitions of the laws
 
 Read from `src/GRANULAR/pair_granular.cpp` and `fix_wall_gran.cpp` of the LAMMPS version above
 (the pre-2023 monolithic code; later versions moved it into `gran_sub_mod_*.cpp`) and checked
-on the installed binary with one-step force probes.  Notation: n the unit normal from j to i,
-delta the overlap, R_eff = r_i r_j / (r_i + r_j), m_eff = m_i m_j / (m_i + m_j), v_t the
-relative tangential velocity of the contact points, F_n,tot the total normal force (elastic
-+ damping), F_crit = abs(F_n,tot).
+on the installed binary with one-step force probes and the tables below.  Notation: n the unit
+normal from j to i, delta the overlap, R_eff = r_i r_j / (r_i + r_j), m_eff = m_i m_j /
+(m_i + m_j), v_t the relative tangential velocity of the contact points, F_n,tot the total
+normal force (elastic + damping), F_crit = abs(F_n,tot).
 
 **Normal.**
 - `hooke k_n eta`: F_ne = k_n delta.
@@ -1036,44 +1091,39 @@ relative tangential velocity of the contact points, F_n,tot the total normal for
   (`mass_velocity`), eta a m_eff (`viscoelastic`, the default), or eta sqrt(m_eff k_n,eff)
   (`tsuji`; k_n,eff = k_n for hooke, k_n a for Hertz; the eta given is read as a restitution e
   and converted by Tsuji's fit eta = 1.2728 - 4.2783 e + 11.087 e^2 - 22.348 e^3 + 27.467 e^4
-  - 18.022 e^5 + 4.8218 e^6).  Measured here: Hertz with `damping tsuji` and e = 0.9 gives
-  e_n = 0.928 at 0.05-2 m/s (table below), not 0.9.
+  - 18.022 e^5 + 4.8218 e^6).
 - `limit_damping`: F_n,tot = max(F_ne + F_damp, 0).
 
 **Tangential** (gamma_t = x_gamma eta_p in every model):
 - `linear_nohistory x_gamma mu`: F_t = -min(gamma_t abs(v_t), mu F_crit) v_t / abs(v_t).
 - `linear_history k_t x_gamma mu` (Cundall-Strack): history xi, each step (not in setup) first
-  rotated into the tangent plane (projected and rescaled to its old length), then
-  xi += v_t dt; F_t = -k_t xi - gamma_t v_t; if abs(F_t) > mu F_crit: F_t rescaled to
-  mu F_crit and xi = -(mu F_crit F_t/abs(F_t) + gamma_t v_t) / k_t.  xi is updated with the
-  half-step velocity before the force is computed, and reset to 0 when the contact opens.
+  rotated into the tangent plane (projected and rescaled to its old length; in 2D the same as
+  drumsweep's scalar xi along t), then xi += v_t dt; F_t = -k_t xi - gamma_t v_t; if
+  abs(F_t) > mu F_crit: F_t rescaled to mu F_crit and xi = -(mu F_crit F_t/abs(F_t) +
+  gamma_t v_t) / k_t.  xi is updated with the half-step velocity before the force is computed,
+  and reset to 0 when the contact opens.
 - `mindlin k_t x_gamma mu`: as `linear_history` with the stiffness k_t a (a = sqrt(delta R_eff));
   `mindlin_rescale` also scales xi by a_now / a_before when the contact unloads.
 - torque on i and on j: -(r - delta/2) n x F_t for a pair; -r n x F_t at a wall.
 
 **Rolling** (`rolling sds k_r gamma_r mu_r`; the only rolling model): rolling velocity
-v_roll = R_eff (omega_i - omega_j) x n; history xi_r += v_roll dt (rotated into the tangent
-plane as xi); F_r = -k_r xi_r - gamma_r v_roll; if abs(F_r) > mu_r F_crit: F_r rescaled to
-mu_r F_crit and xi_r = -(mu_r F_crit F_r/abs(F_r) + gamma_r v_roll) / k_r.  Torque R_eff n x F_r
-on i, its negative on j; so the largest rolling torque is mu_r R_eff F_crit.  A constant-torque
-model (M_r = -mu_r R_eff abs(f_n) sign(omega_rel)) is the slider of this model with a stiff
-spring; k_r = 0 is not usable (LAMMPS divides by k_r when the slider yields).  The epsd model
-(Ai et al. 2011: torque stiffness 2.25 k_n mu_r^2 R_eff^2) is `sds` with k_r = 2.25 k_n mu_r^2.
-The script uses k_r = k_n for `constant_torque`, 2.25 k_n mu_r^2 for `epsd`, gamma_r = 0.
+v_roll = R_eff (omega_i - omega_j) x n (at a wall omega_i alone); history xi_r += v_roll dt
+(rotated into the tangent plane as xi); F_r = -k_r xi_r - gamma_r v_roll; if
+abs(F_r) > mu_r F_crit: F_r rescaled to mu_r F_crit and xi_r = -(mu_r F_crit F_r/abs(F_r) +
+gamma_r v_roll) / k_r.  Torque R_eff n x F_r on i, its negative on j (R_eff undeformed, no
+r - delta/2); so the largest rolling torque is mu_r R_eff F_crit.  k_r = 0 is not usable
+(LAMMPS divides by k_r when the slider yields).
 
 **Walls.**  `fix wall/gran/region` uses the same formulas with m_eff = m and the wall's
 velocity at the contact point.  Its R_eff at the inside of the drum is r 2R/(2R - r) = 5.26 mm
 for r = 5 mm, R = 50 mm (probe: hertz k_n = 1000, delta = 1e-4 m gives F = 7.2548e-5 N), not
 the geometric r R/(R - r) = 5.56 mm: the Hertz force and the rolling torque at the drum wall
-depend on it.
+depend on it, and the mapping divides by it.
 
 ## Tables
 
-Rows whose drumsweep column is empty (`skip`) are laws this drumsweep does not have yet
-(the note says which key its config rejects): their LAMMPS column is LAMMPS alone, with the
-scene's masses, gamma_n, gamma_s and dt resolved for the paper's law (Hertz: E = 2.6e7 Pa,
-nu = 0.3).  Once drumsweep accepts the keys (`DRUMSWEEP_KEYS` in the script), the same rows
-compare the two codes.
+Rows marked "–" in the ok column are shown, not compared: a known difference of definitions,
+stated in their note and above.
 
 {tables}
 """
