@@ -815,6 +815,18 @@ def contact_laws(out: Path, figdir: Path, notes: dict) -> Section:
               "criterion); N in [2, 20] (below the ring capacity of 28, where a full ring of the spring law pushed particles off the wall in a first run of these configs with N up to 28, and left N_c undefined); N_c with its 95 % interval.  Grey: the paper's μ = 0.25 points.\n\n"
               "![Fig. 6b under the contact laws](figures/fig6b_laws.png)")
         s.add(table(["μ_w", *[label for _, label in present6]], rows6))
+        if "fig6b_viscous" in frames6:
+            base = frames6["fig6b_viscous"].set_index("wall_friction")["n_c"].astype(float)
+            notes_n = []
+            for name, label in present6[1:]:
+                delta = (frames6[name].set_index("wall_friction")["n_c"].astype(float) - base).dropna()
+                notes_n.append(f"{label}: N_c − N_c(paper's law) from {delta.min():+.0f} to {delta.max():+.0f} over "
+                               f"the {len(delta)} μ_w where both are defined")
+            none = [f"{mu:g}" for mu in mus if all(
+                frames6[name][np.isclose(frames6[name]["wall_friction"].astype(float), mu)]["n_c"].isna().all()
+                for name, _ in present6)]
+            tail = (f"  At μ_w = {', '.join(none)} no N of the search goes centrifugal under any law." if none else "")
+            s.add("; ".join(notes_n) + "." + tail)
     return s
 
 
