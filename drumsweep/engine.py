@@ -316,6 +316,9 @@ PATH_SCENES = (
     {"particles.count": 2, "drum.spin_up_time": 0.001, "drum.spin_down_time": 0.001},
 )
 
+#: The process name of ``ensure_compiled``'s helper (``compile_leaves``).
+COMPILE_HELPER = "drumsweep-compile-helper"
+
 #: Kernel paths compiled (or loaded from the cache) in this process; a forked worker inherits them.
 _COMPILED: set[tuple[str, ...]] = set()
 
@@ -362,11 +365,19 @@ def ensure_compiled(scenes: Iterable[ResolvedScene] | None = None) -> dict[tuple
     """
     if scenes is None:
         scenes = path_scenes()
+    missing = [scene for scene in representatives(scenes) if kernel_path(scene) not in _COMPILED]
+    helper = _start_leaf_compiler(missing)
+    try:
+        return _compile_paths(missing)
+    finally:
+        if helper is not None and helper.is_alive():  # its kernels are compiled (or loaded) by now
+            helper.terminate()
+
+
+def _compile_paths(scenes: list[ResolvedScene]) -> dict[tuple[str, ...], float]:
     took = {}
-    for scene in representatives(scenes):
+    for scene in scenes:
         key = kernel_path(scene)
-        if key in _COMPILED:
-            continue
         _COMPILED.add(key)  # first: the short run's own simulate() finds it compiled
         began = _time.perf_counter()
         try:
@@ -377,6 +388,91 @@ def ensure_compiled(scenes: Iterable[ResolvedScene] | None = None) -> dict[tuple
             raise
         took[key] = _time.perf_counter() - began
     return took
+
+
+def _start_leaf_compiler(scenes: list[ResolvedScene]):
+    """A forked process compiling ``compile_leaves(scenes)`` into numba's on-disk cache while
+    this one compiles the time loops, or None (nothing to compile, no fork, no second core).
+
+    A cold compile is one process's work otherwise, and a machine has a second core: the
+    time loop finds its step function, and the outcome its kernels, in the cache when it
+    reaches them (if the helper is not done yet, it compiles them itself: no wait, no harm).
+    """
+    import multiprocessing
+    import os
+
+    if (not scenes or "fork" not in multiprocessing.get_all_start_methods() or (os.cpu_count() or 1) == 1
+            or multiprocessing.current_process().daemon  # a pool's worker may not have children
+            or not any(_uncached(KERNELS[kernel_path(scene)[0]]) for scene in scenes)):
+        return None
+    helper = multiprocessing.get_context("fork").Process(target=compile_leaves, args=(scenes,), daemon=True,
+                                                         name=COMPILE_HELPER)
+    try:
+        helper.start()
+    except OSError:  # out of processes or memory: compile everything here
+        return None
+    return helper
+
+
+def _compile_observers(n: int, params: np.ndarray) -> None:
+    """Compile the time loop's per-sample observers for N = ``n`` (in the reverse of the order the
+    loop's compile reaches them: the two processes meet in the middle)."""
+    import numba
+
+    def compile_for(kernel, *args) -> None:
+        kernel.compile(tuple(numba.typeof(a) for a in args))
+
+    sample, step, angle, flag = np.int64(0), np.int64(0), 0.0, False
+    vectors, values, counts = np.zeros((n, 2)), np.zeros(n), np.zeros(n, dtype=np.int64)
+    s_vectors, s_values, s_scalar = np.zeros((2, n, 2)), np.zeros((2, n)), np.zeros(2)
+    contacts, s_contacts, summary = np.zeros(n, dtype=np.int32), np.zeros((2, n), dtype=np.int32), np.zeros(2)
+    compile_for(k.settled, vectors, values, params)
+    compile_for(k.periodic_oscillation, sample, angle, s_values, s_scalar, step, angle, flag)
+    compile_for(k.observe_state, sample, s_values, s_scalar, s_scalar, counts, angle, angle, angle, angle, counts)
+    compile_for(k.stability_guard, vectors, vectors, values, angle, params, summary)
+    compile_for(k.free_flight, step, vectors, contacts, params, summary)
+    compile_for(k.record_sample, sample, step, vectors, vectors, values, values, contacts, params, values, counts,
+                s_vectors, s_vectors, s_values, s_values, s_values, s_contacts, s_scalar)
+
+
+def _uncached(kernel) -> bool:
+    """Whether numba's on-disk cache holds no code of ``kernel`` at all (a cold start: the helper
+    pays), rather than that of some other signature; true if numba does not say."""
+    import os
+
+    try:
+        return not os.path.exists(kernel._cache._cache_file._index_path)
+    except AttributeError:  # another numba's cache layout
+        return True
+
+
+def compile_leaves(scenes: list[ResolvedScene]) -> None:
+    """Compile the step function (``advance_one`` or ``advance_many``, of the scene's laws) and
+    the outcome's kernels of each scene's path, called with the argument types the time
+    loop and ``run_outcome`` pass (so the compiled code is the one they will load)."""
+    from .outcome import turning_points
+
+    for scene in scenes:
+        n = 1 if scene.count == 1 else 2
+        params, _ = kernel_parameters(scene)
+        laws = contact_laws(scene)
+        pos, vel, force = np.zeros((n, 2)), np.zeros((n, 2)), np.zeros((n, 2))
+        spin, torque, wall_normal = np.zeros(n), np.zeros(n), np.zeros(n)
+        contacts = np.zeros(n, dtype=np.int32)
+        history = k.ContactHistory(np.zeros((n, k.N_HISTORY)), np.zeros((0, k.N_HISTORY)),
+                                   np.zeros((0, 2), dtype=np.int64), np.zeros((0, k.N_HISTORY)))
+        step, n_steps = np.int64(0), np.int64(0)
+        if n == 1:
+            k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, False, False, step, n_steps,
+                          laws, history)
+        else:
+            pairs, grid = np.zeros((0, 2), dtype=np.int64), np.zeros(1, dtype=np.int64)
+            k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, 0, pos.copy(), grid, params,
+                           False, False, step, n_steps, laws, history)
+        _compile_observers(n, params)
+    turning_points(np.zeros(4), np.zeros(4))
+    if any(kernel_path(scene)[1] == "ramp" for scene in scenes):
+        k.drum_omegas(np.zeros(2), 0.0, 1.0, 0.0, 1.0, 2.0)
 
 
 def path_scenes() -> list[ResolvedScene]:

@@ -224,14 +224,14 @@ ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old
 
 
 # --------------------------------------------------------------------------- force laws
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def normal_force(overlap, overlap_rate, stiffness, damping, clamp):
     """Linear spring-dashpot f_n = k_n h + gamma_n dh/dt [N], > 0 pushes apart (eq. fn): ``normal_law``
     of the paper's law, for calls from Python."""
     return normal_law(LinearNormal(), overlap, overlap_rate, stiffness, damping, clamp)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def tangential_force(relative_velocity, normal, damping, friction):
     """Viscous shear capped by Coulomb: -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|) [N] (eq. fs):
     ``tangential_law`` of the paper's law, for calls from Python."""
@@ -369,7 +369,7 @@ def uses_history(laws: ContactLaws) -> bool:
     return isinstance(laws.tangential, SpringShear) or isinstance(laws.rolling, EpsdRolling)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def wall_constants(params):
     """The ``ContactConstants`` of a wall contact."""
     return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_WALL], params[P_TANGENTIAL_DAMPING],
@@ -378,7 +378,7 @@ def wall_constants(params):
                             params[P_ROLLING_DAMPING_WALL], params[P_DT])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def pair_constants(params):
     """The ``ContactConstants`` of a pair contact (rolling radius r/2: two equal particles)."""
     return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_PAIR], params[P_TANGENTIAL_DAMPING],
@@ -387,7 +387,7 @@ def pair_constants(params):
                             params[P_ROLLING_DAMPING_PAIR], params[P_DT])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def drum_omega(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     """Omega(t) [rad/s] of the drum's profile: from ``omega_start`` at t = 0 linearly up (or
     down) to ``omega`` at ``spin_up_time``, then linearly to ``omega_end`` at ``ramp_end``,
@@ -401,7 +401,7 @@ def drum_omega(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     return omega_end
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def drum_angle(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     """Angle the wall has turned since t = 0 [rad]: the integral of ``drum_omega``."""
     if time < spin_up_time:
@@ -413,7 +413,7 @@ def drum_angle(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     return turned + 0.5 * (omega + omega_end) * (ramp_end - spin_up_time) + omega_end * (time - ramp_end)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def drum_omegas(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     """``drum_omega`` at every entry of ``time`` [rad/s]."""
     out = np.empty(time.size)
@@ -422,7 +422,7 @@ def drum_omegas(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def drum_angles(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     """``drum_angle`` at every entry of ``time`` [rad]."""
     out = np.empty(time.size)
@@ -432,7 +432,7 @@ def drum_angles(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
 
 
 # --------------------------------------------------------------------------- contacts
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, clamp, wall_speed, wall_omega, laws, shear, sliding,
                  moment):
     """Force of the wall on one particle: (f_x, f_y, torque, f_n, overlap) and the contact's new
@@ -453,7 +453,7 @@ def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, clamp, wall_speed, 
     return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque, f_n, overlap, shear, sliding, moment
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_sum, spin_diff, radius, c, clamp, laws, shear, sliding, moment):
     """Force of particle j on i for centres dx, dy apart: (f_x, f_y, torque on i, torque on j,
     overlap) and the contact's new history (shear, sliding, moment).  The rolling rate is
@@ -470,7 +470,7 @@ def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_sum, spin_diff, radius, c, clam
     return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque_i, torque_j, overlap, shear, sliding, moment
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def pair_capacity(n):
     """Rows of a pair list that cannot overflow while every pair overlap stays within one radius.
 
@@ -485,7 +485,7 @@ def pair_capacity(n):
     return max(1, min(n * (n - 1) // 2, bound))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
 def build_neighbours(pos, reach, pairs):
     """Pairs closer than ``reach`` into ``pairs`` (M, 2), rows (i, j), i < j, in lexicographic
     order, by testing all pairs; returns their number, which exceeds M if they did not fit
@@ -506,13 +506,13 @@ def build_neighbours(pos, reach, pairs):
     return count
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def cell_grid_size(drum_radius, reach):
     """Cells per side of the square grid over the drum whose cells are at least ``reach`` wide."""
     return max(1, int(2.0 * drum_radius / reach))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
 def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
     """``build_neighbours`` in O(N): the same rows in the same order, from a cell list.
 
@@ -588,7 +588,7 @@ def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
     return count
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def overflow_overlap(overlap, n_pairs, pairs, pos, params):
     """The largest overlap to report: ``overlap``, or, if the pair list overflowed, at least the
     overlap limit.  An overflow is only possible once some pair came closer than a radius
@@ -599,7 +599,7 @@ def overflow_overlap(overlap, n_pairs, pairs, pos, params):
     return max(overlap, closest_pair_overlap(pos, params[P_RADIUS]), (1.0 + 1e-9) * params[P_OVERLAP_LIMIT])
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def closest_pair_overlap(pos, radius):
     """The largest pair overlap 2r - |x_i - x_j| over all pairs [m] (all pairs tested)."""
     largest = 0.0
@@ -614,7 +614,7 @@ def closest_pair_overlap(pos, radius):
     return largest
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def find_neighbours(pos, reach, drum_radius, pairs, grid):
     """``build_neighbours_cells`` if ``grid`` is the cell list's workspace (more than one entry),
     else ``build_neighbours``: the same rows either way."""
@@ -623,7 +623,7 @@ def find_neighbours(pos, reach, drum_radius, pairs, grid):
     return build_neighbours(pos, reach, pairs)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def rebuild_keeping_history(pos, reach, drum_radius, pairs, n_pairs, grid, history):
     """``find_neighbours``, carrying each pair's history (``history.pair``, row-aligned with
     ``pairs``) to the pair's row in the new list; returns the new number of pairs (beyond the
@@ -655,7 +655,7 @@ def rebuild_keeping_history(pos, reach, drum_radius, pairs, n_pairs, grid, histo
     return count
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always", error_model="numpy")
 def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp, wall_speed, gravity_force,
                 wall_omega, laws, history):
     """Gravity and the wall force on every particle; returns the largest wall overlap [m].
@@ -688,7 +688,7 @@ def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, cl
     return largest
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always", error_model="numpy")
 def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp, laws, history):
     """Add the forces of the touching pairs among the first ``n_pairs`` rows of ``pairs`` to
     force, torque and contacts (+1 per touching pair); returns the largest pair overlap [m].
@@ -731,7 +731,7 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
     return largest
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always", error_model="numpy")
 def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
                 wall_speed, gravity_force, wall_omega, laws, history):
     """Gravity, wall and pair forces on every particle; returns the largest overlap [m].
@@ -755,7 +755,7 @@ StepConstants = namedtuple("StepConstants", (
     "omega_start", "omega", "omega_end", "spin_up_time", "ramp_end", "skin", "half_skin_sq"))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def step_constants(params):
     """The ``StepConstants`` of ``params``: dt, r, R_drum, dt/2m, dt/2I, m g, the drum profile
     (the arguments of ``drum_omega``) and the neighbour-list skin."""
@@ -767,26 +767,26 @@ def step_constants(params):
                          params[P_RAMP_END], skin, 0.25 * skin * skin)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def drum_profile(params):
     """(Omega_start, Omega, Omega_end, spin-up time, ramp end): the arguments of ``drum_omega``."""
     return (params[P_OMEGA_START], params[P_OMEGA], params[P_OMEGA_END], params[P_SPIN_UP_TIME],
             params[P_RAMP_END])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def wall_omega_at(step, c):
     """Omega(t) of the wall [rad/s] after ``step`` steps."""
     return drum_omega(step * c.dt, c.omega_start, c.omega, c.omega_end, c.spin_up_time, c.ramp_end)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def wall_speed_at(step, c):
     """Speed of the wall Omega(t) R_drum [m/s] after ``step`` steps."""
     return wall_omega_at(step, c) * c.drum_radius
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def contact_workspace(pos, radius, drum_radius, cells):
     """Zeroed force, torque, wall f_n and contact-count arrays, and a fresh neighbour list.
 
@@ -809,7 +809,7 @@ def contact_workspace(pos, radius, drum_radius, cells):
             grid)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def contact_history(n):
     """A zeroed ``ContactHistory`` for N particles (pair rows as in ``contact_workspace``)."""
     rows = pair_capacity(n)
@@ -817,7 +817,41 @@ def contact_history(n):
                           np.zeros((rows, N_HISTORY)))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+def start_many(pos, vel, spin, params, iparams, clamp, laws):
+    """The start of ``integrate`` for N particles: the workspace (``contact_workspace``), a zeroed
+    ``ContactHistory`` and the start's forces (``many_forces``, the pairs included).
+
+    Returns (force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, history,
+    largest overlap [m]).
+    """
+    force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = contact_workspace(
+        pos, params[P_RADIUS], params[P_DRUM_RADIUS], iparams[I_CELL_LIST] != 0)
+    history = contact_history(pos.shape[0])
+    start_omega = wall_omega_at(0, step_constants(params))
+    overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, pairs.shape[0]),
+                          params, clamp, start_omega * params[P_DRUM_RADIUS], params[P_GRAVITY] / params[P_INV_MASS],
+                          start_omega, laws, history)
+    overlap = overflow_overlap(overlap, n_pairs, pairs, pos, params)
+    return force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, history, overlap
+
+
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+def start_one(pos, vel, spin, params, iparams, clamp, laws):
+    """``start_many`` of one particle: the same arrays with no pair rows and no cell grid, and the
+    start's wall force (``wall_forces``); compiles none of the pair search."""
+    force, torque, wall_normal, contacts = np.zeros((1, 2)), np.zeros(1), np.zeros(1), np.zeros(1, dtype=np.int32)
+    pairs = np.zeros((0, 2), dtype=np.int64)
+    history = ContactHistory(np.zeros((1, N_HISTORY)), np.zeros((0, N_HISTORY)), np.zeros((0, 2), dtype=np.int64),
+                             np.zeros((0, N_HISTORY)))
+    start_omega = wall_omega_at(0, step_constants(params))
+    overlap = wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp,
+                          start_omega * params[P_DRUM_RADIUS], params[P_GRAVITY] / params[P_INV_MASS], start_omega,
+                          laws, history)
+    return force, torque, wall_normal, contacts, pairs, 0, pos.copy(), np.zeros(1, dtype=np.int64), history, overlap
+
+
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def kick(vx, vy, w, fx, fy, tq, c, rotating):
     """Half a kick of one particle: v += F dt/2m, and w += T dt/2I if ``rotating``."""
     vx += c.half_dt_inv_mass * fx
@@ -827,13 +861,13 @@ def kick(vx, vy, w, fx, fy, tq, c, rotating):
     return vx, vy, w
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def drift(x, y, vx, vy, c):
     """A drift of one particle: x += v dt."""
     return x + c.dt * vx, y + c.dt * vy
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp, step, n_steps, laws,
                 history):
     """``n_steps`` steps of one particle (no pair search), its state held in registers.
@@ -875,7 +909,7 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
     return largest
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
 def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, params,
                  rotating, clamp, step, n_steps, laws, history):
     """``n_steps`` steps of N particles with a neighbour list (skin ``NEIGHBOUR_SKIN`` radii).
@@ -925,7 +959,7 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
     return largest, n_pairs
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def wrap_angle(angle):
     """A difference of two wrapped angles, in (-2 pi, 2 pi), brought to (-pi, pi]."""
     if angle > math.pi:
@@ -935,7 +969,7 @@ def wrap_angle(angle):
     return angle
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def ring_spread(values, count):
     """max - min of the first ``count`` entries."""
     low = values[0]
@@ -948,7 +982,7 @@ def ring_spread(values, count):
     return high - low
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def extreme_indices(angle, hysteresis):
     """Turns of a sampled angle: (indices, kinds), kind +1 for a maximum, -1 for a minimum.
 
@@ -991,7 +1025,7 @@ def extreme_indices(angle, hysteresis):
     return indices[:count], kinds[:count]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def parabola_vertex(before, middle, after):
     """Extreme value of the parabola through three equally spaced samples."""
     curvature = before - 2.0 * middle + after
@@ -1000,7 +1034,7 @@ def parabola_vertex(before, middle, after):
     return middle - (after - before) ** 2 / (8.0 * curvature)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def parabola_shift(before, middle, after):
     """Position of that extreme, in sample spacings from the middle sample, within [-1, 1]."""
     curvature = before - 2.0 * middle + after
@@ -1009,7 +1043,7 @@ def parabola_shift(before, middle, after):
     return min(max(0.5 * (before - after) / curvature, -1.0), 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def refine_extremes(time, angle, indices):
     """Times and values of the extremes at ``indices`` (not the first or last sample), parabola-refined."""
     times = np.empty(indices.size)
@@ -1022,7 +1056,7 @@ def refine_extremes(time, angle, indices):
     return times, values
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, hold_angle, min_rate,
                   drift_tolerance, track):
     """The centrifugal state of a run at ``sample``: a ``STATE_*`` code.  Fills ``s_rate[sample]``.
@@ -1095,7 +1129,7 @@ def observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, ho
     return STATE_NOT_CENTRIFUGAL
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def replay_states(s_phi, s_drum, s_on_wall, window_angle, hold_angle, min_rate, drift_tolerance):
     """``observe_state`` over recorded samples: (state per sample, onset sample per sample, rate).
 
@@ -1129,7 +1163,7 @@ PD_N_MIN = 4  # minima of <phi> found so far
 PD_RINGS = 5  # then maxima, minima and cycle peaks, each a ring of cycles + 1
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True, error_model="numpy")
 def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, phi_wrapped, last_off_wall,
                   s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum):
     """Write sample ``sample`` (the state after ``step`` steps); returns the mean unwrapped angle <phi>.
@@ -1168,7 +1202,7 @@ def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, p
     return mean_phi / n
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def free_flight(step, pos, contacts, params, summary):
     """Note in ``summary[S_T_FREE_FLIGHT]`` (nan until then) the first time, after ``step``
     steps, that some particle is farther than the free-flight gap from the wall and touches nothing.
@@ -1184,7 +1218,7 @@ def free_flight(step, pos, contacts, params, summary):
             return
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def stability_guard(pos, vel, spin, overlap, params, summary):
     """Whether the run blew up: a non-finite state, a particle outside the drum, a speed above
     the speed limit (the last such particle counts), or the largest overlap so far (``overlap``
@@ -1214,7 +1248,7 @@ def stability_guard(pos, vel, spin, overlap, params, summary):
     return status != STATUS_OK
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def periodic_detector(cycles):
     """A fresh state of ``periodic_oscillation`` for ``cycles`` cycles (slots ``PD_*``)."""
     detector = np.zeros(PD_RINGS + 3 * (cycles + 1))
@@ -1222,7 +1256,7 @@ def periodic_detector(cycles):
     return detector
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def periodic_oscillation(sample, mean_phi, s_phi, detector, cycles, tolerance, may_stop):
     """Feed sample ``sample`` (<phi> = ``mean_phi``) to the detector; whether <phi> oscillates
     periodically: its last ``cycles`` + 1 maxima agree to ``tolerance``, and so do its minima,
@@ -1265,7 +1299,7 @@ def periodic_oscillation(sample, mean_phi, s_phi, detector, cycles, tolerance, m
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def settled(vel, spin, params):
     """Whether every particle moves, and turns at its rim, slower than the settled speed."""
     settled_speed_sq = params[P_SETTLED_SPEED] ** 2
@@ -1277,7 +1311,7 @@ def settled(vel, spin, params):
 
 
 # --------------------------------------------------------------------------- the time loop
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def advance_one_interval(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
                          params, rotating, clamp, step, n_steps, laws, history):
     """``advance_one`` called like ``advance_many``: (largest overlap [m], ``n_pairs`` unchanged)."""
@@ -1285,15 +1319,27 @@ def advance_one_interval(pos, vel, spin, force, torque, wall_normal, contacts, p
                        n_steps, laws, history), n_pairs
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def integrate(advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts,
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+def advance_many_interval(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
+                          params, rotating, clamp, step, n_steps, laws, history):
+    """``advance_many``, its overlap raised to the limit if the pair list overflowed
+    (``overflow_overlap``): (largest overlap [m], number of pairs found)."""
+    overlap, n_pairs = advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
+                                    grid, params, rotating, clamp, step, n_steps, laws, history)
+    return overflow_overlap(overlap, n_pairs, pairs, pos, params), n_pairs
+
+
+@njit(cache=True, no_cfunc_wrapper=True, inline="always", error_model="numpy")
+def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts,
               s_drum, s_rate, summary, laws):
     """Run the time loop; fill the sample arrays (index 0 = the start) and ``summary``.
 
-    ``advance`` steps one sample interval (``advance_one_interval`` or ``advance_many``).  It is
-    an argument, and this loop is inlined into one kernel per step function
-    (``integrate_one``, ``integrate_many``), so that compiling a kernel compiles only the step
-    function it calls: a sweep of one-particle runs never compiles ``advance_many``.
+    ``start`` makes the workspace and the start's forces (``start_one`` or ``start_many``),
+    ``advance`` steps one sample interval (``advance_one_interval`` or
+    ``advance_many_interval``).  They are arguments, and this loop is inlined into one kernel
+    per step function (``integrate_one``, ``integrate_many``), so that compiling a kernel
+    compiles only the functions it calls: a sweep of one-particle runs compiles neither the
+    pair forces nor the pair search.
 
     pos, vel (N, 2) and spin (N,) hold the start and are advanced in place.
     s_pos, s_vel (S+1, N, 2); s_spin, s_phi (unwrapped), s_wall_normal (S+1, N) float64;
@@ -1318,8 +1364,8 @@ def integrate(advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_
     clamp = iparams[I_CLAMP] != 0
     n_samples = s_pos.shape[0] - 1
 
-    force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = contact_workspace(
-        pos, params[P_RADIUS], params[P_DRUM_RADIUS], iparams[I_CELL_LIST] != 0)
+    force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, history, overlap = start(
+        pos, vel, spin, params, iparams, clamp, laws)
     phi_wrapped = np.zeros(n)
     last_off_wall = np.full(n, -1, dtype=np.int64)  # last sample with gap > tolerance
     track = np.full(N_TRACK, -1, dtype=np.int64)  # of observe_state
@@ -1331,12 +1377,6 @@ def integrate(advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_
     stop = STOPPED_AT_END
     state = STATE_UNDECIDED
 
-    history = contact_history(n)
-    start_omega = wall_omega_at(0, step_constants(params))
-    overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, pairs.shape[0]),
-                          params, clamp, start_omega * params[P_DRUM_RADIUS], params[P_GRAVITY] / params[P_INV_MASS],
-                          start_omega, laws, history)
-    overlap = overflow_overlap(overlap, n_pairs, pairs, pos, params)
     if keeps_history(laws):  # the start's forces took no step: no contact has slipped yet
         history.wall[:, :] = 0.0
         history.pair[:, :] = 0.0
@@ -1378,7 +1418,6 @@ def integrate(advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_
         steps_now = min(per_sample, (end_steps if step < end_steps else cap_steps) - step)
         overlap, n_pairs = advance(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
                                    grid, params, rotating, clamp, step, steps_now, laws, history)
-        overlap = overflow_overlap(overlap, n_pairs, pairs, pos, params)
         step += steps_now
         sample += 1
 
@@ -1390,17 +1429,17 @@ def integrate(advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_
     summary[S_WINDOW_START] = track[T_WINDOW_START]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
 def integrate_one(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum,
                   s_rate, summary, laws):
     """``integrate`` of one particle (``advance_one``)."""
-    integrate(advance_one_interval, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal,
-              s_contacts, s_drum, s_rate, summary, laws)
+    integrate(start_one, advance_one_interval, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi,
+              s_wall_normal, s_contacts, s_drum, s_rate, summary, laws)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
 def integrate_many(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum,
                    s_rate, summary, laws):
     """``integrate`` of N particles (``advance_many``, neighbour list); also right for N = 1, slower."""
-    integrate(advance_many, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal,
-              s_contacts, s_drum, s_rate, summary, laws)
+    integrate(start_many, advance_many_interval, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi,
+              s_wall_normal, s_contacts, s_drum, s_rate, summary, laws)

@@ -56,7 +56,7 @@ PAPER_STYLE: dict[str, Any] = {
     "lines.linewidth": 1.0, "lines.markersize": 3.5, "axes.linewidth": 0.6,
     "xtick.major.width": 0.6, "ytick.major.width": 0.6, "xtick.direction": "in",
     "ytick.direction": "in", "axes.spines.top": True, "axes.spines.right": True,
-    "savefig.dpi": DPI, "savefig.bbox": "tight", "savefig.pad_inches": 0.03,
+    "savefig.dpi": DPI, "savefig.bbox": None,
     "mathtext.fontset": "dejavusans", "image.cmap": "viridis",
 }
 

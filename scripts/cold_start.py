@@ -9,8 +9,10 @@ script creates empty, first with that cache empty (cold), then again with the ca
 job filled (warm); the output folder is removed before each ``run`` so every run is computed.
 Per command it prints the wall time seen from outside, the CPU time of the command and of its
 forked workers, and what the wall time went to inside: imports of the command's modules, numba
-compiling (outermost compile events, in the parent and in each worker: the workers should
-compile nothing) and the rest (the sweep or the figures).  A warm job that compiles anything,
+compiling (outermost compile events, in the parent, in its compile helper, which compiles the
+step function, the observers and the outcome's kernels on the second core while the parent
+compiles the time loop, and in each worker: the workers should compile nothing) and the rest
+(the sweep or the figures).  A warm job that compiles anything,
 or writes a file into the numba cache, is named in the output: the cache did not hit.
 
 Targets: the main job (run + plot) under 15 s cold and under 3 s warm.  The machine is shared:
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import resource
 import shutil
@@ -31,6 +34,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+COMPILE_HELPER = "drumsweep-compile-helper"  # drumsweep.engine.COMPILE_HELPER (not imported: timed)
 CONFIG = ROOT / "configs" / "smoke.yaml"
 TARGET_COLD_S = 15.0
 TARGET_WARM_S = 3.0
@@ -61,7 +65,8 @@ def child(log: str, argv: list[str]) -> None:
             self.depth -= 1
             if self.depth == 0:
                 with open(log, "a") as out:
-                    out.write(json.dumps({"pid": os.getpid(), "name": ev.data["dispatcher"].py_func.__qualname__,
+                    out.write(json.dumps({"pid": os.getpid(), "process": multiprocessing.current_process().name,
+                                          "name": ev.data["dispatcher"].py_func.__qualname__,
                                           "seconds": time.perf_counter() - self.start}) + "\n")
 
     event.register("numba:compile", Outermost())
@@ -108,7 +113,9 @@ def measure(argv: list[str], cache: Path, log: Path) -> dict:
         "cpu_s": (cpu_after.ru_utime + cpu_after.ru_stime) - (cpu_before.ru_utime + cpu_before.ru_stime),
         "import_s": summary["import_s"], "command_s": summary["command_s"],
         "compile_s": sum(c["seconds"] for c in compiles if c["pid"] == parent),
-        "worker_compile_s": sum(c["seconds"] for c in compiles if c["pid"] != parent),
+        "helper_compile_s": sum(c["seconds"] for c in compiles if c["process"] == COMPILE_HELPER),
+        "worker_compile_s": sum(c["seconds"] for c in compiles
+                                if c["pid"] != parent and c["process"] != COMPILE_HELPER),
         "compiled": sorted({c["name"] for c in compiles}),
         "cache_hits": summary["cache_hits"], "cache_misses": summary["cache_misses"],
         "loaded": summary["loaded"], "cache_files_written": len(written),
@@ -134,7 +141,8 @@ def show(phase: str, rows: list[dict]) -> float:
         rest = r["command_s"] - r["compile_s"]
         print(f"  {phase:<5} {r['command']:<58} wall {r['wall_s']:6.2f} s (cpu {r['cpu_s']:6.2f} s): "
               f"imports {r['import_s']:5.2f} s, numba compile {r['compile_s']:5.2f} s, rest {rest:5.2f} s; "
-              f"workers compiled {r['worker_compile_s']:.2f} s")
+              f"alongside, its compile helper {r['helper_compile_s']:.2f} s; workers compiled "
+              f"{r['worker_compile_s']:.2f} s")
         print(f"        compiled: {', '.join(r['compiled']) or 'nothing'}; kernels cache hits {r['cache_hits']}, "
               f"misses {r['cache_misses']}; cache files written {r['cache_files_written']}")
     return total
@@ -162,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
     warm_totals = [show("warm", rows) for rows in warm]
     warm_total = min(warm_totals)
     compiled_warm = [r["command"] for rows in warm for r in rows if r["compiled"] or r["cache_files_written"]]
-    def compiling(rows: list[dict]) -> float:
+    def compiling(rows: list[dict]) -> float:  # the helper's compiles run alongside: not in the wall time
         return sum(r["compile_s"] + r["worker_compile_s"] for r in rows)
 
     print(f"  cold job {cold_total:.2f} s (target < {TARGET_COLD_S:g} s: "

@@ -30,7 +30,7 @@ TWO_PARTICLES = {"name": "two", "scene": {"particles": {"count": 2}, "time": {"e
 #: Runs a sweep with -j 2 (forked workers) and prints, as JSON, the kernels this process holds
 #: compiled code of and the outermost numba compiles of the parent and of the workers.
 SWEEP_IN_FRESH_PROCESS = textwrap.dedent("""
-    import json, os, sys, time
+    import json, multiprocessing, os, sys, time
     from numba.core import event
     log = sys.argv[3]
 
@@ -42,7 +42,8 @@ SWEEP_IN_FRESH_PROCESS = textwrap.dedent("""
             self.depth -= 1
             if self.depth == 0:
                 with open(log, "a") as out:
-                    out.write(json.dumps([os.getpid(), ev.data["dispatcher"].py_func.__name__]) + "\\n")
+                    out.write(json.dumps([os.getpid(), multiprocessing.current_process().name,
+                                          ev.data["dispatcher"].py_func.__name__]) + "\\n")
 
     event.register("numba:compile", Outermost())
     from drumsweep import kernels as k
@@ -65,8 +66,10 @@ def sweep_in_fresh_process(config: dict, tmp_path: Path, cache: Path | None = No
     assert done.returncode == 0, done.stderr
     result = json.loads(done.stdout.strip().splitlines()[-1])
     compiles = [json.loads(line) for line in log.read_text().splitlines()]
-    result["parent_compiled"] = sorted({name for pid, name in compiles if pid == result["pid"]})
-    result["workers_compiled"] = sorted({name for pid, name in compiles if pid != result["pid"]})
+    result["parent_compiled"] = sorted({name for pid, _, name in compiles if pid == result["pid"]})
+    result["helper_compiled"] = sorted({name for _, process, name in compiles if process == engine.COMPILE_HELPER})
+    result["workers_compiled"] = sorted({name for pid, process, name in compiles
+                                         if pid != result["pid"] and process != engine.COMPILE_HELPER})
     return result
 
 
@@ -118,15 +121,60 @@ def test_many_particle_sweep_loads_only_the_many_particle_kernel(tmp_path):
 
 @pytest.mark.slow
 def test_cold_one_particle_sweep_compiles_one_path_in_the_parent_only(tmp_path):
-    """Empty cache: the parent compiles integrate_one (and with it advance_one, never
-    advance_many) and the outcome kernels; the forked workers compile nothing.  ~20-50 s."""
+    """Empty cache: the parent compiles integrate_one, its helper on the second core the step
+    function advance_one (never advance_many), observers and outcome kernels, and whichever
+    of those the parent reaches first it compiles itself; the forked workers compile nothing.
+    ~15-50 s."""
     cache = tmp_path / "numba_cache"
     cache.mkdir()
     result = sweep_in_fresh_process(ONE_PARTICLE, tmp_path, cache)
     assert (result["runs"], result["failed"]) == (4, 0)
     assert "integrate_one" in result["parent_compiled"]
-    assert "advance_one" in result["held"]  # compiled as integrate_one's callee
+    assert "advance_one" in result["held"]  # integrate_one's callee
+    assert "advance_one" in result["helper_compiled"] and "integrate_one" not in result["helper_compiled"]
+    assert "advance_many" not in result["helper_compiled"]
     assert not {"integrate_many", "advance_many", "replay_states"} & set(result["held"])
     assert result["workers_compiled"] == []
     assert any(p.name.startswith("kernels.integrate_one-") for p in cache.rglob("*.nbi"))
     assert not any(p.name.startswith("kernels.integrate_many-") for p in cache.rglob("*.nbi"))
+
+
+#: In a fresh process: ``compile_leaves`` of a scene, then that scene's kernels as a run
+#: calls them; prints each leaf's number of compiled signatures after each.
+LEAVES_IN_FRESH_PROCESS = textwrap.dedent("""
+    import json, sys
+    from drumsweep import engine, kernels as k
+    from drumsweep.config import Scene, scene_with
+    from drumsweep.scene import resolve
+    scene = resolve(scene_with(Scene(), json.loads(sys.argv[1])))
+    leaves = ["advance_one", "advance_many", "settled", "periodic_oscillation", "observe_state",
+              "stability_guard", "free_flight", "record_sample", "extreme_indices", "refine_extremes",
+              "drum_omegas"]
+    engine.compile_leaves([scene])
+    after_leaves = {name: len(getattr(k, name).signatures) for name in leaves}
+    engine._start_leaf_compiler = lambda scenes: None
+    engine.ensure_compiled([scene])
+    after_run = {name: len(getattr(k, name).signatures) for name in leaves}
+    print(json.dumps([after_leaves, after_run]))
+""")
+
+
+@pytest.mark.parametrize("changes", [
+    {},
+    {"particles.count": 2, "drum.spin_up_time": 0.001, "drum.spin_down_time": 0.001, "contact.tangential": "spring"},
+])
+def test_compile_helper_compiles_the_signatures_a_run_uses(changes):
+    """The helper's leaves are the code the time loop and the outcome load: a run adds no second
+    signature to any of them (else the helper's work would be wasted, silently)."""
+    done = subprocess.run([sys.executable, "-c", LEAVES_IN_FRESH_PROCESS, json.dumps(changes)], capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    after_leaves, after_run = json.loads(done.stdout.strip().splitlines()[-1])
+    assert after_run == after_leaves
+    step = "advance_one" if changes.get("particles.count", 1) == 1 else "advance_many"
+    other = "advance_many" if step == "advance_one" else "advance_one"
+    assert after_leaves[step] == 1 and after_leaves[other] == 0
+    assert after_leaves["drum_omegas"] == (1 if "drum.spin_down_time" in changes else 0)
+    assert all(after_leaves[name] == 1 for name in ("settled", "periodic_oscillation", "observe_state",
+                                                     "stability_guard", "free_flight", "record_sample",
+                                                     "extreme_indices", "refine_extremes"))
