@@ -159,6 +159,11 @@ class Contact(_Model):
         None, ge=0, description="static particle-particle friction mu_static of tangential: spring; null = "
         "friction; must be >= friction"
     )
+    wall_speed_at: Literal["contact", "centre"] = Field(
+        "contact", description="where the wall's speed is taken: contact = at the contact point, Omega D/2 "
+        "(a particle riding with the wall orbits at Omega D/(2R)); centre = at the particle centre's radius, "
+        "Omega R (it orbits at Omega): what the paper's results imply (its particle sticks at dphi/dt = Omega)"
+    )
     rolling_friction: float = Field(
         0.0, ge=0, description="rolling friction mu_r (dimensionless): the rolling torque is capped at "
         "mu_r r_eff f_n (r_eff = r at the wall, r/2 for a pair); 0 = off; needs particles.rotating"

@@ -52,6 +52,7 @@ def kernel_parameters(scene: ResolvedScene, n_steps: int | None = None, stop_on:
     params[k.P_WALL_FRICTION] = scene.wall_friction
     params[k.P_FRICTION] = scene.friction
     params[k.P_DRUM_RADIUS] = scene.drum_radius
+    params[k.P_WALL_SPEED_RADIUS] = scene.wall_speed_radius
     params[k.P_OMEGA] = omega
     params[k.P_SPIN_UP_TIME] = scene.spin_up_time
     params[k.P_GRAVITY] = scene.gravity

@@ -124,7 +124,8 @@ P_ROLLING_STIFFNESS_WALL = 31  # k_r of a wall contact [N m/rad]
 P_ROLLING_STIFFNESS_PAIR = 32  # k_r of a pair contact [N m/rad]
 P_ROLLING_DAMPING_WALL = 33  # C_r of a wall contact [N m s/rad]
 P_ROLLING_DAMPING_PAIR = 34  # C_r of a pair contact [N m s/rad]
-N_FLOAT_PARAMS = 35
+P_WALL_SPEED_RADIUS = 35  # the wall's speed is Omega(t) times this [m]: R_drum, or R (``contact.wall_speed_at``)
+N_FLOAT_PARAMS = 36
 
 # integer parameters
 I_STEPS = 0  # steps to time.end
@@ -752,19 +753,19 @@ def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_p
 #: What a step reads of the parameters, read once before a time loop (``step_constants``).
 StepConstants = namedtuple("StepConstants", (
     "dt", "radius", "drum_radius", "half_dt_inv_mass", "half_dt_inv_inertia", "gravity_force",
-    "omega_start", "omega", "omega_end", "spin_up_time", "ramp_end", "skin", "half_skin_sq"))
+    "omega_start", "omega", "omega_end", "spin_up_time", "ramp_end", "skin", "half_skin_sq", "wall_speed_radius"))
 
 
 @njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def step_constants(params):
     """The ``StepConstants`` of ``params``: dt, r, R_drum, dt/2m, dt/2I, m g, the drum profile
-    (the arguments of ``drum_omega``) and the neighbour-list skin."""
+    (the arguments of ``drum_omega``), the neighbour-list skin and the wall speed's radius."""
     dt = params[P_DT]
     skin = NEIGHBOUR_SKIN * params[P_RADIUS]
     return StepConstants(dt, params[P_RADIUS], params[P_DRUM_RADIUS], 0.5 * dt * params[P_INV_MASS],
                          0.5 * dt * params[P_INV_INERTIA], params[P_GRAVITY] / params[P_INV_MASS],
                          params[P_OMEGA_START], params[P_OMEGA], params[P_OMEGA_END], params[P_SPIN_UP_TIME],
-                         params[P_RAMP_END], skin, 0.25 * skin * skin)
+                         params[P_RAMP_END], skin, 0.25 * skin * skin, params[P_WALL_SPEED_RADIUS])
 
 
 @njit(cache=True, no_cfunc_wrapper=True, inline="always")
@@ -778,12 +779,6 @@ def drum_profile(params):
 def wall_omega_at(step, c):
     """Omega(t) of the wall [rad/s] after ``step`` steps."""
     return drum_omega(step * c.dt, c.omega_start, c.omega, c.omega_end, c.spin_up_time, c.ramp_end)
-
-
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
-def wall_speed_at(step, c):
-    """Speed of the wall Omega(t) R_drum [m/s] after ``step`` steps."""
-    return wall_omega_at(step, c) * c.drum_radius
 
 
 @njit(cache=True, no_cfunc_wrapper=True)
@@ -830,7 +825,7 @@ def start_many(pos, vel, spin, params, iparams, clamp, laws):
     history = contact_history(pos.shape[0])
     start_omega = wall_omega_at(0, step_constants(params))
     overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, pairs.shape[0]),
-                          params, clamp, start_omega * params[P_DRUM_RADIUS], params[P_GRAVITY] / params[P_INV_MASS],
+                          params, clamp, start_omega * params[P_WALL_SPEED_RADIUS], params[P_GRAVITY] / params[P_INV_MASS],
                           start_omega, laws, history)
     overlap = overflow_overlap(overlap, n_pairs, pairs, pos, params)
     return force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, history, overlap
@@ -846,7 +841,7 @@ def start_one(pos, vel, spin, params, iparams, clamp, laws):
                              np.zeros((0, N_HISTORY)))
     start_omega = wall_omega_at(0, step_constants(params))
     overlap = wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp,
-                          start_omega * params[P_DRUM_RADIUS], params[P_GRAVITY] / params[P_INV_MASS], start_omega,
+                          start_omega * params[P_WALL_SPEED_RADIUS], params[P_GRAVITY] / params[P_INV_MASS], start_omega,
                           laws, history)
     return force, torque, wall_normal, contacts, pairs, 0, pos.copy(), np.zeros(1, dtype=np.int64), history, overlap
 
@@ -894,7 +889,7 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
         x, y = drift(x, y, vx, vy, c)
         wall_omega = wall_omega_at(s, c)
         fx, fy, tq, f_n, overlap, shear, sliding, moment = wall_contact(
-            x, y, vx, vy, w, c.radius, c.drum_radius, cw, clamp, wall_omega * c.drum_radius, wall_omega, laws,
+            x, y, vx, vy, w, c.radius, c.drum_radius, cw, clamp, wall_omega * c.wall_speed_radius, wall_omega, laws,
             shear, sliding, moment)
         fy -= c.gravity_force
         if overlap > largest:
@@ -950,7 +945,7 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
                 reference[i, 1] = pos[i, 1]
         wall_omega = wall_omega_at(s, c)
         overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, capacity),
-                              params, clamp, wall_omega * c.drum_radius, c.gravity_force, wall_omega, laws, history)
+                              params, clamp, wall_omega * c.wall_speed_radius, c.gravity_force, wall_omega, laws, history)
         if overlap > largest:
             largest = overlap
         for i in range(n):

@@ -100,7 +100,7 @@ LAW_FIELDS: dict[str, str] = {
     "friction_static": "friction_static", "rolling_model": "rolling_model", "rolling_friction": "rolling_friction",
     "rolling_damping": "rolling_damping", "rolling_stiffness_wall": "rolling_stiffness_wall",
     "rolling_stiffness_pair": "rolling_stiffness_pair", "rolling_damping_wall": "rolling_damping_wall",
-    "rolling_damping_pair": "rolling_damping_pair",
+    "rolling_damping_pair": "rolling_damping_pair", "wall_speed_at": "wall_speed_at",
 }
 
 #: Area fraction of a settled monodisperse bed: N = fill x this x (D/d)^2 particles fill the
@@ -197,6 +197,7 @@ class ResolvedScene:
     normal_law: str = "linear"
     tangential_law: str = "viscous"
     rolling_model: str = "epsd"
+    wall_speed_at: str = "contact"  # or "centre": the wall speed Omega R_drum, or Omega R
     hertz_stiffness: float = 0.0  # k_h [N/m^1.5]
     hertz_damping_factor: float = 0.0  # alpha: gamma(h) = alpha sqrt(m_eff k_h) h^0.25
     impact_speed_max: float = 0.0  # the largest impact speed expected (Hertz contact time, limits) [m/s]
@@ -217,6 +218,12 @@ class ResolvedScene:
     @property
     def drum_diameter(self) -> float:
         return 2.0 * self.drum_radius
+
+    @property
+    def wall_speed_radius(self) -> float:
+        """The wall's speed is Omega times this [m]: R_drum at the contact point (``wall_speed_at``
+        contact), or R_drum - r, the radius of the particle centre on the wall (centre)."""
+        return self.drum_radius - self.radius if self.wall_speed_at == "centre" else self.drum_radius
 
     @property
     def omega_end(self) -> float:
@@ -263,7 +270,8 @@ class ResolvedScene:
         return self.hertz_damping_factor * math.sqrt(0.5 * self.mass * self.hertz_stiffness)
 
     def law_constants(self) -> dict[str, Any]:
-        """The law names and the constants the chosen laws use (none for the paper's laws)."""
+        """The law names and the constants the chosen laws use, and the wall speed's radius if not the
+        contact point's (none of it for the default laws)."""
         out: dict[str, Any] = {}
         if self.normal_law != "linear":
             out.update(normal=self.normal_law, hertz_stiffness=self.hertz_stiffness,
@@ -276,6 +284,8 @@ class ResolvedScene:
                        rolling_damping=self.rolling_damping, rolling_stiffness_wall=self.rolling_stiffness_wall,
                        rolling_stiffness_pair=self.rolling_stiffness_pair,
                        rolling_damping_wall=self.rolling_damping_wall, rolling_damping_pair=self.rolling_damping_pair)
+        if self.wall_speed_at != "contact":
+            out.update(wall_speed_at=self.wall_speed_at)
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -759,7 +769,7 @@ def resolve(scene: Scene) -> ResolvedScene:
         early_stop=scene.outcome.early_stop, periodic_cycles=scene.outcome.periodic_cycles,
         periodic_tolerance=math.radians(scene.outcome.periodic_tolerance_deg),
         normal_law=c.normal, tangential_law=c.tangential, rolling_model=c.rolling_model,
-        hertz_stiffness=c.hertz_stiffness, hertz_damping_factor=alpha, impact_speed_max=impact_speed,
+        wall_speed_at=c.wall_speed_at, hertz_stiffness=c.hertz_stiffness, hertz_damping_factor=alpha, impact_speed_max=impact_speed,
         tangential_stiffness=k_t,
         wall_friction_static=c.wall_friction_static if c.wall_friction_static is not None else c.wall_friction,
         friction_static=c.friction_static if c.friction_static is not None else c.friction,
@@ -852,6 +862,11 @@ def describe_laws(r: ResolvedScene) -> list[tuple[str, str]]:
             f"dt <= {r.limits['dt_stability_rolling']:.4g} s for {contact_assumption(r.count, r.friction)['normal']}: "
             f"fastest rolling mode omega0^2 = {r.limits['rolling_mode_omega0_sq']:.4g} 1/s^2, damping "
             f"{r.limits['rolling_mode_rate']:.4g} 1/s")))
+    if r.wall_speed_at != "contact":
+        rows.append(("wall speed", (
+            f"Omega x {r.wall_speed_radius:.4g} m, at the particle centre's radius R = (D - d)/2 (wall_speed_at: "
+            f"{r.wall_speed_at}): a particle riding with the wall orbits at Omega, not Omega D/(2R) = "
+            f"{r.drum_radius / r.wall_speed_radius:.4g} Omega")))
     return rows
 
 

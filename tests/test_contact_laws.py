@@ -377,3 +377,29 @@ def test_check_lists_each_law_with_its_constants_and_time_scales():
     assert f"dt <= {scene.limits['dt_stability_rolling']:.4g} s" in rows["stability limit (rolling)"]
     assert scene.tangential_stiffness == pytest.approx(2.0 / 7.0 * scene.stiffness)
     assert scene.rolling_stiffness_pair == pytest.approx(2.25 * scene.stiffness * 0.1**2 * (scene.radius / 2) ** 2)
+
+
+# --------------------------------------------------------------------------- where the wall speed is taken
+@pytest.mark.parametrize("wall_speed_at", ["contact", "centre"])
+def test_a_particle_riding_with_the_wall_orbits_at_the_wall_speed_s_rate(wall_speed_at):
+    """Non-rotating, mu_w = 1, Omega = 30 rad/s (twice Omega_c): stuck to the wall, the particle's
+    centre moves at the wall speed, so it orbits at Omega R_drum / R = Omega D/(2R) = 1.111 Omega
+    (contact) or at Omega (centre: the wall speed Omega R).  Its creep under the viscous law is
+    m g / gamma_s = 2.3 mm/s at most against 1.5 m/s, 0.15 %, and averages out over the
+    revolutions: 0.3 % tolerance."""
+    omega = 30.0
+    scene = _scene(**{"drum.omega": omega, "contact.wall_friction": 1.0, "contact.wall_speed_at": wall_speed_at,
+                      "time.end": 2.0})
+    run = engine.run_scene(scene)
+    assert run.outcome["centrifugal"]
+    late = run.trajectory.time >= 1.0
+    time, phi = run.trajectory.time[late], run.trajectory.phi_unwrapped[late, 0]
+    rate = (phi[-1] - phi[0]) / (time[-1] - time[0])
+    expected = omega * (1.0 if wall_speed_at == "centre" else scene.drum_radius / (scene.drum_radius - scene.radius))
+    assert rate == pytest.approx(expected, rel=3e-3)
+    assert ("wall_speed_at" in scene.to_dict()["contact"]) == (wall_speed_at == "centre")
+    if wall_speed_at == "centre":
+        assert "wall speed" in dict(describe(scene))
+        assert type(scene).from_dict(scene.to_dict()) == scene
+    else:
+        assert scene.run_id == _scene(**{"drum.omega": omega, "contact.wall_friction": 1.0, "time.end": 2.0}).run_id
