@@ -23,7 +23,9 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+from paper_comparison import FIG3A_CIRCLES, FIG3A_MU, FIG3A_OMEGA, fig6b_paper
 
 from drumsweep.calibrate import calibrate
 from drumsweep.config import load_config, parse_config
@@ -48,6 +50,32 @@ FIG2B_EXPERIMENT_PICTURE = [
 ]
 
 
+#: Relative standard deviation given to each Fig. 3a point: the scatter between neighbouring
+#: points in regime II (e.g. 25.4 and 34.4 rad/s at mu_w = 0.68 and 0.685) is of this order,
+#: and with it the loss weighs both regimes alike instead of the largest Omega_c.
+FIG3A_RELATIVE_SIGMA = 0.1
+#: The wall frictions of the Fig. 6b target (of the paper's mu = 0.25 series): one in two of
+#: its points, to keep an evaluation (a critical_n search of 3-s runs) near half a minute.
+FIG6B_TARGET_MU = (0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6)
+
+
+def fig3a_simulation() -> pd.DataFrame:
+    """The paper's Fig. 3a points (scripts/paper_comparison.py digitises them; regime I, where
+    no centrifugal state exists, has none): wall_friction on the paper's 0.005 grid,
+    omega_c [rad/s] (1 picture unit = 0.1 rad/s), uncertainty = ``FIG3A_RELATIVE_SIGMA`` x omega_c."""
+    mu = np.round(FIG3A_MU(FIG3A_CIRCLES[:, 0]) * 200) / 200
+    omega = np.round(FIG3A_OMEGA(FIG3A_CIRCLES[:, 1]), 2)
+    return pd.DataFrame({"wall_friction": np.round(mu, 3), "omega_c": omega,
+                         "uncertainty": np.round(FIG3A_RELATIVE_SIGMA * omega, 3)})
+
+
+def fig6b_points() -> pd.DataFrame:
+    """The paper's Fig. 6b N_c at mu = 0.25 (``paper_comparison.fig6b_paper``) at ``FIG6B_TARGET_MU``."""
+    mu, n_c = fig6b_paper(0.25)
+    keep = np.isin(np.round(mu, 4), FIG6B_TARGET_MU)
+    return pd.DataFrame({"wall_friction": np.round(mu[keep], 4), "friction": 0.25, "n_c": n_c[keep].astype(int)})
+
+
 def fig2b_experiment() -> pd.DataFrame:
     """The digitised points: drum.omega [rad/s], mean_phi_deg [deg], rounded to the picture's
     resolution (1 unit = 0.026 rad/s, 0.026 deg)."""
@@ -66,6 +94,8 @@ def targets() -> str:
     rows = pd.read_csv(out / "results.csv")[["drum.omega", "mean_phi_deg"]]
     rows.to_csv(CONFIGS / "calibrate_synthetic_target.csv", index=False)
     fig2b_experiment().to_csv(CONFIGS / "calibrate_fig2b_target.csv", index=False)
+    fig3a_simulation().to_csv(CONFIGS / "paper" / "calibrate_fig3a_target.csv", index=False)
+    fig6b_points().to_csv(CONFIGS / "paper" / "calibrate_fig6b_target.csv", index=False)
     example = load_config(CONFIGS / "calibrate_synthetic.yaml")
     fit, wall = _fit("synthetic_example", example.model_dump(), CONFIGS)
     record = fit["record"]

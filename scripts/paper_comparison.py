@@ -830,6 +830,124 @@ def contact_laws(out: Path, figdir: Path, notes: dict) -> Section:
     return s
 
 
+#: The calibration of Fig. 3a (``drumsweep calibrate configs/paper/calibrate_fig3a.yaml``).
+CALIBRATE_FIG3A = "calibrate_fig3a"
+
+
+def calibration_fig3a(out: Path, figdir: Path, notes: dict) -> Section | None:
+    """Fig. 3a's points fitted over gamma_s, e_n, the tangential law and the wall speed's point."""
+    import yaml
+
+    folder = out / CALIBRATE_FIG3A
+    if not (folder / "calibration.yaml").is_file():
+        return None
+    record = yaml.safe_load((folder / "calibration.yaml").read_text())
+    table_ = pd.read_csv(folder / "calibration.csv")
+    search = table_[table_["purpose"] == "search"]
+    target = pd.read_csv(folder / "target.csv")
+    mu_t, om_t = target["wall_friction"].to_numpy(float), target["omega_c"].to_numpy(float)
+    second_t, third_t = (mu_t > 0.65) & (mu_t < 0.715), mu_t >= 0.715
+    fig, ax = new_figure((COLUMN_WIDTH_IN, 2.6))
+    ax.plot(mu_t, om_t, "s", mfc="none", color=GREY, ms=4, label="paper Fig. 3a (target)")
+    rows = []
+    combos = search.groupby(["contact.tangential", "contact.wall_speed_at"], sort=False)
+    for i, ((law, where), group) in enumerate(combos):
+        best = group.loc[group["loss"].idxmin()]
+        summary = pd.read_csv(folder / "evaluations" / f"{int(best['evaluation']):04d}" / "summary.csv")
+        summary = summary.sort_values("wall_friction")
+        fitted = summary.set_index("wall_friction")["omega_c"].astype(float).reindex(mu_t).to_numpy()
+        res = fitted - om_t
+        bounds = regime_boundaries(summary)
+        rms = [float(np.sqrt(np.nanmean(res[m] ** 2))) for m in (second_t, third_t)]
+        rows.append([f"{law}, wall speed at the {where}", fmt(float(best["contact.tangential_damping"]), 3),
+                     fmt(float(best["contact.restitution"]), 3), fmt(float(best["loss"]), 3),
+                     fmt(rms[0], 2), fmt(rms[1], 2), fmt(bounds["II/III"], 3), str(len(group))])
+        ok = np.isfinite(fitted)
+        ax.plot(mu_t[ok], fitted[ok], ("o-", "^-", "v-", "D-")[i % 4], ms=2.5, lw=0.8,
+                color=LINE_COLOURS[i % len(LINE_COLOURS)], label=f"{law}, {where}")
+    ax.set_xlabel("wall friction $\\mu_w$")
+    ax.set_ylabel("$\\Omega_c$ (rad/s)")
+    ax.set_ylim(0, 85)
+    ax.legend(fontsize=5.5)
+    save(fig, figdir / "fig3a_calibrated.png")
+    best = record["best"]
+    error = record["uncertainty"]["standard_error"]
+    paper_b = fmt(float(FIG3A_MU(FIG3A_BOUNDARIES["II/III"])), 3)
+    wall = float(record.get("wall_time_s", float("nan")))
+    notes["calibration_fig3a"] = (best, record["best_loss"])
+    s = Section("Calibration — Fig. 3a's points over γ_s, e_n, the tangential law and the wall speed")
+    s.add(f"`drumsweep calibrate configs/paper/calibrate_fig3a.yaml`: the paper's {len(target)} Fig. 3a points "
+          f"(regimes II and III, μ_w from {mu_t.min():g} to {mu_t.max():g}; regime I has none, it begins where "
+          "Ω_c diverges) as one target with a standard deviation of 10 % of each Ω_c, the loss a χ²; per "
+          "evaluation the critical_omega search of Fig. 3a at those μ_w (12 coarse Ω in [5, 80] rad/s, bisection "
+          "to 0.5 rad/s, 10-s runs).  Fitted: γ_s in [0.05, 6] N s/m and e_n in [0.3, 0.95] (differential "
+          "evolution, then Nelder–Mead, "
+          f"{record['config']['calibrate']['max_evaluations']} evaluations per combination) for each combination "
+          "of the tangential law (viscous, spring) and of where the wall's speed is taken "
+          "(`contact.wall_speed_at`: at the contact point, Ω D/2, drumsweep's default; at the particle "
+          "centre, Ω R, which makes a particle riding with the wall orbit at Ω as the paper's does).  "
+          f"{record['evaluations']} evaluations in {wall:.0f} s on 2 cores.\n\n"
+          "![Fig. 3a calibrated](figures/fig3a_calibrated.png)")
+    s.add(table(["combination (best of each)", "γ_s (N s/m)", "e_n", "χ²", "rms residual II (rad/s)",
+                 "rms residual III (rad/s)", f"II/III boundary μ_w (paper {paper_b})", "evaluations"], rows))
+    s.add(f"Best: {best['contact.tangential']} law, wall speed at the {best['contact.wall_speed_at']}, γ_s = "
+          f"{best['contact.tangential_damping']:.3g} ± {error['contact.tangential_damping']:.2g} N s/m, e_n = "
+          f"{best['contact.restitution']:.3g} ± {error['contact.restitution']:.2g} (standard errors from the "
+          f"loss curvature), χ² = {record['best_loss']:.4g} over {len(target)} points.")
+    return s
+
+
+#: The calibration of Fig. 6b at the paper's observation time (``configs/paper/calibrate_fig6b.yaml``).
+CALIBRATE_FIG6B = "calibrate_fig6b"
+
+
+def calibration_fig6b(out: Path, figdir: Path, notes: dict) -> Section | None:
+    """Fig. 6b's N_c at 3 s fitted over the criterion's orbit-rate threshold."""
+    import yaml
+
+    folder = out / CALIBRATE_FIG6B
+    if not (folder / "calibration.yaml").is_file():
+        return None
+    record = yaml.safe_load((folder / "calibration.yaml").read_text())
+    evaluations = pd.read_csv(folder / "calibration.csv").sort_values("outcome.min_orbit_rate")
+    fit = pd.read_csv(folder / "fit.csv").sort_values("wall_friction")
+    key = "outcome.min_orbit_rate"
+    best, error = record["best"][key], record["uncertainty"]["standard_error"][key]
+    fig, (left, right) = new_figure((COLUMN_WIDTH_IN * 2, 2.4), 1, 2)
+    x_p, n_p = fig6b_paper(0.25)
+    left.plot(x_p, n_p, "s", mfc="none", color=GREY, ms=4, label="paper μ = 0.25")
+    left.plot(fit["wall_friction"], fit["simulated"], "o-", ms=3, lw=0.8, color=LINE_COLOURS[0],
+              label=f"drumsweep, 3 s, min_orbit_rate = {best:.3g}")
+    left.set_xlabel("wall friction $\\mu_w$")
+    left.set_ylabel("critical number $N_c$")
+    left.legend(fontsize=5.5)
+    search = evaluations[evaluations["purpose"] == "search"]
+    right.plot(search[key], search["loss"], "o", ms=3, color=LINE_COLOURS[1])
+    right.axvline(best, color=GREY, ls=":", lw=1.0)
+    right.set_xlabel("criterion: min_orbit_rate")
+    right.set_ylabel("loss $\\sum (N_c - N_c^{paper})^2$")
+    save(fig, figdir / "fig6b_calibrated.png")
+    rows = [[f"{mu:g}", fmt(obs), fmt(sim), fmt(res)] for mu, obs, sim, res in
+            zip(fit["wall_friction"], fit["observed"], fit["simulated"], fit["residual"], strict=True)]
+    wall = float(record.get("wall_time_s", float("nan")))
+    rms = math.sqrt(record["best_loss"] / len(fit))
+    notes["calibration_fig6b"] = (best, error, rms)
+    s = Section("Calibration — Fig. 6b at the paper's observation time")
+    s.add("`drumsweep calibrate configs/paper/calibrate_fig6b.yaml`: the paper's N_c of its μ = 0.25 series at "
+          f"{len(fit)} wall frictions as the target; per evaluation the critical_n search (N in [2, 28], seeds "
+          "1–3) of runs of 3 s, the span of the paper's Fig. 6a, with no extension.  The paper states its "
+          "criterion only in words, so the fitted parameter is the criterion's orbit-rate threshold "
+          "`outcome.min_orbit_rate` in [0.5, 0.95] (Brent): every particle must advance at that fraction of the "
+          f"drum's rate (0.5, the default, a ring on the wall; 0.9, riding with it).  {record['evaluations']} "
+          f"evaluations ({record['search_evaluations']} of the search) in {wall:.0f} s on 2 cores.\n\n"
+          "![Fig. 6b calibrated](figures/fig6b_calibrated.png)")
+    s.add(table(["μ_w", "paper N_c", "drumsweep N_c (fit)", "residual"], rows))
+    s.add(f"Best min_orbit_rate = {best:.3g} ± {error:.2g} (standard error from the loss curvature), loss "
+          f"{record['best_loss']:.4g} particles² over {len(fit)} points (rms {rms:.2f} particles).  Right: the loss of "
+          "every candidate of the search; it is a step function of the threshold, since N_c is an integer.")
+    return s
+
+
 def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
     data = load_sweep(out / "fig6b")
     summary = data.summary
@@ -1019,7 +1137,9 @@ def main(argv: list[str] | None = None) -> int:
     notes: dict = {}
     with paper_style():
         sections = [f(args.out, args.figures, notes) for f in (fig1b, fig2a, fig2b, fig3a, fig3a_shear, fig3b, fig4,
-                                                                  fig5, fig6a, fig6b, contact_laws)]
+                                                                  fig5, fig6a, fig6b, contact_laws,
+                                                                  calibration_fig3a, calibration_fig6b)]
+        sections = [section for section in sections if section is not None]
     own = time.perf_counter() - began
     on_disk, apparent, files = disk_usage(args.out)
     total = (args.wall_time or 0.0) + own

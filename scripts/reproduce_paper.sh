@@ -60,6 +60,14 @@ for name in "${LAW_CONFIGS[@]}"; do
         drumsweep run "configs/paper/$name.yaml" -o "$OUT/$name" -j "$JOBS" --no-progress
 done
 
+# The paper's Fig. 3a points fitted over gamma_s, e_n, the tangential law and where the wall
+# speed is taken (its section of the comparison reads calibration.yaml and calibration.csv).
+step "drumsweep calibrate configs/paper/calibrate_fig3a.yaml" \
+    drumsweep calibrate configs/paper/calibrate_fig3a.yaml -o "$OUT/calibrate_fig3a" -j "$JOBS" --no-progress
+# The paper's Fig. 6b N_c at its observation time (3 s), fitted over the criterion's threshold.
+step "drumsweep calibrate configs/paper/calibrate_fig6b.yaml" \
+    drumsweep calibrate configs/paper/calibrate_fig6b.yaml -o "$OUT/calibrate_fig6b" -j "$JOBS" --no-progress
+
 plot_column() {  # the outcome a grid's map shows
     case "$1" in
         fig2a) echo "--column first_turning_point_deg" ;;
