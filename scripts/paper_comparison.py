@@ -849,7 +849,7 @@ def calibration_fig3a(out: Path, figdir: Path, notes: dict) -> Section | None:
     second_t, third_t = (mu_t > 0.65) & (mu_t < 0.715), mu_t >= 0.715
     fig, ax = new_figure((COLUMN_WIDTH_IN, 2.6))
     ax.plot(mu_t, om_t, "s", mfc="none", color=GREY, ms=4, label="paper Fig. 3a (target)")
-    rows = []
+    rows, fits = [], []
     combos = search.groupby(["contact.tangential", "contact.wall_speed_at"], sort=False)
     for i, ((law, where), group) in enumerate(combos):
         best = group.loc[group["loss"].idxmin()]
@@ -859,6 +859,10 @@ def calibration_fig3a(out: Path, figdir: Path, notes: dict) -> Section | None:
         res = fitted - om_t
         bounds = regime_boundaries(summary)
         rms = [float(np.sqrt(np.nanmean(res[m] ** 2))) for m in (second_t, third_t)]
+        fits.append({"label": f"{law}, wall speed at the {where}", "where": where, "rms_second": rms[0],
+                     "rms_third": rms[1], "mean_third": float(np.nanmean(res[third_t])),
+                     "at_lowest": float(fitted[np.argmin(mu_t)]), "law": law,
+                     "second_range": (float(np.nanmin(fitted[second_t])), float(np.nanmax(fitted[second_t])))})
         rows.append([f"{law}, wall speed at the {where}", fmt(float(best["contact.tangential_damping"]), 3),
                      fmt(float(best["contact.restitution"]), 3), fmt(float(best["loss"]), 3),
                      fmt(rms[0], 2), fmt(rms[1], 2), fmt(bounds["II/III"], 3), str(len(group))])
@@ -874,14 +878,16 @@ def calibration_fig3a(out: Path, figdir: Path, notes: dict) -> Section | None:
     error = record["uncertainty"]["standard_error"]
     paper_b = fmt(float(FIG3A_MU(FIG3A_BOUNDARIES["II/III"])), 3)
     wall = float(record.get("wall_time_s", float("nan")))
+    ranges = record["config"]["calibrate"]["parameters"]
     notes["calibration_fig3a"] = (best, record["best_loss"])
     s = Section("Calibration — Fig. 3a's points over γ_s, e_n, the tangential law and the wall speed")
     s.add(f"`drumsweep calibrate configs/paper/calibrate_fig3a.yaml`: the paper's {len(target)} Fig. 3a points "
           f"(regimes II and III, μ_w from {mu_t.min():g} to {mu_t.max():g}; regime I has none, it begins where "
           "Ω_c diverges) as one target with a standard deviation of 10 % of each Ω_c, the loss a χ²; per "
           "evaluation the critical_omega search of Fig. 3a at those μ_w (12 coarse Ω in [5, 80] rad/s, bisection "
-          "to 0.5 rad/s, 10-s runs).  Fitted: γ_s in [0.05, 6] N s/m and e_n in [0.3, 0.95] (differential "
-          "evolution, then Nelder–Mead, "
+          f"to 0.5 rad/s, 10-s runs).  Fitted: γ_s in [{ranges['contact.tangential_damping']['min']:g}, "
+          f"{ranges['contact.tangential_damping']['max']:g}] N s/m and e_n in [{ranges['contact.restitution']['min']:g}, "
+          f"{ranges['contact.restitution']['max']:g}] (differential evolution, then Nelder–Mead, "
           f"{record['config']['calibrate']['max_evaluations']} evaluations per combination) for each combination "
           "of the tangential law (viscous, spring) and of where the wall's speed is taken "
           "(`contact.wall_speed_at`: at the contact point, Ω D/2, drumsweep's default; at the particle "
@@ -894,6 +900,42 @@ def calibration_fig3a(out: Path, figdir: Path, notes: dict) -> Section | None:
           f"{best['contact.tangential_damping']:.3g} ± {error['contact.tangential_damping']:.2g} N s/m, e_n = "
           f"{best['contact.restitution']:.3g} ± {error['contact.restitution']:.2g} (standard errors from the "
           f"loss curvature), χ² = {record['best_loss']:.4g} over {len(target)} points.")
+    best_third = min(fits, key=lambda f: f["rms_third"])
+    best_second = min(fits, key=lambda f: f["rms_second"])
+    centre = [f for f in fits if f["where"] == "centre"]
+    contact = [f for f in fits if f["where"] == "contact"]
+    lowest = mu_t.min()
+    at_bound = [name for name, value in best.items() if name in ranges and isinstance(value, float)
+                and (math.isclose(value, ranges[name]["min"]) or math.isclose(value, ranges[name]["max"]))]
+    rough = any(str(n).startswith("an uncertainty probe") for n in record.get("notes", []))
+
+    def listed(group: list[dict]) -> str:
+        return ", ".join(f"{f['rms_third']:.2g}" for f in group)
+
+    others = listed([f for f in fits if f is not best_third])
+    spring = min((f for f in fits if f["law"] == "spring"), key=lambda f: f["rms_second"] ** 2 + f["rms_third"] ** 2)
+    s.add(
+        f"What fits: the II/III boundary (all four combinations put it where the paper does), and regime III to "
+        f"{best_third['rms_third']:.2g} rad/s rms ({best_third['label']}; the others "
+        f"{others}).  drumsweep's Ω_c in regime III "
+        f"stays above the paper's (mean residual {min(f['mean_third'] for f in fits):+.2g} rad/s at best), and taking "
+        "the wall speed at the particle centre makes it worse, not better (rms "
+        f"{listed(centre)} against {listed(contact)} at the contact point): a particle that orbits at Ω "
+        "rather than 1.11 Ω needs a faster drum to press on the wall over the top.  What is left is the criterion "
+        "(drumsweep asks for two revolutions on the wall at half the drum's rate or more, held for four more; the "
+        "paper for \"overturns\" while touching the wall), not the wall speed.  What does not fit: regime II's "
+        f"steep rise towards the I/II boundary.  The closest, {best_second['label']}, has rms "
+        f"{best_second['rms_second']:.2g} rad/s there and Ω_c = {best_second['at_lowest']:.3g} rad/s at μ_w = "
+        f"{lowest:g} against the paper's {om_t[np.argmin(mu_t)]:.3g}: a small γ_s (the landing does not catch the "
+        "wall) and a high e_n (the particle bounces) raise it, at the cost of regime III, the trade-off of the "
+        "γ_s section above.  Under the tangential spring the best candidates keep regime II's Ω_c within "
+        f"{spring['second_range'][0]:.3g}–{spring['second_range'][1]:.3g} rad/s (the best spring fit) against the "
+        f"paper's {om_t[second_t].min():.3g}–{om_t[second_t].max():.3g}."
+        + (f"  {' and '.join(at_bound)} ended at a bound of its range" if at_bound else "")
+        + ("; an uncertainty probe found a lower loss than the search's best, so the loss is rough on the scale "
+           "of the probes (regime II's Ω_c depends on the sequence of slips and landings) and the standard "
+           "errors above describe its local curvature, not a confidence interval." if rough else
+           ("." if at_bound else "")))
     return s
 
 
@@ -933,9 +975,11 @@ def calibration_fig6b(out: Path, figdir: Path, notes: dict) -> Section | None:
     rms = math.sqrt(record["best_loss"] / len(fit))
     notes["calibration_fig6b"] = (best, error, rms)
     s = Section("Calibration — Fig. 6b at the paper's observation time")
+    seeds = record["config"]["sweep"]["seeds"]
     s.add("`drumsweep calibrate configs/paper/calibrate_fig6b.yaml`: the paper's N_c of its μ = 0.25 series at "
           f"{len(fit)} wall frictions as the target; per evaluation the critical_n search (N in [2, 28], seeds "
-          "1–3) of runs of 3 s, the span of the paper's Fig. 6a, with no extension.  The paper states its "
+          f"{seeds[0]}–{seeds[-1]}) of runs of 3 s, the span of the paper's Fig. 6a, with no extension; a point whose "
+          f"N_c lies beyond N = 28 counts {record['missing_residual']:g} particles off.  The paper states its "
           "criterion only in words, so the fitted parameter is the criterion's orbit-rate threshold "
           "`outcome.min_orbit_rate` in [0.5, 0.95] (Brent): every particle must advance at that fraction of the "
           f"drum's rate (0.5, the default, a ring on the wall; 0.9, riding with it).  {record['evaluations']} "
@@ -945,6 +989,23 @@ def calibration_fig6b(out: Path, figdir: Path, notes: dict) -> Section | None:
     s.add(f"Best min_orbit_rate = {best:.3g} ± {error:.2g} (standard error from the loss curvature), loss "
           f"{record['best_loss']:.4g} particles² over {len(fit)} points (rms {rms:.2f} particles).  Right: the loss of "
           "every candidate of the search; it is a step function of the threshold, since N_c is an integer.")
+    close = fit[fit["residual"].abs() <= 3]
+    lowest_mu = float(fit["wall_friction"].iloc[0])
+    highest_low = max(
+        float(pd.read_csv(folder / "evaluations" / f"{int(e):04d}" / "summary.csv")
+              .set_index("wall_friction")["n_c"].get(lowest_mu, np.nan))
+        for e in evaluations["evaluation"])
+    s.add(
+        f"What fits: with a co-rotation threshold (min_orbit_rate ≈ {best:.2g}: riding with the wall, not rolling "
+        f"along it) drumsweep's N_c at 3 s matches the paper within 3 particles at {len(close)} of the {len(fit)} "
+        f"wall frictions (μ_w = {', '.join(f'{m:g}' for m in close['wall_friction'])}).  What cannot be fitted by "
+        f"the criterion: the paper's rise towards small μ_w (N_c = {fit['observed'].iloc[0]:.0f} at μ_w = "
+        f"{fit['wall_friction'].iloc[0]:g}); drumsweep's N_c stays between {fit['simulated'].min():.0f} and "
+        f"{fit['simulated'].max():.0f} at every μ_w, and no threshold the search tried gives more than "
+        f"{highest_low:.0f} at μ_w = {fit['wall_friction'].iloc[0]:g} (a lower threshold lowers N_c at every μ_w), "
+        "so the μ_w dependence comes from something the paper does not give: how its "
+        "runs started (drumsweep settles a pile at rest and starts the drum at once), k_n, γ_s and e_n between "
+        "particles.")
     return s
 
 

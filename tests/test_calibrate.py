@@ -347,3 +347,23 @@ def test_candidates_read_back_unchanged():
     values = bounds.values([1 / 3, 0.7071067811865476])
     assert values == [float(f"{v:.12g}") for v in values]
     assert [float(cal._text(v)) for v in values] == values
+
+
+@pytest.mark.parametrize("name,observe,rows", [("calibrate_fig3a", "omega_c", 22), ("calibrate_fig6b", "n_c", 7)])
+def test_the_paper_calibrations_load_their_targets(name, observe, rows):
+    """The shipped calibrations of the paper's Fig. 3a and 6b: their targets load (the paper's
+    digitised points), with the keys their critical sweeps replace and the weights they state."""
+    from pathlib import Path
+
+    from drumsweep.config import load_config
+
+    folder = Path(__file__).resolve().parents[1] / "configs" / "paper"
+    config = load_config(folder / f"{name}.yaml")
+    target = cal.load_target(config, folder)
+    assert (target.observe, target.size, target.kind) == (observe, rows, config.sweep.kind)
+    assert np.all(np.isfinite(target.observed)) and np.all(target.weights > 0)
+    if observe == "omega_c":  # sigma = 10 % of each Omega_c: w = 1 / (0.1 Omega_c)^2
+        np.testing.assert_allclose(target.weights, 1.0 / (0.1 * target.observed) ** 2, rtol=1e-3)
+        assert target.observed.min() == pytest.approx(14.69) and target.observed.max() == pytest.approx(72.29)
+    else:
+        assert list(target.observed) == [25, 19, 16, 14, 12, 12, 12]

@@ -24,7 +24,7 @@ calibrate:
   uncertainty: uncertainty
   parameters:
     contact.tangential_damping: {min: 0.05, max: 6.0}   # [N s/m]; the default resolves to 5.7
-    contact.restitution: {min: 0.3, max: 0.95}
+    contact.restitution: {min: 0.3, max: 0.99}
     contact.tangential: {choices: [viscous, spring]}
     contact.wall_speed_at: {choices: [contact, centre]}
   max_evaluations: 30

@@ -5,7 +5,10 @@
 # outcome.min_orbit_rate: the fraction of the drum's rate every particle must advance at
 # (0.5: a ring on the wall, the default; 0.9: riding with the wall).  The scene is that of
 # configs/paper/fig6b_corotation.yaml; 7 of the paper's 20 points (calibrate_fig6b_target.csv,
-# written by `python scripts/calibration_study.py targets`), seeds 1-3.  About 10 min:
+# written by `python scripts/calibration_study.py targets`), seeds 1-5.  A point whose N_c lies
+# beyond count.max = 28 counts 15 particles off (28 less the target's median, 14), not the
+# default 10 standard deviations, which would make the loss count missing points only.
+# About 5 min:
 #   drumsweep calibrate configs/paper/calibrate_fig6b.yaml -o out/paper/calibrate_fig6b
 name: calibrate-fig6b
 scene:
@@ -19,7 +22,7 @@ sweep:
   wall_friction: [0.5]               # replaced by the target's
   friction: [0.25]
   count: {min: 2, max: 28}
-  seeds: [1, 2, 3]
+  seeds: [1, 2, 3, 4, 5]
 output:
   trajectory: false
 calibrate:
@@ -27,4 +30,5 @@ calibrate:
   observe: n_c
   parameters:
     outcome.min_orbit_rate: {min: 0.5, max: 0.95}
+  missing_residual: 15.0
   max_evaluations: 12
