@@ -589,7 +589,7 @@ def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
     return count
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def overflow_overlap(overlap, n_pairs, pairs, pos, params):
     """The largest overlap to report: ``overlap``, or, if the pair list overflowed, at least the
     overlap limit.  An overflow is only possible once some pair came closer than a radius
@@ -600,7 +600,7 @@ def overflow_overlap(overlap, n_pairs, pairs, pos, params):
     return max(overlap, closest_pair_overlap(pos, params[P_RADIUS]), (1.0 + 1e-9) * params[P_OVERLAP_LIMIT])
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def closest_pair_overlap(pos, radius):
     """The largest pair overlap 2r - |x_i - x_j| over all pairs [m] (all pairs tested)."""
     largest = 0.0
@@ -964,7 +964,7 @@ def wrap_angle(angle):
     return angle
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def ring_spread(values, count):
     """max - min of the first ``count`` entries."""
     low = values[0]
@@ -1051,7 +1051,7 @@ def refine_extremes(time, angle, indices):
     return times, values
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, hold_angle, min_rate,
                   drift_tolerance, track):
     """The centrifugal state of a run at ``sample``: a ``STATE_*`` code.  Fills ``s_rate[sample]``.
@@ -1158,7 +1158,7 @@ PD_N_MIN = 4  # minima of <phi> found so far
 PD_RINGS = 5  # then maxima, minima and cycle peaks, each a ring of cycles + 1
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True, error_model="numpy")
+@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
 def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, phi_wrapped, last_off_wall,
                   s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum):
     """Write sample ``sample`` (the state after ``step`` steps); returns the mean unwrapped angle <phi>.
@@ -1197,7 +1197,7 @@ def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, p
     return mean_phi / n
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def free_flight(step, pos, contacts, params, summary):
     """Note in ``summary[S_T_FREE_FLIGHT]`` (nan until then) the first time, after ``step``
     steps, that some particle is farther than the free-flight gap from the wall and touches nothing.
@@ -1213,7 +1213,7 @@ def free_flight(step, pos, contacts, params, summary):
             return
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def stability_guard(pos, vel, spin, overlap, params, summary):
     """Whether the run blew up: a non-finite state, a particle outside the drum, a speed above
     the speed limit (the last such particle counts), or the largest overlap so far (``overlap``
@@ -1243,7 +1243,7 @@ def stability_guard(pos, vel, spin, overlap, params, summary):
     return status != STATUS_OK
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def periodic_detector(cycles):
     """A fresh state of ``periodic_oscillation`` for ``cycles`` cycles (slots ``PD_*``)."""
     detector = np.zeros(PD_RINGS + 3 * (cycles + 1))
@@ -1251,7 +1251,7 @@ def periodic_detector(cycles):
     return detector
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def periodic_oscillation(sample, mean_phi, s_phi, detector, cycles, tolerance, may_stop):
     """Feed sample ``sample`` (<phi> = ``mean_phi``) to the detector; whether <phi> oscillates
     periodically: its last ``cycles`` + 1 maxima agree to ``tolerance``, and so do its minima,
@@ -1294,7 +1294,7 @@ def periodic_oscillation(sample, mean_phi, s_phi, detector, cycles, tolerance, m
     return False
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def settled(vel, spin, params):
     """Whether every particle moves, and turns at its rim, slower than the settled speed."""
     settled_speed_sq = params[P_SETTLED_SPEED] ** 2
