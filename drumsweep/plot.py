@@ -990,9 +990,22 @@ def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: 
                           scene=data.config.get("scene"))
                 written.append(save(fig, figdir / f"grid_{column}.{fmt}"))
             written.extend(_grid_overlays(data, figdir, fmt, times))
-        for run_id in representative_runs(data, run_limit):
-            written.extend(make_run_figures(data.run_path(run_id), figdir, fmt, times))
+        paths = [data.run_path(run_id) for run_id in representative_runs(data, run_limit)]
+        written.extend(_run_figure_sets(paths, figdir, fmt, times))
     return written
+
+
+def _run_figure_sets(paths: Sequence[Path], figdir: Path, fmt: str, times: Sequence[float] | None) -> list[Path]:
+    """``make_run_figures`` of each run file, in order; in two forked processes when there are
+    several runs (the sets are independent, and drawing them is most of a plot's time)."""
+    import multiprocessing
+
+    if (len(paths) < 2 or "fork" not in multiprocessing.get_all_start_methods()
+            or multiprocessing.current_process().daemon):  # a pool's worker may not have children
+        return [path for run in paths for path in make_run_figures(run, figdir, fmt, times)]
+    with multiprocessing.get_context("fork").Pool(min(2, len(paths))) as pool:
+        sets = pool.starmap(make_run_figures, [(run, figdir, fmt, times) for run in paths])
+    return [path for written in sets for path in written]
 
 
 def _bed_figures(data: SweepData, figdir: Path, fmt: str) -> list[Path]:

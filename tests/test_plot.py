@@ -236,3 +236,21 @@ def test_new_commands_have_help_with_an_example():
         result = CliRunner().invoke(main, [command, "--help"])
         assert result.exit_code == 0
         assert "Example" in result.output and f"drumsweep {command}" in result.output
+
+
+def test_run_figure_sets_drawn_in_parallel_are_those_drawn_in_turn(sweeps, tmp_path, monkeypatch):
+    """Several runs' figure sets are drawn in two forked processes: the same files, in the runs'
+    order, as when they are drawn one after the other (no fork)."""
+    import multiprocessing
+
+    from drumsweep.plot import _run_figure_sets
+
+    data = analysis.load_sweep(sweeps["grid_1d"])
+    paths = [data.run_path(run_id) for run_id in analysis.representative_runs(data, 3)]
+    assert len(paths) >= 2
+    parallel = _run_figure_sets(paths, tmp_path / "parallel", "png", None)
+    monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["spawn"])
+    in_turn = _run_figure_sets(paths, tmp_path / "in_turn", "png", None)
+    assert [p.name for p in parallel] == [p.name for p in in_turn]
+    assert len(parallel) == 3 * len(paths) and all(p.stat().st_size > 1000 for p in parallel)
+    assert [p.name.split("_")[1] for p in parallel[::3]] == [path.stem for path in paths]
