@@ -825,8 +825,8 @@ def start_many(pos, vel, spin, params, iparams, clamp, laws):
     history = contact_history(pos.shape[0])
     start_omega = wall_omega_at(0, step_constants(params))
     overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, pairs.shape[0]),
-                          params, clamp, start_omega * params[P_WALL_SPEED_RADIUS], params[P_GRAVITY] / params[P_INV_MASS],
-                          start_omega, laws, history)
+                          params, clamp, start_omega * params[P_WALL_SPEED_RADIUS],
+                          params[P_GRAVITY] / params[P_INV_MASS], start_omega, laws, history)
     overlap = overflow_overlap(overlap, n_pairs, pairs, pos, params)
     return force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, history, overlap
 
@@ -841,8 +841,8 @@ def start_one(pos, vel, spin, params, iparams, clamp, laws):
                              np.zeros((0, N_HISTORY)))
     start_omega = wall_omega_at(0, step_constants(params))
     overlap = wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp,
-                          start_omega * params[P_WALL_SPEED_RADIUS], params[P_GRAVITY] / params[P_INV_MASS], start_omega,
-                          laws, history)
+                          start_omega * params[P_WALL_SPEED_RADIUS], params[P_GRAVITY] / params[P_INV_MASS],
+                          start_omega, laws, history)
     return force, torque, wall_normal, contacts, pairs, 0, pos.copy(), np.zeros(1, dtype=np.int64), history, overlap
 
 
@@ -945,7 +945,8 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
                 reference[i, 1] = pos[i, 1]
         wall_omega = wall_omega_at(s, c)
         overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, capacity),
-                              params, clamp, wall_omega * c.wall_speed_radius, c.gravity_force, wall_omega, laws, history)
+                              params, clamp, wall_omega * c.wall_speed_radius, c.gravity_force, wall_omega, laws,
+                              history)
         if overlap > largest:
             largest = overlap
         for i in range(n):
