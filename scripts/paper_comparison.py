@@ -34,6 +34,7 @@ from drumsweep.analysis import (
     regime_boundaries,
     steady_oscillation,
 )
+from drumsweep.calibrate import load_calibration
 from drumsweep.outcome import oscillation
 from drumsweep.plot import (
     COLUMN_WIDTH_IN,
@@ -836,14 +837,12 @@ CALIBRATE_FIG3A = "calibrate_fig3a"
 
 def calibration_fig3a(out: Path, figdir: Path, notes: dict) -> Section | None:
     """Fig. 3a's points fitted over gamma_s, e_n, the tangential law and the wall speed's point."""
-    import yaml
-
     folder = out / CALIBRATE_FIG3A
     if not (folder / "calibration.yaml").is_file():
         return None
-    record = yaml.safe_load((folder / "calibration.yaml").read_text())
-    table_ = pd.read_csv(folder / "calibration.csv")
-    search = table_[table_["purpose"] == "search"]
+    calibration = load_calibration(folder)
+    record = calibration.record
+    search = calibration.table[calibration.table["purpose"] == "search"]
     target = pd.read_csv(folder / "target.csv")
     mu_t, om_t = target["wall_friction"].to_numpy(float), target["omega_c"].to_numpy(float)
     second_t, third_t = (mu_t > 0.65) & (mu_t < 0.715), mu_t >= 0.715
@@ -945,14 +944,13 @@ CALIBRATE_FIG6B = "calibrate_fig6b"
 
 def calibration_fig6b(out: Path, figdir: Path, notes: dict) -> Section | None:
     """Fig. 6b's N_c at 3 s fitted over the criterion's orbit-rate threshold."""
-    import yaml
-
     folder = out / CALIBRATE_FIG6B
     if not (folder / "calibration.yaml").is_file():
         return None
-    record = yaml.safe_load((folder / "calibration.yaml").read_text())
-    evaluations = pd.read_csv(folder / "calibration.csv").sort_values("outcome.min_orbit_rate")
-    fit = pd.read_csv(folder / "fit.csv").sort_values("wall_friction")
+    calibration = load_calibration(folder)
+    record = calibration.record
+    evaluations = calibration.table.sort_values("outcome.min_orbit_rate")
+    fit = calibration.fit.sort_values("wall_friction")
     key = "outcome.min_orbit_rate"
     best, error = record["best"][key], record["uncertainty"]["standard_error"][key]
     fig, (left, right) = new_figure((COLUMN_WIDTH_IN * 2, 2.4), 1, 2)
