@@ -84,6 +84,13 @@ import numpy as np
 from numba import njit
 from numba.extending import overload
 
+
+def kernel(**options):
+    """``numba.njit`` as every kernel here is compiled: cached on disk and without the cfunc
+    wrapper (no kernel is passed as a first-class function, and the wrappers are compile time
+    of a cold start).  ``options``: ``inline="always"``, ``error_model="numpy"``."""
+    return njit(cache=True, no_cfunc_wrapper=True, **options)
+
 #: Neighbour-list skin, in particle radii: pairs closer than 2r + skin are listed.
 NEIGHBOUR_SKIN = 0.5
 
@@ -225,14 +232,14 @@ ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old
 
 
 # --------------------------------------------------------------------------- force laws
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def normal_force(overlap, overlap_rate, stiffness, damping, clamp):
     """Linear spring-dashpot f_n = k_n h + gamma_n dh/dt [N], > 0 pushes apart (eq. fn): ``normal_law``
     of the paper's law, for calls from Python."""
     return normal_law(LinearNormal(), overlap, overlap_rate, stiffness, damping, clamp)
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def tangential_force(relative_velocity, normal, damping, friction):
     """Viscous shear capped by Coulomb: -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|) [N] (eq. fs):
     ``tangential_law`` of the paper's law, for calls from Python."""
@@ -370,7 +377,7 @@ def uses_history(laws: ContactLaws) -> bool:
     return isinstance(laws.tangential, SpringShear) or isinstance(laws.rolling, EpsdRolling)
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def wall_constants(params):
     """The ``ContactConstants`` of a wall contact."""
     return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_WALL], params[P_TANGENTIAL_DAMPING],
@@ -379,7 +386,7 @@ def wall_constants(params):
                             params[P_ROLLING_DAMPING_WALL], params[P_DT])
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def pair_constants(params):
     """The ``ContactConstants`` of a pair contact (rolling radius r/2: two equal particles)."""
     return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_PAIR], params[P_TANGENTIAL_DAMPING],
@@ -388,7 +395,7 @@ def pair_constants(params):
                             params[P_ROLLING_DAMPING_PAIR], params[P_DT])
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def drum_omega(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     """Omega(t) [rad/s] of the drum's profile: from ``omega_start`` at t = 0 linearly up (or
     down) to ``omega`` at ``spin_up_time``, then linearly to ``omega_end`` at ``ramp_end``,
@@ -402,7 +409,7 @@ def drum_omega(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     return omega_end
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def drum_angle(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     """Angle the wall has turned since t = 0 [rad]: the integral of ``drum_omega``."""
     if time < spin_up_time:
@@ -414,7 +421,7 @@ def drum_angle(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     return turned + 0.5 * (omega + omega_end) * (ramp_end - spin_up_time) + omega_end * (time - ramp_end)
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def drum_omegas(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     """``drum_omega`` at every entry of ``time`` [rad/s]."""
     out = np.empty(time.size)
@@ -423,7 +430,7 @@ def drum_omegas(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     return out
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def drum_angles(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
     """``drum_angle`` at every entry of ``time`` [rad]."""
     out = np.empty(time.size)
@@ -433,7 +440,7 @@ def drum_angles(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
 
 
 # --------------------------------------------------------------------------- contacts
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, clamp, wall_speed, wall_omega, laws, shear, sliding,
                  moment):
     """Force of the wall on one particle: (f_x, f_y, torque, f_n, overlap) and the contact's new
@@ -454,7 +461,7 @@ def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, clamp, wall_speed, 
     return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque, f_n, overlap, shear, sliding, moment
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_sum, spin_diff, radius, c, clamp, laws, shear, sliding, moment):
     """Force of particle j on i for centres dx, dy apart: (f_x, f_y, torque on i, torque on j,
     overlap) and the contact's new history (shear, sliding, moment).  The rolling rate is
@@ -471,7 +478,7 @@ def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_sum, spin_diff, radius, c, clam
     return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque_i, torque_j, overlap, shear, sliding, moment
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def pair_capacity(n):
     """Rows of a pair list that cannot overflow while every pair overlap stays within one radius.
 
@@ -486,7 +493,7 @@ def pair_capacity(n):
     return max(1, min(n * (n - 1) // 2, bound))
 
 
-@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
+@kernel(error_model="numpy")
 def build_neighbours(pos, reach, pairs):
     """Pairs closer than ``reach`` into ``pairs`` (M, 2), rows (i, j), i < j, in lexicographic
     order, by testing all pairs; returns their number, which exceeds M if they did not fit
@@ -507,13 +514,13 @@ def build_neighbours(pos, reach, pairs):
     return count
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def cell_grid_size(drum_radius, reach):
     """Cells per side of the square grid over the drum whose cells are at least ``reach`` wide."""
     return max(1, int(2.0 * drum_radius / reach))
 
 
-@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
+@kernel(error_model="numpy")
 def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
     """``build_neighbours`` in O(N): the same rows in the same order, from a cell list.
 
@@ -589,7 +596,7 @@ def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
     return count
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def overflow_overlap(overlap, n_pairs, pairs, pos, params):
     """The largest overlap to report: ``overlap``, or, if the pair list overflowed, at least the
     overlap limit.  An overflow is only possible once some pair came closer than a radius
@@ -600,7 +607,7 @@ def overflow_overlap(overlap, n_pairs, pairs, pos, params):
     return max(overlap, closest_pair_overlap(pos, params[P_RADIUS]), (1.0 + 1e-9) * params[P_OVERLAP_LIMIT])
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def closest_pair_overlap(pos, radius):
     """The largest pair overlap 2r - |x_i - x_j| over all pairs [m] (all pairs tested)."""
     largest = 0.0
@@ -615,7 +622,7 @@ def closest_pair_overlap(pos, radius):
     return largest
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def find_neighbours(pos, reach, drum_radius, pairs, grid):
     """``build_neighbours_cells`` if ``grid`` is the cell list's workspace (more than one entry),
     else ``build_neighbours``: the same rows either way."""
@@ -624,7 +631,7 @@ def find_neighbours(pos, reach, drum_radius, pairs, grid):
     return build_neighbours(pos, reach, pairs)
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def rebuild_keeping_history(pos, reach, drum_radius, pairs, n_pairs, grid, history):
     """``find_neighbours``, carrying each pair's history (``history.pair``, row-aligned with
     ``pairs``) to the pair's row in the new list; returns the new number of pairs (beyond the
@@ -656,7 +663,7 @@ def rebuild_keeping_history(pos, reach, drum_radius, pairs, n_pairs, grid, histo
     return count
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always", error_model="numpy")
+@kernel(inline="always", error_model="numpy")
 def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp, wall_speed, gravity_force,
                 wall_omega, laws, history):
     """Gravity and the wall force on every particle; returns the largest wall overlap [m].
@@ -689,7 +696,7 @@ def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, cl
     return largest
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always", error_model="numpy")
+@kernel(inline="always", error_model="numpy")
 def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp, laws, history):
     """Add the forces of the touching pairs among the first ``n_pairs`` rows of ``pairs`` to
     force, torque and contacts (+1 per touching pair); returns the largest pair overlap [m].
@@ -732,7 +739,7 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
     return largest
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always", error_model="numpy")
+@kernel(inline="always", error_model="numpy")
 def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
                 wall_speed, gravity_force, wall_omega, laws, history):
     """Gravity, wall and pair forces on every particle; returns the largest overlap [m].
@@ -756,7 +763,7 @@ StepConstants = namedtuple("StepConstants", (
     "omega_start", "omega", "omega_end", "spin_up_time", "ramp_end", "skin", "half_skin_sq", "wall_speed_radius"))
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def step_constants(params):
     """The ``StepConstants`` of ``params``: dt, r, R_drum, dt/2m, dt/2I, m g, the drum profile
     (the arguments of ``drum_omega``), the neighbour-list skin and the wall speed's radius."""
@@ -768,20 +775,20 @@ def step_constants(params):
                          params[P_RAMP_END], skin, 0.25 * skin * skin, params[P_WALL_SPEED_RADIUS])
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def drum_profile(params):
     """(Omega_start, Omega, Omega_end, spin-up time, ramp end): the arguments of ``drum_omega``."""
     return (params[P_OMEGA_START], params[P_OMEGA], params[P_OMEGA_END], params[P_SPIN_UP_TIME],
             params[P_RAMP_END])
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def wall_omega_at(step, c):
     """Omega(t) of the wall [rad/s] after ``step`` steps."""
     return drum_omega(step * c.dt, c.omega_start, c.omega, c.omega_end, c.spin_up_time, c.ramp_end)
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def contact_workspace(pos, radius, drum_radius, cells):
     """Zeroed force, torque, wall f_n and contact-count arrays, and a fresh neighbour list.
 
@@ -804,7 +811,7 @@ def contact_workspace(pos, radius, drum_radius, cells):
             grid)
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def contact_history(n):
     """A zeroed ``ContactHistory`` for N particles (pair rows as in ``contact_workspace``)."""
     rows = pair_capacity(n)
@@ -812,7 +819,7 @@ def contact_history(n):
                           np.zeros((rows, N_HISTORY)))
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def start_many(pos, vel, spin, params, iparams, clamp, laws):
     """The start of ``integrate`` for N particles: the workspace (``contact_workspace``), a zeroed
     ``ContactHistory`` and the start's forces (``many_forces``, the pairs included).
@@ -831,7 +838,7 @@ def start_many(pos, vel, spin, params, iparams, clamp, laws):
     return force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, history, overlap
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def start_one(pos, vel, spin, params, iparams, clamp, laws):
     """``start_many`` of one particle: the same arrays with no pair rows and no cell grid, and the
     start's wall force (``wall_forces``); compiles none of the pair search."""
@@ -846,7 +853,7 @@ def start_one(pos, vel, spin, params, iparams, clamp, laws):
     return force, torque, wall_normal, contacts, pairs, 0, pos.copy(), np.zeros(1, dtype=np.int64), history, overlap
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def kick(vx, vy, w, fx, fy, tq, c, rotating):
     """Half a kick of one particle: v += F dt/2m, and w += T dt/2I if ``rotating``."""
     vx += c.half_dt_inv_mass * fx
@@ -856,13 +863,13 @@ def kick(vx, vy, w, fx, fy, tq, c, rotating):
     return vx, vy, w
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def drift(x, y, vx, vy, c):
     """A drift of one particle: x += v dt."""
     return x + c.dt * vx, y + c.dt * vy
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp, step, n_steps, laws,
                 history):
     """``n_steps`` steps of one particle (no pair search), its state held in registers.
@@ -904,7 +911,7 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
     return largest
 
 
-@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
+@kernel(error_model="numpy")
 def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, params,
                  rotating, clamp, step, n_steps, laws, history):
     """``n_steps`` steps of N particles with a neighbour list (skin ``NEIGHBOUR_SKIN`` radii).
@@ -955,7 +962,7 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
     return largest, n_pairs
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def wrap_angle(angle):
     """A difference of two wrapped angles, in (-2 pi, 2 pi), brought to (-pi, pi]."""
     if angle > math.pi:
@@ -965,7 +972,7 @@ def wrap_angle(angle):
     return angle
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def ring_spread(values, count):
     """max - min of the first ``count`` entries."""
     low = values[0]
@@ -978,7 +985,7 @@ def ring_spread(values, count):
     return high - low
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def extreme_indices(angle, hysteresis):
     """Turns of a sampled angle: (indices, kinds), kind +1 for a maximum, -1 for a minimum.
 
@@ -1021,7 +1028,7 @@ def extreme_indices(angle, hysteresis):
     return indices[:count], kinds[:count]
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def parabola_vertex(before, middle, after):
     """Extreme value of the parabola through three equally spaced samples."""
     curvature = before - 2.0 * middle + after
@@ -1030,7 +1037,7 @@ def parabola_vertex(before, middle, after):
     return middle - (after - before) ** 2 / (8.0 * curvature)
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def parabola_shift(before, middle, after):
     """Position of that extreme, in sample spacings from the middle sample, within [-1, 1]."""
     curvature = before - 2.0 * middle + after
@@ -1039,7 +1046,7 @@ def parabola_shift(before, middle, after):
     return min(max(0.5 * (before - after) / curvature, -1.0), 1.0)
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def refine_extremes(time, angle, indices):
     """Times and values of the extremes at ``indices`` (not the first or last sample), parabola-refined."""
     times = np.empty(indices.size)
@@ -1052,7 +1059,7 @@ def refine_extremes(time, angle, indices):
     return times, values
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, hold_angle, min_rate,
                   drift_tolerance, track):
     """The centrifugal state of a run at ``sample``: a ``STATE_*`` code.  Fills ``s_rate[sample]``.
@@ -1125,7 +1132,7 @@ def observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, ho
     return STATE_NOT_CENTRIFUGAL
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def replay_states(s_phi, s_drum, s_on_wall, window_angle, hold_angle, min_rate, drift_tolerance):
     """``observe_state`` over recorded samples: (state per sample, onset sample per sample, rate).
 
@@ -1159,7 +1166,7 @@ PD_N_MIN = 4  # minima of <phi> found so far
 PD_RINGS = 5  # then maxima, minima and cycle peaks, each a ring of cycles + 1
 
 
-@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
+@kernel(error_model="numpy")
 def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, phi_wrapped, last_off_wall,
                   s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum):
     """Write sample ``sample`` (the state after ``step`` steps); returns the mean unwrapped angle <phi>.
@@ -1198,7 +1205,7 @@ def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, p
     return mean_phi / n
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def free_flight(step, pos, contacts, params, summary):
     """Note in ``summary[S_T_FREE_FLIGHT]`` (nan until then) the first time, after ``step``
     steps, that some particle is farther than the free-flight gap from the wall and touches nothing.
@@ -1214,7 +1221,7 @@ def free_flight(step, pos, contacts, params, summary):
             return
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def stability_guard(pos, vel, spin, overlap, params, summary):
     """Whether the run blew up: a non-finite state, a particle outside the drum, a speed above
     the speed limit (the last such particle counts), or the largest overlap so far (``overlap``
@@ -1244,7 +1251,7 @@ def stability_guard(pos, vel, spin, overlap, params, summary):
     return status != STATUS_OK
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def periodic_detector(cycles):
     """A fresh state of ``periodic_oscillation`` for ``cycles`` cycles (slots ``PD_*``)."""
     detector = np.zeros(PD_RINGS + 3 * (cycles + 1))
@@ -1252,7 +1259,7 @@ def periodic_detector(cycles):
     return detector
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def periodic_oscillation(sample, mean_phi, s_phi, detector, cycles, tolerance, may_stop):
     """Feed sample ``sample`` (<phi> = ``mean_phi``) to the detector; whether <phi> oscillates
     periodically: its last ``cycles`` + 1 maxima agree to ``tolerance``, and so do its minima,
@@ -1295,7 +1302,7 @@ def periodic_oscillation(sample, mean_phi, s_phi, detector, cycles, tolerance, m
     return False
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@kernel()
 def settled(vel, spin, params):
     """Whether every particle moves, and turns at its rim, slower than the settled speed."""
     settled_speed_sq = params[P_SETTLED_SPEED] ** 2
@@ -1307,7 +1314,7 @@ def settled(vel, spin, params):
 
 
 # --------------------------------------------------------------------------- the time loop
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def advance_one_interval(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
                          params, rotating, clamp, step, n_steps, laws, history):
     """``advance_one`` called like ``advance_many``: (largest overlap [m], ``n_pairs`` unchanged)."""
@@ -1315,7 +1322,7 @@ def advance_one_interval(pos, vel, spin, force, torque, wall_normal, contacts, p
                        n_steps, laws, history), n_pairs
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@kernel(inline="always")
 def advance_many_interval(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
                           params, rotating, clamp, step, n_steps, laws, history):
     """``advance_many``, its overlap raised to the limit if the pair list overflowed
@@ -1325,7 +1332,7 @@ def advance_many_interval(pos, vel, spin, force, torque, wall_normal, contacts, 
     return overflow_overlap(overlap, n_pairs, pairs, pos, params), n_pairs
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always", error_model="numpy")
+@kernel(inline="always", error_model="numpy")
 def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts,
               s_drum, s_rate, summary, laws):
     """Run the time loop; fill the sample arrays (index 0 = the start) and ``summary``.
@@ -1425,7 +1432,7 @@ def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_s
     summary[S_WINDOW_START] = track[T_WINDOW_START]
 
 
-@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
+@kernel(error_model="numpy")
 def integrate_one(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum,
                   s_rate, summary, laws):
     """``integrate`` of one particle (``advance_one``)."""
@@ -1433,7 +1440,7 @@ def integrate_one(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, 
               s_wall_normal, s_contacts, s_drum, s_rate, summary, laws)
 
 
-@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
+@kernel(error_model="numpy")
 def integrate_many(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum,
                    s_rate, summary, laws):
     """``integrate`` of N particles (``advance_many``, neighbour list); also right for N = 1, slower."""
