@@ -402,8 +402,9 @@ def _start_leaf_compiler(scenes: list[ResolvedScene]):
     import multiprocessing
     import os
 
-    if (not scenes or "fork" not in multiprocessing.get_all_start_methods() or (os.cpu_count() or 1) == 1
-            or multiprocessing.current_process().daemon  # a pool's worker may not have children
+    from .forking import may_fork_helpers
+
+    if (not scenes or (os.cpu_count() or 1) == 1 or not may_fork_helpers()
             or not any(_uncached(KERNELS[kernel_path(scene)[0]]) for scene in scenes)):
         return None
     helper = multiprocessing.get_context("fork").Process(target=compile_leaves, args=(scenes,), daemon=True,

@@ -59,6 +59,7 @@ from pathlib import Path
 from . import store
 from .config import ConfigError
 from .engine import ensure_compiled, failed_result, representatives, run_scene
+from .forking import fork_available, fork_is_safe
 from .result import RunResult
 from .scene import ResolvedScene
 
@@ -307,13 +308,6 @@ def _forked_worker_init(parent_pid: int) -> None:
 _PR_SET_PDEATHSIG = 1
 
 
-def fork_available() -> bool:
-    """Whether forked workers can be used: Linux (prctl, and fork is its usual start method)."""
-    import multiprocessing
-
-    return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
-
-
 def _forked_worker_loop(tasks, results, parent_pid: int) -> None:
     """A forked worker: receive ``(scenes, trajectory_stride)``, send back ``run_task``'s list."""
     _forked_worker_init(parent_pid)
@@ -527,9 +521,8 @@ def open_executor(jobs: int, scheduler: str | SchedulerFile | None = None, pool:
         return DaskExecutor(scheduler)
     if jobs <= 1:
         return InProcessExecutor()
-    # A process with other threads (a notebook kernel, a Dask client) may fork while one of
-    # them holds a lock the workers need (h5py's, logging's): auto takes loky there.
-    if pool == "fork" or (pool == "auto" and fork_available() and threading.active_count() == 1):
+    # auto takes loky where forking is not safe (``forking.fork_is_safe``: other threads)
+    if pool == "fork" or (pool == "auto" and fork_is_safe()):
         if not fork_available():
             raise ConfigError("--pool fork: needs Linux; use --pool loky")
         return ForkExecutor(jobs)

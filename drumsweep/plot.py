@@ -1000,8 +1000,9 @@ def _run_figure_sets(paths: Sequence[Path], figdir: Path, fmt: str, times: Seque
     several runs (the sets are independent, and drawing them is most of a plot's time)."""
     import multiprocessing
 
-    if (len(paths) < 2 or "fork" not in multiprocessing.get_all_start_methods()
-            or multiprocessing.current_process().daemon):  # a pool's worker may not have children
+    from .forking import may_fork_helpers
+
+    if len(paths) < 2 or not may_fork_helpers():
         return [path for run in paths for path in make_run_figures(run, figdir, fmt, times)]
     with multiprocessing.get_context("fork").Pool(min(2, len(paths))) as pool:
         sets = pool.starmap(make_run_figures, [(run, figdir, fmt, times) for run in paths])
