@@ -731,8 +731,7 @@ def calibrate(config: Config, config_dir: str | Path, outdir: str | Path, jobs: 
                 raise ConfigError(f"{outdir}: holds a calibration of another config or target; choose another -o "
                                   "or remove the folder")
         stack.enter_context(folder.lock())
-        evaluations_dir = outdir / "evaluations"
-        evaluations_dir.mkdir(parents=True, exist_ok=True)
+        evaluation_folder(outdir, 0).parent.mkdir(parents=True, exist_ok=True)
         store.atomic_write_bytes(outdir / TARGET_COPY, target.path.read_bytes())
         record = _record(config, target, print_, penalty, status="running")
         store.write_yaml(record_path, record)
@@ -753,7 +752,7 @@ def calibrate(config: Config, config_dir: str | Path, outdir: str | Path, jobs: 
             if key in seen:
                 return seen[key]
             index = len(evaluations)
-            sub = evaluations_dir / f"{index:04d}"
+            sub = evaluation_folder(outdir, index)
             row = stored.get((purpose, key))
             if row is not None and int(row["evaluation"]) == index:
                 evaluation = Evaluation(index, values, float(row["loss"]), int(row["points_missing"]), purpose,
@@ -904,6 +903,11 @@ def best_config(config: Config, target: Target, values: dict[str, Any]) -> dict[
     evaluated.pop("calibrate", None)
     evaluated["name"] = f"{config.name}-best"
     return copy.deepcopy(plain(evaluated))
+
+
+def evaluation_folder(outdir: str | Path, index: int) -> Path:
+    """The sweep folder of evaluation ``index`` of the calibration in ``outdir``."""
+    return Path(outdir) / "evaluations" / f"{index:04d}"
 
 
 # =========================================================================== reading back

@@ -34,7 +34,7 @@ from drumsweep.analysis import (
     regime_boundaries,
     steady_oscillation,
 )
-from drumsweep.calibrate import load_calibration
+from drumsweep.calibrate import RECORD, TARGET_COPY, CalibrationData, evaluation_folder, load_calibration
 from drumsweep.outcome import oscillation
 from drumsweep.plot import (
     COLUMN_WIDTH_IN,
@@ -831,19 +831,23 @@ def contact_laws(out: Path, figdir: Path, notes: dict) -> Section:
     return s
 
 
+def stored_calibration(folder: Path) -> CalibrationData | None:
+    """The calibration ``folder`` holds, or None if it holds none (its section is left out)."""
+    return load_calibration(folder) if (folder / RECORD).is_file() else None
+
+
 #: The calibration of Fig. 3a (``drumsweep calibrate configs/paper/calibrate_fig3a.yaml``).
 CALIBRATE_FIG3A = "calibrate_fig3a"
 
 
 def calibration_fig3a(out: Path, figdir: Path, notes: dict) -> Section | None:
     """Fig. 3a's points fitted over gamma_s, e_n, the tangential law and the wall speed's point."""
-    folder = out / CALIBRATE_FIG3A
-    if not (folder / "calibration.yaml").is_file():
+    calibration = stored_calibration(out / CALIBRATE_FIG3A)
+    if calibration is None:
         return None
-    calibration = load_calibration(folder)
-    record = calibration.record
+    folder, record = calibration.root, calibration.record
     search = calibration.table[calibration.table["purpose"] == "search"]
-    target = pd.read_csv(folder / "target.csv")
+    target = pd.read_csv(folder / TARGET_COPY)
     mu_t, om_t = target["wall_friction"].to_numpy(float), target["omega_c"].to_numpy(float)
     second_t, third_t = (mu_t > 0.65) & (mu_t < 0.715), mu_t >= 0.715
     fig, ax = new_figure((COLUMN_WIDTH_IN, 2.6))
@@ -852,7 +856,7 @@ def calibration_fig3a(out: Path, figdir: Path, notes: dict) -> Section | None:
     combos = search.groupby(["contact.tangential", "contact.wall_speed_at"], sort=False)
     for i, ((law, where), group) in enumerate(combos):
         best = group.loc[group["loss"].idxmin()]
-        summary = pd.read_csv(folder / "evaluations" / f"{int(best['evaluation']):04d}" / "summary.csv")
+        summary = pd.read_csv(evaluation_folder(folder, int(best["evaluation"])) / "summary.csv")
         summary = summary.sort_values("wall_friction")
         fitted = summary.set_index("wall_friction")["omega_c"].astype(float).reindex(mu_t).to_numpy()
         res = fitted - om_t
@@ -944,11 +948,10 @@ CALIBRATE_FIG6B = "calibrate_fig6b"
 
 def calibration_fig6b(out: Path, figdir: Path, notes: dict) -> Section | None:
     """Fig. 6b's N_c at 3 s fitted over the criterion's orbit-rate threshold."""
-    folder = out / CALIBRATE_FIG6B
-    if not (folder / "calibration.yaml").is_file():
+    calibration = stored_calibration(out / CALIBRATE_FIG6B)
+    if calibration is None:
         return None
-    calibration = load_calibration(folder)
-    record = calibration.record
+    folder, record = calibration.root, calibration.record
     evaluations = calibration.table.sort_values("outcome.min_orbit_rate")
     fit = calibration.fit.sort_values("wall_friction")
     key = "outcome.min_orbit_rate"
@@ -990,7 +993,7 @@ def calibration_fig6b(out: Path, figdir: Path, notes: dict) -> Section | None:
     close = fit[fit["residual"].abs() <= 3]
     lowest_mu = float(fit["wall_friction"].iloc[0])
     highest_low = max(
-        float(pd.read_csv(folder / "evaluations" / f"{int(e):04d}" / "summary.csv")
+        float(pd.read_csv(evaluation_folder(folder, int(e)) / "summary.csv")
               .set_index("wall_friction")["n_c"].get(lowest_mu, np.nan))
         for e in evaluations["evaluation"])
     s.add(
