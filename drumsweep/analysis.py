@@ -413,7 +413,13 @@ class RunData:
 
     @property
     def particle_radius(self) -> float:
+        """r [m] (with a size distribution: of its centre diameter)."""
         return self.scene.radius
+
+    @property
+    def particle_radii(self) -> np.ndarray:
+        """The N radii [m]."""
+        return self.scene.particle_radii
 
     @property
     def centre_radius(self) -> float:

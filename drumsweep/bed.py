@@ -99,9 +99,10 @@ def centrifuged_fraction(phi: np.ndarray, drum: np.ndarray, start: int, min_rate
     return float(np.mean(advance >= need))
 
 
-def flight_fraction(pos: np.ndarray, contacts: np.ndarray, start: int, drum_radius: float, radius: float,
+def flight_fraction(pos: np.ndarray, contacts: np.ndarray, start: int, drum_radius: float, radius: float | np.ndarray,
                     free_flight_gap: float, samples: int) -> float:
-    """Fraction of particle-samples from ``start`` in a contactless flight of ``samples`` samples so far."""
+    """Fraction of particle-samples from ``start`` in a contactless flight of ``samples`` samples so far
+    (``radius`` [m]: one for all, or one per particle)."""
     gap = drum_radius - radius - np.hypot(pos[..., 0], pos[..., 1])
     airborne = ((contacts >> 1) == 0) & (gap > free_flight_gap)
     run = np.zeros(airborne.shape[1], dtype=np.int64)
@@ -115,8 +116,9 @@ def flight_fraction(pos: np.ndarray, contacts: np.ndarray, start: int, drum_radi
 
 
 def wall_speed_ratio(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, contacts: np.ndarray, omega: float,
-                     radius: float, drum_radius: float, start: int) -> float:
-    """Median of (v.t + w r) / (Omega D/2) over the particle-samples on the wall from ``start``."""
+                     radius: float | np.ndarray, drum_radius: float, start: int) -> float:
+    """Median of (v.t + w r) / (Omega D/2) over the particle-samples on the wall from ``start``
+    (``radius`` [m]: one for all, or one per particle)."""
     x, y = pos[start:, :, 0], pos[start:, :, 1]
     rho = np.hypot(x, y)
     on_wall = (contacts[start:] & 1).astype(bool) & (rho > 0)
@@ -181,9 +183,10 @@ def bed_outcomes(scene, time: np.ndarray, pos: np.ndarray, vel: np.ndarray, spin
     interval = float(time[1] - time[0])
     flight_samples = max(2, math.ceil(FLIGHT_TIME / interval - 1e-9) + 1)
     centrifuged = centrifuged_fraction(phi, drum, start, scene.min_orbit_rate)
-    flight = flight_fraction(pos, contacts, start, scene.drum_radius, scene.radius, scene.free_flight_gap,
+    flight = flight_fraction(pos, contacts, start, scene.drum_radius, scene.particle_radii, scene.free_flight_gap,
                              flight_samples)
-    wall_ratio = wall_speed_ratio(pos, vel, spin, contacts, scene.omega, scene.radius, scene.drum_radius, start)
+    wall_ratio = wall_speed_ratio(pos, vel, spin, contacts, scene.omega, scene.particle_radii, scene.drum_radius,
+                                  start)
     flow_speed = FLOW_SPEED_FACTOR * math.sqrt(scene.gravity * 2.0 * scene.radius)
     flows = flowing_fractions(pos[start:], vel[start:], contacts[start:], flow_speed)
     flowing = float(np.nanmedian(flows)) if np.isfinite(flows).any() else math.nan

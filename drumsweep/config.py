@@ -77,6 +77,25 @@ class Drum(_Model):
         return self
 
 
+class SizeDistribution(_Model):
+    kind: Literal["uniform", "lognormal"] = Field(
+        description="uniform: d uniform in [diameter (1 - spread), diameter (1 + spread)]; lognormal: ln d normal "
+        "about ln diameter (the median) with standard deviation spread, cut at 2 spread either side"
+    )
+    spread: float = Field(
+        gt=0, le=0.5, description="uniform: the half-width relative to diameter, in (0, 0.5]; lognormal: the "
+        "standard deviation of ln d, in (0, 0.25]"
+    )
+    seed: int = Field(0, ge=0, le=2**63 - 1, description="random seed of the particles' diameters")
+
+    @model_validator(mode="after")
+    def _lognormal_spread(self) -> SizeDistribution:
+        if self.kind == "lognormal" and self.spread > 0.25:
+            raise ValueError(f"spread: {self.spread:g} is too wide for a lognormal (at most 0.25: the largest "
+                             "particle at most e = 2.7 times the smallest)")
+        return self
+
+
 class Particles(_Model):
     count: int | None = Field(
         1, ge=1, le=10_000_000,
@@ -87,7 +106,13 @@ class Particles(_Model):
         "occupies, in (0, 0.7]; N = round(fill x packing fraction x (D/d)^2) particles are placed on a "
         "hexagonal lattice and settled (an alternative to count: give one of them)"
     )
-    diameter: float = Field(0.01, ge=1.0e-9, le=1.0e3, description="particle diameter d [m]")
+    diameter: float = Field(
+        0.01, ge=1.0e-9, le=1.0e3, description="particle diameter d [m] (with a size_distribution: its centre)"
+    )
+    size_distribution: SizeDistribution | None = Field(
+        None, description="null: every particle has the diameter; else the particles' diameters are drawn from "
+        "this distribution (N > 1, no rolling_friction)"
+    )
     density: float = Field(2500.0, ge=1.0e-6, le=1.0e6, description="material density rho [kg/m^3]")
     rotating: bool = Field(
         False, description="true: translation + spin; false: translation only (the paper's glued-spheres particle)"

@@ -22,7 +22,7 @@ import numpy as np
 from . import kernels as k
 from .outcome import run_outcome
 from .result import RunResult, Trajectory
-from .scene import ResolvedScene
+from .scene import ResolvedScene, hexagonal_sites
 
 #: A speed above this multiple of the largest physical speed means the run blew up.
 SPEED_LIMIT_FACTOR = 20.0
@@ -56,7 +56,7 @@ def kernel_parameters(scene: ResolvedScene, n_steps: int | None = None, stop_on:
     params[k.P_OMEGA] = omega
     params[k.P_SPIN_UP_TIME] = scene.spin_up_time
     params[k.P_GRAVITY] = scene.gravity
-    params[k.P_RADIUS] = scene.radius
+    params[k.P_RADIUS] = scene.radius_max  # the neighbour list's reach and skin are the largest particle's
     params[k.P_INV_MASS] = 1.0 / scene.mass
     params[k.P_INV_INERTIA] = 1.0 / scene.inertia if scene.rotating else 0.0
     params[k.P_DT] = scene.dt
@@ -64,7 +64,7 @@ def kernel_parameters(scene: ResolvedScene, n_steps: int | None = None, stop_on:
     params[k.P_FREE_FLIGHT_GAP] = scene.free_flight_gap
     params[k.P_MIN_ORBIT_RATE] = scene.min_orbit_rate
     params[k.P_PERIODIC_TOLERANCE] = scene.periodic_tolerance
-    params[k.P_OVERLAP_LIMIT] = scene.radius
+    params[k.P_OVERLAP_LIMIT] = scene.radius_min
     physical_speed = (max(abs(omega), abs(scene.omega_start)) * scene.drum_radius
                       + math.sqrt(2.0 * scene.gravity * scene.drum_diameter) + 0.1)
     params[k.P_SPEED_LIMIT] = SPEED_LIMIT_FACTOR * physical_speed
@@ -112,7 +112,24 @@ def contact_laws(scene: ResolvedScene) -> k.ContactLaws:
                          k.SpringShear() if scene.tangential_law == "spring" else k.ViscousShear(), rolling)
 
 
-def _run_kernel(pos, vel, spin, params, iparams, laws=k.PAPER_LAWS):
+def particle_sizes(scene: ResolvedScene, dt: float | None = None) -> k.Monodisperse | k.Polydisperse:
+    """The kernel's sizes of the scene: ``kernels.MONODISPERSE``, or the per-particle arrays of a
+    size distribution (``dt`` the step they are for; the scene's by default).
+
+    The parameters' dashpots are those of the reference particle (``scene.mass``); a contact's
+    is scaled by sqrt(m_eff / m_eff,ref), so that every contact has the scene's restitution.
+    """
+    if scene.size_distribution is None:
+        return k.MONODISPERSE
+    dt = scene.dt if dt is None else dt
+    masses = np.array(scene.particle_masses)
+    inverse_inertia = 1.0 / scene.particle_inertias if scene.rotating else np.zeros(scene.count)
+    ratio = masses / scene.mass
+    return k.Polydisperse(np.array(scene.particle_radii), 0.5 * dt / masses, 0.5 * dt * inverse_inertia,
+                          masses * scene.gravity, ratio, np.sqrt(ratio))
+
+
+def _run_kernel(pos, vel, spin, params, iparams, laws=k.PAPER_LAWS, sizes=k.MONODISPERSE):
     """Samples (pos, vel, spin, phi, wall f_n, contacts, drum angle, window rate) and the summary."""
     n = pos.shape[0]
     kernel = KERNELS[_step_path(n)]
@@ -127,7 +144,7 @@ def _run_kernel(pos, vel, spin, params, iparams, laws=k.PAPER_LAWS):
     s_rate = np.empty(n_samples + 1)
     summary = np.zeros(k.N_SUMMARY)
     kernel(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate, summary,
-           laws)
+           laws, sizes)
     used = int(summary[k.S_SAMPLES])
     samples = tuple(a[:used] for a in (s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate))
     return samples, summary
@@ -147,9 +164,10 @@ def one_particle_start(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np
 
 
 def place_particles(scene: ResolvedScene, rng: np.random.Generator) -> np.ndarray:
-    """N non-overlapping centres in the lower part of the drum (raised until they fit)."""
-    n, radius = scene.count, scene.radius
-    reach = scene.centre_radius - 1e-3 * radius
+    """N non-overlapping centres in the lower part of the drum (raised until they fit), spaced
+    for the largest particle."""
+    n, radius = scene.count, scene.radius_max
+    reach = scene.drum_radius - radius - 1e-3 * radius
     clearance = (2.0 * radius * 1.02) ** 2
     ceiling = 0.0
     while True:
@@ -172,40 +190,20 @@ def place_particles(scene: ResolvedScene, rng: np.random.Generator) -> np.ndarra
         ceiling += radius
 
 
-#: Lattice spacing of a bed's start, in particle diameters: the particles start just apart.
-LATTICE_SPACING = 1.01
-
-
 def lattice_particles(scene: ResolvedScene, rng: np.random.Generator) -> np.ndarray:
-    """N centres on a hexagonal lattice in the bottom of the drum (a bed before settling).
+    """N centres on a hexagonal lattice in the bottom of the drum (a bed before settling): the N
+    lowest of ``scene.hexagonal_sites``, spaced for the largest particle.
 
-    Rows of spacing ``LATTICE_SPACING`` d, sqrt(3)/2 of that apart, from the drum's lowest
-    point up; every site whose particle lies inside the drum, a hundredth of a radius off the
-    wall, is a candidate, and the N lowest are taken (the top row from its middle out).  The
-    lattice fills the drum's cross-section up to fill ~0.9, so any fill up to 0.7 is placed.
-    Each centre is then moved by up to 0.004 r along x and y, from the seed: still apart (the
-    gap between neighbours is 0.02 r), and each seed settles into a bed of its own.
+    The lattice fills the drum's cross-section up to fill ~0.9, so any fill up to 0.7 of equal
+    particles is placed.  Each centre is then moved by up to 0.004 r along x and y, from the
+    seed: still apart (the gap between neighbours is 0.02 r), and each seed settles into a bed
+    of its own.
     """
-    n, radius = scene.count, scene.radius
-    spacing = 2.0 * radius * LATTICE_SPACING
-    row_height = spacing * math.sqrt(3.0) / 2.0
-    reach = scene.centre_radius - 1e-2 * radius
-    sites = []
-    for row in range(int(2.0 * reach / row_height) + 1):
-        y = -reach + row * row_height
-        half = math.sqrt(max(reach * reach - y * y, 0.0))
-        shift = 0.5 * spacing if row % 2 else 0.0
-        first = -math.floor((half + shift) / spacing)
-        for j in range(first, math.floor((half - shift) / spacing) + 1):
-            x = j * spacing + shift
-            if x * x + y * y <= reach * reach:
-                sites.append((y, abs(x), x))
-        if len(sites) >= n and y > 0.0:
-            break
+    n, radius = scene.count, scene.radius_max
+    sites = hexagonal_sites(scene.drum_radius, radius)
     if len(sites) < n:
         raise RuntimeError(f"a hexagonal lattice holds {len(sites)} particles in this drum, not {n}")
-    sites.sort()
-    pos = np.array([(x, y) for y, _, x in sites[:n]])
+    pos = np.array(sites[:n])
     return pos + rng.uniform(-0.004 * radius, 0.004 * radius, size=pos.shape)
 
 
@@ -217,7 +215,7 @@ def settle(scene: ResolvedScene, pos: np.ndarray) -> tuple[np.ndarray, np.ndarra
     if n_steps == 0:
         return pos, vel, spin
     params, iparams = kernel_parameters(scene, n_steps=n_steps, stop_on=k.STOP_SETTLED, drum_at_rest=True)
-    _, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene))
+    _, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene))
     if summary[k.S_STATUS] != k.STATUS_OK:
         raise RuntimeError(f"settling failed: {k.STATUS_NAMES[int(summary[k.S_STATUS])]}")
     vel[:] = 0.0  # the drum starts from rest, and so do the particles
@@ -261,7 +259,7 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
     params, iparams = kernel_parameters(scene)
     ensure_compiled([scene])  # compiling is not part of the run's wall time
     began = _time.perf_counter()
-    samples, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene))
+    samples, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene))
     wall_time = _time.perf_counter() - began
     s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate = samples
     steps = np.arange(s_pos.shape[0], dtype=np.int64) * scene.steps_per_sample
@@ -333,11 +331,13 @@ def kernel_path(scene: ResolvedScene) -> tuple[str, ...]:
 
     (step path: "one" particle or "many"; "ramp" if the outcome reads the ramp thresholds of a
     drum that ramps up and back down, which calls ``kernels.drum_omegas``, else "steady"; then
-    the contact laws, which select the kernel's force code: ``contact_laws``).
+    the contact laws, which select the kernel's force code: ``contact_laws``; then the sizes'
+    type, "Monodisperse" or "Polydisperse": ``particle_sizes``).
     """
     ramp = scene.spin_up_time > 0 and scene.spin_down_time > 0
     laws = tuple(type(law).__name__ for law in contact_laws(scene))
-    return (_step_path(scene.count), "ramp" if ramp else "steady", *laws)
+    sizes = "Monodisperse" if scene.size_distribution is None else "Polydisperse"
+    return (_step_path(scene.count), "ramp" if ramp else "steady", *laws, sizes)
 
 
 def representatives(scenes: Iterable[ResolvedScene]) -> list[ResolvedScene]:
@@ -428,13 +428,13 @@ def _compile_observers(n: int, params: np.ndarray) -> None:
     vectors, values, counts = np.zeros((n, 2)), np.zeros(n), np.zeros(n, dtype=np.int64)
     s_vectors, s_values, s_scalar = np.zeros((2, n, 2)), np.zeros((2, n)), np.zeros(2)
     contacts, s_contacts, summary = np.zeros(n, dtype=np.int32), np.zeros((2, n), dtype=np.int32), np.zeros(2)
-    compile_for(k.settled, vectors, values, params)
+    compile_for(k.settled, vectors, values, params, values)
     compile_for(k.periodic_oscillation, sample, angle, s_values, s_scalar, step, angle, flag)
     compile_for(k.observe_state, sample, s_values, s_scalar, s_scalar, counts, angle, angle, angle, angle, counts)
     compile_for(k.stability_guard, vectors, vectors, values, angle, params, summary)
-    compile_for(k.free_flight, step, vectors, contacts, params, summary)
-    compile_for(k.record_sample, sample, step, vectors, vectors, values, values, contacts, params, values, counts,
-                s_vectors, s_vectors, s_values, s_values, s_values, s_contacts, s_scalar)
+    compile_for(k.free_flight, step, vectors, contacts, params, values, summary)
+    compile_for(k.record_sample, sample, step, vectors, vectors, values, values, contacts, params, values, values,
+                counts, s_vectors, s_vectors, s_values, s_values, s_values, s_contacts, s_scalar)
 
 
 def _uncached(kernel) -> bool:
@@ -469,8 +469,9 @@ def compile_leaves(scenes: list[ResolvedScene]) -> None:
                           laws, history)
         else:
             pairs, grid = np.zeros((0, 2), dtype=np.int64), np.zeros(1, dtype=np.int64)
+            sizes = particle_sizes(dataclasses.replace(scene, count=n)) if scene.size_distribution else k.MONODISPERSE
             k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, 0, pos.copy(), grid, params,
-                           False, False, step, n_steps, laws, history)
+                           False, False, step, n_steps, laws, history, sizes)
         _compile_observers(n, params)
     turning_points(np.zeros(4), np.zeros(4))
     if any(kernel_path(scene)[1] == "ramp" for scene in scenes):

@@ -21,6 +21,15 @@ xi, epsd's rolling-spring torque) keep it in a ``ContactHistory``: one row per p
 its wall contact, one per neighbour-list row for a pair, moved with the pair when the list
 is rebuilt (``rebuild_keeping_history``) and zeroed when the contact opens.
 
+Particles of unequal size (``particles.size_distribution``) are a second type argument,
+``sizes``: ``Monodisperse`` (the parameters' r, m, I for every particle; the paper's code) or
+``Polydisperse`` (per-particle radius, dt/2m, dt/2I, weight, and the mass ratios that scale
+each contact's dashpot, so that every contact keeps the scene's e_n with its own m_eff =
+m_i m_j / (m_i + m_j)).  The accessors ``radius_of``, ``kick_rates``, ``weight_of``,
+``wall_damping_of``, ``pair_geometry``, ``surface_speed`` and ``particle_radii`` pick their
+code from the type, like the laws.  For a pair, v_rel = (v_i - v_j).t + w_i r_i + w_j r_j,
+the overlap r_i + r_j - |x_j - x_i| and the torques r_i F_s and r_j F_s.
+
 A step (velocity Verlet), in this order:
     1. ``kick``   v += a dt/2, w += alpha dt/2       (spin only if rotating)
     2. ``drift``  x += v dt
@@ -230,6 +239,20 @@ ContactConstants = namedtuple("ContactConstants", (
 #: list and its history (``old_pairs``, ``old_pair``).
 ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old_pair"))
 
+# --------------------------------------------------------------------------- particle sizes
+# Like the laws, the particles' sizes are a type: ``Monodisperse`` (every particle the
+# parameters' radius, mass and inertia: the paper's scenes, whose code is what it was) or
+# ``Polydisperse`` (per-particle arrays, ``engine.particle_sizes``).  The accessors below
+# (``radius_of``, ``kick_rates``, ``weight_of``, ``wall_damping_of``, ``pair_geometry``)
+# pick their code from the type when numba compiles.
+Monodisperse = namedtuple("Monodisperse", ())
+#: Per particle i: ``radius`` [m], ``half_dt_inv_mass`` dt/2m [s/kg], ``half_dt_inv_inertia``
+#: dt/2I (0 if not rotating), ``weight`` m g [N], ``mass_ratio`` m / m_ref and
+#: ``wall_damping_scale`` sqrt(m / m_ref), m_ref the mass the parameters' dashpots are for.
+Polydisperse = namedtuple("Polydisperse", (
+    "radius", "half_dt_inv_mass", "half_dt_inv_inertia", "weight", "mass_ratio", "wall_damping_scale"))
+MONODISPERSE = Monodisperse()
+
 
 # --------------------------------------------------------------------------- force laws
 @kernel()
@@ -377,6 +400,103 @@ def uses_history(laws: ContactLaws) -> bool:
     return isinstance(laws.tangential, SpringShear) or isinstance(laws.rolling, EpsdRolling)
 
 
+def _polydisperse(sizes) -> bool:
+    return sizes.instance_class is Polydisperse
+
+
+def radius_of(sizes, radius, i):
+    """Radius of particle i [m] (``radius``, the parameters' one, if monodisperse)."""
+    raise NotImplementedError("a kernel accessor: call it from a jitted kernel")
+
+
+@overload(radius_of, inline="always")
+def _radius_of(sizes, radius, i):
+    if _polydisperse(sizes):
+        return lambda sizes, radius, i: sizes.radius[i]
+    return lambda sizes, radius, i: radius
+
+
+def kick_rates(sizes, c, i):
+    """(dt/2m, dt/2I) of particle i (``c`` the ``StepConstants``)."""
+    raise NotImplementedError("a kernel accessor: call it from a jitted kernel")
+
+
+@overload(kick_rates, inline="always")
+def _kick_rates(sizes, c, i):
+    if _polydisperse(sizes):
+        return lambda sizes, c, i: (sizes.half_dt_inv_mass[i], sizes.half_dt_inv_inertia[i])
+    return lambda sizes, c, i: (c.half_dt_inv_mass, c.half_dt_inv_inertia)
+
+
+def weight_of(sizes, weight, i):
+    """m g of particle i [N] (``weight``, the parameters' one, if monodisperse)."""
+    raise NotImplementedError("a kernel accessor: call it from a jitted kernel")
+
+
+@overload(weight_of, inline="always")
+def _weight_of(sizes, weight, i):
+    if _polydisperse(sizes):
+        return lambda sizes, weight, i: sizes.weight[i]
+    return lambda sizes, weight, i: weight
+
+
+def wall_damping_of(sizes, damping, i):
+    """The normal dashpot of particle i's wall contact: the parameters' ``damping`` (for m_ref)
+    times sqrt(m_i / m_ref), so that every particle keeps the same restitution."""
+    raise NotImplementedError("a kernel accessor: call it from a jitted kernel")
+
+
+@overload(wall_damping_of, inline="always")
+def _wall_damping_of(sizes, damping, i):
+    if _polydisperse(sizes):
+        return lambda sizes, damping, i: damping * sizes.wall_damping_scale[i]
+    return lambda sizes, damping, i: damping
+
+
+def pair_geometry(sizes, radius, damping, i, j):
+    """(r_i + r_j, r_i, r_j, the pair's normal dashpot) of pair (i, j).  The dashpot is the
+    parameters' pair ``damping`` (for two particles of m_ref) times sqrt(m_eff / (m_ref / 2)),
+    m_eff = m_i m_j / (m_i + m_j): the same restitution for every pair."""
+    raise NotImplementedError("a kernel accessor: call it from a jitted kernel")
+
+
+@overload(pair_geometry, inline="always")
+def _pair_geometry(sizes, radius, damping, i, j):
+    if _polydisperse(sizes):
+        def polydisperse(sizes, radius, damping, i, j):
+            r_i = sizes.radius[i]
+            r_j = sizes.radius[j]
+            a_i = sizes.mass_ratio[i]
+            a_j = sizes.mass_ratio[j]
+            return r_i + r_j, r_i, r_j, damping * math.sqrt(2.0 * a_i * a_j / (a_i + a_j))
+        return polydisperse
+    return lambda sizes, radius, damping, i, j: (2.0 * radius, radius, radius, damping)
+
+
+def surface_speed(sizes, spin_i, spin_j, r_i, r_j):
+    """w_i r_i + w_j r_j [m/s]: what the spins add to the slip of a pair's contact point."""
+    raise NotImplementedError("a kernel accessor: call it from a jitted kernel")
+
+
+@overload(surface_speed, inline="always")
+def _surface_speed(sizes, spin_i, spin_j, r_i, r_j):
+    if _polydisperse(sizes):
+        return lambda sizes, spin_i, spin_j, r_i, r_j: spin_i * r_i + spin_j * r_j
+    return lambda sizes, spin_i, spin_j, r_i, r_j: (spin_i + spin_j) * r_i
+
+
+def particle_radii(sizes, radius, n):
+    """The N radii as an array [m] (the observers' view of the sizes)."""
+    raise NotImplementedError("a kernel accessor: call it from a jitted kernel")
+
+
+@overload(particle_radii, inline="always")
+def _particle_radii(sizes, radius, n):
+    if _polydisperse(sizes):
+        return lambda sizes, radius, n: sizes.radius
+    return lambda sizes, radius, n: np.full(n, radius)
+
+
 @kernel(inline="always")
 def wall_constants(params):
     """The ``ContactConstants`` of a wall contact."""
@@ -441,12 +561,13 @@ def drum_angles(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
 
 # --------------------------------------------------------------------------- contacts
 @kernel(inline="always")
-def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, clamp, wall_speed, wall_omega, laws, shear, sliding,
-                 moment):
+def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, damping, clamp, wall_speed, wall_omega, laws, shear,
+                 sliding, moment):
     """Force of the wall on one particle: (f_x, f_y, torque, f_n, overlap) and the contact's new
     history (shear, sliding, moment); zeros without contact (a separated contact forgets its history).
 
-    ``c`` the wall's ``ContactConstants``; the rolling rate is w_i - Omega(t) (``wall_omega``).
+    ``c`` the wall's ``ContactConstants``, ``damping`` the normal dashpot of this particle
+    (``wall_damping_of``); the rolling rate is w_i - Omega(t) (``wall_omega``).
     """
     dist = math.sqrt(x * x + y * y)
     overlap = dist + radius - drum_radius
@@ -454,7 +575,7 @@ def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, clamp, wall_speed, 
         return 0.0, 0.0, 0.0, 0.0, overlap, 0.0, 0.0, 0.0
     nx = x / dist
     ny = y / dist
-    f_n = normal_law(laws.normal, overlap, vx * nx + vy * ny, c.stiffness, c.damping, clamp)
+    f_n = normal_law(laws.normal, overlap, vx * nx + vy * ny, c.stiffness, damping, clamp)
     v_rel = -vx * ny + vy * nx + spin * radius - wall_speed  # t = (-n_y, n_x)
     f_s, shear, sliding = tangential_law(laws.tangential, v_rel, f_n, c, shear, sliding)
     torque, _, moment = rolling_law(laws.rolling, radius * f_s, 0.0, spin - wall_omega, f_n, c, moment)
@@ -462,33 +583,37 @@ def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, clamp, wall_speed, 
 
 
 @kernel(inline="always")
-def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_sum, spin_diff, radius, c, clamp, laws, shear, sliding, moment):
+def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_speed, spin_diff, radius_sum, arm_i, arm_j, c, damping, clamp, laws,
+                 shear, sliding, moment):
     """Force of particle j on i for centres dx, dy apart: (f_x, f_y, torque on i, torque on j,
-    overlap) and the contact's new history (shear, sliding, moment).  The rolling rate is
-    ``spin_diff`` = w_i - w_j."""
+    overlap) and the contact's new history (shear, sliding, moment).  ``spin_speed`` is
+    w_i r_i + w_j r_j (``surface_speed``), ``radius_sum`` r_i + r_j, ``arm_i``, ``arm_j`` the
+    radii the shear force turns, ``damping`` the pair's normal dashpot (``pair_geometry``);
+    the rolling rate is ``spin_diff`` = w_i - w_j."""
     dist = math.sqrt(dist_sq)
-    overlap = 2.0 * radius - dist
+    overlap = radius_sum - dist
     nx = dx / dist
     ny = dy / dist
-    f_n = normal_law(laws.normal, overlap, dvx * nx + dvy * ny, c.stiffness, c.damping, clamp)
-    v_rel = -dvx * ny + dvy * nx + spin_sum * radius
+    f_n = normal_law(laws.normal, overlap, dvx * nx + dvy * ny, c.stiffness, damping, clamp)
+    v_rel = -dvx * ny + dvy * nx + spin_speed
     f_s, shear, sliding = tangential_law(laws.tangential, v_rel, f_n, c, shear, sliding)
-    shear_torque = radius * f_s
-    torque_i, torque_j, moment = rolling_law(laws.rolling, shear_torque, shear_torque, spin_diff, f_n, c, moment)
+    torque_i, torque_j, moment = rolling_law(laws.rolling, arm_i * f_s, arm_j * f_s, spin_diff, f_n, c, moment)
     return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque_i, torque_j, overlap, shear, sliding, moment
 
 
 @kernel()
-def pair_capacity(n):
-    """Rows of a pair list that cannot overflow while every pair overlap stays within one radius.
+def pair_capacity(n, size_ratio):
+    """Rows of a pair list that cannot overflow while every pair overlap stays within the
+    overlap limit (the smallest radius r_min).
 
-    A run fails once an overlap exceeds the particle radius, so in a live run centres are at
-    least r apart: disks of radius r/2 about them are disjoint.  The neighbours within the
-    reach 2r + skin of a centre then have their disks inside a disk of radius reach + r/2,
-    less the centre's own: at most ((2 reach / r + 1)^2 - 1) of them (35 at a skin of r/2), so
-    the list holds at most half that many pairs per particle, and never more than all pairs.
+    ``size_ratio`` is r_max / r_min (1 if monodisperse).  A run fails once an overlap exceeds
+    r_min, so in a live run centres are at least r_min apart: disks of radius r_min/2 about
+    them are disjoint.  The neighbours within the reach (2 + skin) r_max of a centre then have
+    their disks inside a disk of radius reach + r_min/2, less the centre's own: at most
+    ((2 reach / r_min + 1)^2 - 1) of them (35 for equal particles at a skin of r/2), so the
+    list holds at most half that many pairs per particle, and never more than all pairs.
     """
-    per_particle = (2.0 * (2.0 + NEIGHBOUR_SKIN) + 1.0) ** 2 - 1.0
+    per_particle = (2.0 * (2.0 + NEIGHBOUR_SKIN) * size_ratio + 1.0) ** 2 - 1.0
     bound = int(math.ceil(0.5 * per_particle * n))
     return max(1, min(n * (n - 1) // 2, bound))
 
@@ -597,26 +722,27 @@ def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
 
 
 @kernel()
-def overflow_overlap(overlap, n_pairs, pairs, pos, params):
+def overflow_overlap(overlap, n_pairs, pairs, pos, params, sizes):
     """The largest overlap to report: ``overlap``, or, if the pair list overflowed, at least the
-    overlap limit.  An overflow is only possible once some pair came closer than a radius
-    (``pair_capacity``), and the forces since have missed pairs, so the run must fail as
+    overlap limit.  An overflow is only possible once some pair overlapped by more than the
+    limit (``pair_capacity``), and the forces since have missed pairs, so the run must fail as
     overlapping; the closest pair, found by testing all pairs, says by how much."""
     if n_pairs <= pairs.shape[0]:
         return overlap
-    return max(overlap, closest_pair_overlap(pos, params[P_RADIUS]), (1.0 + 1e-9) * params[P_OVERLAP_LIMIT])
+    radii = particle_radii(sizes, params[P_RADIUS], pos.shape[0])
+    return max(overlap, closest_pair_overlap(pos, radii), (1.0 + 1e-9) * params[P_OVERLAP_LIMIT])
 
 
 @kernel()
-def closest_pair_overlap(pos, radius):
-    """The largest pair overlap 2r - |x_i - x_j| over all pairs [m] (all pairs tested)."""
+def closest_pair_overlap(pos, radii):
+    """The largest pair overlap r_i + r_j - |x_i - x_j| over all pairs [m] (all pairs tested)."""
     largest = 0.0
     n = pos.shape[0]
     for i in range(n - 1):
         for j in range(i + 1, n):
             dx = pos[j, 0] - pos[i, 0]
             dy = pos[j, 1] - pos[i, 1]
-            overlap = 2.0 * radius - math.sqrt(dx * dx + dy * dy)
+            overlap = radii[i] + radii[j] - math.sqrt(dx * dx + dy * dy)
             if overlap > largest:
                 largest = overlap
     return largest
@@ -665,11 +791,12 @@ def rebuild_keeping_history(pos, reach, drum_radius, pairs, n_pairs, grid, histo
 
 @kernel(inline="always", error_model="numpy")
 def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp, wall_speed, gravity_force,
-                wall_omega, laws, history):
+                wall_omega, laws, history, sizes):
     """Gravity and the wall force on every particle; returns the largest wall overlap [m].
 
     Overwrites force, torque, wall_normal and contacts (1 if touching the wall, else 0), and
-    ``history.wall`` if the laws keep one.
+    ``history.wall`` if the laws keep one.  ``gravity_force`` is m g of a monodisperse
+    particle (``sizes`` gives each particle's otherwise).
     """
     radius = params[P_RADIUS]
     drum_radius = params[P_DRUM_RADIUS]
@@ -682,12 +809,12 @@ def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, cl
         else:
             shear, sliding, moment = 0.0, 0.0, 0.0
         fx, fy, tq, f_n, overlap, shear, sliding, moment = wall_contact(
-            pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin[i], radius, drum_radius, c, clamp, wall_speed,
-            wall_omega, laws, shear, sliding, moment)
+            pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin[i], radius_of(sizes, radius, i), drum_radius, c,
+            wall_damping_of(sizes, c.damping, i), clamp, wall_speed, wall_omega, laws, shear, sliding, moment)
         if keeps_history(laws):
             wall_history[i, H_SHEAR], wall_history[i, H_SLIDING], wall_history[i, H_ROLLING] = shear, sliding, moment
         force[i, 0] = fx
-        force[i, 1] = fy - gravity_force
+        force[i, 1] = fy - weight_of(sizes, gravity_force, i)
         torque[i] = tq
         wall_normal[i] = f_n
         contacts[i] = 1 if overlap > 0.0 else 0
@@ -697,7 +824,7 @@ def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, cl
 
 
 @kernel(inline="always", error_model="numpy")
-def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp, laws, history):
+def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp, laws, history, sizes):
     """Add the forces of the touching pairs among the first ``n_pairs`` rows of ``pairs`` to
     force, torque and contacts (+1 per touching pair); returns the largest pair overlap [m].
     Row p of ``history.pair`` is the history of row p of ``pairs`` (reset when apart).
@@ -705,7 +832,6 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
     radius = params[P_RADIUS]
     c = pair_constants(params)
     pair_history = history.pair
-    reach_sq = 4.0 * radius * radius
     largest = 0.0
     for p in range(n_pairs):
         i = np.uint64(pairs[p, 0])  # unsigned: indexing needs no negative-index wrap-around
@@ -713,7 +839,8 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
         dx = pos[j, 0] - pos[i, 0]
         dy = pos[j, 1] - pos[i, 1]
         dist_sq = dx * dx + dy * dy
-        if dist_sq >= reach_sq:
+        radius_sum, r_i, r_j, damping = pair_geometry(sizes, radius, c.damping, i, j)
+        if dist_sq >= radius_sum * radius_sum:
             if keeps_history(laws):
                 pair_history[p, H_SHEAR], pair_history[p, H_SLIDING], pair_history[p, H_ROLLING] = 0.0, 0.0, 0.0
             continue
@@ -722,8 +849,9 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
         else:
             shear, sliding, moment = 0.0, 0.0, 0.0
         fx, fy, tq_i, tq_j, overlap, shear, sliding, moment = pair_contact(
-            dx, dy, dist_sq, vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], spin[i] + spin[j], spin[i] - spin[j],
-            radius, c, clamp, laws, shear, sliding, moment)
+            dx, dy, dist_sq, vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1],
+            surface_speed(sizes, spin[i], spin[j], r_i, r_j), spin[i] - spin[j], radius_sum, r_i, r_j, c, damping,
+            clamp, laws, shear, sliding, moment)
         if keeps_history(laws):
             pair_history[p, H_SHEAR], pair_history[p, H_SLIDING], pair_history[p, H_ROLLING] = shear, sliding, moment
         force[i, 0] += fx
@@ -741,7 +869,7 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
 
 @kernel(inline="always", error_model="numpy")
 def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, clamp,
-                wall_speed, gravity_force, wall_omega, laws, history):
+                wall_speed, gravity_force, wall_omega, laws, history, sizes):
     """Gravity, wall and pair forces on every particle; returns the largest overlap [m].
 
     Pairs come from the neighbour list: every pair that can touch before the next rebuild.
@@ -749,8 +877,9 @@ def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_p
     (advanced here if the laws keep one).
     """
     largest = wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp, wall_speed,
-                          gravity_force, wall_omega, laws, history)
-    pair_largest = pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp, laws, history)
+                          gravity_force, wall_omega, laws, history, sizes)
+    pair_largest = pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp, laws, history,
+                               sizes)
     if pair_largest > largest:
         largest = pair_largest
     return largest
@@ -789,16 +918,17 @@ def wall_omega_at(step, c):
 
 
 @kernel()
-def contact_workspace(pos, radius, drum_radius, cells):
+def contact_workspace(pos, radius, drum_radius, cells, size_ratio):
     """Zeroed force, torque, wall f_n and contact-count arrays, and a fresh neighbour list.
 
     Returns (force, torque, wall_normal, contacts, pairs, n_pairs, reference positions, grid).
-    ``pairs`` has ``pair_capacity(N)`` rows (O(N), not N(N-1)/2); ``grid`` is the cell
+    ``radius`` is the largest particle radius (the list's reach is (2 + skin) times it).
+    ``pairs`` has ``pair_capacity(N, size_ratio)`` rows (O(N), not N(N-1)/2); ``grid`` is the cell
     list's workspace if ``cells`` (``build_neighbours_cells``), else one unused entry, and
     its size is what tells ``advance_many`` which search to use.
     """
     n = pos.shape[0]
-    pairs = np.zeros((pair_capacity(n), 2), dtype=np.int64)
+    pairs = np.zeros((pair_capacity(n, size_ratio), 2), dtype=np.int64)
     reach = 2.0 * radius + NEIGHBOUR_SKIN * radius
     if cells:
         side = cell_grid_size(drum_radius, reach)
@@ -812,34 +942,35 @@ def contact_workspace(pos, radius, drum_radius, cells):
 
 
 @kernel()
-def contact_history(n):
+def contact_history(n, size_ratio):
     """A zeroed ``ContactHistory`` for N particles (pair rows as in ``contact_workspace``)."""
-    rows = pair_capacity(n)
+    rows = pair_capacity(n, size_ratio)
     return ContactHistory(np.zeros((n, N_HISTORY)), np.zeros((rows, N_HISTORY)), np.zeros((rows, 2), dtype=np.int64),
                           np.zeros((rows, N_HISTORY)))
 
 
 @kernel(inline="always")
-def start_many(pos, vel, spin, params, iparams, clamp, laws):
+def start_many(pos, vel, spin, params, iparams, clamp, laws, sizes):
     """The start of ``integrate`` for N particles: the workspace (``contact_workspace``), a zeroed
     ``ContactHistory`` and the start's forces (``many_forces``, the pairs included).
 
     Returns (force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, history,
     largest overlap [m]).
     """
+    size_ratio = params[P_RADIUS] / params[P_OVERLAP_LIMIT]  # r_max / r_min: 1 if monodisperse
     force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = contact_workspace(
-        pos, params[P_RADIUS], params[P_DRUM_RADIUS], iparams[I_CELL_LIST] != 0)
-    history = contact_history(pos.shape[0])
+        pos, params[P_RADIUS], params[P_DRUM_RADIUS], iparams[I_CELL_LIST] != 0, size_ratio)
+    history = contact_history(pos.shape[0], size_ratio)
     start_omega = wall_omega_at(0, step_constants(params))
     overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, pairs.shape[0]),
                           params, clamp, start_omega * params[P_WALL_SPEED_RADIUS],
-                          params[P_GRAVITY] / params[P_INV_MASS], start_omega, laws, history)
-    overlap = overflow_overlap(overlap, n_pairs, pairs, pos, params)
+                          params[P_GRAVITY] / params[P_INV_MASS], start_omega, laws, history, sizes)
+    overlap = overflow_overlap(overlap, n_pairs, pairs, pos, params, sizes)
     return force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, history, overlap
 
 
 @kernel(inline="always")
-def start_one(pos, vel, spin, params, iparams, clamp, laws):
+def start_one(pos, vel, spin, params, iparams, clamp, laws, sizes):
     """``start_many`` of one particle: the same arrays with no pair rows and no cell grid, and the
     start's wall force (``wall_forces``); compiles none of the pair search."""
     force, torque, wall_normal, contacts = np.zeros((1, 2)), np.zeros(1), np.zeros(1), np.zeros(1, dtype=np.int32)
@@ -849,17 +980,17 @@ def start_one(pos, vel, spin, params, iparams, clamp, laws):
     start_omega = wall_omega_at(0, step_constants(params))
     overlap = wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp,
                           start_omega * params[P_WALL_SPEED_RADIUS], params[P_GRAVITY] / params[P_INV_MASS],
-                          start_omega, laws, history)
+                          start_omega, laws, history, sizes)
     return force, torque, wall_normal, contacts, pairs, 0, pos.copy(), np.zeros(1, dtype=np.int64), history, overlap
 
 
 @kernel(inline="always")
-def kick(vx, vy, w, fx, fy, tq, c, rotating):
+def kick(vx, vy, w, fx, fy, tq, half_dt_inv_mass, half_dt_inv_inertia, rotating):
     """Half a kick of one particle: v += F dt/2m, and w += T dt/2I if ``rotating``."""
-    vx += c.half_dt_inv_mass * fx
-    vy += c.half_dt_inv_mass * fy
+    vx += half_dt_inv_mass * fx
+    vy += half_dt_inv_mass * fy
     if rotating:
-        w += c.half_dt_inv_inertia * tq
+        w += half_dt_inv_inertia * tq
     return vx, vy, w
 
 
@@ -892,16 +1023,16 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
     overlap = 0.0
     largest = 0.0
     for s in range(step + 1, step + n_steps + 1):
-        vx, vy, w = kick(vx, vy, w, fx, fy, tq, c, rotating)
+        vx, vy, w = kick(vx, vy, w, fx, fy, tq, c.half_dt_inv_mass, c.half_dt_inv_inertia, rotating)
         x, y = drift(x, y, vx, vy, c)
         wall_omega = wall_omega_at(s, c)
         fx, fy, tq, f_n, overlap, shear, sliding, moment = wall_contact(
-            x, y, vx, vy, w, c.radius, c.drum_radius, cw, clamp, wall_omega * c.wall_speed_radius, wall_omega, laws,
-            shear, sliding, moment)
+            x, y, vx, vy, w, c.radius, c.drum_radius, cw, cw.damping, clamp, wall_omega * c.wall_speed_radius,
+            wall_omega, laws, shear, sliding, moment)
         fy -= c.gravity_force
         if overlap > largest:
             largest = overlap
-        vx, vy, w = kick(vx, vy, w, fx, fy, tq, c, rotating)
+        vx, vy, w = kick(vx, vy, w, fx, fy, tq, c.half_dt_inv_mass, c.half_dt_inv_inertia, rotating)
     pos[0, 0], pos[0, 1], vel[0, 0], vel[0, 1], spin[0] = x, y, vx, vy, w
     force[0, 0], force[0, 1], torque[0] = fx, fy, tq
     wall_normal[0] = f_n
@@ -913,7 +1044,7 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
 
 @kernel(error_model="numpy")
 def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, params,
-                 rotating, clamp, step, n_steps, laws, history):
+                 rotating, clamp, step, n_steps, laws, history, sizes):
     """``n_steps`` steps of N particles with a neighbour list (skin ``NEIGHBOUR_SKIN`` radii).
 
     The list is rebuilt when some particle has moved half the skin since the last build: by
@@ -933,8 +1064,9 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
     for s in range(step + 1, step + n_steps + 1):
         moved = 0.0
         for i in range(n):
+            half_dt_inv_mass, half_dt_inv_inertia = kick_rates(sizes, c, i)
             vel[i, 0], vel[i, 1], spin[i] = kick(vel[i, 0], vel[i, 1], spin[i], force[i, 0], force[i, 1], torque[i],
-                                                 c, rotating)
+                                                 half_dt_inv_mass, half_dt_inv_inertia, rotating)
             pos[i, 0], pos[i, 1] = drift(pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], c)
             ddx = pos[i, 0] - reference[i, 0]
             ddy = pos[i, 1] - reference[i, 1]
@@ -953,12 +1085,13 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
         wall_omega = wall_omega_at(s, c)
         overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, capacity),
                               params, clamp, wall_omega * c.wall_speed_radius, c.gravity_force, wall_omega, laws,
-                              history)
+                              history, sizes)
         if overlap > largest:
             largest = overlap
         for i in range(n):
+            half_dt_inv_mass, half_dt_inv_inertia = kick_rates(sizes, c, i)
             vel[i, 0], vel[i, 1], spin[i] = kick(vel[i, 0], vel[i, 1], spin[i], force[i, 0], force[i, 1], torque[i],
-                                                 c, rotating)
+                                                 half_dt_inv_mass, half_dt_inv_inertia, rotating)
     return largest, n_pairs
 
 
@@ -1167,15 +1300,15 @@ PD_RINGS = 5  # then maxima, minima and cycle peaks, each a ring of cycles + 1
 
 
 @kernel(error_model="numpy")
-def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, phi_wrapped, last_off_wall,
+def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, radii, phi_wrapped, last_off_wall,
                   s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum):
     """Write sample ``sample`` (the state after ``step`` steps); returns the mean unwrapped angle <phi>.
 
     phi = atan2(x, -y) is unwrapped against ``phi_wrapped`` (the wrapped angles of the last
     sample, updated here).  Bit 0 of s_contacts: on the wall (gap <= the gap tolerance), the
     number of contacts above; ``last_off_wall[i]`` becomes ``sample`` where particle i is off it.
+    ``radii`` (N,) are the particles' radii [m].
     """
-    radius = params[P_RADIUS]
     drum_radius = params[P_DRUM_RADIUS]
     gap_tolerance = params[P_GAP_TOLERANCE]
     n = pos.shape[0]
@@ -1196,7 +1329,7 @@ def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, p
         s_vel[sample, i, 1] = vel[i, 1]
         s_spin[sample, i] = spin[i]
         s_wall_normal[sample, i] = wall_normal[i]
-        on_wall = drum_radius - radius - math.sqrt(x * x + y * y) <= gap_tolerance
+        on_wall = drum_radius - radii[i] - math.sqrt(x * x + y * y) <= gap_tolerance
         s_contacts[sample, i] = (contacts[i] << 1) | (1 if on_wall else 0)
         if not on_wall:
             last_off_wall[i] = sample
@@ -1206,16 +1339,15 @@ def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, p
 
 
 @kernel()
-def free_flight(step, pos, contacts, params, summary):
+def free_flight(step, pos, contacts, params, radii, summary):
     """Note in ``summary[S_T_FREE_FLIGHT]`` (nan until then) the first time, after ``step``
     steps, that some particle is farther than the free-flight gap from the wall and touches nothing.
     """
     if not math.isnan(summary[S_T_FREE_FLIGHT]):
         return
-    radius = params[P_RADIUS]
     drum_radius = params[P_DRUM_RADIUS]
     for i in range(pos.shape[0]):
-        gap = drum_radius - radius - math.sqrt(pos[i, 0] * pos[i, 0] + pos[i, 1] * pos[i, 1])
+        gap = drum_radius - radii[i] - math.sqrt(pos[i, 0] * pos[i, 0] + pos[i, 1] * pos[i, 1])
         if gap > params[P_FREE_FLIGHT_GAP] and contacts[i] == 0:
             summary[S_T_FREE_FLIGHT] = step * params[P_DT]
             return
@@ -1303,12 +1435,11 @@ def periodic_oscillation(sample, mean_phi, s_phi, detector, cycles, tolerance, m
 
 
 @kernel()
-def settled(vel, spin, params):
+def settled(vel, spin, params, radii):
     """Whether every particle moves, and turns at its rim, slower than the settled speed."""
     settled_speed_sq = params[P_SETTLED_SPEED] ** 2
-    radius = params[P_RADIUS]
     for i in range(vel.shape[0]):
-        if vel[i, 0] ** 2 + vel[i, 1] ** 2 > settled_speed_sq or (spin[i] * radius) ** 2 > settled_speed_sq:
+        if vel[i, 0] ** 2 + vel[i, 1] ** 2 > settled_speed_sq or (spin[i] * radii[i]) ** 2 > settled_speed_sq:
             return False
     return True
 
@@ -1316,25 +1447,26 @@ def settled(vel, spin, params):
 # --------------------------------------------------------------------------- the time loop
 @kernel(inline="always")
 def advance_one_interval(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
-                         params, rotating, clamp, step, n_steps, laws, history):
-    """``advance_one`` called like ``advance_many``: (largest overlap [m], ``n_pairs`` unchanged)."""
+                         params, rotating, clamp, step, n_steps, laws, history, sizes):
+    """``advance_one`` called like ``advance_many``: (largest overlap [m], ``n_pairs`` unchanged);
+    one particle is always ``Monodisperse``."""
     return advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp, step,
                        n_steps, laws, history), n_pairs
 
 
 @kernel(inline="always")
 def advance_many_interval(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
-                          params, rotating, clamp, step, n_steps, laws, history):
+                          params, rotating, clamp, step, n_steps, laws, history, sizes):
     """``advance_many``, its overlap raised to the limit if the pair list overflowed
     (``overflow_overlap``): (largest overlap [m], number of pairs found)."""
     overlap, n_pairs = advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
-                                    grid, params, rotating, clamp, step, n_steps, laws, history)
-    return overflow_overlap(overlap, n_pairs, pairs, pos, params), n_pairs
+                                    grid, params, rotating, clamp, step, n_steps, laws, history, sizes)
+    return overflow_overlap(overlap, n_pairs, pairs, pos, params, sizes), n_pairs
 
 
 @kernel(inline="always", error_model="numpy")
 def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts,
-              s_drum, s_rate, summary, laws):
+              s_drum, s_rate, summary, laws, sizes):
     """Run the time loop; fill the sample arrays (index 0 = the start) and ``summary``.
 
     ``start`` makes the workspace and the start's forces (``start_one`` or ``start_many``),
@@ -1356,6 +1488,7 @@ def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_s
 
     ``laws`` (a ``ContactLaws``) picks the contact laws, i.e. which compiled kernel runs; the
     contact history of laws that keep one starts at zero (every contact fresh at t = 0).
+    ``sizes`` (``Monodisperse`` or ``Polydisperse``) picks the code of equal or unequal particles.
     """
     n = pos.shape[0]
     dt = params[P_DT]
@@ -1368,7 +1501,8 @@ def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_s
     n_samples = s_pos.shape[0] - 1
 
     force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, history, overlap = start(
-        pos, vel, spin, params, iparams, clamp, laws)
+        pos, vel, spin, params, iparams, clamp, laws, sizes)
+    radii = particle_radii(sizes, params[P_RADIUS], n)
     phi_wrapped = np.zeros(n)
     last_off_wall = np.full(n, -1, dtype=np.int64)  # last sample with gap > tolerance
     track = np.full(N_TRACK, -1, dtype=np.int64)  # of observe_state
@@ -1389,9 +1523,9 @@ def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_s
     step = np.int64(0)
     while True:
         # ---- observe sample `sample` (sample 0 is the start)
-        mean_phi = record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, phi_wrapped,
+        mean_phi = record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, radii, phi_wrapped,
                                  last_off_wall, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum)
-        free_flight(step, pos, contacts, params, summary)
+        free_flight(step, pos, contacts, params, radii, summary)
         if stability_guard(pos, vel, spin, overlap, params, summary):
             stop = STOPPED_FAILED
             break
@@ -1407,7 +1541,7 @@ def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_s
             stop = STOPPED_PERIODIC
             state = STATE_NOT_CENTRIFUGAL
             break
-        if (stop_on & STOP_SETTLED) and sample > 0 and settled(vel, spin, params):
+        if (stop_on & STOP_SETTLED) and sample > 0 and settled(vel, spin, params, radii):
             stop = STOPPED_SETTLED
             break
         if step >= end_steps and (state != STATE_UNDECIDED or step >= cap_steps):
@@ -1420,7 +1554,7 @@ def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_s
         # ---- advance one sample interval
         steps_now = min(per_sample, (end_steps if step < end_steps else cap_steps) - step)
         overlap, n_pairs = advance(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
-                                   grid, params, rotating, clamp, step, steps_now, laws, history)
+                                   grid, params, rotating, clamp, step, steps_now, laws, history, sizes)
         step += steps_now
         sample += 1
 
@@ -1434,15 +1568,15 @@ def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_s
 
 @kernel(error_model="numpy")
 def integrate_one(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum,
-                  s_rate, summary, laws):
+                  s_rate, summary, laws, sizes):
     """``integrate`` of one particle (``advance_one``)."""
     integrate(start_one, advance_one_interval, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi,
-              s_wall_normal, s_contacts, s_drum, s_rate, summary, laws)
+              s_wall_normal, s_contacts, s_drum, s_rate, summary, laws, sizes)
 
 
 @kernel(error_model="numpy")
 def integrate_many(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum,
-                   s_rate, summary, laws):
+                   s_rate, summary, laws, sizes):
     """``integrate`` of N particles (``advance_many``, neighbour list); also right for N = 1, slower."""
     integrate(start_many, advance_many_interval, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi,
-              s_wall_normal, s_contacts, s_drum, s_rate, summary, laws)
+              s_wall_normal, s_contacts, s_drum, s_rate, summary, laws, sizes)

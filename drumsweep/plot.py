@@ -864,7 +864,8 @@ def plot_bed_speeds(run: RunData, time: float | None = None, ax=None, *, colorba
     ax.add_patch(Circle((0, 0), wall, fill=False, lw=1.4, color="k"))
     speed = np.hypot(traj.velocity[index, :, 0], traj.velocity[index, :, 1])
     scale = abs(run.omega) * wall if run.omega else 1.0
-    discs = PatchCollection([Circle((float(x), float(y)), run.particle_radius) for x, y in traj.position[index]],
+    discs = PatchCollection([Circle((float(x), float(y)), float(r))
+                             for (x, y), r in zip(traj.position[index], run.particle_radii)],
                             cmap="viridis", lw=0.1, edgecolor="k")
     discs.set_array(speed / scale)
     discs.set_clim(0.0, max(1.0, float(np.percentile(speed / scale, 99))))

@@ -116,6 +116,11 @@ SAMPLE_MEMORY_LIMIT = 250e6
 #: Bytes per particle per sample of those arrays (7 float64 and one int32).
 SAMPLE_BYTES_PER_PARTICLE = 7 * 8 + 4
 
+#: m ~ r^this: a sphere's mass grows with its volume, a disk's (per metre of length) with its area.
+MASS_EXPONENT = {"sphere": 3, "disk": 2}
+#: A lognormal size distribution is cut at this many standard deviations of ln d either side.
+LOGNORMAL_CUT = 2.0
+
 #: Field types ``ResolvedScene.to_dict`` copies as they are (anything else goes through ``plain``).
 _PLAIN_SCALARS = (float, int, bool, str, type(None))
 
@@ -214,10 +219,46 @@ class ResolvedScene:
     limits: dict[str, float] = field(default_factory=dict)
     # filling degree of a bed (particles.fill; None when particles.count gave N)
     fill: float | None = None
+    # a size distribution (particles.size_distribution; None: monodisperse).  ``radius``, ``mass``
+    # and ``inertia`` are then those of the distribution's centre diameter, the reference the
+    # dashpots are for, and dt and the limits are those of the smallest particle
+    size_distribution: str | None = None  # "uniform" or "lognormal"
+    size_spread: float = 0.0
+    size_seed: int = 0
 
     @property
     def drum_diameter(self) -> float:
         return 2.0 * self.drum_radius
+
+    @property
+    def radius_min(self) -> float:
+        """The smallest radius a particle can have [m] (``radius`` if monodisperse)."""
+        return self.radius * size_bounds(self.size_distribution, self.size_spread)[0]
+
+    @property
+    def radius_max(self) -> float:
+        """The largest radius a particle can have [m] (``radius`` if monodisperse)."""
+        return self.radius * size_bounds(self.size_distribution, self.size_spread)[1]
+
+    @cached_property
+    def particle_radii(self) -> np.ndarray:
+        """The N particles' radii [m], drawn from ``size_seed`` (read-only)."""
+        radii = self.radius * size_factors(self.size_distribution, self.size_spread, self.count, self.size_seed)
+        radii.flags.writeable = False
+        return radii
+
+    @cached_property
+    def particle_masses(self) -> np.ndarray:
+        """The N masses [kg] (per metre of length for disks; read-only): m (r_i / r)^3 for
+        spheres, m (r_i / r)^2 for disks."""
+        masses = self.mass * (self.particle_radii / self.radius) ** MASS_EXPONENT[self.shape]
+        masses.flags.writeable = False
+        return masses
+
+    @property
+    def particle_inertias(self) -> np.ndarray:
+        """The N moments of inertia [kg m^2]: I (m_i / m) (r_i / r)^2 (the same shape at every size)."""
+        return self.inertia * (self.particle_masses / self.mass) * (self.particle_radii / self.radius) ** 2
 
     @property
     def wall_speed_radius(self) -> float:
@@ -303,6 +344,9 @@ class ResolvedScene:
         out["contact"].update(self.law_constants())
         if self.fill is not None:  # only beds: the run ids of counted scenes stay what they were
             out["particles"]["fill"] = self.fill
+        if self.size_distribution is not None:  # likewise only with a distribution
+            out["particles"]["size_distribution"] = {"kind": self.size_distribution, "spread": self.size_spread,
+                                                     "seed": self.size_seed}
         out["limits"] = {key: float(value) for key, value in self.limits.items()}
         return out
 
@@ -333,6 +377,9 @@ class ResolvedScene:
                 values[name] = contact[key]
         if "fill" in data["particles"]:  # stored for beds only; a counted scene has none
             values["fill"] = data["particles"]["fill"]
+        if "size_distribution" in data["particles"]:  # stored only when the sizes are drawn
+            sizes = data["particles"]["size_distribution"]
+            values.update(size_distribution=sizes["kind"], size_spread=sizes["spread"], size_seed=sizes["seed"])
         values["limits"] = {key: float(value) for key, value in (data.get("limits") or {}).items()}
         return cls(**values)
 
@@ -607,24 +654,46 @@ def resolve(scene: Scene) -> ResolvedScene:
     radius = 0.5 * p.diameter
     drum_radius = 0.5 * scene.drum.diameter
     mass, inertia = particle_mass_inertia(p.shape, radius, p.density)
+    sizes = p.size_distribution
+    kind, spread = (sizes.kind, sizes.spread) if sizes is not None else (None, 0.0)
+    smallest, largest = (radius * bound for bound in size_bounds(kind, spread))
+    if sizes is not None and c.rolling_friction > 0:
+        raise SceneError("scene.particles.size_distribution: rolling resistance is not available for unequal "
+                         "particles yet; remove the size_distribution or set contact.rolling_friction: 0")
 
     if p.fill is not None:
-        count = bed_count(p.fill, drum_radius, radius)
+        count = bed_count(p.fill, drum_radius, radius, size_mean_square(kind, spread))
         if count < 2:
             raise SceneError(f"scene.particles.fill: {p.fill:g} of a drum of D = {scene.drum.diameter} m holds "
                              f"{count} particles of d = {p.diameter} m; raise the fill or lower the diameter")
+        if count > hexagonal_site_count(drum_radius, largest):
+            reachable = p.fill * hexagonal_site_count(drum_radius, largest) / count
+            raise SceneError(f"scene.particles.fill: the start lattice, spaced for the largest particle "
+                             f"(d = {2 * largest:.3g} m), holds {hexagonal_site_count(drum_radius, largest)} of "
+                             f"the {count} particles; use a fill of at most {reachable:.2f} or a narrower "
+                             "size_distribution")
     else:
         count = p.count
-        if count > 1 and count > placement_capacity(drum_radius, radius):
+        if count > 1 and count > placement_capacity(drum_radius, largest):
             raise SceneError(
-                f"scene.particles.count: {count} particles of d = {p.diameter} m do not fit in a drum of "
-                f"D = {scene.drum.diameter} m (at most {placement_capacity(drum_radius, radius)}; "
+                f"scene.particles.count: {count} particles of d = {2 * largest:.3g} m do not fit in a drum of "
+                f"D = {scene.drum.diameter} m (at most {placement_capacity(drum_radius, largest)}; "
                 "particles.fill places up to a fill of 0.7)"
             )
+        if count == 1 and sizes is not None:
+            raise SceneError("scene.particles.size_distribution: one particle has one size; remove the "
+                             "size_distribution or place more particles")
 
     if c.rolling_friction > 0 and not p.rotating:
         raise SceneError("scene.contact.rolling_friction: rolling resistance acts on the spin, and these particles "
                          "do not turn; set particles.rotating: true or rolling_friction: 0")
+    # dt and the stability limits are the smallest particle's: its contacts are the shortest
+    # and its modes the fastest (the reference particle's, the centre of the distribution, if
+    # monodisperse)
+    reference = (mass, inertia, radius)
+    if sizes is not None:
+        mass, inertia = particle_mass_inertia(p.shape, smallest, p.density)
+        radius = smallest
     m_wall, m_pair = mass, 0.5 * mass
     fastest_wall = max(abs(scene.drum.omega), abs(scene.drum.omega_start)) * drum_radius
     # the fastest impact expected: the wall's speed plus a fall across the drum
@@ -647,7 +716,8 @@ def resolve(scene: Scene) -> ResolvedScene:
 
     tangential_wall = 1.0 / (1.0 / mass + radius**2 / inertia) if p.rotating else mass
     tangential_pair = 0.5 * tangential_wall
-    gamma_s = c.tangential_damping if c.tangential_damping is not None else 5.0 * tangential_wall / t_c_wall
+    gamma_s = c.tangential_damping if c.tangential_damping is not None else default_tangential_damping(
+        c, *reference, p.rotating, impact_speed)
     spring = c.tangential == "spring"
     k_t = (c.tangential_stiffness if c.tangential_stiffness is not None else 2.0 / 7.0 * c.stiffness)
 
@@ -669,7 +739,7 @@ def resolve(scene: Scene) -> ResolvedScene:
                                       (rolling["rolling_stiffness_pair"] * epsd, rolling["rolling_damping_pair"]))
         dt_rolling = min(mode_limit(omega0_sq, damping) for _, omega0_sq, damping in rolling_rates)
     max_rate = (fastest_wall + math.sqrt(2.0 * scene.gravity * 2 * drum_radius) + 1e-12) / (
-        drum_radius - radius
+        drum_radius - largest
     )
     sample_max = 0.5 * math.pi / max_rate
     limits = {
@@ -748,6 +818,7 @@ def resolve(scene: Scene) -> ResolvedScene:
             f"MB); use a sample_interval of at least {shortest:.2g} s, or a shorter time.end"
         )
 
+    mass, inertia, radius = reference
     return _without_unused_laws(ResolvedScene(
         count=count, radius=radius, mass=mass, inertia=inertia, rotating=p.rotating, shape=p.shape,
         drum_radius=drum_radius, omega=scene.drum.omega, spin_up_time=scene.drum.spin_up_time,
@@ -755,8 +826,8 @@ def resolve(scene: Scene) -> ResolvedScene:
         gravity=scene.gravity, centre_radius=drum_radius - radius,
         stiffness=c.stiffness, restitution=c.restitution, wall_friction=c.wall_friction, friction=c.friction,
         clamp_normal_force=c.clamp_normal_force,
-        damping_wall=normal_damping(c.stiffness, m_wall, c.restitution),
-        damping_pair=normal_damping(c.stiffness, m_pair, c.restitution),
+        damping_wall=normal_damping(c.stiffness, mass, c.restitution),  # the reference's: see particle_sizes
+        damping_pair=normal_damping(c.stiffness, 0.5 * mass, c.restitution),
         tangential_damping=gamma_s, tangential_mass_wall=tangential_wall, tangential_mass_pair=tangential_pair,
         contact_time_wall=t_c_wall, contact_time_pair=t_c_pair,
         dt=dt, steps_per_sample=steps_per_sample, sample_interval=t.sample_interval, n_steps=n_steps,
@@ -774,8 +845,21 @@ def resolve(scene: Scene) -> ResolvedScene:
         wall_friction_static=c.wall_friction_static if c.wall_friction_static is not None else c.wall_friction,
         friction_static=c.friction_static if c.friction_static is not None else c.friction,
         rolling_friction=c.rolling_friction, rolling_damping=c.rolling_damping, **rolling,
-        limits=limits, fill=p.fill,
+        limits=limits, fill=p.fill, size_distribution=kind, size_spread=spread,
+        size_seed=sizes.seed if sizes is not None else 0,
     ))
+
+
+def default_tangential_damping(c: Contact, mass: float, inertia: float, radius: float, rotating: bool,
+                               impact_speed: float) -> float:
+    """gamma_s = 5 m_t / t_c of a wall contact of a particle of this mass, inertia and radius
+    (m_t its tangential mass): sticking is Coulomb-limited, far below the stability limit."""
+    if c.normal == "hertz":
+        t_c = hertz_contact(c.hertz_stiffness, mass, hertz_damping_factor(c.restitution), impact_speed)[0]
+    else:
+        t_c = contact_time(c.stiffness, mass, c.restitution)
+    tangential = 1.0 / (1.0 / mass + radius**2 / inertia) if rotating else mass
+    return 5.0 * tangential / t_c
 
 
 def rolling_constants(c: Contact, mass: float, inertia: float, radius: float, rotating: bool) -> dict[str, float]:
@@ -793,22 +877,97 @@ def rolling_constants(c: Contact, mass: float, inertia: float, radius: float, ro
     return out
 
 
-def bed_count(fill: float, drum_radius: float, radius: float) -> int:
+def bed_count(fill: float, drum_radius: float, radius: float, mean_square: float = 1.0) -> int:
     """N of a bed filling the fraction ``fill`` of the drum's cross-section when settled.
 
-    N pi r^2 = fill x ``BED_PACKING_FRACTION`` x pi R_drum^2, i.e. N = fill phi (D/d)^2,
-    rounded to the nearest whole particle.
+    N pi <r^2> = fill x ``BED_PACKING_FRACTION`` x pi R_drum^2, i.e. N = fill phi (D/d)^2 / <(r_i/r)^2>
+    (``mean_square``, 1 if monodisperse: ``size_mean_square``), rounded to the nearest whole particle.
     """
-    return int(round(fill * BED_PACKING_FRACTION * (drum_radius / radius) ** 2))
+    return int(round(fill * BED_PACKING_FRACTION * (drum_radius / radius) ** 2 / mean_square))
+
+
+def size_bounds(kind: str | None, spread: float) -> tuple[float, float]:
+    """(smallest, largest) r_i / r of a size distribution ((1, 1) for None)."""
+    if kind == "uniform":
+        return 1.0 - spread, 1.0 + spread
+    if kind == "lognormal":
+        return math.exp(-LOGNORMAL_CUT * spread), math.exp(LOGNORMAL_CUT * spread)
+    return 1.0, 1.0
+
+
+def size_mean_square(kind: str | None, spread: float) -> float:
+    """<(r_i / r)^2> of a size distribution: 1 + spread^2/3 (uniform); for the lognormal cut at
+    c = ``LOGNORMAL_CUT`` standard deviations, exp(2 s^2) (Phi(c - 2s) - Phi(-c - 2s)) / (Phi(c) - Phi(-c))."""
+    if kind == "uniform":
+        return 1.0 + spread**2 / 3.0
+    if kind == "lognormal":
+        def phi(x: float) -> float:
+            return 0.5 * (1.0 + math.erf(x / math.sqrt(2.0)))
+        c = LOGNORMAL_CUT
+        return math.exp(2.0 * spread**2) * (phi(c - 2.0 * spread) - phi(-c - 2.0 * spread)) / (phi(c) - phi(-c))
+    return 1.0
+
+
+def size_factors(kind: str | None, spread: float, count: int, seed: int) -> np.ndarray:
+    """``count`` ratios r_i / r drawn from a size distribution with ``seed`` (ones for None).
+
+    The lognormal's draws beyond the cut are drawn again (a truncated distribution, not a
+    clipped one), so the ratios lie within ``size_bounds``.
+    """
+    if kind is None:
+        return np.ones(count)
+    rng = np.random.default_rng(seed)
+    if kind == "uniform":
+        return rng.uniform(1.0 - spread, 1.0 + spread, size=count)
+    normal = rng.standard_normal(count)
+    while (outside := np.abs(normal) > LOGNORMAL_CUT).any():
+        normal[outside] = rng.standard_normal(int(outside.sum()))
+    return np.exp(spread * normal)
 
 
 def placement_capacity(drum_radius: float, radius: float) -> int:
-    """The most particles ``engine.place_particles`` can place without overlap.
+    """The most particles ``engine.place_particles`` can place without overlap (``radius`` the
+    largest particle's: it spaces them).
 
     Random sequential placement jams near an area fraction of 0.55 of the disk the centres
     may occupy; half of ((R - r)/r)^2 stays below that (40 for D/d = 10; 45 placed, 50 failed).
     """
     return max(1, int(0.5 * ((drum_radius - radius) / radius) ** 2))
+
+
+#: Lattice spacing of a bed's start, in largest particle diameters: the particles start just apart.
+LATTICE_SPACING = 1.01
+
+
+@functools.lru_cache(maxsize=64)
+def hexagonal_sites(drum_radius: float, radius: float) -> tuple[tuple[float, float], ...]:
+    """The sites (x, y) of the start lattice of a bed, lowest first (each row from its middle out).
+
+    Rows of spacing ``LATTICE_SPACING`` x 2 ``radius`` (the largest particle's), sqrt(3)/2 of
+    that apart, from the drum's lowest point up; every site whose particle lies inside the
+    drum, a hundredth of a radius off the wall.  It fills the drum's cross-section up to a
+    fill of ~0.9 of equal particles.
+    """
+    spacing = 2.0 * radius * LATTICE_SPACING
+    row_height = spacing * math.sqrt(3.0) / 2.0
+    reach = drum_radius - radius - 1e-2 * radius
+    sites = []
+    for row in range(int(2.0 * reach / row_height) + 1):
+        y = -reach + row * row_height
+        half = math.sqrt(max(reach * reach - y * y, 0.0))
+        shift = 0.5 * spacing if row % 2 else 0.0
+        first = -math.floor((half + shift) / spacing)
+        for j in range(first, math.floor((half - shift) / spacing) + 1):
+            x = j * spacing + shift
+            if x * x + y * y <= reach * reach:
+                sites.append((y, abs(x), x))
+    sites.sort()
+    return tuple((x, y) for y, _, x in sites)
+
+
+def hexagonal_site_count(drum_radius: float, radius: float) -> int:
+    """How many particles the start lattice (``hexagonal_sites``) holds."""
+    return len(hexagonal_sites(drum_radius, radius))
 
 
 def describe_profile(r: ResolvedScene) -> str:
@@ -870,6 +1029,20 @@ def describe_laws(r: ResolvedScene) -> list[tuple[str, str]]:
     return rows
 
 
+def describe_sizes(r: ResolvedScene) -> list[tuple[str, str]]:
+    """The size distribution's row of ``describe`` (none if monodisperse)."""
+    if r.size_distribution is None:
+        return []
+    what = (f"d uniform in [{2 * r.radius_min:.4g}, {2 * r.radius_max:.4g}] m" if r.size_distribution == "uniform"
+            else f"ln d normal about ln {2 * r.radius:g} m, sd {r.size_spread:g}, cut to "
+                 f"[{2 * r.radius_min:.4g}, {2 * r.radius_max:.4g}] m")
+    radii = r.particle_radii
+    return [("size distribution", f"{what} (seed {r.size_seed}); drawn: d from {2 * radii.min():.4g} to "
+                                  f"{2 * radii.max():.4g} m, mean {2 * radii.mean():.4g} m; the dashpots scale "
+                                  "with sqrt(m_eff) (one e_n for every contact), dt and the limits are the "
+                                  "smallest particle's, the neighbour list's reach the largest's")]
+
+
 def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
     """Rows (quantity, value) for ``drumsweep check``."""
     r = resolved
@@ -878,6 +1051,7 @@ def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
         ("particles", (f"fill {r.fill:g}: " if r.fill is not None else "")
          + f"N = {r.count} {'rotating' if r.rotating else 'non-rotating'} {r.shape}s, "
                       f"d = {2 * r.radius:g} m, m = {r.mass:.4g} kg, I = {r.inertia:.4g} kg m^2"),
+        *describe_sizes(r),
         ("drum", f"D = {r.drum_diameter:g} m, Omega = {r.omega:g} rad/s (wall speed {r.wall_speed:.4g} m/s), "
                  + describe_profile(r)),
         ("centre radius R", f"{r.centre_radius:g} m; sqrt(g/R) = {math.sqrt(r.gravity / r.centre_radius):.4g} rad/s"

@@ -47,6 +47,7 @@ Run file layout (H5MD 1.1, https://www.nongnu.org/h5md/h5md.html)::
         velocity/{step,time,value}          value (S, N, 3) [m s-1], z = 0
         angular_velocity/{step,time,value}  value (S, N) [rad s-1]
         mass                                (N,) [kg] ([kg m-1] for disks), time-independent
+        radius                              (N,) [m], time-independent
     /observables              (only when a trajectory is stored)
         phi, phi_unwrapped    (S, N) [rad]     wall_contact (S, N) int8 [1]
         mean_phi              (S,) [rad]       wall_normal_force (S, N) [N]
@@ -523,7 +524,7 @@ def _particle_mass(result: RunResult, n: int) -> tuple[np.ndarray, str]:
     """Particle masses (N,) [kg] and their unit: a disk's mass is per metre of length,
     "kg m-1"; a sphere's is "kg"."""
     unit = "kg m-1" if result.scene.shape == "disk" else "kg"
-    return np.full(n, float(result.scene.mass)), unit
+    return np.array(result.scene.particle_masses[:n], dtype=np.float64), unit
 
 
 def _scene_attr(value: Any) -> Any:
@@ -619,7 +620,8 @@ def encode_run(result: RunResult, trajectory_stride: int | None = 1, compression
     with h5py.File(image, "w", libver=("v108", "v110"), track_order=True) as f:
         _write_h5md_header(f)
         if traj is not None:
-            _write_trajectory(f, traj, _particle_mass(result, traj.position.shape[1]), compression)
+            _write_trajectory(f, traj, _particle_mass(result, traj.position.shape[1]),
+                              np.array(result.scene.particle_radii, dtype=np.float64), compression)
         _write_parameters(f, result)
     return image.getvalue()
 
@@ -751,7 +753,7 @@ def _write_h5md_header(f: h5py.File) -> None:
     units.attrs["system"] = _fixed_str("SI")
 
 
-def _write_trajectory(f: h5py.File, traj: Trajectory, mass: tuple[np.ndarray, str],
+def _write_trajectory(f: h5py.File, traj: Trajectory, mass: tuple[np.ndarray, str], radius: np.ndarray,
                       compression) -> None:
     particles = f.create_group("particles").create_group("all")
     box = particles.create_group("box")
@@ -771,6 +773,7 @@ def _write_trajectory(f: h5py.File, traj: Trajectory, mass: tuple[np.ndarray, st
                   "rad s-1", clock, compression)
     values, unit = mass
     _set_unit(particles.create_dataset("mass", data=values), unit)
+    _set_unit(particles.create_dataset("radius", data=radius), "m")
 
     obs = f.create_group("observables", track_order=True)
     for name, value, unit in (

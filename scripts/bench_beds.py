@@ -43,13 +43,13 @@ def ns_per_particle_step(scene, state, cells: bool, steps: int, repeats: int = 3
     for _ in range(repeats):
         pos, vel, spin = (a.copy() for a in state)
         force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = k.contact_workspace(
-            pos, scene.radius, scene.drum_radius, cells)
-        laws, history = engine.contact_laws(scene), k.contact_history(scene.count)
+            pos, scene.radius, scene.drum_radius, cells, 1.0)
+        laws, history = engine.contact_laws(scene), k.contact_history(scene.count, 1.0)
         k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False,
-                      scene.wall_speed, scene.gravity * scene.mass, scene.omega, laws, history)
+                      scene.wall_speed, scene.gravity * scene.mass, scene.omega, laws, history, k.MONODISPERSE)
         began = time.process_time()
         k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
-                       params, True, False, 0, steps, laws, history)
+                       params, True, False, 0, steps, laws, history, k.MONODISPERSE)
         best = min(best, time.process_time() - began)
     return 1e9 * best / (steps * scene.count)
 

@@ -96,17 +96,17 @@ def step_table(repeats: int, quick: bool, laws: bool = False) -> list[dict]:
                         contact_laws=contact_laws):
             pos, vel, spin = (a.copy() for a in state)
             force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = k.contact_workspace(
-                pos, scene.radius, scene.drum_radius, scene.cell_list)
-            history = k.contact_history(pos.shape[0])
+                pos, scene.radius, scene.drum_radius, scene.cell_list, 1.0)
+            history = k.contact_history(pos.shape[0], 1.0)
             k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False,
                           scene.omega * scene.drum_radius, scene.gravity * scene.mass, scene.omega, contact_laws,
-                          history)
+                          history, k.MONODISPERSE)
             if scene.count == 1:
                 k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, False, 0, steps,
                               contact_laws, history)
             else:
                 k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
-                               grid, params, rotating, False, 0, steps, contact_laws, history)
+                               grid, params, rotating, False, 0, steps, contact_laws, history, k.MONODISPERSE)
 
         def full_loop(state=state, params=params, iparams=iparams, contact_laws=contact_laws):
             engine._run_kernel(*(a.copy() for a in state), params, iparams, contact_laws)

@@ -22,7 +22,7 @@ def _both_lists(pos, radius, drum_radius):
     all_pairs = np.zeros((max(1, n * (n - 1) // 2), 2), dtype=np.int64)
     found = k.build_neighbours(pos, reach, all_pairs)
     side = k.cell_grid_size(drum_radius, reach)
-    cells = np.full((k.pair_capacity(n), 2), -7, dtype=np.int64)
+    cells = np.full((k.pair_capacity(n, 1.0), 2), -7, dtype=np.int64)
     grid = np.zeros(side * side + 1 + 2 * n, dtype=np.int64)
     found_cells = k.build_neighbours_cells(pos, reach, drum_radius, cells, grid)
     return all_pairs[:found], found, cells, found_cells
@@ -78,11 +78,11 @@ def test_pair_capacity_holds_the_densest_live_packing():
             rows.append(((col + 0.5 * (row % 2)) * spacing - 0.02, row * spacing * math.sqrt(3) / 2 - 0.02))
     pos = np.array(rows[:n])
     expected, found, cells, found_cells = _both_lists(pos, radius, drum_radius)
-    assert found_cells == found <= k.pair_capacity(n) < n * (n - 1) // 2
+    assert found_cells == found <= k.pair_capacity(n, 1.0) < n * (n - 1) // 2
     # 18 neighbours within 2.5 r (at r, sqrt(3) r and 2 r) inside the patch: 9 pairs per particle, less at its
     # edges; the bound, 17.5, is within a factor of two of that
     assert 8 < found / n < 9
-    assert k.pair_capacity(n) == math.ceil(17.5 * n)
+    assert k.pair_capacity(n, 1.0) == math.ceil(17.5 * n)
 
 
 def _bed_scene(**changes) -> Scene:
@@ -193,8 +193,9 @@ def _rigid_samples(omega, n_samples=201, interval=0.02, rng_seed=0):
     spin = np.full((n_samples, n), omega)
     contacts = np.full((n_samples, n), 2 << 1, dtype=np.int32) | (rho == rho.max())
     import types
-    scene = types.SimpleNamespace(drum_radius=drum_radius, radius=radius, free_flight_gap=1e-3, omega=omega,
-                                  gravity=9.81, sample_interval=interval, min_orbit_rate=0.5)
+    scene = types.SimpleNamespace(drum_radius=drum_radius, radius=radius, particle_radii=np.full(n, radius),
+                                  free_flight_gap=1e-3, omega=omega, gravity=9.81, sample_interval=interval,
+                                  min_orbit_rate=0.5)
     return scene, time, pos, vel, spin, angle, contacts, omega * time
 
 

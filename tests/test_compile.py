@@ -78,12 +78,15 @@ def test_kernel_path_keys_one_or_many_steady_or_ramp():
     many = resolve(scene_with(Scene(), {"particles.count": 3}))
     ramp = resolve(scene_with(Scene(), {"drum.spin_up_time": 1.0, "drum.spin_down_time": 1.0}))
     spin_up = resolve(scene_with(Scene(), {"drum.spin_up_time": 1.0}))
-    paper = ("LinearNormal", "ViscousShear", "NoRolling")
+    paper = ("LinearNormal", "ViscousShear", "NoRolling", "Monodisperse")
     assert engine.kernel_path(one) == ("one", "steady", *paper)
     assert engine.kernel_path(many) == ("many", "steady", *paper)
     assert engine.kernel_path(ramp) == ("one", "ramp", *paper)
     spring = resolve(scene_with(Scene(), {"contact.tangential": "spring"}))
-    assert engine.kernel_path(spring) == ("one", "steady", "LinearNormal", "SpringShear", "NoRolling")
+    assert engine.kernel_path(spring) == ("one", "steady", "LinearNormal", "SpringShear", "NoRolling", "Monodisperse")
+    sized = resolve(scene_with(Scene(), {"particles.count": 3,
+                                         "particles.size_distribution": {"kind": "uniform", "spread": 0.1}}))
+    assert engine.kernel_path(sized) == ("many", "steady", *paper[:3], "Polydisperse")
     assert engine.kernel_path(spin_up) == ("one", "steady", *paper)  # no ramp down: no ramp thresholds
     # one scene per key, the first; scenes of equal key differ only in values the kernels read
     other_omega = dataclasses.replace(one, omega=30.0)

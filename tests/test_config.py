@@ -162,11 +162,13 @@ def test_every_resolved_field_is_in_one_group_and_round_trips():
 
     from drumsweep.scene import LAW_FIELDS, SCENE_GROUPS, ResolvedScene
 
-    grouped = [key for keys in SCENE_GROUPS.values() for key in keys] + list(LAW_FIELDS.values()) + ["fill"]
+    grouped = ([key for keys in SCENE_GROUPS.values() for key in keys] + list(LAW_FIELDS.values())
+               + ["fill", "size_distribution", "size_spread", "size_seed"])
     fields = [f.name for f in dataclasses.fields(ResolvedScene) if f.name != "limits"]
     assert sorted(grouped) == sorted(fields) and len(set(grouped)) == len(grouped)
     for contact, particles in (({}, {"count": 3}), ({"tangential": "spring", "normal": "hertz"}, {"count": 3}),
-                               ({"rolling_friction": 0.05}, {"count": None, "fill": 0.3})):
+                               ({"rolling_friction": 0.05}, {"count": None, "fill": 0.3}),
+                               ({}, {"count": 3, "size_distribution": {"kind": "lognormal", "spread": 0.1}})):
         scene = resolve(Scene(particles=Particles(rotating=True, **particles), drum=Drum(omega=12.5),
                               contact=Contact(**contact)))
         again = ResolvedScene.from_dict(scene.to_dict())

@@ -53,9 +53,22 @@ def _leaves(model: type[BaseModel], prefix: str = "") -> dict[str, typing.Any]:
 
 
 SCENE_LEAVES = _leaves(cfg.Scene)
+
+
+def _optional_model_leaves(leaves: dict[str, typing.Any]) -> set[str]:
+    """The keys below the leaves that are an optional model (``particles.size_distribution``)."""
+    out = set()
+    for key, kind in leaves.items():
+        for member in typing.get_args(kind):
+            if isinstance(member, type) and issubclass(member, BaseModel):
+                out |= {f"{key}.{sub}" for sub in _leaves(member)}
+    return out
+
+
 #: every dotted key a message may name: the scene's, the sweep models', the output's
 KNOWN_KEYS = (
     {f"scene.{k}" for k in SCENE_LEAVES} | set(SCENE_LEAVES)
+    | {f"scene.{k}" for k in _optional_model_leaves(SCENE_LEAVES)}
     | {f"scene.{k.rsplit('.', 1)[0]}" for k in SCENE_LEAVES if "." in k}
     | {f"sweep.{k}" for m in (cfg.CriticalOmegaSweep, cfg.CriticalNSweep, cfg.HysteresisSweep)
        for k in _leaves(m)}
@@ -220,8 +233,17 @@ def _assert_refused_in_lines(output: str, path: Path, data: typing.Any) -> None:
         if rest.startswith(WHOLE_FILE):
             continue
         key = rest.split(": ", 1)[0]
-        assert (key in KNOWN_KEYS or key in _paths(data) or key.startswith(("sweep.", "sweep point "))), \
-            f"names no key: {line!r}"
+        assert (key in KNOWN_KEYS or key in _paths(data) or key in _paths(_read_back(path))
+                or key.startswith(("sweep.", "sweep point "))), f"names no key: {line!r}"
+
+
+def _read_back(path: Path) -> typing.Any:
+    """The data as YAML reads the file back: a key of line-break characters (NEL, U+2028) is
+    folded to a space by the YAML reader, and the message names the key the file holds."""
+    try:
+        return yaml.safe_load(path.read_text())
+    except yaml.YAMLError:
+        return None
 
 
 def _write(tmp: Path, data: typing.Any) -> Path:

@@ -56,7 +56,7 @@ def test_many_forces_match_reference(count, rotating):
     n_pairs = k.build_neighbours(pos, 3 * scene.radius, pairs)
     k.many_forces(pos, vel, spin, force, torque, np.zeros(count), np.zeros(count, dtype=np.int32), pairs, n_pairs,
                   params, scene.clamp_normal_force, scene.wall_speed, scene.mass * scene.gravity, scene.omega,
-                  k.PAPER_LAWS, k.contact_history(count))
+                  k.PAPER_LAWS, k.contact_history(count, 1.0), k.MONODISPERSE)
     ref_force, ref_torque = _reference_forces(scene, scene.wall_speed)(pos, vel, spin)
     assert np.abs(ref_force).max() > 10 * scene.mass * scene.gravity  # contacts really act
     np.testing.assert_allclose(force, ref_force, rtol=1e-12, atol=1e-15)

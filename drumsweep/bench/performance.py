@@ -54,17 +54,18 @@ def kernel_ns_per_step(scene: ResolvedScene, state, path: str, rotating: bool, s
     for _ in range(repeats + 1):
         pos, vel, spin = (a.copy() for a in state)
         force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = k.contact_workspace(
-            pos, scene.radius, scene.drum_radius, scene.cell_list)
-        laws, history = engine.contact_laws(scene), k.contact_history(pos.shape[0])
+            pos, scene.radius, scene.drum_radius, scene.cell_list, 1.0)
+        laws, history = engine.contact_laws(scene), k.contact_history(pos.shape[0], 1.0)
         k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False,
-                      scene.omega * scene.drum_radius, scene.gravity * scene.mass, scene.omega, laws, history)
+                      scene.omega * scene.drum_radius, scene.gravity * scene.mass, scene.omega, laws, history,
+                      k.MONODISPERSE)
         began = time.perf_counter()
         if path == "one":
             k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, False, 0, steps,
                           laws, history)
         else:
             k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
-                           params, rotating, False, 0, steps, laws, history)
+                           params, rotating, False, 0, steps, laws, history, k.MONODISPERSE)
         times.append(time.perf_counter() - began)
     return {"first_call_s": times[0], "ns_per_step": 1e9 * min(times[1:]) / steps,
             "ns_per_step_median": 1e9 * float(np.median(times[1:])) / steps}
