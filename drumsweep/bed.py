@@ -13,7 +13,10 @@ Measures (each an outcome column, see ``result.OUTCOME_COLUMNS``):
   turn (the ring criterion's threshold, 0.5 by default: a ring rolling along the wall counts,
   as it does for the centrifugal state of a few particles), and by at least one whole
   revolution, so that they went round the drum (over a shorter span a bed turning rigidly
-  with the wall would count too).  0 if the drum turned less than that.
+  with the wall would count too), and whose distance from the drum's axis stayed within
+  ``RIDING_RADIAL_SPREAD`` diameters (they kept their layer: a particle circulating in a bed
+  that covers the axis goes round it too, but from the wall to the free surface and back).
+  0 if the drum turned less than that.
 * ``flight_fraction``: the fraction of particle-samples in the window at which the particle
   is in a long free flight: no contact (wall or particle) and farther than
   ``outcome.free_flight_gap`` from the wall at that sample and at every sample of the
@@ -56,10 +59,17 @@ import numpy as np
 
 #: A run with this many particles or more (or given by ``particles.fill``) is a bed.
 BED_MIN_COUNT = 50
+#: The version of the criteria below, part of a bed's run id (``ResolvedScene.to_dict``), so that
+#: a sweep never reuses a bed run measured by older criteria.  2: riding with the wall keeps the layer.
+BED_CRITERIA_VERSION = 2
 #: Forms of motion in the order they follow as Omega rises at a fixed fill.
 FORMS = ("slipping", "slumping", "rolling", "cascading", "cataracting", "centrifuging")
 #: The whole bed is centrifuged when at least this fraction of it rides with the wall.
 CENTRIFUGED_FRACTION = 0.95
+#: A particle riding with the wall keeps its layer: its distance from the drum's axis varies by
+#: at most this many diameters over the window.  A particle that circulates in a bed covering
+#: the axis (fill above 0.5) also goes round it, but between the wall and the free surface.
+RIDING_RADIAL_SPREAD = 1.0
 #: A free flight counts from this long without any contact [s].
 FLIGHT_TIME = 0.1
 #: Cataracting: at least this fraction of the particle-samples in long free flights.
@@ -90,13 +100,18 @@ def window_start(time: np.ndarray) -> int:
     return int(np.searchsorted(time, 0.5 * float(time[-1]) - 1e-12))
 
 
-def centrifuged_fraction(phi: np.ndarray, drum: np.ndarray, start: int, min_rate: float) -> float:
-    """Fraction of particles whose angle advanced by >= max(min_rate x drum turn, 2 pi) from ``start``."""
+def centrifuged_fraction(phi: np.ndarray, drum: np.ndarray, start: int, min_rate: float,
+                         pos: np.ndarray, radius: float | np.ndarray) -> float:
+    """Fraction of particles riding with the wall from ``start``: the angle advanced by
+    >= max(min_rate x drum turn, 2 pi), and the distance from the drum's axis (``pos`` (S, N, 2))
+    stayed within ``RIDING_RADIAL_SPREAD`` diameters (``radius`` [m]: one for all or one per particle)."""
     turn = float(drum[-1] - drum[start])
     direction = 1.0 if turn >= 0 else -1.0
     advance = direction * (phi[-1] - phi[start])
     need = max(min_rate * abs(turn), 2.0 * math.pi)
-    return float(np.mean(advance >= need))
+    distance = np.hypot(pos[start:, :, 0], pos[start:, :, 1])
+    kept_layer = distance.max(axis=0) - distance.min(axis=0) <= RIDING_RADIAL_SPREAD * 2.0 * np.asarray(radius)
+    return float(np.mean((advance >= need) & kept_layer))
 
 
 def flight_fraction(pos: np.ndarray, contacts: np.ndarray, start: int, drum_radius: float, radius: float | np.ndarray,
@@ -182,7 +197,7 @@ def bed_outcomes(scene, time: np.ndarray, pos: np.ndarray, vel: np.ndarray, spin
     start = window_start(time)
     interval = float(time[1] - time[0])
     flight_samples = max(2, math.ceil(FLIGHT_TIME / interval - 1e-9) + 1)
-    centrifuged = centrifuged_fraction(phi, drum, start, scene.min_orbit_rate)
+    centrifuged = centrifuged_fraction(phi, drum, start, scene.min_orbit_rate, pos, scene.particle_radii)
     flight = flight_fraction(pos, contacts, start, scene.drum_radius, scene.particle_radii, scene.free_flight_gap,
                              flight_samples)
     wall_ratio = wall_speed_ratio(pos, vel, spin, contacts, scene.omega, scene.particle_radii, scene.drum_radius,

@@ -76,6 +76,7 @@ from typing import Any
 
 import numpy as np
 
+from .bed import BED_CRITERIA_VERSION, is_bed
 from .config import Contact, Scene
 from .result import plain
 
@@ -344,6 +345,8 @@ class ResolvedScene:
         out["contact"].update(self.law_constants())
         if self.fill is not None:  # only beds: the run ids of counted scenes stay what they were
             out["particles"]["fill"] = self.fill
+        if is_bed(self):  # likewise: only beds are measured by the bed criteria
+            out["outcome"]["bed_criteria"] = BED_CRITERIA_VERSION
         if self.size_distribution is not None:  # likewise only with a distribution
             out["particles"]["size_distribution"] = {"kind": self.size_distribution, "spread": self.size_spread,
                                                      "seed": self.size_seed}

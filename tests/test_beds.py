@@ -208,6 +208,20 @@ def test_a_bed_turning_with_the_wall_all_round_is_centrifuging():
     assert out["form_of_motion"] == "centrifuging" and math.isnan(out["dynamic_angle_deg"])
 
 
+def test_particles_circulating_round_the_axis_between_wall_and_surface_are_not_riding_with_it():
+    """A bed covering the axis (fill > 0.5) circulates round it: the angles advance as fast as a
+    rigid turn, but each particle's distance from the axis swings from the wall to the surface."""
+    scene, time, pos, vel, spin, phi, contacts, drum = _rigid_samples(10.0)
+    swing = 1.0 - 0.3 * (1.0 - np.cos(3.0 * time))[:, None]  # down to 0.4 of the distance, thrice a 6 s loop
+    circulating = pos * swing[..., None]
+    riding = bed.centrifuged_fraction(phi, drum, bed.window_start(time), 0.5, pos, scene.particle_radii)
+    circulated = bed.centrifuged_fraction(phi, drum, bed.window_start(time), 0.5, circulating, scene.particle_radii)
+    assert riding == 1.0 and circulated == 0.0
+    # a jostle within a diameter keeps the layer
+    jostled = pos * (1.0 + 0.9 * scene.radius / scene.drum_radius * np.sin(7.0 * time))[:, None, None]
+    assert bed.centrifuged_fraction(phi, drum, bed.window_start(time), 0.5, jostled, scene.particle_radii) == 1.0
+
+
 def test_less_than_a_revolution_of_rigid_turning_is_not_centrifuging():
     scene, time, pos, vel, spin, phi, contacts, drum = _rigid_samples(1.0)  # 2 rad in the window
     out = bed.bed_outcomes(scene, time, pos, vel, spin, phi, contacts, drum)
