@@ -1,25 +1,40 @@
 """Whole-bed critical speed against the filling degree, and its power law in (1 - fill).
 
-    python scripts/bed_critical_omega.py [OUTDIR]
+    python scripts/bed_critical_omega.py [--variant equal|sizes|rolling|spring|d40] [OUTDIR]
 
 Runs configs/beds/critical_omega_fill.yaml (critical_omega with a fill axis: D/d = 20, rotating
 spheres, mu = 0.5, mu_w = 0.9; centrifugal = the whole bed centrifuging) into OUTDIR
-(default /tmp/drumsweep_bed_critical_omega; a rerun resumes), prints Omega_c per fill and the
-exponent n of the least-squares fit Omega_c ~ (1 - fill)^n, to compare with the -1/4 of
-Juarez, Chen & Lueptow (2011).  docs/beds.md quotes its output.
+(default /tmp/drumsweep_bed_critical_omega[_VARIANT]; a rerun resumes), prints Omega_c per fill,
+the bound sqrt(g / r_in) at which the innermost layer of a bed riding with the wall
+(centres at r_in = R_drum sqrt(1 - fill) + r) can centrifuge, and the exponent n of the
+least-squares fit Omega_c ~ (1 - fill)^n, to compare with the -1/4 of Juarez, Chen & Lueptow
+(2011), and the runs' forms and centrifuged fractions.  ``--variant``: ``equal`` (the config
+as it is), ``sizes`` (diameters uniform in [0.8, 1.2] cm, ``particles.size_distribution``),
+``rolling`` (rolling resistance mu_r = 0.2, constant torque), ``spring`` (the tangential
+spring with static friction), ``d40`` (d = 5 mm: D/d = 40, four times the particles, twice the
+layers).  docs/beds.md quotes its output.
 """
 from __future__ import annotations
 
-import sys
+import argparse
+import math
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from drumsweep.config import load_config
+from drumsweep.config import load_config, scene_with
 from drumsweep.sweep import execute
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "beds" / "critical_omega_fill.yaml"
+#: Scene changes of each variant.
+VARIANTS = {
+    "equal": {},
+    "sizes": {"particles.size_distribution": {"kind": "uniform", "spread": 0.2, "seed": 1}},
+    "rolling": {"contact.rolling_friction": 0.2, "contact.rolling_model": "constant_torque"},
+    "spring": {"contact.tangential": "spring"},
+    "d40": {"particles.diameter": 0.005},
+}
 
 
 def fitted_exponent(fill: np.ndarray, omega_c: np.ndarray) -> float:
@@ -27,12 +42,34 @@ def fitted_exponent(fill: np.ndarray, omega_c: np.ndarray) -> float:
     return float(np.polyfit(np.log(1.0 - fill), np.log(omega_c), 1)[0])
 
 
+def innermost_layer_bound(fill: float, drum_radius: float, radius: float, gravity: float) -> float:
+    """sqrt(g / r_in) [rad/s]: the innermost centres of a bed riding with the wall, at
+    R_drum sqrt(1 - fill) + r, stay up at the top from this speed on."""
+    return math.sqrt(gravity / (drum_radius * math.sqrt(1.0 - fill) + radius))
+
+
 def main() -> None:
-    outdir = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("/tmp/drumsweep_bed_critical_omega")
-    execute(load_config(CONFIG), outdir, jobs=1, progress=False)
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--variant", choices=tuple(VARIANTS), default="equal")
+    parser.add_argument("outdir", nargs="?")
+    args = parser.parse_args()
+    suffix = "" if args.variant == "equal" else f"_{args.variant}"
+    outdir = Path(args.outdir or f"/tmp/drumsweep_bed_critical_omega{suffix}")
+    config = load_config(CONFIG)
+    config = config.model_copy(update={"scene": scene_with(config.scene, VARIANTS[args.variant])})
+    execute(config, outdir, jobs=2, progress=False)
     summary = pd.read_csv(outdir / "summary.csv")
-    columns = ["wall_friction", "fill", "count", "omega_c", "omega_low", "froude_c", "runs"]
+    scene = config.scene
+    summary["omega_inner"] = [innermost_layer_bound(f, 0.5 * scene.drum.diameter, 0.5 * scene.particles.diameter,
+                                                    scene.gravity) for f in summary["fill"]]
+    columns = ["wall_friction", "fill", "count", "omega_c", "omega_low", "froude_c", "omega_inner", "runs"]
+    print(f"variant {args.variant}: {VARIANTS[args.variant] or 'the config as it is'}")
     print(summary[columns].to_string(index=False))
+    runs = pd.read_csv(outdir / "results.csv").sort_values(["fill", "omega"])
+    print("\nthe runs: Omega [rad/s], form of motion, centrifuged fraction")
+    for fill, group in runs.groupby("fill"):
+        print(f"fill {fill:g}: " + ", ".join(f"{row.omega:g} {row.form_of_motion} {row.centrifuged_fraction:.2f}"
+                                             for row in group.itertuples()))
     found = summary[np.isfinite(summary["omega_c"])]
     if len(found) >= 2:
         n = fitted_exponent(found["fill"].to_numpy(float), found["omega_c"].to_numpy(float))
