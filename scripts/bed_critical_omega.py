@@ -1,6 +1,6 @@
 """Whole-bed critical speed against the filling degree, and its power law in (1 - fill).
 
-    python scripts/bed_critical_omega.py [--variant equal|sizes|rolling|spring|d40] [OUTDIR]
+    python scripts/bed_critical_omega.py [--variant V] [OUTDIR]
 
 Runs configs/beds/critical_omega_fill.yaml (critical_omega with a fill axis: D/d = 20, rotating
 spheres, mu = 0.5, mu_w = 0.9; centrifugal = the whole bed centrifuging) into OUTDIR
@@ -12,7 +12,9 @@ least-squares fit Omega_c ~ (1 - fill)^n, to compare with the -1/4 of Juarez, Ch
 as it is), ``sizes`` (diameters uniform in [0.8, 1.2] cm, ``particles.size_distribution``),
 ``rolling`` (rolling resistance mu_r = 0.2, constant torque), ``spring`` (the tangential
 spring with static friction), ``d40`` (d = 5 mm: D/d = 40, four times the particles, twice the
-layers).  docs/beds.md quotes its output.
+layers), ``down`` and ``down_d40`` (those two from a centrifuged bed: ``SPIN_DOWN``).
+``omega_stick`` is the innermost layer's sticking speed (``innermost_layer_sticking``).
+docs/beds.md quotes its output.
 """
 from __future__ import annotations
 
@@ -23,10 +25,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from drumsweep import analytic
 from drumsweep.config import load_config, scene_with
 from drumsweep.sweep import execute
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "beds" / "critical_omega_fill.yaml"
+#: A centrifuged start: the drum starts at 30 rad/s (every bed here centrifuges within a second),
+#: slows linearly to Omega over 3 s and stays there; the window is the last 3 s of the 6.
+SPIN_DOWN = {"drum.omega_start": 30.0, "drum.spin_up_time": 3.0, "time.end": 6.0}
 #: Scene changes of each variant.
 VARIANTS = {
     "equal": {},
@@ -34,6 +40,8 @@ VARIANTS = {
     "rolling": {"contact.rolling_friction": 0.2, "contact.rolling_model": "constant_torque"},
     "spring": {"contact.tangential": "spring"},
     "d40": {"particles.diameter": 0.005},
+    "down": SPIN_DOWN,
+    "down_d40": {**SPIN_DOWN, "particles.diameter": 0.005},
 }
 
 
@@ -48,21 +56,33 @@ def innermost_layer_bound(fill: float, drum_radius: float, radius: float, gravit
     return math.sqrt(gravity / (drum_radius * math.sqrt(1.0 - fill) + radius))
 
 
+def innermost_layer_sticking(fill: float, drum_radius: float, radius: float, gravity: float,
+                             friction: float) -> float:
+    """The speed [rad/s] from which the innermost layer of a bed turning rigidly with the wall
+    sticks all the way round on the layer below (friction ``friction``):
+    ``analytic.omega_stick_all_round`` at r_in, sqrt(g sqrt(1 + 1/mu^2) / r_in)."""
+    inner = drum_radius * math.sqrt(1.0 - fill) + radius
+    return analytic.omega_stick_all_round(friction, inner, inner, gravity)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--variant", choices=tuple(VARIANTS), default="equal")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("outdir", nargs="?")
     args = parser.parse_args()
     suffix = "" if args.variant == "equal" else f"_{args.variant}"
     outdir = Path(args.outdir or f"/tmp/drumsweep_bed_critical_omega{suffix}")
     config = load_config(CONFIG)
     config = config.model_copy(update={"scene": scene_with(config.scene, VARIANTS[args.variant])})
-    execute(config, outdir, jobs=2, progress=False)
+    execute(config, outdir, jobs=args.jobs, progress=False)
     summary = pd.read_csv(outdir / "summary.csv")
     scene = config.scene
-    summary["omega_inner"] = [innermost_layer_bound(f, 0.5 * scene.drum.diameter, 0.5 * scene.particles.diameter,
-                                                    scene.gravity) for f in summary["fill"]]
-    columns = ["wall_friction", "fill", "count", "omega_c", "omega_low", "froude_c", "omega_inner", "runs"]
+    geometry = (0.5 * scene.drum.diameter, 0.5 * scene.particles.diameter, scene.gravity)
+    summary["omega_inner"] = [innermost_layer_bound(f, *geometry) for f in summary["fill"]]
+    summary["omega_stick"] = [innermost_layer_sticking(f, *geometry, scene.contact.friction) for f in summary["fill"]]
+    columns = ["wall_friction", "fill", "count", "omega_c", "omega_low", "froude_c", "omega_inner", "omega_stick",
+               "runs"]
     print(f"variant {args.variant}: {VARIANTS[args.variant] or 'the config as it is'}")
     print(summary[columns].to_string(index=False))
     runs = pd.read_csv(outdir / "results.csv").sort_values(["fill", "omega"])

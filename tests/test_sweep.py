@@ -508,6 +508,7 @@ def test_interrupt_inside_a_deferred_section_waits_for_its_end():
     the row is recorded (the CI race this guards against: a file that results.csv missed)."""
     interrupts = _Interrupts()
     steps = []
+    before = signal.getsignal(signal.SIGINT)  # SIG_IGN in a process started in the background by a shell
     with interrupts.installed():
         with pytest.raises(KeyboardInterrupt):
             with interrupts.deferred():
@@ -519,4 +520,4 @@ def test_interrupt_inside_a_deferred_section_waits_for_its_end():
             os.kill(os.getpid(), signal.SIGTERM)
             steps.append("never")
     assert steps == ["file written", "row recorded"]
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before
