@@ -112,16 +112,16 @@ def contact_laws(scene: ResolvedScene) -> k.ContactLaws:
                          k.SpringShear() if scene.tangential_law == "spring" else k.ViscousShear(), rolling)
 
 
-def particle_sizes(scene: ResolvedScene, dt: float | None = None) -> k.Monodisperse | k.Polydisperse:
+def particle_sizes(scene: ResolvedScene) -> k.Monodisperse | k.Polydisperse:
     """The kernel's sizes of the scene: ``kernels.MONODISPERSE``, or the per-particle arrays of a
-    size distribution (``dt`` the step they are for; the scene's by default).
+    size distribution (for the scene's dt).
 
     The parameters' dashpots are those of the reference particle (``scene.mass``); a contact's
     is scaled by sqrt(m_eff / m_eff,ref), so that every contact has the scene's restitution.
     """
     if scene.size_distribution is None:
         return k.MONODISPERSE
-    dt = scene.dt if dt is None else dt
+    dt = scene.dt
     masses = np.array(scene.particle_masses)
     inverse_inertia = 1.0 / scene.particle_inertias if scene.rotating else np.zeros(scene.count)
     ratio = masses / scene.mass

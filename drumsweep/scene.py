@@ -720,7 +720,7 @@ def resolve(scene: Scene) -> ResolvedScene:
     tangential_wall = 1.0 / (1.0 / mass + radius**2 / inertia) if p.rotating else mass
     tangential_pair = 0.5 * tangential_wall
     gamma_s = c.tangential_damping if c.tangential_damping is not None else default_tangential_damping(
-        c, *reference, p.rotating, impact_speed)
+        c, *reference, p.rotating, impact_speed)  # the reference particle's (the one timed, if all are equal)
     spring = c.tangential == "spring"
     k_t = (c.tangential_stiffness if c.tangential_stiffness is not None else 2.0 / 7.0 * c.stiffness)
 
@@ -856,7 +856,8 @@ def resolve(scene: Scene) -> ResolvedScene:
 def default_tangential_damping(c: Contact, mass: float, inertia: float, radius: float, rotating: bool,
                                impact_speed: float) -> float:
     """gamma_s = 5 m_t / t_c of a wall contact of a particle of this mass, inertia and radius
-    (m_t its tangential mass): sticking is Coulomb-limited, far below the stability limit."""
+    (m_t its tangential mass): sticking is Coulomb-limited, far below the stability limit.
+    (Cheap to repeat: the Hertz impact it scales is cached, ``hertz_impact``.)"""
     if c.normal == "hertz":
         t_c = hertz_contact(c.hertz_stiffness, mass, hertz_damping_factor(c.restitution), impact_speed)[0]
     else:
