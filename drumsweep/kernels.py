@@ -26,7 +26,7 @@ Particles of unequal size (``particles.size_distribution``) are a second type ar
 ``Polydisperse`` (per-particle radius, dt/2m, dt/2I, weight, and the mass ratios that scale
 each contact's dashpot, so that every contact keeps the scene's e_n with its own m_eff =
 m_i m_j / (m_i + m_j)).  The accessors ``radius_of``, ``kick_rates``, ``weight_of``,
-``wall_damping_of``, ``pair_geometry``, ``surface_speed`` and ``particle_radii`` pick their
+``wall_damping_of``, ``pair_geometry``, ``pair_damping_of``, ``surface_speed`` and ``particle_radii`` pick their
 code from the type, like the laws.  For a pair, v_rel = (v_i - v_j).t + w_i r_i + w_j r_j,
 the overlap r_i + r_j - |x_j - x_i| and the torques r_i F_s and r_j F_s.
 
@@ -243,7 +243,7 @@ ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old
 # Like the laws, the particles' sizes are a type: ``Monodisperse`` (every particle the
 # parameters' radius, mass and inertia: the paper's scenes, whose code is what it was) or
 # ``Polydisperse`` (per-particle arrays, ``engine.particle_sizes``).  The accessors below
-# (``radius_of``, ``kick_rates``, ``weight_of``, ``wall_damping_of``, ``pair_geometry``)
+# (``radius_of``, ``kick_rates``, ``weight_of``, ``wall_damping_of``, ``pair_geometry``, ...)
 # pick their code from the type when numba compiles.
 Monodisperse = namedtuple("Monodisperse", ())
 #: Per particle i: ``radius`` [m], ``half_dt_inv_mass`` dt/2m [s/kg], ``half_dt_inv_inertia``
@@ -453,24 +453,38 @@ def _wall_damping_of(sizes, damping, i):
     return lambda sizes, damping, i: damping
 
 
-def pair_geometry(sizes, radius, damping, i, j):
-    """(r_i + r_j, r_i, r_j, the pair's normal dashpot) of pair (i, j).  The dashpot is the
-    parameters' pair ``damping`` (for two particles of m_ref) times sqrt(m_eff / (m_ref / 2)),
-    m_eff = m_i m_j / (m_i + m_j): the same restitution for every pair."""
+def pair_geometry(sizes, radius, i, j):
+    """(r_i + r_j, r_i, r_j) of pair (i, j)."""
     raise NotImplementedError("a kernel accessor: call it from a jitted kernel")
 
 
 @overload(pair_geometry, inline="always")
-def _pair_geometry(sizes, radius, damping, i, j):
+def _pair_geometry(sizes, radius, i, j):
     if _polydisperse(sizes):
-        def polydisperse(sizes, radius, damping, i, j):
+        def polydisperse(sizes, radius, i, j):
             r_i = sizes.radius[i]
             r_j = sizes.radius[j]
+            return r_i + r_j, r_i, r_j
+        return polydisperse
+    return lambda sizes, radius, i, j: (2.0 * radius, radius, radius)
+
+
+def pair_damping_of(sizes, damping, i, j):
+    """The normal dashpot of pair (i, j): the parameters' pair ``damping`` (for two particles of
+    m_ref) times sqrt(m_eff / (m_ref / 2)), m_eff = m_i m_j / (m_i + m_j): the same restitution
+    for every pair."""
+    raise NotImplementedError("a kernel accessor: call it from a jitted kernel")
+
+
+@overload(pair_damping_of, inline="always")
+def _pair_damping_of(sizes, damping, i, j):
+    if _polydisperse(sizes):
+        def polydisperse(sizes, damping, i, j):
             a_i = sizes.mass_ratio[i]
             a_j = sizes.mass_ratio[j]
-            return r_i + r_j, r_i, r_j, damping * math.sqrt(2.0 * a_i * a_j / (a_i + a_j))
+            return damping * math.sqrt(2.0 * a_i * a_j / (a_i + a_j))
         return polydisperse
-    return lambda sizes, radius, damping, i, j: (2.0 * radius, radius, radius, damping)
+    return lambda sizes, damping, i, j: damping
 
 
 def surface_speed(sizes, spin_i, spin_j, r_i, r_j):
@@ -588,7 +602,7 @@ def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_speed, spin_diff, radius_sum, a
     """Force of particle j on i for centres dx, dy apart: (f_x, f_y, torque on i, torque on j,
     overlap) and the contact's new history (shear, sliding, moment).  ``spin_speed`` is
     w_i r_i + w_j r_j (``surface_speed``), ``radius_sum`` r_i + r_j, ``arm_i``, ``arm_j`` the
-    radii the shear force turns, ``damping`` the pair's normal dashpot (``pair_geometry``);
+    radii the shear force turns, ``damping`` the pair's normal dashpot (``pair_damping_of``);
     the rolling rate is ``spin_diff`` = w_i - w_j."""
     dist = math.sqrt(dist_sq)
     overlap = radius_sum - dist
@@ -839,7 +853,7 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
         dx = pos[j, 0] - pos[i, 0]
         dy = pos[j, 1] - pos[i, 1]
         dist_sq = dx * dx + dy * dy
-        radius_sum, r_i, r_j, damping = pair_geometry(sizes, radius, c.damping, i, j)
+        radius_sum, r_i, r_j = pair_geometry(sizes, radius, i, j)
         if dist_sq >= radius_sum * radius_sum:
             if keeps_history(laws):
                 pair_history[p, H_SHEAR], pair_history[p, H_SLIDING], pair_history[p, H_ROLLING] = 0.0, 0.0, 0.0
@@ -850,8 +864,8 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
             shear, sliding, moment = 0.0, 0.0, 0.0
         fx, fy, tq_i, tq_j, overlap, shear, sliding, moment = pair_contact(
             dx, dy, dist_sq, vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1],
-            surface_speed(sizes, spin[i], spin[j], r_i, r_j), spin[i] - spin[j], radius_sum, r_i, r_j, c, damping,
-            clamp, laws, shear, sliding, moment)
+            surface_speed(sizes, spin[i], spin[j], r_i, r_j), spin[i] - spin[j], radius_sum, r_i, r_j, c,
+            pair_damping_of(sizes, c.damping, i, j), clamp, laws, shear, sliding, moment)
         if keeps_history(laws):
             pair_history[p, H_SHEAR], pair_history[p, H_SLIDING], pair_history[p, H_ROLLING] = shear, sliding, moment
         force[i, 0] += fx
