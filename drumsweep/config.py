@@ -627,15 +627,15 @@ class Config(_Model):
                 raise ValueError("sweep: a grid sweep needs at least one dotted scene key, e.g. drum.omega: [10, 20]")
             points = math.prod(len(values) for values in axes.values())
             if points > MAX_SWEEP_RUNS:
-                shape = " x ".join(f"{len(values)} {key}" for key, values in axes.items())
+                shape = " x ".join(f"{len(values)} {printed_key(key)}" for key, values in axes.items())
                 raise ValueError(f"sweep: the grid has {shape} = {points} points; give at most {MAX_SWEEP_RUNS}")
             for key, values in axes.items():  # every value, alone in the scene: a bad one names its key
                 for value in dict.fromkeys(values) if all(_hashable(v) for v in values) else values:
                     try:
                         scene_with(self.scene, {key: value})
                     except ValueError as err:
-                        reason = str(err).removeprefix(f"scene.{key}: ")
-                        raise ValueError(f"sweep.{key}: value {value!r}: {reason}") from None
+                        reason = str(err).removeprefix(f"scene.{printed_key(key)}: ")
+                        raise ValueError(f"sweep.{printed_key(key)}: value {value!r}: {reason}") from None
         elif self.sweep is not None:
             if isinstance(self.sweep, HysteresisSweep) and self.scene.gravity <= 0:
                 raise ValueError("scene.gravity: a hysteresis sweep needs gravity > 0 (its bound omega_down_bound is "
@@ -670,13 +670,13 @@ def _axis_values(key: str, raw: Any) -> list:
         except ValidationError as err:
             problem = err.errors()[0]
             where = ".".join(str(part) for part in problem["loc"])
-            raise ValueError(f"sweep.{key}{'.' + where if where else ''}: a range needs start, stop and num "
-                             f"({problem['msg']})") from None
+            raise ValueError(f"sweep.{printed_key(key)}{'.' + where if where else ''}: a range needs start, stop "
+                             f"and num ({problem['msg']})") from None
     if isinstance(raw, list) and raw:
         return list(raw)
     if isinstance(raw, (int, float, bool)):
         return [raw]
-    raise ValueError(f"sweep.{key}: give a list of values or {{start, stop, num}}")
+    raise ValueError(f"sweep.{printed_key(key)}: give a list of values or {{start, stop, num}}")
 
 
 def linspace(start: float, stop: float, num: int) -> list[float]:
@@ -730,7 +730,7 @@ def scene_with(scene: Scene, changes: dict[str, Any]) -> Scene:
         try:
             dotted_set(data, dotted, value)
         except KeyError:
-            raise ValueError(f"sweep.{dotted}: no such scene key (scene.{dotted})") from None
+            raise ValueError(f"sweep.{printed_key(dotted)}: no such scene key (scene.{printed_key(dotted)})") from None
     try:
         return Scene.model_validate(data)
     except ValidationError as err:
@@ -761,6 +761,12 @@ def _joined_key(outer: str, inner: str) -> str:
     first, second = outer.split("."), inner.split(".")
     overlap = next((k for k in range(min(len(first), len(second)), 0, -1) if first[-k:] == second[:k]), 0)
     return ".".join(first + second[overlap:])
+
+
+def printed_key(dotted: str) -> str:
+    """A dotted key as messages print it (``key_part`` of each part): a key holding a line
+    break or another odd character still prints on one line."""
+    return ".".join(key_part(part) for part in dotted.split("."))
 
 
 def key_part(part: Any) -> str:

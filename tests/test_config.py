@@ -173,3 +173,13 @@ def test_every_resolved_field_is_in_one_group_and_round_trips():
                               contact=Contact(**contact)))
         again = ResolvedScene.from_dict(scene.to_dict())
         assert again == scene and again.run_id == scene.run_id
+
+
+@pytest.mark.parametrize("key", ["\r", "a\nb", "\x85"])
+def test_a_grid_key_with_a_line_break_is_refused_on_one_line_naming_it(tmp_path, key):
+    """Found by the generated-configs property: a sweep key '\\r' printed raw split the message."""
+    path = write(tmp_path, {"scene": {"time": {"end": 0.02}}, "sweep": {"kind": "grid", key: float("nan")}})
+    result = CliRunner().invoke(main, ["check", str(path)])
+    assert result.exit_code == 2
+    lines = result.output.splitlines()
+    assert len(lines) == 1 and f"sweep.{key!r}" in lines[0], result.output
