@@ -35,8 +35,6 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from .kernels import drum_omegas
-from .outcome import oscillation
 from .result import MAIN_OUTCOMES, OUTCOME_COLUMNS, Trajectory, format_number
 from .scene import ResolvedScene
 from .store import OutputFolder, StoreError, load_results, load_summary, read_outcome, read_scene, read_trajectory
@@ -479,6 +477,8 @@ def orbital_rate(traj: Trajectory) -> np.ndarray:
 
 def drum_omega_series(run: RunData) -> np.ndarray:
     """Omega(t) [rad/s] at the stored samples, from the run's drum profile (``kernels.drum_omegas``)."""
+    from .kernels import drum_omegas  # numba, imported only by the figures that need it
+
     scene = run.scene
     return drum_omegas(np.asarray(run.require_trajectory().time, dtype=float), scene.omega_start, scene.omega,
                        scene.omega_end, scene.spin_up_time, scene.ramp_end)
@@ -515,6 +515,8 @@ def steady_oscillation(run: RunData, since: float | None = None, until: float | 
     the maxima and of the minima), ``omega_rad_s`` (2 pi / period); nan where <phi> does not
     oscillate (see ``outcome.oscillation``).
     """
+    from .outcome import oscillation  # numba, imported only by the figures that need it
+
     traj = run.require_trajectory()
     return oscillation(traj.time, traj.mean_phi, since=since, until=until).degrees()
 

@@ -85,6 +85,28 @@ _ROOT_SCAN_GRID: NDArray[np.float64] = np.unique(
 )
 
 
+def _bisect(function, lo: float, hi: float, xtol: float) -> float:
+    """The root of ``function`` in [lo, hi], where its signs differ, by bisection to ``xtol`` or
+    to the float spacing, whichever comes first.
+
+    Bisection rather than scipy's brentq: the curves drawn by ``drumsweep plot`` need only
+    these roots, and importing scipy.optimize would take most of a second of every plot.
+    """
+    f_lo = function(lo)
+    while hi - lo > xtol:
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
+            break
+        f_mid = function(mid)
+        if f_mid == 0.0:
+            return mid
+        if (f_mid < 0.0) == (f_lo < 0.0):
+            lo, f_lo = mid, f_mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
 def _check_positive(name: str, value: float) -> None:
     if not (value > 0.0) or not math.isfinite(value):
         raise ValueError(f"{name} must be a positive finite number, got {value!r}")
@@ -166,8 +188,7 @@ def turning_angle(wall_friction: float) -> float:
         sin Δφ = (1 - 2μ_w²)/(3μ_w) (e^{2μ_w Δφ} - cos Δφ),  Δφ > 0,
 
     i.e. the first positive zero of φ̇²(φ) of eq. one_part2.  Found by scanning a fine grid
-    on (0, 2π] for the first sign change of the residual and refining it with
-    :func:`scipy.optimize.brentq`.
+    on (0, 2π] for the first sign change of the residual and bisecting it to 1e-15 rad.
 
     Returns ``nan`` for μ_w <= 0 and μ_w >= 1/√2.  For 0 < μ_w < 1/√2 the first root always lies
     in (0, π) (the residual is negative at Δφ = π) and tends to π (not to infinity) as
@@ -176,8 +197,6 @@ def turning_angle(wall_friction: float) -> float:
     and deliberately not returned.  Values above π/2 are formal too: the particle detaches
     from the wall before it turns (paper section 4).
     """
-    from scipy.optimize import brentq
-
     mu = float(wall_friction)
     if not math.isfinite(mu) or mu <= 0.0 or mu >= SLIDING_LIMIT_FRICTION:
         return math.nan
@@ -191,10 +210,7 @@ def turning_angle(wall_friction: float) -> float:
     if j == 0:  # cannot happen for μ > 0 (residual > 0 right above 0), but be explicit
         return math.nan
     lo, hi = float(_ROOT_SCAN_GRID[j - 1]), float(_ROOT_SCAN_GRID[j])
-    return float(
-        brentq(lambda d: float(_turning_residual(d, mu)), lo, hi, xtol=1e-15, rtol=1e-14,
-               maxiter=200)
-    )
+    return _bisect(lambda d: float(_turning_residual(d, mu)), lo, hi, xtol=1e-15)
 
 
 def turning_angle_deg(wall_friction: float) -> float:
@@ -206,13 +222,9 @@ def critical_friction_for_90deg() -> float:
     """μ_w at which the turning angle of eq. one_part3 is exactly 90° (≈ 0.60334).
 
     Above it the one-particle theory lets the particle rise past the horizontal, where it
-    detaches on its way down (paper section 4).  Found with brentq on Δφ(μ_w) - π/2.
+    detaches on its way down (paper section 4).  Found by bisecting Δφ(μ_w) - π/2 to 1e-13.
     """
-    from scipy.optimize import brentq
-
-    return float(
-        brentq(lambda m: turning_angle(m) - 0.5 * math.pi, 0.3, 0.7, xtol=1e-13, rtol=1e-13)
-    )
+    return _bisect(lambda m: turning_angle(m) - 0.5 * math.pi, 0.3, 0.7, xtol=1e-13)
 
 
 def omega_centrifugal_threshold(radius: float, gravity: float = GRAVITY) -> float:

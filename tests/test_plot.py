@@ -272,3 +272,19 @@ def test_helpers_fork_only_where_it_is_safe(monkeypatch):
     monkeypatch.setattr(threading, "active_count", lambda: 1)
     monkeypatch.setattr(multiprocessing.current_process(), "daemon", True, raising=False)
     assert not forking.may_fork_helpers()
+
+
+def test_drawing_a_regime_map_imports_neither_numba_nor_scipy_optimize(sweeps):
+    """`drumsweep plot` of a critical_omega sweep (regime map, its analytic curves, the run
+    figures) needs neither numba (0.4 s to import, more to load kernels) nor scipy.optimize
+    (0.9 s): a fresh process that plots must not have imported them."""
+    import subprocess
+    import sys
+
+    script = ("import sys; from drumsweep.cli import main\n"
+              "try:\n    main(['plot', sys.argv[1]])\nexcept SystemExit as stop:\n    assert not stop.code, stop.code\n"
+              "print(sorted(m for m in ('numba', 'scipy.optimize') if m in sys.modules))")
+    done = subprocess.run([sys.executable, "-c", script, str(sweeps["critical_omega"])], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "[]", done.stdout
