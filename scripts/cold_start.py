@@ -13,7 +13,9 @@ compiling (outermost compile events, in the parent, in its compile helper, which
 step function, the observers and the outcome's kernels on the second core while the parent
 compiles the time loop, and in each worker: the workers should compile nothing) and the rest
 (the sweep or the figures).  A warm job that compiles anything,
-or writes a file into the numba cache, is named in the output: the cache did not hit.
+or writes a file into the numba cache, is named in the output: the cache did not hit.  A
+command that does without numba (``plot``) is run without it: compiles are listened to only
+if the command's imports brought numba in, and the output says whether numba was imported.
 
 Targets: the main job (run + plot) under 15 s cold and under 3 s warm.  The machine is shared:
 the load average is printed before and after; wall times on a loaded machine are longer than
@@ -48,11 +50,35 @@ def child(log: str, argv: list[str]) -> None:
     began = time.perf_counter()
     import importlib
 
+    for module in IMPORTS.get(argv[0], ()):
+        importlib.import_module(module)
+    imported = time.perf_counter()
+    if "numba" in sys.modules:  # not imported here for a command that does without it (plot)
+        listen_to_compiles(log)
+    from drumsweep import cli
+
+    code = 0
+    try:
+        cli.main(argv, standalone_mode=False)
+    except SystemExit as exc:
+        code = exc.code or 0
+    kernels = sys.modules.get("drumsweep.kernels")
+    dispatchers = [d for d in vars(kernels).values() if hasattr(d, "_cache_hits")] if kernels else []
+    with open(log, "a") as out:
+        out.write(json.dumps({"pid": os.getpid(), "summary": True, "exit": code, "import_s": imported - began,
+                              "command_s": time.perf_counter() - imported,
+                              "cache_hits": sum(sum(d._cache_hits.values()) for d in dispatchers),
+                              "cache_misses": sum(sum(d._cache_misses.values()) for d in dispatchers),
+                              "loaded": sorted(d.py_func.__name__ for d in dispatchers if d.signatures),
+                              "numba_imported": "numba" in sys.modules}) + "\n")
+
+
+def listen_to_compiles(log: str) -> None:
+    """Append a JSON line to ``log`` for each outermost numba compile (in this process or a
+    forked worker); nested compiles are part of their caller's."""
     from numba.core import event
 
     class Outermost(event.Listener):
-        """Seconds of each outermost compile (nested compiles are part of their caller's)."""
-
         def __init__(self) -> None:
             self.depth, self.start = 0, 0.0
 
@@ -70,24 +96,6 @@ def child(log: str, argv: list[str]) -> None:
                                           "seconds": time.perf_counter() - self.start}) + "\n")
 
     event.register("numba:compile", Outermost())
-    for module in IMPORTS.get(argv[0], ()):
-        importlib.import_module(module)
-    imported = time.perf_counter()
-    from drumsweep import cli
-    from drumsweep import kernels as k
-
-    code = 0
-    try:
-        cli.main(argv, standalone_mode=False)
-    except SystemExit as exc:
-        code = exc.code or 0
-    dispatchers = [d for d in vars(k).values() if hasattr(d, "_cache_hits")]
-    with open(log, "a") as out:
-        out.write(json.dumps({"pid": os.getpid(), "summary": True, "exit": code, "import_s": imported - began,
-                              "command_s": time.perf_counter() - imported,
-                              "cache_hits": sum(sum(d._cache_hits.values()) for d in dispatchers),
-                              "cache_misses": sum(sum(d._cache_misses.values()) for d in dispatchers),
-                              "loaded": sorted(d.py_func.__name__ for d in dispatchers if d.signatures)}) + "\n")
 
 
 def measure(argv: list[str], cache: Path, log: Path) -> dict:
@@ -119,6 +127,7 @@ def measure(argv: list[str], cache: Path, log: Path) -> dict:
         "compiled": sorted({c["name"] for c in compiles}),
         "cache_hits": summary["cache_hits"], "cache_misses": summary["cache_misses"],
         "loaded": summary["loaded"], "cache_files_written": len(written),
+        "numba_imported": summary["numba_imported"],
     }
 
 
@@ -144,7 +153,8 @@ def show(phase: str, rows: list[dict]) -> float:
               f"alongside, its compile helper {r['helper_compile_s']:.2f} s; workers compiled "
               f"{r['worker_compile_s']:.2f} s")
         print(f"        compiled: {', '.join(r['compiled']) or 'nothing'}; kernels cache hits {r['cache_hits']}, "
-              f"misses {r['cache_misses']}; cache files written {r['cache_files_written']}")
+              f"misses {r['cache_misses']}; cache files written {r['cache_files_written']}; "
+              f"numba imported: {'yes' if r['numba_imported'] else 'no'}")
     return total
 
 
