@@ -129,10 +129,37 @@ def particle_sizes(scene: ResolvedScene) -> k.Monodisperse | k.Polydisperse:
                           masses * scene.gravity, ratio, np.sqrt(ratio))
 
 
+def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
+                      sizes: k.Monodisperse | k.Polydisperse = k.MONODISPERSE, pairs: bool = True) -> k.Workspace:
+    """The zeroed ``kernels.Workspace`` of a time loop over the particles at ``pos`` (N, 2).
+
+    With ``pairs`` the neighbour list has ``kernels.pair_capacity`` rows (for the largest to
+    the smallest radius, ``kernels.P_RADIUS`` / ``kernels.P_OVERLAP_LIMIT``) and, if the
+    scene uses the cell list (``kernels.I_CELL_LIST``), a cell grid over the drum of cells at
+    least the list's reach wide; without, no rows (one particle: ``integrate_one``).
+    """
+    n = pos.shape[0]
+    radius = params[k.P_RADIUS]
+    rows = k.pair_capacity.py_func(n, radius / params[k.P_OVERLAP_LIMIT]) if pairs else 0
+    cells = 1
+    if pairs and iparams[k.I_CELL_LIST]:
+        side = k.cell_grid_size.py_func(params[k.P_DRUM_RADIUS], 2.0 * radius + k.NEIGHBOUR_SKIN * radius)
+        cells = side * side + 1 + 2 * n
+    history = k.ContactHistory(np.zeros((n, k.N_HISTORY)), np.zeros((rows, k.N_HISTORY)),
+                               np.zeros((rows, 2), dtype=np.int64), np.zeros((rows, k.N_HISTORY)))
+    radii = sizes.radius if isinstance(sizes, k.Polydisperse) else np.full(n, radius)
+    return k.Workspace(np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int32),
+                       np.zeros((rows, 2), dtype=np.int64), pos.copy(), np.zeros(cells, dtype=np.int64), history,
+                       radii, np.zeros(n), np.full(n, -1, dtype=np.int64), np.full(k.N_TRACK, -1, dtype=np.int64),
+                       k.periodic_detector.py_func(int(iparams[k.I_PERIODIC_CYCLES])))
+
+
 def _run_kernel(pos, vel, spin, params, iparams, laws=k.PAPER_LAWS, sizes=k.MONODISPERSE):
     """Samples (pos, vel, spin, phi, wall f_n, contacts, drum angle, window rate) and the summary."""
     n = pos.shape[0]
-    kernel = KERNELS[_step_path(n)]
+    path = _step_path(n)
+    kernel = KERNELS[path]
+    work = contact_workspace(pos, params, iparams, sizes, pairs=path == "many")
     n_samples = math.ceil(iparams[k.I_STEPS_CAP] / iparams[k.I_STEPS_PER_SAMPLE])
     s_pos = np.empty((n_samples + 1, n, 2))
     s_vel = np.empty((n_samples + 1, n, 2))
@@ -143,8 +170,8 @@ def _run_kernel(pos, vel, spin, params, iparams, laws=k.PAPER_LAWS, sizes=k.MONO
     s_drum = np.empty(n_samples + 1)
     s_rate = np.empty(n_samples + 1)
     summary = np.zeros(k.N_SUMMARY)
-    kernel(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate, summary,
-           laws, sizes)
+    kernel(pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate,
+           summary, laws, sizes)
     used = int(summary[k.S_SAMPLES])
     samples = tuple(a[:used] for a in (s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate))
     return samples, summary

@@ -205,7 +205,7 @@ T_LAST_OFF_WALL = 4  # last sample at which some particle was off the wall (-1: 
 N_TRACK = 5
 
 
-# slots of a contact's history (``contact_history``; one row per particle for its wall contact,
+# slots of a contact's history (``ContactHistory``; one row per particle for its wall contact,
 # one per row of the neighbour list for a pair)
 H_SHEAR = 0  # accumulated tangential displacement xi of the spring law [m]
 H_SLIDING = 1  # 1.0 while the spring law slides, else 0.0
@@ -234,10 +234,23 @@ ContactConstants = namedtuple("ContactConstants", (
     "stiffness", "damping", "tangential_damping", "friction", "friction_static", "tangential_stiffness",
     "rolling_friction", "rolling_radius", "rolling_stiffness", "rolling_damping", "dt"))
 
-#: The history a run carries from step to step (``contact_history``): ``wall`` (N, N_HISTORY),
+#: The history a run carries from step to step (``engine.contact_workspace`` makes it): ``wall`` (N, N_HISTORY),
 #: ``pair`` (rows of the neighbour list, N_HISTORY) and, for the rebuild, a copy of the old
 #: list and its history (``old_pairs``, ``old_pair``).
 ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old_pair"))
+
+#: The arrays a time loop works in, made by its caller (``engine.contact_workspace``): numpy's
+#: allocators compiled into the loop would cost about two seconds of its cold compile.
+#: ``force`` (N, 2), ``torque``, ``wall_normal`` (N,) and ``contacts`` (N,) int32, zeroed;
+#: ``pairs`` (rows, 2) int64, the neighbour list (no rows for one particle, ``pair_capacity``
+#: rows otherwise); ``reference`` (N, 2), the positions at the list's last build; ``grid``, the
+#: cell list's workspace (``build_neighbours_cells``), or one unused entry to test all pairs;
+#: ``history``, a zeroed ``ContactHistory`` of those rows; ``radii`` (N,) [m]; and the
+#: observers' state: ``phi_wrapped`` (N,) zeros, ``last_off_wall`` (N,) int64 and ``track``
+#: (N_TRACK,) int64 at -1, ``detector`` (``periodic_detector``).
+Workspace = namedtuple("Workspace", (
+    "force", "torque", "wall_normal", "contacts", "pairs", "reference", "grid", "history", "radii", "phi_wrapped",
+    "last_off_wall", "track", "detector"))
 
 # --------------------------------------------------------------------------- particle sizes
 # Like the laws, the particles' sizes are a type: ``Monodisperse`` (every particle the
@@ -671,7 +684,7 @@ def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
     those of ``build_neighbours``, row for row, and the pair forces add up in the same order.
 
     ``grid`` (int64) is the workspace: cell starts (cells + 1), then the particles in cell
-    order (N), then each particle's cell (N); ``contact_workspace`` sizes it.
+    order (N), then each particle's cell (N); ``engine.contact_workspace`` sizes it.
     """
     n = pos.shape[0]
     side = cell_grid_size(drum_radius, reach)
@@ -931,71 +944,47 @@ def wall_omega_at(step, c):
     return drum_omega(step * c.dt, c.omega_start, c.omega, c.omega_end, c.spin_up_time, c.ramp_end)
 
 
-@kernel()
-def contact_workspace(pos, radius, drum_radius, cells, size_ratio):
-    """Zeroed force, torque, wall f_n and contact-count arrays, and a fresh neighbour list.
-
-    Returns (force, torque, wall_normal, contacts, pairs, n_pairs, reference positions, grid).
-    ``radius`` is the largest particle radius (the list's reach is (2 + skin) times it).
-    ``pairs`` has ``pair_capacity(N, size_ratio)`` rows (O(N), not N(N-1)/2); ``grid`` is the cell
-    list's workspace if ``cells`` (``build_neighbours_cells``), else one unused entry, and
-    its size is what tells ``advance_many`` which search to use.
-    """
-    n = pos.shape[0]
-    pairs = np.zeros((pair_capacity(n, size_ratio), 2), dtype=np.int64)
+@kernel(inline="always")
+def list_neighbours(pos, params, pairs, grid, reference):
+    """Build the neighbour list of ``pos`` into ``pairs``, by the cell list if ``grid`` is its
+    workspace (more than one entry), else by testing all pairs, and copy ``pos`` to
+    ``reference``; returns the number of pairs found (more than the rows: it overflowed)."""
+    radius = params[P_RADIUS]
     reach = 2.0 * radius + NEIGHBOUR_SKIN * radius
-    if cells:
-        side = cell_grid_size(drum_radius, reach)
-        grid = np.zeros(side * side + 1 + 2 * n, dtype=np.int64)
-        n_pairs = build_neighbours_cells(pos, reach, drum_radius, pairs, grid)
+    if grid.shape[0] > 1:
+        n_pairs = build_neighbours_cells(pos, reach, params[P_DRUM_RADIUS], pairs, grid)
     else:
-        grid = np.zeros(1, dtype=np.int64)
         n_pairs = build_neighbours(pos, reach, pairs)
-    return (np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int32), pairs, n_pairs, pos.copy(),
-            grid)
-
-
-@kernel()
-def contact_history(n, size_ratio):
-    """A zeroed ``ContactHistory`` for N particles (pair rows as in ``contact_workspace``)."""
-    rows = pair_capacity(n, size_ratio)
-    return ContactHistory(np.zeros((n, N_HISTORY)), np.zeros((rows, N_HISTORY)), np.zeros((rows, 2), dtype=np.int64),
-                          np.zeros((rows, N_HISTORY)))
+    for i in range(pos.shape[0]):  # not reference[:, :] = pos: its shape check's error message compiles ~5 s
+        reference[i, 0] = pos[i, 0]
+        reference[i, 1] = pos[i, 1]
+    return n_pairs
 
 
 @kernel(inline="always")
-def start_many(pos, vel, spin, params, iparams, clamp, laws, sizes):
-    """The start of ``integrate`` for N particles: the workspace (``contact_workspace``), a zeroed
-    ``ContactHistory`` and the start's forces (``many_forces``, the pairs included).
+def start_many(pos, vel, spin, params, iparams, clamp, laws, sizes, work):
+    """The start of ``integrate`` for N particles: the neighbour list (``list_neighbours``) and the
+    start's forces (``many_forces``, the pairs included) in the ``Workspace`` ``work``.
 
-    Returns (force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, history,
-    largest overlap [m]).
+    Returns (number of pairs found, largest overlap [m]).
     """
-    size_ratio = params[P_RADIUS] / params[P_OVERLAP_LIMIT]  # r_max / r_min: 1 if monodisperse
-    force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = contact_workspace(
-        pos, params[P_RADIUS], params[P_DRUM_RADIUS], iparams[I_CELL_LIST] != 0, size_ratio)
-    history = contact_history(pos.shape[0], size_ratio)
+    n_pairs = list_neighbours(pos, params, work.pairs, work.grid, work.reference)
     start_omega = wall_omega_at(0, step_constants(params))
-    overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, pairs.shape[0]),
-                          params, clamp, start_omega * params[P_WALL_SPEED_RADIUS],
-                          params[P_GRAVITY] / params[P_INV_MASS], start_omega, laws, history, sizes)
-    overlap = overflow_overlap(overlap, n_pairs, pairs, pos, params, sizes)
-    return force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, history, overlap
+    overlap = many_forces(pos, vel, spin, work.force, work.torque, work.wall_normal, work.contacts, work.pairs,
+                          min(n_pairs, work.pairs.shape[0]), params, clamp, start_omega * params[P_WALL_SPEED_RADIUS],
+                          params[P_GRAVITY] / params[P_INV_MASS], start_omega, laws, work.history, sizes)
+    return n_pairs, overflow_overlap(overlap, n_pairs, work.pairs, pos, params, sizes)
 
 
 @kernel(inline="always")
-def start_one(pos, vel, spin, params, iparams, clamp, laws, sizes):
-    """``start_many`` of one particle: the same arrays with no pair rows and no cell grid, and the
-    start's wall force (``wall_forces``); compiles none of the pair search."""
-    force, torque, wall_normal, contacts = np.zeros((1, 2)), np.zeros(1), np.zeros(1), np.zeros(1, dtype=np.int32)
-    pairs = np.zeros((0, 2), dtype=np.int64)
-    history = ContactHistory(np.zeros((1, N_HISTORY)), np.zeros((0, N_HISTORY)), np.zeros((0, 2), dtype=np.int64),
-                             np.zeros((0, N_HISTORY)))
+def start_one(pos, vel, spin, params, iparams, clamp, laws, sizes, work):
+    """``start_many`` of one particle: the start's wall force (``wall_forces``) in ``work``, whose
+    list has no rows; compiles none of the pair search."""
     start_omega = wall_omega_at(0, step_constants(params))
-    overlap = wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, clamp,
+    overlap = wall_forces(pos, vel, spin, work.force, work.torque, work.wall_normal, work.contacts, params, clamp,
                           start_omega * params[P_WALL_SPEED_RADIUS], params[P_GRAVITY] / params[P_INV_MASS],
-                          start_omega, laws, history, sizes)
-    return force, torque, wall_normal, contacts, pairs, 0, pos.copy(), np.zeros(1, dtype=np.int64), history, overlap
+                          start_omega, laws, work.history, sizes)
+    return 0, overlap
 
 
 @kernel(inline="always")
@@ -1479,12 +1468,12 @@ def advance_many_interval(pos, vel, spin, force, torque, wall_normal, contacts, 
 
 
 @kernel(inline="always", error_model="numpy")
-def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts,
-              s_drum, s_rate, summary, laws, sizes):
+def integrate(start, advance, pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi, s_wall_normal,
+              s_contacts, s_drum, s_rate, summary, laws, sizes):
     """Run the time loop; fill the sample arrays (index 0 = the start) and ``summary``.
 
-    ``start`` makes the workspace and the start's forces (``start_one`` or ``start_many``),
-    ``advance`` steps one sample interval (``advance_one_interval`` or
+    ``start`` computes the start's forces in the ``Workspace`` ``work`` (``start_one`` or
+    ``start_many``), ``advance`` steps one sample interval (``advance_one_interval`` or
     ``advance_many_interval``).  They are arguments, and this loop is inlined into one kernel
     per step function (``integrate_one``, ``integrate_many``), so that compiling a kernel
     compiles only the functions it calls: a sweep of one-particle runs compiles neither the
@@ -1504,7 +1493,6 @@ def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_s
     contact history of laws that keep one starts at zero (every contact fresh at t = 0).
     ``sizes`` (``Monodisperse`` or ``Polydisperse``) picks the code of equal or unequal particles.
     """
-    n = pos.shape[0]
     dt = params[P_DT]
     end_steps = iparams[I_STEPS]
     cap_steps = iparams[I_STEPS_CAP]
@@ -1514,13 +1502,13 @@ def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_s
     clamp = iparams[I_CLAMP] != 0
     n_samples = s_pos.shape[0] - 1
 
-    force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid, history, overlap = start(
-        pos, vel, spin, params, iparams, clamp, laws, sizes)
-    radii = particle_radii(sizes, params[P_RADIUS], n)
-    phi_wrapped = np.zeros(n)
-    last_off_wall = np.full(n, -1, dtype=np.int64)  # last sample with gap > tolerance
-    track = np.full(N_TRACK, -1, dtype=np.int64)  # of observe_state
-    detector = periodic_detector(iparams[I_PERIODIC_CYCLES])
+    n_pairs, overlap = start(pos, vel, spin, params, iparams, clamp, laws, sizes, work)
+    force, torque, wall_normal, contacts, pairs = work.force, work.torque, work.wall_normal, work.contacts, work.pairs
+    reference, grid, history, radii = work.reference, work.grid, work.history, work.radii
+    phi_wrapped = work.phi_wrapped
+    last_off_wall = work.last_off_wall  # last sample with gap > tolerance
+    track = work.track  # of observe_state
+    detector = work.detector
     summary[S_STATUS] = STATUS_OK
     summary[S_FAILED_PARTICLE] = -1
     summary[S_T_FREE_FLIGHT] = np.nan
@@ -1581,16 +1569,16 @@ def integrate(start, advance, pos, vel, spin, params, iparams, s_pos, s_vel, s_s
 
 
 @kernel(error_model="numpy")
-def integrate_one(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum,
-                  s_rate, summary, laws, sizes):
+def integrate_one(pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts,
+                  s_drum, s_rate, summary, laws, sizes):
     """``integrate`` of one particle (``advance_one``)."""
-    integrate(start_one, advance_one_interval, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi,
+    integrate(start_one, advance_one_interval, pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi,
               s_wall_normal, s_contacts, s_drum, s_rate, summary, laws, sizes)
 
 
 @kernel(error_model="numpy")
-def integrate_many(pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum,
-                   s_rate, summary, laws, sizes):
+def integrate_many(pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts,
+                   s_drum, s_rate, summary, laws, sizes):
     """``integrate`` of N particles (``advance_many``, neighbour list); also right for N = 1, slower."""
-    integrate(start_many, advance_many_interval, pos, vel, spin, params, iparams, s_pos, s_vel, s_spin, s_phi,
+    integrate(start_many, advance_many_interval, pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi,
               s_wall_normal, s_contacts, s_drum, s_rate, summary, laws, sizes)

@@ -1,19 +1,23 @@
-"""Cost per particle-step of beds, N = 100 ... 5000, and the neighbour-search crossover.
+"""Cost per particle-step of beds, N = 50 ... 5000, and the neighbour-search crossover.
 
-    python scripts/bench_beds.py [--quick]
+    python scripts/bench_beds.py [--quick] [--repeats K]
 
 Beds of rotating spheres (d = 1 cm, mu = mu_w = 0.5, fill 0.3, Fr = 0.03) in drums sized so
 that the fill gives N, placed and settled (0.1 s at rest), then ``kernels.advance_many`` is
 timed from the settled state for a fixed number of steps with the drum turning, by both
-neighbour searches (the all-pairs one only up to N = 2000), in CPU time (``time.process_time``:
-the machine is shared), best of three.  Prints ns per particle-step, the scaling exponent of
-the cell list's cost (least squares over N in log-log: 0 is O(N) per step), and the cost ratio
-of N = 5000 to N = 500.  docs/beds.md quotes its output.
+neighbour searches (the all-pairs one only up to N = 2000), in CPU time
+(``time.process_time``), K times each (default 7), the two searches taking turns so that both
+see the machine in the same state.  The machine is shared, and another tenant's load only
+ever adds time, so the cost of the code is the fastest of the K (``min``); the median says
+how much the machine added.  Prints both, the scaling exponent of the fastest cell-list cost
+(least squares over N in log-log: 0 is O(N) per step) and its ratio of N = 5000 to N = 500,
+and the load average before and after.  docs/beds.md quotes its output.
 """
 from __future__ import annotations
 
+import argparse
 import math
-import sys
+import os
 import time
 
 import numpy as np
@@ -37,47 +41,64 @@ def bed_scene(count: int):
                          time=Time(end=0.1, sample_interval=0.01, settle_time=0.1)))
 
 
-def ns_per_particle_step(scene, state, cells: bool, steps: int, repeats: int = 3) -> float:
-    params, _ = engine.kernel_parameters(scene)
-    best = math.inf
-    for _ in range(repeats):
-        pos, vel, spin = (a.copy() for a in state)
-        force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = k.contact_workspace(
-            pos, scene.radius, scene.drum_radius, cells, 1.0)
-        laws, history = engine.contact_laws(scene), k.contact_history(scene.count, 1.0)
-        k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False,
-                      scene.wall_speed, scene.gravity * scene.mass, scene.omega, laws, history, k.MONODISPERSE)
-        began = time.process_time()
-        k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
-                       params, True, False, 0, steps, laws, history, k.MONODISPERSE)
-        best = min(best, time.process_time() - began)
-    return 1e9 * best / (steps * scene.count)
+def ns_per_particle_step(scene, state, cells: bool, steps: int) -> float:
+    """CPU time of ``steps`` steps of ``advance_many`` from ``state``, in ns per particle-step."""
+    params, iparams = engine.kernel_parameters(scene)
+    iparams[k.I_CELL_LIST] = int(cells)
+    laws = engine.contact_laws(scene)
+    pos, vel, spin = (a.copy() for a in state)
+    w = engine.contact_workspace(pos, params, iparams)
+    n_pairs = k.list_neighbours(pos, params, w.pairs, w.grid, w.reference)
+    k.many_forces(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, w.pairs, n_pairs, params, False,
+                  scene.wall_speed, scene.gravity * scene.mass, scene.omega, laws, w.history, k.MONODISPERSE)
+    began = time.process_time()
+    k.advance_many(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, w.pairs, n_pairs, w.reference,
+                   w.grid, params, True, False, 0, steps, laws, w.history, k.MONODISPERSE)
+    return 1e9 * (time.process_time() - began) / (steps * scene.count)
+
+
+def load_average() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def main() -> None:
-    quick = "--quick" in sys.argv
-    counts = (100, 300, 1000, 2000) if quick else (50, 100, 200, 500, 1000, 2000, 5000)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="N = 100 ... 2000, shorter runs")
+    parser.add_argument("--repeats", type=int, default=7, help="timings of each search per N (default 7)")
+    args = parser.parse_args()
+    counts = (100, 300, 1000, 2000) if args.quick else (50, 100, 200, 500, 1000, 2000, 5000)
     engine.warm_up()
+    print(f"load average before: {load_average()}")
     rows = []
-    print("| N | D/d | cell list [ns/particle-step] | all pairs [ns/particle-step] |")
-    print("|---|---|---|---|")
+    print("| N | D/d | cell list, min [ns/particle-step] | median | all pairs, min | median |")
+    print("|---|---|---|---|---|---|")
     for count in counts:
         scene = bed_scene(count)
         state = engine.start_state(scene)
-        steps = max(200, int(2e6 / scene.count)) if quick else max(500, int(1e7 / scene.count))
-        cells = ns_per_particle_step(scene, state, True, steps)
-        pairs = ns_per_particle_step(scene, state, False, steps) if scene.count <= 2000 else math.nan
-        rows.append((scene.count, cells, pairs))
-        print(f"| {scene.count} | {2 * scene.drum_radius / 0.01:.0f} | {cells:.1f} | {pairs:.1f} |", flush=True)
+        steps = max(200, int((5e5 if args.quick else 3e6) / scene.count))
+        both = scene.count <= 2000
+        cells, pairs = [], []
+        for _ in range(args.repeats):
+            cells.append(ns_per_particle_step(scene, state, True, steps))
+            if both:
+                pairs.append(ns_per_particle_step(scene, state, False, steps))
+        row = (scene.count, min(cells), float(np.median(cells)),
+               min(pairs) if both else math.nan, float(np.median(pairs)) if both else math.nan)
+        rows.append(row)
+        print(f"| {row[0]} | {2 * scene.drum_radius / 0.01:.0f} | {row[1]:.1f} | {row[2]:.1f} | {row[3]:.1f} | "
+              f"{row[4]:.1f} |", flush=True)
+    print(f"load average after: {load_average()}")
     n = np.array([r[0] for r in rows], float)
     cost = np.array([r[1] for r in rows])
     slope = np.polyfit(np.log(n), np.log(cost), 1)[0]
-    print(f"\ncell list: ns per particle-step ~ N^{slope:.3f}")
-    by_n = {r[0]: r[1] for r in rows}
-    near = lambda target: min(by_n, key=lambda m: abs(m - target))  # noqa: E731
-    print(f"N = {near(5000)} / N = {near(500)}: {by_n[near(5000)] / by_n[near(500)]:.2f}x; "
-          f"N = {near(2000)}: {by_n[near(2000)]:.1f} ns per particle-step (target <= 80)")
-    faster = [r[0] for r in rows if not math.isnan(r[2]) and r[1] < r[2]]
+    print(f"\ncell list, fastest of {args.repeats}: ns per particle-step ~ N^{slope:.3f}")
+    fastest = {r[0]: r[1] for r in rows}
+    median = {r[0]: r[2] for r in rows}
+    near = lambda target: min(fastest, key=lambda m: abs(m - target))  # noqa: E731
+    print(f"N = {near(5000)} / N = {near(500)}: {fastest[near(5000)] / fastest[near(500)]:.2f}x (target <= 1.5x); "
+          f"N = {near(2000)}: {fastest[near(2000)]:.1f} ns per particle-step, median {median[near(2000)]:.1f} "
+          f"(target <= 80)")
+    faster = [r[0] for r in rows if not math.isnan(r[3]) and r[1] < r[3]]
     print(f"the cell list is faster from N = {min(faster) if faster else 'never'} on (of the N measured)")
 
 

@@ -92,21 +92,21 @@ def step_table(repeats: int, quick: bool, laws: bool = False) -> list[dict]:
         params, iparams = engine.kernel_parameters(scene, n_steps=steps, stop_on=0)
         contact_laws = engine.contact_laws(scene)
 
-        def kernel_only(scene=scene, state=state, rotating=rotating, steps=steps, params=params,
+        def kernel_only(scene=scene, state=state, rotating=rotating, steps=steps, params=params, iparams=iparams,
                         contact_laws=contact_laws):
             pos, vel, spin = (a.copy() for a in state)
-            force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = k.contact_workspace(
-                pos, scene.radius, scene.drum_radius, scene.cell_list, 1.0)
-            history = k.contact_history(pos.shape[0], 1.0)
-            k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False,
-                          scene.omega * scene.drum_radius, scene.gravity * scene.mass, scene.omega, contact_laws,
-                          history, k.MONODISPERSE)
+            w = engine.contact_workspace(pos, params, iparams)
+            n_pairs = k.list_neighbours(pos, params, w.pairs, w.grid, w.reference)
+            k.many_forces(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, w.pairs, n_pairs, params,
+                          False, scene.omega * scene.drum_radius, scene.gravity * scene.mass, scene.omega,
+                          contact_laws, w.history, k.MONODISPERSE)
             if scene.count == 1:
-                k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, False, 0, steps,
-                              contact_laws, history)
+                k.advance_one(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, params, rotating, False, 0,
+                              steps, contact_laws, w.history)
             else:
-                k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
-                               grid, params, rotating, False, 0, steps, contact_laws, history, k.MONODISPERSE)
+                k.advance_many(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, w.pairs, n_pairs,
+                               w.reference, w.grid, params, rotating, False, 0, steps, contact_laws, w.history,
+                               k.MONODISPERSE)
 
         def full_loop(state=state, params=params, iparams=iparams, contact_laws=contact_laws):
             engine._run_kernel(*(a.copy() for a in state), params, iparams, contact_laws)

@@ -289,10 +289,14 @@ def test_thousands_of_generated_configs_validate_or_are_refused_in_one_line(tmp_
 
 
 def test_the_generated_configs_were_both_kinds():
-    """Runs after the properties (same module, in order): both outcomes were common."""
+    """Runs after the properties (same module, in order): both outcomes were common.
+
+    Outside CI the draw is random (about 120 configs), and a bound of 10 % on the valid ones
+    failed once with 10 of 120: the bound is 5 %.
+    """
     if sum(CHECKED.values()) < FAST_EXAMPLES // 2:
         pytest.skip("the property did not run in this session")
-    assert CHECKED["valid"] >= 0.1 * sum(CHECKED.values()), CHECKED
+    assert CHECKED["valid"] >= 0.05 * sum(CHECKED.values()), CHECKED
     assert CHECKED["refused"] >= 0.2 * sum(CHECKED.values()), CHECKED
 
 

@@ -117,12 +117,12 @@ def test_spring_energy_is_conserved_without_damping():
     pos, vel, spin = engine.one_particle_start(scene)
     tangential_speed = 5e-3
     vel[0] = (tangential_speed, 0.0)  # at the bottom, t = (1, 0)
-    params, _ = engine.kernel_parameters(scene)
+    params, iparams = engine.kernel_parameters(scene)
     laws = engine.contact_laws(scene)
-    history = k.contact_history(1, 1.0)
-    force, torque, wall_normal, contacts, pairs, n_pairs, _, _ = k.contact_workspace(
-        pos, scene.radius, scene.drum_radius, False, 1.0)
-    k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False, 0.0,
+    work = engine.contact_workspace(pos, params, iparams, pairs=False)
+    force, torque, wall_normal, contacts, history = (work.force, work.torque, work.wall_normal, work.contacts,
+                                                     work.history)
+    k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, work.pairs, 0, params, False, 0.0,
                   scene.mass * scene.gravity, 0.0, laws, history, k.MONODISPERSE)
     history.wall[:] = 0.0
 
@@ -153,8 +153,10 @@ def test_pair_history_moves_with_its_pair_when_the_list_is_rebuilt():
         n = 12
         drum_radius = 0.05
         pos = rng.uniform(-0.03, 0.03, size=(n, 2))
-        history = k.contact_history(n, 1.0)
-        pairs = np.zeros((n * (n - 1) // 2, 2), dtype=np.int64)
+        rows = n * (n - 1) // 2
+        history = k.ContactHistory(np.zeros((n, k.N_HISTORY)), np.zeros((rows, k.N_HISTORY)),
+                                   np.zeros((rows, 2), dtype=np.int64), np.zeros((rows, k.N_HISTORY)))
+        pairs = np.zeros((rows, 2), dtype=np.int64)
         reach = 0.02  # 15 pairs of 66 listed; after the move below, 9 of them stay and 2 are new
         side = k.cell_grid_size(drum_radius, reach)
         grid = np.zeros(side * side + 1 + 2 * n if cells else 1, dtype=np.int64)

@@ -6,7 +6,7 @@ import pytest
 
 from drumsweep import kernels as k
 from drumsweep.config import Contact, Drum, Particles, Scene, Time
-from drumsweep.engine import _run_kernel, kernel_parameters
+from drumsweep.engine import _run_kernel, contact_workspace, kernel_parameters
 from drumsweep.scene import resolve
 
 from . import reference
@@ -49,14 +49,14 @@ def test_many_forces_match_reference(count, rotating):
     scene = _scene(count, rotating)
     rng = np.random.default_rng(3)
     pos, vel, spin = _packed_state(scene, rng)
-    params, _ = kernel_parameters(scene)
+    params, iparams = kernel_parameters(scene)
     force = np.zeros((count, 2))
     torque = np.zeros(count)
     pairs = np.zeros((max(count * (count - 1) // 2, 1), 2), dtype=np.int64)
     n_pairs = k.build_neighbours(pos, 3 * scene.radius, pairs)
     k.many_forces(pos, vel, spin, force, torque, np.zeros(count), np.zeros(count, dtype=np.int32), pairs, n_pairs,
                   params, scene.clamp_normal_force, scene.wall_speed, scene.mass * scene.gravity, scene.omega,
-                  k.PAPER_LAWS, k.contact_history(count, 1.0), k.MONODISPERSE)
+                  k.PAPER_LAWS, contact_workspace(pos, params, iparams).history, k.MONODISPERSE)
     ref_force, ref_torque = _reference_forces(scene, scene.wall_speed)(pos, vel, spin)
     assert np.abs(ref_force).max() > 10 * scene.mass * scene.gravity  # contacts really act
     np.testing.assert_allclose(force, ref_force, rtol=1e-12, atol=1e-15)

@@ -47,25 +47,25 @@ def _kernel_state(scene: ResolvedScene, settle_run: float = 0.2):
 def kernel_ns_per_step(scene: ResolvedScene, state, path: str, rotating: bool, steps: int,
                        repeats: int) -> dict[str, float]:
     """ns per step of ``advance_one`` (path 'one') or ``advance_many`` ('many'); first call separately."""
-    params, _ = engine.kernel_parameters(scene)
+    params, iparams = engine.kernel_parameters(scene)
     if not rotating:
         params[k.P_INV_INERTIA] = 0.0
+    laws = engine.contact_laws(scene)
     times = []
     for _ in range(repeats + 1):
         pos, vel, spin = (a.copy() for a in state)
-        force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid = k.contact_workspace(
-            pos, scene.radius, scene.drum_radius, scene.cell_list, 1.0)
-        laws, history = engine.contact_laws(scene), k.contact_history(pos.shape[0], 1.0)
-        k.many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, False,
-                      scene.omega * scene.drum_radius, scene.gravity * scene.mass, scene.omega, laws, history,
+        w = engine.contact_workspace(pos, params, iparams)
+        n_pairs = k.list_neighbours(pos, params, w.pairs, w.grid, w.reference)
+        k.many_forces(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, w.pairs, n_pairs, params, False,
+                      scene.omega * scene.drum_radius, scene.gravity * scene.mass, scene.omega, laws, w.history,
                       k.MONODISPERSE)
         began = time.perf_counter()
         if path == "one":
-            k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, False, 0, steps,
-                          laws, history)
+            k.advance_one(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, params, rotating, False, 0,
+                          steps, laws, w.history)
         else:
-            k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
-                           params, rotating, False, 0, steps, laws, history, k.MONODISPERSE)
+            k.advance_many(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, w.pairs, n_pairs,
+                           w.reference, w.grid, params, rotating, False, 0, steps, laws, w.history, k.MONODISPERSE)
         times.append(time.perf_counter() - began)
     return {"first_call_s": times[0], "ns_per_step": 1e9 * min(times[1:]) / steps,
             "ns_per_step_median": 1e9 * float(np.median(times[1:])) / steps}
