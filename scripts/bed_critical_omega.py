@@ -1,6 +1,6 @@
 """Whole-bed critical speed against the filling degree, and its power law in (1 - fill).
 
-    python scripts/bed_critical_omega.py [--variant V] [OUTDIR]
+    python scripts/bed_critical_omega.py [--variant V] [--seeds K] [OUTDIR]
 
 Runs configs/beds/critical_omega_fill.yaml (critical_omega with a fill axis: D/d = 20, rotating
 spheres, mu = 0.5, mu_w = 0.9; centrifugal = the whole bed centrifuging) into OUTDIR
@@ -14,7 +14,10 @@ as it is), ``sizes`` (diameters uniform in [0.8, 1.2] cm, ``particles.size_distr
 spring with static friction), ``d40`` (d = 5 mm: D/d = 40, four times the particles, twice the
 layers), ``down`` and ``down_d40`` (those two from a centrifuged bed: ``SPIN_DOWN``).
 ``omega_stick`` is the innermost layer's sticking speed (``innermost_layer_sticking``).
-docs/beds.md quotes its output.
+``--seeds K`` runs the sweep for the placement seeds 1..K (``scene.seed``; the config's is
+1), each into OUTDIR/seed_<s>, and prints Omega_c per fill and seed, their mean and standard
+error, each seed's exponent, and whether the mean rises from fill to fill by more than twice
+the standard error of the difference.  docs/beds.md quotes its output.
 """
 from __future__ import annotations
 
@@ -69,12 +72,16 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--variant", choices=tuple(VARIANTS), default="equal")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    parser.add_argument("--seeds", type=int, default=0, help="placement seeds 1..K, one sweep each")
     parser.add_argument("outdir", nargs="?")
     args = parser.parse_args()
     suffix = "" if args.variant == "equal" else f"_{args.variant}"
     outdir = Path(args.outdir or f"/tmp/drumsweep_bed_critical_omega{suffix}")
     config = load_config(CONFIG)
     config = config.model_copy(update={"scene": scene_with(config.scene, VARIANTS[args.variant])})
+    if args.seeds:
+        over_seeds(config, outdir, args.seeds, args.jobs)
+        return
     execute(config, outdir, jobs=args.jobs, progress=False)
     summary = pd.read_csv(outdir / "summary.csv")
     scene = config.scene
@@ -94,6 +101,37 @@ def main() -> None:
     if len(found) >= 2:
         n = fitted_exponent(found["fill"].to_numpy(float), found["omega_c"].to_numpy(float))
         print(f"fitted exponent of Omega_c ~ (1 - fill)^n: n = {n:.3f} (Juarez, Chen & Lueptow 2011: -0.25)")
+
+
+def over_seeds(config, outdir: Path, seeds: int, jobs: int) -> None:
+    """The sweep for placement seeds 1..``seeds``: Omega_c per fill and seed, mean +- standard
+    error per fill, and whether it rises from fill to fill."""
+    rows = []
+    for seed in range(1, seeds + 1):
+        seeded = config.model_copy(update={"scene": scene_with(config.scene, {"seed": seed})})
+        execute(seeded, outdir / f"seed_{seed}", jobs=jobs, progress=False)
+        summary = pd.read_csv(outdir / f"seed_{seed}" / "summary.csv")
+        rows += [{"seed": seed, "fill": row.fill, "omega_c": row.omega_c, "omega_low": row.omega_low}
+                 for row in summary.itertuples()]
+    table = pd.DataFrame(rows)
+    print(table.pivot(index="seed", columns="fill", values="omega_c").to_string())
+    stats = table.groupby("fill")["omega_c"].agg(["mean", "std", "count"])
+    stats["sem"] = stats["std"] / np.sqrt(stats["count"])
+    print("\nper fill: mean Omega_c [rad/s] +- standard error (seeds)")
+    print(stats.to_string(float_format=lambda v: f"{v:.3f}"))
+    for seed, group in table.groupby("seed"):
+        found = group[np.isfinite(group["omega_c"])]
+        if len(found) >= 2:
+            n = fitted_exponent(found["fill"].to_numpy(float), found["omega_c"].to_numpy(float))
+            print(f"seed {seed}: n = {n:.3f}")
+    fills = stats.index.to_numpy(float)
+    print(f"exponent of the means: n = {fitted_exponent(fills, stats['mean'].to_numpy(float)):.3f} "
+          "(Juarez, Chen & Lueptow 2011: -0.25)")
+    for low, high in zip(fills[:-1], fills[1:]):
+        rise = stats.loc[high, "mean"] - stats.loc[low, "mean"]
+        error = math.hypot(stats.loc[high, "sem"], stats.loc[low, "sem"])
+        verdict = "rises" if rise > 2 * error else "falls" if rise < -2 * error else "not resolved"
+        print(f"fill {low:g} -> {high:g}: {rise:+.3f} +- {error:.3f} rad/s: {verdict}")
 
 
 if __name__ == "__main__":

@@ -17,6 +17,10 @@ or writes a file into the numba cache, is named in the output: the cache did not
 command that does without numba (``plot``) is run without it: compiles are listened to only
 if the command's imports brought numba in, and the output says whether numba was imported.
 
+``--breakdown`` then times the warm job's parts one by one in a fresh process: the
+libraries' imports, numba's compiler registries, one run of the sweep, encoding its run file,
+matplotlib's figure code.
+
 Targets: the main job (run + plot) under 15 s cold and under 3 s warm.  The machine is shared:
 the load average is printed before and after; wall times on a loaded machine are longer than
 the CPU times.
@@ -163,9 +167,14 @@ def main(argv: list[str] | None = None) -> int:
     if argv[:1] == ["--child"]:
         child(argv[1], argv[3:])
         return 0
+    if argv[:1] == ["--parts"]:
+        parts()
+        return 0
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=1, help="warm jobs (the cold one runs once)")
     parser.add_argument("--json", type=Path, default=None, help="also write the raw numbers here")
+    parser.add_argument("--breakdown", action="store_true",
+                        help="after the jobs, time the warm job's parts one by one in a fresh process")
     args = parser.parse_args(argv)
 
     with tempfile.TemporaryDirectory(prefix="drumsweep-cold-") as tmp:
@@ -192,7 +201,39 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  the cache did not hit in: {', '.join(compiled_warm)}")
     if args.json:
         args.json.write_text(json.dumps({"cold": cold, "warm": warm}, indent=1))
+    if args.breakdown:
+        print("what a warm job spends its time on (a fresh process, numba's cache warm):")
+        subprocess.run([sys.executable, __file__, "--parts"], cwd=ROOT, check=True)
     return 0
+
+
+def parts() -> None:
+    """Time the warm job's parts one by one, in this process (numba's cache must be warm):
+    the libraries' imports, numba's compiler registries, one run of the smoke sweep, encoding
+    its run file, and matplotlib's figure code."""
+    def timed(label: str, action) -> object:
+        began = time.perf_counter()
+        value = action()
+        print(f"  {label:<58} {time.perf_counter() - began:6.3f} s")
+        return value
+
+    import importlib
+
+    for module in ("numpy", "numba", "pydantic", "pandas", "h5py"):
+        timed(f"import {module}", lambda module=module: importlib.import_module(module))
+    timed("numba's compiler registries (once per process)",
+          lambda: importlib.import_module("numba.core.registry").cpu_target.target_context.refresh())
+    from drumsweep import engine, store
+    from drumsweep.config import load_config, scene_with
+    from drumsweep.scene import resolve
+
+    scene = resolve(scene_with(load_config(CONFIG).scene, {"drum.omega": 20.0}))
+    timed("load the one-particle kernels from the cache", lambda: engine.ensure_compiled([scene]))
+    for _ in range(3):
+        result = timed("one run of the smoke sweep (Omega = 20 rad/s)", lambda: engine.run_scene(scene))
+    for _ in range(3):
+        timed("encode its H5MD run file (store.encode_run)", lambda: store.encode_run(result))
+    timed("import matplotlib.figure", lambda: importlib.import_module("matplotlib.figure"))
 
 
 if __name__ == "__main__":
