@@ -6,12 +6,13 @@ Beds of rotating spheres (d = 1 cm, mu = mu_w = 0.5, fill 0.3, Fr = 0.03) in dru
 that the fill gives N, placed and settled (0.1 s at rest), then ``kernels.advance_many`` is
 timed from the settled state for a fixed number of steps with the drum turning, by both
 neighbour searches (the all-pairs one only up to N = 2000), in CPU time
-(``time.process_time``), K times each (default 7), the two searches taking turns so that both
-see the machine in the same state.  The machine is shared, and another tenant's load only
-ever adds time, so the cost of the code is the fastest of the K (``min``); the median says
-how much the machine added.  Prints both, the scaling exponent of the fastest cell-list cost
-(least squares over N in log-log: 0 is O(N) per step) and its ratio of N = 5000 to N = 500,
-and the load average before and after.  docs/beds.md quotes its output.
+(``time.process_time``), K times each (default 7): K rounds over every N and both searches
+in turn, so that a slow spell of the machine (they last tens of seconds here) hits every N
+alike.  The machine is shared, and another tenant's load only ever adds time, so the cost of
+the code is the fastest of the K (``min``); the median says how much the machine added.
+Prints both, the scaling exponent of the fastest cell-list cost (least squares over N in
+log-log: 0 is O(N) per step) and its ratio of N = 5000 to N = 500, and the load average
+before and after.  docs/beds.md quotes its output.
 """
 from __future__ import annotations
 
@@ -57,6 +58,20 @@ def ns_per_particle_step(scene, state, cells: bool, steps: int) -> float:
     return 1e9 * (time.process_time() - began) / (steps * scene.count)
 
 
+def contacts_per_particle(scene, state) -> tuple[float, float, float]:
+    """Listed pairs, touching pairs and wall contacts per particle of the settled bed."""
+    params, iparams = engine.kernel_parameters(scene)
+    pos, vel, spin = (a.copy() for a in state)
+    w = engine.contact_workspace(pos, params, iparams)
+    n_pairs = k.list_neighbours(pos, params, w.pairs, w.grid, w.reference)
+    k.many_forces(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, w.pairs, n_pairs, params, False,
+                  scene.wall_speed, scene.gravity * scene.mass, scene.omega, engine.contact_laws(scene), w.history,
+                  k.MONODISPERSE)
+    on_wall = int(np.count_nonzero(w.wall_normal > 0.0))
+    touching = (int(w.contacts.sum()) - on_wall) / 2
+    return n_pairs / scene.count, touching / scene.count, on_wall / scene.count
+
+
 def load_average() -> str:
     return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
@@ -69,24 +84,29 @@ def main() -> None:
     counts = (100, 300, 1000, 2000) if args.quick else (50, 100, 200, 500, 1000, 2000, 5000)
     engine.warm_up()
     print(f"load average before: {load_average()}")
-    rows = []
-    print("| N | D/d | cell list, min [ns/particle-step] | median | all pairs, min | median |")
-    print("|---|---|---|---|---|---|")
+    beds = []
     for count in counts:
         scene = bed_scene(count)
-        state = engine.start_state(scene)
-        steps = max(200, int((5e5 if args.quick else 3e6) / scene.count))
-        both = scene.count <= 2000
-        cells, pairs = [], []
-        for _ in range(args.repeats):
-            cells.append(ns_per_particle_step(scene, state, True, steps))
-            if both:
-                pairs.append(ns_per_particle_step(scene, state, False, steps))
-        row = (scene.count, min(cells), float(np.median(cells)),
-               min(pairs) if both else math.nan, float(np.median(pairs)) if both else math.nan)
+        beds.append((scene, engine.start_state(scene), max(200, int((5e5 if args.quick else 3e6) / scene.count))))
+    cells = {scene.count: [] for scene, _, _ in beds}
+    pairs = {scene.count: [] for scene, _, _ in beds}
+    for _ in range(args.repeats):  # round robin over N: a slow spell of the machine hits every N alike
+        for scene, state, steps in beds:
+            cells[scene.count].append(ns_per_particle_step(scene, state, True, steps))
+            if scene.count <= 2000:
+                pairs[scene.count].append(ns_per_particle_step(scene, state, False, steps))
+    rows = []
+    print("| N | D/d | cell list, min [ns/particle-step] | median | all pairs, min | median | "
+          "listed pairs / particle | touching pairs / particle | on the wall |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for scene, state, _ in beds:
+        c, p = cells[scene.count], pairs[scene.count]
+        row = (scene.count, min(c), float(np.median(c)), min(p) if p else math.nan,
+               float(np.median(p)) if p else math.nan)
         rows.append(row)
+        listed, touching, on_wall = contacts_per_particle(scene, state)
         print(f"| {row[0]} | {2 * scene.drum_radius / 0.01:.0f} | {row[1]:.1f} | {row[2]:.1f} | {row[3]:.1f} | "
-              f"{row[4]:.1f} |", flush=True)
+              f"{row[4]:.1f} | {listed:.2f} | {touching:.2f} | {on_wall:.3f} |")
     print(f"load average after: {load_average()}")
     n = np.array([r[0] for r in rows], float)
     cost = np.array([r[1] for r in rows])
