@@ -234,9 +234,9 @@ ContactConstants = namedtuple("ContactConstants", (
     "stiffness", "damping", "tangential_damping", "friction", "friction_static", "tangential_stiffness",
     "rolling_friction", "rolling_radius", "rolling_stiffness", "rolling_damping", "dt"))
 
-#: The history a run carries from step to step (``engine.contact_workspace`` makes it): ``wall`` (N, N_HISTORY),
-#: ``pair`` (rows of the neighbour list, N_HISTORY) and, for the rebuild, a copy of the old
-#: list and its history (``old_pairs``, ``old_pair``).
+#: The history a run carries from step to step (made by ``engine.contact_workspace``):
+#: ``wall`` (N, N_HISTORY), ``pair`` (rows of the neighbour list, N_HISTORY) and, for the
+#: rebuild, a copy of the old list and its history (``old_pairs``, ``old_pair``).
 ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old_pair"))
 
 #: The arrays a time loop works in, made by its caller (``engine.contact_workspace``): numpy's
