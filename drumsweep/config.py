@@ -458,7 +458,7 @@ class CriticalNSweep(_Model):
             except ValidationError as err:
                 # a misspelt key explains the missing one: name it first
                 problem = min(err.errors(), key=lambda p: p["type"] != "extra_forbidden")
-                where = ".".join(str(part) for part in problem["loc"])
+                where = ".".join(key_part(part) for part in problem["loc"])
                 if problem["type"] == "extra_forbidden":
                     raise ValueError(f"unknown key {where}: give {{start, max}}") from None
                 if problem["type"] == "missing":
@@ -582,17 +582,17 @@ class Calibrate(_Model):
                 out[key] = spec
                 continue
             if not isinstance(spec, dict):
-                raise ValueError(f"{key}: give {{min, max}} or {{choices: [...]}}")
+                raise ValueError(f"{printed_key(str(key))}: give {{min, max}} or {{choices: [...]}}")
             model = ParameterChoices if "choices" in spec else ParameterRange
             try:
                 out[key] = model.model_validate(spec)
             except ValidationError as err:
                 problem = err.errors()[0]
-                where = ".".join(str(part) for part in problem["loc"])
+                where = ".".join(key_part(part) for part in problem["loc"])
                 message = problem["msg"].removeprefix("Value error, ")
                 if problem["type"] == "extra_forbidden":
                     message = "unknown key: give {min, max} or {choices: [...]}"
-                raise ValueError(f"{key}{'.' + where if where else ''}: {message}") from None
+                raise ValueError(f"{printed_key(str(key))}{'.' + where if where else ''}: {message}") from None
         return out
 
 
@@ -669,7 +669,7 @@ def _axis_values(key: str, raw: Any) -> list:
             return Range.model_validate(raw).values()
         except ValidationError as err:
             problem = err.errors()[0]
-            where = ".".join(str(part) for part in problem["loc"])
+            where = ".".join(key_part(part) for part in problem["loc"])
             raise ValueError(f"sweep.{printed_key(key)}{'.' + where if where else ''}: a range needs start, stop "
                              f"and num ({problem['msg']})") from None
     if isinstance(raw, list) and raw:

@@ -183,3 +183,18 @@ def test_a_grid_key_with_a_line_break_is_refused_on_one_line_naming_it(tmp_path,
     assert result.exit_code == 2
     lines = result.output.splitlines()
     assert len(lines) == 1 and f"sweep.{key!r}" in lines[0], result.output
+
+
+@pytest.mark.parametrize("sweep", [
+    {"kind": "critical_n", "wall_friction": [0.5], "friction": [0.1], "count": {"min": 2, "max": 3},
+     "seeds": {"\x1e": 0}},
+    {"kind": "grid", "drum.omega": {"start": 1.0, "stop": 2.0, "num": 2, "\x1e": 1}},
+])
+def test_an_unknown_sub_key_with_a_line_break_is_refused_on_one_line_naming_it(tmp_path, sweep):
+    """Found by the generated-configs property: the seeds' and a range's own messages printed an
+    unknown key '\\x1e' (a line break to str.splitlines) raw."""
+    path = write(tmp_path, {"scene": {"time": {"end": 0.02}}, "sweep": sweep})
+    result = CliRunner().invoke(main, ["check", str(path)])
+    assert result.exit_code == 2
+    lines = result.output.splitlines()
+    assert len(lines) == 1 and "'\\x1e'" in lines[0], result.output

@@ -96,6 +96,25 @@ SANE = {
     "gravity": st.floats(0.0, 20.0), "seed": st.integers(0, 1000),
 }
 
+#: sane values of the contact laws, fills and size distributions: only `drumsweep check`ed (a
+#: run of each law combination would compile a kernel path of its own, ~20 s cold)
+SANE_CHECKED = {
+    **SANE,
+    "contact.tangential": st.sampled_from(["viscous", "spring"]),
+    "contact.normal": st.sampled_from(["linear", "hertz"]),
+    "contact.rolling_friction": st.one_of(st.just(0.0), st.floats(0.0, 0.5)),
+    "contact.rolling_model": st.sampled_from(["constant_torque", "epsd"]),
+    "contact.friction_static": st.one_of(st.none(), st.floats(0.0, 1.5)),
+    "contact.wall_friction_static": st.one_of(st.none(), st.floats(0.0, 1.5)),
+    "contact.tangential_stiffness": st.one_of(st.none(), st.floats(1e2, 1e5)),
+    "contact.hertz_stiffness": st.floats(1e4, 1e7), "contact.rolling_damping": st.floats(0.0, 1.0),
+    "contact.wall_speed_at": st.sampled_from(["contact", "centre"]),
+    "particles.fill": st.one_of(st.none(), st.floats(0.02, 0.8)),
+    "particles.size_distribution": st.one_of(st.none(), st.fixed_dictionaries({
+        "kind": st.sampled_from(["uniform", "lognormal"]), "spread": st.floats(0.0, 0.6),
+        "seed": st.integers(0, 10)})),
+}
+
 NASTY_FLOATS = st.one_of(
     st.sampled_from([math.nan, math.inf, -math.inf, 0.0, -0.0, 5e-324, 1e-320, 1e-300, 1e-15, 1e15,
                      1e300, 1e308, -1e308, -1.0, 2.0**63, 1e-9]),
@@ -138,13 +157,13 @@ def sweeps(draw) -> typing.Any:
     kind = draw(st.sampled_from(["grid", "critical_omega", "critical_n", "hysteresis"]))
     block: dict[str, typing.Any] = {"kind": kind}
     if kind == "grid":
-        keys = draw(st.lists(st.sampled_from(sorted(SANE) + ["contact.wal", "drum", "time.end.x"]),
+        keys = draw(st.lists(st.sampled_from(sorted(SANE_CHECKED) + ["contact.wal", "drum", "time.end.x"]),
                              min_size=0 if nasty else 1, max_size=2, unique=True))
         for key in keys:
             if nasty:
                 block[key] = draw(st.one_of(values(True), NASTY))
             else:
-                sane = SANE[key] if key in SANE else st.floats(0.1, 1.0)
+                sane = SANE_CHECKED[key] if key in SANE_CHECKED else st.floats(0.1, 1.0)
                 block[key] = draw(st.lists(sane, min_size=1, max_size=2))
     elif kind == "critical_omega":
         block["wall_friction"] = draw(values(nasty))
@@ -179,8 +198,8 @@ def configs(draw) -> typing.Any:
     data: dict[str, typing.Any] = {"scene": {}}
     if top < 20:
         data["name"] = draw(st.one_of(st.text(max_size=8), NASTY))
-    for key in draw(st.lists(st.sampled_from(sorted(SANE)), max_size=8, unique=True)):
-        _set(data["scene"], key, draw(SANE[key]))
+    for key in draw(st.lists(st.sampled_from(sorted(SANE_CHECKED)), max_size=8, unique=True)):
+        _set(data["scene"], key, draw(SANE_CHECKED[key]))
     nasty = draw(st.lists(st.sampled_from(sorted(SCENE_LEAVES)), min_size=1, max_size=2, unique=True)) \
         if top < 20 else []  # half the configs have no nasty scene value
     for key in nasty:
