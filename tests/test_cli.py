@@ -1,4 +1,4 @@
-"""drumsweep.cli: every command teaches through --help; a one-scene run writes the SPEC files."""
+"""drumsweep.cli: every command teaches through --help; a one-scene run writes the files of the output folder."""
 import re
 
 import h5py
