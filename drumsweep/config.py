@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -458,7 +458,7 @@ class CriticalNSweep(_Model):
             except ValidationError as err:
                 # a misspelt key explains the missing one: name it first
                 problem = min(err.errors(), key=lambda p: p["type"] != "extra_forbidden")
-                where = ".".join(key_part(part) for part in problem["loc"])
+                where = printed_loc(problem["loc"])
                 if problem["type"] == "extra_forbidden":
                     raise ValueError(f"unknown key {where}: give {{start, max}}") from None
                 if problem["type"] == "missing":
@@ -588,7 +588,7 @@ class Calibrate(_Model):
                 out[key] = model.model_validate(spec)
             except ValidationError as err:
                 problem = err.errors()[0]
-                where = ".".join(key_part(part) for part in problem["loc"])
+                where = printed_loc(problem["loc"])
                 message = problem["msg"].removeprefix("Value error, ")
                 if problem["type"] == "extra_forbidden":
                     message = "unknown key: give {min, max} or {choices: [...]}"
@@ -669,7 +669,7 @@ def _axis_values(key: str, raw: Any) -> list:
             return Range.model_validate(raw).values()
         except ValidationError as err:
             problem = err.errors()[0]
-            where = ".".join(key_part(part) for part in problem["loc"])
+            where = printed_loc(problem["loc"])
             raise ValueError(f"sweep.{printed_key(key)}{'.' + where if where else ''}: a range needs start, stop "
                              f"and num ({problem['msg']})") from None
     if isinstance(raw, list) and raw:
@@ -767,6 +767,11 @@ def printed_key(dotted: str) -> str:
     """A dotted key as messages print it (``key_part`` of each part): a key holding a line
     break or another odd character still prints on one line."""
     return ".".join(key_part(part) for part in dotted.split("."))
+
+
+def printed_loc(loc: Sequence[Any]) -> str:
+    """A pydantic error's location as messages print it (``key_part`` of each part)."""
+    return ".".join(key_part(part) for part in loc)
 
 
 def key_part(part: Any) -> str:

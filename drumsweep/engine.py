@@ -143,7 +143,7 @@ def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
     rows = k.pair_capacity.py_func(n, radius / params[k.P_OVERLAP_LIMIT]) if pairs else 0
     cells = 1
     if pairs and iparams[k.I_CELL_LIST]:
-        side = k.cell_grid_size.py_func(params[k.P_DRUM_RADIUS], 2.0 * radius + k.NEIGHBOUR_SKIN * radius)
+        side = k.cell_grid_size.py_func(params[k.P_DRUM_RADIUS], k.neighbour_reach.py_func(radius))
         cells = side * side + 1 + 2 * n
     history = k.ContactHistory(np.zeros((n, k.N_HISTORY)), np.zeros((rows, k.N_HISTORY)),
                                np.zeros((rows, 2), dtype=np.int64), np.zeros((rows, k.N_HISTORY)))

@@ -945,12 +945,18 @@ def wall_omega_at(step, c):
 
 
 @kernel(inline="always")
+def neighbour_reach(radius):
+    """The neighbour list's reach [m] for particles of (largest) radius ``radius``: two radii
+    and the skin."""
+    return 2.0 * radius + NEIGHBOUR_SKIN * radius
+
+
+@kernel(inline="always")
 def list_neighbours(pos, params, pairs, grid, reference):
     """Build the neighbour list of ``pos`` into ``pairs``, by the cell list if ``grid`` is its
     workspace (more than one entry), else by testing all pairs, and copy ``pos`` to
     ``reference``; returns the number of pairs found (more than the rows: it overflowed)."""
-    radius = params[P_RADIUS]
-    reach = 2.0 * radius + NEIGHBOUR_SKIN * radius
+    reach = neighbour_reach(params[P_RADIUS])
     if grid.shape[0] > 1:
         n_pairs = build_neighbours_cells(pos, reach, params[P_DRUM_RADIUS], pairs, grid)
     else:
@@ -1060,7 +1066,7 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
     """
     n = pos.shape[0]
     c = step_constants(params)
-    reach = 2.0 * c.radius + c.skin
+    reach = neighbour_reach(c.radius)
     cells = grid.shape[0] > 1
     capacity = pairs.shape[0]
     largest = 0.0

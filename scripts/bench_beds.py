@@ -42,16 +42,21 @@ def bed_scene(count: int):
                          time=Time(end=0.1, sample_interval=0.01, settle_time=0.1)))
 
 
-def ns_per_particle_step(scene, state, cells: bool, steps: int) -> float:
-    """CPU time of ``steps`` steps of ``advance_many`` from ``state``, in ns per particle-step."""
+def settled_bed(scene, state, cells: bool):
+    """The bed at ``state`` with its start's forces (``kernels.start_many``): (params, laws,
+    pos, vel, spin, workspace, number of listed pairs), by the cell list or all pairs."""
     params, iparams = engine.kernel_parameters(scene)
     iparams[k.I_CELL_LIST] = int(cells)
     laws = engine.contact_laws(scene)
     pos, vel, spin = (a.copy() for a in state)
     w = engine.contact_workspace(pos, params, iparams)
-    n_pairs = k.list_neighbours(pos, params, w.pairs, w.grid, w.reference)
-    k.many_forces(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, w.pairs, n_pairs, params, False,
-                  scene.wall_speed, scene.gravity * scene.mass, scene.omega, laws, w.history, k.MONODISPERSE)
+    n_pairs, _ = k.start_many(pos, vel, spin, params, iparams, False, laws, k.MONODISPERSE, w)
+    return params, laws, pos, vel, spin, w, n_pairs
+
+
+def ns_per_particle_step(scene, state, cells: bool, steps: int) -> float:
+    """CPU time of ``steps`` steps of ``advance_many`` from ``state``, in ns per particle-step."""
+    params, laws, pos, vel, spin, w, n_pairs = settled_bed(scene, state, cells)
     began = time.process_time()
     k.advance_many(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, w.pairs, n_pairs, w.reference,
                    w.grid, params, True, False, 0, steps, laws, w.history, k.MONODISPERSE)
@@ -60,13 +65,7 @@ def ns_per_particle_step(scene, state, cells: bool, steps: int) -> float:
 
 def contacts_per_particle(scene, state) -> tuple[float, float, float]:
     """Listed pairs, touching pairs and wall contacts per particle of the settled bed."""
-    params, iparams = engine.kernel_parameters(scene)
-    pos, vel, spin = (a.copy() for a in state)
-    w = engine.contact_workspace(pos, params, iparams)
-    n_pairs = k.list_neighbours(pos, params, w.pairs, w.grid, w.reference)
-    k.many_forces(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, w.pairs, n_pairs, params, False,
-                  scene.wall_speed, scene.gravity * scene.mass, scene.omega, engine.contact_laws(scene), w.history,
-                  k.MONODISPERSE)
+    *_, w, n_pairs = settled_bed(scene, state, True)
     on_wall = int(np.count_nonzero(w.wall_normal > 0.0))
     touching = (int(w.contacts.sum()) - on_wall) / 2
     return n_pairs / scene.count, touching / scene.count, on_wall / scene.count

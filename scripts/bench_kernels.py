@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Issue 2's kernel benchmark: ns per step, numba compile time cold and cached, the first CLI run.
+"""The kernel benchmark: ns per step, numba compile time cold and cached, the first CLI run.
 
     python scripts/bench_kernels.py            # everything (cold compile ~10 s)
     python scripts/bench_kernels.py --no-cold  # skip the cold compile
@@ -96,10 +96,7 @@ def step_table(repeats: int, quick: bool, laws: bool = False) -> list[dict]:
                         contact_laws=contact_laws):
             pos, vel, spin = (a.copy() for a in state)
             w = engine.contact_workspace(pos, params, iparams)
-            n_pairs = k.list_neighbours(pos, params, w.pairs, w.grid, w.reference)
-            k.many_forces(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, w.pairs, n_pairs, params,
-                          False, scene.omega * scene.drum_radius, scene.gravity * scene.mass, scene.omega,
-                          contact_laws, w.history, k.MONODISPERSE)
+            n_pairs, _ = k.start_many(pos, vel, spin, params, iparams, False, contact_laws, k.MONODISPERSE, w)
             if scene.count == 1:
                 k.advance_one(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, params, rotating, False, 0,
                               steps, contact_laws, w.history)

@@ -55,10 +55,7 @@ def kernel_ns_per_step(scene: ResolvedScene, state, path: str, rotating: bool, s
     for _ in range(repeats + 1):
         pos, vel, spin = (a.copy() for a in state)
         w = engine.contact_workspace(pos, params, iparams)
-        n_pairs = k.list_neighbours(pos, params, w.pairs, w.grid, w.reference)
-        k.many_forces(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, w.pairs, n_pairs, params, False,
-                      scene.omega * scene.drum_radius, scene.gravity * scene.mass, scene.omega, laws, w.history,
-                      k.MONODISPERSE)
+        n_pairs, _ = k.start_many(pos, vel, spin, params, iparams, False, laws, k.MONODISPERSE, w)
         began = time.perf_counter()
         if path == "one":
             k.advance_one(pos, vel, spin, w.force, w.torque, w.wall_normal, w.contacts, params, rotating, False, 0,
