@@ -26,9 +26,10 @@ Particles of unequal size (``particles.size_distribution``) are a second type ar
 ``Polydisperse`` (per-particle radius, dt/2m, dt/2I, weight, and the mass ratios that scale
 each contact's dashpot, so that every contact keeps the scene's e_n with its own m_eff =
 m_i m_j / (m_i + m_j)).  The accessors ``radius_of``, ``kick_rates``, ``weight_of``,
-``wall_damping_of``, ``pair_geometry``, ``pair_damping_of``, ``surface_speed`` and ``particle_radii`` pick their
-code from the type, like the laws.  For a pair, v_rel = (v_i - v_j).t + w_i r_i + w_j r_j,
-the overlap r_i + r_j - |x_j - x_i| and the torques r_i F_s and r_j F_s.
+``wall_damping_of``, ``pair_geometry``, ``pair_damping_of``, ``surface_speed`` and
+``particle_radii`` pick their code from the type, like the laws.  For a pair, v_rel =
+(v_i - v_j).t + w_i r_i + w_j r_j, the overlap r_i + r_j - |x_j - x_i| and the torques r_i F_s
+and r_j F_s.
 
 A step (velocity Verlet), in this order:
     1. ``kick``   v += a dt/2, w += alpha dt/2       (spin only if rotating)
@@ -956,11 +957,7 @@ def list_neighbours(pos, params, pairs, grid, reference):
     """Build the neighbour list of ``pos`` into ``pairs``, by the cell list if ``grid`` is its
     workspace (more than one entry), else by testing all pairs, and copy ``pos`` to
     ``reference``; returns the number of pairs found (more than the rows: it overflowed)."""
-    reach = neighbour_reach(params[P_RADIUS])
-    if grid.shape[0] > 1:
-        n_pairs = build_neighbours_cells(pos, reach, params[P_DRUM_RADIUS], pairs, grid)
-    else:
-        n_pairs = build_neighbours(pos, reach, pairs)
+    n_pairs = find_neighbours(pos, neighbour_reach(params[P_RADIUS]), params[P_DRUM_RADIUS], pairs, grid)
     for i in range(pos.shape[0]):  # not reference[:, :] = pos: its shape check's error message compiles ~5 s
         reference[i, 0] = pos[i, 0]
         reference[i, 1] = pos[i, 1]
@@ -1067,7 +1064,6 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
     n = pos.shape[0]
     c = step_constants(params)
     reach = neighbour_reach(c.radius)
-    cells = grid.shape[0] > 1
     capacity = pairs.shape[0]
     largest = 0.0
     for s in range(step + 1, step + n_steps + 1):
@@ -1084,10 +1080,8 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
         if moved > c.half_skin_sq:
             if keeps_history(laws):
                 n_pairs = rebuild_keeping_history(pos, reach, c.drum_radius, pairs, n_pairs, grid, history)
-            elif cells:
-                n_pairs = build_neighbours_cells(pos, reach, c.drum_radius, pairs, grid)
             else:
-                n_pairs = build_neighbours(pos, reach, pairs)
+                n_pairs = find_neighbours(pos, reach, c.drum_radius, pairs, grid)
             for i in range(n):  # not reference[:, :] = pos: its shape check's error message compiles ~5 s
                 reference[i, 0] = pos[i, 0]
                 reference[i, 1] = pos[i, 1]
