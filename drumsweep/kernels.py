@@ -343,14 +343,14 @@ def _tangential_law(law, relative_velocity, normal, c, shear, sliding):
     def viscous(law, relative_velocity, normal, c, shear, sliding):
         # eq. fs: -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|), no history
         cap = c.friction * abs(normal)
-        force = c.tangential_damping * abs(relative_velocity)
-        if force > cap:
-            if relative_velocity > 0.0:
-                return -cap, shear, sliding
-            return cap, shear, sliding
-        if relative_velocity > 0.0:
-            return -force, shear, sliding
-        return force, shear, sliding
+        viscous_force = c.tangential_damping * abs(relative_velocity)
+        # min and an exact product with -1 or +1 instead of branches: the sign of v_rel and
+        # whether a contact slides are a coin toss in a flowing bed, and the mispredicted
+        # branches cost the pair loop more than its arithmetic (min(a, b) is b if b < a else a:
+        # the same as the branches, NaN included)
+        magnitude = min(viscous_force, cap)
+        direction = 1.0 - 2.0 * (relative_velocity > 0.0)
+        return direction * magnitude, shear, sliding
     return viscous
 
 

@@ -19,7 +19,8 @@ from drumsweep.scene import resolve
 
 PATH = Path(__file__).resolve().parents[1] / "tests" / "data" / "reference_runs.json"
 
-#: name -> scene (as in a config); one-particle paths, rotating and not, N > 1, ramps.
+#: name -> scene (as in a config); one-particle paths, rotating and not, N > 1, ramps, a
+#: bed (whose N takes the cell list).
 SCENES: dict[str, dict] = {
     "regime III (mu_w 0.9, Omega 20)": {"drum": {"omega": 20.0}, "contact": {"wall_friction": 0.9}},
     "periodic (mu_w 0.9, Omega 12)": {"drum": {"omega": 12.0}, "contact": {"wall_friction": 0.9}},
@@ -36,6 +37,10 @@ SCENES: dict[str, dict] = {
                                             "contact": {"wall_friction": 1.5}},
     "ramp down 20 -> 5 rad/s": {"drum": {"omega": 20.0, "omega_start": 5.0, "spin_down_time": 8.0},
                                 "contact": {"wall_friction": 0.9}, "time": {"end": 4.0}},
+    "bed, fill 0.3, D/d 28 (cell list)": {"drum": {"diameter": 0.28, "omega": 1.45},
+                                          "particles": {"fill": 0.3, "rotating": True},
+                                          "contact": {"friction": 0.5, "wall_friction": 0.5},
+                                          "time": {"end": 0.3, "sample_interval": 0.01}},
 }
 
 #: Outcome columns that are not results of the physics.
