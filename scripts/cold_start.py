@@ -221,6 +221,9 @@ def parts() -> None:
 
     for module in ("numpy", "numba", "pydantic", "pandas", "h5py"):
         timed(f"import {module}", lambda module=module: importlib.import_module(module))
+    # the kernels' module loads scipy's cython_blas alone first (drumsweep.numba_startup), which
+    # spares the registries numba's BLAS check importing all of scipy.linalg
+    timed("import drumsweep.kernels", lambda: importlib.import_module("drumsweep.kernels"))
     timed("numba's compiler registries (once per process)",
           lambda: importlib.import_module("numba.core.registry").cpu_target.target_context.refresh())
     from drumsweep import engine, store

@@ -181,3 +181,22 @@ def test_compile_helper_compiles_the_signatures_a_run_uses(changes):
     assert all(after_leaves[name] == 1 for name in ("settled", "periodic_oscillation", "observe_state",
                                                      "stability_guard", "free_flight", "record_sample",
                                                      "extreme_indices", "refine_extremes"))
+
+
+def test_loading_a_kernel_answers_numbas_blas_check_without_importing_scipy_linalg():
+    """numba's first kernel load checks for BLAS by importing scipy.linalg.cython_blas, whose
+    package import costs ~0.5 s; ``numba_startup`` loads the extension alone beforehand.  In a
+    fresh process: a kernel runs, numba sees BLAS, scipy.linalg was not imported, and importing
+    it afterwards still works."""
+    script = textwrap.dedent("""
+        import sys
+        from drumsweep import kernels
+        assert kernels.wrap_angle(7.0) == kernels.wrap_angle.py_func(7.0)
+        import numba.np.arraymath
+        print(numba.np.arraymath._HAVE_BLAS, "scipy.linalg" in sys.modules)
+        import scipy.linalg
+        print(float(scipy.linalg.solve([[2.0]], [1.0])[0]))
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["True", "False", "0.5"], done.stdout
