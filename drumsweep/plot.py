@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -948,9 +948,13 @@ def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: 
     figdir = Path(figdir)
     geometry = data.geometry
     written: list[Path] = []
-    with paper_style():
-        if data.kind in ("critical_omega", "critical_n", "hysteresis") and data.summary is None:
-            raise PlotError(f"{data.root}: summary.csv is missing; rerun the sweep to write it")
+    if data.kind in ("critical_omega", "critical_n", "hysteresis") and data.summary is None:
+        raise PlotError(f"{data.root}: summary.csv is missing; rerun the sweep to write it")
+    if data.kind == "grid" and not (is_bed_results(data.results) and column is None):
+        column = column or default_grid_column(data.results)
+        _numeric_column(data.results, column)  # an unknown --column is bad input even without a map
+    paths = [data.run_path(run_id) for run_id in representative_runs(data, run_limit)]
+    with paper_style(), _run_figure_sets(paths, figdir, fmt, times) as run_figures:
         if data.kind == "critical_omega" and "fill" in data.summary:
             fig, ax = new_figure()
             plot_critical_omega_fill(data.summary, ax)
@@ -983,31 +987,36 @@ def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: 
         elif data.kind == "grid" and is_bed_results(data.results) and column is None:
             written.extend(_bed_figures(data, figdir, fmt))
         elif data.kind == "grid":
-            column = column or default_grid_column(data.results)
-            _numeric_column(data.results, column)  # an unknown --column is bad input even without a map
             if grid_axes(data.results, data.parameter_columns):  # a one-point grid has no map, only runs
                 fig, ax = new_figure()
                 plot_grid(data.results, column, ax, parameters=data.parameter_columns,
                           scene=data.config.get("scene"))
                 written.append(save(fig, figdir / f"grid_{column}.{fmt}"))
             written.extend(_grid_overlays(data, figdir, fmt, times))
-        paths = [data.run_path(run_id) for run_id in representative_runs(data, run_limit)]
-        written.extend(_run_figure_sets(paths, figdir, fmt, times))
+        written.extend(run_figures())
     return written
 
 
-def _run_figure_sets(paths: Sequence[Path], figdir: Path, fmt: str, times: Sequence[float] | None) -> list[Path]:
-    """``make_run_figures`` of each run file, in order; in two forked processes when there are
-    several runs (the sets are independent, and drawing them is most of a plot's time)."""
+@contextlib.contextmanager
+def _run_figure_sets(paths: Sequence[Path], figdir: Path, fmt: str,
+                     times: Sequence[float] | None) -> Iterator[Callable[[], list[Path]]]:
+    """``make_run_figures`` of each run file, drawn in up to two forked processes while the
+    caller draws the sweep's own figures (the sets are independent, and drawing is most of a
+    plot's time); yields the function that waits for them and returns their paths, in order."""
     import multiprocessing
 
     from .forking import may_fork_helpers
 
-    if len(paths) < 2 or not may_fork_helpers():
-        return [path for run in paths for path in make_run_figures(run, figdir, fmt, times)]
+    if not paths or not may_fork_helpers():
+        yield lambda: [path for run in paths for path in make_run_figures(run, figdir, fmt, times)]
+        return
     with multiprocessing.get_context("fork").Pool(min(2, len(paths))) as pool:
-        sets = pool.starmap(make_run_figures, [(run, figdir, fmt, times) for run in paths])
-    return [path for written in sets for path in written]
+        pending = pool.starmap_async(make_run_figures, [(run, figdir, fmt, times) for run in paths])
+        try:
+            yield lambda: [path for written in pending.get() for path in written]
+        finally:  # if the caller failed, let the workers finish their files rather than cut them off
+            pool.close()
+            pool.join()
 
 
 def _bed_figures(data: SweepData, figdir: Path, fmt: str) -> list[Path]:

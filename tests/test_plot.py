@@ -239,8 +239,9 @@ def test_new_commands_have_help_with_an_example():
 
 
 def test_run_figure_sets_drawn_in_parallel_are_those_drawn_in_turn(sweeps, tmp_path, monkeypatch):
-    """Several runs' figure sets are drawn in two forked processes: the same files, in the runs'
-    order, as when they are drawn one after the other (where this process may not fork)."""
+    """Several runs' figure sets are drawn in two forked processes (while the caller draws the
+    sweep's figures): the same files, in the runs' order, as when they are drawn one after the
+    other (where this process may not fork)."""
     from drumsweep import forking
     from drumsweep.plot import _run_figure_sets
 
@@ -249,9 +250,11 @@ def test_run_figure_sets_drawn_in_parallel_are_those_drawn_in_turn(sweeps, tmp_p
     assert len(paths) >= 2
     assert forking.fork_available()  # Linux: the parallel branch below is the one taken
     monkeypatch.setattr(forking, "may_fork_helpers", lambda: True)
-    parallel = _run_figure_sets(paths, tmp_path / "parallel", "png", None)
+    with _run_figure_sets(paths, tmp_path / "parallel", "png", None) as drawn:
+        parallel = drawn()
     monkeypatch.setattr(forking, "may_fork_helpers", lambda: False)
-    in_turn = _run_figure_sets(paths, tmp_path / "in_turn", "png", None)
+    with _run_figure_sets(paths, tmp_path / "in_turn", "png", None) as drawn:
+        in_turn = drawn()
     assert [p.name for p in parallel] == [p.name for p in in_turn]
     assert len(parallel) == 3 * len(paths) and all(p.stat().st_size > 1000 for p in parallel)
     assert [p.name.split("_")[1] for p in parallel[::3]] == [path.stem for path in paths]
