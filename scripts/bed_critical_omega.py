@@ -12,12 +12,14 @@ least-squares fit Omega_c ~ (1 - fill)^n, to compare with the -1/4 of Juarez, Ch
 as it is), ``sizes`` (diameters uniform in [0.8, 1.2] cm, ``particles.size_distribution``),
 ``rolling`` (rolling resistance mu_r = 0.2, constant torque), ``spring`` (the tangential
 spring with static friction), ``d40`` (d = 5 mm: D/d = 40, four times the particles, twice the
-layers), ``down`` and ``down_d40`` (those two from a centrifuged bed: ``SPIN_DOWN``).
+layers), ``down``, ``down_d40`` and ``down_sizes`` (those three from a centrifuged bed:
+``SPIN_DOWN``).
 ``omega_stick`` is the innermost layer's sticking speed (``innermost_layer_sticking``).
 ``--seeds K`` runs the sweep for the placement seeds 1..K (``scene.seed``; the config's is
-1), each into OUTDIR/seed_<s>, and prints Omega_c per fill and seed, their mean and standard
-error, each seed's exponent, and whether the mean rises from fill to fill by more than twice
-the standard error of the difference.  docs/beds.md quotes its output.
+1; a variant with a size distribution draws its sizes with the same seed), each into
+OUTDIR/seed_<s>, and prints Omega_c per fill and seed, their mean and standard error, each
+seed's exponent, and whether the mean rises from fill to fill by more than twice the standard
+error of the difference.  docs/beds.md quotes its output.
 """
 from __future__ import annotations
 
@@ -36,15 +38,18 @@ CONFIG = Path(__file__).resolve().parents[1] / "configs" / "beds" / "critical_om
 #: A centrifuged start: the drum starts at 30 rad/s (every bed here centrifuges within a second),
 #: slows linearly to Omega over 3 s and stays there; the window is the last 3 s of the 6.
 SPIN_DOWN = {"drum.omega_start": 30.0, "drum.spin_up_time": 3.0, "time.end": 6.0}
+#: Diameters uniform in [0.8, 1.2] d.
+SIZES = {"particles.size_distribution": {"kind": "uniform", "spread": 0.2, "seed": 1}}
 #: Scene changes of each variant.
 VARIANTS = {
     "equal": {},
-    "sizes": {"particles.size_distribution": {"kind": "uniform", "spread": 0.2, "seed": 1}},
+    "sizes": SIZES,
     "rolling": {"contact.rolling_friction": 0.2, "contact.rolling_model": "constant_torque"},
     "spring": {"contact.tangential": "spring"},
     "d40": {"particles.diameter": 0.005},
     "down": SPIN_DOWN,
     "down_d40": {**SPIN_DOWN, "particles.diameter": 0.005},
+    "down_sizes": {**SPIN_DOWN, **SIZES},
 }
 
 
@@ -108,7 +113,10 @@ def over_seeds(config, outdir: Path, seeds: int, jobs: int) -> None:
     error per fill, and whether it rises from fill to fill."""
     rows = []
     for seed in range(1, seeds + 1):
-        seeded = config.model_copy(update={"scene": scene_with(config.scene, {"seed": seed})})
+        changes = {"seed": seed}
+        if config.scene.particles.size_distribution is not None:
+            changes["particles.size_distribution.seed"] = seed
+        seeded = config.model_copy(update={"scene": scene_with(config.scene, changes)})
         execute(seeded, outdir / f"seed_{seed}", jobs=jobs, progress=False)
         summary = pd.read_csv(outdir / f"seed_{seed}" / "summary.csv")
         rows += [{"seed": seed, "fill": row.fill, "omega_c": row.omega_c, "omega_low": row.omega_low}
