@@ -1010,6 +1010,8 @@ def _run_figure_sets(paths: Sequence[Path], figdir: Path, fmt: str,
     if not paths or not may_fork_helpers():
         yield lambda: [path for run in paths for path in make_run_figures(run, figdir, fmt, times)]
         return
+    import matplotlib.figure  # noqa: F401  (once, here: the workers inherit it instead of each importing it)
+
     with multiprocessing.get_context("fork").Pool(min(2, len(paths))) as pool:
         pending = pool.starmap_async(make_run_figures, [(run, figdir, fmt, times) for run in paths])
         try:
