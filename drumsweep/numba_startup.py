@@ -5,9 +5,9 @@ and with them ``numba.np.arraymath``, which checks that BLAS is there by ``impor
 scipy.linalg.cython_blas``.  That import runs ``scipy/linalg/__init__.py`` first, and with it
 scipy's array-API layer and ``numpy.f2py``: about half a second on a 2-core machine, in every
 ``drumsweep run`` (``python scripts/cold_start.py --breakdown`` measures it), for a module whose
-functions no kernel here calls.  Loading the ``cython_blas`` extension by itself under its full name, before numba asks
-for it, answers numba's check without that package import; ``import scipy.linalg`` later still
-runs it, in a process that needs it.
+functions no kernel here calls.  Loading the ``cython_blas`` extension by itself under its full
+name, before numba asks for it, answers numba's check without that package import; ``import
+scipy.linalg`` later still runs it, in a process that needs it.
 """
 from __future__ import annotations
 
