@@ -129,6 +129,8 @@ def measure(argv: list[str], cache: Path, log: Path) -> dict:
         "worker_compile_s": sum(c["seconds"] for c in compiles
                                 if c["pid"] != parent and c["process"] != COMPILE_HELPER),
         "compiled": sorted({c["name"] for c in compiles}),
+        "compiled_in_parent": sorted({c["name"] for c in compiles if c["pid"] == parent}),
+        "compiled_in_helper": sorted({c["name"] for c in compiles if c["process"] == COMPILE_HELPER}),
         "cache_hits": summary["cache_hits"], "cache_misses": summary["cache_misses"],
         "loaded": summary["loaded"], "cache_files_written": len(written),
         "numba_imported": summary["numba_imported"],
@@ -156,7 +158,8 @@ def show(phase: str, rows: list[dict]) -> float:
               f"imports {r['import_s']:5.2f} s, numba compile {r['compile_s']:5.2f} s, rest {rest:5.2f} s; "
               f"alongside, its compile helper {r['helper_compile_s']:.2f} s; workers compiled "
               f"{r['worker_compile_s']:.2f} s")
-        print(f"        compiled: {', '.join(r['compiled']) or 'nothing'}; kernels cache hits {r['cache_hits']}, "
+        print(f"        compiled in the parent: {', '.join(r['compiled_in_parent']) or 'nothing'}; in its helper: "
+              f"{', '.join(r['compiled_in_helper']) or 'nothing'}; kernels cache hits {r['cache_hits']}, "
               f"misses {r['cache_misses']}; cache files written {r['cache_files_written']}; "
               f"numba imported: {'yes' if r['numba_imported'] else 'no'}")
     return total
