@@ -921,19 +921,20 @@ def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_p
 #: What a step reads of the parameters, read once before a time loop (``step_constants``).
 StepConstants = namedtuple("StepConstants", (
     "dt", "radius", "drum_radius", "half_dt_inv_mass", "half_dt_inv_inertia", "gravity_force",
-    "omega_start", "omega", "omega_end", "spin_up_time", "ramp_end", "skin", "half_skin_sq", "wall_speed_radius"))
+    "omega_start", "omega", "omega_end", "spin_up_time", "ramp_end", "half_skin_sq", "wall_speed_radius"))
 
 
 @kernel(inline="always")
 def step_constants(params):
     """The ``StepConstants`` of ``params``: dt, r, R_drum, dt/2m, dt/2I, m g, the drum profile
-    (the arguments of ``drum_omega``), the neighbour-list skin and the wall speed's radius."""
+    (the arguments of ``drum_omega``), the square of half the neighbour-list skin (the move that
+    triggers a rebuild) and the wall speed's radius."""
     dt = params[P_DT]
     skin = NEIGHBOUR_SKIN * params[P_RADIUS]
     return StepConstants(dt, params[P_RADIUS], params[P_DRUM_RADIUS], 0.5 * dt * params[P_INV_MASS],
                          0.5 * dt * params[P_INV_INERTIA], params[P_GRAVITY] / params[P_INV_MASS],
                          params[P_OMEGA_START], params[P_OMEGA], params[P_OMEGA_END], params[P_SPIN_UP_TIME],
-                         params[P_RAMP_END], skin, 0.25 * skin * skin, params[P_WALL_SPEED_RADIUS])
+                         params[P_RAMP_END], 0.25 * skin * skin, params[P_WALL_SPEED_RADIUS])
 
 
 @kernel(inline="always")
