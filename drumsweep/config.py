@@ -410,6 +410,17 @@ class CriticalOmegaSweep(_Model):
         "scene's particles and centrifugal means the whole bed; null = one non-rotating particle"
     )
     omega: OmegaSearch = OmegaSearch()
+    min_centrifuged_fraction: float | None = Field(
+        None, gt=0, le=1, description="beds: a run counts as centrifugal when at least this fraction of the bed "
+        "rides with the wall (its centrifuged_fraction); null = the form of motion's threshold for centrifuging "
+        "(0.95); 1 = every particle"
+    )
+
+    @model_validator(mode="after")
+    def _fraction_needs_beds(self) -> CriticalOmegaSweep:
+        if self.min_centrifuged_fraction is not None and self.fill is None:
+            raise ValueError("min_centrifuged_fraction applies to beds: give a fill axis, or drop the key")
+        return self
 
 
 class SeedPlan(_Model):

@@ -24,7 +24,8 @@ other; the next round depends on the outcomes of the previous ones.  A config wi
   beds instead: the scene's particles (as configured, rotating or not) with
   ``particles.fill`` set per fill (N follows, reported as ``count``), one curve per
   (mu_w, fill); a run counts as centrifugal when the whole bed centrifuges (form of motion
-  ``centrifuging``: ``bed.CENTRIFUGED_FRACTION`` of the particles ride with the wall), and the
+  ``centrifuging``: ``bed.CENTRIFUGED_FRACTION`` of the particles ride with the wall; or at
+  least ``sweep.min_centrifuged_fraction`` of them, 1 for every particle), and the
   summary adds ``fill``, ``count`` and ``froude_c`` = Omega_c^2 (D/2) / g (regime: I if nothing
   up to omega.max centrifuges, else empty).  If already omega.min is
   centrifugal, Omega_c = omega.min with no lower bracket end (omega_low = nan).  Any
@@ -64,6 +65,7 @@ that is given the outcomes it asked for takes the same path every time, so a res
 """
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from collections.abc import Sequence
@@ -73,7 +75,7 @@ from typing import Any
 import pandas as pd
 
 from . import analytic, store
-from .bed import is_bed
+from .bed import CENTRIFUGED_FRACTION, is_bed
 from .config import (
     Config,
     ConfigError,
@@ -115,10 +117,11 @@ def _centrifugal(outcome: dict[str, Any]) -> bool:
     return outcome.get("status") == "ok" and bool(outcome.get("centrifugal"))
 
 
-def _bed_centrifugal(outcome: dict[str, Any]) -> bool:
-    """A bed is centrifugal when the whole bed is: its form of motion is centrifuging
-    (centrifuged_fraction >= ``bed.CENTRIFUGED_FRACTION``)."""
-    return outcome.get("status") == "ok" and outcome.get("form_of_motion") == "centrifuging"
+def _bed_centrifugal(outcome: dict[str, Any], min_fraction: float = CENTRIFUGED_FRACTION) -> bool:
+    """A bed is centrifugal when the whole bed is: at least ``min_fraction`` of it rides with the
+    wall (by default the form of motion's threshold: its form is centrifuging)."""
+    fraction = outcome.get("centrifuged_fraction", math.nan)
+    return outcome.get("status") == "ok" and fraction is not None and fraction >= min_fraction
 
 
 def _bed_params(scene: ResolvedScene) -> dict[str, Any]:
@@ -395,7 +398,8 @@ class CriticalOmegaSearch(Search):
                 raise ConfigError("sweep.fill: give at least one value")
             self.overrides = {}
             self.parameter_columns = ("wall_friction", "fill", "omega")
-            centrifugal = _bed_centrifugal
+            self.min_centrifuged_fraction = sweep.min_centrifuged_fraction or CENTRIFUGED_FRACTION
+            centrifugal = functools.partial(_bed_centrifugal, min_fraction=self.min_centrifuged_fraction)
             self.base = scene
         else:
             self.base = _changed(scene, self.overrides, "sweep (critical_omega one-particle scene)")
@@ -470,7 +474,7 @@ class CriticalOmegaSearch(Search):
             counts = ", ".join(f"{fill:g}: N = {self._run(self.wall_frictions[0], fill, self.coarse[-1]).scene.count}"
                                for fill in self.fills)
             lines.append(f"beds of the scene's particles, N from each fill ({counts}); centrifugal = the whole bed "
-                         "centrifuging (centrifuged_fraction >= 0.95)")
+                         f"riding with the wall (centrifuged_fraction >= {self.min_centrifuged_fraction:g})")
         return lines
 
 

@@ -295,7 +295,8 @@ def test_critical_omega_over_fills_bisects_on_the_whole_bed_centrifuging():
             whole = run.params["omega"] >= threshold[run.params["fill"]]
             search.record(run, {"status": "ok", "centrifugal": ring, "t_centrifugal_s": math.nan,
                                 "revolutions_to_centrifugal": math.nan,
-                                "form_of_motion": "centrifuging" if whole else "cataracting"})
+                                "form_of_motion": "centrifuging" if whole else "cataracting",
+                                "centrifuged_fraction": 0.96 if whole else 0.6})
     rows = {row["fill"]: row for row in search.summary_rows()}
     # brackets [4, 8] -> [6, 8] -> [7, 8] and [8, 12] -> [8, 10] -> [9, 10]; the ring criterion (8) is ignored
     assert rows[0.2]["omega_c"] == 8.0 and rows[0.2]["omega_low"] == 7.0
@@ -303,6 +304,34 @@ def test_critical_omega_over_fills_bisects_on_the_whole_bed_centrifuging():
     assert rows[0.4]["count"] == bed_count(0.4, 0.05, 0.0025)
     assert rows[0.4]["froude_c"] == pytest.approx(10.0**2 * 0.05 / 9.81)
     assert rounds == 3  # the coarse scan (4, 8, 12), then two halvings of the 4 rad/s bracket to 1 rad/s
+
+
+def test_critical_omega_over_fills_counts_a_bed_centrifugal_from_min_centrifuged_fraction():
+    from drumsweep.config import ConfigError, parse_config
+    from drumsweep.search import plan
+
+    def sweep(**extra):
+        return {"kind": "critical_omega", "wall_friction": [0.9], "fill": [0.4],
+                "omega": {"min": 4.0, "max": 12.0, "coarse_points": 3, "tolerance": 1.0}, **extra}
+
+    def omega_c(config) -> float:
+        search = plan(config)
+        while runs := search.next_round():
+            for run in runs:  # 95 % of the bed rides with the wall from 6 rad/s, all of it from 9 rad/s
+                omega = run.params["omega"]
+                fraction = 1.0 if omega >= 9.0 else 0.96 if omega >= 6.0 else 0.5
+                search.record(run, {"status": "ok", "centrifugal": True, "form_of_motion": "",
+                                    "centrifuged_fraction": fraction, "t_centrifugal_s": math.nan,
+                                    "revolutions_to_centrifugal": math.nan})
+        return next(iter(search.summary_rows()))["omega_c"]
+
+    scene = _bed_scene().model_dump()
+    assert omega_c(parse_config({"scene": scene, "sweep": sweep()})) == 6.0  # [4, 8] -> [4, 6] -> [5, 6]
+    every = parse_config({"scene": scene, "sweep": sweep(min_centrifuged_fraction=1.0)})
+    assert omega_c(every) == 9.0  # [8, 12] -> [8, 10] -> [8, 9]
+    assert "centrifuged_fraction >= 1" in " ".join(plan(every).describe())
+    with pytest.raises(ConfigError, match="min_centrifuged_fraction applies to beds"):
+        parse_config({"scene": scene, "sweep": {**sweep(min_centrifuged_fraction=1.0), "fill": None}})
 
 
 # --------------------------------------------------------------------------- beds that run (slow)
@@ -332,3 +361,24 @@ def test_the_form_of_motion_follows_the_documented_order_as_omega_rises():
     order = [bed.FORMS.index(form) for form in forms]
     assert order == sorted(order), forms
     assert forms[0] == "slumping" and forms[-1] == "cataracting", forms  # Mellmann: Fr 1e-5..1e-3, 0.1..1
+
+
+@pytest.mark.slow
+def test_a_spun_down_thick_bed_lets_its_innermost_particles_fall_at_a_speed_that_holds_a_thin_one():
+    """configs/beds/critical_omega_fill.yaml (D/d = 20, mu_w = 0.9, mu = 0.5) started centrifuged at
+    30 rad/s and slowed to 19.5 rad/s: every particle of the fill-0.2 bed rides with the wall, while the
+    fill-0.6 bed, whose innermost particles are 2.6 cm nearer the axis (R sqrt(1 - fill)), has lost
+    some of them, though fewer than the 5 % the form of motion tolerates (docs/beds.md measures the
+    every-particle Omega_c over 15 seeds: 17.6 and 20.6 rad/s)."""
+    from pathlib import Path
+
+    from drumsweep.config import load_config
+
+    base = load_config(Path(__file__).resolve().parents[1] / "configs" / "beds" / "critical_omega_fill.yaml").scene
+    spun_down = {"drum.omega": 19.5, "drum.omega_start": 30.0, "drum.spin_up_time": 3.0, "time.end": 6.0}
+    thin, thick = (engine.run_scene(resolve(scene_with(base, {**spun_down, "particles.fill": fill})),
+                                    keep_trajectory=False).outcome for fill in (0.2, 0.6))
+    assert thin["status"] == thick["status"] == "ok" and (thin["count"], thick["count"]) == (69, 206)
+    assert thin["centrifuged_fraction"] == 1.0
+    assert bed.CENTRIFUGED_FRACTION <= thick["centrifuged_fraction"] < 1.0
+    assert thin["form_of_motion"] == thick["form_of_motion"] == "centrifuging"
