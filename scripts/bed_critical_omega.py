@@ -13,7 +13,10 @@ as it is), ``sizes`` (diameters uniform in [0.8, 1.2] cm, ``particles.size_distr
 ``rolling`` (rolling resistance mu_r = 0.2, constant torque), ``spring`` (the tangential
 spring with static friction), ``d40`` (d = 5 mm: D/d = 40, four times the particles, twice the
 layers), ``down``, ``down_d40`` and ``down_sizes`` (those three from a centrifuged bed:
-``SPIN_DOWN``).
+``SPIN_DOWN``), ``down_all`` (configs/beds/critical_omega_fill_spun_down.yaml: spun down, and
+centrifugal only when every particle rides with the wall, ``sweep.min_centrifuged_fraction`` 1,
+not the form of motion's 0.95, searched up to 26 rad/s) and ``down_all_sizes`` (that config with
+``sizes``' diameters).
 ``omega_stick`` is the innermost layer's sticking speed (``innermost_layer_sticking``).
 ``--seeds K`` runs the sweep for the placement seeds 1..K (``scene.seed``; the config's is
 1; a variant with a size distribution draws its sizes with the same seed), each into
@@ -35,6 +38,7 @@ from drumsweep.config import load_config, scene_with
 from drumsweep.sweep import execute
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "beds" / "critical_omega_fill.yaml"
+SPUN_DOWN_CONFIG = CONFIG.with_name("critical_omega_fill_spun_down.yaml")
 #: A centrifuged start: the drum starts at 30 rad/s (every bed here centrifuges within a second),
 #: slows linearly to Omega over 3 s and stays there; the window is the last 3 s of the 6.
 SPIN_DOWN = {"drum.omega_start": 30.0, "drum.spin_up_time": 3.0, "time.end": 6.0}
@@ -50,7 +54,13 @@ VARIANTS = {
     "down": SPIN_DOWN,
     "down_d40": {**SPIN_DOWN, "particles.diameter": 0.005},
     "down_sizes": {**SPIN_DOWN, **SIZES},
+    "down_all": {},
+    "down_all_sizes": SIZES,
 }
+#: The config a variant changes, if not CONFIG: ``down_all`` is
+#: configs/beds/critical_omega_fill_spun_down.yaml, the spun-down sweep counting a bed
+#: centrifugal only when every particle rides with the wall (not 95 % of them).
+VARIANT_CONFIGS = {"down_all": SPUN_DOWN_CONFIG, "down_all_sizes": SPUN_DOWN_CONFIG}
 
 
 def fitted_exponent(fill: np.ndarray, omega_c: np.ndarray) -> float:
@@ -78,12 +88,22 @@ def main() -> None:
     parser.add_argument("--variant", choices=tuple(VARIANTS), default="equal")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("--seeds", type=int, default=0, help="placement seeds 1..K, one sweep each")
+    parser.add_argument("--figure", type=Path, help="draw the seed means of the --compare folders into this file")
+    parser.add_argument("--compare", action="append", default=[], metavar="LABEL=DIR",
+                        help="with --figure: a --seeds output folder and its legend label (repeatable)")
+    parser.add_argument("--layers", action="store_true",
+                        help="print where the particles of each fill's bed sit at the sweep's omega.max")
     parser.add_argument("outdir", nargs="?")
     args = parser.parse_args()
+    if args.figure:
+        draw_seed_means(args.figure, [entry.partition("=")[::2] for entry in args.compare])
+        return
+    if args.layers:
+        print_layers(args.variant)
+        return
     suffix = "" if args.variant == "equal" else f"_{args.variant}"
     outdir = Path(args.outdir or f"/tmp/drumsweep_bed_critical_omega{suffix}")
-    config = load_config(CONFIG)
-    config = config.model_copy(update={"scene": scene_with(config.scene, VARIANTS[args.variant])})
+    config = variant_config(args.variant)
     if args.seeds:
         over_seeds(config, outdir, args.seeds, args.jobs)
         return
@@ -108,25 +128,98 @@ def main() -> None:
         print(f"fitted exponent of Omega_c ~ (1 - fill)^n: n = {n:.3f} (Juarez, Chen & Lueptow 2011: -0.25)")
 
 
+def variant_config(variant: str):
+    """The config of a variant: its base config with the variant's scene changes."""
+    config = load_config(VARIANT_CONFIGS.get(variant, CONFIG))
+    return config.model_copy(update={"scene": scene_with(config.scene, VARIANTS[variant])})
+
+
+def print_layers(variant: str, bin_cm: float = 0.4) -> None:
+    """Per fill of the variant's sweep: one run at its omega.max, and how many particle centres lie
+    in each ``bin_cm`` ring of distance from the drum's axis at its end (the bed's layers)."""
+    from drumsweep import engine
+    from drumsweep.scene import resolve
+
+    config = variant_config(variant)
+    omega = config.sweep.omega.max
+    for fill in config.sweep.fill:
+        scene = resolve(scene_with(config.scene, {"particles.fill": fill, "drum.omega": omega}))
+        run = engine.run_scene(scene, keep_trajectory=True)
+        end = run.trajectory.position[-1]
+        distance_cm = 100.0 * np.hypot(end[:, 0], end[:, 1])
+        edges = np.arange(0.0, 100.0 * scene.drum_radius + bin_cm, bin_cm)
+        counts, _ = np.histogram(distance_cm, edges)
+        rings = ", ".join(f"{low:.1f}-{low + bin_cm:.1f} cm: {count}" for low, count in zip(edges, counts) if count)
+        print(f"fill {fill:g}, N = {scene.count}, {omega:g} rad/s, centrifuged fraction "
+              f"{run.outcome['centrifuged_fraction']:.3f}: {rings}")
+
+
+def seed_table(outdir: Path) -> pd.DataFrame:
+    """Omega_c per seed and fill of a ``--seeds`` output folder (its seed_<s>/summary.csv)."""
+    rows = []
+    for folder in sorted(outdir.glob("seed_*"), key=lambda path: int(path.name.split("_")[1])):
+        summary = pd.read_csv(folder / "summary.csv", keep_default_na=False, na_values=[""],
+                              dtype={"non_monotone": str})
+        seed = int(folder.name.split("_")[1])
+        rows += [{"seed": seed, "fill": row.fill, "omega_c": row.omega_c, "omega_low": row.omega_low,
+                  "non_monotone": row.non_monotone if isinstance(row.non_monotone, str) else ""}
+                 for row in summary.itertuples()]
+    return pd.DataFrame(rows)
+
+
+def seed_means(table: pd.DataFrame) -> pd.DataFrame:
+    """Per fill: mean, standard deviation, number and standard error of Omega_c over the seeds."""
+    stats = table.groupby("fill")["omega_c"].agg(["mean", "std", "count"])
+    stats["sem"] = stats["std"] / np.sqrt(stats["count"])
+    return stats
+
+
+def draw_seed_means(path: Path, folders: list[tuple[str, str]]) -> None:
+    """Omega_c against fill, mean +- standard error over the seeds of each (label, folder), with the
+    innermost layer's sticking speed of CONFIG's drum and particles (equal sizes)."""
+    from drumsweep.plot import new_figure, paper_style, save
+
+    scene = load_config(CONFIG).scene
+    geometry = (0.5 * scene.drum.diameter, 0.5 * scene.particles.diameter, scene.gravity)
+    with paper_style():
+        fig, ax = new_figure((3.4, 2.6))
+        for (label, folder), marker in zip(folders, "osD^v<>"):
+            stats = seed_means(seed_table(Path(folder)))
+            ax.errorbar(stats.index, stats["mean"], yerr=stats["sem"], marker=marker, capsize=2, lw=0.8,
+                        label=f"{label} ({int(stats['count'].max())} seeds)")
+        fill = np.linspace(0.15, 0.65, 101)
+        ax.plot(fill, [innermost_layer_sticking(f, *geometry, scene.contact.friction) for f in fill], "k:", lw=0.8,
+                label=r"innermost layer sticks, $\approx (1 - f)^{-1/4}$")
+        ax.set_xlabel("fill $f$")
+        ax.set_ylabel(r"whole-bed $\Omega_c$ (rad/s)")
+        low, high = ax.get_ylim()
+        ax.set_ylim(low, high + 0.45 * (high - low))  # room for the legend above the points
+        ax.legend(loc="upper left", fontsize=5.5)
+        print(f"wrote {save(fig, path)}")
+
+
 def over_seeds(config, outdir: Path, seeds: int, jobs: int) -> None:
     """The sweep for placement seeds 1..``seeds``: Omega_c per fill and seed, mean +- standard
     error per fill, and whether it rises from fill to fill."""
-    rows = []
     for seed in range(1, seeds + 1):
         changes = {"seed": seed}
         if config.scene.particles.size_distribution is not None:
             changes["particles.size_distribution.seed"] = seed
         seeded = config.model_copy(update={"scene": scene_with(config.scene, changes)})
         execute(seeded, outdir / f"seed_{seed}", jobs=jobs, progress=False)
-        summary = pd.read_csv(outdir / f"seed_{seed}" / "summary.csv")
-        rows += [{"seed": seed, "fill": row.fill, "omega_c": row.omega_c, "omega_low": row.omega_low}
-                 for row in summary.itertuples()]
-    table = pd.DataFrame(rows)
+    table = seed_table(outdir)
+    table = table[table["seed"] <= seeds]
     print(table.pivot(index="seed", columns="fill", values="omega_c").to_string())
-    stats = table.groupby("fill")["omega_c"].agg(["mean", "std", "count"])
-    stats["sem"] = stats["std"] / np.sqrt(stats["count"])
-    print("\nper fill: mean Omega_c [rad/s] +- standard error (seeds)")
+    stats = seed_means(table)
+    scene = config.scene
+    geometry = (0.5 * scene.drum.diameter, 0.5 * scene.particles.diameter, scene.gravity)
+    stats["omega_stick"] = [innermost_layer_sticking(f, *geometry, scene.contact.friction) for f in stats.index]
+    stats["mean/omega_stick"] = stats["mean"] / stats["omega_stick"]
+    print("\nper fill: mean Omega_c [rad/s] +- standard error (seeds), and over the innermost layer's sticking speed")
     print(stats.to_string(float_format=lambda v: f"{v:.3f}"))
+    odd = table[table["non_monotone"] != ""]
+    print(f"curves with a run above Omega_c that was not centrifugal: {len(odd)} of {len(table)}"
+          + "".join(f"; seed {row.seed}, fill {row.fill:g}: {row.non_monotone} rad/s" for row in odd.itertuples()))
     for seed, group in table.groupby("seed"):
         found = group[np.isfinite(group["omega_c"])]
         if len(found) >= 2:
