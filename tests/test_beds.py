@@ -365,8 +365,8 @@ def test_the_form_of_motion_follows_the_documented_order_as_omega_rises():
 
 @pytest.mark.slow
 def test_a_spun_down_thick_bed_lets_its_innermost_particles_fall_at_a_speed_that_holds_a_thin_one():
-    """configs/beds/critical_omega_fill.yaml (D/d = 20, mu_w = 0.9, mu = 0.5) started centrifuged at
-    30 rad/s and slowed to 19.5 rad/s: every particle of the fill-0.2 bed rides with the wall, while the
+    """configs/beds/critical_omega_fill_spun_down.yaml (D/d = 20, mu_w = 0.9, mu = 0.5, started
+    centrifuged at 30 rad/s) slowed to 19.5 rad/s: every particle of the fill-0.2 bed rides with the wall, while the
     fill-0.6 bed, whose innermost particles are 2.6 cm nearer the axis (R sqrt(1 - fill)), has lost
     some of them, though fewer than the 5 % the form of motion tolerates (docs/beds.md measures the
     every-particle Omega_c over 15 seeds: 17.6 and 20.6 rad/s)."""
@@ -374,9 +374,10 @@ def test_a_spun_down_thick_bed_lets_its_innermost_particles_fall_at_a_speed_that
 
     from drumsweep.config import load_config
 
-    base = load_config(Path(__file__).resolve().parents[1] / "configs" / "beds" / "critical_omega_fill.yaml").scene
-    spun_down = {"drum.omega": 19.5, "drum.omega_start": 30.0, "drum.spin_up_time": 3.0, "time.end": 6.0}
-    thin, thick = (engine.run_scene(resolve(scene_with(base, {**spun_down, "particles.fill": fill})),
+    config = Path(__file__).resolve().parents[1] / "configs" / "beds" / "critical_omega_fill_spun_down.yaml"
+    base = load_config(config).scene
+    assert (base.drum.omega_start, base.drum.spin_up_time, base.time.end) == (30.0, 3.0, 6.0)
+    thin, thick = (engine.run_scene(resolve(scene_with(base, {"drum.omega": 19.5, "particles.fill": fill})),
                                     keep_trajectory=False).outcome for fill in (0.2, 0.6))
     assert thin["status"] == thick["status"] == "ok" and (thin["count"], thick["count"]) == (69, 206)
     assert thin["centrifuged_fraction"] == 1.0
