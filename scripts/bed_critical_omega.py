@@ -15,8 +15,8 @@ spring with static friction), ``d40`` (d = 5 mm: D/d = 40, four times the partic
 layers), ``down``, ``down_d40`` and ``down_sizes`` (those three from a centrifuged bed:
 ``SPIN_DOWN``), ``down_all`` (configs/beds/critical_omega_fill_spun_down.yaml: spun down, and
 centrifugal only when every particle rides with the wall, ``sweep.min_centrifuged_fraction`` 1,
-not the form of motion's 0.95, searched up to 26 rad/s) and ``down_all_sizes`` (that config with
-``sizes``' diameters).
+not the form of motion's 0.95, searched up to 26 rad/s), ``down_all_sizes`` (that config with
+``sizes``' diameters) and ``down_all_d40`` (that config with ``d40``'s particles).
 ``omega_stick`` is the innermost layer's sticking speed (``innermost_layer_sticking``).
 ``--seeds K`` runs the sweep for the placement seeds 1..K (``scene.seed``; the config's is
 1; a variant with a size distribution draws its sizes with the same seed), each into
@@ -56,11 +56,12 @@ VARIANTS = {
     "down_sizes": {**SPIN_DOWN, **SIZES},
     "down_all": {},
     "down_all_sizes": SIZES,
+    "down_all_d40": {"particles.diameter": 0.005},
 }
 #: The config a variant changes, if not CONFIG: ``down_all`` is
 #: configs/beds/critical_omega_fill_spun_down.yaml, the spun-down sweep counting a bed
 #: centrifugal only when every particle rides with the wall (not 95 % of them).
-VARIANT_CONFIGS = {"down_all": SPUN_DOWN_CONFIG, "down_all_sizes": SPUN_DOWN_CONFIG}
+VARIANT_CONFIGS = {"down_all": SPUN_DOWN_CONFIG, "down_all_sizes": SPUN_DOWN_CONFIG, "down_all_d40": SPUN_DOWN_CONFIG}
 
 
 def fitted_exponent(fill: np.ndarray, omega_c: np.ndarray) -> float:
@@ -209,6 +210,13 @@ def over_seeds(config, outdir: Path, seeds: int, jobs: int) -> None:
         execute(seeded, outdir / f"seed_{seed}", jobs=jobs, progress=False)
     table = seed_table(outdir)
     table = table[table["seed"] <= seeds]
+    print("particles not riding with the wall, per run (Omega [rad/s]: count)")
+    for seed in range(1, seeds + 1):
+        runs = pd.read_csv(outdir / f"seed_{seed}" / "results.csv").sort_values(["fill", "omega"])
+        for fill, group in runs.groupby("fill"):
+            off = np.rint((1.0 - group["centrifuged_fraction"]) * group["count"]).astype(int)
+            print(f"seed {seed}, fill {fill:g}, N = {group['count'].iloc[0]}: "
+                  + ", ".join(f"{omega:g}: {n}" for omega, n in zip(group["omega"], off)))
     print(table.pivot(index="seed", columns="fill", values="omega_c").to_string())
     stats = seed_means(table)
     scene = config.scene
