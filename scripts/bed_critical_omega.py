@@ -84,6 +84,12 @@ def innermost_layer_sticking(fill: float, drum_radius: float, radius: float, gra
     return analytic.omega_stick_all_round(friction, inner, inner, gravity)
 
 
+def sticking_speeds(scene, fills) -> list[float]:
+    """``innermost_layer_sticking`` of a config scene's drum, particles and friction at each fill."""
+    geometry = (0.5 * scene.drum.diameter, 0.5 * scene.particles.diameter, scene.gravity)
+    return [innermost_layer_sticking(fill, *geometry, scene.contact.friction) for fill in fills]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--variant", choices=tuple(VARIANTS), default="equal")
@@ -113,10 +119,11 @@ def main() -> None:
     scene = config.scene
     geometry = (0.5 * scene.drum.diameter, 0.5 * scene.particles.diameter, scene.gravity)
     summary["omega_inner"] = [innermost_layer_bound(f, *geometry) for f in summary["fill"]]
-    summary["omega_stick"] = [innermost_layer_sticking(f, *geometry, scene.contact.friction) for f in summary["fill"]]
+    summary["omega_stick"] = sticking_speeds(scene, summary["fill"])
     columns = ["wall_friction", "fill", "count", "omega_c", "omega_low", "froude_c", "omega_inner", "omega_stick",
                "runs"]
-    print(f"variant {args.variant}: {VARIANTS[args.variant] or 'the config as it is'}")
+    print(f"variant {args.variant}: {VARIANT_CONFIGS.get(args.variant, CONFIG).name} "
+          f"{VARIANTS[args.variant] or 'as it is'}")
     print(summary[columns].to_string(index=False))
     runs = pd.read_csv(outdir / "results.csv").sort_values(["fill", "omega"])
     print("\nthe runs: Omega [rad/s], form of motion, centrifuged fraction")
@@ -158,10 +165,10 @@ def print_layers(variant: str, bin_cm: float = 0.4) -> None:
 def seed_table(outdir: Path) -> pd.DataFrame:
     """Omega_c per seed and fill of a ``--seeds`` output folder (its seed_<s>/summary.csv)."""
     rows = []
-    for folder in sorted(outdir.glob("seed_*"), key=lambda path: int(path.name.split("_")[1])):
+    folders = {int(folder.name.split("_")[1]): folder for folder in outdir.glob("seed_*")}
+    for seed, folder in sorted(folders.items()):
         summary = pd.read_csv(folder / "summary.csv", keep_default_na=False, na_values=[""],
                               dtype={"non_monotone": str})
-        seed = int(folder.name.split("_")[1])
         rows += [{"seed": seed, "fill": row.fill, "omega_c": row.omega_c, "omega_low": row.omega_low,
                   "non_monotone": row.non_monotone if isinstance(row.non_monotone, str) else ""}
                  for row in summary.itertuples()]
@@ -181,7 +188,6 @@ def draw_seed_means(path: Path, folders: list[tuple[str, str]]) -> None:
     from drumsweep.plot import new_figure, paper_style, save
 
     scene = load_config(CONFIG).scene
-    geometry = (0.5 * scene.drum.diameter, 0.5 * scene.particles.diameter, scene.gravity)
     with paper_style():
         fig, ax = new_figure((3.4, 2.6))
         for (label, folder), marker in zip(folders, "osD^v<>"):
@@ -189,7 +195,7 @@ def draw_seed_means(path: Path, folders: list[tuple[str, str]]) -> None:
             ax.errorbar(stats.index, stats["mean"], yerr=stats["sem"], marker=marker, capsize=2, lw=0.8,
                         label=f"{label} ({int(stats['count'].max())} seeds)")
         fill = np.linspace(0.15, 0.65, 101)
-        ax.plot(fill, [innermost_layer_sticking(f, *geometry, scene.contact.friction) for f in fill], "k:", lw=0.8,
+        ax.plot(fill, sticking_speeds(scene, fill), "k:", lw=0.8,
                 label=r"innermost layer sticks, $\approx (1 - f)^{-1/4}$")
         ax.set_xlabel("fill $f$")
         ax.set_ylabel(r"whole-bed $\Omega_c$ (rad/s)")
@@ -219,9 +225,7 @@ def over_seeds(config, outdir: Path, seeds: int, jobs: int) -> None:
                   + ", ".join(f"{omega:g}: {n}" for omega, n in zip(group["omega"], off)))
     print(table.pivot(index="seed", columns="fill", values="omega_c").to_string())
     stats = seed_means(table)
-    scene = config.scene
-    geometry = (0.5 * scene.drum.diameter, 0.5 * scene.particles.diameter, scene.gravity)
-    stats["omega_stick"] = [innermost_layer_sticking(f, *geometry, scene.contact.friction) for f in stats.index]
+    stats["omega_stick"] = sticking_speeds(config.scene, stats.index)
     stats["mean/omega_stick"] = stats["mean"] / stats["omega_stick"]
     print("\nper fill: mean Omega_c [rad/s] +- standard error (seeds), and over the innermost layer's sticking speed")
     print(stats.to_string(float_format=lambda v: f"{v:.3f}"))
