@@ -117,9 +117,9 @@ def _centrifugal(outcome: dict[str, Any]) -> bool:
     return outcome.get("status") == "ok" and bool(outcome.get("centrifugal"))
 
 
-def _bed_centrifugal(outcome: dict[str, Any], min_fraction: float = CENTRIFUGED_FRACTION) -> bool:
+def _bed_centrifugal(outcome: dict[str, Any], min_fraction: float) -> bool:
     """A bed is centrifugal when the whole bed is: at least ``min_fraction`` of it rides with the
-    wall (by default the form of motion's threshold: its form is centrifuging)."""
+    wall (``bed.CENTRIFUGED_FRACTION``, the form of motion's threshold, unless the sweep sets one)."""
     fraction = outcome.get("centrifuged_fraction", math.nan)
     return outcome.get("status") == "ok" and fraction is not None and fraction >= min_fraction
 

@@ -84,10 +84,14 @@ def innermost_layer_sticking(fill: float, drum_radius: float, radius: float, gra
     return analytic.omega_stick_all_round(friction, inner, inner, gravity)
 
 
+def layer_geometry(scene) -> tuple[float, float, float]:
+    """(R_drum, r, g) of a config scene: the arguments the innermost layer's speeds take after the fill."""
+    return 0.5 * scene.drum.diameter, 0.5 * scene.particles.diameter, scene.gravity
+
+
 def sticking_speeds(scene, fills) -> list[float]:
     """``innermost_layer_sticking`` of a config scene's drum, particles and friction at each fill."""
-    geometry = (0.5 * scene.drum.diameter, 0.5 * scene.particles.diameter, scene.gravity)
-    return [innermost_layer_sticking(fill, *geometry, scene.contact.friction) for fill in fills]
+    return [innermost_layer_sticking(fill, *layer_geometry(scene), scene.contact.friction) for fill in fills]
 
 
 def main() -> None:
@@ -117,8 +121,7 @@ def main() -> None:
     execute(config, outdir, jobs=args.jobs, progress=False)
     summary = pd.read_csv(outdir / "summary.csv")
     scene = config.scene
-    geometry = (0.5 * scene.drum.diameter, 0.5 * scene.particles.diameter, scene.gravity)
-    summary["omega_inner"] = [innermost_layer_bound(f, *geometry) for f in summary["fill"]]
+    summary["omega_inner"] = [innermost_layer_bound(f, *layer_geometry(scene)) for f in summary["fill"]]
     summary["omega_stick"] = sticking_speeds(scene, summary["fill"])
     columns = ["wall_friction", "fill", "count", "omega_c", "omega_low", "froude_c", "omega_inner", "omega_stick",
                "runs"]
