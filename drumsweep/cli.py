@@ -174,9 +174,12 @@ def check(config: Path) -> None:
 @where_to_run
 @click.option("--no-resume", is_flag=True, help="Recompute runs whose files already exist.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar [default: on a terminal].")
+@click.option("--plot", "then_plot", is_flag=True,
+              help="Then draw the figures in OUTDIR/figures, as `drumsweep plot OUTDIR` does (in this process: "
+                   "the libraries are imported once).")
 @friendly_errors
 def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, scheduler_file: Path | None,
-        pool: str, no_resume: bool, progress: bool | None) -> None:
+        pool: str, no_resume: bool, progress: bool | None, then_plot: bool) -> None:
     """Run CONFIG: one scene, or the sweep its `sweep:` block describes.
 
     Writes OUTDIR/sweep.yaml, results.csv, summary.csv and runs/<run id>.h5 (H5MD),
@@ -193,6 +196,7 @@ def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, sch
     \b
     Examples:
       drumsweep run configs/smoke.yaml -o out/smoke
+      drumsweep run configs/smoke.yaml -o out/smoke --plot
       drumsweep run configs/paper/fig3a.yaml -j 2
       drumsweep run big.yaml --scheduler tcp://scheduler:8786
       drumsweep run big.yaml --scheduler-file ~/scheduler.json
@@ -223,6 +227,8 @@ def run(config: Path, outdir: Path | None, jobs: int, scheduler: str | None, sch
         click.echo(f"drumsweep: warning: {report.runs_failed} of {report.runs_total} runs failed; results.csv "
                    f"lists them with status failed and failure_reason (`drumsweep report {outdir}` shows them)",
                    err=True)
+    if then_plot:
+        _draw(outdir)
 
 
 def _stored_runs(outdir: Path) -> int:
@@ -338,6 +344,11 @@ def bench(quick: bool, sections: tuple[str, ...], out: Path, figures: Path | Non
         click.echo(text, nl=False)
 
 
+#: ``drumsweep plot``'s defaults: the image format, and how many representative runs get figures.
+FIGURE_FORMAT = "png"
+RUN_FIGURE_SETS = 4
+
+
 def _times(ctx, param, value: str | None) -> list[float] | None:
     if value is None:
         return None
@@ -354,11 +365,11 @@ def _times(ctx, param, value: str | None) -> list[float] | None:
 @click.argument("path", type=click.Path(path_type=Path))
 @click.option("-o", "--outdir", type=click.Path(path_type=Path), default=None,
               help="Folder for the figures [default: OUTDIR/figures].")
-@click.option("--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png", show_default=True,
+@click.option("--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default=FIGURE_FORMAT, show_default=True,
               help="Image format.")
 @click.option("--column", default=None,
               help="Outcome column of a grid map [default: centrifugal, or mean_phi_deg when no run is].")
-@click.option("--runs", "run_limit", type=click.IntRange(min=0), default=4, show_default=True,
+@click.option("--runs", "run_limit", type=click.IntRange(min=0), default=RUN_FIGURE_SETS, show_default=True,
               help="Per-run figures for up to this many representative runs.")
 @click.option("--times", callback=_times, default=None, metavar="T1,T2,...",
               help="Snapshot times [s] [default: start, middle and end of the run].")
@@ -379,6 +390,12 @@ def plot(path: Path, outdir: Path | None, fmt: str, column: str | None, run_limi
       drumsweep plot out/fig2b --column mean_phi_deg --format pdf
       drumsweep plot out/fig5/runs/0123456789abcdef.h5 --times 0,0.5,1.5
     """
+    _draw(path, outdir, fmt, column, run_limit, times)
+
+
+def _draw(path: Path, outdir: Path | None = None, fmt: str = FIGURE_FORMAT, column: str | None = None,
+          run_limit: int = RUN_FIGURE_SETS, times: list[float] | None = None) -> None:
+    """``drumsweep plot PATH`` (the defaults are its options')."""
     from .analysis import load_run, load_sweep
     from .calibrate import is_calibration_folder
     from .plot import default_figure_dir, make_calibration_figures, make_figures, make_run_figures

@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time as _time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 import numpy as np
 
@@ -394,8 +394,11 @@ def ensure_compiled(scenes: Iterable[ResolvedScene] | None = None) -> dict[tuple
     if scenes is None:
         scenes = path_scenes()
     missing = [scene for scene in representatives(scenes) if kernel_path(scene) not in _COMPILED]
-    helper = _start_leaf_compiler(missing)
+    helper, leaves = _start_leaf_compiler(missing)
     try:
+        if helper is not None:
+            leaves.compile_from_front()
+            leaves.wait_for_helper(helper)
         return _compile_paths(missing)
     finally:
         if helper is not None and helper.is_alive():  # its kernels are compiled (or loaded) by now
@@ -419,12 +422,15 @@ def _compile_paths(scenes: list[ResolvedScene]) -> dict[tuple[str, ...], float]:
 
 
 def _start_leaf_compiler(scenes: list[ResolvedScene]):
-    """A forked process compiling ``compile_leaves(scenes)`` into numba's on-disk cache while
-    this one compiles the time loops, or None (nothing to compile, no fork, no second core).
+    """A forked process compiling into numba's on-disk cache the leaves of ``scenes``' time
+    loops from the back of their list while this one compiles them from the front (a
+    ``SharedLeaves``), then the outcome's kernels; (None, None) if there is nothing to compile,
+    no fork or no second core.
 
-    A cold compile is one process's work otherwise, and a machine has a second core: the
-    time loop finds its step function, and the outcome its kernels, in the cache when it
-    reaches them (if the helper is not done yet, it compiles them itself: no wait, no harm).
+    A cold compile is one process's work otherwise, and a machine has a second core.  Taking
+    the leaves one at a time from both ends of one list splits them evenly however fast each
+    process is; this process then compiles the time loop, which finds every callee compiled,
+    while the helper compiles the outcome's kernels, which the loop's short run reaches last.
     """
     import multiprocessing
     import os
@@ -433,35 +439,111 @@ def _start_leaf_compiler(scenes: list[ResolvedScene]):
 
     if (not scenes or (os.cpu_count() or 1) == 1 or not may_fork_helpers()
             or not any(_uncached(KERNELS[kernel_path(scene)[0]]) for scene in scenes)):
-        return None
-    helper = multiprocessing.get_context("fork").Process(target=compile_leaves, args=(scenes,), daemon=True,
-                                                         name=COMPILE_HELPER)
+        return None, None
+    context = multiprocessing.get_context("fork")
+    leaves = SharedLeaves(scenes, context)
+    helper = context.Process(target=compile_from_back, args=(scenes, leaves), daemon=True, name=COMPILE_HELPER)
     try:
         helper.start()
     except OSError:  # out of processes or memory: compile everything here
-        return None
-    return helper
+        return None, None
+    return helper, leaves
 
 
-def _compile_observers(n: int, params: np.ndarray) -> None:
-    """Compile the time loop's per-sample observers for N = ``n`` (in the reverse of the order the
-    loop's compile reaches them: the two processes meet in the middle)."""
+def leaf_compiles(scenes: list[ResolvedScene]) -> list[Callable[[], None]]:
+    """One call per leaf of each scene's time loop that compiles it with the argument types the
+    loop passes (so the compiled code is the one it will load): the per-sample observers in
+    the order the loop calls them, then the step function (``advance_one`` or
+    ``advance_many``, of the scene's laws), the largest."""
     import numba
 
-    def compile_for(kernel, *args) -> None:
-        kernel.compile(tuple(numba.typeof(a) for a in args))
+    def compile_for(kernel, *args) -> Callable[[], None]:
+        return lambda: kernel.compile(tuple(numba.typeof(a) for a in args))
 
-    sample, step, angle, flag = np.int64(0), np.int64(0), 0.0, False
-    vectors, values, counts = np.zeros((n, 2)), np.zeros(n), np.zeros(n, dtype=np.int64)
-    s_vectors, s_values, s_scalar = np.zeros((2, n, 2)), np.zeros((2, n)), np.zeros(2)
-    contacts, s_contacts, summary = np.zeros(n, dtype=np.int32), np.zeros((2, n), dtype=np.int32), np.zeros(2)
-    compile_for(k.settled, vectors, values, params, values)
-    compile_for(k.periodic_oscillation, sample, angle, s_values, s_scalar, step, angle, flag)
-    compile_for(k.observe_state, sample, s_values, s_scalar, s_scalar, counts, angle, angle, angle, angle, counts)
-    compile_for(k.stability_guard, vectors, vectors, values, angle, params, summary)
-    compile_for(k.free_flight, step, vectors, contacts, params, values, summary)
-    compile_for(k.record_sample, sample, step, vectors, vectors, values, values, contacts, params, values, values,
-                counts, s_vectors, s_vectors, s_values, s_values, s_values, s_contacts, s_scalar)
+    compiles = []
+    for scene in scenes:
+        n = 1 if scene.count == 1 else 2
+        params, _ = kernel_parameters(scene)
+        sample, step, angle, flag = np.int64(0), np.int64(0), 0.0, False
+        vectors, values, counts = np.zeros((n, 2)), np.zeros(n), np.zeros(n, dtype=np.int64)
+        s_vectors, s_values, s_scalar = np.zeros((2, n, 2)), np.zeros((2, n)), np.zeros(2)
+        contacts, s_contacts, summary = np.zeros(n, dtype=np.int32), np.zeros((2, n), dtype=np.int32), np.zeros(2)
+        history = k.ContactHistory(np.zeros((n, k.N_HISTORY)), np.zeros((0, k.N_HISTORY)),
+                                   np.zeros((0, 2), dtype=np.int64), np.zeros((0, k.N_HISTORY)))
+        laws = contact_laws(scene)
+        compiles += [
+            compile_for(k.record_sample, sample, step, vectors, vectors, values, values, contacts, params, values,
+                        values, counts, s_vectors, s_vectors, s_values, s_values, s_values, s_contacts, s_scalar),
+            compile_for(k.free_flight, step, vectors, contacts, params, values, summary),
+            compile_for(k.stability_guard, vectors, vectors, values, angle, params, summary),
+            compile_for(k.observe_state, sample, s_values, s_scalar, s_scalar, counts, angle, angle, angle, angle,
+                        counts),
+            compile_for(k.periodic_oscillation, sample, angle, s_values, s_scalar, step, angle, flag),
+            compile_for(k.settled, vectors, values, params, values),
+        ]
+        if n == 1:
+            compiles.append(compile_for(k.advance_one, vectors, vectors, values, vectors, values, values, contacts,
+                                        params, flag, flag, step, step, laws, history))
+        else:
+            pairs, grid = np.zeros((0, 2), dtype=np.int64), np.zeros(1, dtype=np.int64)
+            sizes = particle_sizes(dataclasses.replace(scene, count=n)) if scene.size_distribution else k.MONODISPERSE
+            compiles.append(compile_for(k.advance_many, vectors, vectors, values, vectors, values, values, contacts,
+                                        pairs, 0, vectors, grid, params, flag, flag, step, step, laws, history,
+                                        sizes))
+    return compiles
+
+
+class SharedLeaves:
+    """The ``leaf_compiles`` of a cold compile, shared by two processes: this one takes them
+    from the front, its forked helper from the back, one at a time, until they meet."""
+
+    def __init__(self, scenes: list[ResolvedScene], context) -> None:
+        self._lock = context.Lock()
+        self._front = context.RawValue("i", 0)
+        self._back = context.RawValue("i", len(leaf_compiles(scenes)) - 1)
+        self._scenes = scenes
+        self.helper_done = context.Event()  # the helper has compiled its last leaf
+
+    def _take(self, from_front: bool) -> int | None:
+        with self._lock:
+            if self._front.value > self._back.value:
+                return None
+            end = self._front if from_front else self._back
+            index = end.value
+            end.value += 1 if from_front else -1
+            return index
+
+    def compile_from_front(self) -> None:
+        compiles = leaf_compiles(self._scenes)
+        while (index := self._take(from_front=True)) is not None:
+            compiles[index]()
+
+    def compile_from_back(self) -> None:
+        compiles = leaf_compiles(self._scenes)
+        while (index := self._take(from_front=False)) is not None:
+            compiles[index]()
+        self.helper_done.set()
+
+    def wait_for_helper(self, helper) -> None:
+        """Until the helper has compiled its last leaf, or has died (its leaf is compiled here)."""
+        while not self.helper_done.wait(0.05):
+            if not helper.is_alive():
+                return
+
+
+def compile_from_back(scenes: list[ResolvedScene], leaves: SharedLeaves) -> None:
+    """The compile helper: leaves from the back of ``leaves``, then the outcome's kernels."""
+    leaves.compile_from_back()
+    compile_outcome(scenes)
+
+
+def compile_outcome(scenes: list[ResolvedScene]) -> None:
+    """Compile the kernels ``run_outcome`` calls after the time loop of ``scenes``' paths."""
+    from .outcome import turning_points
+
+    turning_points(np.zeros(4), np.zeros(4))
+    if any(kernel_path(scene)[1] == "ramp" for scene in scenes):
+        k.drum_omegas(np.zeros(2), 0.0, 1.0, 0.0, 1.0, 2.0)
 
 
 def _uncached(kernel) -> bool:
@@ -476,33 +558,11 @@ def _uncached(kernel) -> bool:
 
 
 def compile_leaves(scenes: list[ResolvedScene]) -> None:
-    """Compile the step function (``advance_one`` or ``advance_many``, of the scene's laws) and
-    the outcome's kernels of each scene's path, called with the argument types the time
-    loop and ``run_outcome`` pass (so the compiled code is the one they will load)."""
-    from .outcome import turning_points
-
-    for scene in scenes:
-        n = 1 if scene.count == 1 else 2
-        params, _ = kernel_parameters(scene)
-        laws = contact_laws(scene)
-        pos, vel, force = np.zeros((n, 2)), np.zeros((n, 2)), np.zeros((n, 2))
-        spin, torque, wall_normal = np.zeros(n), np.zeros(n), np.zeros(n)
-        contacts = np.zeros(n, dtype=np.int32)
-        history = k.ContactHistory(np.zeros((n, k.N_HISTORY)), np.zeros((0, k.N_HISTORY)),
-                                   np.zeros((0, 2), dtype=np.int64), np.zeros((0, k.N_HISTORY)))
-        step, n_steps = np.int64(0), np.int64(0)
-        if n == 1:
-            k.advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, False, False, step, n_steps,
-                          laws, history)
-        else:
-            pairs, grid = np.zeros((0, 2), dtype=np.int64), np.zeros(1, dtype=np.int64)
-            sizes = particle_sizes(dataclasses.replace(scene, count=n)) if scene.size_distribution else k.MONODISPERSE
-            k.advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, 0, pos.copy(), grid, params,
-                           False, False, step, n_steps, laws, history, sizes)
-        _compile_observers(n, params)
-    turning_points(np.zeros(4), np.zeros(4))
-    if any(kernel_path(scene)[1] == "ramp" for scene in scenes):
-        k.drum_omegas(np.zeros(2), 0.0, 1.0, 0.0, 1.0, 2.0)
+    """Compile, here, every leaf of ``scenes``' time loops and the outcome's kernels: what a
+    cold compile's two processes share out (``SharedLeaves``)."""
+    for compile_leaf in leaf_compiles(scenes):
+        compile_leaf()
+    compile_outcome(scenes)
 
 
 def path_scenes() -> list[ResolvedScene]:

@@ -970,28 +970,43 @@ def list_neighbours(pos, params, pairs, grid, reference):
 
 
 @kernel(inline="always")
+def at_rest(params):
+    """``params`` with dt = 0, for the forces of the start state: a step of zero length moves
+    nothing, Omega is that of t = 0, and the laws that keep a history add no slip to it."""
+    frozen = params.copy()
+    frozen[P_DT] = 0.0
+    return frozen
+
+
+@kernel(inline="always")
 def start_many(pos, vel, spin, params, iparams, clamp, laws, sizes, work):
     """The start of ``integrate`` for N particles: the neighbour list (``list_neighbours``) and the
-    start's forces (``many_forces``, the pairs included) in the ``Workspace`` ``work``.
+    start's forces (``many_forces``, the pairs included) in the ``Workspace`` ``work``, taken
+    ``at_rest``: no contact has slipped or rolled yet.
 
     Returns (number of pairs found, largest overlap [m]).
     """
     n_pairs = list_neighbours(pos, params, work.pairs, work.grid, work.reference)
     start_omega = wall_omega_at(0, step_constants(params))
     overlap = many_forces(pos, vel, spin, work.force, work.torque, work.wall_normal, work.contacts, work.pairs,
-                          min(n_pairs, work.pairs.shape[0]), params, clamp, start_omega * params[P_WALL_SPEED_RADIUS],
+                          min(n_pairs, work.pairs.shape[0]), at_rest(params), clamp,
+                          start_omega * params[P_WALL_SPEED_RADIUS],
                           params[P_GRAVITY] / params[P_INV_MASS], start_omega, laws, work.history, sizes)
     return n_pairs, overflow_overlap(overlap, n_pairs, work.pairs, pos, params, sizes)
 
 
 @kernel(inline="always")
 def start_one(pos, vel, spin, params, iparams, clamp, laws, sizes, work):
-    """``start_many`` of one particle: the start's wall force (``wall_forces``) in ``work``, whose
-    list has no rows; compiles none of the pair search."""
-    start_omega = wall_omega_at(0, step_constants(params))
-    overlap = wall_forces(pos, vel, spin, work.force, work.torque, work.wall_normal, work.contacts, params, clamp,
-                          start_omega * params[P_WALL_SPEED_RADIUS], params[P_GRAVITY] / params[P_INV_MASS],
-                          start_omega, laws, work.history, sizes)
+    """``start_many`` of one particle: the start's wall force in ``work``, whose list has no rows.
+
+    A step of zero length of ``advance_one`` (``at_rest``: its kicks and drift add zeros to a
+    state whose force and torque are zero) gives the force ``wall_forces`` would, from code the
+    time loop compiles anyway: the one-particle path compiles the wall contact once, not twice,
+    and none of the pair search.
+    """
+    # int64 step counts, not literals: the signature the time loop calls (else a second compile)
+    overlap = advance_one(pos, vel, spin, work.force, work.torque, work.wall_normal, work.contacts, at_rest(params),
+                          iparams[I_ROTATING] != 0, clamp, np.int64(0), np.int64(1), laws, work.history)
     return 0, overlap
 
 

@@ -124,9 +124,9 @@ def test_many_particle_sweep_loads_only_the_many_particle_kernel(tmp_path):
 
 @pytest.mark.slow
 def test_cold_one_particle_sweep_compiles_one_path_in_the_parent_only(tmp_path):
-    """Empty cache: the parent compiles integrate_one, its helper on the second core the step
-    function advance_one (never advance_many), observers and outcome kernels, and whichever
-    of those the parent reaches first it compiles itself; the forked workers compile nothing.
+    """Empty cache: the parent compiles the time loop's observers from the front of their list
+    and then integrate_one, its helper on the second core the step function advance_one (never
+    advance_many) from the back, then the outcome kernels; the forked workers compile nothing.
     ~15-50 s."""
     cache = tmp_path / "numba_cache"
     cache.mkdir()
@@ -135,6 +135,8 @@ def test_cold_one_particle_sweep_compiles_one_path_in_the_parent_only(tmp_path):
     assert "integrate_one" in result["parent_compiled"]
     assert "advance_one" in result["held"]  # integrate_one's callee
     assert "advance_one" in result["helper_compiled"] and "integrate_one" not in result["helper_compiled"]
+    assert "record_sample" in result["parent_compiled"]  # the front of the leaves' list
+    assert not set(result["parent_compiled"]) & set(result["helper_compiled"])  # none compiled twice
     assert "advance_many" not in result["helper_compiled"]
     assert not {"integrate_many", "advance_many", "replay_states"} & set(result["held"])
     assert result["workers_compiled"] == []
@@ -155,7 +157,7 @@ LEAVES_IN_FRESH_PROCESS = textwrap.dedent("""
               "drum_omegas"]
     engine.compile_leaves([scene])
     after_leaves = {name: len(getattr(k, name).signatures) for name in leaves}
-    engine._start_leaf_compiler = lambda scenes: None
+    engine._start_leaf_compiler = lambda scenes: (None, None)
     engine.ensure_compiled([scene])
     after_run = {name: len(getattr(k, name).signatures) for name in leaves}
     print(json.dumps([after_leaves, after_run]))
