@@ -1,8 +1,9 @@
 #!/usr/bin/env python
-"""Cold start of the README's main job: ``drumsweep run configs/smoke.yaml`` and ``drumsweep plot``.
+"""Cold start of the README's main job: ``drumsweep run configs/smoke.yaml -o OUT --plot``.
 
     python scripts/cold_start.py               # cold (empty numba cache), then warm
     python scripts/cold_start.py --repeats 3   # the warm job three times (min reported too)
+    python scripts/cold_start.py --separate    # `drumsweep run`, then `drumsweep plot` (two processes)
 
 Each command runs in a fresh subprocess with ``NUMBA_CACHE_DIR`` pointing to a directory this
 script creates empty, first with that cache empty (cold), then again with the cache the cold
@@ -145,10 +146,13 @@ def load_average() -> str:
         return "?"
 
 
-def job(cache: Path, out: Path, log: Path) -> list[dict]:
-    """The README's main job once: run (into a fresh folder), then plot."""
+def job(cache: Path, out: Path, log: Path, separate: bool = False) -> list[dict]:
+    """The README's main job once, into a fresh folder: ``run --plot`` (or, ``separate``, run
+    and then plot, each in its own process)."""
     shutil.rmtree(out, ignore_errors=True)
-    return [measure(["run", str(CONFIG), "-o", str(out)], cache, log), measure(["plot", str(out)], cache, log)]
+    if separate:
+        return [measure(["run", str(CONFIG), "-o", str(out)], cache, log), measure(["plot", str(out)], cache, log)]
+    return [measure(["run", str(CONFIG), "-o", str(out), "--plot"], cache, log)]
 
 
 def show(phase: str, rows: list[dict]) -> float:
@@ -177,6 +181,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=1, help="warm jobs (the cold one runs once)")
     parser.add_argument("--json", type=Path, default=None, help="also write the raw numbers here")
+    parser.add_argument("--separate", action="store_true",
+                        help="time `drumsweep run` and `drumsweep plot` as two commands instead of `run --plot`")
     parser.add_argument("--breakdown", action="store_true",
                         help="after the jobs, time the warm job's parts one by one in a fresh process")
     args = parser.parse_args(argv)
@@ -185,10 +191,11 @@ def main(argv: list[str] | None = None) -> int:
         cache, out, log = Path(tmp) / "numba_cache", Path(tmp) / "smoke", Path(tmp) / "events.jsonl"
         cache.mkdir()
         print(f"load average before: {load_average()}")
-        cold = job(cache, out, log)
-        warm = [job(cache, out, log) for _ in range(args.repeats)]
+        cold = job(cache, out, log, args.separate)
+        warm = [job(cache, out, log, args.separate) for _ in range(args.repeats)]
         print(f"load average after: {load_average()}")
-    print("README main job: drumsweep run configs/smoke.yaml -o OUT && drumsweep plot OUT")
+    print("the main job: " + ("drumsweep run configs/smoke.yaml -o OUT && drumsweep plot OUT" if args.separate
+                              else "drumsweep run configs/smoke.yaml -o OUT --plot (the README's)"))
     cold_total = show("cold", cold)
     warm_totals = [show("warm", rows) for rows in warm]
     warm_total = min(warm_totals)

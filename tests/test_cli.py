@@ -87,3 +87,19 @@ def test_summary_plot_and_load_run_read_a_folder_without_run_files(tmp_path):
     assert run.trajectory is None and run.scene.omega in (10.0, 20.0)
     assert run.outcome["state"] == data.results["state"].iloc[0]
     assert not analysis.has_trajectory(data.run_path(run.run_id))
+
+
+def test_run_with_plot_draws_the_figures_plot_draws(tmp_path):
+    config = tmp_path / "one.yaml"
+    config.write_text(yaml.safe_dump({"name": "one", "scene": {"drum": {"omega": 20.0}, "time": {"end": 1.0}}}))
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["run", str(config), "-o", str(out), "--no-progress", "--plot"])
+    assert result.exit_code == 0, result.output
+    drawn = sorted(path.name for path in (out / "figures").iterdir())
+    assert result.output.splitlines()[-1] == f"drumsweep: wrote {len(drawn)} figures to {out / 'figures'}"
+    assert any(name.endswith("_angle.png") for name in drawn)
+    for path in (out / "figures").iterdir():
+        path.unlink()
+    plotted = CliRunner().invoke(main, ["plot", str(out)])
+    assert plotted.exit_code == 0, plotted.output
+    assert sorted(path.name for path in (out / "figures").iterdir()) == drawn
