@@ -972,7 +972,8 @@ def list_neighbours(pos, params, pairs, grid, reference):
 @kernel(inline="always")
 def at_rest(params):
     """``params`` with dt = 0, for the forces of the start state: a step of zero length moves
-    nothing, Omega is that of t = 0, and the laws that keep a history add no slip to it."""
+    nothing, Omega is that of t = 0, and the laws that keep a history add no slip to it (as
+    LAMMPS's setup computes the first forces without updating the contact history)."""
     frozen = params.copy()
     frozen[P_DT] = 0.0
     return frozen
