@@ -405,3 +405,41 @@ def test_a_particle_riding_with_the_wall_orbits_at_the_wall_speed_s_rate(wall_sp
         assert type(scene).from_dict(scene.to_dict()) == scene
     else:
         assert scene.run_id == _scene(**{"drum.omega": omega, "contact.wall_friction": 1.0, "time.end": 2.0}).run_id
+
+
+# --------------------------------------------------------------------------- the start's forces
+@pytest.mark.parametrize("laws", [{}, {"contact.tangential": "spring"},
+                                  {"contact.tangential": "spring", "contact.rolling_friction": 0.05,
+                                   "contact.rolling_model": "epsd"}])
+def test_the_start_forces_are_those_of_a_contact_that_has_not_slipped_on_both_paths(laws):
+    """At t = 0 a particle rests in the wall's static overlap m g / k_n while the wall already
+    moves at Omega R_drum.  No step has been taken, so a spring law's force is its dashpot's
+    alone, F_t = gamma_s v_rel with v_rel = Omega R_drum (1.6e-3 N at 1 mm/s, under mu |f_n| =
+    6.4e-3 N; a spring stretched by one step, k_t v_rel dt, would add 4 %), the same as the
+    paper's viscous law (the same product); an epsd law's rolling spring has no torque yet, only
+    its dashpot C_r w_rel acts, with w_rel = -Omega (a spring turned by one step would add
+    k_r Omega dt).  The one-particle start (a zero-length step of advance_one) and the
+    N-particle start (wall_forces) give the same bits."""
+    scene = _scene(**{"drum.omega": 0.02, "particles.rotating": True, "contact.wall_friction": 0.5, **laws})
+    params, iparams = engine.kernel_parameters(scene)
+    drum_radius, radius = params[k.P_DRUM_RADIUS], params[k.P_RADIUS]
+    weight = params[k.P_GRAVITY] / params[k.P_INV_MASS]
+    pos = np.array([[0.0, -(drum_radius - radius) - weight / params[k.P_STIFFNESS]]])
+    vel, spin = np.zeros((1, 2)), np.zeros(1)
+    forces = {}
+    for path, start in (("one", k.start_one), ("many", k.start_many)):
+        work = engine.contact_workspace(pos, params, iparams, pairs=path == "many")
+        start(pos.copy(), vel.copy(), spin.copy(), params, iparams, False, engine.contact_laws(scene),
+              k.MONODISPERSE, work)
+        forces[path] = (work.force.copy(), work.torque.copy(), work.wall_normal.copy())
+    for one, many in zip(forces["one"], forces["many"]):
+        np.testing.assert_array_equal(one, many)
+    force, torque, wall_normal = forces["one"]
+    wall_speed = params[k.P_OMEGA] * params[k.P_WALL_SPEED_RADIUS]
+    dashpot = params[k.P_TANGENTIAL_DAMPING] * wall_speed
+    assert dashpot < 0.5 * wall_normal[0]  # the contact sticks: its force is the dashpot's
+    assert force[0, 0] == pytest.approx(dashpot, rel=1e-12)  # along +x, the wall's motion at the bottom
+    assert force[0, 1] == pytest.approx(wall_normal[0] - weight, abs=1e-12 * weight)
+    rolling_dashpot = params[k.P_ROLLING_DAMPING_WALL] * params[k.P_OMEGA] if "contact.rolling_model" in laws else 0.0
+    # r x F_t at the contact point below the centre, and the rolling resistance's dashpot alone
+    assert torque[0] == pytest.approx(radius * dashpot + rolling_dashpot, rel=1e-12)
