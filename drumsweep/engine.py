@@ -342,7 +342,7 @@ PATH_SCENES = (
     {"particles.count": 2, "drum.spin_up_time": 0.001, "drum.spin_down_time": 0.001},
 )
 
-#: The process name of ``ensure_compiled``'s helper (``compile_leaves``).
+#: The process name of ``ensure_compiled``'s helper (``compile_from_back``).
 COMPILE_HELPER = "drumsweep-compile-helper"
 
 #: Kernel paths compiled (or loaded from the cache) in this process; a forked worker inherits them.
@@ -555,14 +555,6 @@ def _uncached(kernel) -> bool:
         return not os.path.exists(kernel._cache._cache_file._index_path)
     except AttributeError:  # another numba's cache layout
         return True
-
-
-def compile_leaves(scenes: list[ResolvedScene]) -> None:
-    """Compile, here, every leaf of ``scenes``' time loops and the outcome's kernels: what a
-    cold compile's two processes share out (``SharedLeaves``)."""
-    for compile_leaf in leaf_compiles(scenes):
-        compile_leaf()
-    compile_outcome(scenes)
 
 
 def path_scenes() -> list[ResolvedScene]:

@@ -144,8 +144,8 @@ def test_cold_one_particle_sweep_compiles_one_path_in_the_parent_only(tmp_path):
     assert not any(p.name.startswith("kernels.integrate_many-") for p in cache.rglob("*.nbi"))
 
 
-#: In a fresh process: ``compile_leaves`` of a scene, then that scene's kernels as a run
-#: calls them; prints each leaf's number of compiled signatures after each.
+#: In a fresh process: the leaves and outcome kernels of a scene's cold compile, then that
+#: scene's kernels as a run calls them; prints each leaf's number of compiled signatures after each.
 LEAVES_IN_FRESH_PROCESS = textwrap.dedent("""
     import json, sys
     from drumsweep import engine, kernels as k
@@ -155,7 +155,9 @@ LEAVES_IN_FRESH_PROCESS = textwrap.dedent("""
     leaves = ["advance_one", "advance_many", "settled", "periodic_oscillation", "observe_state",
               "stability_guard", "free_flight", "record_sample", "extreme_indices", "refine_extremes",
               "drum_omegas"]
-    engine.compile_leaves([scene])
+    for compile_leaf in engine.leaf_compiles([scene]):  # both processes' shares of a cold compile
+        compile_leaf()
+    engine.compile_outcome([scene])
     after_leaves = {name: len(getattr(k, name).signatures) for name in leaves}
     engine._start_leaf_compiler = lambda scenes: (None, None)
     engine.ensure_compiled([scene])
