@@ -342,7 +342,7 @@ PATH_SCENES = (
     {"particles.count": 2, "drum.spin_up_time": 0.001, "drum.spin_down_time": 0.001},
 )
 
-#: The process name of ``ensure_compiled``'s helper (``compile_from_back``).
+#: The process name of ``ensure_compiled``'s helper (``_compile_as_helper``).
 COMPILE_HELPER = "drumsweep-compile-helper"
 
 #: Kernel paths compiled (or loaded from the cache) in this process; a forked worker inherits them.
@@ -442,7 +442,7 @@ def _start_leaf_compiler(scenes: list[ResolvedScene]):
         return None, None
     context = multiprocessing.get_context("fork")
     leaves = SharedLeaves(scenes, context)
-    helper = context.Process(target=compile_from_back, args=(scenes, leaves), daemon=True, name=COMPILE_HELPER)
+    helper = context.Process(target=_compile_as_helper, args=(scenes, leaves), daemon=True, name=COMPILE_HELPER)
     try:
         helper.start()
     except OSError:  # out of processes or memory: compile everything here
@@ -531,8 +531,8 @@ class SharedLeaves:
                 return
 
 
-def compile_from_back(scenes: list[ResolvedScene], leaves: SharedLeaves) -> None:
-    """The compile helper: leaves from the back of ``leaves``, then the outcome's kernels."""
+def _compile_as_helper(scenes: list[ResolvedScene], leaves: SharedLeaves) -> None:
+    """The compile helper's work: leaves from the back of ``leaves``, then the outcome's kernels."""
     leaves.compile_from_back()
     compile_outcome(scenes)
 
