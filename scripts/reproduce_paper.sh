@@ -8,8 +8,8 @@
 # figures of each output folder with `drumsweep plot` (into out/paper/<name>/figures), makes
 # one animation, then scripts/paper_comparison.py writes docs/paper-comparison.md and the
 # comparison figures in docs/figures/, with the wall time of all this and the disk size of
-# out/paper.  The steps of the last report took 49 minutes on 2 cores (the Fig. 6b sweeps and the
-# two calibrations most of it; docs/paper-comparison.md lists each) and 282 MB on disk.
+# out/paper.  The steps of the last report took 24 minutes on 2 cores (the Fig. 6b sweeps and the
+# two calibrations most of it; docs/paper-comparison.md lists each) and 213 MB on disk.
 # Environment: OUT (default out/paper), JOBS (default 2), DOC (default docs/paper-comparison.md),
 # FIGURES (default docs/figures).
 set -euo pipefail
