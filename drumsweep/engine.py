@@ -498,10 +498,10 @@ class SharedLeaves:
     from the front, its forked helper from the back, one at a time, until they meet."""
 
     def __init__(self, scenes: list[ResolvedScene], context) -> None:
+        self._compiles = leaf_compiles(scenes)  # built before the fork: the helper inherits them
         self._lock = context.Lock()
         self._front = context.RawValue("i", 0)
-        self._back = context.RawValue("i", len(leaf_compiles(scenes)) - 1)
-        self._scenes = scenes
+        self._back = context.RawValue("i", len(self._compiles) - 1)
         self.helper_done = context.Event()  # the helper has compiled its last leaf
 
     def _take(self, from_front: bool) -> int | None:
@@ -514,14 +514,12 @@ class SharedLeaves:
             return index
 
     def compile_from_front(self) -> None:
-        compiles = leaf_compiles(self._scenes)
         while (index := self._take(from_front=True)) is not None:
-            compiles[index]()
+            self._compiles[index]()
 
     def compile_from_back(self) -> None:
-        compiles = leaf_compiles(self._scenes)
         while (index := self._take(from_front=False)) is not None:
-            compiles[index]()
+            self._compiles[index]()
         self.helper_done.set()
 
     def wait_for_helper(self, helper) -> None:
