@@ -221,7 +221,8 @@ def main(argv: list[str] | None = None) -> int:
 def parts() -> None:
     """Time the warm job's parts one by one, in this process (numba's cache must be warm):
     the libraries' imports, numba's compiler registries, one run of the smoke sweep, encoding
-    its run file, and matplotlib's figure code."""
+    its run file, matplotlib's figure code, and that run's three figures (twice: the first
+    figures a process draws also load the fonts, the mathtext parser and the renderer)."""
     def timed(label: str, action) -> object:
         began = time.perf_counter()
         value = action()
@@ -248,6 +249,14 @@ def parts() -> None:
     for _ in range(3):
         timed("encode its H5MD run file (store.encode_run)", lambda: store.encode_run(result))
     timed("import matplotlib.figure", lambda: importlib.import_module("matplotlib.figure"))
+    from drumsweep import plot
+
+    with tempfile.TemporaryDirectory() as scratch:
+        run_file = Path(scratch) / "run.h5"
+        run_file.write_bytes(store.encode_run(result))
+        for when in ("the first in this process", "again"):
+            timed(f"draw its angle, phase-space and snapshot figures ({when})",
+                  lambda: plot.make_run_figures(run_file, scratch))
 
 
 if __name__ == "__main__":
