@@ -125,16 +125,17 @@ def test_many_particle_sweep_loads_only_the_many_particle_kernel(tmp_path):
 @pytest.mark.slow
 def test_cold_one_particle_sweep_compiles_one_path_in_the_parent_only(tmp_path):
     """Empty cache: the parent compiles the time loop's observers from the front of their list
-    and then integrate_one, its helper on the second core the step function advance_one (never
-    advance_many) from the back, then the outcome kernels; the forked workers compile nothing.
-    ~15-50 s."""
+    and then integrate_one (and, within it, its step function advance_one), its helper on the
+    second core the observers from the back, then the outcome kernels; the forked workers
+    compile nothing.  ~15-50 s."""
     cache = tmp_path / "numba_cache"
     cache.mkdir()
     result = sweep_in_fresh_process(ONE_PARTICLE, tmp_path, cache)
     assert (result["runs"], result["failed"]) == (4, 0)
     assert "integrate_one" in result["parent_compiled"]
     assert "advance_one" in result["held"]  # integrate_one's callee
-    assert "advance_one" in result["helper_compiled"] and "integrate_one" not in result["helper_compiled"]
+    assert "settled" in result["helper_compiled"] and "integrate_one" not in result["helper_compiled"]
+    assert "advance_one" not in result["helper_compiled"] + result["parent_compiled"]  # within integrate_one's
     assert "record_sample" in result["parent_compiled"]  # the front of the leaves' list
     assert not set(result["parent_compiled"]) & set(result["helper_compiled"])  # none compiled twice
     assert "advance_many" not in result["helper_compiled"]
@@ -142,6 +143,38 @@ def test_cold_one_particle_sweep_compiles_one_path_in_the_parent_only(tmp_path):
     assert result["workers_compiled"] == []
     assert any(p.name.startswith("kernels.integrate_one-") for p in cache.rglob("*.nbi"))
     assert not any(p.name.startswith("kernels.integrate_many-") for p in cache.rglob("*.nbi"))
+
+
+#: In a fresh process with an empty cache: a cold compile of a scene's path (the helper on the
+#: second core), then the names of the drumsweep kernels the time loop's code still calls.
+CALLS_OF_A_COLD_TIME_LOOP = textwrap.dedent("""
+    import json, re, sys
+    from drumsweep import engine, kernels as k
+    from drumsweep.config import Scene, scene_with
+    from drumsweep.scene import resolve
+    scene = resolve(scene_with(Scene(), json.loads(sys.argv[1])))
+    engine.ensure_compiled([scene])
+    loop = k.integrate_one if scene.count == 1 else k.integrate_many
+    ir = loop.inspect_llvm(loop.signatures[0])
+    called = {m.group(1) for m in re.finditer(r"call [^@]*@_ZN9drumsweep7kernels\\d+(\\w+?)B\\d", ir)}
+    print(json.dumps(sorted(called)))
+""")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("changes", [{}, {"particles.rotating": True}])
+def test_a_cold_compile_inlines_the_one_particle_step_into_the_default_time_loop(tmp_path, changes):
+    """advance_one of the paper's laws, called once per sample with a dozen arrays, is inlined
+    into the one-particle time loop, whose compile compiles it (a call to one compiled
+    beforehand cost the default run 0.5 us per sample); the helper's observers may stay calls.
+    (With the spring law and rolling resistance LLVM keeps the larger step a call.)  ~15 s each."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba_cache")}
+    done = subprocess.run([sys.executable, "-c", CALLS_OF_A_COLD_TIME_LOOP, json.dumps(changes)], env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    called = json.loads(done.stdout.strip().splitlines()[-1])
+    assert "observe_state" in called  # the pattern finds the calls that remain
+    assert "advance_one" not in called
 
 
 #: In a fresh process: the leaves and outcome kernels of a scene's cold compile, then that
@@ -172,15 +205,18 @@ LEAVES_IN_FRESH_PROCESS = textwrap.dedent("""
 ])
 def test_compile_helper_compiles_the_signatures_a_run_uses(changes):
     """The helper's leaves are the code the time loop and the outcome load: a run adds no second
-    signature to any of them (else the helper's work would be wasted, silently)."""
+    signature to any of them (else the helper's work would be wasted, silently); the
+    one-particle step function is not among them."""
     done = subprocess.run([sys.executable, "-c", LEAVES_IN_FRESH_PROCESS, json.dumps(changes)], capture_output=True,
                           text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     after_leaves, after_run = json.loads(done.stdout.strip().splitlines()[-1])
-    assert after_run == after_leaves
-    step = "advance_one" if changes.get("particles.count", 1) == 1 else "advance_many"
-    other = "advance_many" if step == "advance_one" else "advance_one"
-    assert after_leaves[step] == 1 and after_leaves[other] == 0
+    one = changes.get("particles.count", 1) == 1
+    # the one-particle step is the time loop's to compile (once, inlined; loaded from the cache
+    # the loop needs no advance_one at all); the N-particle step is a leaf
+    assert after_leaves["advance_one"] == 0 and after_run["advance_one"] <= (1 if one else 0)
+    assert after_leaves["advance_many"] == after_run["advance_many"] == (0 if one else 1)
+    assert {**after_run, "advance_one": 0} == after_leaves
     assert after_leaves["drum_omegas"] == (1 if "drum.spin_down_time" in changes else 0)
     assert all(after_leaves[name] == 1 for name in ("settled", "periodic_oscillation", "observe_state",
                                                      "stability_guard", "free_flight", "record_sample",
