@@ -395,11 +395,8 @@ def ensure_compiled(scenes: Iterable[ResolvedScene] | None = None) -> dict[tuple
     if scenes is None:
         scenes = path_scenes()
     missing = [scene for scene in representatives(scenes) if kernel_path(scene) not in _COMPILED]
-    helper, leaves = _start_leaf_compiler(missing)
+    helper = _start_leaf_compiler(missing)
     try:
-        if helper is not None:
-            leaves.compile_from_front()
-            leaves.wait_for_helper(helper)
         return _compile_paths(missing)
     finally:
         if helper is not None and helper.is_alive():  # its kernels are compiled (or loaded) by now
@@ -424,21 +421,20 @@ def _compile_paths(scenes: list[ResolvedScene]) -> dict[tuple[str, ...], float]:
 
 def _start_leaf_compiler(scenes: list[ResolvedScene]):
     """A forked process compiling into numba's on-disk cache the leaves of ``scenes``' time
-    loops from the back of their list while this one compiles them from the front (a
-    ``SharedLeaves``), then the outcome's kernels; (None, None) if there is nothing to compile,
-    no fork or no second core.
+    loops (``leaf_compiles``, in the order the loops reach them), then the outcome's kernels;
+    None if there is nothing to compile, no fork or no second core.
 
-    A cold compile is one process's work otherwise, and a machine has a second core.  Taking
-    the leaves one at a time from both ends of one list splits them evenly however fast each
-    process is; this process then compiles the time loop while the helper compiles the
-    outcome's kernels, which the loop's short run reaches last.  The one-particle loop compiles
-    its step function ``advance_one`` itself, as part of its own compile: only then does LLVM
-    inline it into the loop.  Compiled beforehand, by the helper or even by this process, it
-    stays a call, made once per sample with a dozen arrays, which cost the default run about
-    0.5 us per sample, 15-20 % of its time at the default sampling (``scripts/bench_kernels.py
-    --steps`` times the full loop).  ``advance_many`` is a call either way (too large to
-    inline), next to N particles' steps, so the helper compiles it; the observers, called as
-    often, cost nothing measurable out of line.
+    A cold compile is one process's work otherwise, and a machine has a second core.  This
+    process compiles the time loop at once; its compile first compiles the start and, within
+    it, the one-particle step function ``advance_one`` (the largest part), and by the time it
+    reaches the observers the helper has cached them, so it loads them (one it reaches first it
+    compiles itself: the same code).  ``advance_one`` is not the helper's: only compiled within
+    the time loop's own compile does LLVM inline it.  Compiled beforehand, by the helper or even
+    by this process, it stays a call, made once per sample with a dozen arrays, which cost the
+    default run about 0.5 us per sample, 15-20 % of its time at the default sampling
+    (``scripts/bench_kernels.py --steps`` times the full loop).  ``advance_many`` is a call
+    either way (too large to inline), next to N particles' steps, so the helper compiles it;
+    the observers, called as often, cost nothing measurable out of line.
     """
     import multiprocessing
     import os
@@ -447,15 +443,14 @@ def _start_leaf_compiler(scenes: list[ResolvedScene]):
 
     if (not scenes or (os.cpu_count() or 1) == 1 or not may_fork_helpers()
             or not any(_uncached(KERNELS[kernel_path(scene)[0]]) for scene in scenes)):
-        return None, None
+        return None
     context = multiprocessing.get_context("fork")
-    leaves = SharedLeaves(scenes, context)
-    helper = context.Process(target=_compile_as_helper, args=(scenes, leaves), daemon=True, name=COMPILE_HELPER)
+    helper = context.Process(target=_compile_as_helper, args=(scenes,), daemon=True, name=COMPILE_HELPER)
     try:
         helper.start()
     except OSError:  # out of processes or memory: compile everything here
-        return None, None
-    return helper, leaves
+        return None
+    return helper
 
 
 def _compile_for(kernel, *args) -> Callable[[], None]:
@@ -507,45 +502,10 @@ def leaf_compiles(scenes: list[ResolvedScene]) -> list[Callable[[], None]]:
     return compiles
 
 
-class SharedLeaves:
-    """The ``leaf_compiles`` of a cold compile, shared by two processes: this one takes them
-    from the front, its forked helper from the back, one at a time, until they meet."""
-
-    def __init__(self, scenes: list[ResolvedScene], context) -> None:
-        self._compiles = leaf_compiles(scenes)  # built before the fork: the helper inherits them
-        self._lock = context.Lock()
-        self._front = context.RawValue("i", 0)
-        self._back = context.RawValue("i", len(self._compiles) - 1)
-        self.helper_done = context.Event()  # the helper has compiled its last leaf
-
-    def _take(self, from_front: bool) -> int | None:
-        with self._lock:
-            if self._front.value > self._back.value:
-                return None
-            end = self._front if from_front else self._back
-            index = end.value
-            end.value += 1 if from_front else -1
-            return index
-
-    def compile_from_front(self) -> None:
-        while (index := self._take(from_front=True)) is not None:
-            self._compiles[index]()
-
-    def compile_from_back(self) -> None:
-        while (index := self._take(from_front=False)) is not None:
-            self._compiles[index]()
-        self.helper_done.set()
-
-    def wait_for_helper(self, helper) -> None:
-        """Until the helper has compiled its last leaf, or has died (its leaf is compiled here)."""
-        while not self.helper_done.wait(0.05):
-            if not helper.is_alive():
-                return
-
-
-def _compile_as_helper(scenes: list[ResolvedScene], leaves: SharedLeaves) -> None:
-    """The compile helper's work: leaves from the back of ``leaves``, then the outcome's kernels."""
-    leaves.compile_from_back()
+def _compile_as_helper(scenes: list[ResolvedScene]) -> None:
+    """The compile helper's work: the leaves of the time loops, then the outcome's kernels."""
+    for compile_leaf in leaf_compiles(scenes):
+        compile_leaf()
     compile_outcome(scenes)
 
 

@@ -10,11 +10,10 @@ script creates empty, first with that cache empty (cold), then again with the ca
 job filled (warm); the output folder is removed before each ``run`` so every run is computed.
 Per command it prints the wall time seen from outside, the CPU time of the command and of its
 forked workers, and what the wall time went to inside: imports of the command's modules, numba
-compiling (outermost compile events, in the parent, in its compile helper, which takes the
-time loop's leaves from the back of their list (the step function first) on the second core
-while the parent takes them from the front, then compiles the outcome's kernels while the
-parent compiles the time loop, and in each worker: the workers should compile nothing) and the rest
-(the sweep or the figures).  A warm job that compiles anything,
+compiling (outermost compile events, in the parent, which compiles the time loop and within
+it the step function, in its compile helper, which compiles the loop's observers on the second
+core meanwhile and then the outcome's kernels, and in each worker: the workers should compile
+nothing) and the rest (the sweep or the figures).  A warm job that compiles anything,
 or writes a file into the numba cache, is named in the output: the cache did not hit.  A
 command that does without numba (``plot``) is run without it: compiles are listened to only
 if the command's imports brought numba in, and the output says whether numba was imported.

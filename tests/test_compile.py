@@ -124,10 +124,9 @@ def test_many_particle_sweep_loads_only_the_many_particle_kernel(tmp_path):
 
 @pytest.mark.slow
 def test_cold_one_particle_sweep_compiles_one_path_in_the_parent_only(tmp_path):
-    """Empty cache: the parent compiles the time loop's observers from the front of their list
-    and then integrate_one (and, within it, its step function advance_one), its helper on the
-    second core the observers from the back, then the outcome kernels; the forked workers
-    compile nothing.  ~15-50 s."""
+    """Empty cache: the parent compiles integrate_one at once (and, within it, its step function
+    advance_one), its helper on the second core the observers, then the outcome kernels; the
+    forked workers compile nothing.  ~15-50 s."""
     cache = tmp_path / "numba_cache"
     cache.mkdir()
     result = sweep_in_fresh_process(ONE_PARTICLE, tmp_path, cache)
@@ -136,8 +135,6 @@ def test_cold_one_particle_sweep_compiles_one_path_in_the_parent_only(tmp_path):
     assert "advance_one" in result["held"]  # integrate_one's callee
     assert "settled" in result["helper_compiled"] and "integrate_one" not in result["helper_compiled"]
     assert "advance_one" not in result["helper_compiled"] + result["parent_compiled"]  # within integrate_one's
-    assert "record_sample" in result["parent_compiled"]  # the front of the leaves' list
-    assert not set(result["parent_compiled"]) & set(result["helper_compiled"])  # none compiled twice
     assert "advance_many" not in result["helper_compiled"]
     assert not {"integrate_many", "advance_many", "replay_states"} & set(result["held"])
     assert result["workers_compiled"] == []
@@ -192,7 +189,7 @@ LEAVES_IN_FRESH_PROCESS = textwrap.dedent("""
         compile_leaf()
     engine.compile_outcome([scene])
     after_leaves = {name: len(getattr(k, name).signatures) for name in leaves}
-    engine._start_leaf_compiler = lambda scenes: (None, None)
+    engine._start_leaf_compiler = lambda scenes: None
     engine.ensure_compiled([scene])
     after_run = {name: len(getattr(k, name).signatures) for name in leaves}
     print(json.dumps([after_leaves, after_run]))
