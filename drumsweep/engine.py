@@ -16,7 +16,6 @@ import dataclasses
 import math
 import time as _time
 from collections.abc import Callable, Iterable
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -453,52 +452,43 @@ def _start_leaf_compiler(scenes: list[ResolvedScene]):
     return helper
 
 
-def _compile_for(kernel, *args) -> Callable[[], None]:
-    """A call that compiles ``kernel`` for the numba types of ``args``."""
-    import numba
-
-    return lambda: kernel.compile(tuple(numba.typeof(a) for a in args))
-
-
-def _small_arrays(scene: ResolvedScene) -> SimpleNamespace:
-    """Arrays of the types the time loop of ``scene`` passes its callees (one particle, or two)."""
-    n = 1 if scene.count == 1 else 2
-    return SimpleNamespace(
-        n=n, sample=np.int64(0), step=np.int64(0), angle=0.0, flag=False, vectors=np.zeros((n, 2)),
-        values=np.zeros(n), counts=np.zeros(n, dtype=np.int64), s_vectors=np.zeros((2, n, 2)),
-        s_values=np.zeros((2, n)), s_scalar=np.zeros(2), contacts=np.zeros(n, dtype=np.int32),
-        s_contacts=np.zeros((2, n), dtype=np.int32), summary=np.zeros(2),
-        history=k.ContactHistory(np.zeros((n, k.N_HISTORY)), np.zeros((0, k.N_HISTORY)),
-                                 np.zeros((0, 2), dtype=np.int64), np.zeros((0, k.N_HISTORY))))
-
-
 def leaf_compiles(scenes: list[ResolvedScene]) -> list[Callable[[], None]]:
     """One call per leaf of each scene's time loop that compiles it with the argument types the
     loop passes (so the compiled code is the one it will load): the per-sample observers in the
     order the loop calls them, then, for N particles, the step function ``advance_many`` (of
     the scene's laws), the largest.  ``advance_one`` is not a leaf: the one-particle loop
     compiles it within its own compile, which inlines it (``_start_leaf_compiler``)."""
+    import numba
+
+    def compile_for(kernel, *args) -> Callable[[], None]:
+        return lambda: kernel.compile(tuple(numba.typeof(a) for a in args))
+
     compiles = []
     for scene in scenes:
+        n = 1 if scene.count == 1 else 2
         params, _ = kernel_parameters(scene)
-        a = _small_arrays(scene)
+        sample, step, angle, flag = np.int64(0), np.int64(0), 0.0, False
+        vectors, values, counts = np.zeros((n, 2)), np.zeros(n), np.zeros(n, dtype=np.int64)
+        s_vectors, s_values, s_scalar = np.zeros((2, n, 2)), np.zeros((2, n)), np.zeros(2)
+        contacts, s_contacts, summary = np.zeros(n, dtype=np.int32), np.zeros((2, n), dtype=np.int32), np.zeros(2)
         compiles += [
-            _compile_for(k.record_sample, a.sample, a.step, a.vectors, a.vectors, a.values, a.values, a.contacts,
-                         params, a.values, a.values, a.counts, a.s_vectors, a.s_vectors, a.s_values, a.s_values,
-                         a.s_values, a.s_contacts, a.s_scalar),
-            _compile_for(k.free_flight, a.step, a.vectors, a.contacts, params, a.values, a.summary),
-            _compile_for(k.stability_guard, a.vectors, a.vectors, a.values, a.angle, params, a.summary),
-            _compile_for(k.observe_state, a.sample, a.s_values, a.s_scalar, a.s_scalar, a.counts, a.angle, a.angle,
-                         a.angle, a.angle, a.counts),
-            _compile_for(k.periodic_oscillation, a.sample, a.angle, a.s_values, a.s_scalar, a.step, a.angle, a.flag),
-            _compile_for(k.settled, a.vectors, a.values, params, a.values),
+            compile_for(k.record_sample, sample, step, vectors, vectors, values, values, contacts, params, values,
+                        values, counts, s_vectors, s_vectors, s_values, s_values, s_values, s_contacts, s_scalar),
+            compile_for(k.free_flight, step, vectors, contacts, params, values, summary),
+            compile_for(k.stability_guard, vectors, vectors, values, angle, params, summary),
+            compile_for(k.observe_state, sample, s_values, s_scalar, s_scalar, counts, angle, angle, angle, angle,
+                        counts),
+            compile_for(k.periodic_oscillation, sample, angle, s_values, s_scalar, step, angle, flag),
+            compile_for(k.settled, vectors, values, params, values),
         ]
-        if a.n > 1:
+        if n > 1:
+            history = k.ContactHistory(np.zeros((n, k.N_HISTORY)), np.zeros((0, k.N_HISTORY)),
+                                       np.zeros((0, 2), dtype=np.int64), np.zeros((0, k.N_HISTORY)))
             pairs, grid = np.zeros((0, 2), dtype=np.int64), np.zeros(1, dtype=np.int64)
-            sizes = particle_sizes(dataclasses.replace(scene, count=a.n)) if scene.size_distribution else k.MONODISPERSE
-            compiles.append(_compile_for(k.advance_many, a.vectors, a.vectors, a.values, a.vectors, a.values, a.values,
-                                         a.contacts, pairs, 0, a.vectors, grid, params, a.flag, a.flag, a.step, a.step,
-                                         contact_laws(scene), a.history, sizes))
+            sizes = particle_sizes(dataclasses.replace(scene, count=n)) if scene.size_distribution else k.MONODISPERSE
+            compiles.append(compile_for(k.advance_many, vectors, vectors, values, vectors, values, values, contacts,
+                                        pairs, 0, vectors, grid, params, flag, flag, step, step, contact_laws(scene),
+                                        history, sizes))
     return compiles
 
 

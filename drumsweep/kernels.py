@@ -52,9 +52,8 @@ each observer a small kernel run once per sample: ``record_sample`` (sample arra
 phi, wall gap), ``free_flight``, ``stability_guard``, ``observe_state`` (the centrifugal
 state), ``periodic_oscillation`` (state in one array, ``periodic_detector``), ``settled``.
 ``integrate_one`` compiles ``advance_one`` within its own compile, which lets LLVM inline it
-(a step function compiled beforehand, or loaded from the cache, stays a call per sample that
-pays a refcount pair per array argument: ``engine._start_leaf_compiler`` says what that
-cost).  The run stops early if the
+(a step function compiled beforehand, or loaded from the cache, stays a call per sample:
+``engine._start_leaf_compiler`` says what that cost).  The run stops early if the
 outcome is decided; at time.end it stops if the state is decided, else it goes on until it
 is, up to the cap.  The run's record (status, failed particle, free-flight time, largest
 overlap) lives in ``summary`` while it runs.

@@ -133,7 +133,8 @@ def test_cold_one_particle_sweep_compiles_one_path_in_the_parent_only(tmp_path):
     assert (result["runs"], result["failed"]) == (4, 0)
     assert "integrate_one" in result["parent_compiled"]
     assert "advance_one" in result["held"]  # integrate_one's callee
-    assert "settled" in result["helper_compiled"] and "integrate_one" not in result["helper_compiled"]
+    # the helper's first leaf is long cached when the loop's compile reaches it, after the start's
+    assert "record_sample" in result["helper_compiled"] and "integrate_one" not in result["helper_compiled"]
     assert "advance_one" not in result["helper_compiled"] + result["parent_compiled"]  # within integrate_one's
     assert "advance_many" not in result["helper_compiled"]
     assert not {"integrate_many", "advance_many", "replay_states"} & set(result["held"])
