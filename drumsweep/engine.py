@@ -398,7 +398,7 @@ def ensure_compiled(scenes: Iterable[ResolvedScene] | None = None) -> dict[tuple
     try:
         return _compile_paths(missing)
     finally:
-        if helper is not None and helper.is_alive():  # its kernels are compiled (or loaded) by now
+        if helper is not None and helper.is_alive():  # the short runs compiled (or loaded) all it would
             helper.terminate()
 
 

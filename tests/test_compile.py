@@ -186,7 +186,7 @@ LEAVES_IN_FRESH_PROCESS = textwrap.dedent("""
     leaves = ["advance_one", "advance_many", "settled", "periodic_oscillation", "observe_state",
               "stability_guard", "free_flight", "record_sample", "extreme_indices", "refine_extremes",
               "drum_omegas"]
-    for compile_leaf in engine.leaf_compiles([scene]):  # both processes' shares of a cold compile
+    for compile_leaf in engine.leaf_compiles([scene]):  # the helper's share of a cold compile
         compile_leaf()
     engine.compile_outcome([scene])
     after_leaves = {name: len(getattr(k, name).signatures) for name in leaves}
