@@ -602,7 +602,7 @@ def gauss_newton(target: Target, penalty: float, best: Evaluation, bounds: Bound
 
 # =========================================================================== running
 @dataclass
-class CalibrationReport:
+class CalibrationResult:
     """What one :func:`calibrate` did."""
 
     outdir: Path
@@ -693,7 +693,7 @@ def _key(values: dict[str, Any], names: Sequence[str]) -> tuple:
 
 def calibrate(config: Config, config_dir: str | Path, outdir: str | Path, jobs: int = 2,
               scheduler: str | SchedulerFile | None = None, progress: bool | None = None,
-              pool: str = "auto") -> CalibrationReport:
+              pool: str = "auto") -> CalibrationResult:
     """Run the calibration of ``config`` (its ``calibrate:`` block) into ``outdir``.
 
     Raises ``ConfigError`` for a bad target or parameter (before anything is written, or
@@ -823,7 +823,7 @@ def calibrate(config: Config, config_dir: str | Path, outdir: str | Path, jobs: 
                          + (" per choice" if categorical else "") + ")")
         _finish(outdir, config, target, print_, penalty, best, evaluations, uncertainty, notes, names,
                 time.perf_counter() - began)
-    return CalibrationReport(outdir=outdir, best=dict(best.values), loss=best.loss,
+    return CalibrationResult(outdir=outdir, best=dict(best.values), loss=best.loss,
                              standard_error=dict(uncertainty.get("standard_error", {})),
                              evaluations=len(evaluations), computed=counts["computed"], reused=counts["reused"],
                              wall_time_s=time.perf_counter() - began, notes=notes)

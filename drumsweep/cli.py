@@ -329,7 +329,7 @@ def bench(quick: bool, sections: tuple[str, ...], out: Path, figures: Path | Non
     import json
 
     from . import bench as benchmarks
-    from .bench.report import jsonable
+    from .bench.markdown import jsonable
 
     to_stdout = str(out) == "-"
     if figures is None and not to_stdout:

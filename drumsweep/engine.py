@@ -5,17 +5,16 @@
 the wall at the configured angle; N particles placed from the seed and settled with the
 drum at rest), ``kernel_parameters`` packs the scene into the kernel's two small arrays.
 
-Compiling: a run calls the time-loop kernel of its path (``KERNELS``: one particle or N) and
-the outcome's kernels; ``kernel_path(scene)`` names that code, and ``ensure_compiled(scenes)``
-compiles (or loads from numba's on-disk cache) each distinct path once per process, by a
-short run of one of its scenes, so a one-particle sweep never compiles the N-particle step.
+The Python layer picks the compiled code: the time loop of the step path (``KERNELS``, one
+particle or N), specialised by the laws' and sizes' types (``contact_laws``,
+``particle_sizes``).  Numba compiles a kernel at its first call; ``drumsweep.compilation``
+compiles the paths a sweep needs before its runs, so that ``wall_time_s`` (the kernel's own
+time) never includes compiling there.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 import time as _time
-from collections.abc import Callable, Iterable
 
 import numpy as np
 
@@ -157,7 +156,7 @@ def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
 def _run_kernel(pos, vel, spin, params, iparams, laws=k.PAPER_LAWS, sizes=k.MONODISPERSE):
     """Samples (pos, vel, spin, phi, wall f_n, contacts, drum angle, window rate) and the summary."""
     n = pos.shape[0]
-    path = _step_path(n)
+    path = step_path(n)
     kernel = KERNELS[path]
     work = contact_workspace(pos, params, iparams, sizes, pairs=path == "many")
     n_samples = math.ceil(iparams[k.I_STEPS_CAP] / iparams[k.I_STEPS_PER_SAMPLE])
@@ -284,7 +283,6 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
         return failed_result(scene, reason)
     pos, vel, spin = (np.array(a, dtype=np.float64, order="C", copy=True) for a in (pos, vel, spin))
     params, iparams = kernel_parameters(scene)
-    ensure_compiled([scene])  # compiling is not part of the run's wall time
     began = _time.perf_counter()
     samples, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene))
     wall_time = _time.perf_counter() - began
@@ -328,207 +326,11 @@ def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
     return RunResult(run_id=scene.run_id, scene=scene, outcome=outcome)
 
 
-# --------------------------------------------------------------------------- compiled code
-#: The time-loop kernel of each step path, the first entry of ``kernel_path``.  A kernel
-#: specialised for more (a contact law with its own step) adds its key part in ``kernel_path``,
-#: its kernel here and a scene of it in ``PATH_SCENES``.
+# --------------------------------------------------------------------------- kernel choice
+#: The time-loop kernel of each step path (``step_path``).
 KERNELS = {"one": k.integrate_one, "many": k.integrate_many}
 
-#: Config changes (dotted keys) of a small scene of every kernel path, for ``warm_up``.
-PATH_SCENES = (
-    {"particles.count": 1},
-    {"particles.count": 2, "particles.rotating": True},
-    {"particles.count": 1, "drum.spin_up_time": 0.001, "drum.spin_down_time": 0.001},
-    {"particles.count": 2, "drum.spin_up_time": 0.001, "drum.spin_down_time": 0.001},
-)
 
-#: The process name of ``ensure_compiled``'s helper (``_compile_as_helper``).
-COMPILE_HELPER = "drumsweep-compile-helper"
-
-#: Kernel paths compiled (or loaded from the cache) in this process; a forked worker inherits them.
-_COMPILED: set[tuple[str, ...]] = set()
-
-
-def _step_path(count: int) -> str:
+def step_path(count: int) -> str:
+    """The step path of N particles: "one" (``kernels.integrate_one``, no pair search) or "many"."""
     return "one" if count == 1 else "many"
-
-
-def kernel_path(scene: ResolvedScene) -> tuple[str, ...]:
-    """The key of the compiled code a run of ``scene`` calls: runs with equal keys call the same.
-
-    (step path: "one" particle or "many"; "ramp" if the outcome reads the ramp thresholds of a
-    drum that ramps up and back down, which calls ``kernels.drum_omegas``, else "steady"; then
-    the contact laws, which select the kernel's force code: ``contact_laws``; then the sizes'
-    type, "Monodisperse" or "Polydisperse": ``particle_sizes``).
-    """
-    ramp = scene.spin_up_time > 0 and scene.spin_down_time > 0
-    laws = tuple(type(law).__name__ for law in contact_laws(scene))
-    sizes = "Monodisperse" if scene.size_distribution is None else "Polydisperse"
-    return (_step_path(scene.count), "ramp" if ramp else "steady", *laws, sizes)
-
-
-def representatives(scenes: Iterable[ResolvedScene]) -> list[ResolvedScene]:
-    """The first scene of each distinct ``kernel_path`` among ``scenes``."""
-    first: dict[tuple[str, ...], ResolvedScene] = {}
-    for scene in scenes:
-        first.setdefault(kernel_path(scene), scene)
-    return list(first.values())
-
-
-def _short(scene: ResolvedScene) -> ResolvedScene:
-    """``scene`` cut to two sample intervals and at most one of settling: the same code, no time."""
-    steps = 2 * scene.steps_per_sample
-    return dataclasses.replace(scene, n_steps=steps, n_steps_cap=steps, end_time=steps * scene.dt,
-                               settle_time=min(scene.settle_time, scene.sample_interval))
-
-
-def ensure_compiled(scenes: Iterable[ResolvedScene] | None = None) -> dict[tuple[str, ...], float]:
-    """Compile (or load from numba's on-disk cache) the kernels runs of ``scenes`` call, each
-    ``kernel_path`` once per process; None: every path (``PATH_SCENES``).
-
-    A path is compiled by a short run of its first scene (``_short``: start state, time loop and
-    outcome, the code a real run calls and nothing else).  Returns the seconds of each path
-    compiled now.  A sweep calls this in the parent before its workers start (forked workers
-    inherit the code, others load what the parent wrote to the cache) and before each round.
-    """
-    if scenes is None:
-        scenes = path_scenes()
-    missing = [scene for scene in representatives(scenes) if kernel_path(scene) not in _COMPILED]
-    helper = _start_leaf_compiler(missing)
-    try:
-        return _compile_paths(missing)
-    finally:
-        if helper is not None and helper.is_alive():  # the short runs compiled (or loaded) all it would
-            helper.terminate()
-
-
-def _compile_paths(scenes: list[ResolvedScene]) -> dict[tuple[str, ...], float]:
-    took = {}
-    for scene in scenes:
-        key = kernel_path(scene)
-        _COMPILED.add(key)  # first: the short run's own simulate() finds it compiled
-        began = _time.perf_counter()
-        try:
-            # unchecked: a scene beyond a stability limit still compiles (a benchmark times it)
-            run_scene(_short(scene), keep_trajectory=False, check_limits=False)
-        except BaseException:
-            _COMPILED.discard(key)
-            raise
-        took[key] = _time.perf_counter() - began
-    return took
-
-
-def _start_leaf_compiler(scenes: list[ResolvedScene]):
-    """A forked process compiling into numba's on-disk cache the leaves of ``scenes``' time
-    loops (``leaf_compiles``, in the order the loops reach them), then the outcome's kernels;
-    None if there is nothing to compile, no fork or no second core.
-
-    A cold compile is one process's work otherwise, and a machine has a second core.  This
-    process compiles the time loop at once; its compile first compiles the start and, within
-    it, the one-particle step function ``advance_one`` (the largest part), and by the time it
-    reaches the observers the helper has cached them, so it loads them (one it reaches first it
-    compiles itself: the same code).  ``advance_one`` is not the helper's: only compiled within
-    the time loop's own compile does LLVM inline it.  Compiled beforehand, by the helper or even
-    by this process, it stays a call, made once per sample with a dozen arrays, which cost the
-    default run about 0.5 us per sample, 15-20 % of its time at the default sampling
-    (``scripts/bench_kernels.py --steps`` times the full loop).  ``advance_many`` is a call
-    either way (too large to inline), next to N particles' steps, so the helper compiles it;
-    the observers, called as often, cost nothing measurable out of line.
-    """
-    import multiprocessing
-    import os
-
-    from .forking import may_fork_helpers
-
-    if (not scenes or (os.cpu_count() or 1) == 1 or not may_fork_helpers()
-            or not any(_uncached(KERNELS[kernel_path(scene)[0]]) for scene in scenes)):
-        return None
-    context = multiprocessing.get_context("fork")
-    helper = context.Process(target=_compile_as_helper, args=(scenes,), daemon=True, name=COMPILE_HELPER)
-    try:
-        helper.start()
-    except OSError:  # out of processes or memory: compile everything here
-        return None
-    return helper
-
-
-def leaf_compiles(scenes: list[ResolvedScene]) -> list[Callable[[], None]]:
-    """One call per leaf of each scene's time loop that compiles it with the argument types the
-    loop passes (so the compiled code is the one it will load): the per-sample observers in the
-    order the loop calls them, then, for N particles, the step function ``advance_many`` (of
-    the scene's laws), the largest.  ``advance_one`` is not a leaf: the one-particle loop
-    compiles it within its own compile, which inlines it (``_start_leaf_compiler``)."""
-    import numba
-
-    def compile_for(kernel, *args) -> Callable[[], None]:
-        return lambda: kernel.compile(tuple(numba.typeof(a) for a in args))
-
-    compiles = []
-    for scene in scenes:
-        n = 1 if scene.count == 1 else 2
-        params, _ = kernel_parameters(scene)
-        sample, step, angle, flag = np.int64(0), np.int64(0), 0.0, False
-        vectors, values, counts = np.zeros((n, 2)), np.zeros(n), np.zeros(n, dtype=np.int64)
-        s_vectors, s_values, s_scalar = np.zeros((2, n, 2)), np.zeros((2, n)), np.zeros(2)
-        contacts, s_contacts, summary = np.zeros(n, dtype=np.int32), np.zeros((2, n), dtype=np.int32), np.zeros(2)
-        compiles += [
-            compile_for(k.record_sample, sample, step, vectors, vectors, values, values, contacts, params, values,
-                        values, counts, s_vectors, s_vectors, s_values, s_values, s_values, s_contacts, s_scalar),
-            compile_for(k.free_flight, step, vectors, contacts, params, values, summary),
-            compile_for(k.stability_guard, vectors, vectors, values, angle, params, summary),
-            compile_for(k.observe_state, sample, s_values, s_scalar, s_scalar, counts, angle, angle, angle, angle,
-                        counts),
-            compile_for(k.periodic_oscillation, sample, angle, s_values, s_scalar, step, angle, flag),
-            compile_for(k.settled, vectors, values, params, values),
-        ]
-        if n > 1:
-            history = k.ContactHistory(np.zeros((n, k.N_HISTORY)), np.zeros((0, k.N_HISTORY)),
-                                       np.zeros((0, 2), dtype=np.int64), np.zeros((0, k.N_HISTORY)))
-            pairs, grid = np.zeros((0, 2), dtype=np.int64), np.zeros(1, dtype=np.int64)
-            sizes = particle_sizes(dataclasses.replace(scene, count=n)) if scene.size_distribution else k.MONODISPERSE
-            compiles.append(compile_for(k.advance_many, vectors, vectors, values, vectors, values, values, contacts,
-                                        pairs, 0, vectors, grid, params, flag, flag, step, step, contact_laws(scene),
-                                        history, sizes))
-    return compiles
-
-
-def _compile_as_helper(scenes: list[ResolvedScene]) -> None:
-    """The compile helper's work: the leaves of the time loops, then the outcome's kernels."""
-    for compile_leaf in leaf_compiles(scenes):
-        compile_leaf()
-    compile_outcome(scenes)
-
-
-def compile_outcome(scenes: list[ResolvedScene]) -> None:
-    """Compile the kernels ``run_outcome`` calls after the time loop of ``scenes``' paths."""
-    from .outcome import turning_points
-
-    turning_points(np.zeros(4), np.zeros(4))
-    if any(kernel_path(scene)[1] == "ramp" for scene in scenes):
-        k.drum_omegas(np.zeros(2), 0.0, 1.0, 0.0, 1.0, 2.0)
-
-
-def _uncached(kernel) -> bool:
-    """Whether numba's on-disk cache holds no code of ``kernel`` at all (a cold start: the helper
-    pays), rather than that of some other signature; true if numba does not say."""
-    import os
-
-    try:
-        return not os.path.exists(kernel._cache._cache_file._index_path)
-    except AttributeError:  # another numba's cache layout
-        return True
-
-
-def path_scenes() -> list[ResolvedScene]:
-    """A small scene of every kernel path (``PATH_SCENES``)."""
-    from .config import Scene, scene_with
-    from .scene import resolve
-
-    return [resolve(scene_with(Scene(), changes)) for changes in PATH_SCENES]
-
-
-def warm_up() -> float:
-    """Compile (or load from the on-disk cache) every kernel path; returns seconds taken."""
-    began = _time.perf_counter()
-    ensure_compiled()
-    return _time.perf_counter() - began

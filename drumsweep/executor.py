@@ -57,8 +57,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import store
+from .compilation import ensure_compiled, representatives
 from .config import ConfigError
-from .engine import ensure_compiled, failed_result, representatives, run_scene
+from .engine import failed_result, run_scene
 from .forking import fork_available, fork_is_safe
 from .result import RunResult
 from .scene import ResolvedScene
@@ -161,8 +162,6 @@ def warm_up_worker(scenes: Sequence[ResolvedScene]) -> float:
     """Load the kernel paths of ``scenes`` from numba's on-disk cache in a worker (the parent
     filled it); returns seconds taken."""
     import time
-
-    from .engine import ensure_compiled
 
     began = time.perf_counter()
     ensure_compiled(scenes)

@@ -1,4 +1,4 @@
-"""Whether this process may fork: for the sweep's workers and for short-lived helpers.
+"""Whether this process may fork the sweep's workers.
 
 A forked child starts from a copy of the parent, the loaded kernels included, at once; it also
 inherits every lock as it was.  A process with other threads (a notebook kernel, a Dask client)
@@ -19,9 +19,3 @@ def fork_available() -> bool:
 def fork_is_safe() -> bool:
     """``fork_available`` and no other thread in this process that could hold a lock."""
     return fork_available() and threading.active_count() == 1
-
-
-def may_fork_helpers() -> bool:
-    """Whether this process may fork helpers (the compile helper, the plot's figure workers):
-    ``fork_is_safe``, and not itself a pool's daemonic worker, which may not have children."""
-    return fork_is_safe() and not multiprocessing.current_process().daemon

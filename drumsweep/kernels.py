@@ -97,10 +97,6 @@ import numpy as np
 from numba import njit
 from numba.extending import overload
 
-from .numba_startup import load_cython_blas_alone
-
-load_cython_blas_alone()  # before numba loads its registries for the first kernel: saves ~0.5 s
-
 
 def kernel(**options):
     """``numba.njit`` as every kernel here is compiled: cached on disk and without the cfunc

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import math
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -938,87 +938,81 @@ def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: 
                  run_limit: int = 4, times: Sequence[float] | None = None) -> list[Path]:
     """Write the figures that fit the sweep in ``figdir``; returns the paths written.
 
-    critical_omega: ``regime_map``; critical_n: ``critical_n`` and ``critical_n_fractions``;
-    grid: ``grid_<column>`` and, for at most 8 runs with trajectories, overlays of angle(t),
-    phase space and snapshots; every kind: the per-run set of a few representative runs
+    critical_omega: ``regime_map`` (with a fill axis: ``critical_omega_fill`` and the beds'
+    figures); critical_n: ``critical_n`` and ``critical_n_fractions``; hysteresis: the
+    thresholds and loops; grid: ``grid_<column>`` and, for at most 8 runs with trajectories,
+    overlays of angle(t), phase space and snapshots (a bed grid without ``column``: the beds'
+    figures); every kind: the per-run set of a few representative runs
     (:func:`drumsweep.analysis.representative_runs`).
     """
     if fmt not in FORMATS:
         raise PlotInputError(f"unknown format {fmt!r}: use one of {', '.join(FORMATS)}")
     figdir = Path(figdir)
-    geometry = data.geometry
-    written: list[Path] = []
     if data.kind in ("critical_omega", "critical_n", "hysteresis") and data.summary is None:
         raise PlotError(f"{data.root}: summary.csv is missing; rerun the sweep to write it")
     if data.kind == "grid" and not (is_bed_results(data.results) and column is None):
         column = column or default_grid_column(data.results)
         _numeric_column(data.results, column)  # an unknown --column is bad input even without a map
     paths = [data.run_path(run_id) for run_id in representative_runs(data, run_limit)]
-    with paper_style(), _run_figure_sets(paths, figdir, fmt, times) as run_figures:
-        if data.kind == "critical_omega" and "fill" in data.summary:
-            fig, ax = new_figure()
-            plot_critical_omega_fill(data.summary, ax)
-            written.append(save(fig, figdir / f"critical_omega_fill.{fmt}"))
-            written.extend(_bed_figures(data, figdir, fmt))
-        elif data.kind == "critical_omega":
-            omega_max = ((data.config.get("sweep") or {}).get("omega") or {}).get("max")
-            fig, ax = new_figure((COLUMN_WIDTH_IN, 2.7))
-            plot_regime_map(data.summary, ax, omega_max=omega_max, **geometry)
-            written.append(save(fig, figdir / f"regime_map.{fmt}"))
+    with paper_style():
+        if data.kind == "critical_omega":
+            written = _critical_omega_figures(data, figdir, fmt)
         elif data.kind == "critical_n":
-            count = ((data.config.get("sweep") or {}).get("count") or {}).get("max")
-            if count is None:
-                count = analytic.ring_capacity(geometry["drum_diameter"], geometry["particle_diameter"])
-            fig, ax = new_figure((COLUMN_WIDTH_IN, 2.7))
-            plot_critical_n(data.summary, ax, count_max=int(count), drum_diameter=geometry["drum_diameter"],
-                            particle_diameter=geometry["particle_diameter"])
-            written.append(save(fig, figdir / f"critical_n.{fmt}"))
-            frictions = sorted(data.summary["friction"].dropna().unique())
-            if "fractions" in data.summary and frictions:
-                fig, axes = new_figure((min(2.3 * len(frictions) + 0.6, 7.0), 2.3), 1, len(frictions),
-                                       sharey=True)
-                success = data.config["sweep"]["success_fraction"]  # the resolved config has every key
-                for ax, mu in zip(np.atleast_1d(axes), frictions):
-                    plot_count_fractions(data.summary, mu, ax, colorbar=(mu == frictions[-1]),
-                                         success_fraction=success)
-                written.append(save(fig, figdir / f"critical_n_fractions.{fmt}"))
+            written = _critical_n_figures(data, figdir, fmt)
         elif data.kind == "hysteresis":
-            written.extend(_hysteresis_figures(data, figdir, fmt))
-        elif data.kind == "grid" and is_bed_results(data.results) and column is None:
-            written.extend(_bed_figures(data, figdir, fmt))
+            written = _hysteresis_figures(data, figdir, fmt)
         elif data.kind == "grid":
-            if grid_axes(data.results, data.parameter_columns):  # a one-point grid has no map, only runs
-                fig, ax = new_figure()
-                plot_grid(data.results, column, ax, parameters=data.parameter_columns,
-                          scene=data.config.get("scene"))
-                written.append(save(fig, figdir / f"grid_{column}.{fmt}"))
-            written.extend(_grid_overlays(data, figdir, fmt, times))
-        written.extend(run_figures())
+            written = _grid_figures(data, figdir, fmt, column, times)
+        else:
+            written = []
+        for path in paths:
+            written.extend(make_run_figures(path, figdir, fmt, times))
     return written
 
 
-@contextlib.contextmanager
-def _run_figure_sets(paths: Sequence[Path], figdir: Path, fmt: str,
-                     times: Sequence[float] | None) -> Iterator[Callable[[], list[Path]]]:
-    """``make_run_figures`` of each run file, drawn in up to two forked processes while the
-    caller draws the sweep's own figures (the sets are independent, and drawing is most of a
-    plot's time); yields the function that waits for them and returns their paths, in order."""
-    import multiprocessing
+def _critical_omega_figures(data: SweepData, figdir: Path, fmt: str) -> list[Path]:
+    """``regime_map``; for beds (a fill axis) ``critical_omega_fill`` and the beds' figures."""
+    if "fill" in data.summary:
+        fig, ax = new_figure()
+        plot_critical_omega_fill(data.summary, ax)
+        return [save(fig, figdir / f"critical_omega_fill.{fmt}"), *_bed_figures(data, figdir, fmt)]
+    omega_max = ((data.config.get("sweep") or {}).get("omega") or {}).get("max")
+    fig, ax = new_figure((COLUMN_WIDTH_IN, 2.7))
+    plot_regime_map(data.summary, ax, omega_max=omega_max, **data.geometry)
+    return [save(fig, figdir / f"regime_map.{fmt}")]
 
-    from .forking import may_fork_helpers
 
-    if not paths or not may_fork_helpers():
-        yield lambda: [path for run in paths for path in make_run_figures(run, figdir, fmt, times)]
-        return
-    import matplotlib.figure  # noqa: F401  (once, here: the workers inherit it instead of each importing it)
+def _critical_n_figures(data: SweepData, figdir: Path, fmt: str) -> list[Path]:
+    """``critical_n`` (N_c against mu_w) and ``critical_n_fractions`` (the fraction per N)."""
+    geometry = data.geometry
+    count = ((data.config.get("sweep") or {}).get("count") or {}).get("max")
+    if count is None:
+        count = analytic.ring_capacity(geometry["drum_diameter"], geometry["particle_diameter"])
+    fig, ax = new_figure((COLUMN_WIDTH_IN, 2.7))
+    plot_critical_n(data.summary, ax, count_max=int(count), drum_diameter=geometry["drum_diameter"],
+                    particle_diameter=geometry["particle_diameter"])
+    written = [save(fig, figdir / f"critical_n.{fmt}")]
+    frictions = sorted(data.summary["friction"].dropna().unique())
+    if "fractions" in data.summary and frictions:
+        fig, axes = new_figure((min(2.3 * len(frictions) + 0.6, 7.0), 2.3), 1, len(frictions), sharey=True)
+        success = data.config["sweep"]["success_fraction"]  # the resolved config has every key
+        for ax, mu in zip(np.atleast_1d(axes), frictions):
+            plot_count_fractions(data.summary, mu, ax, colorbar=(mu == frictions[-1]), success_fraction=success)
+        written.append(save(fig, figdir / f"critical_n_fractions.{fmt}"))
+    return written
 
-    with multiprocessing.get_context("fork").Pool(min(2, len(paths))) as pool:
-        pending = pool.starmap_async(make_run_figures, [(run, figdir, fmt, times) for run in paths])
-        try:
-            yield lambda: [path for written in pending.get() for path in written]
-        finally:  # if the caller failed, let the workers finish their files rather than cut them off
-            pool.close()
-            pool.join()
+
+def _grid_figures(data: SweepData, figdir: Path, fmt: str, column: str | None,
+                  times: Sequence[float] | None) -> list[Path]:
+    """A bed grid without ``column``: the beds' figures; else ``grid_<column>`` and the overlays."""
+    if is_bed_results(data.results) and column is None:
+        return _bed_figures(data, figdir, fmt)
+    written = []
+    if grid_axes(data.results, data.parameter_columns):  # a one-point grid has no map, only runs
+        fig, ax = new_figure()
+        plot_grid(data.results, column, ax, parameters=data.parameter_columns, scene=data.config.get("scene"))
+        written.append(save(fig, figdir / f"grid_{column}.{fmt}"))
+    return written + _grid_overlays(data, figdir, fmt, times)
 
 
 def _bed_figures(data: SweepData, figdir: Path, fmt: str) -> list[Path]:

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from . import engine, store
+from . import compilation, store
 from .config import Config, ConfigError
 from .executor import ENCODED_KEY, EXCEPTION_KEY, Executor, make_tasks, open_executor
 from .scene import ResolvedScene
@@ -46,7 +46,7 @@ INTERRUPT_RETRY_S = 0.01
 
 
 @dataclass
-class SweepReport:
+class SweepResult:
     """What one ``execute`` did.
 
     ``runs_total`` distinct runs of the sweep; ``runs_done`` computed by this call;
@@ -215,7 +215,7 @@ class _Interrupts:
 
 def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None = None,
             progress: bool | None = None, resume: bool = True, pool: str = "auto",
-            executor: Executor | None = None) -> SweepReport:
+            executor: Executor | None = None) -> SweepResult:
     """Run ``config`` (its sweep, or its one scene) into the output folder ``outdir``.
 
     Writes sweep.yaml (:func:`sweep_record`), results.csv (one row per run: run_id, the swept
@@ -232,7 +232,7 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
     unreachable scheduler: ``executor.SchedulerUnavailable``), ``store.FolderLocked`` if
     another process holds the folder.  On KeyboardInterrupt or SIGTERM the pool is stopped,
     the tables are rewritten for what is done and the KeyboardInterrupt propagates with the
-    partial report as its ``sweep_report`` attribute.
+    partial report as its ``sweep_result`` attribute.
     """
     began = time.perf_counter()
     outdir = Path(outdir)
@@ -268,11 +268,11 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
                 sweep.tables.flush(force=True)
             sweep.bar.close()
             if isinstance(exc, KeyboardInterrupt):
-                exc.sweep_report = sweep.report(outdir)
+                exc.sweep_result = sweep.result(outdir)
             raise
         sweep.tables.flush(force=True)
         sweep.bar.close()
-    return sweep.report(outdir)
+    return sweep.result(outdir)
 
 
 @dataclass
@@ -291,8 +291,8 @@ class _Running:
     done: int = 0  # runs computed
     skipped: int = 0  # runs read back from their files
 
-    def report(self, outdir: Path) -> SweepReport:
-        return SweepReport(
+    def result(self, outdir: Path) -> SweepResult:
+        return SweepResult(
             outdir=outdir, runs_total=len(self.outcomes), runs_done=self.done, runs_skipped=self.skipped,
             runs_failed=sum(o.get("status") != "ok" for o in self.outcomes.values()),
             wall_time_s=time.perf_counter() - self.began,
@@ -334,7 +334,7 @@ def _run_rounds(sweep: _Running, executor) -> None:
 
         # a round may need a kernel path the first did not (critical N reaching N = 1 or N > 1):
         # the parent compiles it once and writes the cache before the workers need it
-        engine.ensure_compiled(to_run)
+        compilation.ensure_compiled(to_run)
         tasks = make_tasks(to_run, executor.workers)
         with contextlib.closing(executor.results(tasks, sweep.stride)) as results:
             for batch in results:

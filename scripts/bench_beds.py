@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from drumsweep import engine
+from drumsweep import compilation, engine
 from drumsweep import kernels as k
 from drumsweep.config import Contact, Drum, Particles, Scene, Time
 from drumsweep.scene import BED_PACKING_FRACTION, resolve
@@ -81,7 +81,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=7, help="timings of each search per N (default 7)")
     args = parser.parse_args()
     counts = (100, 300, 1000, 2000) if args.quick else (50, 100, 200, 500, 1000, 2000, 5000)
-    engine.warm_up()
+    compilation.warm_up()
     print(f"load average before: {load_average()}")
     beds = []
     for count in counts:

@@ -27,11 +27,11 @@ import statistics
 import sys
 import time
 
-from drumsweep import engine
+from drumsweep import compilation, engine
 from drumsweep import kernels as k
 from drumsweep.bench import performance
 from drumsweep.bench.common import MANY_CHANGES, build, load_average
-from drumsweep.bench.report import jsonable
+from drumsweep.bench.markdown import jsonable
 
 #: The contact laws beyond the paper's, each alone and all three together (``--laws``).
 LAW_CHANGES = (
@@ -133,7 +133,7 @@ def main(argv: list[str] | None = None) -> int:
 
     if args.steps:
         began = time.perf_counter()
-        engine.ensure_compiled()
+        compilation.ensure_compiled()
         print(f"load average: {load_average()}; ensure_compiled {time.perf_counter() - began:.2f} s")
         rows = step_table(args.repeats, args.quick, args.laws)
         if args.json:
@@ -144,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"load average after: {load_average()}")
         return 0
 
-    engine.warm_up()
+    compilation.warm_up()
     load = load_average()
     paths = {row["path"]: row for row in performance.paths_table(quick=False, repeats=args.repeats)}
     compiled = performance.compile_times(cold=not args.no_cold, repeats=2)

@@ -22,7 +22,7 @@
 Every sweep runs as ``drumsweep run`` (``python -m drumsweep.cli run``) in a fresh folder and
 is sampled with psutil every 20 ms (parent = that process, worker = any of its child
 processes).  The wall time is the sweep's own, from the last line ``drumsweep run`` prints
-(``SweepReport.wall_time_s``: planning, warm-up, pool start-up, runs, writes), without the
+(``SweepResult.wall_time_s``: planning, warm-up, pool start-up, runs, writes), without the
 interpreter start-up.  Run it on a quiet machine (see the load
 printed first).
 """
@@ -118,8 +118,9 @@ def parent_cost_per_run(samples: int = 60) -> dict:
     import statistics
 
     from drumsweep import store
+    from drumsweep.compilation import warm_up
     from drumsweep.config import parse_config, scene_with
-    from drumsweep.engine import run_scene, warm_up
+    from drumsweep.engine import run_scene
     from drumsweep.scene import resolve
 
     warm_up()

@@ -27,7 +27,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from drumsweep import analytic, engine  # noqa: E402
+from drumsweep import analytic, compilation, engine  # noqa: E402
 from drumsweep.config import Scene, parse_config  # noqa: E402
 from drumsweep.scene import resolve  # noqa: E402
 from drumsweep.search import plan  # noqa: E402
@@ -68,7 +68,7 @@ def fmt(value: float) -> str:
 
 def main() -> int:
     began = time.perf_counter()
-    engine.warm_up()
+    compilation.warm_up()
     up_down, down_up = ramp_outcomes("up_down"), ramp_outcomes("down_up")
     bound = analytic.omega_contact_over_top(analytic.centre_radius(0.10, 0.01), 0.05)
     print(f"One non-rotating particle, D = 0.1 m, d = 0.01 m, Omega between {OMEGA['min']:g} and "

@@ -265,9 +265,9 @@ def main() -> None:
     else:
         from joblib import Parallel, delayed
 
-        from drumsweep import engine
+        from drumsweep import compilation
 
-        engine.warm_up()
+        compilation.warm_up()
         counts = range(args.counts[0], args.counts[1] + 1)
         tasks = [(mu, mu_w, n, seed) for mu in args.frictions for mu_w in args.wall_frictions for n in counts
                  for seed in range(1, args.seeds + 1)]

@@ -6,7 +6,7 @@ from click.testing import CliRunner
 
 from drumsweep import bench
 from drumsweep.bench import early_stop, work_precision
-from drumsweep.bench.report import fmt, relative_spread, table
+from drumsweep.bench.markdown import fmt, relative_spread, table
 from drumsweep.cli import BENCH_SECTIONS, main
 
 
@@ -44,7 +44,7 @@ def test_early_stop_report_states_whether_the_outcomes_agree():
             "centrifugal_on": True, "centrifugal_off": True, "regime_on": "III", "regime_off": "III"}
     sweep = {"on": {"runs": 3, "wall_s": 1.0, "simulated_s": 3.0, "steps": 1, "omega_c": [(0.9, 15.6)]},
              "off": {"runs": 3, "wall_s": 2.0, "simulated_s": 30.0, "steps": 1, "omega_c": [(0.9, 15.6)]}}
-    text = "\n".join(early_stop.report({"cases": [case], "mini_sweep": sweep}))
+    text = "\n".join(early_stop.section({"cases": [case], "mini_sweep": sweep}))
     assert "the same outcome in 1 of 1" in text and "(the same)" in text and "90-90 % saved" in text
     sweep["off"]["omega_c"] = [(0.9, 15.8)]
-    assert "(they differ)" in "\n".join(early_stop.report({"cases": [case], "mini_sweep": sweep}))
+    assert "(they differ)" in "\n".join(early_stop.section({"cases": [case], "mini_sweep": sweep}))

@@ -238,43 +238,16 @@ def test_new_commands_have_help_with_an_example():
         assert "Example" in result.output and f"drumsweep {command}" in result.output
 
 
-def test_run_figure_sets_drawn_in_parallel_are_those_drawn_in_turn(sweeps, tmp_path, monkeypatch):
-    """Several runs' figure sets are drawn in two forked processes (while the caller draws the
-    sweep's figures): the same files, in the runs' order, as when they are drawn one after the
-    other (where this process may not fork)."""
-    from drumsweep import forking
-    from drumsweep.plot import _run_figure_sets
-
-    data = analysis.load_sweep(sweeps["grid_1d"])
-    paths = [data.run_path(run_id) for run_id in analysis.representative_runs(data, 3)]
-    assert len(paths) >= 2
-    assert forking.fork_available()  # Linux: the parallel branch below is the one taken
-    monkeypatch.setattr(forking, "may_fork_helpers", lambda: True)
-    with _run_figure_sets(paths, tmp_path / "parallel", "png", None) as drawn:
-        parallel = drawn()
-    monkeypatch.setattr(forking, "may_fork_helpers", lambda: False)
-    with _run_figure_sets(paths, tmp_path / "in_turn", "png", None) as drawn:
-        in_turn = drawn()
-    assert [p.name for p in parallel] == [p.name for p in in_turn]
-    assert len(parallel) == 3 * len(paths) and all(p.stat().st_size > 1000 for p in parallel)
-    assert [p.name.split("_")[1] for p in parallel[::3]] == [path.stem for path in paths]
-
-
-def test_helpers_fork_only_where_it_is_safe(monkeypatch):
-    """No helper is forked from a process with other threads (one may hold a lock the child
-    needs) or from a pool's daemonic worker (which may not have children)."""
-    import multiprocessing
+def test_workers_fork_only_where_it_is_safe(monkeypatch):
+    """No worker is forked from a process with other threads (one may hold a lock the child needs)."""
     import threading
 
     from drumsweep import forking
 
     monkeypatch.setattr(threading, "active_count", lambda: 1)
-    assert forking.may_fork_helpers() == forking.fork_available()
+    assert forking.fork_is_safe() == forking.fork_available()
     monkeypatch.setattr(threading, "active_count", lambda: 2)
-    assert not forking.fork_is_safe() and not forking.may_fork_helpers()
-    monkeypatch.setattr(threading, "active_count", lambda: 1)
-    monkeypatch.setattr(multiprocessing.current_process(), "daemon", True, raising=False)
-    assert not forking.may_fork_helpers()
+    assert not forking.fork_is_safe()
 
 
 def test_drawing_a_regime_map_imports_neither_numba_nor_scipy_optimize(sweeps):

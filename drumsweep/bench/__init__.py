@@ -2,7 +2,7 @@
 
 ``drumsweep bench`` (see ``drumsweep bench --help``) runs the sections and writes a Markdown
 report with figures; :func:`run`, :func:`plot` and :func:`render` are what it calls.  One module
-per section, each with ``measure``, ``report`` and ``plot`` (where it has a figure):
+per section, each with ``measure``, ``section`` (its Markdown lines) and ``plot`` (where it has a figure):
 
 - :mod:`.work_precision`: error measures with a known answer over a grid of dt, k_n and gamma_s;
 - :mod:`.stability`: the stress grid and the measured stability limits, with :mod:`.chatter`
@@ -10,7 +10,7 @@ per section, each with ``measure``, ``report`` and ``plot`` (where it has a figu
 - :mod:`.early_stop`: what stopping a decided run saves;
 - :mod:`.performance`: ns per step per kernel path, cost against N, compile times, the first CLI run.
 
-:mod:`.common` holds the shared settings and run helpers, :mod:`.report` the table and number
+:mod:`.common` holds the shared settings and run helpers, :mod:`.markdown` the table and number
 formatting.  Every sentence of the report that states a finding is computed from the numbers it
 states.
 """
@@ -26,11 +26,11 @@ from typing import Any
 
 import numpy as np
 
-from .. import engine
+from .. import compilation
 from ..store import git_commit
 from . import early_stop, performance, stability, work_precision
 from .common import load_average, log
-from .report import write_atomically
+from .markdown import write_atomically
 
 #: Section names in report order; the timing-heavy sections run last.
 SECTIONS = ("work-precision", "stability", "early-stop", "performance")
@@ -50,7 +50,7 @@ def run(sections: Sequence[str] = SECTIONS, quick: bool = False, repeats: int = 
     began = time.perf_counter()
     results: dict[str, Any] = {"load_start": load_average(), "commit": git_commit(), "quick": quick,
                                "sections": [s for s in SECTIONS if s in sections]}
-    engine.warm_up()
+    compilation.warm_up()
     timing_repeats = max(repeats, 7) if not quick else 2
     if "work-precision" in sections:
         results["work_precision"] = work_precision.measure(quick, repeats)
@@ -89,14 +89,14 @@ def render(results: dict[str, Any], figures: str | None = None, command: str = "
         lines += ["**Quick mode**: small grids and few repeats (CI smoke); the numbers are indicative only.", ""]
     wp = results.get("work_precision")
     if wp:
-        wp_lines, summary_rows = work_precision.report(wp, figures)
+        wp_lines, summary_rows = work_precision.section(wp, figures)
         lines += work_precision.summary_lines(wp, summary_rows) + wp_lines + work_precision.guidance(wp)
     if "stability" in results:
-        lines += stability.report(results["stability"], figures)
+        lines += stability.section(results["stability"], figures)
     if "early_stop" in results:
-        lines += early_stop.report(results["early_stop"])
+        lines += early_stop.section(results["early_stop"])
     if "performance" in results:
-        lines += performance.report(results["performance"], figures)
+        lines += performance.section(results["performance"], figures)
     findings = []
     if "stability" in results:
         findings += stability.recommendations(results["stability"])

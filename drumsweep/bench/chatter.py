@@ -17,7 +17,7 @@ import numpy as np
 from .. import engine
 from ..scene import ResolvedScene, SceneError
 from .common import DEFAULT_STEPS_PER_CONTACT, build, force_tangential_damping
-from .report import fmt, percent, table
+from .markdown import fmt, percent, table
 
 #: Pile of the chatter measurement: rotating spheres, mu = mu_w = 0.5, settled, then run
 #: ``CHATTER_RUN`` s sampled at every step.  Resting (Omega 0) is the hardest case: every
@@ -174,7 +174,7 @@ def stability_limit_for_rate(rate: float) -> float:
 
 
 
-def report(chatter_rows: list[dict[str, Any]]) -> list[str]:
+def section(chatter_rows: list[dict[str, Any]]) -> list[str]:
     """The chatter table and what it shows."""
     if not chatter_rows:
         return []

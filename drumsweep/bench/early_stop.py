@@ -8,10 +8,10 @@ from typing import Any
 
 import numpy as np
 
-from .. import engine
+from .. import compilation, engine
 from ..config import Scene
 from .common import MANY_CHANGES, build, log
-from .report import fmt, table
+from .markdown import fmt, table
 
 RUN_LENGTH = 10.0  # [s], the sweep configs' time.end
 MINI_SWEEP_TOLERANCE = 0.25  # [rad/s]
@@ -92,7 +92,7 @@ def mini_sweep_savings(quick: bool) -> dict[str, Any]:
 def measure(quick: bool, repeats: int) -> dict[str, Any]:
     """Per-case savings and the small critical-omega search, early stops on and off."""
     began = time.perf_counter()
-    engine.warm_up()
+    compilation.warm_up()
     log("early stop: cases")
     cases = early_stop_savings(quick, repeats)
     log("early stop: a small critical-omega search")
@@ -104,7 +104,7 @@ def _fmt_found(found) -> str:
     return ", ".join(f"{mu:g}: {'none' if om is None else f'{om:.2f}'}" for mu, om in found)
 
 
-def report(es: dict[str, Any]) -> list[str]:
+def section(es: dict[str, Any]) -> list[str]:
     """The section's Markdown lines."""
     outcome = Scene().outcome
     lines = ["## 3. Early stops", "",

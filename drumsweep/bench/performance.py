@@ -18,11 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from .. import engine
+from .. import compilation, engine
 from .. import kernels as k
 from ..scene import ResolvedScene, SceneError
 from .common import MANY_CHANGES, build, load_average, log
-from .report import fmt, met, table
+from .markdown import fmt, met, table
 
 #: Targets for the kernels: full runs at the default dt, and the first CLI run with a warm cache.
 TARGET_NS_ONE = 40.0
@@ -141,10 +141,11 @@ def cost_against_count(quick: bool, repeats: int) -> list[dict[str, Any]]:
 _COMPILE_SNIPPET = r"""
 import json, time
 t0 = time.perf_counter()
+import drumsweep.compilation as compilation
 import drumsweep.engine as engine
 t1 = time.perf_counter()
-first = engine.warm_up()
-second = engine.warm_up()
+first = compilation.warm_up()
+second = compilation.warm_up()
 from drumsweep.config import Scene, scene_with
 from drumsweep.scene import resolve
 scene = resolve(scene_with(Scene(), {"drum.omega": 20.0, "contact.wall_friction": 0.9, "time.end": 2.0}))
@@ -216,7 +217,7 @@ def cli_first_run(repeats: int = 3) -> dict[str, Any]:
 def measure(quick: bool, repeats: int) -> dict[str, Any]:
     """Kernel paths, cost against N, compile times and the first CLI run."""
     began = time.perf_counter()
-    engine.warm_up()
+    compilation.warm_up()
     load_before = load_average()
     log("performance: kernel paths")
     paths = paths_table(quick, repeats)
@@ -238,7 +239,7 @@ def _compare(a: float, b: float, a_name: str, b_name: str) -> str:
     return text + f" ({100 * abs(1 - a / b):.0f} % {'less' if a < b else 'more'})"
 
 
-def report(pf: dict[str, Any], figures: str | None) -> list[str]:
+def section(pf: dict[str, Any], figures: str | None) -> list[str]:
     """The section's Markdown lines."""
     lines = ["## 4. Performance", "",
              f"Load average (1, 5, 15 min) before the timings: {pf['load_before']}, after: {pf['load_after']} "
@@ -287,7 +288,7 @@ def report(pf: dict[str, Any], figures: str | None) -> list[str]:
     cli = pf["cli"]
     lines += ["### Compile time, first call and the first CLI run", "",
               "Subprocesses: 'cold' with a fresh, empty `NUMBA_CACHE_DIR` (everything compiled), 'cached' with "
-              "the same directory again (loaded from the on-disk cache). `engine.warm_up()` compiles or loads "
+              "the same directory again (loaded from the on-disk cache). `compilation.warm_up()` compiles or loads "
               "every kernel path; the one-scene run is mu_w 0.9 at Omega 20 rad/s for 2 s.", ""]
     lines += table(["", "import [s]", "warm_up first [s]", "warm_up again [s]", "one scene first [s]",
                     "one scene again [s]", "whole process [s]"],
@@ -325,7 +326,7 @@ def recommendations(pf: dict[str, Any]) -> list[str]:
 # =========================================================================== figure
 def plot(results: dict[str, Any], path: Path) -> None:
     """ns per step and per particle-step against N."""
-    from .report import new_figure, save_figure
+    from .markdown import new_figure, save_figure
 
     rows = [r for r in results["counts"] if "ns_per_step" in r]
     fig, (ax1, ax2) = new_figure((12, 4.5), 1, 2, layout="tight")

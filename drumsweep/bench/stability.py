@@ -24,7 +24,7 @@ from .. import analytic, engine
 from ..scene import ResolvedScene, SceneError
 from . import chatter
 from .common import CENTRE_RADIUS, DEFAULT_STIFFNESS, WALL_RADIUS, build, default_tangential_damping, force_dt, log
-from .report import error_text, fmt, table
+from .markdown import error_text, fmt, table
 
 #: The stress grid: full and quick.
 ONE_PARTICLE_GRID = {
@@ -367,7 +367,7 @@ def _grid_text(quick: bool) -> str:
             f"{_values(pile['damping_factor'])} x default and the same dt.")
 
 
-def report(st: dict[str, Any], figures: str | None) -> list[str]:
+def section(st: dict[str, Any], figures: str | None) -> list[str]:
     """The section's Markdown lines."""
     lines = ["## 2. Stability stress test", ""]
     one, pile = st["one"], st["pile"]
@@ -495,7 +495,7 @@ def report(st: dict[str, Any], figures: str | None) -> list[str]:
                   f"failure comes at {worst:.2f}x the predicted limit" +
                   (" -- *below* it: the config check would accept a dt that blows up." if worst < 1.0 else
                    " (the prediction assumes a packed-bed particle with 6 neighbours)."), ""]
-    lines += chatter.report(st.get("chatter") or [])
+    lines += chatter.section(st.get("chatter") or [])
     return lines
 
 
@@ -532,7 +532,7 @@ def recommendations(st: dict[str, Any]) -> list[str]:
 # =========================================================================== figure
 def plot(results: dict[str, Any], path: Path) -> None:
     """Measured against predicted limit per case, and overlap against dt of every stress run."""
-    from .report import new_figure, save_figure
+    from .markdown import new_figure, save_figure
 
     fig, (ax1, ax2) = new_figure((14, 5.5), 1, 2, layout="tight", gridspec_kw={"width_ratios": [1.2, 1]})
     limits = results["limits"]

@@ -46,7 +46,7 @@ from .common import (
     setting_of,
     timed_run,
 )
-from .report import FLAT, fmt, met, relative_spread, spread, table
+from .markdown import FLAT, fmt, met, relative_spread, spread, table
 
 #: Targets for the default settings.
 TARGET_TURNING_DEG = 0.005
@@ -441,7 +441,7 @@ def _range_text(sens: list[dict[str, Any]], prefix: str) -> str:
 
 
 # =========================================================================== report
-def report(wp: dict[str, Any], figures: str | None) -> tuple[list[str], list[list[Any]]]:
+def section(wp: dict[str, Any], figures: str | None) -> tuple[list[str], list[list[Any]]]:
     """The section's Markdown lines and its rows of the summary table."""
     lines = ["## 1. Run time against error", ""]
     lines += [
@@ -880,7 +880,7 @@ def plot(results: dict[str, Any], path: Path) -> None:
     """Error against cost per measure, with the Omega_c sensitivity as the last panel."""
     from matplotlib.colors import LogNorm
 
-    from .report import new_figure, save_figure
+    from .markdown import new_figure, save_figure
 
     many_rows = [r for r in results["many"]["rows"] if not r["reference"]]
     panels = [
