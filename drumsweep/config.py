@@ -235,10 +235,17 @@ class Time(_Model):
     )
 
 
-#: Config keys renamed since (dotted, under the scene) -> their new name.  A config given to a
-#: command with an old key is refused naming the new one; a stored one (sweep.yaml) is read
-#: through ``with_renamed_keys``.
+#: Config keys renamed since (dotted, under the scene) -> their new name: the one table of
+#: renames.  A config given to a command with an old key is refused naming the new one
+#: (``Initial``); a stored one (sweep.yaml) is read through ``with_renamed_keys``; a run file's
+#: resolved scene through ``renamed_fields``.
 RENAMED_KEYS = {"initial.angular_velocity": "initial.orbital_rate"}
+
+
+def renamed_fields() -> dict[str, str]:
+    """``RENAMED_KEYS`` as the resolved scene's fields: new field -> the field run files written
+    before the rename carry (a key ``group.name`` resolves to the field ``group_name``)."""
+    return {new.replace(".", "_"): old.replace(".", "_") for old, new in RENAMED_KEYS.items()}
 
 
 def with_renamed_keys(scene: dict[str, Any]) -> dict[str, Any]:
@@ -261,9 +268,11 @@ class Initial(_Model):
     @model_validator(mode="before")
     @classmethod
     def _renamed(cls, data: Any) -> Any:
-        if isinstance(data, dict) and "angular_velocity" in data:
-            raise ValueError("angular_velocity: renamed orbital_rate (the start dphi/dt; the run file's "
-                             "angular_velocity is the spin)")
+        for old, new in RENAMED_KEYS.items():
+            group, key = old.split(".")
+            if group == "initial" and isinstance(data, dict) and key in data:
+                raise ValueError(f"{key}: renamed {new.split('.')[1]} (the start dphi/dt; the run file's "
+                                 "angular_velocity is the spin)")
         return data
 
 

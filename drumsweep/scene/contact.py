@@ -1,0 +1,118 @@
+"""Contact constants of the resolved scene: damping, contact times, the Hertz impact, shear and rolling.
+
+Contact model (paper eqs. fn and fs).  For a contact of effective mass m_eff (m for the
+wall, m/2 for a pair of equal particles):
+
+    omega0 = sqrt(k_n / m_eff),  beta = -ln(e_n) omega0 / sqrt(pi^2 + ln^2 e_n),
+    gamma_n = 2 m_eff beta,      t_c = pi / sqrt(omega0^2 - beta^2).
+
+The tangential mass of a contact is m_t = 1 / (1/m + r^2/I) for a rotating particle (2m/7
+for a sphere) and m for a non-rotating one; a pair has half of it.  The default shear
+coefficient is gamma_s = 5 m_t,wall / t_c,wall: its creep speed at a tangential load m g,
+g t_c / 5 ~ 2 mm/s, is small against any wall speed of interest, so sticking is
+Coulomb-limited, and gamma_s dt / m_t stays ~0.2 at the default dt.
+"""
+from __future__ import annotations
+
+import functools
+import math
+
+from ..config import Contact
+
+
+def damping_rate(stiffness: float, effective_mass: float, restitution: float) -> float:
+    """beta [1/s] of a linear spring-dashpot that gives restitution e_n."""
+    omega0 = math.sqrt(stiffness / effective_mass)
+    log_e = math.log(restitution)
+    return -log_e * omega0 / math.sqrt(math.pi**2 + log_e**2)
+
+
+def normal_damping(stiffness: float, effective_mass: float, restitution: float) -> float:
+    """gamma_n = 2 m_eff beta [N s/m]."""
+    return 2.0 * effective_mass * damping_rate(stiffness, effective_mass, restitution)
+
+
+def contact_time(stiffness: float, effective_mass: float, restitution: float) -> float:
+    """t_c = pi / sqrt(omega0^2 - beta^2) [s]."""
+    omega0_sq = stiffness / effective_mass
+    beta = damping_rate(stiffness, effective_mass, restitution)
+    return math.pi / math.sqrt(omega0_sq - beta**2)
+
+
+@functools.lru_cache(maxsize=64)
+def hertz_impact(damping_factor: float, step: float = 1e-3) -> tuple[float, float, float]:
+    """(e_n, contact time, largest overlap) of x'' = -x^1.5 - alpha x^0.25 x', x(0) = 0, x'(0) = 1.
+
+    The Hertz law with its dashpot, m h'' = -k_h h^1.5 - alpha sqrt(m k_h) h^0.25 h', in the
+    units h = H x, t = T tau with T = (m / k_h)^0.4 v^-0.2 and H = v T (v: the impact speed):
+    alpha is its only parameter, so e_n does not depend on v, the contact time is tau_c T
+    and the largest overlap x_max H.  Undamped (alpha = 0): tau_c = 3.2181, x_max = 1.0934
+    (the closed forms 2 B(2/5, 1/2) (5/4)^0.4 / 2.5 and (5/4)^0.4).  Classical RK4 in steps
+    of ``step``; the separation is interpolated linearly (error ~1e-6).
+    """
+    def accel(x: float, rate: float) -> float:
+        x = max(x, 0.0)
+        root = math.sqrt(x)
+        return -x * root - damping_factor * math.sqrt(root) * rate
+
+    x, rate, tau, x_max = 0.0, 1.0, 0.0, 0.0
+    while True:
+        k1x, k1v = rate, accel(x, rate)
+        k2x, k2v = rate + 0.5 * step * k1v, accel(x + 0.5 * step * k1x, rate + 0.5 * step * k1v)
+        k3x, k3v = rate + 0.5 * step * k2v, accel(x + 0.5 * step * k2x, rate + 0.5 * step * k2v)
+        k4x, k4v = rate + step * k3v, accel(x + step * k3x, rate + step * k3v)
+        x_new = x + step / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
+        rate_new = rate + step / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+        if x_new <= 0.0 and tau > 0.0:
+            share = x / (x - x_new)
+            return -(rate + share * (rate_new - rate)), tau + share * step, x_max
+        x, rate, tau = x_new, rate_new, tau + step
+        x_max = max(x_max, x)
+
+
+def hertz_damping_factor(restitution: float) -> float:
+    """alpha = sqrt(5) |ln e_n| / sqrt(pi^2 + ln^2 e_n) of the Hertz dashpot (the usual Tsuji-type
+    form, sqrt(5)/2 times the linear law's 2 beta / omega0).
+
+    e_n does not depend on the impact speed with this dashpot (``hertz_impact``), and solving
+    ``hertz_impact`` gives back e_n within 1e-6 for e_n in [0.1, 0.99] (step 2.5e-4; the
+    error shrinks with the step), so the closed form is used as it is.
+    """
+    log_e = math.log(restitution)
+    return -math.sqrt(5.0) * log_e / math.sqrt(math.pi**2 + log_e**2)
+
+
+def hertz_contact(stiffness: float, effective_mass: float, damping_factor: float,
+                  speed: float) -> tuple[float, float]:
+    """(contact time [s], largest overlap [m]) of a Hertz impact at ``speed`` [m/s]."""
+    _, tau, x_max = hertz_impact(damping_factor)
+    time_unit = (effective_mass / stiffness) ** 0.4 * speed**-0.2
+    return tau * time_unit, x_max * speed * time_unit
+
+
+def default_tangential_damping(c: Contact, mass: float, inertia: float, radius: float, rotating: bool,
+                               impact_speed: float) -> float:
+    """gamma_s = 5 m_t / t_c of a wall contact of a particle of this mass, inertia and radius
+    (m_t its tangential mass): sticking is Coulomb-limited, far below the stability limit.
+    (Cheap to repeat: the Hertz impact it scales is cached, ``hertz_impact``.)"""
+    if c.normal == "hertz":
+        t_c = hertz_contact(c.hertz_stiffness, mass, hertz_damping_factor(c.restitution), impact_speed)[0]
+    else:
+        t_c = contact_time(c.stiffness, mass, c.restitution)
+    tangential = 1.0 / (1.0 / mass + radius**2 / inertia) if rotating else mass
+    return 5.0 * tangential / t_c
+
+
+def rolling_constants(c: Contact, mass: float, inertia: float, radius: float, rotating: bool) -> dict[str, float]:
+    """k_r and C_r of a wall and of a pair contact (Ai et al. 2011): k_r = 2.25 k_n mu_r^2 r_eff^2
+    (their 3D rolling stiffness; r_eff = r at the wall, r/2 for a pair of equal particles) and
+    C_r = rolling_damping x 2 sqrt(I_r k_r), I_r the moment of inertia about the contact point,
+    I + m r^2 at the wall and half of it for a pair.  Zeros without rolling friction.
+    """
+    out = {}
+    for kind, r_eff, inertia_r in (("wall", radius, inertia + mass * radius**2),
+                                   ("pair", 0.5 * radius, 0.5 * (inertia + mass * radius**2))):
+        k_r = 2.25 * c.stiffness * c.rolling_friction**2 * r_eff**2 if rotating else 0.0
+        out[f"rolling_stiffness_{kind}"] = k_r
+        out[f"rolling_damping_{kind}"] = c.rolling_damping * 2.0 * math.sqrt(inertia_r * k_r)
+    return out

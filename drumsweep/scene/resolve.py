@@ -1,0 +1,304 @@
+"""``resolve``: a validated ``config.Scene`` into a ``ResolvedScene``, refusing what cannot run.
+
+Time step: dt = t_c / steps_per_contact of the stiffest contact present (pair if N > 1),
+shrunk so that the sample interval is a whole number of steps.  A dt beyond a stability
+limit (``stability``), a sample interval too long to follow the angle, too many steps or
+samples are refused with a ``SceneError`` naming the key.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import fields, replace
+from typing import NamedTuple
+
+from ..config import Contact, Scene
+from .contact import (
+    contact_time,
+    default_tangential_damping,
+    hertz_contact,
+    hertz_damping_factor,
+    normal_damping,
+    rolling_constants,
+)
+from .resolved import LAW_FIELDS, ResolvedScene, SceneError
+from .sizes import (
+    bed_count,
+    hexagonal_site_count,
+    particle_mass_inertia,
+    placement_capacity,
+    size_bounds,
+    size_mean_square,
+)
+from .stability import contact_assumption, contact_modes, mode_limit, rolling_modes, stability_limit
+
+#: Most steps of one run (or of its settling): the kernel counts steps in int64, and a run this
+#: long takes minutes per particle already.
+MAX_STEPS = 2_000_000_000
+
+#: The largest impact speed assumed is at least this [m/s] (a drum at rest without gravity has none).
+IMPACT_SPEED_FLOOR = 0.1
+
+#: Largest size of a run's sample arrays (positions, velocities, spins, angles, wall forces
+#: and contacts of every particle at every sample up to the cap) [bytes]; a worker holds them
+#: while it runs and must stay under 500 MB resident.
+SAMPLE_MEMORY_LIMIT = 250e6
+#: Bytes per particle per sample of those arrays (7 float64 and one int32).
+SAMPLE_BYTES_PER_PARTICLE = 7 * 8 + 4
+
+
+def _without_unused_laws(scene: ResolvedScene) -> ResolvedScene:
+    """``scene`` with the constants of the laws it does not use at their field defaults: a
+    resolved scene carries only what its run uses, and ``from_dict(to_dict())`` gives it back."""
+    kept = scene.law_constants()
+    defaults = {f.name: f.default for f in fields(ResolvedScene)}
+    return replace(scene, **{name: defaults[name] for key, name in LAW_FIELDS.items() if key not in kept})
+
+
+def resolve(scene: Scene) -> ResolvedScene:
+    """Compute masses, damping, t_c, dt and limits; raise ``SceneError`` naming the key."""
+    p, c, t = scene.particles, scene.contact, scene.time
+    radius = 0.5 * p.diameter
+    drum_radius = 0.5 * scene.drum.diameter
+    mass, inertia = particle_mass_inertia(p.shape, radius, p.density)
+    sizes = p.size_distribution
+    kind, spread = (sizes.kind, sizes.spread) if sizes is not None else (None, 0.0)
+    smallest, largest = (radius * bound for bound in size_bounds(kind, spread))
+    _check_law_choices(scene)
+    count = _particle_count(scene, radius, largest, kind, spread)
+    # dt and the stability limits are the smallest particle's: its contacts are the shortest
+    # and its modes the fastest (the reference particle's, the centre of the distribution, if
+    # monodisperse)
+    reference = (mass, inertia, radius)
+    if sizes is not None:
+        mass, inertia = particle_mass_inertia(p.shape, smallest, p.density)
+        radius = smallest
+    fastest_wall = max(abs(scene.drum.omega), abs(scene.drum.omega_start)) * drum_radius
+    # the fastest impact expected: the wall's speed plus a fall across the drum
+    impact_speed = max(fastest_wall + math.sqrt(2.0 * scene.gravity * 2 * drum_radius), IMPACT_SPEED_FLOOR)
+    times = _contact_times(c, mass, impact_speed)
+    t_c_min = times.pair if count > 1 else times.wall
+    tangential_wall = 1.0 / (1.0 / mass + radius**2 / inertia) if p.rotating else mass
+    gamma_s = c.tangential_damping if c.tangential_damping is not None else default_tangential_damping(
+        c, *reference, p.rotating, impact_speed)  # the reference particle's (the one timed, if all are equal)
+    k_t = c.tangential_stiffness if c.tangential_stiffness is not None else 2.0 / 7.0 * c.stiffness
+    rolling = rolling_constants(c, mass, inertia, radius, p.rotating)
+    limits = _limits(scene, count, mass, inertia, radius, times, gamma_s, k_t, rolling)
+    limits["sample_interval_max"] = 0.5 * math.pi * (drum_radius - largest) / (
+        fastest_wall + math.sqrt(2.0 * scene.gravity * 2 * drum_radius) + 1e-12)
+    limits["contact_time_min"] = t_c_min
+    _check_time_step(scene, count, mass, limits, gamma_s, rolling)
+    steps = _time_steps(scene, count, limits)
+
+    mass, inertia, radius = reference
+    return _without_unused_laws(ResolvedScene(
+        count=count, radius=radius, mass=mass, inertia=inertia, rotating=p.rotating, shape=p.shape,
+        drum_radius=drum_radius, omega=scene.drum.omega, spin_up_time=scene.drum.spin_up_time,
+        omega_start=scene.drum.omega_start, spin_down_time=scene.drum.spin_down_time,
+        gravity=scene.gravity, centre_radius=drum_radius - radius,
+        stiffness=c.stiffness, restitution=c.restitution, wall_friction=c.wall_friction, friction=c.friction,
+        clamp_normal_force=c.clamp_normal_force,
+        damping_wall=normal_damping(c.stiffness, mass, c.restitution),  # the reference's: see particle_sizes
+        damping_pair=normal_damping(c.stiffness, 0.5 * mass, c.restitution),
+        tangential_damping=gamma_s, tangential_mass_wall=tangential_wall, tangential_mass_pair=0.5 * tangential_wall,
+        contact_time_wall=times.wall, contact_time_pair=times.pair,
+        **steps, settle_time=t.settle_time if count > 1 else 0.0,
+        initial_angle=scene.initial.angle, initial_orbital_rate=scene.initial.orbital_rate, seed=scene.seed,
+        window_revolutions=scene.outcome.window_revolutions, min_orbit_rate=scene.outcome.min_orbit_rate,
+        hold_revolutions=scene.outcome.hold_revolutions, drift_tolerance=scene.outcome.drift_tolerance,
+        max_end_factor=scene.outcome.max_end_factor,
+        wall_gap_tolerance=scene.outcome.wall_gap_tolerance, free_flight_gap=scene.outcome.free_flight_gap,
+        early_stop=scene.outcome.early_stop, periodic_cycles=scene.outcome.periodic_cycles,
+        periodic_tolerance=math.radians(scene.outcome.periodic_tolerance_deg),
+        normal_law=c.normal, tangential_law=c.tangential, rolling_model=c.rolling_model,
+        wall_speed_at=c.wall_speed_at, hertz_stiffness=c.hertz_stiffness, hertz_damping_factor=times.hertz_factor,
+        impact_speed_max=impact_speed, tangential_stiffness=k_t,
+        wall_friction_static=c.wall_friction_static if c.wall_friction_static is not None else c.wall_friction,
+        friction_static=c.friction_static if c.friction_static is not None else c.friction,
+        rolling_friction=c.rolling_friction, rolling_damping=c.rolling_damping, **rolling,
+        limits=limits, fill=p.fill, size_distribution=kind, size_spread=spread,
+        size_seed=p.size_distribution.seed if p.size_distribution is not None else 0,
+    ))
+
+
+def _check_law_choices(scene: Scene) -> None:
+    """Refuse the law options the particles cannot have."""
+    p, c = scene.particles, scene.contact
+    if p.size_distribution is not None and c.rolling_friction > 0:
+        raise SceneError("scene.particles.size_distribution: rolling resistance is not available for unequal "
+                         "particles yet; remove the size_distribution or set contact.rolling_friction: 0")
+    if c.rolling_friction > 0 and not p.rotating:
+        raise SceneError("scene.contact.rolling_friction: rolling resistance acts on the spin, and these particles "
+                         "do not turn; set particles.rotating: true or rolling_friction: 0")
+
+
+def _particle_count(scene: Scene, radius: float, largest: float, kind: str | None, spread: float) -> int:
+    """N: the count, or the one a fill gives; refused if they cannot be placed (``largest`` the
+    largest particle's radius, which spaces them)."""
+    p = scene.particles
+    drum_radius = 0.5 * scene.drum.diameter
+    if p.fill is not None:
+        count = bed_count(p.fill, drum_radius, radius, size_mean_square(kind, spread))
+        if count < 2:
+            raise SceneError(f"scene.particles.fill: {p.fill:g} of a drum of D = {scene.drum.diameter} m holds "
+                             f"{count} particles of d = {p.diameter} m; raise the fill or lower the diameter")
+        sites = hexagonal_site_count(drum_radius, largest)
+        if count > sites:
+            raise SceneError(f"scene.particles.fill: the start lattice, spaced for the largest particle "
+                             f"(d = {2 * largest:.3g} m), holds {sites} of the {count} particles; use a fill of "
+                             f"at most {p.fill * sites / count:.2f} or a narrower size_distribution")
+        return count
+    count = p.count
+    if count > 1 and count > placement_capacity(drum_radius, largest):
+        raise SceneError(
+            f"scene.particles.count: {count} particles of d = {2 * largest:.3g} m do not fit in a drum of "
+            f"D = {scene.drum.diameter} m (at most {placement_capacity(drum_radius, largest)}; "
+            "particles.fill places up to a fill of 0.7)"
+        )
+    if count == 1 and p.size_distribution is not None:
+        raise SceneError("scene.particles.size_distribution: one particle has one size; remove the "
+                         "size_distribution or place more particles")
+    return count
+
+
+class _ContactTimes(NamedTuple):
+    """Contact times of a wall and a pair contact [s]; under the Hertz law those of the fastest
+    impact, its dashpot factor alpha, its largest overlaps [m] and the normal law linearised at
+    them (k wall, gamma wall, k pair, gamma pair; None for the linear law)."""
+
+    wall: float
+    pair: float
+    hertz_factor: float = 0.0
+    overlap_wall: float = 0.0
+    overlap_pair: float = 0.0
+    linearised: tuple[float, float, float, float] | None = None
+
+
+def _contact_times(c: Contact, mass: float, impact_speed: float) -> _ContactTimes:
+    """The contact times of particles of ``mass`` (the smallest), at ``impact_speed`` under the Hertz law."""
+    m_wall, m_pair = mass, 0.5 * mass
+    if c.normal != "hertz":
+        return _ContactTimes(contact_time(c.stiffness, m_wall, c.restitution),
+                             contact_time(c.stiffness, m_pair, c.restitution))
+    # the shortest contact is the fastest impact's, and its largest overlap the stiffest
+    alpha = hertz_damping_factor(c.restitution)
+    t_c_wall, overlap_wall = hertz_contact(c.hertz_stiffness, m_wall, alpha, impact_speed)
+    t_c_pair, overlap_pair = hertz_contact(c.hertz_stiffness, m_pair, alpha, impact_speed)
+    # linearised at the largest overlap: stiffness d f_n / dh = 1.5 k_h h^0.5, dashpot gamma(h)
+    linearised = tuple(value for m_eff, h in ((m_wall, overlap_wall), (m_pair, overlap_pair))
+                       for value in (1.5 * c.hertz_stiffness * math.sqrt(h),
+                                     alpha * math.sqrt(m_eff * c.hertz_stiffness) * h**0.25))
+    return _ContactTimes(t_c_wall, t_c_pair, alpha, overlap_wall, overlap_pair, linearised)
+
+
+def _limits(scene: Scene, count: int, mass: float, inertia: float, radius: float, times: _ContactTimes,
+            gamma_s: float, k_t: float, rolling: dict[str, float]) -> dict[str, float]:
+    """The stability limits of dt and the mode rates behind them (for ``describe``)."""
+    c = scene.contact
+    t_c_min = times.pair if count > 1 else times.wall
+    modes = contact_modes(count, scene.particles.rotating, mass, inertia, radius, 0.5 * scene.drum.diameter,
+                          c.stiffness, c.restitution, gamma_s, c.friction, normal_contacts=times.linearised)
+    tangential_rate = max(rate for _, rate in modes.tangential)
+    limits = {
+        "dt_stability_normal": min(stability_limit(omega0_sq, damping, t_c_min / 50)
+                                   for _, omega0_sq, damping in modes.normal),
+        "normal_mode_omega0_sq": max(omega0_sq for _, omega0_sq, _ in modes.normal),
+        "tangential_mode_rate": tangential_rate,
+    }
+    if c.tangential == "spring":  # K_t = k_t sum t t^T has the dashpot's modes: omega0^2 = k_t rate / gamma_s
+        limits["dt_stability_tangential"] = mode_limit(k_t * tangential_rate / gamma_s, tangential_rate)
+        limits["tangential_mode_omega0_sq"] = k_t * tangential_rate / gamma_s
+    else:
+        limits["dt_stability_tangential"] = stability_limit(0.0, tangential_rate, 1.0 / tangential_rate)
+    if c.normal == "hertz":
+        limits["hertz_overlap_wall"] = times.overlap_wall
+        limits["hertz_overlap_pair"] = times.overlap_pair
+    if c.rolling_friction > 0:
+        epsd = c.rolling_model == "epsd"
+        rates = rolling_modes(count, inertia,
+                              (rolling["rolling_stiffness_wall"] * epsd, rolling["rolling_damping_wall"]),
+                              (rolling["rolling_stiffness_pair"] * epsd, rolling["rolling_damping_pair"]))
+        limits["dt_stability_rolling"] = min(mode_limit(omega0_sq, damping) for _, omega0_sq, damping in rates)
+        limits["rolling_mode_omega0_sq"] = max(omega0_sq for _, omega0_sq, _ in rates)
+        limits["rolling_mode_rate"] = max(damping for _, _, damping in rates)
+    return limits
+
+
+def _target_dt(scene: Scene, limits: dict[str, float]) -> tuple[float, str]:
+    """The dt asked for and the key that asks for it."""
+    t = scene.time
+    if t.dt is not None:
+        return t.dt, "scene.time.dt"
+    return limits["contact_time_min"] / t.steps_per_contact, "scene.time.steps_per_contact"
+
+
+def _check_time_step(scene: Scene, count: int, mass: float, limits: dict[str, float], gamma_s: float,
+                     rolling: dict[str, float]) -> None:
+    """Refuse a sample interval too long to follow the angle and a dt beyond a stability limit
+    (``mass`` the smallest particle's [kg])."""
+    c, t = scene.contact, scene.time
+    if t.sample_interval > limits["sample_interval_max"]:
+        raise SceneError(
+            f"scene.time.sample_interval: {t.sample_interval:g} s is too long to follow the angle "
+            f"(a particle may turn more than 90 deg between samples); use at most {limits['sample_interval_max']:.3g} s"
+        )
+    dt_target, key = _target_dt(scene, limits)
+    assumed = contact_assumption(count, c.friction)
+    t_c_min = limits["contact_time_min"]
+    dt_normal, dt_tangential = limits["dt_stability_normal"], limits["dt_stability_tangential"]
+    if dt_target > dt_normal:
+        raise SceneError(
+            f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {dt_normal:.3g} s of the normal spring-dashpot "
+            f"of {assumed['normal']} (t_c = {t_c_min:.3g} s); use a dt below {dt_normal:.3g} s"
+            + (f" (steps_per_contact >= {t_c_min / dt_normal:.2f})" if t.dt is None else "")
+        )
+    if dt_target > dt_tangential:
+        # gamma_s is the culprit when it was set and dt was not; the limit scales as 1 / gamma_s
+        if c.tangential_damping is not None and t.dt is None:
+            key = "scene.contact.tangential_damping"
+        rate = limits["tangential_mode_rate"]
+        raise SceneError(
+            f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {dt_tangential:.3g} s of the tangential "
+            f"damping gamma_s = {gamma_s:.3g} N s/m of {assumed['tangential']} "
+            f"({rate * mass / gamma_s:.3g} gamma_s/m; t_c = {t_c_min:.3g} s); use a dt below "
+            f"{dt_tangential:.3g} s"
+            + (f" (steps_per_contact >= {t_c_min / dt_tangential:.2f})" if t.dt is None else "")
+            + f" or gamma_s below {gamma_s * dt_tangential / dt_target:.3g} N s/m"
+        )
+    dt_rolling = limits.get("dt_stability_rolling", math.inf)
+    if dt_target > dt_rolling:
+        key = key if t.dt is not None else "scene.contact.rolling_damping"
+        raise SceneError(
+            f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {dt_rolling:.3g} s of the rolling "
+            f"{'spring and dashpot' if c.rolling_model == 'epsd' else 'slope'} of {assumed['normal']} "
+            f"(k_r = {rolling['rolling_stiffness_pair']:.3g} N m/rad, C_r = {rolling['rolling_damping_pair']:.3g} "
+            f"N m s/rad per pair); use a dt below {dt_rolling:.3g} s or a smaller rolling_damping"
+        )
+
+
+def _time_steps(scene: Scene, count: int, limits: dict[str, float]) -> dict[str, float | int]:
+    """dt (the asked-for one shrunk to a whole number of steps per sample) and the step counts;
+    refused beyond ``MAX_STEPS`` or ``SAMPLE_MEMORY_LIMIT``."""
+    t = scene.time
+    dt_target, _ = _target_dt(scene, limits)
+    steps_per_sample = max(1, math.ceil(t.sample_interval / dt_target - 1e-9))
+    dt = t.sample_interval / steps_per_sample
+    n_steps = math.ceil(t.end / dt - 1e-9)
+    n_steps_cap = math.ceil(scene.outcome.max_end_factor * t.end / dt - 1e-9)
+    settle_steps = math.ceil(t.settle_time / dt - 1e-9) if count > 1 else 0
+    if max(n_steps_cap, settle_steps) > MAX_STEPS:
+        key, what = ("time.end", "time.end x outcome.max_end_factor") if n_steps_cap >= settle_steps else (
+            "time.settle_time", "time.settle_time")
+        raise SceneError(f"scene.{key}: {what} / dt gives {max(n_steps_cap, settle_steps):.3g} steps of "
+                         f"dt = {dt:.3g} s (at most {MAX_STEPS:.0e}); shorten {key} or raise dt (time.dt, "
+                         "time.steps_per_contact, a softer contact.stiffness)")
+    n_samples = math.ceil(n_steps_cap / steps_per_sample) + 1
+    sample_bytes = n_samples * count * SAMPLE_BYTES_PER_PARTICLE
+    if sample_bytes > SAMPLE_MEMORY_LIMIT:
+        shortest = t.sample_interval * sample_bytes / SAMPLE_MEMORY_LIMIT
+        raise SceneError(
+            f"scene.time.sample_interval: {n_samples} samples (to outcome.max_end_factor x time.end) of {count} "
+            f"particles need {sample_bytes / 1e6:.0f} MB of sample arrays (at most {SAMPLE_MEMORY_LIMIT / 1e6:.0f} "
+            f"MB); use a sample_interval of at least {shortest:.2g} s, or a shorter time.end"
+        )
+    return {"dt": dt, "steps_per_sample": steps_per_sample, "sample_interval": t.sample_interval,
+            "n_steps": n_steps, "n_steps_cap": n_steps_cap, "end_time": n_steps * dt}
