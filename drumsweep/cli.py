@@ -277,7 +277,7 @@ def calibrate(config: Path, outdir: Path | None, jobs: int, scheduler: str | Non
     """
     signal.signal(signal.SIGTERM, _raise_interrupt)
     cfg = _load(config)
-    from .calibrate import calibrate as run_calibration
+    from .calibrate import run_calibration
     from .plot import make_calibration_figures
 
     outdir = outdir if outdir is not None else Path("out") / cfg.name
@@ -438,8 +438,8 @@ def summary(outdir: Path, fmt: str, digits: int | None) -> None:
     from .calibrate import is_calibration_folder
 
     if is_calibration_folder(outdir):
+        from .calibrate import calibration_summary_text as calibration_text
         from .calibrate import load_calibration
-        from .calibrate import summary_text as calibration_text
 
         click.echo(calibration_text(load_calibration(outdir), fmt, digits), nl=False)
         return

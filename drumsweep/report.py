@@ -150,15 +150,16 @@ def _runtime_section(data: SweepData) -> str:
     wall = _numbers(results, "wall_time_s")
     if wall.size:
         rows += [
-            ("wall time, all runs [s]", _n(wall.sum())),
+            ("wall time, all runs [s]", format_number(wall.sum(), 4)),
             ("wall time per run [s]: min / median / 90 % / max",
-             " / ".join(_n(v) for v in (wall.min(), np.median(wall), np.percentile(wall, 90), wall.max()))),
+             " / ".join(format_number(v, 4)
+                        for v in (wall.min(), np.median(wall), np.percentile(wall, 90), wall.max()))),
         ]
     for column, what in (("simulated_time_s", "simulated time, all runs [s]"), ("steps", "steps, all runs"),
                          ("skipped_time_s", "simulated time skipped by early stops [s]")):
         values = _numbers(results, column)
         if values.size:
-            rows.append((what, _n(values.sum())))
+            rows.append((what, format_number(values.sum(), 4)))
     text = table(pd.DataFrame(rows, columns=["quantity", "value"]))
     if "stop_reason" in results:
         reasons = results["stop_reason"].astype(str).replace("", "(none)").value_counts()
@@ -235,10 +236,6 @@ def _numbers(results: pd.DataFrame, column: str) -> np.ndarray:
         return np.empty(0)
     values = pd.to_numeric(results[column], errors="coerce").to_numpy(dtype=float)
     return values[np.isfinite(values)]
-
-
-def _n(value: float) -> str:
-    return format_number(float(value), 4)
 
 
 def _e(text: Any) -> str:

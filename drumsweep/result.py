@@ -71,6 +71,9 @@ OUTCOME_COLUMNS: dict[str, str] = {
     "resting_fraction": "beds only: fraction of the samples at which less than 2 % of the bed flows",
 }
 
+#: The outcome columns that hold text, not numbers (read back as text, never fitted or averaged).
+TEXT_OUTCOMES = ("status", "failure_reason", "state", "regime", "stop_reason", "form_of_motion")
+
 #: The outcome columns a summary repeats for each run: one row per grid point, or the one run
 #: of a config without a sweep (and ``drumsweep summary`` of a folder without summary.csv).
 MAIN_OUTCOMES = (
@@ -102,22 +105,34 @@ def plain(obj: Any) -> Any:
     return obj
 
 
-def format_number(value: Any, digits: int | None = None) -> str:
-    """One cell as text: floats in their shortest round-trip form (what summary.csv holds),
-    whole floats without ".0", missing values as "-"; ``digits`` rounds to that many
-    significant digits instead."""
+def format_number(value: Any, digits: int | None = None, *, decimals: int | None = None,
+                  spec: str | None = None) -> str:
+    """One number as text, the one formatter of tables, notes and reports.
+
+    Floats in their shortest round-trip form (what summary.csv holds), whole floats without
+    ".0"; ``digits`` rounds to that many significant digits instead, ``decimals`` to that many
+    decimals with trailing zeros dropped (never an exponent), ``spec`` formats with a format
+    spec (e.g. ".3g", "+.1%").  Missing values (None, NaN) are "-", infinities "inf" / "-inf",
+    booleans "True" / "False", text stays text ("-" if empty).
+    """
     if value is None:
         return "-"
     if isinstance(value, (bool, np.bool_)):
         return str(bool(value))
-    if isinstance(value, (int, np.integer)):
+    if isinstance(value, (int, np.integer)) and spec is None:
         return str(int(value))
-    if isinstance(value, (float, np.floating)):
+    if isinstance(value, (int, float, np.integer, np.floating)):
         x = float(value)
         if math.isnan(x):
             return "-"
+        if math.isinf(x):
+            return "inf" if x > 0 else "-inf"
+        if spec is not None:
+            return format(x, spec)
         if digits is not None:
             return f"{x:.{digits}g}"
+        if decimals is not None:
+            return f"{x:.{decimals}f}".rstrip("0").rstrip(".")
         if x.is_integer() and abs(x) < 1e15:
             return str(int(x))
         return repr(x)

@@ -134,11 +134,6 @@ def _summary_outcomes(scene: ResolvedScene) -> tuple[str, ...]:
     return MAIN_OUTCOMES + BED_OUTCOMES if is_bed(scene) else MAIN_OUTCOMES
 
 
-def _text(value: float) -> str:
-    """A swept value as text in notes and sweep.yaml keys: 12 significant digits."""
-    return format_number(float(value), 12)
-
-
 def _changed(scene: Scene, changes: dict[str, Any], what: str) -> Scene:
     try:
         return scene_with(scene, changes)
@@ -352,7 +347,8 @@ class OmegaCurve:
         if self.done and self.high is not None and self.low is None:
             notes.append("centrifugal already at omega.min")
         if failed:
-            notes.append("failed runs (counted as not centrifugal) at Omega " + ";".join(_text(om) for om in failed))
+            notes.append("failed runs (counted as not centrifugal) at Omega "
+                         + ";".join(format_number(om, 12) for om in failed))
         if not self.done:
             notes.append(f"incomplete ({self.stage})")
         return {
@@ -361,7 +357,7 @@ class OmegaCurve:
             "omega_low": self.low if self.low is not None and (self.done or self.stage == "bisect") else math.nan,
             "omega_high": self.high if self.high is not None else math.nan,
             "regime": self.regime(),
-            "non_monotone": ";".join(_text(om) for om in self.non_monotone()),
+            "non_monotone": ";".join(format_number(om, 12) for om in self.non_monotone()),
             "t_centrifugal_s": at_c["t_centrifugal_s"] if at_c else math.nan,
             "revolutions_to_centrifugal": at_c["revolutions_to_centrifugal"] if at_c else math.nan,
             "runs": len(self.outcomes),
@@ -654,8 +650,8 @@ class CountCurve:
             "n_c_analytic": analytic.critical_count(self.wall_friction, drum_diameter, particle_diameter),
             "n_c_bound": analytic.critical_count_bound(self.wall_friction, drum_diameter, particle_diameter),
             "fractions": ";".join(f"{n}:{t.fraction():.4g}" for n, t in tallies.items()),
-            "fraction_bounds": ";".join(f"{n}:{_fixed(t.interval()[0])}-{_fixed(t.interval()[1])}"
-                                        for n, t in tallies.items()),
+            "fraction_bounds": ";".join(f"{n}:{format_number(low, decimals=4)}-{format_number(high, decimals=4)}"
+                                        for n, (low, high) in ((n, t.interval()) for n, t in tallies.items())),
             "undecided": sum(t.undecided for t in tallies.values()),
             "orbit_rate_at_n_c": sum(orbit) / len(orbit) if orbit else math.nan,
             "runs": len(self.outcomes),
@@ -689,11 +685,6 @@ class CountCurve:
 
 def _or_na(value: int | None):
     return pd.NA if value is None else value
-
-
-def _fixed(value: float) -> str:
-    """A bound in [0, 1] to 4 decimals, trailing zeros dropped, never in exponent form."""
-    return f"{value:.4f}".rstrip("0").rstrip(".")
 
 
 class CriticalNSearch(Search):
@@ -799,9 +790,9 @@ class HysteresisSearch(Search):
         self.overrides = {
             "outcome.early_stop": False, "outcome.max_end_factor": 1.0,
             "drum.omega_start": start, "drum.omega": turn,
-            "drum.spin_up_time": {_text(r): t for r, t in ramp.items()},
-            "drum.spin_down_time": {_text(r): t for r, t in ramp.items()},
-            "time.end": {_text(r): t for r, t in self.end_times.items()},
+            "drum.spin_up_time": {format_number(r, 12): t for r, t in ramp.items()},
+            "drum.spin_down_time": {format_number(r, 12): t for r, t in ramp.items()},
+            "time.end": {format_number(r, 12): t for r, t in self.end_times.items()},
         }
         self.base = _changed(scene, {"outcome.early_stop": False, "outcome.max_end_factor": 1.0},
                              "sweep (hysteresis ramp)")

@@ -98,7 +98,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from drumsweep.result import OUTCOME_COLUMNS, RunResult, Trajectory, plain
+from .result import OUTCOME_COLUMNS, TEXT_OUTCOMES, RunResult, Trajectory, plain
 
 #: Version of drumsweep's own conventions inside the H5MD run file (``/parameters``).
 FORMAT_VERSION = 1
@@ -110,7 +110,7 @@ H5MD_UNITS_VERSION = (1, 0)
 
 #: Outcome columns that hold text; results.csv keeps them as strings (a failure_reason
 #: "nan" stays the string "nan", an empty one stays "").
-TEXT_COLUMNS = ("run_id", "status", "failure_reason", "regime", "stop_reason")
+TEXT_COLUMNS = ("run_id", *TEXT_OUTCOMES)
 
 UNITS_NOTE = (
     "SI units throughout: lengths m, time s, velocities m/s, angular velocities rad/s, "

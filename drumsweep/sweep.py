@@ -34,6 +34,7 @@ from typing import Any
 from . import compilation, store
 from .config import Config, ConfigError
 from .executor import ENCODED_KEY, EXCEPTION_KEY, Executor, make_tasks, open_executor
+from .progress import Progress
 from .scene import ResolvedScene
 from .search import PlannedRun, Search, plan, sweep_record, trajectory_stride
 
@@ -100,57 +101,6 @@ def _sort_key(values) -> tuple:
         else:
             key.append((2, str(value)))
     return tuple(key)
-
-
-class _Progress:
-    """tqdm bar on a TTY; otherwise a plain stderr line at most every ``PLAIN_PROGRESS_S``."""
-
-    def __init__(self, total: int, enabled: bool | None):
-        tty = sys.stderr.isatty()
-        self.mode = "off" if enabled is False else ("bar" if enabled or tty else "plain")
-        self.total, self.done, self.computed = total, 0, 0
-        self.began = time.monotonic()
-        self.last_line = self.began
-        self.bar = None
-        if self.mode == "bar":
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=total, unit="run", desc="drumsweep", file=sys.stderr, dynamic_ncols=True,
-                            smoothing=0.05)
-
-    def set_total(self, total: int) -> None:
-        self.total = max(total, self.done)
-        if self.bar is not None and self.bar.total != self.total:
-            self.bar.total = self.total
-            self.bar.refresh()
-
-    def update(self, n: int = 1, computed: bool = True) -> None:
-        if n <= 0:
-            return
-        self.done += n
-        self.computed += n if computed else 0
-        if self.bar is not None:
-            self.bar.update(n)
-        elif self.mode == "plain" and time.monotonic() - self.last_line >= PLAIN_PROGRESS_S:
-            self._line()
-
-    def _line(self, final: bool = False) -> None:
-        now = time.monotonic()
-        elapsed = max(now - self.began, 1e-9)
-        rate = self.computed / elapsed
-        left = max(self.total - self.done, 0)
-        if final:
-            tail = f"done in {elapsed:.1f} s"
-        else:
-            tail = f"ETA {left / rate:.0f} s" if rate > 0 else "ETA ?"
-        print(f"drumsweep: {self.done}/{self.total} runs, {rate:.1f} runs/s, {tail}", file=sys.stderr, flush=True)
-        self.last_line = now
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-        elif self.mode == "plain":
-            self._line(final=True)
 
 
 class _Interrupts:
@@ -259,7 +209,8 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
         finished = folder.finished_run_ids() if resume else set()
         store.write_yaml(folder.sweep_yaml, record)
         sweep = _Running(search=search, folder=folder, finished=finished, stride=stride,
-                         tables=_Tables(folder, search), bar=_Progress(search.runs_estimate(), progress),
+                         tables=_Tables(folder, search),
+                         bar=Progress(search.runs_estimate(), progress, "run", "drumsweep", PLAIN_PROGRESS_S),
                          interrupts=interrupts, began=began)
         try:
             _run_rounds(sweep, executor)
@@ -284,7 +235,7 @@ class _Running:
     finished: set[str]  # run ids with a file in the folder (not recomputed); shrinks if one is unreadable
     stride: int | None  # stored trajectory stride of every run file
     tables: _Tables
-    bar: _Progress
+    bar: Progress
     interrupts: _Interrupts
     began: float  # time.perf_counter() when execute began
     outcomes: dict[str, dict[str, Any]] = field(default_factory=dict)  # run_id -> outcome of every run seen

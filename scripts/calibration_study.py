@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 from paper_comparison import FIG3A_CIRCLES, FIG3A_MU, FIG3A_OMEGA, fig6b_paper
 
-from drumsweep.calibrate import calibrate
+from drumsweep.calibrate import run_calibration
 from drumsweep.config import load_config, parse_config
 from drumsweep.sweep import execute
 
@@ -109,7 +109,7 @@ def targets() -> str:
 
 def _fit(name: str, data: dict, config_dir: Path) -> tuple[dict, float]:
     began = time.perf_counter()
-    report = calibrate(parse_config(data), config_dir, WORK / name, jobs=2, progress=False)
+    report = run_calibration(parse_config(data), config_dir, WORK / name, jobs=2, progress=False)
     import yaml
 
     record = yaml.safe_load((WORK / name / "calibration.yaml").read_text())

@@ -14,6 +14,7 @@ from click.testing import CliRunner
 from drumsweep import calibrate as cal
 from drumsweep.cli import main
 from drumsweep.config import parse_config
+from drumsweep.result import format_number
 from drumsweep.sweep import execute
 
 #: The synthetic target's scene: one non-rotating particle, 3 s runs (each stops on its
@@ -341,12 +342,12 @@ def test_gauss_newton_matches_linear_least_squares(absolute):
 
 
 def test_candidates_read_back_unchanged():
-    """A candidate is rounded to 12 significant digits and calibration.csv holds its repr, so a
-    resumed search finds it again bit for bit."""
+    """A candidate is rounded to 12 significant digits and calibration.csv holds its shortest
+    round-trip text (``result.format_number``), so a resumed search finds it again bit for bit."""
     bounds = cal.Bounds(["a", "b"], np.array([0.3, 1e-3]), np.array([0.7, 2e-3]))
     values = bounds.values([1 / 3, 0.7071067811865476])
     assert values == [float(f"{v:.12g}") for v in values]
-    assert [float(cal._text(v)) for v in values] == values
+    assert [float(format_number(v)) for v in values] == values
 
 
 @pytest.mark.parametrize("name,observe,rows", [("calibrate_fig3a", "omega_c", 22), ("calibrate_fig6b", "n_c", 7)])

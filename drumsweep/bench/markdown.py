@@ -9,28 +9,20 @@ from typing import Any
 
 import numpy as np
 
+from ..result import format_number
+
 #: A quantity "does not depend" on a knob when its values over that knob spread by at most
 #: this fraction of their largest magnitude (relative spread, :func:`relative_spread`).
 FLAT = 0.1
 
 
 def fmt(value: Any, spec: str = ".3g") -> str:
-    """A table cell: '-' for None and nan, 'inf', yes/no for booleans, else ``format(value, spec)``."""
-    if value is None:
-        return "-"
+    """A benchmark table's cell: ``result.format_number`` with the format spec ``spec``; yes / no for booleans."""
     if isinstance(value, (bool, np.bool_)):
         return "yes" if value else "no"
     if isinstance(value, (int, np.integer)):
         return str(int(value))
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        return str(value)
-    if math.isnan(value):
-        return "-"
-    if math.isinf(value):
-        return "inf"
-    return format(value, spec)
+    return format_number(value, spec=spec)
 
 
 def table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> list[str]:
