@@ -29,76 +29,166 @@ SPEED_LIMIT_FACTOR = 20.0
 SETTLED_SPEED = 1.0e-3
 
 
+class KernelScene:
+    """A resolved scene as the kernels read it: the value of every parameter slot, by the name
+    ``PARAMETER_SLOTS`` gives (a field or property of the scene, or one of the derived values
+    below).  ``n_steps`` overrides time.end (never extended); ``stop_on`` the early stops
+    (None: the scene's); ``drum_at_rest`` replaces the drum's profile by Omega = 0 (settling).
+    """
+
+    def __init__(self, scene: ResolvedScene, n_steps: int | None = None, stop_on: int | None = None,
+                 drum_at_rest: bool = False):
+        self.scene = scene
+        self.n_steps = scene.n_steps if n_steps is None else n_steps
+        self.n_steps_cap = scene.n_steps_cap if n_steps is None else n_steps  # an explicit count is never extended
+        if stop_on is None:
+            stop_on = (k.STOP_CENTRIFUGAL | k.STOP_PERIODIC) if scene.early_stop else 0
+        self.stop_on = stop_on
+        self.drum_at_rest = drum_at_rest
+
+    def __getattr__(self, name: str):  # the scene's own fields and properties
+        return getattr(self.scene, name)
+
+    @property
+    def hertz(self) -> bool:
+        return self.scene.normal_law == "hertz"
+
+    @property
+    def normal_stiffness(self) -> float:
+        """k_n, or k_h under the Hertz law (which reads its constants from the same slots)."""
+        return self.scene.hertz_stiffness if self.hertz else self.scene.stiffness
+
+    @property
+    def normal_damping_wall(self) -> float:
+        return self.scene.hertz_damping_wall if self.hertz else self.scene.damping_wall
+
+    @property
+    def normal_damping_pair(self) -> float:
+        return self.scene.hertz_damping_pair if self.hertz else self.scene.damping_pair
+
+    @property
+    def inverse_mass(self) -> float:
+        return 1.0 / self.scene.mass
+
+    @property
+    def inverse_inertia(self) -> float:
+        return 1.0 / self.scene.inertia if self.scene.rotating else 0.0
+
+    @property
+    def speed_limit(self) -> float:
+        """``SPEED_LIMIT_FACTOR`` times the largest physical speed: the wall's plus a fall across the drum."""
+        scene = self.scene
+        omega = 0.0 if self.drum_at_rest else scene.omega
+        physical = (max(abs(omega), abs(scene.omega_start)) * scene.drum_radius
+                    + math.sqrt(2.0 * scene.gravity * scene.drum_diameter) + 0.1)
+        return SPEED_LIMIT_FACTOR * physical
+
+    @property
+    def settled_speed(self) -> float:
+        return SETTLED_SPEED
+
+    def _profile(self, name: str) -> float:
+        return 0.0 if self.drum_at_rest else getattr(self.scene, name)
+
+    @property
+    def drum_omega(self) -> float:
+        return self._profile("omega")
+
+    @property
+    def drum_omega_start(self) -> float:
+        return self._profile("omega_start")
+
+    @property
+    def drum_omega_end(self) -> float:
+        return self._profile("omega_end")
+
+    @property
+    def drum_spin_up_time(self) -> float:
+        return self._profile("spin_up_time")
+
+    @property
+    def drum_ramp_end(self) -> float:
+        return self._profile("ramp_end")
+
+    @property
+    def window_angle(self) -> float:
+        return 2.0 * math.pi * self.scene.window_revolutions
+
+    @property
+    def hold_angle(self) -> float:
+        return 2.0 * math.pi * self.scene.hold_revolutions
+
+
+#: What fills each slot of the kernels' parameter arrays: (slot, ``KernelScene`` attribute).
+#: The one place that says what a slot holds; docs/architecture.md lists it (``slot_table``).
+PARAMETER_SLOTS: tuple[tuple[str, str], ...] = (
+    ("P_STIFFNESS", "normal_stiffness"),
+    ("P_DAMPING_WALL", "normal_damping_wall"),
+    ("P_DAMPING_PAIR", "normal_damping_pair"),
+    ("P_TANGENTIAL_DAMPING", "tangential_damping"),
+    ("P_WALL_FRICTION", "wall_friction"),
+    ("P_FRICTION", "friction"),
+    ("P_DRUM_RADIUS", "drum_radius"),
+    ("P_OMEGA", "drum_omega"),
+    ("P_SPIN_UP_TIME", "drum_spin_up_time"),
+    ("P_GRAVITY", "gravity"),
+    ("P_RADIUS_MAX", "radius_max"),
+    ("P_INV_MASS", "inverse_mass"),
+    ("P_INV_INERTIA", "inverse_inertia"),
+    ("P_DT", "dt"),
+    ("P_GAP_TOLERANCE", "wall_gap_tolerance"),
+    ("P_FREE_FLIGHT_GAP", "free_flight_gap"),
+    ("P_MIN_ORBIT_RATE", "min_orbit_rate"),
+    ("P_PERIODIC_TOLERANCE", "periodic_tolerance"),
+    ("P_RADIUS_MIN", "radius_min"),
+    ("P_SPEED_LIMIT", "speed_limit"),
+    ("P_SETTLED_SPEED", "settled_speed"),
+    ("P_OMEGA_START", "drum_omega_start"),
+    ("P_OMEGA_END", "drum_omega_end"),
+    ("P_RAMP_END", "drum_ramp_end"),
+    ("P_WINDOW_ANGLE", "window_angle"),
+    ("P_HOLD_ANGLE", "hold_angle"),
+    ("P_DRIFT_TOLERANCE", "drift_tolerance"),
+    ("P_TANGENTIAL_STIFFNESS", "tangential_stiffness"),
+    ("P_WALL_FRICTION_STATIC", "wall_friction_static"),
+    ("P_FRICTION_STATIC", "friction_static"),
+    ("P_ROLLING_FRICTION", "rolling_friction"),
+    ("P_ROLLING_STIFFNESS_WALL", "rolling_stiffness_wall"),
+    ("P_ROLLING_STIFFNESS_PAIR", "rolling_stiffness_pair"),
+    ("P_ROLLING_DAMPING_WALL", "rolling_damping_wall"),
+    ("P_ROLLING_DAMPING_PAIR", "rolling_damping_pair"),
+    ("P_WALL_SPEED_RADIUS", "wall_speed_radius"),
+    ("I_STEPS", "n_steps"),
+    ("I_STEPS_PER_SAMPLE", "steps_per_sample"),
+    ("I_STEPS_CAP", "n_steps_cap"),
+    ("I_PERIODIC_CYCLES", "periodic_cycles"),
+    ("I_STOP_ON", "stop_on"),
+    ("I_ROTATING", "rotating"),
+    ("I_CLAMP", "clamp_normal_force"),
+    ("I_CELL_LIST", "cell_list"),
+)
+
+
 def kernel_parameters(scene: ResolvedScene, n_steps: int | None = None, stop_on: int | None = None,
                       drum_at_rest: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """The float and integer parameter arrays of ``kernels.integrate``.
-
-    ``drum_at_rest`` replaces the scene's drum profile by Omega = 0 (settling).
-    """
-    omega = 0.0 if drum_at_rest else scene.omega
-    cap_steps = scene.n_steps_cap if n_steps is None else n_steps  # an explicit step count is never extended
-    n_steps = scene.n_steps if n_steps is None else n_steps
+    """The float and integer parameter arrays of ``kernels.integrate``, filled from
+    ``PARAMETER_SLOTS`` (the arguments: ``KernelScene``)."""
+    view = KernelScene(scene, n_steps, stop_on, drum_at_rest)
     params = np.zeros(k.N_FLOAT_PARAMS)
-    if scene.normal_law == "hertz":  # the Hertz law reads k_h and its dashpot prefactors from the same slots
-        params[k.P_STIFFNESS] = scene.hertz_stiffness
-        params[k.P_DAMPING_WALL] = scene.hertz_damping_wall
-        params[k.P_DAMPING_PAIR] = scene.hertz_damping_pair
-    else:
-        params[k.P_STIFFNESS] = scene.stiffness
-        params[k.P_DAMPING_WALL] = scene.damping_wall
-        params[k.P_DAMPING_PAIR] = scene.damping_pair
-    params[k.P_TANGENTIAL_DAMPING] = scene.tangential_damping
-    params[k.P_WALL_FRICTION] = scene.wall_friction
-    params[k.P_FRICTION] = scene.friction
-    params[k.P_DRUM_RADIUS] = scene.drum_radius
-    params[k.P_WALL_SPEED_RADIUS] = scene.wall_speed_radius
-    params[k.P_OMEGA] = omega
-    params[k.P_SPIN_UP_TIME] = scene.spin_up_time
-    params[k.P_GRAVITY] = scene.gravity
-    params[k.P_RADIUS] = scene.radius_max  # the neighbour list's reach and skin are the largest particle's
-    params[k.P_INV_MASS] = 1.0 / scene.mass
-    params[k.P_INV_INERTIA] = 1.0 / scene.inertia if scene.rotating else 0.0
-    params[k.P_DT] = scene.dt
-    params[k.P_GAP_TOLERANCE] = scene.wall_gap_tolerance
-    params[k.P_FREE_FLIGHT_GAP] = scene.free_flight_gap
-    params[k.P_MIN_ORBIT_RATE] = scene.min_orbit_rate
-    params[k.P_PERIODIC_TOLERANCE] = scene.periodic_tolerance
-    params[k.P_OVERLAP_LIMIT] = scene.radius_min
-    physical_speed = (max(abs(omega), abs(scene.omega_start)) * scene.drum_radius
-                      + math.sqrt(2.0 * scene.gravity * scene.drum_diameter) + 0.1)
-    params[k.P_SPEED_LIMIT] = SPEED_LIMIT_FACTOR * physical_speed
-    params[k.P_SETTLED_SPEED] = SETTLED_SPEED
-    if drum_at_rest:
-        params[k.P_OMEGA_START] = params[k.P_OMEGA_END] = 0.0
-        params[k.P_SPIN_UP_TIME] = params[k.P_RAMP_END] = 0.0
-    else:
-        params[k.P_OMEGA_START] = scene.omega_start
-        params[k.P_OMEGA_END] = scene.omega_end
-        params[k.P_RAMP_END] = scene.ramp_end
-    params[k.P_WINDOW_ANGLE] = 2.0 * math.pi * scene.window_revolutions
-    params[k.P_HOLD_ANGLE] = 2.0 * math.pi * scene.hold_revolutions
-    params[k.P_DRIFT_TOLERANCE] = scene.drift_tolerance
-    params[k.P_TANGENTIAL_STIFFNESS] = scene.tangential_stiffness
-    params[k.P_WALL_FRICTION_STATIC] = scene.wall_friction_static
-    params[k.P_FRICTION_STATIC] = scene.friction_static
-    params[k.P_ROLLING_FRICTION] = scene.rolling_friction
-    params[k.P_ROLLING_STIFFNESS_WALL] = scene.rolling_stiffness_wall
-    params[k.P_ROLLING_STIFFNESS_PAIR] = scene.rolling_stiffness_pair
-    params[k.P_ROLLING_DAMPING_WALL] = scene.rolling_damping_wall
-    params[k.P_ROLLING_DAMPING_PAIR] = scene.rolling_damping_pair
-
     iparams = np.zeros(k.N_INT_PARAMS, dtype=np.int64)
-    iparams[k.I_STEPS] = n_steps
-    iparams[k.I_STEPS_CAP] = cap_steps
-    iparams[k.I_STEPS_PER_SAMPLE] = scene.steps_per_sample
-    iparams[k.I_PERIODIC_CYCLES] = scene.periodic_cycles
-    if stop_on is None:
-        stop_on = (k.STOP_CENTRIFUGAL | k.STOP_PERIODIC) if scene.early_stop else 0
-    iparams[k.I_STOP_ON] = stop_on
-    iparams[k.I_ROTATING] = int(scene.rotating)
-    iparams[k.I_CLAMP] = int(scene.clamp_normal_force)
-    iparams[k.I_CELL_LIST] = int(scene.cell_list)
+    for slot, attribute in PARAMETER_SLOTS:
+        target = params if slot.startswith("P_") else iparams
+        target[getattr(k, slot)] = getattr(view, attribute)
     return params, iparams
+
+
+def slot_table() -> str:
+    """``PARAMETER_SLOTS`` as a Markdown table: slot, index, what fills it (docs/architecture.md)."""
+    lines = ["| kernel slot | index | filled from (`engine.KernelScene`) |", "|---|---|---|"]
+    for slot, attribute in PARAMETER_SLOTS:
+        array = "params" if slot.startswith("P_") else "iparams"
+        lines.append(f"| `{slot}` | `{array}[{getattr(k, slot)}]` | `{attribute}` |")
+    return "\n".join(lines) + "\n"
 
 
 def contact_laws(scene: ResolvedScene) -> k.ContactLaws:
@@ -133,13 +223,13 @@ def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
     """The zeroed ``kernels.Workspace`` of a time loop over the particles at ``pos`` (N, 2).
 
     With ``pairs`` the neighbour list has ``kernels.pair_capacity`` rows (for the largest to
-    the smallest radius, ``kernels.P_RADIUS`` / ``kernels.P_OVERLAP_LIMIT``) and, if the
+    the smallest radius, ``kernels.P_RADIUS_MAX`` / ``kernels.P_RADIUS_MIN``) and, if the
     scene uses the cell list (``kernels.I_CELL_LIST``), a cell grid over the drum of cells at
     least the list's reach wide; without, no rows (one particle: ``integrate_one``).
     """
     n = pos.shape[0]
-    radius = params[k.P_RADIUS]
-    rows = k.pair_capacity.py_func(n, radius / params[k.P_OVERLAP_LIMIT]) if pairs else 0
+    radius = params[k.P_RADIUS_MAX]
+    rows = k.pair_capacity.py_func(n, radius / params[k.P_RADIUS_MIN]) if pairs else 0
     cells = 1
     if pairs and iparams[k.I_CELL_LIST]:
         side = k.cell_grid_size.py_func(params[k.P_DRUM_RADIUS], k.neighbour_reach.py_func(radius))

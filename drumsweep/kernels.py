@@ -68,7 +68,8 @@ on arrays), ``many_forces`` (both; used by ``integrate`` for the start and, inli
 ``advance_many`` every step).  ``advance_one`` calls ``wall_contact`` directly.
 
 Parameters travel in two small arrays whose slots are the ``P_*`` (float) and ``I_*``
-(integer) constants below; ``engine.kernel_parameters`` fills them.  The step loops read
+(integer) constants below; ``engine.kernel_parameters`` fills them from one table of what
+each slot holds (``engine.PARAMETER_SLOTS``).  The step loops read
 what they need once into a ``StepConstants`` tuple; the observers read their own slots.
 
 Performance (numba):
@@ -107,30 +108,31 @@ def kernel(**options):
 #: Neighbour-list skin, in particle radii: pairs closer than 2r + skin are listed.
 NEIGHBOUR_SKIN = 0.5
 
-# float parameters
-P_STIFFNESS = 0
-P_DAMPING_WALL = 1
-P_DAMPING_PAIR = 2
-P_TANGENTIAL_DAMPING = 3
-P_WALL_FRICTION = 4
-P_FRICTION = 5
-P_DRUM_RADIUS = 6
-P_OMEGA = 7  # the plateau of the drum's profile Omega(t) (``drum_omega``)
-P_SPIN_UP_TIME = 8
-P_GRAVITY = 9
-P_RADIUS = 10
-P_INV_MASS = 11
-P_INV_INERTIA = 12
-P_DT = 13
-P_GAP_TOLERANCE = 14
-P_FREE_FLIGHT_GAP = 15
-P_MIN_ORBIT_RATE = 16
-P_PERIODIC_TOLERANCE = 17
-P_OVERLAP_LIMIT = 18
-P_SPEED_LIMIT = 19
-P_SETTLED_SPEED = 20
-P_OMEGA_START = 21  # Omega at t = 0 when the profile ramps
-P_OMEGA_END = 22  # Omega after the ramp down (= P_OMEGA without one)
+# Slots of the float parameters (``params``) and of the integer ones (``iparams``).  What fills
+# each slot is one table, ``engine.PARAMETER_SLOTS``; docs/architecture.md lists it.
+P_STIFFNESS = 0  # k_n [N/m] (Hertz law: k_h [N/m^1.5])
+P_DAMPING_WALL = 1  # gamma_n of a wall contact [N s/m] (Hertz law: its prefactor)
+P_DAMPING_PAIR = 2  # gamma_n of a pair contact [N s/m] (Hertz law: its prefactor)
+P_TANGENTIAL_DAMPING = 3  # gamma_s [N s/m]
+P_WALL_FRICTION = 4  # mu_w
+P_FRICTION = 5  # mu
+P_DRUM_RADIUS = 6  # [m]
+P_OMEGA = 7  # the plateau of the drum's profile Omega(t) (``drum_omega``) [rad/s]
+P_SPIN_UP_TIME = 8  # [s]
+P_GRAVITY = 9  # g [m/s^2]
+P_RADIUS_MAX = 10  # the largest particle's radius [m] (every particle's if monodisperse)
+P_INV_MASS = 11  # 1 / m of the reference particle [1/kg]
+P_INV_INERTIA = 12  # 1 / I of the reference particle, 0 if not rotating [1/(kg m^2)]
+P_DT = 13  # [s]
+P_GAP_TOLERANCE = 14  # on the wall while the gap is at most this [m]
+P_FREE_FLIGHT_GAP = 15  # [m]
+P_MIN_ORBIT_RATE = 16  # the centrifugal window's orbital advance / drum turn
+P_PERIODIC_TOLERANCE = 17  # [rad]
+P_RADIUS_MIN = 18  # the smallest particle's radius [m]: an overlap beyond it fails the run
+P_SPEED_LIMIT = 19  # a speed above it fails the run [m/s]
+P_SETTLED_SPEED = 20  # [m/s]
+P_OMEGA_START = 21  # Omega at t = 0 when the profile ramps [rad/s]
+P_OMEGA_END = 22  # Omega after the ramp down (= P_OMEGA without one) [rad/s]
 P_RAMP_END = 23  # end of the ramp down (= P_SPIN_UP_TIME without one) [s]
 P_WINDOW_ANGLE = 24  # drum angle of the centrifugal window [rad]
 P_HOLD_ANGLE = 25  # drum angle the state must hold beyond its first window [rad]
@@ -147,14 +149,13 @@ P_ROLLING_DAMPING_PAIR = 34  # C_r of a pair contact [N m s/rad]
 P_WALL_SPEED_RADIUS = 35  # the wall's speed is Omega(t) times this [m]: R_drum, or R (``contact.wall_speed_at``)
 N_FLOAT_PARAMS = 36
 
-# integer parameters
 I_STEPS = 0  # steps to time.end
 I_STEPS_PER_SAMPLE = 1
 I_STEPS_CAP = 2  # an undecided run may go on to this many steps
 I_PERIODIC_CYCLES = 3
 I_STOP_ON = 4  # bit mask of STOP_* below
-I_ROTATING = 5
-I_CLAMP = 6
+I_ROTATING = 5  # 1 if the particles spin
+I_CLAMP = 6  # 1 if f_n is clamped at 0
 I_CELL_LIST = 7  # 1: neighbour search by cell list (``build_neighbours_cells``), 0: all pairs
 N_INT_PARAMS = 8
 
@@ -412,11 +413,6 @@ def _keeps_history(laws):
     return lambda laws: False
 
 
-def uses_history(laws: ContactLaws) -> bool:
-    """``keeps_history`` from Python: whether a run of these laws carries a contact history."""
-    return isinstance(laws.tangential, SpringShear) or isinstance(laws.rolling, EpsdRolling)
-
-
 def _polydisperse(sizes) -> bool:
     return sizes.instance_class is Polydisperse
 
@@ -533,7 +529,7 @@ def wall_constants(params):
     """The ``ContactConstants`` of a wall contact."""
     return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_WALL], params[P_TANGENTIAL_DAMPING],
                             params[P_WALL_FRICTION], params[P_WALL_FRICTION_STATIC], params[P_TANGENTIAL_STIFFNESS],
-                            params[P_ROLLING_FRICTION], params[P_RADIUS], params[P_ROLLING_STIFFNESS_WALL],
+                            params[P_ROLLING_FRICTION], params[P_RADIUS_MAX], params[P_ROLLING_STIFFNESS_WALL],
                             params[P_ROLLING_DAMPING_WALL], params[P_DT])
 
 
@@ -542,7 +538,7 @@ def pair_constants(params):
     """The ``ContactConstants`` of a pair contact (rolling radius r/2: two equal particles)."""
     return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_PAIR], params[P_TANGENTIAL_DAMPING],
                             params[P_FRICTION], params[P_FRICTION_STATIC], params[P_TANGENTIAL_STIFFNESS],
-                            params[P_ROLLING_FRICTION], 0.5 * params[P_RADIUS], params[P_ROLLING_STIFFNESS_PAIR],
+                            params[P_ROLLING_FRICTION], 0.5 * params[P_RADIUS_MAX], params[P_ROLLING_STIFFNESS_PAIR],
                             params[P_ROLLING_DAMPING_PAIR], params[P_DT])
 
 
@@ -676,27 +672,14 @@ def cell_grid_size(drum_radius, reach):
     return max(1, int(2.0 * drum_radius / reach))
 
 
-@kernel(error_model="numpy")
-def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
-    """``build_neighbours`` in O(N): the same rows in the same order, from a cell list.
-
-    The square [-R_drum, R_drum]^2 is cut into ``cell_grid_size`` cells per side, each at least
-    ``reach`` wide, so a partner closer than ``reach`` sits in the same or an adjacent cell.
-    Particles are bucketed by a counting sort (a centre outside the square, or NaN, goes to
-    the nearest edge cell: such a run fails at its next sample anyway).  For each i in turn
-    the partners j > i of the 3 x 3 cells around it are collected and sorted, so the rows are
-    those of ``build_neighbours``, row for row, and the pair forces add up in the same order.
-
-    ``grid`` (int64) is the workspace: cell starts (cells + 1), then the particles in cell
-    order (N), then each particle's cell (N); ``engine.contact_workspace`` sizes it.
-    """
+@kernel(inline="always")
+def bucket_by_cell(pos, drum_radius, side, starts, order, cell_of):
+    """Counting sort of the particles into the ``side`` x ``side`` cells over the drum: each
+    particle's cell into ``cell_of``, the particles in cell order (each cell ascending in i)
+    into ``order``, and each cell's first slot into ``starts`` (cells + 1 entries, the last the
+    end).  A centre outside the square, or NaN, goes to the nearest edge cell."""
     n = pos.shape[0]
-    side = cell_grid_size(drum_radius, reach)
-    n_cells = side * side
     inv_cell = side / (2.0 * drum_radius)
-    starts = grid[:n_cells + 1]
-    order = grid[n_cells + 1:n_cells + 1 + n]
-    cell_of = grid[n_cells + 1 + n:n_cells + 1 + 2 * n]
     starts[:] = 0
     for i in range(n):
         fx = (pos[i, 0] + drum_radius) * inv_cell
@@ -711,13 +694,48 @@ def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
         cell_of[i] = cell
         starts[cell] += 1
     total = 0
-    for cell in range(n_cells + 1):  # starts[c] = end of cell c ...
+    for cell in range(side * side + 1):  # starts[c] = end of cell c ...
         total += starts[cell]
         starts[cell] = total
     for i in range(n - 1, -1, -1):  # ... and, filled backwards, its start; each cell ascending in i
         cell = cell_of[i]
         starts[cell] -= 1
         order[starts[cell]] = i
+
+
+@kernel(inline="always")
+def sort_partners(pairs, first, count):
+    """Insertion sort of the partners j of rows ``first`` to ``count`` of ``pairs`` (one particle's: a handful)."""
+    for a in range(first + 1, count):
+        j = pairs[a, 1]
+        b = a - 1
+        while b >= first and pairs[b, 1] > j:
+            pairs[b + 1, 1] = pairs[b, 1]
+            b -= 1
+        pairs[b + 1, 1] = j
+
+
+@kernel(error_model="numpy")
+def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
+    """``build_neighbours`` in O(N): the same rows in the same order, from a cell list.
+
+    The square [-R_drum, R_drum]^2 is cut into ``cell_grid_size`` cells per side, each at least
+    ``reach`` wide, so a partner closer than ``reach`` sits in the same or an adjacent cell.
+    Particles are bucketed by a counting sort (``bucket_by_cell``; a run whose centre left the
+    square fails at its next sample anyway).  For each i in turn the partners j > i of the
+    3 x 3 cells around it are collected and sorted, so the rows are those of
+    ``build_neighbours``, row for row, and the pair forces add up in the same order.
+
+    ``grid`` (int64) is the workspace: cell starts (cells + 1), then the particles in cell
+    order (N), then each particle's cell (N); ``engine.contact_workspace`` sizes it.
+    """
+    n = pos.shape[0]
+    side = cell_grid_size(drum_radius, reach)
+    n_cells = side * side
+    starts = grid[:n_cells + 1]
+    order = grid[n_cells + 1:n_cells + 1 + n]
+    cell_of = grid[n_cells + 1 + n:n_cells + 1 + 2 * n]
+    bucket_by_cell(pos, drum_radius, side, starts, order, cell_of)
 
     reach_sq = reach * reach
     capacity = pairs.shape[0]
@@ -741,14 +759,8 @@ def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
                             pairs[count, 0] = i
                             pairs[count, 1] = j
                         count += 1
-        if count <= capacity:  # insertion sort of i's partners (a handful)
-            for a in range(first + 1, count):
-                j = pairs[a, 1]
-                b = a - 1
-                while b >= first and pairs[b, 1] > j:
-                    pairs[b + 1, 1] = pairs[b, 1]
-                    b -= 1
-                pairs[b + 1, 1] = j
+        if count <= capacity:
+            sort_partners(pairs, first, count)
     return count
 
 
@@ -760,8 +772,8 @@ def overflow_overlap(overlap, n_pairs, pairs, pos, params, sizes):
     overlapping; the closest pair, found by testing all pairs, says by how much."""
     if n_pairs <= pairs.shape[0]:
         return overlap
-    radii = particle_radii(sizes, params[P_RADIUS], pos.shape[0])
-    return max(overlap, closest_pair_overlap(pos, radii), (1.0 + 1e-9) * params[P_OVERLAP_LIMIT])
+    radii = particle_radii(sizes, params[P_RADIUS_MAX], pos.shape[0])
+    return max(overlap, closest_pair_overlap(pos, radii), (1.0 + 1e-9) * params[P_RADIUS_MIN])
 
 
 @kernel()
@@ -829,7 +841,7 @@ def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, cl
     ``history.wall`` if the laws keep one.  ``gravity_force`` is m g of a monodisperse
     particle (``sizes`` gives each particle's otherwise).
     """
-    radius = params[P_RADIUS]
+    radius = params[P_RADIUS_MAX]
     drum_radius = params[P_DRUM_RADIUS]
     c = wall_constants(params)
     wall_history = history.wall
@@ -860,7 +872,7 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
     force, torque and contacts (+1 per touching pair); returns the largest pair overlap [m].
     Row p of ``history.pair`` is the history of row p of ``pairs`` (reset when apart).
     """
-    radius = params[P_RADIUS]
+    radius = params[P_RADIUS_MAX]
     c = pair_constants(params)
     pair_history = history.pair
     largest = 0.0
@@ -929,8 +941,8 @@ def step_constants(params):
     (the arguments of ``drum_omega``), the square of half the neighbour-list skin (the move that
     triggers a rebuild) and the wall speed's radius."""
     dt = params[P_DT]
-    skin = NEIGHBOUR_SKIN * params[P_RADIUS]
-    return StepConstants(dt, params[P_RADIUS], params[P_DRUM_RADIUS], 0.5 * dt * params[P_INV_MASS],
+    skin = NEIGHBOUR_SKIN * params[P_RADIUS_MAX]
+    return StepConstants(dt, params[P_RADIUS_MAX], params[P_DRUM_RADIUS], 0.5 * dt * params[P_INV_MASS],
                          0.5 * dt * params[P_INV_INERTIA], params[P_GRAVITY] / params[P_INV_MASS],
                          params[P_OMEGA_START], params[P_OMEGA], params[P_OMEGA_END], params[P_SPIN_UP_TIME],
                          params[P_RAMP_END], 0.25 * skin * skin, params[P_WALL_SPEED_RADIUS])
@@ -961,7 +973,7 @@ def list_neighbours(pos, params, pairs, grid, reference):
     """Build the neighbour list of ``pos`` into ``pairs``, by the cell list if ``grid`` is its
     workspace (more than one entry), else by testing all pairs, and copy ``pos`` to
     ``reference``; returns the number of pairs found (more than the rows: it overflowed)."""
-    n_pairs = find_neighbours(pos, neighbour_reach(params[P_RADIUS]), params[P_DRUM_RADIUS], pairs, grid)
+    n_pairs = find_neighbours(pos, neighbour_reach(params[P_RADIUS_MAX]), params[P_DRUM_RADIUS], pairs, grid)
     for i in range(pos.shape[0]):  # not reference[:, :] = pos: its shape check's error message compiles ~5 s
         reference[i, 0] = pos[i, 0]
         reference[i, 1] = pos[i, 1]
@@ -1400,7 +1412,7 @@ def stability_guard(pos, vel, spin, overlap, params, summary):
             summary[S_FAILED_PARTICLE] = i
     if overlap > summary[S_MAX_OVERLAP]:
         summary[S_MAX_OVERLAP] = overlap
-    if status == STATUS_OK and summary[S_MAX_OVERLAP] > params[P_OVERLAP_LIMIT]:
+    if status == STATUS_OK and summary[S_MAX_OVERLAP] > params[P_RADIUS_MIN]:
         status = STATUS_OVERLAP
     summary[S_STATUS] = status
     return status != STATUS_OK

@@ -241,6 +241,7 @@ class _Running:
     outcomes: dict[str, dict[str, Any]] = field(default_factory=dict)  # run_id -> outcome of every run seen
     done: int = 0  # runs computed
     skipped: int = 0  # runs read back from their files
+    reported_exception: bool = False  # a run that raised has been printed (the first one only)
 
     def result(self, outdir: Path) -> SweepResult:
         return SweepResult(
@@ -252,37 +253,11 @@ class _Running:
 
 def _run_rounds(sweep: _Running, executor) -> None:
     """Plan, skip what is on disk, compute the rest, write each run as it arrives; repeat."""
-    search, outcomes = sweep.search, sweep.outcomes
-    reported_exception = False
     while True:
-        planned = search.next_round()
+        planned = sweep.search.next_round()
         if not planned:
             return
-        waiting: dict[str, list[PlannedRun]] = {}
-        to_run: list[ResolvedScene] = []
-        resumed = 0
-        for run in planned:
-            rid = run.run_id
-            if rid not in outcomes and rid in sweep.finished and rid not in waiting:
-                try:
-                    row = store.read_outcome(sweep.folder.run_path(rid))
-                except store.StoreError:
-                    sweep.finished.discard(rid)  # unreadable after all: compute it again
-                else:
-                    row.pop("run_id", None)
-                    outcomes[rid] = row
-                    sweep.skipped += 1
-                    resumed += 1
-            if rid in outcomes:
-                search.record(run, outcomes[rid])
-                sweep.tables.add(run, outcomes[rid])
-            else:
-                if rid not in waiting:
-                    to_run.append(run.scene)
-                waiting.setdefault(rid, []).append(run)
-        sweep.bar.set_total(search.runs_estimate())
-        sweep.bar.update(resumed, computed=False)
-
+        waiting, to_run = _resume_round(sweep, planned)
         # a round may need a kernel path the first did not (critical N reaching N = 1 or N > 1):
         # the parent compiles it once and writes the cache before the workers need it
         compilation.ensure_compiled(to_run)
@@ -290,27 +265,64 @@ def _run_rounds(sweep: _Running, executor) -> None:
         with contextlib.closing(executor.results(tasks, sweep.stride)) as results:
             for batch in results:
                 with sweep.interrupts.deferred():  # a run on disk is a row in results.csv
-                    if sweep.stride is None:  # no trajectories: the batch's lines of runs.jsonl in one append
-                        store.append_run_records(sweep.folder, [r.extra.pop(ENCODED_KEY) for r in batch
-                                                                if r.extra.get(EXCEPTION_KEY) is None])
-                    for result in batch:
-                        exception = result.extra.get(EXCEPTION_KEY)
-                        if exception is None:
-                            if sweep.stride is not None:
-                                store.write_run_bytes(sweep.folder, result.run_id, result.extra.pop(ENCODED_KEY))
-                        elif not reported_exception:
-                            reported_exception = True
-                            print(f"drumsweep: run {result.run_id} raised (not stored, a rerun retries it):\n"
-                                  f"{exception}", file=sys.stderr)
-                        result.trajectory = None  # written: drop the arrays
-                        outcome = result.outcome
-                        outcomes[result.run_id] = outcome
-                        sweep.done += 1
-                        for run in waiting.pop(result.run_id, ()):
-                            search.record(run, outcome)
-                            sweep.tables.add(run, outcome)
-                        sweep.bar.update(1)
+                    _write_batch(sweep, batch, waiting)
                 del batch
                 sweep.tables.flush()
         if waiting:  # an executor that lost results would otherwise loop forever
             raise RuntimeError(f"{len(waiting)} runs of this round came back from no worker")
+
+
+def _resume_round(sweep: _Running, planned: list[PlannedRun]) -> tuple[dict[str, list[PlannedRun]],
+                                                                       list[ResolvedScene]]:
+    """Record the round's runs that are known (seen, or read back from their file: resume);
+    return the others by run id and the scenes to compute (each run id once)."""
+    search, outcomes = sweep.search, sweep.outcomes
+    waiting: dict[str, list[PlannedRun]] = {}
+    to_run: list[ResolvedScene] = []
+    resumed = 0
+    for run in planned:
+        rid = run.run_id
+        if rid not in outcomes and rid in sweep.finished and rid not in waiting:
+            try:
+                row = store.read_outcome(sweep.folder.run_path(rid))
+            except store.StoreError:
+                sweep.finished.discard(rid)  # unreadable after all: compute it again
+            else:
+                row.pop("run_id", None)
+                outcomes[rid] = row
+                sweep.skipped += 1
+                resumed += 1
+        if rid in outcomes:
+            search.record(run, outcomes[rid])
+            sweep.tables.add(run, outcomes[rid])
+        else:
+            if rid not in waiting:
+                to_run.append(run.scene)
+            waiting.setdefault(rid, []).append(run)
+    sweep.bar.set_total(search.runs_estimate())
+    sweep.bar.update(resumed, computed=False)
+    return waiting, to_run
+
+
+def _write_batch(sweep: _Running, batch: list, waiting: dict[str, list[PlannedRun]]) -> None:
+    """Write a task's runs (run files one by one, or run-table lines in one append) and record them."""
+    if sweep.stride is None:  # no trajectories: the batch's lines of runs.jsonl in one append
+        store.append_run_records(sweep.folder, [r.extra.pop(ENCODED_KEY) for r in batch
+                                                if r.extra.get(EXCEPTION_KEY) is None])
+    for result in batch:
+        exception = result.extra.get(EXCEPTION_KEY)
+        if exception is None:
+            if sweep.stride is not None:
+                store.write_run_bytes(sweep.folder, result.run_id, result.extra.pop(ENCODED_KEY))
+        elif not sweep.reported_exception:
+            sweep.reported_exception = True
+            print(f"drumsweep: run {result.run_id} raised (not stored, a rerun retries it):\n{exception}",
+                  file=sys.stderr)
+        result.trajectory = None  # written: drop the arrays
+        outcome = result.outcome
+        sweep.outcomes[result.run_id] = outcome
+        sweep.done += 1
+        for run in waiting.pop(result.run_id, ()):
+            sweep.search.record(run, outcome)
+            sweep.tables.add(run, outcome)
+        sweep.bar.update(1)

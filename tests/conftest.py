@@ -76,3 +76,31 @@ def sweeps(tmp_path_factory) -> dict[str, Path]:
         folders[key] = root / key
         execute(parse_config(data), folders[key], jobs=1, progress=False)
     return folders
+
+
+def _loaded_kernels() -> set[tuple[str, str]]:
+    """(module, name) of every numba dispatcher of drumsweep that holds compiled code in this process."""
+    import sys
+
+    loaded = set()
+    for name, module in list(sys.modules.items()):
+        if not name.startswith("drumsweep") or module is None:
+            continue
+        for attr, value in vars(module).items():
+            if hasattr(value, "py_func") and getattr(value, "signatures", None):
+                loaded.add((name, attr))
+    return loaded
+
+
+@pytest.fixture(autouse=True)
+def _unit_tests_compile_nothing(request):
+    """A test marked ``unit`` may not compile or load a numba kernel: the unit tier
+    (``pytest -m unit``) runs without numba's compiler.  Run alone, the tier starts with no
+    kernel loaded, so the check is complete there."""
+    if request.node.get_closest_marker("unit") is None:
+        yield
+        return
+    before = _loaded_kernels()
+    yield
+    new = _loaded_kernels() - before
+    assert not new, f"a unit test used numba kernels {sorted(f'{m}.{a}' for m, a in new)}; drop its unit mark"

@@ -422,7 +422,7 @@ def test_the_start_forces_are_those_of_a_contact_that_has_not_slipped_on_both_pa
     N-particle start (wall_forces) give the same bits."""
     scene = _scene(**{"drum.omega": 0.02, "particles.rotating": True, "contact.wall_friction": 0.5, **laws})
     params, iparams = engine.kernel_parameters(scene)
-    drum_radius, radius = params[k.P_DRUM_RADIUS], params[k.P_RADIUS]
+    drum_radius, radius = params[k.P_DRUM_RADIUS], params[k.P_RADIUS_MAX]
     weight = params[k.P_GRAVITY] / params[k.P_INV_MASS]
     pos = np.array([[0.0, -(drum_radius - radius) - weight / params[k.P_STIFFNESS]]])
     vel, spin = np.zeros((1, 2)), np.zeros(1)
