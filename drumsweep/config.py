@@ -308,12 +308,12 @@ class Outcome(_Model):
 
 
 class Scene(_Model):
-    drum: Drum = Drum()
-    particles: Particles = Particles()
-    contact: Contact = Contact()
-    time: Time = Time()
-    initial: Initial = Initial()
-    outcome: Outcome = Outcome()
+    drum: Drum = Field(Drum(), description="the drum: diameter, speed Omega and its ramps")
+    particles: Particles = Field(Particles(), description="the particles: count or fill, size, density, spin, shape")
+    contact: Contact = Field(Contact(), description="the contact laws and their coefficients (wall and pair contacts)")
+    time: Time = Field(Time(), description="simulated time, time step and sampling")
+    initial: Initial = Field(Initial(), description="the start state of one particle (N = 1 only)")
+    outcome: Outcome = Field(Outcome(), description="the rules that decide a run's state and when it stops early")
     gravity: float = Field(9.81, ge=0, le=1.0e6, description="gravitational acceleration g along -y [m/s^2]")
     seed: int = Field(1, ge=0, le=2**63 - 1, description="random seed for placing N > 1 particles")
 
@@ -352,9 +352,10 @@ class Scene(_Model):
 
 # --------------------------------------------------------------------------- sweeps
 class Range(_Model):
-    start: float
-    stop: float
-    num: int = Field(ge=1, le=MAX_SWEEP_RUNS)
+    start: float = Field(description="first value")
+    stop: float = Field(description="last value (inclusive)")
+    num: int = Field(ge=1, le=MAX_SWEEP_RUNS, description="number of evenly spaced values from start to stop "
+                     "(1: start alone)")
 
     def values(self) -> list[float]:
         return linspace(self.start, self.stop, self.num)
@@ -396,20 +397,21 @@ class GridSweep(BaseModel):
     """``kind: grid`` plus one entry per dotted scene key, e.g. ``contact.wall_friction: [0.3, 0.5]``."""
 
     model_config = ConfigDict(extra="allow", frozen=True, allow_inf_nan=False)
-    kind: Literal["grid"]
+    kind: Literal["grid"] = Field(description="grid: the cartesian product of the values of the dotted scene keys")
 
     def axes(self) -> dict[str, list]:
         return {key: _axis_values(key, raw) for key, raw in (self.model_extra or {}).items()}
 
 
 class CriticalOmegaSweep(_Model):
-    kind: Literal["critical_omega"]
+    kind: Literal["critical_omega"] = Field(
+        description="critical_omega: per wall friction (and fill), the lowest Omega at which a run ends centrifugal")
     wall_friction: Values = Field(description="mu_w values, list or {start, stop, num}")
     fill: Values | None = Field(
         None, description="beds: filling degrees (particles.fill), list or {start, stop, num}; the runs keep the "
         "scene's particles and centrifugal means the whole bed; null = one non-rotating particle"
     )
-    omega: OmegaSearch = OmegaSearch()
+    omega: OmegaSearch = Field(OmegaSearch(), description="the Omega interval searched and the bisection's tolerance")
     min_centrifuged_fraction: float | None = Field(
         None, gt=0, le=1, description="beds: a run counts as centrifugal when at least this fraction of the bed "
         "rides with the wall (its centrifuged_fraction); null = the form of motion's threshold for centrifuging "
@@ -443,10 +445,12 @@ _SEED_LIST = TypeAdapter(list[int])
 
 
 class CriticalNSweep(_Model):
-    kind: Literal["critical_n"]
+    kind: Literal["critical_n"] = Field(
+        description="critical_n: per (friction, wall_friction), the smallest N whose seeds end centrifugal in at "
+        "least success_fraction of the runs")
     wall_friction: Values = Field(description="mu_w values")
     friction: Values = Field([0.0], description="particle-particle mu values")
-    count: CountSearch = CountSearch()
+    count: CountSearch = Field(CountSearch(), description="the range of N searched")
     seeds: list[int] | SeedPlan = Field(
         [1, 2, 3],
         description="placement seeds: a list (every seed at every N) or {start, max} (seeds 1..start, more up to "
@@ -515,9 +519,11 @@ class HysteresisOmega(_OmegaInterval):
 
 
 class HysteresisSweep(_Model):
-    kind: Literal["hysteresis"]
+    kind: Literal["hysteresis"] = Field(
+        description="hysteresis: per wall friction and ramp rate, one run whose drum ramps up and back down (or down "
+        "and back up)")
     wall_friction: Values = Field(description="mu_w values, list or {start, stop, num}")
-    omega: HysteresisOmega = HysteresisOmega()
+    omega: HysteresisOmega = Field(HysteresisOmega(), description="the ramp: its ends, rates and order")
 
 
 Sweep = Annotated[GridSweep | CriticalOmegaSweep | CriticalNSweep | HysteresisSweep, Field(discriminator="kind")]
@@ -618,10 +624,12 @@ class Output(_Model):
 
 class Config(_Model):
     name: str = Field("drumsweep", description="name of the study, used in file metadata")
-    scene: Scene = Scene()
-    sweep: Sweep | None = None
-    output: Output = Output()
-    calibrate: Calibrate | None = None
+    scene: Scene = Field(Scene(), description="the physics of one run")
+    sweep: Sweep | None = Field(None, description="how the scene becomes many runs, by kind; null = drumsweep run "
+                                "runs the one scene")
+    output: Output = Field(Output(), description="what the run files store (it does not change a run's id)")
+    calibrate: Calibrate | None = Field(None, description="scene parameters to fit to a target table (drumsweep "
+                                        "calibrate); null = none")
 
     @field_validator("sweep", mode="before")
     @classmethod
