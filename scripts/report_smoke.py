@@ -7,7 +7,7 @@
 Runs ``configs/smoke.yaml`` (``drumsweep run``, resumed if the folder holds it), writes
 ``report.html`` (``drumsweep report``), renders it in headless Chromium at 1200 x 2000 px
 (``drumsweep.report.screenshot``) and prints the page's size, its embedded figures and the
-screenshot's path: the numbers the README quotes.
+screenshot's path (docs/usage.md shows the screenshot).
 """
 from __future__ import annotations
 
