@@ -286,7 +286,7 @@ class Outcome(_Model):
         description="centrifugal: every particle's orbital advance over the window >= this fraction of the drum's. "
         "0.5 (the ring criterion): every particle stays on the wall and makes full overturns with the drum; a "
         "ring of rotating particles that forms rolling along the wall (orbit rate 0.6-0.85) counts, and its N_c "
-        "no longer moves with the run length after ~5 s.  0.9 asks for riding with the wall (co-rotation; a stuck "
+        "converges with the run length (docs/thresholds.md).  0.9 asks for riding with the wall (co-rotation; a stuck "
         "particle orbits at (D/2)/R = 1.11, a rigidly co-rotating ring at 1.0), which a rolling ring reaches only "
         "as its spin decays, over tens of seconds",
     )

@@ -337,9 +337,9 @@ class _ForkedWorker:
 class ForkExecutor:
     """-j N >= 2 on Linux: worker processes forked from the parent.
 
-    The parent has loaded the kernels before the fork, so a worker is ready in milliseconds
-    (a loky worker starts a fresh interpreter, imports numba and loads the kernels from the
-    cache: about 1 s, which dominated sweeps of a few hundred short runs).  Each worker has
+    The parent has loaded the kernels before the fork, so a worker is ready at once (a loky
+    worker starts a fresh interpreter, imports numba and loads the kernels from the cache,
+    which dominates a sweep of a few hundred short runs).  Each worker has
     its own task and result pipe and holds one task at a time; the parent waits on the result
     pipes and on the processes, so a worker that dies (killed, out of memory) is noticed at
     once (:class:`WorkerLost`).  The standard library's pools share locks between workers and

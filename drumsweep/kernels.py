@@ -39,10 +39,8 @@ A step (velocity Verlet), in this order:
 ``advance_many`` (N particles, arrays, neighbour list) and ``advance_one`` (one particle, its
 state in registers, no pair search) each run ``n_steps`` of them, both of the same helpers
 ``step_constants``, ``kick``, ``drift``, ``wall_contact``.  The one-particle path stays
-specialised because it is measurably faster: written as the N = 1 case of the array step
-(state in arrays, the pair search compiled out) it took 123-134 ns/step against 90 ns/step
-for the register version (min of 6 interleaved runs each, non-rotating / rotating, on a busy
-2-core machine), i.e. every step pays the store-to-load round trips of the arrays.
+specialised, its state in registers: the N = 1 case of the array step pays the store-to-load
+round trips of the arrays at every step (``scripts/bench_kernels.py --steps`` times both).
 
 Time loop (``integrate``, inlined into one kernel per step function: ``integrate_one`` calls
 ``advance_one``, ``integrate_many`` ``advance_many``, so compiling one path never compiles the
@@ -52,8 +50,8 @@ each observer a small kernel run once per sample: ``record_sample`` (sample arra
 phi, wall gap), ``free_flight``, ``stability_guard``, ``observe_state`` (the centrifugal
 state), ``periodic_oscillation`` (state in one array, ``periodic_detector``), ``settled``.
 ``integrate_one`` compiles ``advance_one`` within its own compile, which lets LLVM inline it
-(a step function compiled beforehand, or loaded from the cache, stays a call per sample:
-``engine._start_leaf_compiler`` says what that cost).  The run stops early if the
+(a step function compiled beforehand stays a call per sample, with a dozen arrays;
+tests/test_compile.py checks the IR of a cold compile).  The run stops early if the
 outcome is decided; at time.end it stops if the state is decided, else it goes on until it
 is, up to the cap.  The run's record (status, failed particle, free-flight time, largest
 overlap) lives in ``summary`` while it runs.
@@ -80,8 +78,7 @@ Performance (numba):
       per array per call, i.e. per step.  llvmlite's reference-count pruner deletes such a
       pair only if the decref post-dominates the incref, or if every other path is a raise
       exit within 15 basic blocks; the ZeroDivisionError exit that the default error model
-      adds at every ``/`` defeats both, and 18 atomic refcount calls (~70 ns) stayed in every
-      step.  So keep the inlined force code free of other ways to raise (integer ``//`` and
+      adds at every ``/`` defeats both, and 18 atomic refcount calls stayed in every step.  So keep the inlined force code free of other ways to raise (integer ``//`` and
       ``%``, ``raise``, calls to jitted functions that are not inlined).  Check: with an empty
       NUMBA_CACHE_DIR, ``advance_many.inspect_llvm(sig)`` calls NRT_incref/NRT_decref only in
       its entry and exit blocks (``advance_one`` not at all).  The observers are called once
@@ -244,8 +241,8 @@ ContactConstants = namedtuple("ContactConstants", (
 #: rebuild, a copy of the old list and its history (``old_pairs``, ``old_pair``).
 ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old_pair"))
 
-#: The arrays a time loop works in, made by its caller (``engine.contact_workspace``): numpy's
-#: allocators compiled into the loop would cost about two seconds of its cold compile.
+#: The arrays a time loop works in, made by its caller (``engine.contact_workspace``), so that
+#: the loop compiles none of numpy's allocators.
 #: ``force`` (N, 2), ``torque``, ``wall_normal`` (N,) and ``contacts`` (N,) int32, zeroed;
 #: ``pairs`` (rows, 2) int64, the neighbour list (no rows for one particle, ``pair_capacity``
 #: rows otherwise); ``reference`` (N, 2), the positions at the list's last build; ``grid``, the
@@ -974,7 +971,7 @@ def list_neighbours(pos, params, pairs, grid, reference):
     workspace (more than one entry), else by testing all pairs, and copy ``pos`` to
     ``reference``; returns the number of pairs found (more than the rows: it overflowed)."""
     n_pairs = find_neighbours(pos, neighbour_reach(params[P_RADIUS_MAX]), params[P_DRUM_RADIUS], pairs, grid)
-    for i in range(pos.shape[0]):  # not reference[:, :] = pos: its shape check's error message compiles ~5 s
+    for i in range(pos.shape[0]):  # not reference[:, :] = pos: that compiles its shape check's error message
         reference[i, 0] = pos[i, 0]
         reference[i, 1] = pos[i, 1]
     return n_pairs
@@ -1114,7 +1111,7 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
                 n_pairs = rebuild_keeping_history(pos, reach, c.drum_radius, pairs, n_pairs, grid, history)
             else:
                 n_pairs = find_neighbours(pos, reach, c.drum_radius, pairs, grid)
-            for i in range(n):  # not reference[:, :] = pos: its shape check's error message compiles ~5 s
+            for i in range(n):  # not reference[:, :] = pos: that compiles its shape check's error message
                 reference[i, 0] = pos[i, 0]
                 reference[i, 1] = pos[i, 1]
         wall_omega = wall_omega_at(s, c)
@@ -1552,7 +1549,7 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, s_pos, s_ve
         history.wall[:, :] = 0.0
         history.pair[:, :] = 0.0
     # int64, not the literal 0: a literal start makes numba compile every callee of the loop
-    # twice, once for Literal[int](0) and once for int64 (about a third of the cold compile)
+    # twice, once for Literal[int](0) and once for int64
     sample = np.int64(0)
     step = np.int64(0)
     while True:

@@ -107,7 +107,7 @@ class PlannedRun:
 
     params: dict[str, Any]
     scene: ResolvedScene
-    run_id: str = field(init=False)  # computed once: hashing the scene costs ~0.15 ms
+    run_id: str = field(init=False)  # computed once: a search asks for it many times
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "run_id", self.scene.run_id)

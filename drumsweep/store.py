@@ -550,7 +550,7 @@ def _scene_attr(value: Any) -> Any:
     return yaml.safe_dump(value, default_flow_style=True).strip()
 
 
-#: libyaml's safe dumper when PyYAML was built with it (~10x faster than the pure-Python one).
+#: libyaml's safe dumper when PyYAML was built with it (the pure-Python one is far slower).
 _FAST_SAFE_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
 
