@@ -99,7 +99,8 @@ def where_to_run(command):
         # executor.POOLS, spelled out so that `--help` does not import h5py and numba
         click.option("--pool", type=click.Choice(["auto", "fork", "loky"]), default="auto", show_default=True,
                      help="How local workers start: fork (Linux; ready at once, they inherit the loaded "
-                          "kernels) or loky (fresh interpreters that import numba and load the kernels); auto = fork on Linux."),
+                          "kernels) or loky (fresh interpreters that import numba and load the kernels); "
+                          "auto = fork on Linux."),
     )):
         command = option(command)
     return command

@@ -78,8 +78,9 @@ Performance (numba):
       per array per call, i.e. per step.  llvmlite's reference-count pruner deletes such a
       pair only if the decref post-dominates the incref, or if every other path is a raise
       exit within 15 basic blocks; the ZeroDivisionError exit that the default error model
-      adds at every ``/`` defeats both, and 18 atomic refcount calls stayed in every step.  So keep the inlined force code free of other ways to raise (integer ``//`` and
-      ``%``, ``raise``, calls to jitted functions that are not inlined).  Check: with an empty
+      adds at every ``/`` defeats both, and 18 atomic refcount calls stayed in every step.
+      So keep the inlined force code free of other ways to raise (integer ``//`` and ``%``,
+      ``raise``, calls to jitted functions that are not inlined).  Check: with an empty
       NUMBA_CACHE_DIR, ``advance_many.inspect_llvm(sig)`` calls NRT_incref/NRT_decref only in
       its entry and exit blocks (``advance_one`` not at all).  The observers are called once
       per sample, outside the step loops, so they may raise and refcount freely.
