@@ -1,4 +1,4 @@
-"""drumsweep against LAMMPS (scripts/lammps_crosscheck.py): the fast scenes, when ``lmp`` is on PATH.
+"""drumsweep against LAMMPS (``drumsweep.bench.lammps``): the fast scenes, when ``lmp`` is on PATH.
 
 The tolerances are the script's (``dt_tolerance``: twice the time-step error at dt, plus the
 torque-arm term h_T/2r for an oblique pair impact); see its docstring.  Each law beyond the
@@ -6,18 +6,11 @@ paper's has its own scenes (``CHECKS``), mapped so that the two codes' definitio
 """
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("lammps_crosscheck", REPO / "scripts" / "lammps_crosscheck.py")
-lc = importlib.util.module_from_spec(_spec)
-sys.modules["lammps_crosscheck"] = lc  # dataclasses look their module up there
-_spec.loader.exec_module(lc)
+from drumsweep.bench import lammps as lc
 
 LMP = lc.lammps_executable()
 needs_lammps = pytest.mark.skipif(LMP is None, reason="lmp (LAMMPS) is not on PATH")

@@ -1,22 +1,17 @@
 """Outcomes and run ids of a fixed set of scenes are what tests/data/reference_runs.json pins.
 
-The file is written by ``scripts/pin_reference_runs.py``; see there when to rewrite it.
+The file is written by ``python -m tests.reference_runs``; see there when to rewrite it.
 Floats agree to 1e-9 relative (a refactoring that keeps the order of operations gives the
 same bits; the tolerance only absorbs how JSON prints them).
 """
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("pin_reference_runs", REPO / "scripts" / "pin_reference_runs.py")
-pin = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(pin)
+from tests import reference_runs as pin
 
 PINNED = json.loads(pin.PATH.read_text())
 

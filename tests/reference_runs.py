@@ -1,6 +1,6 @@
-"""Write tests/data/reference_runs.json: run ids and outcomes of a fixed set of small scenes.
+"""The pinned reference runs: run ids and outcomes of a fixed set of small scenes.
 
-    python scripts/pin_reference_runs.py
+    python -m tests.reference_runs      # rewrite tests/data/reference_runs.json
 
 ``tests/test_reference_runs.py`` recomputes them and asserts that they are unchanged, so a
 change that should not alter results (a refactoring, a faster kernel) is checked against
