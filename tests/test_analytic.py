@@ -9,6 +9,8 @@ import pytest
 
 from drumsweep import analytic as an
 
+pytestmark = pytest.mark.unit
+
 D = 0.10  # drum diameter [m]
 d = 0.01  # particle diameter [m]
 R = an.centre_radius(D, d)  # 0.045 m

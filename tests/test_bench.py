@@ -2,12 +2,15 @@
 the measured numbers say so."""
 import math
 
+import pytest
 from click.testing import CliRunner
 
 from drumsweep import bench
 from drumsweep.bench import early_stop, work_precision
 from drumsweep.bench.markdown import fmt, relative_spread, table
 from drumsweep.cli import BENCH_SECTIONS, main
+
+pytestmark = pytest.mark.unit
 
 
 def test_the_command_knows_the_sections_and_refuses_others():

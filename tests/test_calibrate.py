@@ -17,6 +17,7 @@ from drumsweep.config import parse_config
 from drumsweep.result import format_number
 from drumsweep.sweep import execute
 
+
 #: The synthetic target's scene: one non-rotating particle, 3 s runs (each stops on its
 #: periodic state after ~1.9 s, ~10 ms of compute).
 SCENE = {"time": {"end": 3.0}}
@@ -61,6 +62,7 @@ def one_parameter(tmp_path_factory):
     return {"config": config, "out": out, "target": target, "output": result.output}
 
 
+@pytest.mark.unit
 def test_one_parameter_fit_recovers_the_wall_friction(one_parameter):
     out = one_parameter["out"]
     record = yaml.safe_load((out / "calibration.yaml").read_text())
@@ -90,6 +92,7 @@ def test_one_parameter_fit_recovers_the_wall_friction(one_parameter):
     assert sorted(runs["drum.omega"]) == OMEGAS
 
 
+@pytest.mark.unit
 def test_best_yaml_runs_the_best_fit_again(one_parameter, tmp_path):
     out = one_parameter["out"]
     best = yaml.safe_load((out / "best.yaml").read_text())
@@ -104,6 +107,7 @@ def test_best_yaml_runs_the_best_fit_again(one_parameter, tmp_path):
     assert np.array_equal(again["mean_phi_deg"].to_numpy(), fit["simulated"].to_numpy())  # deterministic
 
 
+@pytest.mark.unit
 def test_summary_and_plot_of_a_calibration_folder(one_parameter):
     out = one_parameter["out"]
     summary = CliRunner().invoke(main, ["summary", str(out)])
@@ -121,6 +125,7 @@ def test_summary_and_plot_of_a_calibration_folder(one_parameter):
     assert (out / "figures" / "calibration_fit.png").stat().st_size > 5000  # drawn by the calibrate command
 
 
+@pytest.mark.unit
 def test_rerun_of_a_finished_calibration_computes_nothing(one_parameter):
     out = one_parameter["out"]
     before = (out / "calibration.csv").read_text()
@@ -131,6 +136,7 @@ def test_rerun_of_a_finished_calibration_computes_nothing(one_parameter):
     assert (out / "calibration.csv").read_text() == before
 
 
+@pytest.mark.unit
 def test_interrupted_calibration_resumes_to_the_same_end(tmp_path, monkeypatch, one_parameter):
     """Ctrl-C during the 4th evaluation; the rerun reuses the 3 finished ones and ends with the
     same evaluations, losses and best value as the uninterrupted calibration."""
@@ -161,6 +167,7 @@ def test_interrupted_calibration_resumes_to_the_same_end(tmp_path, monkeypatch, 
     pd.testing.assert_frame_equal(resumed, uninterrupted)
 
 
+@pytest.mark.unit
 def test_a_folder_of_another_calibration_is_refused(one_parameter, tmp_path):
     target = one_parameter["target"].copy()
     target["mean_phi_deg"] += 1.0
@@ -229,6 +236,7 @@ GOOD_TARGET = "drum.omega,mean_phi_deg\n2.0,27.8\n4.0,28.7\n"
 GOOD_PARAMETERS = {"contact.wall_friction": {"min": 0.3, "max": 0.7}}
 
 
+@pytest.mark.unit
 @pytest.mark.parametrize("case, target, calibrate, extra, expected", [
     ("missing file", None, {}, {}, "target.csv: no such target file"),
     ("empty file", "", {}, {}, "target.csv: the target file is empty"),
@@ -281,6 +289,7 @@ def test_bad_targets_are_refused_in_one_line(tmp_path, case, target, calibrate, 
     assert not out.exists()  # refused before anything is written
 
 
+@pytest.mark.unit
 def test_a_critical_omega_target_needs_its_wall_friction_column(tmp_path):
     (tmp_path / "target.csv").write_text("friction,omega_c\n0.0,16\n")
     config = write_config(tmp_path, {"observe": "omega_c", "parameters": {"contact.restitution": {"min": 0.5,
@@ -300,6 +309,7 @@ def _target(observed, weights, absolute, points=None) -> cal.Target:
                       kind="grid", sha256="")
 
 
+@pytest.mark.unit
 def test_loss_weights_and_missing_points():
     target = _target([1.0, 2.0, 4.0], [1.0, 4.0, 0.25], absolute=True)
     loss, missing = cal.loss_of(np.array([1.5, 2.0, np.nan]), target, penalty=3.0)
@@ -311,6 +321,7 @@ def test_loss_weights_and_missing_points():
     assert cal.missing_residual(calibrate, _target([5.0, 5.0], [1, 1], False)) == 1.0
 
 
+@pytest.mark.unit
 @pytest.mark.parametrize("absolute", [True, False])
 def test_gauss_newton_matches_linear_least_squares(absolute):
     """Residuals linear in p, s_i(p) = a_i p + b_i: the standard error of the weighted fit is
@@ -341,6 +352,7 @@ def test_gauss_newton_matches_linear_least_squares(absolute):
     assert result["correlation"] == [[pytest.approx(1.0)]]
 
 
+@pytest.mark.unit
 def test_candidates_read_back_unchanged():
     """A candidate is rounded to 12 significant digits and calibration.csv holds its shortest
     round-trip text (``result.format_number``), so a resumed search finds it again bit for bit."""
@@ -350,6 +362,7 @@ def test_candidates_read_back_unchanged():
     assert [float(format_number(v)) for v in values] == values
 
 
+@pytest.mark.unit
 @pytest.mark.parametrize("name,observe,rows", [("calibrate_fig3a", "omega_c", 22), ("calibrate_fig6b", "n_c", 7)])
 def test_the_paper_calibrations_load_their_targets(name, observe, rows):
     """The shipped calibrations of the paper's Fig. 3a and 6b: their targets load (the paper's

@@ -12,6 +12,7 @@ from drumsweep.config import parse_config
 from drumsweep.scene import resolve
 
 
+@pytest.mark.unit
 @pytest.mark.parametrize("name", sorted(main.commands))
 def test_every_command_has_help_with_an_example(name):
     result = CliRunner().invoke(main, [name, "--help"])

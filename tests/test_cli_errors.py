@@ -137,6 +137,7 @@ def test_output_folder_removed_mid_sweep(tmp_path, monkeypatch):
     assert not outdir.exists()  # not made anew behind the user's back
 
 
+@pytest.mark.unit
 def test_read_only_output_folder(tmp_path, monkeypatch):
     """As root (CI) a chmod does not stop writes: a read-only tmpfs does; otherwise a chmod."""
     config = _config(tmp_path, GRID)
@@ -221,6 +222,7 @@ def test_a_sweep_with_failed_runs_exits_0_and_warns(tmp_path):
 
 # --------------------------------------------------------------------------- --scheduler-file
 
+@pytest.mark.unit
 def test_scheduler_file_bad_input_is_one_line(tmp_path):
     config = _config(tmp_path, GRID)
     missing = tmp_path / "none.json"

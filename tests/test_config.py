@@ -10,6 +10,8 @@ from drumsweep.cli import main
 from drumsweep.config import ConfigError, Contact, Drum, Particles, Scene, SeedPlan, Time, parse_config, scene_with
 from drumsweep.scene import SceneError, contact_time, resolve, stability_limit
 
+pytestmark = pytest.mark.unit
+
 
 def write(tmp_path, data, name="c.yaml"):
     path = tmp_path / name

@@ -293,6 +293,7 @@ _SETTINGS = {"deadline": None, "derandomize": CI, "database": None if CI else se
                                        HealthCheck.large_base_example]}
 
 
+@pytest.mark.unit
 @settings(max_examples=FAST_EXAMPLES, **_SETTINGS)
 @given(data=configs())
 def test_generated_configs_validate_or_are_refused_in_one_line(tmp_path_factory, data):
@@ -300,6 +301,7 @@ def test_generated_configs_validate_or_are_refused_in_one_line(tmp_path_factory,
     _check(tmp_path_factory.getbasetemp(), data)
 
 
+@pytest.mark.unit
 @pytest.mark.slow
 @settings(max_examples=CHECK_EXAMPLES, **_SETTINGS)
 @given(data=configs())
@@ -307,6 +309,7 @@ def test_thousands_of_generated_configs_validate_or_are_refused_in_one_line(tmp_
     _check(tmp_path_factory.getbasetemp(), data)
 
 
+@pytest.mark.unit
 def test_the_generated_configs_were_both_kinds():
     """Runs after the properties (same module, in order): both outcomes were common.
 

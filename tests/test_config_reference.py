@@ -11,10 +11,13 @@ import sys
 from pathlib import Path
 from typing import Literal
 
+import pytest
 from pydantic import BaseModel, Field
 
 from drumsweep import config
 from drumsweep.config_reference import COMMAND, config_reference, sections
+
+pytestmark = pytest.mark.unit
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -101,6 +101,7 @@ def _config(order: str = "up_down", **omega):
                       "omega": {"min": 10.0, "max": 20.0, "rate": [1.0, 0.5], "order": order, **omega}}}
 
 
+@pytest.mark.unit
 @pytest.mark.parametrize("omega,key", [({"min": 20.0}, "sweep.omega: omega.min (20.0) must be below omega.max"),
                                         ({"rate": 0.0}, "sweep.omega.rate: every rate must be > 0"),
                                         ({"rate": [1.0, -2.0]}, "sweep.omega.rate: every rate must be > 0")])
@@ -113,6 +114,7 @@ def test_bad_ramp_is_one_line_naming_the_key(tmp_path, omega, key):
     assert len(lines) == 1 and key in lines[0], result.output
 
 
+@pytest.mark.unit
 def test_plan_sets_the_ramp_and_turns_the_early_stop_off():
     search = plan(parse_config(_config(rate=2.0)))
     runs = search.next_round()
@@ -141,6 +143,7 @@ def ramps(tmp_path_factory):
     return out
 
 
+@pytest.mark.unit
 def test_summary_columns_and_record(ramps):
     summary, results, record, _ = ramps["down_up"]
     assert list(summary.columns) == SUMMARY_COLUMNS
@@ -154,6 +157,7 @@ def test_summary_columns_and_record(ramps):
     assert np.allclose(summary["omega_down_bound"], BOUND) and BOUND == pytest.approx(13.29, abs=0.005)
 
 
+@pytest.mark.unit
 def test_one_particle_is_lost_on_the_way_down_above_the_contact_bound(ramps):
     summary = ramps["down_up"][0].set_index(["wall_friction", "rate"])
     down = summary["omega_down"]
@@ -167,6 +171,7 @@ def test_one_particle_is_lost_on_the_way_down_above_the_contact_bound(ramps):
         assert (down[mu] < analytic.omega_stick_all_round(mu, 0.045, 0.05)).all()
 
 
+@pytest.mark.unit
 def test_no_onset_on_a_slow_ramp_up(ramps):
     """omega_down < omega_up in the strongest sense: on a ramp up to 20 rad/s (above the
     impulsive-start Omega_c of about 15.5 rad/s) the particle never goes over the top.  In full
@@ -180,6 +185,7 @@ def test_no_onset_on_a_slow_ramp_up(ramps):
     assert (results["phi_max_deg"] < 110.0).all()  # the first swing of the impulsive start at 10 rad/s
 
 
+@pytest.mark.unit
 def test_figures_from_the_sweep_and_from_the_summary_alone(ramps, tmp_path):
     from drumsweep.analysis import load_sweep
     from drumsweep.plot import make_figures, new_figure, plot_hysteresis_thresholds

@@ -23,6 +23,7 @@ def _scene(changes):
     return resolve(scene_with(Scene(), changes))
 
 
+@pytest.mark.unit
 @pytest.mark.parametrize("kind,spread", [("uniform", 0.3), ("lognormal", 0.2)])
 def test_drawn_sizes_lie_within_bounds_and_match_the_distribution(kind, spread):
     factors = size_factors(kind, spread, 20000, seed=1)
@@ -39,6 +40,7 @@ def test_drawn_sizes_lie_within_bounds_and_match_the_distribution(kind, spread):
     assert not np.array_equal(factors, size_factors(kind, spread, 20000, seed=2))
 
 
+@pytest.mark.unit
 def test_a_scene_s_sizes_masses_and_run_id():
     scene = _scene({"particles.count": 12, "particles.size_distribution": UNIFORM})
     radii, masses = scene.particle_radii, scene.particle_masses
@@ -56,12 +58,14 @@ def test_a_scene_s_sizes_masses_and_run_id():
     assert engine.particle_sizes(reference) is k.MONODISPERSE
 
 
+@pytest.mark.unit
 def test_a_bed_s_count_follows_the_mean_square_size():
     mono = _scene({"particles.fill": 0.3, "drum.diameter": 0.2})
     sized = _scene({"particles.fill": 0.3, "drum.diameter": 0.2, "particles.size_distribution": UNIFORM})
     assert sized.count == round(mono.count / (1 + 0.3**2 / 3))
 
 
+@pytest.mark.unit
 @pytest.mark.parametrize("changes,key", [
     ({"particles.count": 1}, "scene.particles.size_distribution"),
     ({"particles.count": 3, "particles.rotating": True, "contact.rolling_friction": 0.1},
@@ -73,6 +77,7 @@ def test_what_sizes_cannot_do_is_refused_naming_the_key(changes, key):
         _scene({**changes, "particles.size_distribution": UNIFORM})
 
 
+@pytest.mark.unit
 def test_a_lognormal_wider_than_the_cut_allows_is_refused():
     from drumsweep.config import ConfigError, parse_config
 

@@ -60,12 +60,14 @@ def assert_finite_and_inside(scene_, result):
 
 
 # --------------------------------------------------------------------------- refused by the config check
+@pytest.mark.unit
 def test_dt_beyond_the_normal_limit_is_refused_naming_the_key():
     limits = scene().limits
     with pytest.raises(SceneError, match=r"^scene\.time\.dt: .*stability limit .* normal spring-dashpot"):
         scene({"time.dt": 1.1 * limits["dt_stability_normal"], "contact.tangential_damping": gamma_s(0.01)})
 
 
+@pytest.mark.unit
 def test_dt_beyond_the_tangential_limit_is_refused_naming_gamma_s():
     limits = scene().limits
     assert limits["dt_stability_tangential"] < limits["dt_stability_normal"]  # default gamma_s: tangential governs
@@ -78,12 +80,14 @@ def test_dt_beyond_the_tangential_limit_is_refused_naming_gamma_s():
         scene({"contact.tangential_damping": gamma_s(50.0)})
 
 
+@pytest.mark.unit
 def test_dt_just_below_both_limits_is_accepted():
     limits = scene().limits
     dt = 0.99 * min(limits["dt_stability_normal"], limits["dt_stability_tangential"])
     assert scene({"time.dt": dt}).dt <= dt
 
 
+@pytest.mark.unit
 def test_pairs_make_the_limit_stricter():
     one = scene().limits
     many = scene({"particles.count": 2, "contact.friction": 0.25}).limits
@@ -179,6 +183,7 @@ def test_the_coarsest_accepted_dt_is_stable_for_one_particle():
 
 
 # --------------------------------------------------------------------------- helpers of the benchmark
+@pytest.mark.unit
 def test_force_dt_keeps_the_end_time_and_whole_samples():
     resolved = scene({"time.end": 0.3})
     forced = force_dt(resolved, 2.5e-4)
@@ -198,6 +203,7 @@ def ring_scene(count, rotating, shape="sphere"):
     return drum, centre_radius * np.c_[np.cos(angle), np.sin(angle)]
 
 
+@pytest.mark.unit
 @pytest.mark.parametrize("count", [6, 28, 60])
 @pytest.mark.parametrize("rotating,shape", [(True, "sphere"), (True, "disk"), (False, "sphere")])
 def test_the_ring_mode_rates_equal_the_eigenvalues_of_a_ring_on_the_wall(count, rotating, shape):
@@ -222,6 +228,7 @@ def test_the_ring_mode_rates_equal_the_eigenvalues_of_a_ring_on_the_wall(count, 
         assert numeric["shear_gamma_over_m"] == pytest.approx({6: 12.733, 28: 12.566, 60: 12.635}[count], abs=1e-3)
 
 
+@pytest.mark.unit
 def test_the_flat_ring_rate_of_rotating_spheres_is_12_7_against_7_for_a_pair():
     mass = 1.0
     assert ring_spin_rate(mass, 0.4 * mass, 0.0) * mass == pytest.approx((13.5 + math.sqrt(142.25)) / 2, rel=1e-12)
@@ -248,6 +255,7 @@ def test_the_bed_mode_bounds_a_hexagonal_patch_and_settled_piles():
     assert settled["shear_gamma_over_m"] > 12.8  # above the ring count: a ring count would not do
 
 
+@pytest.mark.unit
 def test_the_limits_count_contacts_and_never_rise_with_n():
     def limits(count, friction=0.5):
         return scene({"particles.count": count, "particles.rotating": True, "contact.friction": friction}).limits
@@ -264,6 +272,7 @@ def test_the_limits_count_contacts_and_never_rise_with_n():
 
 
 # --------------------------------------------------------------------------- chatter
+@pytest.mark.unit
 def test_sign_flip_fraction_counts_sign_changes_of_the_increment():
     smooth = np.sin(np.linspace(0.0, 2.0 * np.pi, 1001))[:, None]
     assert chatter.sign_flip_fraction(smooth) < 0.005  # two extrema in 1000 steps
@@ -304,6 +313,7 @@ def check_exit(tmp_path, scene_data):
     return CliRunner().invoke(main, ["check", str(path)])
 
 
+@pytest.mark.unit
 def test_1_2x_beyond_the_new_limits_is_refused_naming_the_key(tmp_path):
     pile = scene({"particles.count": 36, "particles.rotating": True, "contact.friction": 0.5,
                   "contact.wall_friction": 0.5})
@@ -337,6 +347,7 @@ def test_1_2x_beyond_the_new_limits_is_refused_naming_the_key(tmp_path):
 
 
 # --------------------------------------------------------------------------- the defaults still resolve
+@pytest.mark.unit
 @pytest.mark.parametrize("path", sorted(CONFIGS.glob("**/*.yaml")), ids=lambda p: p.name)
 def test_every_shipped_config_resolves_with_its_extreme_sweep_points(path):
     config = load_config(path)
@@ -350,6 +361,7 @@ def test_every_shipped_config_resolves_with_its_extreme_sweep_points(path):
                                           "initial.angle": 0.0, "initial.orbital_rate": 0.0}))
 
 
+@pytest.mark.unit
 @pytest.mark.parametrize("rotating", [False, True])
 @pytest.mark.parametrize("shape", ["sphere", "disk"])
 @pytest.mark.parametrize("stiffness", [1e3, 1e4, 1e7])

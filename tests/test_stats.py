@@ -17,6 +17,8 @@ from drumsweep.config import parse_config
 from drumsweep.search import CountCurve, plan
 from drumsweep.stats import Tally, normal_quantile, wilson_interval
 
+pytestmark = pytest.mark.unit
+
 
 # --------------------------------------------------------------------------- Wilson interval
 @pytest.mark.parametrize("k, n", [(0, 5), (2, 5), (5, 5), (0, 1), (1, 1), (1, 3), (3, 3), (7, 20), (10, 20),

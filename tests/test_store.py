@@ -35,6 +35,8 @@ from drumsweep.store import (
     write_yaml,
 )
 
+pytestmark = pytest.mark.unit
+
 S, N = 50, 3
 R_ORBIT = 0.045  # m
 
