@@ -17,7 +17,6 @@ from drumsweep.config import parse_config
 from drumsweep.result import format_number
 from drumsweep.sweep import execute
 
-
 #: The synthetic target's scene: one non-rotating particle, 3 s runs (each stops on its
 #: periodic state after ~1.9 s, ~10 ms of compute).
 SCENE = {"time": {"end": 3.0}}
