@@ -478,10 +478,9 @@ def orbital_rate(traj: Trajectory) -> np.ndarray:
 def drum_omega_series(run: RunData) -> np.ndarray:
     """Omega(t) [rad/s] at the stored samples, from the run's drum profile (``kernels.drum_omegas``)."""
     from .kernels import drum_omegas  # numba, imported only by the figures that need it
+    from .outcome import profile
 
-    scene = run.scene
-    return drum_omegas(np.asarray(run.require_trajectory().time, dtype=float), scene.omega_start, scene.omega,
-                       scene.omega_end, scene.spin_up_time, scene.ramp_end)
+    return drum_omegas(np.asarray(run.require_trajectory().time, dtype=float), profile(run.scene))
 
 
 def revolution_rate(traj: Trajectory, revolutions: float = 1.0) -> np.ndarray:

@@ -60,8 +60,9 @@ import numpy as np
 #: A run with this many particles or more (or given by ``particles.fill``) is a bed.
 BED_MIN_COUNT = 50
 #: The version of the criteria below, part of a bed's run id (``ResolvedScene.to_dict``), so that
-#: a sweep never reuses a bed run measured by older criteria.  2: riding with the wall keeps the layer.
-BED_CRITERIA_VERSION = 2
+#: a sweep never reuses a bed run measured by older criteria.  2: riding with the wall keeps the layer;
+#: 3: the window is the second half of time.end (a bed runs at least that long: no early stop before).
+BED_CRITERIA_VERSION = 3
 #: Forms of motion in the order they follow as Omega rises at a fixed fill.
 FORMS = ("slipping", "slumping", "rolling", "cascading", "cataracting", "centrifuging")
 #: The whole bed is centrifuged when at least this fraction of it rides with the wall.
@@ -100,48 +101,65 @@ def window_start(time: np.ndarray) -> int:
     return int(np.searchsorted(time, 0.5 * float(time[-1]) - 1e-12))
 
 
+def riding(advance: np.ndarray, turn: float, radial_range: np.ndarray, min_rate: float,
+           radius: float | np.ndarray) -> np.ndarray:
+    """Which particles rode with the wall over a span: their angle advanced (``advance`` [rad],
+    counted in the drum's direction) by >= max(min_rate x |drum turn|, 2 pi), and their distance
+    from the drum's axis varied (``radial_range`` [m]) by at most ``RIDING_RADIAL_SPREAD``
+    diameters (``radius`` [m]: one for all or one per particle)."""
+    need = max(min_rate * abs(turn), 2.0 * math.pi)
+    return (advance >= need) & (radial_range <= RIDING_RADIAL_SPREAD * 2.0 * np.asarray(radius))
+
+
 def centrifuged_fraction(phi: np.ndarray, drum: np.ndarray, start: int, min_rate: float,
                          pos: np.ndarray, radius: float | np.ndarray) -> float:
-    """Fraction of particles riding with the wall from ``start``: the angle advanced by
-    >= max(min_rate x drum turn, 2 pi), and the distance from the drum's axis (``pos`` (S, N, 2))
-    stayed within ``RIDING_RADIAL_SPREAD`` diameters (``radius`` [m]: one for all or one per particle)."""
+    """Fraction of particles riding with the wall (``riding``) from sample ``start`` to the last:
+    ``phi`` (S, N) unwrapped, ``drum`` (S,), ``pos`` (S, N, 2)."""
     turn = float(drum[-1] - drum[start])
     direction = 1.0 if turn >= 0 else -1.0
-    advance = direction * (phi[-1] - phi[start])
-    need = max(min_rate * abs(turn), 2.0 * math.pi)
     distance = np.hypot(pos[start:, :, 0], pos[start:, :, 1])
-    kept_layer = distance.max(axis=0) - distance.min(axis=0) <= RIDING_RADIAL_SPREAD * 2.0 * np.asarray(radius)
-    return float(np.mean((advance >= need) & kept_layer))
+    return float(np.mean(riding(direction * (phi[-1] - phi[start]), turn,
+                                distance.max(axis=0) - distance.min(axis=0), min_rate, radius)))
+
+
+def airborne(pos: np.ndarray, contacts: np.ndarray, drum_radius: float, radius: float | np.ndarray,
+             free_flight_gap: float) -> np.ndarray:
+    """(S, N) bool: no contact at all and farther than ``free_flight_gap`` from the wall."""
+    gap = drum_radius - radius - np.hypot(pos[..., 0], pos[..., 1])
+    return ((contacts >> 1) == 0) & (gap > free_flight_gap)
+
+
+def count_flights(run: np.ndarray, flying: np.ndarray, start: int, samples: int) -> tuple[np.ndarray, int]:
+    """Advance the per-particle flight lengths ``run`` (N,) over ``flying`` (S, N) (``airborne``);
+    returns the new lengths and the particle-samples from sample ``start`` on in a flight of
+    ``samples`` samples so far."""
+    counted = 0
+    for sample in range(flying.shape[0]):
+        run = np.where(flying[sample], run + 1, 0)
+        if sample >= start:
+            counted += int(np.count_nonzero(run >= samples))
+    return run, counted
 
 
 def flight_fraction(pos: np.ndarray, contacts: np.ndarray, start: int, drum_radius: float, radius: float | np.ndarray,
                     free_flight_gap: float, samples: int) -> float:
     """Fraction of particle-samples from ``start`` in a contactless flight of ``samples`` samples so far
     (``radius`` [m]: one for all, or one per particle)."""
-    gap = drum_radius - radius - np.hypot(pos[..., 0], pos[..., 1])
-    airborne = ((contacts >> 1) == 0) & (gap > free_flight_gap)
-    run = np.zeros(airborne.shape[1], dtype=np.int64)
-    counted = 0
-    for sample in range(airborne.shape[0]):
-        run = np.where(airborne[sample], run + 1, 0)
-        if sample >= start:
-            counted += int(np.count_nonzero(run >= samples))
-    total = (airborne.shape[0] - start) * airborne.shape[1]
+    flying = airborne(pos, contacts, drum_radius, radius, free_flight_gap)
+    _, counted = count_flights(np.zeros(flying.shape[1], dtype=np.int64), flying, start, samples)
+    total = (flying.shape[0] - start) * flying.shape[1]
     return counted / total if total else math.nan
 
 
-def wall_speed_ratio(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, contacts: np.ndarray, omega: float,
-                     radius: float | np.ndarray, drum_radius: float, start: int) -> float:
-    """Median of (v.t + w r) / (Omega D/2) over the particle-samples on the wall from ``start``
-    (``radius`` [m]: one for all, or one per particle)."""
-    x, y = pos[start:, :, 0], pos[start:, :, 1]
+def wall_surface_speeds(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, contacts: np.ndarray,
+                        radius: float | np.ndarray) -> np.ndarray:
+    """(v.t + w r) [m/s] of every particle-sample on the wall, in sample order: over the window,
+    their median / (Omega D/2) is ``wall_speed_ratio``."""
+    x, y = pos[..., 0], pos[..., 1]
     rho = np.hypot(x, y)
-    on_wall = (contacts[start:] & 1).astype(bool) & (rho > 0)
-    if omega == 0 or not on_wall.any():
-        return math.nan
-    along = (x * vel[start:, :, 1] - y * vel[start:, :, 0]) / np.where(rho > 0, rho, 1.0)  # t = z x n
-    surface = along + spin[start:] * radius
-    return float(np.median(surface[on_wall]) / (omega * drum_radius))
+    on_wall = (contacts & 1).astype(bool) & (rho > 0)
+    along = (x * vel[..., 1] - y * vel[..., 0]) / np.where(rho > 0, rho, 1.0)  # t = z x n
+    return (along + spin * radius)[on_wall]
 
 
 def flowing_fractions(pos: np.ndarray, vel: np.ndarray, contacts: np.ndarray, flow_speed: float) -> np.ndarray:
@@ -184,9 +202,99 @@ def classify(centrifuged: float, flight: float, wall_ratio: float, resting: floa
     return "rolling"
 
 
+class BedRecorder:
+    """The bed's measures of one run, gathered sample by sample as the run goes (``add``), so
+    that no sample is kept but what a median needs: per sample of the window the flowing
+    fraction and the bed angle, and the surface speeds of the particles on the wall.
+
+    The window starts at the first sample at or after ``window_time`` [s] (the engine: half of
+    time.end; ``bed_outcomes``: half of the last sample's time).  Per particle it keeps the
+    angle at the window's start and the range of its distance from the axis since, and the
+    length of its current contactless flight (counted from the run's start).
+    """
+
+    def __init__(self, scene, window_time: float, sample_interval: float):
+        self.scene = scene
+        self.window_time = window_time
+        self.flight_samples = max(2, math.ceil(FLIGHT_TIME / sample_interval - 1e-9) + 1)
+        self.flow_speed = FLOW_SPEED_FACTOR * math.sqrt(scene.gravity * 2.0 * scene.radius)
+        self.radius = np.asarray(scene.particle_radii)
+        self.run = np.zeros(self.radius.size, dtype=np.int64)  # samples of the current contactless flight, per particle
+        self.samples = 0  # samples seen
+        self.start: int | None = None  # the window's first sample
+        self.phi_start = self.drum_start = self.phi_last = None
+        self.drum_last = math.nan
+        self.distance_min = self.distance_max = None
+        self.flying = 0  # particle-samples of the window in a long flight
+        self.flows: list[np.ndarray] = []  # per window sample: the flowing fraction
+        self.angles: list[np.ndarray] = []  # per window sample: the bed angle
+        self.surface: list[np.ndarray] = []  # surface speeds of the particles on the wall, per window sample
+
+    def add(self, time: np.ndarray, pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, phi: np.ndarray,
+            contacts: np.ndarray, drum: np.ndarray) -> None:
+        """Take the next samples: ``time`` (S,), ``pos`` and ``vel`` (S, N, 2), ``spin`` and ``phi``
+        (S, N) (phi unwrapped), ``contacts`` (S, N) int (bit 0: on the wall; above: the number of
+        contacts), ``drum`` (S,) the drum angle."""
+        scene = self.scene
+        first = self.samples
+        self.samples += time.size
+        flying = airborne(pos, contacts, scene.drum_radius, self.radius, scene.free_flight_gap)
+        inside = np.nonzero(time >= self.window_time - 1e-12)[0]
+        begin = int(inside[0]) if inside.size else time.size
+        self.run, counted = count_flights(self.run, flying, begin, self.flight_samples)
+        self.flying += counted
+        if begin == time.size:
+            return
+        if self.start is None:
+            self.start = first + begin
+            self.phi_start, self.drum_start = phi[begin].copy(), float(drum[begin])
+            distance = np.hypot(pos[begin, :, 0], pos[begin, :, 1])
+            self.distance_min, self.distance_max = distance.copy(), distance.copy()
+        window = slice(begin, None)
+        distance = np.hypot(pos[window, :, 0], pos[window, :, 1])
+        self.distance_min = np.minimum(self.distance_min, distance.min(axis=0))
+        self.distance_max = np.maximum(self.distance_max, distance.max(axis=0))
+        self.phi_last, self.drum_last = phi[-1].copy(), float(drum[-1])
+        self.flows.append(flowing_fractions(pos[window], vel[window], contacts[window], self.flow_speed))
+        self.angles.append(bed_angles(pos[window]))
+        self.surface.append(wall_surface_speeds(pos[window], vel[window], spin[window], contacts[window], self.radius))
+
+    def outcomes(self) -> dict:
+        """The bed columns of the run (``EMPTY`` keys); ``EMPTY`` with fewer than three samples."""
+        scene = self.scene
+        if self.samples < 3 or self.start is None:
+            return dict(EMPTY)
+        turn = self.drum_last - self.drum_start
+        direction = 1.0 if turn >= 0 else -1.0
+        centrifuged = float(np.mean(riding(direction * (self.phi_last - self.phi_start), turn,
+                                           self.distance_max - self.distance_min, scene.min_orbit_rate, self.radius)))
+        total = (self.samples - self.start) * self.radius.size
+        flight = self.flying / total if total else math.nan
+        surface = np.concatenate(self.surface)
+        wall_ratio = (float(np.median(surface) / (scene.omega * scene.drum_radius))
+                      if scene.omega != 0 and surface.size else math.nan)
+        flows = np.concatenate(self.flows)
+        finite = np.isfinite(flows)
+        flowing = float(np.nanmedian(flows)) if finite.any() else math.nan
+        resting = float(np.mean(flows[finite] < RESTING_FLOW)) if finite.any() else math.nan
+        form = classify(centrifuged, flight, 1.0 if math.isnan(wall_ratio) else wall_ratio,
+                        0.0 if math.isnan(resting) else resting, 0.0 if math.isnan(flowing) else flowing)
+        angle = math.degrees(float(np.mean(np.concatenate(self.angles))))
+        return {
+            "form_of_motion": form,
+            "dynamic_angle_deg": math.nan if form == "centrifuging" else angle,
+            "centrifuged_fraction": centrifuged,
+            "flight_fraction": flight,
+            "wall_speed_ratio": wall_ratio,
+            "flowing_fraction": flowing,
+            "resting_fraction": resting,
+        }
+
+
 def bed_outcomes(scene, time: np.ndarray, pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, phi: np.ndarray,
                  contacts: np.ndarray, drum: np.ndarray) -> dict:
-    """The bed columns of one run (``EMPTY`` keys) from its samples.
+    """The bed columns (``EMPTY`` keys) of recorded samples, measured over the second half of
+    ``time``: a ``BedRecorder`` fed all of them at once.
 
     ``time`` (S,), ``pos`` and ``vel`` (S, N, 2), ``spin`` and ``phi`` (S, N) (phi unwrapped),
     ``contacts`` (S, N) int (bit 0: on the wall; above: the number of contacts), ``drum`` (S,)
@@ -194,30 +302,9 @@ def bed_outcomes(scene, time: np.ndarray, pos: np.ndarray, vel: np.ndarray, spin
     """
     if time.size < 3:
         return dict(EMPTY)
-    start = window_start(time)
-    interval = float(time[1] - time[0])
-    flight_samples = max(2, math.ceil(FLIGHT_TIME / interval - 1e-9) + 1)
-    centrifuged = centrifuged_fraction(phi, drum, start, scene.min_orbit_rate, pos, scene.particle_radii)
-    flight = flight_fraction(pos, contacts, start, scene.drum_radius, scene.particle_radii, scene.free_flight_gap,
-                             flight_samples)
-    wall_ratio = wall_speed_ratio(pos, vel, spin, contacts, scene.omega, scene.particle_radii, scene.drum_radius,
-                                  start)
-    flow_speed = FLOW_SPEED_FACTOR * math.sqrt(scene.gravity * 2.0 * scene.radius)
-    flows = flowing_fractions(pos[start:], vel[start:], contacts[start:], flow_speed)
-    flowing = float(np.nanmedian(flows)) if np.isfinite(flows).any() else math.nan
-    resting = float(np.mean(flows[np.isfinite(flows)] < RESTING_FLOW)) if np.isfinite(flows).any() else math.nan
-    form = classify(centrifuged, flight, 1.0 if math.isnan(wall_ratio) else wall_ratio,
-                    0.0 if math.isnan(resting) else resting, 0.0 if math.isnan(flowing) else flowing)
-    angle = math.degrees(float(np.mean(bed_angles(pos[start:]))))
-    return {
-        "form_of_motion": form,
-        "dynamic_angle_deg": math.nan if form == "centrifuging" else angle,
-        "centrifuged_fraction": centrifuged,
-        "flight_fraction": flight,
-        "wall_speed_ratio": wall_ratio,
-        "flowing_fraction": flowing,
-        "resting_fraction": resting,
-    }
+    recorder = BedRecorder(scene, 0.5 * float(time[-1]), float(time[1] - time[0]))
+    recorder.add(time, pos, vel, spin, phi, contacts, drum)
+    return recorder.outcomes()
 
 
 def settled_fill(pos: np.ndarray, radius: float, drum_radius: float) -> float:

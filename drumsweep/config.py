@@ -68,12 +68,16 @@ class Drum(_Model):
         0.0, ge=0, le=1.0e9, description="after the spin-up, Omega ramps linearly from omega back to omega_start "
         "over this time and stays there [s]; 0 = no ramp down"
     )
+    hold_time: float = Field(
+        0.0, ge=0, le=1.0e9, description="Omega stays at omega_start this long before the spin-up ramp begins [s] "
+        "(a spin-down protocol forms the centrifugal state at its start speed first); 0 = no hold"
+    )
 
     @model_validator(mode="after")
     def _start_needs_ramp(self) -> Drum:
-        if self.omega_start != 0 and self.spin_up_time == 0 and self.spin_down_time == 0:
-            raise ValueError("drum.omega_start: only used by a ramp; set spin_up_time or spin_down_time > 0, "
-                             "or remove omega_start")
+        if self.omega_start != 0 and self.spin_up_time == 0 and self.spin_down_time == 0 and self.hold_time == 0:
+            raise ValueError("drum.omega_start: only used by a ramp; set spin_up_time, spin_down_time or "
+                             "hold_time > 0, or remove omega_start")
         return self
 
 

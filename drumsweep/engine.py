@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import math
 import time as _time
+from collections.abc import Callable
 
 import numpy as np
 
 from . import kernels as k
-from .outcome import run_outcome
+from .bed import is_bed
+from .outcome import CO_ROTATION_RATE, FinalWindow, OutcomeRecorder
 from .result import RunResult, Trajectory
 from .scene import ResolvedScene, hexagonal_sites
 
@@ -42,9 +44,16 @@ class KernelScene:
         self.n_steps = scene.n_steps if n_steps is None else n_steps
         self.n_steps_cap = scene.n_steps_cap if n_steps is None else n_steps  # an explicit count is never extended
         if stop_on is None:
-            stop_on = (k.STOP_CENTRIFUGAL | k.STOP_PERIODIC) if scene.early_stop else 0
+            # a bed runs at least to time.end: its measures are taken over the second half of it
+            early = scene.early_stop and not is_bed(scene)
+            stop_on = (k.STOP_CENTRIFUGAL | k.STOP_PERIODIC) if early else 0
         self.stop_on = stop_on
         self.drum_at_rest = drum_at_rest
+        self.observe_state = not drum_at_rest  # settling: nothing reads the state
+
+    @property
+    def co_rotation_rate(self) -> float:
+        return CO_ROTATION_RATE
 
     def __getattr__(self, name: str):  # the scene's own fields and properties
         return getattr(self.scene, name)
@@ -111,6 +120,10 @@ class KernelScene:
         return self._profile("ramp_end")
 
     @property
+    def drum_hold_time(self) -> float:
+        return self._profile("hold_time")
+
+    @property
     def window_angle(self) -> float:
         return 2.0 * math.pi * self.scene.window_revolutions
 
@@ -158,6 +171,8 @@ PARAMETER_SLOTS: tuple[tuple[str, str], ...] = (
     ("P_ROLLING_DAMPING_WALL", "rolling_damping_wall"),
     ("P_ROLLING_DAMPING_PAIR", "rolling_damping_pair"),
     ("P_WALL_SPEED_RADIUS", "wall_speed_radius"),
+    ("P_HOLD_TIME", "drum_hold_time"),
+    ("P_CO_ROTATION_RATE", "co_rotation_rate"),
     ("I_STEPS", "n_steps"),
     ("I_STEPS_PER_SAMPLE", "steps_per_sample"),
     ("I_STEPS_CAP", "n_steps_cap"),
@@ -166,6 +181,7 @@ PARAMETER_SLOTS: tuple[tuple[str, str], ...] = (
     ("I_ROTATING", "rotating"),
     ("I_CLAMP", "clamp_normal_force"),
     ("I_CELL_LIST", "cell_list"),
+    ("I_OBSERVE_STATE", "observe_state"),
 )
 
 
@@ -219,13 +235,15 @@ def particle_sizes(scene: ResolvedScene) -> k.Monodisperse | k.Polydisperse:
 
 
 def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
-                      sizes: k.Monodisperse | k.Polydisperse = k.MONODISPERSE, pairs: bool = True) -> k.Workspace:
+                      sizes: k.Monodisperse | k.Polydisperse = k.MONODISPERSE, pairs: bool = True,
+                      ring_capacity: int = 1, chunk_samples: int = 1) -> k.Workspace:
     """The zeroed ``kernels.Workspace`` of a time loop over the particles at ``pos`` (N, 2).
 
     With ``pairs`` the neighbour list has ``kernels.pair_capacity`` rows (for the largest to
     the smallest radius, ``kernels.P_RADIUS_MAX`` / ``kernels.P_RADIUS_MIN``) and, if the
     scene uses the cell list (``kernels.I_CELL_LIST``), a cell grid over the drum of cells at
-    least the list's reach wide; without, no rows (one particle: ``integrate_one``).
+    least the list's reach wide; without, no rows (one particle: ``integrate_one``).  The
+    ``kernels.Ring`` has ``ring_capacity`` cycling rows, the ``kernels.Chunk`` ``chunk_samples`` rows.
     """
     n = pos.shape[0]
     radius = params[k.P_RADIUS_MAX]
@@ -237,33 +255,131 @@ def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
     history = k.ContactHistory(np.zeros((n, k.N_HISTORY)), np.zeros((rows, k.N_HISTORY)),
                                np.zeros((rows, 2), dtype=np.int64), np.zeros((rows, k.N_HISTORY)))
     radii = sizes.radius if isinstance(sizes, k.Polydisperse) else np.full(n, radius)
-    return k.Workspace(np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int32),
-                       np.zeros((rows, 2), dtype=np.int64), pos.copy(), np.zeros(cells, dtype=np.int64), history,
-                       radii, np.zeros(n), np.full(n, -1, dtype=np.int64), np.full(k.N_TRACK, -1, dtype=np.int64),
-                       k.periodic_detector.py_func(int(iparams[k.I_PERIODIC_CYCLES])))
+    return k.Workspace(
+        force=np.zeros((n, 2)), torque=np.zeros(n), wall_normal=np.zeros(n), contacts=np.zeros(n, dtype=np.int32),
+        pairs=np.zeros((rows, 2), dtype=np.int64), reference=pos.copy(), grid=np.zeros(cells, dtype=np.int64),
+        history=history, radii=radii, phi_wrapped=np.zeros(n), phi_unwrapped=np.zeros(n),
+        last_off_wall=np.full(n, -1, dtype=np.int64), track=np.full(k.N_TRACK, -1, dtype=np.int64),
+        track_co=np.full(k.N_TRACK, -1, dtype=np.int64), ftrack=np.zeros(k.N_FTRACK), ftrack_co=np.zeros(k.N_FTRACK),
+        detector=k.periodic_detector.py_func(int(iparams[k.I_PERIODIC_CYCLES])),
+        loop=np.zeros(k.N_LOOP, dtype=np.int64), overlap=np.zeros(1), ring=ring_arrays(ring_capacity, n),
+        chunk=chunk_arrays(chunk_samples, n))
 
 
-def _run_kernel(pos, vel, spin, params, iparams, laws=k.PAPER_LAWS, sizes=k.MONODISPERSE):
-    """Samples (pos, vel, spin, phi, wall f_n, contacts, drum angle, window rate) and the summary."""
+def ring_arrays(capacity: int, n: int) -> k.Ring:
+    """An empty ``kernels.Ring`` of ``capacity`` cycling rows (and the start's row) for N = ``n``."""
+    return k.Ring(np.zeros((capacity + 1, n)), np.zeros((capacity + 1, n)), np.zeros(capacity + 1),
+                  np.zeros(capacity + 1), np.zeros(capacity + 1))
+
+
+def chunk_arrays(samples: int, n: int) -> k.Chunk:
+    """An empty ``kernels.Chunk`` of ``samples`` rows for N = ``n``."""
+    return k.Chunk(np.zeros((samples, n, 2)), np.zeros((samples, n, 2)), np.zeros((samples, n)),
+                   np.zeros((samples, n)), np.zeros((samples, n)), np.zeros((samples, n), dtype=np.int32),
+                   np.zeros(samples), np.zeros(samples, dtype=np.int64))
+
+
+def grown_ring(ring: k.Ring, sample: int, oldest: int) -> k.Ring:
+    """``ring`` moved into one of twice its capacity: samples ``oldest`` to ``sample`` - 1 (those
+    a window still reads, and the newest) and the start keep their places' meaning."""
+    capacity = ring.drum.shape[0] - 1
+    bigger = 2 * capacity
+    grown = ring_arrays(bigger, ring.phi.shape[1])
+    for old, new in zip(ring, grown):
+        new[bigger] = old[capacity]  # the start
+        for sample_k in range(max(oldest, 1), sample):
+            new[sample_k % bigger] = old[sample_k % capacity]
+    return grown
+
+
+def _oldest_needed(work: k.Workspace, sample: int) -> int:
+    """The oldest sample the state's windows still read (``kernels.oldest_needed``, both readings)."""
+    return min(k.oldest_needed.py_func(work.track, sample), k.oldest_needed.py_func(work.track_co, sample))
+
+
+#: Bytes the samples of one chunk may take (``kernels.Chunk``): a run hands its samples over
+#: to the outcome and the trajectory in chunks of about this size.
+CHUNK_BYTES = 4_000_000
+#: Bytes per particle and sample of a chunk (positions, velocities, spins, angles, wall
+#: forces, contacts) and per sample (drum angle, step).
+CHUNK_BYTES_PER_SAMPLE = (7 * 8 + 4, 16)
+#: Most bytes the state's ring may grow to (its angles and spins over the windows' span): a
+#: run whose windows span more fails with a reason that names the settings to change.
+RING_MEMORY_LIMIT = 1.0e9
+
+
+def chunk_samples(scene: ResolvedScene) -> int:
+    """Rows of a run's chunk: ``CHUNK_BYTES`` worth, at most the run's samples to the cap."""
+    per_particle, per_sample = CHUNK_BYTES_PER_SAMPLE
+    fitting = CHUNK_BYTES // (per_particle * scene.count + per_sample)
+    return int(max(1, min(fitting, math.ceil(scene.n_steps_cap / scene.steps_per_sample) + 1)))
+
+
+def ring_capacity(scene: ResolvedScene) -> int:
+    """A first capacity of the state's ring: the samples of the windows' span at the plateau's
+    Omega (the ring grows if a slower drum needs more), at most the run's samples to the cap."""
+    samples = math.ceil(scene.n_steps_cap / scene.steps_per_sample) + 1
+    if scene.omega == 0:
+        return samples
+    span = 2.0 * math.pi * (scene.window_revolutions + scene.hold_revolutions) / abs(scene.omega)
+    return int(max(2, min(samples, math.ceil(span / scene.sample_interval) + 2)))
+
+
+def run_kernel(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.ndarray, iparams: np.ndarray,
+               laws: k.ContactLaws = k.PAPER_LAWS, sizes: k.Monodisperse | k.Polydisperse = k.MONODISPERSE,
+               on_chunk: Callable[[k.Chunk, int], None] | None = None, ring_capacity: int = 2,
+               chunk_samples: int = 1024) -> tuple[k.Workspace, np.ndarray]:
+    """Run the time loop of N particles to its end; returns its ``Workspace`` and summary.
+
+    ``pos``, ``vel``, ``spin`` hold the start and are advanced in place.  The loop hands its
+    samples over chunk by chunk: ``on_chunk(chunk, first)`` gets each ``kernels.Chunk`` (its
+    arrays cut to the samples it holds, reused by the next call: copy what you keep) and the
+    run's index of its first sample.  The state's ring grows when a window needs more samples
+    (``RING_MEMORY_LIMIT``: a ``RuntimeError`` beyond).
+    """
     n = pos.shape[0]
     path = step_path(n)
     kernel = KERNELS[path]
-    work = contact_workspace(pos, params, iparams, sizes, pairs=path == "many")
-    n_samples = math.ceil(iparams[k.I_STEPS_CAP] / iparams[k.I_STEPS_PER_SAMPLE])
-    s_pos = np.empty((n_samples + 1, n, 2))
-    s_vel = np.empty((n_samples + 1, n, 2))
-    s_spin = np.empty((n_samples + 1, n))
-    s_phi = np.empty((n_samples + 1, n))
-    s_wall = np.empty((n_samples + 1, n))
-    s_contacts = np.empty((n_samples + 1, n), dtype=np.int32)
-    s_drum = np.empty(n_samples + 1)
-    s_rate = np.empty(n_samples + 1)
+    observing = bool(iparams[k.I_OBSERVE_STATE])
+    work = contact_workspace(pos, params, iparams, sizes, pairs=path == "many",
+                             ring_capacity=ring_capacity if observing else 1, chunk_samples=chunk_samples)
     summary = np.zeros(k.N_SUMMARY)
-    kernel(pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate,
-           summary, laws, sizes)
-    used = int(summary[k.S_SAMPLES])
-    samples = tuple(a[:used] for a in (s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate))
-    return samples, summary
+    while True:
+        returned = kernel(pos, vel, spin, params, iparams, work, summary, laws, sizes)
+        count = int(work.loop[k.L_CHUNK_COUNT])
+        if on_chunk is not None and count:
+            on_chunk(k.Chunk(*(a[:count] for a in work.chunk)), int(work.loop[k.L_CHUNK_START]))
+        if returned == k.RETURN_DONE:
+            return work, summary
+        if returned == k.RETURN_RING_FULL:
+            sample = int(work.loop[k.L_SAMPLE])
+            capacity = work.ring.drum.shape[0] - 1
+            if 2 * capacity * n * 16 > RING_MEMORY_LIMIT:
+                raise RuntimeError(f"the centrifugal state's windows span more than {capacity} samples of {n} "
+                                   f"particles ({RING_MEMORY_LIMIT / 1e9:g} GB): lengthen time.sample_interval or "
+                                   "shorten outcome.window_revolutions / hold_revolutions")
+            work = work._replace(ring=grown_ring(work.ring, sample, _oldest_needed(work, sample)))
+
+
+def sampled_run(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.ndarray, iparams: np.ndarray,
+                laws: k.ContactLaws = k.PAPER_LAWS, sizes: k.Monodisperse | k.Polydisperse = k.MONODISPERSE
+                ) -> tuple[k.Chunk, np.ndarray]:
+    """``run_kernel`` keeping every sample: (a ``kernels.Chunk`` of all of them, the summary).
+    For tests and benchmarks of short runs: its memory grows with the run."""
+    chunks: list[k.Chunk] = []
+    _, summary = run_kernel(pos, vel, spin, params, iparams, laws, sizes,
+                            lambda chunk, first: chunks.append(k.Chunk(*(a.copy() for a in chunk))),
+                            ring_capacity=2, chunk_samples=1024)
+    return k.Chunk(*(np.concatenate(parts) for parts in zip(*chunks))), summary
+
+
+def final_window(work: k.Workspace, summary: np.ndarray) -> FinalWindow:
+    """The samples of the run's last window (from ``summary[S_WINDOW_START]``, or the start, to
+    the last), in order, from the state's ring of a finished run."""
+    first, last = max(int(summary[k.S_WINDOW_START]), 0), int(summary[k.S_SAMPLES]) - 1
+    capacity = work.ring.drum.shape[0] - 1
+    rows = [k.ring_index.py_func(sample, capacity) for sample in range(first, last + 1)]
+    return FinalWindow(work.ring.phi[rows], work.ring.spin[rows], work.ring.drum[rows])
 
 
 # --------------------------------------------------------------------------- start state
@@ -331,7 +447,8 @@ def settle(scene: ResolvedScene, pos: np.ndarray) -> tuple[np.ndarray, np.ndarra
     if n_steps == 0:
         return pos, vel, spin
     params, iparams = kernel_parameters(scene, n_steps=n_steps, stop_on=k.STOP_SETTLED, drum_at_rest=True)
-    _, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene))
+    _, summary = run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene),
+                            chunk_samples=chunk_samples(scene))
     if summary[k.S_STATUS] != k.STATUS_OK:
         raise RuntimeError(f"settling failed: {k.STATUS_NAMES[int(summary[k.S_STATUS])]}")
     vel[:] = 0.0  # the drum starts from rest, and so do the particles
@@ -363,46 +480,66 @@ def beyond_stability_limit(scene: ResolvedScene) -> str:
 
 
 def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.ndarray,
-             keep_trajectory: bool = True, check_limits: bool = True) -> RunResult:
-    """Run the kernel from a given start state; the result's trajectory holds every sample.
+             keep_trajectory: bool = True, check_limits: bool = True, frames: FrameSink | None = None,
+             stride: int = 1) -> RunResult:
+    """Run the kernel from a given start state.
 
+    The run's samples go, chunk by chunk as it runs, to its outcome (``outcome.OutcomeRecorder``)
+    and, every ``stride``-th sample, to the trajectory: to ``frames`` (a ``FrameSink``, e.g. a run
+    file being written) if given, else, with ``keep_trajectory``, into the result's trajectory.
     A dt beyond the scene's stability limits gives a failed result without running, unless
     ``check_limits`` is false (the stability benchmark measures where runs really blow up).
+    ``wall_time_s`` is the kernel's own time with the handing over of its samples.
     """
     if check_limits and (reason := beyond_stability_limit(scene)):
         return failed_result(scene, reason)
     pos, vel, spin = (np.array(a, dtype=np.float64, order="C", copy=True) for a in (pos, vel, spin))
     params, iparams = kernel_parameters(scene)
+    recorder = OutcomeRecorder(scene)
+    collected: list[Trajectory] = []
+    sink = frames if frames is not None else (collected.append if keep_trajectory else None)
+
+    def on_chunk(chunk: k.Chunk, first: int) -> None:
+        recorder.add(chunk)
+        if sink is not None:
+            rows = np.nonzero((first + np.arange(chunk.step.size)) % stride == 0)[0]
+            if rows.size:
+                sink(trajectory_frames(chunk, rows, scene.dt))
+
     began = _time.perf_counter()
-    samples, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene))
+    work, summary = run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene), on_chunk,
+                               ring_capacity(scene), chunk_samples(scene))
     wall_time = _time.perf_counter() - began
-    s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate = samples
-    steps = np.arange(s_pos.shape[0], dtype=np.int64) * scene.steps_per_sample
-    steps[-1] = min(steps[-1], int(summary[k.S_STEPS]))
-    time = steps * scene.dt
-    outcome = run_outcome(scene, summary, time, s_phi, s_spin, s_drum, wall_time, on_wall=(s_contacts & 1).astype(bool),
-                          pos=s_pos, vel=s_vel, contacts=s_contacts)
-    trajectory = None
-    if keep_trajectory:
-        wrapped = np.angle(np.exp(1j * s_phi))
-        trajectory = Trajectory(
-            time=time, step=steps, position=s_pos, velocity=s_vel, spin=s_spin, phi=wrapped,
-            phi_unwrapped=s_phi, wall_contact=(s_contacts & 1).astype(bool), wall_normal_force=s_wall,
-            drum_angle=s_drum,
-        )
+    outcome = recorder.outcome(summary, final_window(work, summary), wall_time)
+    trajectory = Trajectory.join(collected) if frames is None and keep_trajectory else None
     return RunResult(run_id=scene.run_id, scene=scene, outcome=outcome, trajectory=trajectory,
                      extra={"max_overlap_m": float(summary[k.S_MAX_OVERLAP])})
 
 
-def run_scene(scene: ResolvedScene, keep_trajectory: bool = True, check_limits: bool = True) -> RunResult:
-    """Build the start state and run one scene (see ``simulate`` for ``check_limits``)."""
+#: Where a run's trajectory frames go as it runs: called with each chunk's frames.
+FrameSink = Callable[[Trajectory], None]
+
+
+def trajectory_frames(chunk: k.Chunk, rows: np.ndarray, dt: float) -> Trajectory:
+    """The ``rows`` of a ``kernels.Chunk`` as trajectory frames (copies)."""
+    phi = chunk.phi[rows]
+    return Trajectory(time=chunk.step[rows] * dt, step=chunk.step[rows].copy(), position=chunk.pos[rows],
+                      velocity=chunk.vel[rows], spin=chunk.spin[rows], phi=np.angle(np.exp(1j * phi)),
+                      phi_unwrapped=phi, wall_contact=(chunk.contacts[rows] & 1).astype(bool),
+                      wall_normal_force=chunk.wall_normal[rows], drum_angle=chunk.drum[rows])
+
+
+def run_scene(scene: ResolvedScene, keep_trajectory: bool = True, check_limits: bool = True,
+              frames: FrameSink | None = None, stride: int = 1) -> RunResult:
+    """Build the start state and run one scene (see ``simulate`` for the arguments)."""
     if check_limits and (reason := beyond_stability_limit(scene)):
         return failed_result(scene, reason)
     try:
         pos, vel, spin = start_state(scene)
     except RuntimeError as err:
         return failed_result(scene, str(err))
-    return simulate(scene, pos, vel, spin, keep_trajectory=keep_trajectory, check_limits=check_limits)
+    return simulate(scene, pos, vel, spin, keep_trajectory=keep_trajectory, check_limits=check_limits, frames=frames,
+                    stride=stride)
 
 
 def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
@@ -412,7 +549,7 @@ def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
     outcome.update(status="failed", failure_reason=reason, centrifugal=False, state="failed", regime="",
                    free_flight=False, steps=0, simulated_time_s=0.0, wall_time_s=0.0, stopped_early=False,
                    stop_reason="failed", skipped_time_s=0.0, count=scene.count, froude=scene.froude,
-                   form_of_motion="")
+                   form_of_motion="", state_co_rotating="failed")
     return RunResult(run_id=scene.run_id, scene=scene, outcome=outcome)
 
 

@@ -117,7 +117,7 @@ def run_task(scenes: Sequence[ResolvedScene], trajectory_stride: int | None) -> 
     results = []
     for scene in scenes:
         try:
-            result = run_scene(scene, keep_trajectory=trajectory_stride is not None)
+            result = run_scene(scene, keep_trajectory=trajectory_stride is not None, stride=trajectory_stride or 1)
         except Exception as exc:  # a bug, not physics: report it, do not store it
             result = failed_result(scene, f"error: {type(exc).__name__}: {exc}")
             result.extra[EXCEPTION_KEY] = traceback.format_exc(limit=8)
@@ -128,7 +128,7 @@ def run_task(scenes: Sequence[ResolvedScene], trajectory_stride: int | None) -> 
             if trajectory_stride is None:
                 result.extra[ENCODED_KEY] = store.encode_run_record(result)
             else:
-                result.extra[ENCODED_KEY] = store.encode_run(result, trajectory_stride)
+                result.extra[ENCODED_KEY] = store.encode_run(result)  # the run kept every stride-th sample
             result.trajectory = None
         results.append(result)
     return results

@@ -145,7 +145,9 @@ P_ROLLING_STIFFNESS_PAIR = 32  # k_r of a pair contact [N m/rad]
 P_ROLLING_DAMPING_WALL = 33  # C_r of a wall contact [N m s/rad]
 P_ROLLING_DAMPING_PAIR = 34  # C_r of a pair contact [N m s/rad]
 P_WALL_SPEED_RADIUS = 35  # the wall's speed is Omega(t) times this [m]: R_drum, or R (``contact.wall_speed_at``)
-N_FLOAT_PARAMS = 36
+P_HOLD_TIME = 36  # Omega stays at P_OMEGA_START this long before the profile's first ramp [s]
+P_CO_ROTATION_RATE = 37  # the second reading of the state: orbital advance / drum turn of co-rotation
+N_FLOAT_PARAMS = 38
 
 I_STEPS = 0  # steps to time.end
 I_STEPS_PER_SAMPLE = 1
@@ -155,7 +157,8 @@ I_STOP_ON = 4  # bit mask of STOP_* below
 I_ROTATING = 5  # 1 if the particles spin
 I_CLAMP = 6  # 1 if f_n is clamped at 0
 I_CELL_LIST = 7  # 1: neighbour search by cell list (``build_neighbours_cells``), 0: all pairs
-N_INT_PARAMS = 8
+I_OBSERVE_STATE = 8  # 1: observe the centrifugal state (0 while settling: nothing reads it)
+N_INT_PARAMS = 9
 
 # what may stop a run early (bits of I_STOP_ON)
 STOP_CENTRIFUGAL = 1
@@ -173,7 +176,30 @@ S_MAX_OVERLAP = 6
 S_FAILED_PARTICLE = 7
 S_STATE = 8  # STATE_* code of the run's end
 S_WINDOW_START = 9  # first sample of the last full window (-1: the drum never turned one)
-N_SUMMARY = 10
+S_PHI_MAX = 10  # largest unwrapped angle of any particle so far [rad]
+S_PHI_MIN = 11  # smallest [rad]
+S_ONSET_DRUM = 12  # drum angle at the onset of the held centrifugal state [rad] (nan if none)
+S_FIRST_DRUM = 13  # drum angle of sample 0 [rad]
+S_STATE_CO = 14  # STATE_* code of the run's end under the co-rotation reading (``P_CO_ROTATION_RATE``)
+S_T_CO_ROTATION = 15  # onset of its held state [s] (nan if not co-rotating)
+S_STATE_AT_HOLD_END = 16  # the state at the first sample at or after the hold (-1 without a hold)
+N_SUMMARY = 17
+
+# what a call of the time loop returns: the run has ended, or it stopped to hand over a full
+# chunk of samples, or its state ring is full (the caller grows it, ``engine``) and goes on
+RETURN_DONE = 0
+RETURN_CHUNK_FULL = 1
+RETURN_RING_FULL = 2
+
+# slots of the time loop's own state (``Workspace.loop``, int64), kept between the calls of one run
+L_STARTED = 0  # 1 once the start's forces are taken
+L_SAMPLE = 1  # the sample to observe next
+L_STEP = 2  # steps taken
+L_N_PAIRS = 3  # pairs found by the last neighbour search
+L_CHUNK_START = 4  # the run's index of the chunk's first sample
+L_CHUNK_COUNT = 5  # samples in the chunk
+L_DONE = 6  # 1 once the run has ended
+N_LOOP = 7
 
 # status codes
 STATUS_OK = 0
@@ -206,6 +232,11 @@ T_ONSET = 2  # first sample of the first window of the current passing streak (-
 T_LAST_PASS = 3  # last sample whose window passed (-1: never)
 T_LAST_OFF_WALL = 4  # last sample at which some particle was off the wall (-1: never)
 N_TRACK = 5
+
+# slots of the observer's float state (``observe_state``)
+F_ONSET_DRUM = 0  # drum angle at T_ONSET [rad]
+F_LAST_PASS_DRUM = 1  # drum angle at T_LAST_PASS [rad]
+N_FTRACK = 2
 
 
 # slots of a contact's history (``ContactHistory``; one row per particle for its wall contact,
@@ -248,12 +279,33 @@ ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old
 #: ``pairs`` (rows, 2) int64, the neighbour list (no rows for one particle, ``pair_capacity``
 #: rows otherwise); ``reference`` (N, 2), the positions at the list's last build; ``grid``, the
 #: cell list's workspace (``build_neighbours_cells``), or one unused entry to test all pairs;
-#: ``history``, a zeroed ``ContactHistory`` of those rows; ``radii`` (N,) [m]; and the
-#: observers' state: ``phi_wrapped`` (N,) zeros, ``last_off_wall`` (N,) int64 and ``track``
-#: (N_TRACK,) int64 at -1, ``detector`` (``periodic_detector``).
+#: ``history``, a zeroed ``ContactHistory`` of those rows; ``radii`` (N,) [m]; the observers'
+#: state: ``phi_wrapped`` and ``phi_unwrapped`` (N,) zeros (the angles of the last sample),
+#: ``last_off_wall`` (N,) int64, ``track`` and ``track_co`` (N_TRACK,) int64 at -1, ``ftrack``
+#: and ``ftrack_co`` (N_FTRACK,) (``observe_state``, the ring reading and the co-rotation
+#: one), ``detector`` (``periodic_detector``); the loop's own state ``loop`` (N_LOOP,) int64
+#: zeroed and ``overlap`` (1,) (the largest overlap of the last interval); the ``Ring`` of the
+#: samples the state's windows reach back to, and the ``Chunk`` the samples are handed over in.
 Workspace = namedtuple("Workspace", (
     "force", "torque", "wall_normal", "contacts", "pairs", "reference", "grid", "history", "radii", "phi_wrapped",
-    "last_off_wall", "track", "detector"))
+    "phi_unwrapped", "last_off_wall", "track", "track_co", "ftrack", "ftrack_co", "detector", "loop", "overlap",
+    "ring", "chunk"))
+
+#: The samples the centrifugal state reads back (``observe_state``): row ``ring_index(k)`` of
+#: each array holds sample k: samples 1, 2, ... cycle through the first ``capacity`` rows and
+#: sample 0 (the start) keeps the last row.  ``phi``, ``spin`` (capacity + 1, N): unwrapped angle
+#: [rad] and spin [rad/s]; ``drum`` (capacity + 1,): drum angle [rad]; ``rate``, ``rate_co``:
+#: the window's mean orbit rate of each reading.  The loop never overwrites a sample a window
+#: still reaches: it returns ``RETURN_RING_FULL`` instead, and the caller grows the ring.
+Ring = namedtuple("Ring", ("phi", "spin", "drum", "rate", "rate_co"))
+
+#: The samples of one call of the time loop, handed to its caller (``engine``: outcomes that
+#: read every sample, the trajectory): row c holds sample ``loop[L_CHUNK_START] + c``.  ``pos``,
+#: ``vel`` (C, N, 2); ``spin``, ``phi`` (unwrapped), ``wall_normal`` (C, N) float64;
+#: ``contacts`` (C, N) int32 (wall contact in bit 0: gap <= tolerance; the number of contacts
+#: above); ``drum`` (C,) drum angle [rad]; ``step`` (C,) int64, the steps taken at the sample.
+Chunk = namedtuple("Chunk", ("pos", "vel", "spin", "phi", "wall_normal", "contacts", "drum", "step"))
+
 
 # --------------------------------------------------------------------------- particle sizes
 # Like the laws, the particles' sizes are a type: ``Monodisperse`` (every particle the
@@ -540,47 +592,62 @@ def pair_constants(params):
                             params[P_ROLLING_DAMPING_PAIR], params[P_DT])
 
 
-@kernel(inline="always")
-def drum_omega(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
-    """Omega(t) [rad/s] of the drum's profile: from ``omega_start`` at t = 0 linearly up (or
-    down) to ``omega`` at ``spin_up_time``, then linearly to ``omega_end`` at ``ramp_end``,
-    constant after.  A constant drum has spin_up_time = ramp_end = 0 and omega_end = omega;
-    a spin-up ramp_end = spin_up_time and omega_end = omega.
-    """
-    if time < spin_up_time:
-        return omega_start + (omega - omega_start) * time / spin_up_time
-    if time < ramp_end:
-        return omega + (omega_end - omega) * (time - spin_up_time) / (ramp_end - spin_up_time)
-    return omega_end
+#: The drum's profile Omega(t): Omega stays at ``omega_start`` for ``hold_time``, then ramps
+#: linearly to ``omega`` over ``spin_up_time``, then linearly to ``omega_end`` until
+#: ``ramp_end`` (an absolute time), constant after.  A constant drum has every time 0 and
+#: omega_end = omega; a spin-up ramp_end = hold_time + spin_up_time and omega_end = omega.
+DrumProfile = namedtuple("DrumProfile", ("omega_start", "omega", "omega_end", "hold_time", "spin_up_time",
+                                         "ramp_end"))
 
 
 @kernel(inline="always")
-def drum_angle(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
+def drum_omega(time, profile):
+    """Omega(t) [rad/s] of the drum's ``DrumProfile``."""
+    if time < profile.hold_time:
+        return profile.omega_start
+    since = time - profile.hold_time
+    if since < profile.spin_up_time:
+        return profile.omega_start + (profile.omega - profile.omega_start) * since / profile.spin_up_time
+    if time < profile.ramp_end:
+        return profile.omega + (profile.omega_end - profile.omega) * (since - profile.spin_up_time) / (
+            profile.ramp_end - profile.hold_time - profile.spin_up_time)
+    return profile.omega_end
+
+
+@kernel(inline="always")
+def drum_angle(time, profile):
     """Angle the wall has turned since t = 0 [rad]: the integral of ``drum_omega``."""
-    if time < spin_up_time:
-        return omega_start * time + 0.5 * (omega - omega_start) * time * time / spin_up_time
+    if time < profile.hold_time:
+        return profile.omega_start * time
+    held = profile.omega_start * profile.hold_time
+    since = time - profile.hold_time
+    omega_start, omega, spin_up_time = profile.omega_start, profile.omega, profile.spin_up_time
+    if since < spin_up_time:
+        return held + (omega_start * since + 0.5 * (omega - omega_start) * since * since / spin_up_time)
     turned = 0.5 * (omega_start + omega) * spin_up_time
-    if time < ramp_end:
-        since = time - spin_up_time
-        return turned + omega * since + 0.5 * (omega_end - omega) * since * since / (ramp_end - spin_up_time)
-    return turned + 0.5 * (omega + omega_end) * (ramp_end - spin_up_time) + omega_end * (time - ramp_end)
+    ramp = profile.ramp_end - profile.hold_time
+    omega_end = profile.omega_end
+    if since < ramp:
+        after = since - spin_up_time
+        return held + (turned + omega * after + 0.5 * (omega_end - omega) * after * after / (ramp - spin_up_time))
+    return held + (turned + 0.5 * (omega + omega_end) * (ramp - spin_up_time) + omega_end * (since - ramp))
 
 
 @kernel()
-def drum_omegas(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
+def drum_omegas(time, profile):
     """``drum_omega`` at every entry of ``time`` [rad/s]."""
     out = np.empty(time.size)
     for i in range(time.size):
-        out[i] = drum_omega(time[i], omega_start, omega, omega_end, spin_up_time, ramp_end)
+        out[i] = drum_omega(time[i], profile)
     return out
 
 
 @kernel()
-def drum_angles(time, omega_start, omega, omega_end, spin_up_time, ramp_end):
+def drum_angles(time, profile):
     """``drum_angle`` at every entry of ``time`` [rad]."""
     out = np.empty(time.size)
     for i in range(time.size):
-        out[i] = drum_angle(time[i], omega_start, omega, omega_end, spin_up_time, ramp_end)
+        out[i] = drum_angle(time[i], profile)
     return out
 
 
@@ -929,34 +996,33 @@ def many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_p
 # --------------------------------------------------------------------------- integrator
 #: What a step reads of the parameters, read once before a time loop (``step_constants``).
 StepConstants = namedtuple("StepConstants", (
-    "dt", "radius", "drum_radius", "half_dt_inv_mass", "half_dt_inv_inertia", "gravity_force",
-    "omega_start", "omega", "omega_end", "spin_up_time", "ramp_end", "half_skin_sq", "wall_speed_radius"))
+    "dt", "radius", "drum_radius", "half_dt_inv_mass", "half_dt_inv_inertia", "gravity_force", "profile",
+    "half_skin_sq", "wall_speed_radius"))
 
 
 @kernel(inline="always")
 def step_constants(params):
     """The ``StepConstants`` of ``params``: dt, r, R_drum, dt/2m, dt/2I, m g, the drum profile
-    (the arguments of ``drum_omega``), the square of half the neighbour-list skin (the move that
-    triggers a rebuild) and the wall speed's radius."""
+    (``drum_profile``), the square of half the neighbour-list skin (the move that triggers a
+    rebuild) and the wall speed's radius."""
     dt = params[P_DT]
     skin = NEIGHBOUR_SKIN * params[P_RADIUS_MAX]
     return StepConstants(dt, params[P_RADIUS_MAX], params[P_DRUM_RADIUS], 0.5 * dt * params[P_INV_MASS],
                          0.5 * dt * params[P_INV_INERTIA], params[P_GRAVITY] / params[P_INV_MASS],
-                         params[P_OMEGA_START], params[P_OMEGA], params[P_OMEGA_END], params[P_SPIN_UP_TIME],
-                         params[P_RAMP_END], 0.25 * skin * skin, params[P_WALL_SPEED_RADIUS])
+                         drum_profile(params), 0.25 * skin * skin, params[P_WALL_SPEED_RADIUS])
 
 
 @kernel(inline="always")
 def drum_profile(params):
-    """(Omega_start, Omega, Omega_end, spin-up time, ramp end): the arguments of ``drum_omega``."""
-    return (params[P_OMEGA_START], params[P_OMEGA], params[P_OMEGA_END], params[P_SPIN_UP_TIME],
-            params[P_RAMP_END])
+    """The ``DrumProfile`` of ``params``."""
+    return DrumProfile(params[P_OMEGA_START], params[P_OMEGA], params[P_OMEGA_END], params[P_HOLD_TIME],
+                       params[P_SPIN_UP_TIME], params[P_RAMP_END])
 
 
 @kernel(inline="always")
 def wall_omega_at(step, c):
     """Omega(t) of the wall [rad/s] after ``step`` steps."""
-    return drum_omega(step * c.dt, c.omega_start, c.omega, c.omega_end, c.spin_up_time, c.ramp_end)
+    return drum_omega(step * c.dt, c.profile)
 
 
 @kernel(inline="always")
@@ -1226,21 +1292,47 @@ def refine_extremes(time, angle, indices):
 
 
 @kernel()
-def observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, hold_angle, min_rate,
-                  drift_tolerance, track):
-    """The centrifugal state of a run at ``sample``: a ``STATE_*`` code.  Fills ``s_rate[sample]``.
+def observe_state(sample, ring_phi, ring_drum, ring_rate, last_off_wall, window_angle, hold_angle, min_rate,
+                  drift_tolerance, track, ftrack):
+    """The centrifugal state of a run at ``sample``: a ``STATE_*`` code.  Fills the rate of ``sample``.
 
-    s_phi (S, N) unwrapped angles and s_drum (S,) drum angles up to ``sample``; last_off_wall
-    (N,) the last sample each particle was off the wall; ``track`` (N_TRACK,) int64 carries the
-    observer from sample to sample (start with -1 everywhere).  Angles are counted in the
-    drum's turning direction, so a drum turning either way (or ramping) is measured by how
-    far it turned, not by time.
+    Parameters
+    ----------
+    sample : int
+        The sample to judge; every sample from the windows' starts up to it is in the ring.
+    ring_phi : (capacity + 1, N) float64
+        Unwrapped angles [rad], row ``ring_index(k, capacity)`` for sample k (``Ring``).
+    ring_drum : (capacity + 1,) float64
+        Drum angles [rad], rows as ``ring_phi``.
+    ring_rate : (capacity + 1,) float64
+        The window's mean orbit rate of each sample: written here for ``sample``.
+    last_off_wall : (N,) int64
+        The last sample each particle was off the wall (-1: never).
+    window_angle, hold_angle : float
+        Drum angles of the window and of the hold [rad].
+    min_rate, drift_tolerance : float
+        The window's least orbital advance per drum turn, and the rise of the mean rate over
+        a hold that counts as still changing.
+    track : (N_TRACK,) int64
+        The observer's state from sample to sample (start with -1 everywhere).
+    ftrack : (N_FTRACK,) float64
+        Its drum angles at the onset and at the last passing window.
+
+    Returns
+    -------
+    int
+        The ``STATE_*`` code at ``sample``.
+
+    Notes
+    -----
+    Angles are counted in the drum's turning direction, so a drum turning either way (or
+    ramping) is measured by how far it turned, not by time.
 
     * The **window** ending at ``sample`` starts at the latest sample at least ``window_angle``
       of drum turn behind.  It **passes** if every particle stayed on the wall over it and
       advanced by at least ``min_rate`` times the drum's turn.  Before the drum has turned one
       window, the span since the start is measured: failing it fails, passing it is undecided.
-      ``s_rate`` is the mean over particles of advance / drum turn over that span.
+      The rate is the mean over particles of advance / drum turn over that span.
     * **centrifugal**: the window passes and every window has passed since the onset (the
       start of the first window of the current streak), for at least ``hold_angle`` beyond
       that first window.
@@ -1250,14 +1342,17 @@ def observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, ho
       ``drift_tolerance`` over it (a ring lagging the wall that still catches up).
     * **not centrifugal**: otherwise.
     """
-    n = s_phi.shape[1]
-    now = s_drum[sample]
-    direction = 1.0 if s_drum[sample] >= s_drum[0] else -1.0
+    capacity = ring_drum.shape[0] - 1
+    n = ring_phi.shape[1]
+    now_row = ring_index(sample, capacity)
+    now = ring_drum[now_row]
+    direction = 1.0 if now >= ring_drum[capacity] else -1.0
     window_start = track[T_WINDOW_START]
-    while window_start < sample and direction * (now - s_drum[window_start + 1]) >= window_angle:
+    while (window_start < sample
+           and direction * (now - ring_drum[ring_index(window_start + 1, capacity)]) >= window_angle):
         window_start += 1
     hold_start = track[T_HOLD_START]
-    while hold_start < sample and direction * (now - s_drum[hold_start + 1]) >= hold_angle:
+    while hold_start < sample and direction * (now - ring_drum[ring_index(hold_start + 1, capacity)]) >= hold_angle:
         hold_start += 1
     track[T_WINDOW_START] = window_start
     track[T_HOLD_START] = hold_start
@@ -1266,59 +1361,109 @@ def observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, window_angle, ho
             track[T_LAST_OFF_WALL] = last_off_wall[i]
 
     start = window_start if window_start >= 0 else 0
-    turn = direction * (now - s_drum[start])
+    start_row = ring_index(start, capacity)
+    turn = direction * (now - ring_drum[start_row])
     passing = turn > 0.0
     if turn > 0.0:
         rate_sum = 0.0
         for i in range(n):
-            advance = direction * (s_phi[sample, i] - s_phi[start, i])
+            advance = direction * (ring_phi[now_row, i] - ring_phi[start_row, i])
             rate_sum += advance / turn
             if last_off_wall[i] >= start or advance < min_rate * turn:
                 passing = False
-        s_rate[sample] = rate_sum / n
+        ring_rate[now_row] = rate_sum / n
     else:
-        s_rate[sample] = np.nan
+        ring_rate[now_row] = np.nan
 
     if passing and window_start < 0:  # riding so far, but the drum has not turned one window yet
         return STATE_UNDECIDED
     if passing:
         if track[T_ONSET] < 0:
             track[T_ONSET] = start
+            ftrack[F_ONSET_DRUM] = ring_drum[start_row]
         track[T_LAST_PASS] = sample
-        if direction * (now - s_drum[track[T_ONSET]]) >= window_angle + hold_angle:
+        ftrack[F_LAST_PASS_DRUM] = now
+        if direction * (now - ftrack[F_ONSET_DRUM]) >= window_angle + hold_angle:
             return STATE_CENTRIFUGAL
         return STATE_UNDECIDED
     track[T_ONSET] = -1
-    last_pass = track[T_LAST_PASS]
-    if last_pass >= 0 and direction * (now - s_drum[last_pass]) < hold_angle:
+    if track[T_LAST_PASS] >= 0 and direction * (now - ftrack[F_LAST_PASS_DRUM]) < hold_angle:
         return STATE_UNDECIDED
-    if (hold_start >= 0 and track[T_LAST_OFF_WALL] < hold_start and s_rate[sample] - s_rate[hold_start]
-            > drift_tolerance):
+    if (hold_start >= 0 and track[T_LAST_OFF_WALL] < hold_start
+            and ring_rate[now_row] - ring_rate[ring_index(hold_start, capacity)] > drift_tolerance):
         return STATE_UNDECIDED
     return STATE_NOT_CENTRIFUGAL
+
+
+@kernel(inline="always")
+def ring_index(sample, capacity):
+    """The row of sample ``sample`` in a ``Ring`` of ``capacity`` cycling rows (the start keeps the last row)."""
+    if sample == 0:
+        return capacity
+    return sample % capacity
+
+
+@kernel(inline="always")
+def oldest_needed(track, sample):
+    """The oldest sample an observer's windows still read (1 until the drum has turned a window:
+    the window starts are found by walking from sample 0); ``sample`` if it reads none."""
+    oldest = sample
+    for slot in (T_WINDOW_START, T_HOLD_START):
+        start = track[slot]
+        start = start if start >= 1 else 1
+        if start < oldest:
+            oldest = start
+    return oldest
 
 
 @kernel()
 def replay_states(s_phi, s_drum, s_on_wall, window_angle, hold_angle, min_rate, drift_tolerance):
     """``observe_state`` over recorded samples: (state per sample, onset sample per sample, rate).
 
-    s_on_wall (S, N) bool.  The onset is -1 where the window fails.  Used to read the state a
-    run would have had, had it ended at any earlier sample (one long run gives the state for
-    every shorter run length), and by tests on made-up trajectories.
+    Parameters
+    ----------
+    s_phi : (S, N) float64
+        Unwrapped angles [rad] of every sample.
+    s_drum : (S,) float64
+        Drum angles [rad].
+    s_on_wall : (S, N) bool
+        Whether each particle is on the wall.
+    window_angle, hold_angle, min_rate, drift_tolerance : float
+        As ``observe_state``.
+
+    Returns
+    -------
+    states, onsets : (S,) int64
+        The state at each sample, and the onset sample of its passing streak (-1 where the
+        window fails).
+    rates : (S,) float64
+        The window's mean orbit rate.
+
+    Used to read the state a run would have had, had it ended at any earlier sample (one long
+    run gives the state for every shorter run length), and by tests on made-up trajectories.
     """
     n_samples, n = s_phi.shape
+    capacity = max(n_samples, 1)
+    ring_phi = np.empty((capacity + 1, n))
+    ring_drum = np.empty(capacity + 1)
+    ring_rate = np.empty(capacity + 1)
     states = np.empty(n_samples, dtype=np.int64)
     onsets = np.empty(n_samples, dtype=np.int64)
     rates = np.empty(n_samples)
     last_off_wall = np.full(n, -1, dtype=np.int64)
     track = np.full(N_TRACK, -1, dtype=np.int64)
+    ftrack = np.zeros(N_FTRACK)
     for sample in range(n_samples):
+        row = ring_index(sample, capacity)
         for i in range(n):
+            ring_phi[row, i] = s_phi[sample, i]
             if not s_on_wall[sample, i]:
                 last_off_wall[i] = sample
-        states[sample] = observe_state(sample, s_phi, s_drum, rates, last_off_wall, window_angle, hold_angle,
-                                       min_rate, drift_tolerance, track)
+        ring_drum[row] = s_drum[sample]
+        states[sample] = observe_state(sample, ring_phi, ring_drum, ring_rate, last_off_wall, window_angle,
+                                       hold_angle, min_rate, drift_tolerance, track, ftrack)
         onsets[sample] = track[T_ONSET]
+        rates[sample] = ring_rate[row]
     return states, onsets, rates
 
 
@@ -1333,17 +1478,21 @@ PD_RINGS = 5  # then maxima, minima and cycle peaks, each a ring of cycles + 1
 
 
 @kernel(error_model="numpy")
-def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, radii, phi_wrapped, last_off_wall,
-                  s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum):
-    """Write sample ``sample`` (the state after ``step`` steps); returns the mean unwrapped angle <phi>.
+def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, radii, phi_wrapped, phi_unwrapped,
+                  last_off_wall, chunk, row, ring, summary):
+    """Write sample ``sample`` (the state after ``step`` steps) into row ``row`` of the ``Chunk``
+    ``chunk`` and into the ``Ring`` ``ring``; returns the mean unwrapped angle <phi>.
 
     phi = atan2(x, -y) is unwrapped against ``phi_wrapped`` (the wrapped angles of the last
-    sample, updated here).  Bit 0 of s_contacts: on the wall (gap <= the gap tolerance), the
-    number of contacts above; ``last_off_wall[i]`` becomes ``sample`` where particle i is off it.
-    ``radii`` (N,) are the particles' radii [m].
+    sample) and added to ``phi_unwrapped`` (its unwrapped ones); both are updated here.  Bit 0
+    of the contacts: on the wall (gap <= the gap tolerance), the number of contacts above;
+    ``last_off_wall[i]`` becomes ``sample`` where particle i is off it.  ``radii`` (N,) are the
+    particles' radii [m].  ``summary`` keeps the largest and smallest unwrapped angle so far.
     """
     drum_radius = params[P_DRUM_RADIUS]
     gap_tolerance = params[P_GAP_TOLERANCE]
+    capacity = ring.drum.shape[0] - 1
+    ring_row = ring_index(sample, capacity)
     n = pos.shape[0]
     mean_phi = 0.0
     for i in range(n):
@@ -1351,23 +1500,34 @@ def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, r
         y = pos[i, 1]
         wrapped = math.atan2(x, -y)
         if sample == 0:
-            s_phi[0, i] = wrapped
+            phi = wrapped
         else:
-            s_phi[sample, i] = s_phi[sample - 1, i] + wrap_angle(wrapped - phi_wrapped[i])
+            phi = phi_unwrapped[i] + wrap_angle(wrapped - phi_wrapped[i])
         phi_wrapped[i] = wrapped
-        mean_phi += s_phi[sample, i]
-        s_pos[sample, i, 0] = x
-        s_pos[sample, i, 1] = y
-        s_vel[sample, i, 0] = vel[i, 0]
-        s_vel[sample, i, 1] = vel[i, 1]
-        s_spin[sample, i] = spin[i]
-        s_wall_normal[sample, i] = wall_normal[i]
+        phi_unwrapped[i] = phi
+        mean_phi += phi
+        first = sample == 0 and i == 0
+        if first or phi > summary[S_PHI_MAX]:
+            summary[S_PHI_MAX] = phi
+        if first or phi < summary[S_PHI_MIN]:
+            summary[S_PHI_MIN] = phi
+        chunk.phi[row, i] = phi
+        chunk.pos[row, i, 0] = x
+        chunk.pos[row, i, 1] = y
+        chunk.vel[row, i, 0] = vel[i, 0]
+        chunk.vel[row, i, 1] = vel[i, 1]
+        chunk.spin[row, i] = spin[i]
+        chunk.wall_normal[row, i] = wall_normal[i]
+        ring.phi[ring_row, i] = phi
+        ring.spin[ring_row, i] = spin[i]
         on_wall = drum_radius - radii[i] - math.sqrt(x * x + y * y) <= gap_tolerance
-        s_contacts[sample, i] = (contacts[i] << 1) | (1 if on_wall else 0)
+        chunk.contacts[row, i] = (contacts[i] << 1) | (1 if on_wall else 0)
         if not on_wall:
             last_off_wall[i] = sample
-    omega_start, omega, omega_end, spin_up, ramp_end = drum_profile(params)
-    s_drum[sample] = drum_angle(step * params[P_DT], omega_start, omega, omega_end, spin_up, ramp_end)
+    angle = drum_angle(step * params[P_DT], drum_profile(params))
+    chunk.drum[row] = angle
+    chunk.step[row] = step
+    ring.drum[ring_row] = angle
     return mean_phi / n
 
 
@@ -1425,10 +1585,11 @@ def periodic_detector(cycles):
 
 
 @kernel()
-def periodic_oscillation(sample, mean_phi, s_phi, detector, cycles, tolerance, may_stop):
-    """Feed sample ``sample`` (<phi> = ``mean_phi``) to the detector; whether <phi> oscillates
-    periodically: its last ``cycles`` + 1 maxima agree to ``tolerance``, and so do its minima,
-    and no particle got beyond 90 degrees in those cycles.  Only judged if ``may_stop``.
+def periodic_oscillation(sample, mean_phi, phi, detector, cycles, tolerance, may_stop):
+    """Feed sample ``sample`` (unwrapped angles ``phi`` (N,), their mean ``mean_phi``) to the
+    detector; whether <phi> oscillates periodically: its last ``cycles`` + 1 maxima agree to
+    ``tolerance``, and so do its minima, and no particle got beyond 90 degrees in those cycles.
+    Only judged if ``may_stop``.
 
     A maximum (minimum) is a sample above (below) both neighbours, refined by a parabola; the
     largest |phi| of any particle is kept per cycle (up to and including its maximum).
@@ -1437,9 +1598,9 @@ def periodic_oscillation(sample, mean_phi, s_phi, detector, cycles, tolerance, m
     maxima = detector[PD_RINGS:PD_RINGS + ring]
     minima = detector[PD_RINGS + ring:PD_RINGS + 2 * ring]
     peaks = detector[PD_RINGS + 2 * ring:PD_RINGS + 3 * ring]
-    for i in range(s_phi.shape[1]):
-        if abs(s_phi[sample, i]) > detector[PD_CYCLE_PEAK]:
-            detector[PD_CYCLE_PEAK] = abs(s_phi[sample, i])
+    for i in range(phi.shape[0]):
+        if abs(phi[i]) > detector[PD_CYCLE_PEAK]:
+            detector[PD_CYCLE_PEAK] = abs(phi[i])
     mean_1 = detector[PD_MEAN_1]
     mean_2 = detector[PD_MEAN_2]
     detector[PD_MEAN_2] = mean_1
@@ -1498,30 +1659,52 @@ def advance_many_interval(pos, vel, spin, force, torque, wall_normal, contacts, 
 
 
 @kernel(inline="always", error_model="numpy")
-def integrate(start, advance, pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi, s_wall_normal,
-              s_contacts, s_drum, s_rate, summary, laws, sizes):
-    """Run the time loop; fill the sample arrays (index 0 = the start) and ``summary``.
+def integrate(start, advance, pos, vel, spin, params, iparams, work, summary, laws, sizes):
+    """Run the time loop, one chunk of samples per call, until the run ends.
 
-    ``start`` computes the start's forces in the ``Workspace`` ``work`` (``start_one`` or
-    ``start_many``), ``advance`` steps one sample interval (``advance_one_interval`` or
-    ``advance_many_interval``).  They are arguments, and this loop is inlined into one kernel
-    per step function (``integrate_one``, ``integrate_many``), so that compiling a kernel
-    compiles only the functions it calls: a sweep of one-particle runs compiles neither the
-    pair forces nor the pair search.
+    Parameters
+    ----------
+    start : kernel
+        Computes the start's forces in ``work`` (``start_one`` or ``start_many``).
+    advance : kernel
+        Steps one sample interval (``advance_one_interval`` or ``advance_many_interval``).
+    pos, vel : (N, 2) float64
+        The state [m], [m/s]; hold the start before the first call and are advanced in place.
+    spin : (N,) float64
+        The particles' spins [rad/s].
+    params, iparams : (N_FLOAT_PARAMS,) float64, (N_INT_PARAMS,) int64
+        The parameter slots (``P_*``, ``I_*``).
+    work : Workspace
+        Everything the loop keeps between its calls: forces, neighbour list, contact
+        history, the observers' state, the loop's own state (``L_*``), the ``Ring`` and the
+        ``Chunk``.  A fresh one starts a run; the same one continues it.
+    summary : (N_SUMMARY,) float64
+        The run's record (``S_*``), complete once the run has ended.
+    laws : ContactLaws
+        The contact laws: they pick the compiled code.
+    sizes : Monodisperse or Polydisperse
+        Equal or unequal particles: they pick the compiled code.
 
-    pos, vel (N, 2) and spin (N,) hold the start and are advanced in place.
-    s_pos, s_vel (S+1, N, 2); s_spin, s_phi (unwrapped), s_wall_normal (S+1, N) float64;
-    s_contacts (S+1, N) int32 (wall contact in bit 0: gap <= tolerance; number of contacts
-    above); s_drum (S+1,) drum angle [rad]; s_rate (S+1,) mean orbit rate over the window
-    (``observe_state``); summary (N_SUMMARY,) float64.  S covers the cap ``I_STEPS_CAP``.
+    Returns
+    -------
+    int
+        ``RETURN_DONE`` once the run has ended; ``RETURN_CHUNK_FULL`` when the chunk holds
+        its samples (``loop[L_CHUNK_COUNT]`` of them, the first ``loop[L_CHUNK_START]``): call
+        again to go on; ``RETURN_RING_FULL`` when the next sample would overwrite one a
+        window still reads: grow the ring (``engine``) and call again.
 
-    The run ends at time.end (``I_STEPS``) if its state is decided there; an undecided run
-    goes on until its state is decided or it reaches ``I_STEPS_CAP``.  Per sample: advance one
-    sample interval (``advance``), then the observers.
-
-    ``laws`` (a ``ContactLaws``) picks the contact laws, i.e. which compiled kernel runs; the
-    contact history of laws that keep one starts at zero (every contact fresh at t = 0).
-    ``sizes`` (``Monodisperse`` or ``Polydisperse``) picks the code of equal or unequal particles.
+    Notes
+    -----
+    Sample 0 is the start; then, until the run ends: observe the sample (``record_sample``,
+    ``free_flight``, ``stability_guard``, ``observe_state`` of both readings,
+    ``periodic_oscillation``, ``settled``), then advance one sample interval.  The run ends at
+    time.end (``I_STEPS``) if its state is decided there; an undecided run goes on until its
+    state is decided or it reaches ``I_STEPS_CAP``.  No early stop while Omega still changes.
+    ``start`` and ``advance`` are arguments, and this loop is inlined into one kernel per step
+    function (``integrate_one``, ``integrate_many``), so that compiling a kernel compiles only
+    the functions it calls: a sweep of one-particle runs compiles neither the pair forces nor
+    the pair search.  The contact history of laws that keep one starts at zero (every contact
+    fresh at t = 0).
     """
     dt = params[P_DT]
     end_steps = iparams[I_STEPS]
@@ -1530,57 +1713,83 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, s_pos, s_ve
     stop_on = iparams[I_STOP_ON]
     rotating = iparams[I_ROTATING] != 0
     clamp = iparams[I_CLAMP] != 0
-    n_samples = s_pos.shape[0] - 1
-
-    n_pairs, overlap = start(pos, vel, spin, params, iparams, clamp, laws, sizes, work)
+    observing = iparams[I_OBSERVE_STATE] != 0
+    loop = work.loop
     force, torque, wall_normal, contacts, pairs = work.force, work.torque, work.wall_normal, work.contacts, work.pairs
     reference, grid, history, radii = work.reference, work.grid, work.history, work.radii
-    phi_wrapped = work.phi_wrapped
-    last_off_wall = work.last_off_wall  # last sample with gap > tolerance
-    track = work.track  # of observe_state
-    detector = work.detector
-    summary[S_STATUS] = STATUS_OK
-    summary[S_FAILED_PARTICLE] = -1
-    summary[S_T_FREE_FLIGHT] = np.nan
-    summary[S_MAX_OVERLAP] = 0.0
-    stop = STOPPED_AT_END
-    state = STATE_UNDECIDED
-
-    if keeps_history(laws):  # the start's forces took no step: no contact has slipped yet
-        history.wall[:, :] = 0.0
-        history.pair[:, :] = 0.0
+    ring, chunk = work.ring, work.chunk
+    capacity = ring.drum.shape[0] - 1
+    chunk_size = chunk.drum.shape[0]
+    if loop[L_STARTED] == 0:
+        n_pairs, overlap = start(pos, vel, spin, params, iparams, clamp, laws, sizes, work)
+        summary[S_STATUS] = STATUS_OK
+        summary[S_FAILED_PARTICLE] = -1
+        summary[S_T_FREE_FLIGHT] = np.nan
+        summary[S_MAX_OVERLAP] = 0.0
+        summary[S_STATE_AT_HOLD_END] = -1.0
+        if keeps_history(laws):  # the start's forces took no step: no contact has slipped yet
+            history.wall[:, :] = 0.0
+            history.pair[:, :] = 0.0
+        loop[L_STARTED] = 1
+        loop[L_N_PAIRS] = n_pairs
+        work.overlap[0] = overlap
     # int64, not the literal 0: a literal start makes numba compile every callee of the loop
     # twice, once for Literal[int](0) and once for int64
-    sample = np.int64(0)
-    step = np.int64(0)
+    sample = np.int64(loop[L_SAMPLE])
+    step = np.int64(loop[L_STEP])
+    n_pairs = loop[L_N_PAIRS]
+    overlap = work.overlap[0]
+    loop[L_CHUNK_START] = sample
+    stop = STOPPED_AT_END
+    state = STATE_UNDECIDED
+    state_co = STATE_UNDECIDED
     while True:
+        # ---- hand over a full chunk, or a ring that cannot take the next sample
+        if sample - loop[L_CHUNK_START] >= chunk_size:
+            returned = RETURN_CHUNK_FULL
+            break
+        if observing and sample - min(oldest_needed(work.track, sample), oldest_needed(work.track_co, sample)
+                                      ) >= capacity:
+            returned = RETURN_RING_FULL
+            break
         # ---- observe sample `sample` (sample 0 is the start)
-        mean_phi = record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, radii, phi_wrapped,
-                                 last_off_wall, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts, s_drum)
+        mean_phi = record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, radii, work.phi_wrapped,
+                                 work.phi_unwrapped, work.last_off_wall, chunk, sample - loop[L_CHUNK_START], ring,
+                                 summary)
         free_flight(step, pos, contacts, params, radii, summary)
         if stability_guard(pos, vel, spin, overlap, params, summary):
             stop = STOPPED_FAILED
+            returned = RETURN_DONE
             break
-        state = observe_state(sample, s_phi, s_drum, s_rate, last_off_wall, params[P_WINDOW_ANGLE],
-                              params[P_HOLD_ANGLE], params[P_MIN_ORBIT_RATE], params[P_DRIFT_TOLERANCE], track)
+        if observing:
+            state = observe_state(sample, ring.phi, ring.drum, ring.rate, work.last_off_wall, params[P_WINDOW_ANGLE],
+                                  params[P_HOLD_ANGLE], params[P_MIN_ORBIT_RATE], params[P_DRIFT_TOLERANCE],
+                                  work.track, work.ftrack)
+            state_co = observe_state(sample, ring.phi, ring.drum, ring.rate_co, work.last_off_wall,
+                                     params[P_WINDOW_ANGLE], params[P_HOLD_ANGLE], params[P_CO_ROTATION_RATE],
+                                     params[P_DRIFT_TOLERANCE], work.track_co, work.ftrack_co)
+            if summary[S_STATE_AT_HOLD_END] < 0.0 and params[P_HOLD_TIME] > 0.0 and step * dt >= params[P_HOLD_TIME]:
+                summary[S_STATE_AT_HOLD_END] = state
         # no early stop while Omega still changes (the state may change with it), nor past time.end
         ramped = step * dt >= params[P_RAMP_END]
         if state == STATE_CENTRIFUGAL and (stop_on & STOP_CENTRIFUGAL) and ramped and step < end_steps:
             stop = STOPPED_CENTRIFUGAL
+            returned = RETURN_DONE
             break
-        if periodic_oscillation(sample, mean_phi, s_phi, detector, iparams[I_PERIODIC_CYCLES],
+        if periodic_oscillation(sample, mean_phi, work.phi_unwrapped, work.detector, iparams[I_PERIODIC_CYCLES],
                                 params[P_PERIODIC_TOLERANCE], (stop_on & STOP_PERIODIC) != 0 and ramped):
             stop = STOPPED_PERIODIC
             state = STATE_NOT_CENTRIFUGAL
+            returned = RETURN_DONE
             break
         if (stop_on & STOP_SETTLED) and sample > 0 and settled(vel, spin, params, radii):
             stop = STOPPED_SETTLED
+            returned = RETURN_DONE
             break
         if step >= end_steps and (state != STATE_UNDECIDED or step >= cap_steps):
             if step > end_steps:
                 stop = STOPPED_EXTENDED if state != STATE_UNDECIDED else STOPPED_CAP
-            break
-        if sample == n_samples:  # the sample arrays are sized for the cap: never reached before it
+            returned = RETURN_DONE
             break
 
         # ---- advance one sample interval
@@ -1590,25 +1799,37 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, s_pos, s_ve
         step += steps_now
         sample += 1
 
-    summary[S_STEPS] = step
-    summary[S_SAMPLES] = sample + 1
-    summary[S_STOP] = stop
-    summary[S_STATE] = state
-    summary[S_T_CENTRIFUGAL] = track[T_ONSET] * per_sample * dt if state == STATE_CENTRIFUGAL else np.nan
-    summary[S_WINDOW_START] = track[T_WINDOW_START]
+    if returned == RETURN_DONE:
+        loop[L_CHUNK_COUNT] = sample + 1 - loop[L_CHUNK_START]
+        loop[L_DONE] = 1
+        track = work.track
+        summary[S_STEPS] = step
+        summary[S_SAMPLES] = sample + 1
+        summary[S_STOP] = stop
+        summary[S_STATE] = state
+        summary[S_T_CENTRIFUGAL] = track[T_ONSET] * per_sample * dt if state == STATE_CENTRIFUGAL else np.nan
+        summary[S_ONSET_DRUM] = work.ftrack[F_ONSET_DRUM] if state == STATE_CENTRIFUGAL else np.nan
+        summary[S_FIRST_DRUM] = ring.drum[capacity]
+        summary[S_WINDOW_START] = track[T_WINDOW_START]
+        summary[S_STATE_CO] = state_co if stop != STOPPED_PERIODIC else STATE_NOT_CENTRIFUGAL
+        summary[S_T_CO_ROTATION] = (work.track_co[T_ONSET] * per_sample * dt if state_co == STATE_CENTRIFUGAL
+                                    else np.nan)
+    else:
+        loop[L_CHUNK_COUNT] = sample - loop[L_CHUNK_START]
+    loop[L_SAMPLE] = sample
+    loop[L_STEP] = step
+    loop[L_N_PAIRS] = n_pairs
+    work.overlap[0] = overlap
+    return returned
 
 
 @kernel(error_model="numpy")
-def integrate_one(pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts,
-                  s_drum, s_rate, summary, laws, sizes):
-    """``integrate`` of one particle (``advance_one``)."""
-    integrate(start_one, advance_one_interval, pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi,
-              s_wall_normal, s_contacts, s_drum, s_rate, summary, laws, sizes)
+def integrate_one(pos, vel, spin, params, iparams, work, summary, laws, sizes):
+    """``integrate`` of one particle (``advance_one``); see there for the arguments."""
+    return integrate(start_one, advance_one_interval, pos, vel, spin, params, iparams, work, summary, laws, sizes)
 
 
 @kernel(error_model="numpy")
-def integrate_many(pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi, s_wall_normal, s_contacts,
-                   s_drum, s_rate, summary, laws, sizes):
+def integrate_many(pos, vel, spin, params, iparams, work, summary, laws, sizes):
     """``integrate`` of N particles (``advance_many``, neighbour list); also right for N = 1, slower."""
-    integrate(start_many, advance_many_interval, pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi,
-              s_wall_normal, s_contacts, s_drum, s_rate, summary, laws, sizes)
+    return integrate(start_many, advance_many_interval, pos, vel, spin, params, iparams, work, summary, laws, sizes)

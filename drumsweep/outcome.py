@@ -41,9 +41,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import bed
+from . import bed, hysteresis
 from . import kernels as k
-from .hysteresis import ramp_thresholds
+
+#: The co-rotation reading of the centrifugal state (``state_co_rotating``): every particle on
+#: the wall advancing at least this fraction of the drum's turn (a solid body turning with it;
+#: the ring reading asks for ``outcome.min_orbit_rate``, 0.5 by default).
+CO_ROTATION_RATE = 0.9
 
 #: Smallest swing of <phi> [rad] between a maximum and a minimum that counts as a turn.
 TURNING_HYSTERESIS = math.radians(0.05)
@@ -140,18 +144,67 @@ def first_turning_point(time: np.ndarray, mean_angle: np.ndarray) -> float:
     return float(maxima[0]) if maxima.size else float("nan")
 
 
-def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, spin: np.ndarray,
-                drum: np.ndarray, wall_time: float, on_wall: np.ndarray | None = None,
-                pos: np.ndarray | None = None, vel: np.ndarray | None = None,
-                contacts: np.ndarray | None = None) -> dict:
+class OutcomeRecorder:
+    """What the outcome of one run reads of its samples, gathered chunk by chunk as the run goes
+    (``add``), so that its memory does not grow with the run's length but by the mean angle
+    <phi> of each sample (8 bytes a sample, whatever N): the samples' times and <phi>, the
+    ramp thresholds' passes (``hysteresis.RampRecorder``, drums that ramp up and back down) and
+    a bed's measures (``bed.BedRecorder``).  The last window's samples come from the kernel's
+    ring at the end (``outcome``).
+    """
+
+    def __init__(self, scene):
+        self.scene = scene
+        self.times: list[np.ndarray] = []
+        self.mean_phi: list[np.ndarray] = []
+        self.ramp = None
+        if scene.spin_up_time > 0 and scene.spin_down_time > 0:
+            self.ramp = hysteresis.RampRecorder(scene.count, 1.0 if scene.omega + scene.omega_start >= 0 else -1.0)
+        self.bed = bed.BedRecorder(scene, 0.5 * scene.end_time, scene.steps_per_sample * scene.dt) if bed.is_bed(
+            scene) else None
+
+    def add(self, chunk) -> None:
+        """Take the samples of a ``kernels.Chunk`` (its arrays cut to the samples it holds)."""
+        time = chunk.step * self.scene.dt
+        self.times.append(time)
+        self.mean_phi.append(chunk.phi.mean(axis=1))
+        if self.ramp is not None:
+            self.ramp.add(time, chunk.phi, chunk.drum, (chunk.contacts & 1).astype(bool),
+                          k.drum_omegas(time, profile(self.scene)))
+        if self.bed is not None:
+            self.bed.add(time, chunk.pos, chunk.vel, chunk.spin, chunk.phi, chunk.contacts, chunk.drum)
+
+    def outcome(self, summary: np.ndarray, window: FinalWindow, wall_time: float) -> dict:
+        """The outcome row (``result.OUTCOME_COLUMNS``) from the kernel's ``summary``, the last
+        window's samples and the run's own time [s]."""
+        return run_outcome(self.scene, summary, np.concatenate(self.times), np.concatenate(self.mean_phi), window,
+                           wall_time, self.ramp, self.bed)
+
+
+class FinalWindow(NamedTuple):
+    """The samples of the run's last window (from its first sample, ``summary[S_WINDOW_START]``
+    or the start, to the last), read from the kernel's ring: ``phi`` and ``spin`` (W, N), ``drum`` (W,)."""
+
+    phi: np.ndarray
+    spin: np.ndarray
+    drum: np.ndarray
+
+
+def profile(scene) -> k.DrumProfile:
+    """The drum's ``kernels.DrumProfile`` of a resolved scene."""
+    return k.DrumProfile(scene.omega_start, scene.omega, scene.omega_end, scene.hold_time, scene.spin_up_time,
+                         scene.ramp_end)
+
+
+def run_outcome(scene, summary: np.ndarray, time: np.ndarray, mean_angle: np.ndarray, window: FinalWindow,
+                wall_time: float, ramp: hysteresis.RampRecorder | None = None,
+                beds: bed.BedRecorder | None = None) -> dict:
     """The outcome row of one run (see ``result.OUTCOME_COLUMNS``).
 
-    ``time`` (S,), ``phi`` (S, N) unwrapped, ``spin`` (S, N), ``drum`` (S,) the drum angle
-    and ``on_wall`` (S, N) bool (wall contact bit) are the samples the kernel filled;
-    ``summary`` its summary slots.  Without ``on_wall`` the ramp thresholds are NaN.  For a
-    bed (``bed.is_bed``) the bed columns come from ``pos``, ``vel`` (S, N, 2) and ``contacts``
-    (S, N), the kernel's contact samples (``bed.bed_outcomes``); they are empty for any other
-    run, or without those arrays.
+    ``time`` (S,) and ``mean_angle`` (S,) are every sample's time [s] and <phi> [rad];
+    ``summary`` the kernel's summary slots; ``window`` the last window's samples; ``ramp`` the
+    passes of a drum that ramps up and back down (the ramp thresholds are NaN without); ``beds``
+    a bed's measures (the bed columns are empty without).
     """
     status_code = int(summary[k.S_STATUS])
     stop_code = int(summary[k.S_STOP])
@@ -165,13 +218,11 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
     regime = ""
     if not failed:
         if centrifugal:
-            onset = int(round(t_centrifugal / scene.sample_interval))
-            revolutions = abs(float(drum[onset] - drum[0])) / (2.0 * math.pi)
+            revolutions = abs(float(summary[k.S_ONSET_DRUM] - summary[k.S_FIRST_DRUM])) / (2.0 * math.pi)
             regime = "III" if revolutions <= 1.0 + 1e-9 else "II"
         elif state == "not_centrifugal":
             regime = "I"
 
-    mean_angle = phi.mean(axis=1)
     mean_deg = amplitude_deg = omega_osc = float("nan")
     if not centrifugal and time.size >= 3:
         periodic = scene.periodic_cycles if stop_code == k.STOPPED_PERIODIC else None
@@ -179,23 +230,19 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
         mean_deg, amplitude_deg = math.degrees(mean), math.degrees(amplitude)
 
     # rates over the last window of the run: the final state
-    start = max(int(summary[k.S_WINDOW_START]), 0)
     orbit_rate = spin_rate = float("nan")
-    turned = float(drum[-1] - drum[start]) if time.size else 0.0
-    if time.size - start >= 2 and turned != 0 and scene.omega != 0:
-        orbit_rate = float((phi[-1] - phi[start]).mean() / turned)
-        spin_rate = float(spin[start:].mean() / scene.omega)
+    turned = float(window.drum[-1] - window.drum[0]) if window.drum.size else 0.0
+    if window.drum.size >= 2 and turned != 0 and scene.omega != 0:
+        orbit_rate = float((window.phi[-1] - window.phi[0]).mean() / turned)
+        spin_rate = float(window.spin.mean() / scene.omega)
 
     omega_up = omega_down = float("nan")
-    if not failed and on_wall is not None and scene.spin_up_time > 0 and scene.spin_down_time > 0:
-        omega_t = k.drum_omegas(np.ascontiguousarray(time, dtype=np.float64), scene.omega_start, scene.omega,
-                                scene.omega_end, scene.spin_up_time, scene.ramp_end)
-        found = ramp_thresholds(time, phi, drum, on_wall, omega_t)
+    if not failed and ramp is not None:
+        found = ramp.thresholds()
         omega_up, omega_down = found["omega_up"], found["omega_down"]
 
-    beds = dict(bed.EMPTY)
-    if not failed and bed.is_bed(scene) and pos is not None and vel is not None and contacts is not None:
-        beds = bed.bed_outcomes(scene, time, pos, vel, spin, phi, contacts, drum)
+    beds_out = beds.outcomes() if beds is not None and not failed else dict(bed.EMPTY)
+    state_co = "failed" if failed else k.STATE_NAMES[int(summary[k.S_STATE_CO])]
 
     return {
         "status": "failed" if failed else "ok",
@@ -208,13 +255,15 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
         "free_flight": not math.isnan(summary[k.S_T_FREE_FLIGHT]),
         "t_free_flight_s": float(summary[k.S_T_FREE_FLIGHT]),
         "first_turning_point_deg": math.degrees(first_turning_point(time, mean_angle)),
-        "phi_max_deg": math.degrees(float(phi.max())),
-        "phi_min_deg": math.degrees(float(phi.min())),
+        "phi_max_deg": math.degrees(float(summary[k.S_PHI_MAX])),
+        "phi_min_deg": math.degrees(float(summary[k.S_PHI_MIN])),
         "mean_phi_deg": mean_deg,
         "amplitude_deg": amplitude_deg,
         "oscillation_omega_rad_s": omega_osc,
         "orbit_rate": orbit_rate,
         "spin_rate": spin_rate if scene.rotating else 0.0,
+        "state_co_rotating": state_co,
+        "t_co_rotating_s": float(summary[k.S_T_CO_ROTATION]) if state_co == "centrifugal" else float("nan"),
         "omega_up_rad_s": omega_up,
         "omega_down_rad_s": omega_down,
         "steps": steps,
@@ -225,7 +274,7 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, phi: np.ndarray, s
         "skipped_time_s": max(0.0, scene.end_time - simulated) if stop_code != k.STOPPED_FAILED else 0.0,
         "count": scene.count,
         "froude": scene.froude,
-        **beds,
+        **beds_out,
     }
 
 

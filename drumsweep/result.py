@@ -44,6 +44,10 @@ OUTCOME_COLUMNS: dict[str, str] = {
     "oscillation_omega_rad_s": "angular frequency 2 pi / period of <phi> after the transient [rad/s]",
     "orbit_rate": "mean orbital advance / drum turn over the last window of the run (its final state)",
     "spin_rate": "mean particle spin / Omega over the same window (0 for non-rotating)",
+    "state_co_rotating": "the same run read with the co-rotation criterion (every particle on the wall advancing "
+                         ">= 0.9 x the drum's turn: a solid body turning with it): centrifugal | not_centrifugal | "
+                         "undecided | failed",
+    "t_co_rotating_s": "onset of the held co-rotating state [s] (nan if not co-rotating)",
     "omega_up_rad_s": "drum ramp up and down only: Omega at the first pass over the top on the wall while Omega "
                       "rises (the last particle to join) [rad/s] (nan without a ramp or a pass)",
     "omega_down_rad_s": "drum ramp only: Omega at the last pass over the top on the wall while Omega falls, "
@@ -72,7 +76,7 @@ OUTCOME_COLUMNS: dict[str, str] = {
 }
 
 #: The outcome columns that hold text, not numbers (read back as text, never fitted or averaged).
-TEXT_OUTCOMES = ("status", "failure_reason", "state", "regime", "stop_reason", "form_of_motion")
+TEXT_OUTCOMES = ("status", "failure_reason", "state", "regime", "stop_reason", "form_of_motion", "state_co_rotating")
 
 #: The outcome columns a summary repeats for each run: one row per grid point, or the one run
 #: of a config without a sweep (and ``drumsweep summary`` of a folder without summary.csv).
@@ -169,6 +173,15 @@ class Trajectory:
     def every(self, stride: int) -> Trajectory:
         """Every ``stride``-th sample (decimation for storage)."""
         return Trajectory(**{name: getattr(self, name)[::stride] for name in self.__dataclass_fields__})
+
+    @classmethod
+    def join(cls, parts: list[Trajectory]) -> Trajectory | None:
+        """The frames of ``parts`` one after the other (None for no parts)."""
+        if not parts:
+            return None
+        if len(parts) == 1:
+            return parts[0]
+        return cls(**{name: np.concatenate([getattr(p, name) for p in parts]) for name in cls.__dataclass_fields__})
 
 
 @dataclass

@@ -7,7 +7,7 @@
     python scripts/bench_kernels.py --steps --laws  # and of each contact law beyond the paper's
 
 ``--steps`` times every path of the time loop twice: the step kernel alone (``advance_one`` /
-``advance_many`` from a fixed state) and the full loop (``integrate`` via ``engine._run_kernel``,
+``advance_many`` from a fixed state) and the full loop (``integrate`` via ``engine.run_kernel``,
 sampling and observing included, no early stop), each as the first call (compile or cache load)
 and the median / min of ``--repeats`` steady-state calls.  Paths: one particle non-rotating and
 rotating (Omega 20, mu_w 0.47, from a state 0.2 s into the run); N = 20 rotating from the settled
@@ -105,8 +105,9 @@ def step_table(repeats: int, quick: bool, laws: bool = False) -> list[dict]:
                                w.reference, w.grid, params, rotating, False, 0, steps, contact_laws, w.history,
                                k.MONODISPERSE)
 
-        def full_loop(state=state, params=params, iparams=iparams, contact_laws=contact_laws):
-            engine._run_kernel(*(a.copy() for a in state), params, iparams, contact_laws)
+        def full_loop(scene=scene, state=state, params=params, iparams=iparams, contact_laws=contact_laws):
+            engine.run_kernel(*(a.copy() for a in state), params, iparams, contact_laws,
+                              ring_capacity=engine.ring_capacity(scene), chunk_samples=engine.chunk_samples(scene))
 
         calls += [(label, "step kernel", kernel_only, steps), (label, "full loop", full_loop, steps)]
     first = [_timed(call, 0)[0] for _, _, call, _ in calls]

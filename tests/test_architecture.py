@@ -20,8 +20,7 @@ def test_the_slot_table_in_the_docs_is_current():
                       r"<!-- end of slot table -->", text, re.S)
     assert found, "docs/architecture.md has lost its slot table markers"
     assert found.group(1) == engine.slot_table(), (
-        "docs/architecture.md's slot table is stale: paste the output of "
-        "`python -c \"from drumsweep.engine import slot_table; print(slot_table())\"` between its markers")
+        "docs/architecture.md's slot table is stale: run `python scripts/regenerate_docs.py`")
 
 
 def test_every_slot_is_filled_exactly_once():

@@ -101,13 +101,13 @@ def test_a_run_is_the_same_with_either_neighbour_search():
     runs = []
     for cells in (1, 0):
         iparams[k.I_CELL_LIST] = cells
-        samples, summary = engine._run_kernel(pos.copy(), vel.copy(), spin.copy(), params, iparams)
+        samples, summary = engine.sampled_run(pos.copy(), vel.copy(), spin.copy(), params, iparams)
         runs.append((samples, summary))
     (a, sa), (b, sb) = runs
     assert sa[k.S_STATUS] == sb[k.S_STATUS] == k.STATUS_OK
     for x, y in zip(a, b, strict=True):
         np.testing.assert_array_equal(x, y)  # bit for bit: the same pairs in the same order
-    assert np.abs(a[0][-1] - a[0][0]).max() > 1e-4  # the bed moved
+    assert np.abs(a.pos[-1] - a.pos[0]).max() > 1e-4  # the bed moved
 
 
 def test_an_overflowing_pair_list_fails_the_run_as_overlapping():
@@ -116,7 +116,7 @@ def test_an_overflowing_pair_list_fails_the_run_as_overlapping():
     rng = np.random.default_rng(5)
     pos = rng.uniform(-0.5, 0.5, (n, 2)) * scene.radius + np.array([0.0, -0.03])  # all within a radius
     params, iparams = engine.kernel_parameters(scene)
-    _, summary = engine._run_kernel(pos, np.zeros_like(pos), np.zeros(n), params, iparams)
+    _, summary = engine.run_kernel(pos, np.zeros_like(pos), np.zeros(n), params, iparams)
     assert k.STATUS_NAMES[int(summary[k.S_STATUS])] == "overlap"
     assert summary[k.S_MAX_OVERLAP] > scene.radius
 

@@ -165,7 +165,7 @@ def test_every_resolved_field_is_in_one_group_and_round_trips():
     from drumsweep.scene import LAW_FIELDS, SCENE_GROUPS, ResolvedScene
 
     grouped = ([key for keys in SCENE_GROUPS.values() for key in keys] + list(LAW_FIELDS.values())
-               + ["fill", "size_distribution", "size_spread", "size_seed"])
+               + ["fill", "size_distribution", "size_spread", "size_seed", "hold_time"])
     fields = [f.name for f in dataclasses.fields(ResolvedScene) if f.name != "limits"]
     assert sorted(grouped) == sorted(fields) and len(set(grouped)) == len(grouped)
     for contact, particles in (({}, {"count": 3}), ({"tangential": "spring", "normal": "hertz"}, {"count": 3}),
@@ -175,6 +175,10 @@ def test_every_resolved_field_is_in_one_group_and_round_trips():
                               contact=Contact(**contact)))
         again = ResolvedScene.from_dict(scene.to_dict())
         assert again == scene and again.run_id == scene.run_id
+    held = resolve(Scene(drum=Drum(omega=12.5, omega_start=20.0, hold_time=2.0, spin_up_time=1.0)))
+    again = ResolvedScene.from_dict(held.to_dict())
+    assert again == held and again.run_id == held.run_id  # a hold is stored only when set
+    assert "hold_time" not in resolve(Scene()).to_dict()["drum"]
 
 
 @pytest.mark.parametrize("key", ["\r", "a\nb", "\x85"])

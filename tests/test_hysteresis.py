@@ -32,8 +32,8 @@ BOUND = analytic.omega_contact_over_top(0.045, 0.05)  # one non-rotating particl
 def _ramp(dt: float = 1e-3):
     """Omega 10 -> 20 over 10 s and back over 10 s, then 0.5 s at 10: time, omega, drum angle."""
     time = np.arange(0.0, 20.5 + dt / 2, dt)
-    omega = k.drum_omegas(time, 10.0, 20.0, 10.0, 10.0, 20.0)
-    drum = k.drum_angles(time, 10.0, 20.0, 10.0, 10.0, 20.0)
+    omega = k.drum_omegas(time, k.DrumProfile(10.0, 20.0, 10.0, 0.0, 10.0, 20.0))
+    drum = k.drum_angles(time, k.DrumProfile(10.0, 20.0, 10.0, 0.0, 10.0, 20.0))
     return time, omega, drum
 
 

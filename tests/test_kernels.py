@@ -6,7 +6,7 @@ import pytest
 
 from drumsweep import kernels as k
 from drumsweep.config import Contact, Drum, Particles, Scene, Time
-from drumsweep.engine import _run_kernel, contact_workspace, kernel_parameters
+from drumsweep.engine import contact_workspace, kernel_parameters, sampled_run
 from drumsweep.scene import resolve
 
 from . import reference
@@ -76,8 +76,8 @@ def test_integrate_matches_reference_steps(count, rotating):
         ref = reference.step(*ref, scene.dt, scene.mass, scene.inertia, rotating, forces_at)
 
     params, iparams = kernel_parameters(scene, n_steps=scene.steps_per_sample, stop_on=0)
-    samples, summary = _run_kernel(pos.copy(), vel.copy(), spin.copy(), params, iparams)
-    s_pos, s_vel, s_spin = samples[0], samples[1], samples[2]
+    samples, summary = sampled_run(pos.copy(), vel.copy(), spin.copy(), params, iparams)
+    s_pos, s_vel, s_spin = samples.pos, samples.vel, samples.spin
     assert summary[k.S_STEPS] == scene.steps_per_sample
     np.testing.assert_allclose(s_pos[-1], ref[0], rtol=0, atol=1e-13)
     np.testing.assert_allclose(s_vel[-1], ref[1], rtol=1e-9, atol=1e-11)
@@ -96,21 +96,21 @@ def test_wrap_and_drum_angle():
     assert k.wrap_angle(3.5) == pytest.approx(3.5 - 2 * math.pi)
     assert k.wrap_angle(-3.5) == pytest.approx(-3.5 + 2 * math.pi)
     # spin-up from rest to 10 rad/s over 1 s: 5 rad during the ramp, 10 after
-    assert k.drum_angle(2.0, 0.0, 10.0, 10.0, 1.0, 1.0) == pytest.approx(15.0)
-    assert k.drum_omega(0.25, 0.0, 8.0, 8.0, 1.0, 1.0) == pytest.approx(2.0)
+    assert k.drum_angle(2.0, k.DrumProfile(0.0, 10.0, 10.0, 0.0, 1.0, 1.0)) == pytest.approx(15.0)
+    assert k.drum_omega(0.25, k.DrumProfile(0.0, 8.0, 8.0, 0.0, 1.0, 1.0)) == pytest.approx(2.0)
     # constant drum: no ramp at all
-    assert k.drum_omega(0.0, 7.0, 7.0, 7.0, 0.0, 0.0) == 7.0
-    assert k.drum_angle(3.0, 7.0, 7.0, 7.0, 0.0, 0.0) == pytest.approx(21.0)
+    assert k.drum_omega(0.0, k.DrumProfile(7.0, 7.0, 7.0, 0.0, 0.0, 0.0)) == 7.0
+    assert k.drum_angle(3.0, k.DrumProfile(7.0, 7.0, 7.0, 0.0, 0.0, 0.0)) == pytest.approx(21.0)
 
 
 def test_drum_profile_up_and_down_integrates_to_its_angle():
     """A ramp 5 -> 25 rad/s over 20 s and back over 20 s: the angle is the integral of Omega(t)."""
-    profile = (5.0, 25.0, 5.0, 20.0, 40.0)
-    assert k.drum_omega(10.0, *profile) == pytest.approx(15.0)
-    assert k.drum_omega(30.0, *profile) == pytest.approx(15.0)
-    assert k.drum_omega(50.0, *profile) == 5.0
+    profile = k.DrumProfile(5.0, 25.0, 5.0, 0.0, 20.0, 40.0)
+    assert k.drum_omega(10.0, profile) == pytest.approx(15.0)
+    assert k.drum_omega(30.0, profile) == pytest.approx(15.0)
+    assert k.drum_omega(50.0, profile) == 5.0
     t = np.linspace(0.0, 50.0, 200_001)
-    omega = np.array([k.drum_omega(x, *profile) for x in t])
+    omega = np.array([k.drum_omega(x, profile) for x in t])
     numeric = np.concatenate([[0.0], np.cumsum(0.5 * (omega[1:] + omega[:-1]) * np.diff(t))])
-    np.testing.assert_allclose(k.drum_angles(t, *profile), numeric, rtol=0, atol=1e-6)
-    assert k.drum_angle(40.0, *profile) == pytest.approx(600.0)  # two trapezoids of 300 rad
+    np.testing.assert_allclose(k.drum_angles(t, profile), numeric, rtol=0, atol=1e-6)
+    assert k.drum_angle(40.0, profile) == pytest.approx(600.0)  # two trapezoids of 300 rad

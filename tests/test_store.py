@@ -61,6 +61,8 @@ OUTCOME = {
     "oscillation_omega_rad_s": 16.9,
     "orbit_rate": 1.11,
     "spin_rate": 0.0,
+    "state_co_rotating": "not_centrifugal",
+    "t_co_rotating_s": float("nan"),
     "omega_up_rad_s": float("nan"),
     "omega_down_rad_s": 15.3,
     "steps": 476190,

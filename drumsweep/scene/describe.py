@@ -12,6 +12,8 @@ def describe_profile(r: ResolvedScene) -> str:
     if r.ramp_end == 0:
         return "constant from t = 0"
     parts = []
+    if r.hold_time > 0:
+        parts.append(f"{r.omega_start:g} rad/s for {r.hold_time:g} s")
     if r.spin_up_time > 0:
         parts.append(f"from {r.omega_start:g} rad/s to Omega over {r.spin_up_time:g} s")
     if r.spin_down_time > 0:

@@ -117,6 +117,7 @@ def resolve(scene: Scene) -> ResolvedScene:
         rolling_friction=c.rolling_friction, rolling_damping=c.rolling_damping, **rolling,
         limits=limits, fill=p.fill, size_distribution=kind, size_spread=spread,
         size_seed=p.size_distribution.seed if p.size_distribution is not None else 0,
+        hold_time=scene.drum.hold_time,
     ))
 
 

@@ -141,6 +141,8 @@ class ResolvedScene:
     size_distribution: str | None = None  # "uniform" or "lognormal"
     size_spread: float = 0.0
     size_seed: int = 0
+    # Omega stays at omega_start this long before the spin-up ramp [s] (drum.hold_time)
+    hold_time: float = 0.0
 
     @property
     def drum_diameter(self) -> float:
@@ -190,7 +192,7 @@ class ResolvedScene:
     @property
     def ramp_end(self) -> float:
         """Time after which Omega is constant [s]."""
-        return self.spin_up_time + self.spin_down_time
+        return self.hold_time + self.spin_up_time + self.spin_down_time
 
     @property
     def cell_list(self) -> bool:
@@ -265,6 +267,8 @@ class ResolvedScene:
         if self.size_distribution is not None:  # likewise only with a distribution
             out["particles"]["size_distribution"] = {"kind": self.size_distribution, "spread": self.size_spread,
                                                      "seed": self.size_seed}
+        if self.hold_time > 0:  # likewise only with a hold
+            out["drum"]["hold_time"] = self.hold_time
         out["limits"] = {key: float(value) for key, value in self.limits.items()}
         return out
 
@@ -295,6 +299,8 @@ class ResolvedScene:
                 values[name] = contact[key]
         if "fill" in data["particles"]:  # stored for beds only; a counted scene has none
             values["fill"] = data["particles"]["fill"]
+        if "hold_time" in data["drum"]:  # stored only with a hold
+            values["hold_time"] = data["drum"]["hold_time"]
         if "size_distribution" in data["particles"]:  # stored only when the sizes are drawn
             sizes = data["particles"]["size_distribution"]
             values.update(size_distribution=sizes["kind"], size_spread=sizes["spread"], size_seed=sizes["seed"])
