@@ -92,8 +92,8 @@ def main(argv: list[str] | None = None) -> int:
         REPORT.write_text("# Start-up of the main job\n\n" + stamp + "\n\n"
                           "The README's main job (`drumsweep run configs/smoke.yaml -o OUT --plot`) in a fresh "
                           "process: *cold* with an empty numba cache (the parent compiles the kernels the sweep "
-                          "needs, once, and says so on stderr), *warm* with the cache the cold job filled.  CPU is the job's and "
-                          "its workers' user + system time.\n\n" + "\n".join(lines) + "\n")
+                          "needs, once, and says so on stderr), *warm* with the cache the cold job filled.  CPU is "
+                          "the job's and its workers' user + system time.\n\n" + "\n".join(lines) + "\n")
         print(f"wrote {REPORT}")
     return 0
 
