@@ -37,13 +37,12 @@ class ConfigError(Exception):
 #: Most runs one sweep may ask for in a round (a grid's points, a first round's runs): beyond it
 #: planning alone would take minutes and its tables gigabytes.  Also the longest range.
 MAX_SWEEP_RUNS = 100_000
-#: Most bytes of sample arrays one run may allocate (``engine`` keeps every sample of a run in
-#: memory, about ``BYTES_PER_SAMPLE`` per particle and sample): beyond it a run would die of
-#: memory instead of being refused.
+#: Most bytes a run may keep per sample over its whole length (``outcome.OutcomeRecorder``: the
+#: time and the mean angle of every sample, ``BYTES_PER_SAMPLE``, whatever N): beyond it a run
+#: would die of memory instead of being refused.
 MAX_SAMPLE_BYTES = 4.0e9
-#: Bytes of the sample arrays per particle and sample (position, velocity, spin, phi, wall gap,
-#: contacts) and per sample (drum angle, orbit rate).
-BYTES_PER_SAMPLE = (60, 16)
+#: Bytes a run keeps of each sample to its end.
+BYTES_PER_SAMPLE = 16
 
 
 class _Model(BaseModel):
@@ -347,18 +346,16 @@ class Scene(_Model):
 
 
     def _samples_fit(self) -> None:
-        """Refuse a run whose sample arrays (every sample to the cap, or of the settling) would
-        not fit in memory; the sample count alone overflows nothing, the bytes do."""
+        """Refuse a run whose samples (to the cap, or of the settling) are too many to keep
+        ``BYTES_PER_SAMPLE`` of each; the sample count alone overflows nothing, the bytes do."""
         t = self.time
         samples = max(self.outcome.max_end_factor * t.end, t.settle_time) / t.sample_interval
-        count = self.particles.count if isinstance(self.particles.count, int) else 1
-        per_particle, per_sample = BYTES_PER_SAMPLE
-        needed = samples * (per_particle * count + per_sample)
+        needed = samples * BYTES_PER_SAMPLE
         if needed > MAX_SAMPLE_BYTES:
             raise ValueError(
                 f"time.end: time.end / time.sample_interval gives {samples:.3g} samples "
-                f"(x {self.outcome.max_end_factor:g} outcome.max_end_factor, or time.settle_time) of {count} "
-                f"particles, {needed / 1e9:.3g} GB of sample arrays (at most {MAX_SAMPLE_BYTES / 1e9:g} GB); "
+                f"(x {self.outcome.max_end_factor:g} outcome.max_end_factor, or time.settle_time), "
+                f"{needed / 1e9:.3g} GB kept to the run's end (at most {MAX_SAMPLE_BYTES / 1e9:g} GB); "
                 "shorten time.end or lengthen time.sample_interval"
             )
 

@@ -108,28 +108,32 @@ def _worker_lost(detail: str) -> WorkerLost:
 
 # --------------------------------------------------------------------------- worker side
 def run_task(scenes: Sequence[ResolvedScene], trajectory_stride: int | None) -> list[RunResult]:
-    """Run ``scenes`` in order; each result carries its encoded run file (trajectory every
-    ``trajectory_stride``-th sample) or, for None, its run-table line, instead of arrays.
+    """Run ``scenes`` in order; each result carries its encoded run file or, for a
+    ``trajectory_stride`` of None, its run-table line, instead of arrays.
 
+    The trajectory, every ``trajectory_stride``-th sample, goes into the run file as the run
+    goes (``store.RunFileWriter``, compressed in memory); the outcome, once the run has ended.
     A scene whose run raises is returned as a failed result (``failure_reason`` "error: ...",
     ``extra["exception"]`` set) instead of taking the whole task down.
     """
     results = []
     for scene in scenes:
+        writer = None
         try:
-            result = run_scene(scene, keep_trajectory=trajectory_stride is not None, stride=trajectory_stride or 1)
+            writer = store.RunFileWriter(scene) if trajectory_stride is not None else None
+            result = run_scene(scene, keep_trajectory=False, frames=None if writer is None else writer.add,
+                               stride=trajectory_stride or 1)
         except Exception as exc:  # a bug, not physics: report it, do not store it
+            if writer is not None:
+                writer.abort()
             result = failed_result(scene, f"error: {type(exc).__name__}: {exc}")
             result.extra[EXCEPTION_KEY] = traceback.format_exc(limit=8)
         else:
             # The worker builds the run's bytes (store owns the layout): its H5MD run file, or
             # without a trajectory its line of the sweep's run table; the parent only writes
             # them, so its serial work per run stays small and the arrays never travel.
-            if trajectory_stride is None:
-                result.extra[ENCODED_KEY] = store.encode_run_record(result)
-            else:
-                result.extra[ENCODED_KEY] = store.encode_run(result)  # the run kept every stride-th sample
-            result.trajectory = None
+            result.extra[ENCODED_KEY] = (store.encode_run_record(result) if writer is None
+                                         else writer.finish(result))
         results.append(result)
     return results
 

@@ -907,6 +907,33 @@ def trajectory_stride(config: Config) -> int | None:
     return max(1, round(interval / sample))
 
 
+#: Most bytes of trajectory frames one run may hold (uncompressed) until its run file is
+#: written: what a user asks to store is held, compressed, in the run's memory meanwhile.
+TRAJECTORY_MEMORY_LIMIT = 2.0e9
+#: Bytes of one stored frame per particle (position and velocity with z, spin, the two angles,
+#: wall contact, wall force) and per frame (step, time, mean angle, drum angle).
+TRAJECTORY_BYTES = (81, 32)
+
+
+def check_trajectory_memory(runs: Sequence[PlannedRun], stride: int | None) -> None:
+    """Refuse a sweep whose longest stored trajectory would not fit in memory: every
+    ``stride``-th sample to the cap of the run with the most particles (the first round holds
+    the largest N of every search), ``TRAJECTORY_MEMORY_LIMIT`` uncompressed."""
+    if stride is None or not runs:
+        return
+    per_particle, per_frame = TRAJECTORY_BYTES
+    scene = max((run.scene for run in runs), key=lambda sc: sc.count * sc.n_steps_cap / sc.steps_per_sample)
+    frames = math.ceil(scene.n_steps_cap / scene.steps_per_sample / stride) + 1
+    needed = frames * (per_particle * scene.count + per_frame)
+    if needed > TRAJECTORY_MEMORY_LIMIT:
+        longest = stride * scene.sample_interval * needed / TRAJECTORY_MEMORY_LIMIT
+        raise ConfigError(
+            f"output.trajectory_interval: the stored trajectory of a run ({frames} frames of {scene.count} particles "
+            f"to outcome.max_end_factor x time.end) is held in memory until its run file is written, about "
+            f"{needed / 1e6:.0f} MB (at most {TRAJECTORY_MEMORY_LIMIT / 1e6:.0f} MB); store a frame every "
+            f"{longest:.2g} s or more, or set output.trajectory: false")
+
+
 def sweep_record(config: Config, search: Search, stride: int | None) -> dict[str, Any]:
     """The content of sweep.yaml: the resolved config and how the sweep was run."""
     first = search.next_round() or []

@@ -461,41 +461,6 @@ def _set_unit(obj: h5py.HLObject, unit: str) -> None:
     obj.attrs["unit"] = unit
 
 
-def _chunks(shape: tuple[int, ...], itemsize: int) -> tuple[int, ...] | None:
-    """Chunks spanning whole samples, about ``_CHUNK_BYTES`` each (None for empty data)."""
-    if not shape or 0 in shape:
-        return None
-    per_sample = itemsize * int(np.prod(shape[1:], dtype=np.int64))
-    rows = max(1, min(shape[0], _CHUNK_BYTES // max(per_sample, 1)))
-    return (rows, *shape[1:])
-
-
-def _create(group: h5py.Group, name: str, data: np.ndarray, compression) -> h5py.Dataset:
-    data = np.ascontiguousarray(data)
-    chunks = _chunks(data.shape, data.dtype.itemsize)
-    if chunks is None or compression is None:
-        return group.create_dataset(name, data=data, chunks=chunks)
-    opts = _GZIP_LEVEL if compression == "gzip" else None
-    return group.create_dataset(
-        name, data=data, chunks=chunks, compression=compression, compression_opts=opts,
-        shuffle=True,
-    )
-
-
-def _time_element(parent: h5py.Group, name: str, value: np.ndarray, unit: str | None,
-                  clock: tuple[h5py.Dataset, h5py.Dataset], compression) -> None:
-    """An H5MD time-dependent element ``name/{step,time,value}`` sharing ``clock``.
-
-    ``clock`` is the (step, time) pair of datasets written with the positions; they are
-    hard-linked here, so every element has its own ``step`` and ``time`` at no cost.
-    """
-    group = parent.create_group(name)
-    group["step"], group["time"] = clock
-    dset = _create(group, "value", value, compression)
-    if unit is not None:
-        _set_unit(dset, unit)
-
-
 def _check_trajectory(traj: Trajectory) -> tuple[int, int]:
     """Shapes of a trajectory, (S, N); ValueError naming the first inconsistent array."""
     S = len(traj.time)
@@ -518,13 +483,6 @@ def _xyz(a: np.ndarray) -> np.ndarray:
     out = np.zeros((*a.shape[:2], 3), dtype=np.float64)
     out[..., :2] = a
     return out
-
-
-def _particle_mass(result: RunResult, n: int) -> tuple[np.ndarray, str]:
-    """Particle masses (N,) [kg] and their unit: a disk's mass is per metre of length,
-    "kg m-1"; a sphere's is "kg"."""
-    unit = "kg m-1" if result.scene.shape == "disk" else "kg"
-    return np.array(result.scene.particle_masses[:n], dtype=np.float64), unit
 
 
 def _scene_attr(value: Any) -> Any:
@@ -609,21 +567,118 @@ def encode_run(result: RunResult, trajectory_stride: int | None = 1, compression
         not isinstance(trajectory_stride, numbers.Integral) or trajectory_stride < 1
     ):
         raise ValueError(f"trajectory_stride must be a positive integer or None, got {trajectory_stride!r}")
+    writer = RunFileWriter(result.scene, compression)
     traj = result.trajectory
     if traj is not None and trajectory_stride is not None:
-        if trajectory_stride > 1:
-            traj = traj.every(int(trajectory_stride))
+        writer.add(traj.every(int(trajectory_stride)) if trajectory_stride > 1 else traj)
+    return writer.finish(result)
+
+
+class RunFileWriter:
+    """A run file built while its run goes: ``add`` appends trajectory frames as they come
+    (H5MD time series are appendable: every time-dependent dataset has an unlimited first
+    axis, chunks of whole samples, compressed), ``finish`` writes ``/parameters`` with the
+    outcome last and returns the file's bytes.  Layout as ``write_run`` (the module docstring).
+
+    The file is built in memory, compressed, and put on disk by the parent in one atomic
+    write (``write_run_bytes``): a disk that fills up then fails that write, cleanly, instead
+    of an HDF5 file half-written in place.
+    """
+
+    def __init__(self, scene, compression: str | None = "gzip"):
+        self.scene, self.compression = scene, compression
+        self.image = io.BytesIO()
+        self.file = h5py.File(self.image, "w", libver=("v108", "v110"), track_order=True)
+        _write_h5md_header(self.file)
+        self.datasets: dict[str, h5py.Dataset] | None = None
+
+    def add(self, traj: Trajectory) -> None:
+        """Append trajectory frames (any number; their arrays are copied)."""
         _check_trajectory(traj)
-    else:
-        traj = None
-    image = io.BytesIO()
-    with h5py.File(image, "w", libver=("v108", "v110"), track_order=True) as f:
-        _write_h5md_header(f)
-        if traj is not None:
-            _write_trajectory(f, traj, _particle_mass(result, traj.position.shape[1]),
-                              np.array(result.scene.particle_radii, dtype=np.float64), compression)
-        _write_parameters(f, result)
-    return image.getvalue()
+        if self.datasets is None:
+            self.datasets = self._create(traj.position.shape[1])
+        values = self._values(traj)
+        for name, dataset in self.datasets.items():
+            start = dataset.shape[0]
+            dataset.resize(start + traj.time.size, axis=0)
+            dataset[start:] = values[name]
+
+    @staticmethod
+    def _values(traj: Trajectory) -> dict[str, np.ndarray]:
+        return {
+            "step": np.asarray(traj.step, dtype=np.int64), "time": np.asarray(traj.time, dtype=np.float64),
+            "position": _xyz(traj.position), "velocity": _xyz(traj.velocity),
+            "angular_velocity": np.asarray(traj.spin, dtype=np.float64),
+            "phi": np.asarray(traj.phi, dtype=np.float64), "phi_unwrapped": np.asarray(traj.phi_unwrapped, np.float64),
+            "mean_phi": np.asarray(traj.mean_phi, dtype=np.float64),
+            "wall_contact": np.asarray(traj.wall_contact).astype(np.int8),
+            "wall_normal_force": np.asarray(traj.wall_normal_force, dtype=np.float64),
+            "drum_angle": np.asarray(traj.drum_angle, dtype=np.float64),
+        }
+
+    def _create(self, n: int) -> dict[str, h5py.Dataset]:
+        """The groups and the empty, growable datasets of a trajectory of N = ``n`` particles."""
+        f, scene = self.file, self.scene
+        particles = f.create_group("particles").create_group("all")
+        box = particles.create_group("box")
+        box.attrs["dimension"] = np.int32(3)
+        box.attrs["boundary"] = np.array([b"none"] * 3, dtype="S4")
+        clock_group = particles.create_group("position")
+        made = {"step": self._dataset(clock_group, "step", (), np.int64),
+                "time": self._dataset(clock_group, "time", (), np.float64)}
+        _set_unit(made["time"], "s")
+        # No unit attribute on position/value: MDAnalysis rejects "m" (see UNITS_NOTE).
+        made["position"] = self._dataset(clock_group, "value", (n, 3), np.float64)
+        clock = (made["step"], made["time"])
+        for group, name, shape, dtype, unit in (
+            (particles, "velocity", (n, 3), np.float64, "m s-1"),
+            (particles, "angular_velocity", (n,), np.float64, "rad s-1"),
+        ):
+            made[name] = self._element(group, name, shape, dtype, unit, clock)
+        unit = "kg m-1" if scene.shape == "disk" else "kg"
+        _set_unit(particles.create_dataset("mass", data=np.array(scene.particle_masses[:n], dtype=np.float64)), unit)
+        _set_unit(particles.create_dataset("radius", data=np.array(scene.particle_radii, dtype=np.float64)), "m")
+        obs = f.create_group("observables", track_order=True)
+        for name, shape, dtype, unit in (
+            ("phi", (n,), np.float64, "rad"), ("phi_unwrapped", (n,), np.float64, "rad"),
+            ("mean_phi", (), np.float64, "rad"), ("wall_contact", (n,), np.int8, "1"),
+            ("wall_normal_force", (n,), np.float64, "N"), ("drum_angle", (), np.float64, "rad"),
+        ):
+            made[name] = self._element(obs, name, shape, dtype, unit, clock)
+        return made
+
+    def _element(self, parent: h5py.Group, name: str, shape: tuple[int, ...], dtype, unit: str,
+                 clock: tuple[h5py.Dataset, h5py.Dataset]) -> h5py.Dataset:
+        """An H5MD time-dependent element ``name/{step,time,value}``: the clock's ``step`` and
+        ``time`` hard-linked (every element has its own at no cost), an empty growable value."""
+        group = parent.create_group(name)
+        group["step"], group["time"] = clock
+        dataset = self._dataset(group, "value", shape, dtype)
+        _set_unit(dataset, unit)
+        return dataset
+
+    def _dataset(self, group: h5py.Group, name: str, shape: tuple[int, ...], dtype) -> h5py.Dataset:
+        """An empty dataset of samples of ``shape`` that grows along its first axis, in chunks of
+        whole samples of about ``_CHUNK_BYTES``, compressed with the shuffle filter."""
+        per_sample = np.dtype(dtype).itemsize * int(np.prod(shape, dtype=np.int64))
+        rows = max(1, _CHUNK_BYTES // max(per_sample, 1))
+        options = {}
+        if self.compression is not None:
+            options = {"compression": self.compression, "shuffle": True,
+                       "compression_opts": _GZIP_LEVEL if self.compression == "gzip" else None}
+        return group.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape), chunks=(rows, *shape),
+                                    dtype=dtype, **options)
+
+    def finish(self, result: RunResult) -> bytes:
+        """Write ``/parameters`` (the scene, the outcome) and close; the file's bytes."""
+        _write_parameters(self.file, result)
+        self.file.close()
+        return self.image.getvalue()
+
+    def abort(self) -> None:
+        """Drop what was begun."""
+        with contextlib.suppress(Exception):
+            self.file.close()
 
 
 def write_run_bytes(folder: OutputFolder, run_id: str, data: bytes) -> Path:
@@ -751,40 +806,6 @@ def _write_h5md_header(f: h5py.File) -> None:
     units = h5md.create_group("modules").create_group("units")
     units.attrs["version"] = np.array(H5MD_UNITS_VERSION, dtype=np.int32)
     units.attrs["system"] = _fixed_str("SI")
-
-
-def _write_trajectory(f: h5py.File, traj: Trajectory, mass: tuple[np.ndarray, str], radius: np.ndarray,
-                      compression) -> None:
-    particles = f.create_group("particles").create_group("all")
-    box = particles.create_group("box")
-    box.attrs["dimension"] = np.int32(3)
-    box.attrs["boundary"] = np.array([b"none"] * 3, dtype="S4")
-
-    clock_group = particles.create_group("position")
-    step = _create(clock_group, "step", np.asarray(traj.step, dtype=np.int64), compression)
-    time = _create(clock_group, "time", np.asarray(traj.time, dtype=np.float64), compression)
-    _set_unit(time, "s")
-    # No unit attribute on position/value: MDAnalysis rejects "m" (see UNITS_NOTE).
-    _create(clock_group, "value", _xyz(traj.position), compression)
-    clock = (step, time)
-
-    _time_element(particles, "velocity", _xyz(traj.velocity), "m s-1", clock, compression)
-    _time_element(particles, "angular_velocity", np.asarray(traj.spin, dtype=np.float64),
-                  "rad s-1", clock, compression)
-    values, unit = mass
-    _set_unit(particles.create_dataset("mass", data=values), unit)
-    _set_unit(particles.create_dataset("radius", data=radius), "m")
-
-    obs = f.create_group("observables", track_order=True)
-    for name, value, unit in (
-        ("phi", np.asarray(traj.phi, dtype=np.float64), "rad"),
-        ("phi_unwrapped", np.asarray(traj.phi_unwrapped, dtype=np.float64), "rad"),
-        ("mean_phi", np.asarray(traj.mean_phi, dtype=np.float64), "rad"),
-        ("wall_contact", np.asarray(traj.wall_contact).astype(np.int8), "1"),
-        ("wall_normal_force", np.asarray(traj.wall_normal_force, dtype=np.float64), "N"),
-        ("drum_angle", np.asarray(traj.drum_angle, dtype=np.float64), "rad"),
-    ):
-        _time_element(obs, name, value, unit, clock, compression)
 
 
 def _write_parameters(f: h5py.File, result: RunResult) -> None:

@@ -36,7 +36,7 @@ from .config import Config, ConfigError
 from .executor import ENCODED_KEY, EXCEPTION_KEY, Executor, make_tasks, open_executor
 from .progress import Progress
 from .scene import ResolvedScene
-from .search import PlannedRun, Search, plan, sweep_record, trajectory_stride
+from .search import PlannedRun, Search, check_trajectory_memory, plan, sweep_record, trajectory_stride
 
 #: results.csv / summary.csv are rewritten at most this often while runs finish [s].
 TABLE_FLUSH_S = 2.0
@@ -202,6 +202,7 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
         if config.sweep is not None:  # one scene runs in the parent: no pool needed
             executor.start([run.scene for run in search.next_round()])
         stride = trajectory_stride(config)
+        check_trajectory_memory(search.next_round(), stride)
         record = sweep_record(config, search, stride)
 
         stack.enter_context(folder.lock())

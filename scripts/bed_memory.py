@@ -3,8 +3,9 @@
     python scripts/bed_memory.py
 
 D/d = 139 (D = 1.39 m, d = 1 cm), fill 0.3 (N = 5000), rotating spheres, mu = mu_w = 0.5,
-Fr = 0.03, time.end = 5 s sampled every 0.025 s (max_end_factor 3: the sample arrays hold
-up to 15 s).  Prints the kernel's sample-array size, the process's peak resident memory
+Fr = 0.03, time.end = 5 s sampled every 0.025 s.  Prints the size of the run's chunk of samples
+and of the centrifugal state's first ring (``engine.chunk_samples``, ``engine.ring_capacity``),
+the process's peak resident memory
 (``resource.getrusage``), the wall time, and the size of the run file encoded as a sweep
 stores it (``store.encode_run`` at the default sweep stride, 0.05 s) and with every sample.
 docs/beds.md quotes its output.
@@ -17,7 +18,7 @@ import time
 
 from drumsweep import engine, store
 from drumsweep.config import Config, Contact, Drum, Particles, Scene, Time
-from drumsweep.scene import SAMPLE_BYTES_PER_PARTICLE, resolve
+from drumsweep.scene import resolve
 from drumsweep.search import trajectory_stride
 
 
@@ -29,9 +30,11 @@ def main() -> None:
                          contact=Contact(friction=0.5, wall_friction=0.5),
                          time=Time(end=5.0, sample_interval=0.025))
     scene = resolve(scene_config)
-    samples = math.ceil(scene.n_steps_cap / scene.steps_per_sample) + 1
-    print(f"N = {scene.count}, dt = {scene.dt:.3g} s, {scene.n_steps} steps; sample arrays "
-          f"{samples * scene.count * SAMPLE_BYTES_PER_PARTICLE / 1e6:.0f} MB ({samples} samples)", flush=True)
+    chunk, ring = engine.chunk_samples(scene), engine.ring_capacity(scene)
+    per_particle, per_sample = engine.CHUNK_BYTES_PER_SAMPLE
+    print(f"N = {scene.count}, dt = {scene.dt:.3g} s, {scene.n_steps} steps; a chunk of {chunk} samples "
+          f"({chunk * (scene.count * per_particle + per_sample) / 1e6:.1f} MB), a ring of {ring} samples "
+          f"({ring * scene.count * 16 / 1e6:.1f} MB)", flush=True)
     began = time.perf_counter()
     result = engine.run_scene(scene)
     wall = time.perf_counter() - began

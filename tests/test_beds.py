@@ -9,8 +9,8 @@ import pytest
 
 from drumsweep import bed, engine
 from drumsweep import kernels as k
-from drumsweep.config import Contact, Drum, Particles, Scene, Time, scene_with
-from drumsweep.scene import BED_PACKING_FRACTION, CELL_LIST_MIN_COUNT, SceneError, bed_count, resolve
+from drumsweep.config import ConfigError, Contact, Drum, Particles, Scene, Time, scene_with
+from drumsweep.scene import BED_PACKING_FRACTION, CELL_LIST_MIN_COUNT, bed_count, resolve
 
 REACH = 2.5  # the list's reach in radii: 2r + NEIGHBOUR_SKIN r
 assert REACH == 2.0 + k.NEIGHBOUR_SKIN
@@ -146,10 +146,20 @@ def test_n_follows_from_the_fill_and_the_packing_fraction():
     assert resolve(_bed_scene(**{"particles.fill": 0.4})).run_id != scene.run_id
 
 
-def test_a_bed_whose_samples_exceed_the_memory_limit_is_refused_naming_the_key():
-    with pytest.raises(SceneError, match=r"^scene.time.sample_interval: .* MB of sample arrays .* at least"):
-        resolve(_bed_scene(**{"particles.fill": 0.5, "particles.diameter": 0.002, "time.end": 5.0,
-                              "time.sample_interval": 0.001}))
+def test_a_bed_whose_stored_trajectory_exceeds_the_memory_limit_is_refused_naming_the_key(tmp_path):
+    """A long bed sampled every ms runs in bounded memory; what it is asked to store is refused
+    when it would not fit, naming output.trajectory_interval (and nothing is written)."""
+    from drumsweep.config import parse_config
+    from drumsweep.sweep import execute
+
+    scene = {"drum": {"diameter": 0.2, "omega": 5.0}, "particles": {"fill": 0.5, "diameter": 0.002},
+             "time": {"end": 5.0, "sample_interval": 0.001}}
+    resolve(_bed_scene(**{"particles.fill": 0.5, "particles.diameter": 0.002, "time.end": 5.0,
+                          "time.sample_interval": 0.001}))  # the run itself is not refused
+    config = parse_config({"scene": scene, "output": {"trajectory_interval": 0.001}})
+    with pytest.raises(ConfigError, match=r"^output.trajectory_interval: the stored trajectory .* MB .* every"):
+        execute(config, tmp_path / "out", jobs=1, progress=False)
+    assert not (tmp_path / "out" / "sweep.yaml").exists()
 
 
 def test_the_lattice_places_any_fill_up_to_0_7_without_overlap():

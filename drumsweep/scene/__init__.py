@@ -16,7 +16,7 @@ from .contact import (
                       rolling_constants,
 )
 from .describe import describe
-from .resolve import MAX_STEPS, SAMPLE_BYTES_PER_PARTICLE, SAMPLE_MEMORY_LIMIT, resolve
+from .resolve import MAX_STEPS, resolve
 from .resolved import CELL_LIST_MIN_COUNT, LAW_FIELDS, MODEL_VERSION, SCENE_GROUPS, ResolvedScene, SceneError
 from .sizes import (
                       BED_PACKING_FRACTION,
@@ -43,12 +43,10 @@ from .stability import (
 )
 
 __all__ = [
-    "BED_PACKING_FRACTION", "CELL_LIST_MIN_COUNT", "LAW_FIELDS", "MAX_STEPS", "MODEL_VERSION",
-    "SAMPLE_BYTES_PER_PARTICLE",
-    "SAMPLE_MEMORY_LIMIT", "SCENE_GROUPS", "ContactModes", "ResolvedScene", "SceneError", "assumed_neighbours",
-    "bed_count", "contact_assumption", "contact_modes", "contact_time", "damping_rate", "default_tangential_damping",
-    "describe", "hertz_contact", "hertz_damping_factor", "hertz_impact", "hexagonal_site_count", "hexagonal_sites",
-    "mode_limit", "normal_damping", "particle_mass_inertia", "placement_capacity", "resolve", "ring_sine",
-    "ring_spin_rate", "rolling_constants", "rolling_modes", "size_bounds", "size_factors", "size_mean_square",
-    "stability_limit", "step_matrix",
+    "BED_PACKING_FRACTION", "CELL_LIST_MIN_COUNT", "LAW_FIELDS", "MAX_STEPS", "MODEL_VERSION", "SCENE_GROUPS",
+    "ContactModes", "ResolvedScene", "SceneError", "assumed_neighbours", "bed_count", "contact_assumption",
+    "contact_modes", "contact_time", "damping_rate", "default_tangential_damping", "describe", "hertz_contact",
+    "hertz_damping_factor", "hertz_impact", "hexagonal_site_count", "hexagonal_sites", "mode_limit", "normal_damping",
+    "particle_mass_inertia", "placement_capacity", "resolve", "ring_sine", "ring_spin_rate", "rolling_constants",
+    "rolling_modes", "size_bounds", "size_factors", "size_mean_square", "stability_limit", "step_matrix",
 ]

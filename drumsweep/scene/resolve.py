@@ -38,13 +38,6 @@ MAX_STEPS = 2_000_000_000
 #: The largest impact speed assumed is at least this [m/s] (a drum at rest without gravity has none).
 IMPACT_SPEED_FLOOR = 0.1
 
-#: Largest size of a run's sample arrays (positions, velocities, spins, angles, wall forces
-#: and contacts of every particle at every sample up to the cap) [bytes]; a worker holds them
-#: while it runs and must stay under 500 MB resident.
-SAMPLE_MEMORY_LIMIT = 250e6
-#: Bytes per particle per sample of those arrays (7 float64 and one int32).
-SAMPLE_BYTES_PER_PARTICLE = 7 * 8 + 4
-
 
 def _without_unused_laws(scene: ResolvedScene) -> ResolvedScene:
     """``scene`` with the constants of the laws it does not use at their field defaults: a
@@ -278,7 +271,7 @@ def _check_time_step(scene: Scene, count: int, mass: float, limits: dict[str, fl
 
 def _time_steps(scene: Scene, count: int, limits: dict[str, float]) -> dict[str, float | int]:
     """dt (the asked-for one shrunk to a whole number of steps per sample) and the step counts;
-    refused beyond ``MAX_STEPS`` or ``SAMPLE_MEMORY_LIMIT``."""
+    refused beyond ``MAX_STEPS``."""
     t = scene.time
     dt_target, _ = _target_dt(scene, limits)
     steps_per_sample = max(1, math.ceil(t.sample_interval / dt_target - 1e-9))
@@ -292,14 +285,5 @@ def _time_steps(scene: Scene, count: int, limits: dict[str, float]) -> dict[str,
         raise SceneError(f"scene.{key}: {what} / dt gives {max(n_steps_cap, settle_steps):.3g} steps of "
                          f"dt = {dt:.3g} s (at most {MAX_STEPS:.0e}); shorten {key} or raise dt (time.dt, "
                          "time.steps_per_contact, a softer contact.stiffness)")
-    n_samples = math.ceil(n_steps_cap / steps_per_sample) + 1
-    sample_bytes = n_samples * count * SAMPLE_BYTES_PER_PARTICLE
-    if sample_bytes > SAMPLE_MEMORY_LIMIT:
-        shortest = t.sample_interval * sample_bytes / SAMPLE_MEMORY_LIMIT
-        raise SceneError(
-            f"scene.time.sample_interval: {n_samples} samples (to outcome.max_end_factor x time.end) of {count} "
-            f"particles need {sample_bytes / 1e6:.0f} MB of sample arrays (at most {SAMPLE_MEMORY_LIMIT / 1e6:.0f} "
-            f"MB); use a sample_interval of at least {shortest:.2g} s, or a shorter time.end"
-        )
     return {"dt": dt, "steps_per_sample": steps_per_sample, "sample_interval": t.sample_interval,
             "n_steps": n_steps, "n_steps_cap": n_steps_cap, "end_time": n_steps * dt}
