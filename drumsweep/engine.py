@@ -260,23 +260,27 @@ def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
         pairs=np.zeros((rows, 2), dtype=np.int64), reference=pos.copy(), grid=np.zeros(cells, dtype=np.int64),
         history=history, radii=radii, phi_wrapped=np.zeros(n), phi_unwrapped=np.zeros(n),
         last_off_wall=np.full(n, -1, dtype=np.int64), track=np.full(k.N_TRACK, -1, dtype=np.int64),
-        track_co=np.full(k.N_TRACK, -1, dtype=np.int64), ftrack=np.zeros(k.N_FTRACK), ftrack_co=np.zeros(k.N_FTRACK),
+        ftrack=np.zeros(k.N_FTRACK),
         detector=k.periodic_detector.py_func(int(iparams[k.I_PERIODIC_CYCLES])),
         loop=np.zeros(k.N_LOOP, dtype=np.int64), overlap=np.zeros(1), ring=ring_arrays(ring_capacity, n),
         chunk=chunk_arrays(chunk_samples, n))
 
 
 def ring_arrays(capacity: int, n: int) -> k.Ring:
-    """An empty ``kernels.Ring`` of ``capacity`` cycling rows (and the start's row) for N = ``n``."""
-    return k.Ring(np.zeros((capacity + 1, n)), np.zeros((capacity + 1, n)), np.zeros(capacity + 1),
-                  np.zeros(capacity + 1), np.zeros(capacity + 1))
+    """A ``kernels.Ring`` of ``capacity`` cycling rows (and the start's row) for N = ``n``.
+
+    Uninitialised (the loop writes every row before it reads it): a large array's memory is
+    then taken only as the run reaches it, and a short run pays nothing for the rows it never uses.
+    """
+    return k.Ring(np.empty((capacity + 1, n)), np.empty((capacity + 1, n)), np.empty(capacity + 1),
+                  np.empty(capacity + 1))
 
 
 def chunk_arrays(samples: int, n: int) -> k.Chunk:
-    """An empty ``kernels.Chunk`` of ``samples`` rows for N = ``n``."""
-    return k.Chunk(np.zeros((samples, n, 2)), np.zeros((samples, n, 2)), np.zeros((samples, n)),
-                   np.zeros((samples, n)), np.zeros((samples, n)), np.zeros((samples, n), dtype=np.int32),
-                   np.zeros(samples), np.zeros(samples, dtype=np.int64))
+    """A ``kernels.Chunk`` of ``samples`` rows for N = ``n``, uninitialised like ``ring_arrays``."""
+    return k.Chunk(np.empty((samples, n, 2)), np.empty((samples, n, 2)), np.empty((samples, n)),
+                   np.empty((samples, n)), np.empty((samples, n)), np.empty((samples, n), dtype=np.int32),
+                   np.empty(samples), np.empty(samples, dtype=np.int64))
 
 
 def grown_ring(ring: k.Ring, sample: int, oldest: int) -> k.Ring:
@@ -293,8 +297,8 @@ def grown_ring(ring: k.Ring, sample: int, oldest: int) -> k.Ring:
 
 
 def _oldest_needed(work: k.Workspace, sample: int) -> int:
-    """The oldest sample the state's windows still read (``kernels.oldest_needed``, both readings)."""
-    return min(k.oldest_needed.py_func(work.track, sample), k.oldest_needed.py_func(work.track_co, sample))
+    """The oldest sample the state's windows still read (``kernels.oldest_needed``)."""
+    return k.oldest_needed.py_func(work.track, sample)
 
 
 #: Bytes the samples of one chunk may take (``kernels.Chunk``): a run hands its samples over

@@ -231,12 +231,16 @@ T_HOLD_START = 1  # latest sample at least one hold angle behind
 T_ONSET = 2  # first sample of the first window of the current passing streak (-1: failing)
 T_LAST_PASS = 3  # last sample whose window passed (-1: never)
 T_LAST_OFF_WALL = 4  # last sample at which some particle was off the wall (-1: never)
-N_TRACK = 5
+T_ONSET_CO = 5  # T_ONSET of the co-rotation reading
+T_LAST_PASS_CO = 6  # T_LAST_PASS of the co-rotation reading
+N_TRACK = 7
 
 # slots of the observer's float state (``observe_state``)
 F_ONSET_DRUM = 0  # drum angle at T_ONSET [rad]
 F_LAST_PASS_DRUM = 1  # drum angle at T_LAST_PASS [rad]
-N_FTRACK = 2
+F_ONSET_DRUM_CO = 2  # ... at T_ONSET_CO
+F_LAST_PASS_DRUM_CO = 3  # ... at T_LAST_PASS_CO
+N_FTRACK = 4
 
 
 # slots of a contact's history (``ContactHistory``; one row per particle for its wall contact,
@@ -281,23 +285,22 @@ ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old
 #: cell list's workspace (``build_neighbours_cells``), or one unused entry to test all pairs;
 #: ``history``, a zeroed ``ContactHistory`` of those rows; ``radii`` (N,) [m]; the observers'
 #: state: ``phi_wrapped`` and ``phi_unwrapped`` (N,) zeros (the angles of the last sample),
-#: ``last_off_wall`` (N,) int64, ``track`` and ``track_co`` (N_TRACK,) int64 at -1, ``ftrack``
-#: and ``ftrack_co`` (N_FTRACK,) (``observe_state``, the ring reading and the co-rotation
-#: one), ``detector`` (``periodic_detector``); the loop's own state ``loop`` (N_LOOP,) int64
-#: zeroed and ``overlap`` (1,) (the largest overlap of the last interval); the ``Ring`` of the
-#: samples the state's windows reach back to, and the ``Chunk`` the samples are handed over in.
+#: ``last_off_wall`` (N,) int64, ``track`` (N_TRACK,) int64 at -1 and ``ftrack`` (N_FTRACK,)
+#: (``observe_state``: both readings), ``detector`` (``periodic_detector``); the loop's own
+#: state ``loop`` (N_LOOP,) int64 zeroed and ``overlap`` (1,) (the largest overlap of the last
+#: interval); the ``Ring`` of the samples the state's windows reach back to, and the ``Chunk``
+#: the samples are handed over in.
 Workspace = namedtuple("Workspace", (
     "force", "torque", "wall_normal", "contacts", "pairs", "reference", "grid", "history", "radii", "phi_wrapped",
-    "phi_unwrapped", "last_off_wall", "track", "track_co", "ftrack", "ftrack_co", "detector", "loop", "overlap",
-    "ring", "chunk"))
+    "phi_unwrapped", "last_off_wall", "track", "ftrack", "detector", "loop", "overlap", "ring", "chunk"))
 
 #: The samples the centrifugal state reads back (``observe_state``): row ``ring_index(k)`` of
 #: each array holds sample k: samples 1, 2, ... cycle through the first ``capacity`` rows and
 #: sample 0 (the start) keeps the last row.  ``phi``, ``spin`` (capacity + 1, N): unwrapped angle
-#: [rad] and spin [rad/s]; ``drum`` (capacity + 1,): drum angle [rad]; ``rate``, ``rate_co``:
-#: the window's mean orbit rate of each reading.  The loop never overwrites a sample a window
-#: still reaches: it returns ``RETURN_RING_FULL`` instead, and the caller grows the ring.
-Ring = namedtuple("Ring", ("phi", "spin", "drum", "rate", "rate_co"))
+#: [rad] and spin [rad/s]; ``drum`` (capacity + 1,): drum angle [rad]; ``rate``: the window's
+#: mean orbit rate.  The loop never overwrites a sample a window still reaches: it returns
+#: ``RETURN_RING_FULL`` instead, and the caller grows the ring.
+Ring = namedtuple("Ring", ("phi", "spin", "drum", "rate"))
 
 #: The samples of one call of the time loop, handed to its caller (``engine``: outcomes that
 #: read every sample, the trajectory): row c holds sample ``loop[L_CHUNK_START] + c``.  ``pos``,
@@ -1223,10 +1226,19 @@ def extreme_indices(angle, hysteresis):
 
     Peak detection with a threshold: an extreme counts once the angle has moved
     ``hysteresis`` away from it; extremes at the first or last sample are boundaries, not turns.
+    Two passes, the first counting them, so that the arrays hold the turns and no more.
     """
+    count = scan_extremes(angle, hysteresis, np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64))
+    indices = np.empty(count, dtype=np.int64)
+    kinds = np.empty(count, dtype=np.int64)
+    scan_extremes(angle, hysteresis, indices, kinds)
+    return indices, kinds
+
+
+@kernel(inline="always")
+def scan_extremes(angle, hysteresis, indices, kinds):
+    """The turns of ``extreme_indices`` into ``indices`` and ``kinds`` while they have room; their number."""
     n = angle.size
-    indices = np.empty(n, dtype=np.int64)
-    kinds = np.empty(n, dtype=np.int64)
     count = 0
     high = -np.inf
     low = np.inf
@@ -1243,21 +1255,23 @@ def extreme_indices(angle, hysteresis):
             low_at = index
         if looking_for_max and value < high - hysteresis:
             if 0 < high_at < n - 1:
-                indices[count] = high_at
-                kinds[count] = 1
+                if count < indices.size:
+                    indices[count] = high_at
+                    kinds[count] = 1
                 count += 1
             low = value
             low_at = index
             looking_for_max = False
         elif not looking_for_max and value > low + hysteresis:
             if 0 < low_at < n - 1:
-                indices[count] = low_at
-                kinds[count] = -1
+                if count < indices.size:
+                    indices[count] = low_at
+                    kinds[count] = -1
                 count += 1
             high = value
             high_at = index
             looking_for_max = True
-    return indices[:count], kinds[:count]
+    return count
 
 
 @kernel(inline="always")
@@ -1293,8 +1307,9 @@ def refine_extremes(time, angle, indices):
 
 @kernel()
 def observe_state(sample, ring_phi, ring_drum, ring_rate, last_off_wall, window_angle, hold_angle, min_rate,
-                  drift_tolerance, track, ftrack):
-    """The centrifugal state of a run at ``sample``: a ``STATE_*`` code.  Fills the rate of ``sample``.
+                  min_rate_co, drift_tolerance, track, ftrack):
+    """The centrifugal state of a run at ``sample`` in both readings: (ring, co-rotation) ``STATE_*``
+    codes.  Fills the rate of ``sample``.
 
     Parameters
     ----------
@@ -1310,18 +1325,20 @@ def observe_state(sample, ring_phi, ring_drum, ring_rate, last_off_wall, window_
         The last sample each particle was off the wall (-1: never).
     window_angle, hold_angle : float
         Drum angles of the window and of the hold [rad].
-    min_rate, drift_tolerance : float
-        The window's least orbital advance per drum turn, and the rise of the mean rate over
-        a hold that counts as still changing.
+    min_rate, min_rate_co : float
+        The window's least orbital advance per drum turn of the ring reading and of the
+        co-rotation one: the windows are the same, only what passes differs.
+    drift_tolerance : float
+        The rise of the mean rate over a hold that counts as still changing.
     track : (N_TRACK,) int64
         The observer's state from sample to sample (start with -1 everywhere).
     ftrack : (N_FTRACK,) float64
-        Its drum angles at the onset and at the last passing window.
+        Its drum angles at each reading's onset and last passing window.
 
     Returns
     -------
-    int
-        The ``STATE_*`` code at ``sample``.
+    (int, int)
+        The ``STATE_*`` codes at ``sample`` of the ring reading and of the co-rotation one.
 
     Notes
     -----
@@ -1363,34 +1380,51 @@ def observe_state(sample, ring_phi, ring_drum, ring_rate, last_off_wall, window_
     start = window_start if window_start >= 0 else 0
     start_row = ring_index(start, capacity)
     turn = direction * (now - ring_drum[start_row])
-    passing = turn > 0.0
+    on_wall = turn > 0.0
+    least = np.inf  # the smallest advance of any particle over the window
     if turn > 0.0:
         rate_sum = 0.0
         for i in range(n):
             advance = direction * (ring_phi[now_row, i] - ring_phi[start_row, i])
             rate_sum += advance / turn
-            if last_off_wall[i] >= start or advance < min_rate * turn:
-                passing = False
+            if last_off_wall[i] >= start:
+                on_wall = False
+            if advance < least:
+                least = advance
         ring_rate[now_row] = rate_sum / n
     else:
         ring_rate[now_row] = np.nan
+    drifting = (hold_start >= 0 and track[T_LAST_OFF_WALL] < hold_start
+                and ring_rate[now_row] - ring_rate[ring_index(hold_start, capacity)] > drift_tolerance)
+    state = reading_state(on_wall and least >= min_rate * turn, sample, start, now, ring_drum[start_row],
+                          direction, window_start, window_angle, hold_angle, drifting, track, ftrack, T_ONSET,
+                          T_LAST_PASS, F_ONSET_DRUM, F_LAST_PASS_DRUM)
+    state_co = reading_state(on_wall and least >= min_rate_co * turn, sample, start, now, ring_drum[start_row],
+                             direction, window_start, window_angle, hold_angle, drifting, track, ftrack, T_ONSET_CO,
+                             T_LAST_PASS_CO, F_ONSET_DRUM_CO, F_LAST_PASS_DRUM_CO)
+    return state, state_co
 
+
+@kernel(inline="always")
+def reading_state(passing, sample, start, now, start_drum, direction, window_start, window_angle, hold_angle,
+                  drifting, track, ftrack, onset_slot, last_pass_slot, onset_drum_slot, last_pass_drum_slot):
+    """The ``STATE_*`` code of one reading of ``observe_state`` whose window ``passing`` or not; its
+    onset and last pass live in those slots of ``track`` and ``ftrack``."""
     if passing and window_start < 0:  # riding so far, but the drum has not turned one window yet
         return STATE_UNDECIDED
     if passing:
-        if track[T_ONSET] < 0:
-            track[T_ONSET] = start
-            ftrack[F_ONSET_DRUM] = ring_drum[start_row]
-        track[T_LAST_PASS] = sample
-        ftrack[F_LAST_PASS_DRUM] = now
-        if direction * (now - ftrack[F_ONSET_DRUM]) >= window_angle + hold_angle:
+        if track[onset_slot] < 0:
+            track[onset_slot] = start
+            ftrack[onset_drum_slot] = start_drum
+        track[last_pass_slot] = sample
+        ftrack[last_pass_drum_slot] = now
+        if direction * (now - ftrack[onset_drum_slot]) >= window_angle + hold_angle:
             return STATE_CENTRIFUGAL
         return STATE_UNDECIDED
-    track[T_ONSET] = -1
-    if track[T_LAST_PASS] >= 0 and direction * (now - ftrack[F_LAST_PASS_DRUM]) < hold_angle:
+    track[onset_slot] = -1
+    if track[last_pass_slot] >= 0 and direction * (now - ftrack[last_pass_drum_slot]) < hold_angle:
         return STATE_UNDECIDED
-    if (hold_start >= 0 and track[T_LAST_OFF_WALL] < hold_start
-            and ring_rate[now_row] - ring_rate[ring_index(hold_start, capacity)] > drift_tolerance):
+    if drifting:
         return STATE_UNDECIDED
     return STATE_NOT_CENTRIFUGAL
 
@@ -1461,7 +1495,7 @@ def replay_states(s_phi, s_drum, s_on_wall, window_angle, hold_angle, min_rate, 
                 last_off_wall[i] = sample
         ring_drum[row] = s_drum[sample]
         states[sample] = observe_state(sample, ring_phi, ring_drum, ring_rate, last_off_wall, window_angle,
-                                       hold_angle, min_rate, drift_tolerance, track, ftrack)
+                                       hold_angle, min_rate, min_rate, drift_tolerance, track, ftrack)[0]
         onsets[sample] = track[T_ONSET]
         rates[sample] = ring_rate[row]
     return states, onsets, rates
@@ -1748,8 +1782,7 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, summary, la
         if sample - loop[L_CHUNK_START] >= chunk_size:
             returned = RETURN_CHUNK_FULL
             break
-        if observing and sample - min(oldest_needed(work.track, sample), oldest_needed(work.track_co, sample)
-                                      ) >= capacity:
+        if observing and sample - oldest_needed(work.track, sample) >= capacity:
             returned = RETURN_RING_FULL
             break
         # ---- observe sample `sample` (sample 0 is the start)
@@ -1762,12 +1795,10 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, summary, la
             returned = RETURN_DONE
             break
         if observing:
-            state = observe_state(sample, ring.phi, ring.drum, ring.rate, work.last_off_wall, params[P_WINDOW_ANGLE],
-                                  params[P_HOLD_ANGLE], params[P_MIN_ORBIT_RATE], params[P_DRIFT_TOLERANCE],
-                                  work.track, work.ftrack)
-            state_co = observe_state(sample, ring.phi, ring.drum, ring.rate_co, work.last_off_wall,
-                                     params[P_WINDOW_ANGLE], params[P_HOLD_ANGLE], params[P_CO_ROTATION_RATE],
-                                     params[P_DRIFT_TOLERANCE], work.track_co, work.ftrack_co)
+            state, state_co = observe_state(sample, ring.phi, ring.drum, ring.rate, work.last_off_wall,
+                                            params[P_WINDOW_ANGLE], params[P_HOLD_ANGLE], params[P_MIN_ORBIT_RATE],
+                                            params[P_CO_ROTATION_RATE], params[P_DRIFT_TOLERANCE], work.track,
+                                            work.ftrack)
             if summary[S_STATE_AT_HOLD_END] < 0.0 and params[P_HOLD_TIME] > 0.0 and step * dt >= params[P_HOLD_TIME]:
                 summary[S_STATE_AT_HOLD_END] = state
         # no early stop while Omega still changes (the state may change with it), nor past time.end
@@ -1812,7 +1843,7 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, summary, la
         summary[S_FIRST_DRUM] = ring.drum[capacity]
         summary[S_WINDOW_START] = track[T_WINDOW_START]
         summary[S_STATE_CO] = state_co if stop != STOPPED_PERIODIC else STATE_NOT_CENTRIFUGAL
-        summary[S_T_CO_ROTATION] = (work.track_co[T_ONSET] * per_sample * dt if state_co == STATE_CENTRIFUGAL
+        summary[S_T_CO_ROTATION] = (track[T_ONSET_CO] * per_sample * dt if state_co == STATE_CENTRIFUGAL
                                     else np.nan)
     else:
         loop[L_CHUNK_COUNT] = sample - loop[L_CHUNK_START]

@@ -112,14 +112,15 @@ def oscillation(time: np.ndarray, angle: np.ndarray, since: float | None = None,
         return Oscillation(nan, nan, nan, nan, nan)
     until = float(time[-1]) if until is None else until
     if last_cycles is not None:
-        upto = time <= until + 1e-12
-        times, _, kinds = turning_points(time[upto], angle[upto], hysteresis)
+        upto = np.searchsorted(time, until + 1e-12, side="right")
+        times, _, kinds = turning_points(time[:upto], angle[:upto], hysteresis)
         maxima = times[kinds == 1]
         if maxima.size > last_cycles:
             since = float(maxima[-(last_cycles + 1)])
     since = min(until, float(time[-1])) / 2.0 if since is None else since
-    keep = (time >= since - 1e-12) & (time <= until + 1e-12)
-    t, a = time[keep], angle[keep]
+    # the samples are in time order: the window is a slice (a view), not a copy
+    first, end = np.searchsorted(time, since - 1e-12, side="left"), np.searchsorted(time, until + 1e-12, side="right")
+    t, a = time[first:end], angle[first:end]
     if t.size < 3:
         return Oscillation(nan, nan, nan, nan, nan)
     times, values, kinds = turning_points(t, a, hysteresis)
@@ -130,11 +131,25 @@ def oscillation(time: np.ndarray, angle: np.ndarray, since: float | None = None,
     if max(max_times.size, min_times.size) < 2 or min(max_times.size, min_times.size) < 1:
         return Oscillation(float(a.mean()), nan, nan, maximum, minimum)
     cycle_times = max_times if max_times.size >= min_times.size else min_times
-    whole = (t >= cycle_times[0]) & (t <= cycle_times[-1])
-    mean = float(np.trapezoid(a[whole], t[whole]) / (t[whole][-1] - t[whole][0]))
+    lo, hi = np.searchsorted(t, cycle_times[0], side="left"), np.searchsorted(t, cycle_times[-1], side="right")
+    mean = trapezoid_mean(t[lo:hi], a[lo:hi])
     amplitude = 0.5 * (maximum - minimum)
     omega = 2.0 * math.pi * (cycle_times.size - 1) / float(cycle_times[-1] - cycle_times[0])
     return Oscillation(mean, amplitude, omega, maximum, minimum)
+
+
+#: Samples per block of ``trapezoid_mean`` (bounds its temporary arrays).
+TRAPEZOID_BLOCK = 65536
+
+
+def trapezoid_mean(t: np.ndarray, a: np.ndarray) -> float:
+    """The time average of ``a``(``t``) by the trapezoidal rule, over blocks of ``TRAPEZOID_BLOCK``
+    samples so that its temporaries stay small however long the series."""
+    total = 0.0
+    for start in range(0, t.size - 1, TRAPEZOID_BLOCK):
+        stop = min(start + TRAPEZOID_BLOCK + 1, t.size)
+        total += float(np.trapezoid(a[start:stop], t[start:stop]))
+    return total / float(t[-1] - t[0])
 
 
 def first_turning_point(time: np.ndarray, mean_angle: np.ndarray) -> float:
@@ -155,8 +170,11 @@ class OutcomeRecorder:
 
     def __init__(self, scene):
         self.scene = scene
-        self.times: list[np.ndarray] = []
-        self.mean_phi: list[np.ndarray] = []
+        # room for every sample to the cap: memory pages are only taken as the samples come
+        samples = math.ceil(scene.n_steps_cap / scene.steps_per_sample) + 1
+        self.times = np.empty(samples)
+        self.mean_phi = np.empty(samples)
+        self.samples = 0
         self.ramp = None
         if scene.spin_up_time > 0 and scene.spin_down_time > 0:
             self.ramp = hysteresis.RampRecorder(scene.count, 1.0 if scene.omega + scene.omega_start >= 0 else -1.0)
@@ -166,8 +184,10 @@ class OutcomeRecorder:
     def add(self, chunk) -> None:
         """Take the samples of a ``kernels.Chunk`` (its arrays cut to the samples it holds)."""
         time = chunk.step * self.scene.dt
-        self.times.append(time)
-        self.mean_phi.append(chunk.phi.mean(axis=1))
+        count = time.size
+        self.times[self.samples:self.samples + count] = time
+        self.mean_phi[self.samples:self.samples + count] = chunk.phi.mean(axis=1)
+        self.samples += count
         if self.ramp is not None:
             self.ramp.add(time, chunk.phi, chunk.drum, (chunk.contacts & 1).astype(bool),
                           k.drum_omegas(time, profile(self.scene)))
@@ -177,7 +197,7 @@ class OutcomeRecorder:
     def outcome(self, summary: np.ndarray, window: FinalWindow, wall_time: float) -> dict:
         """The outcome row (``result.OUTCOME_COLUMNS``) from the kernel's ``summary``, the last
         window's samples and the run's own time [s]."""
-        return run_outcome(self.scene, summary, np.concatenate(self.times), np.concatenate(self.mean_phi), window,
+        return run_outcome(self.scene, summary, self.times[:self.samples], self.mean_phi[:self.samples], window,
                            wall_time, self.ramp, self.bed)
 
 
