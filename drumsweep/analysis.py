@@ -51,7 +51,7 @@ COLUMN_UNITS: dict[str, str] = {
     "simulated_time_s": "s", "wall_time_s": "s", "skipped_time_s": "s",
     "drum.diameter": "m", "particles.diameter": "m", "contact.stiffness": "N/m",
     "time.end": "s", "drum.spin_up_time": "s",
-    "rate": "rad/s^2", "omega_up": "rad/s", "omega_down": "rad/s", "omega_down_bound": "rad/s",
+    "rate": "rad/s^2", "ramp_rate": "rad/s^2", "omega_up": "rad/s", "omega_down": "rad/s", "omega_down_bound": "rad/s",
     "omega_up_rad_s": "rad/s", "omega_down_rad_s": "rad/s",
 }
 

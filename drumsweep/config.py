@@ -25,7 +25,16 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, field_validator, model_validator
+from pydantic import (
+    AliasChoices,
+    BaseModel,
+    ConfigDict,
+    Field,
+    TypeAdapter,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 _ABSENT = object()
 
@@ -413,6 +422,94 @@ class GridSweep(BaseModel):
         return {key: _axis_values(key, raw) for key, raw in (self.model_extra or {}).items()}
 
 
+#: The drive protocols a critical sweep knows by name.
+PROTOCOL_KINDS = ("impulsive", "spin_up", "spin_down", "quasi_static")
+
+
+class Protocol(_Model):
+    """How each run's drum is driven to the run's Omega (``sweep.protocols``)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, populate_by_name=True)
+    kind: Literal["impulsive", "spin_up", "spin_down", "quasi_static"] = Field(
+        description="impulsive: the drum turns at Omega from t = 0; spin_up: from rest, Omega rises at rate to the "
+        "run's Omega, then time.end of observation; spin_down: the drum first turns at from_omega for form_time "
+        "(the centrifugal state must form there, or the run is undecided), then Omega falls at rate to the run's "
+        "Omega, then time.end of observation; quasi_static: spin_up at rate, then at half of it, and so on until "
+        "the threshold stops moving (the same point estimate and overlapping intervals at two successive rates), "
+        "at most max_halvings times")
+    rate: float | None = Field(
+        None, gt=0, le=1.0e9, description="ramp rate |dOmega/dt| [rad/s^2]; null = 10 (spin_up, spin_down), the "
+        "first rate of quasi_static: 20")
+    from_omega: float | None = Field(
+        None, validation_alias=AliasChoices("from", "from_omega"), gt=0, le=1.0e6,
+        description="spin_down (key from or from_omega): Omega the state forms at first [rad/s]; null = the top of "
+        "the sweep's omega range (critical_omega), 1.5 x the scene's Omega (critical_n)")
+    form_time: float | None = Field(
+        None, gt=0, le=1.0e9, description="spin_down: how long the drum turns at from_omega before the ramp [s]; "
+        "null = time.end")
+    max_halvings: int | None = Field(
+        None, ge=1, le=20, description="quasi_static: the rate is halved at most this many times; null = 5 (from "
+        "20 rad/s^2 down to 0.625)")
+
+    @model_validator(mode="after")
+    def _keys_of_the_kind(self) -> Protocol:
+        used = {"impulsive": (), "spin_up": ("rate",), "spin_down": ("rate", "from_omega", "form_time"),
+                "quasi_static": ("rate", "max_halvings")}[self.kind]
+        for key in ("rate", "from_omega", "form_time", "max_halvings"):
+            if key not in used and getattr(self, key) is not None:
+                shown = "from" if key == "from_omega" else key
+                raise ValueError(f"{shown}: not used by kind {self.kind}; remove it")
+        return self
+
+
+def _protocols(value: Any) -> Any:
+    """``sweep.protocols``: a list of built-in names, or a mapping name -> protocol definition."""
+    if value is None:
+        return {"impulsive": Protocol(kind="impulsive")}
+    if isinstance(value, str):
+        value = [value]
+    if isinstance(value, (list, tuple)):
+        out = {}
+        for name in value:
+            if name not in PROTOCOL_KINDS:
+                raise ValueError(f"{name!r} is not a protocol name: use {', '.join(PROTOCOL_KINDS)}, or a mapping "
+                                 "name -> {kind, rate, ...} for protocols of your own")
+            out[name] = Protocol(kind=name)
+        if not out:
+            raise ValueError("give at least one protocol, e.g. [impulsive]")
+        return out
+    if isinstance(value, dict):
+        if not value:
+            raise ValueError("give at least one protocol, e.g. [impulsive]")
+        out = {}
+        for name, spec in value.items():
+            if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_.-]+", name):
+                raise ValueError(f"{name!r}: a protocol's name is letters, digits, _ . - (it goes into the tables)")
+            if isinstance(spec, Protocol):
+                out[name] = spec
+                continue
+            if not isinstance(spec, dict):
+                raise ValueError(f"{name}: give {{kind, ...}}, e.g. {{kind: spin_up, rate: 2.0}}")
+            try:
+                out[name] = Protocol.model_validate(spec)
+            except ValidationError as err:
+                problem = err.errors()[0]
+                where = printed_loc(problem["loc"])
+                message = problem["msg"].removeprefix("Value error, ")
+                if problem["type"] == "extra_forbidden":
+                    message = "unknown key: give kind and the keys of that kind (rate, from, form_time, max_halvings)"
+                raise ValueError(f"{name}{'.' + where if where else ''}: {message}") from None
+        return out
+    raise ValueError("give a list of protocol names, e.g. [impulsive, quasi_static], or a mapping name -> {kind, ...}")
+
+
+ProtocolsField = Field(
+    None, validate_default=True,
+    description="drive protocols: a list of names (impulsive, spin_up, spin_down, quasi_static) or a mapping "
+    "name -> {kind, rate, from, form_time, max_halvings}; one curve per protocol in summary.csv (column protocol); "
+    "null = [impulsive] (the drum at Omega from t = 0)")
+
+
 class CriticalOmegaSweep(_Model):
     kind: Literal["critical_omega"] = Field(
         description="critical_omega: per wall friction (and fill), the lowest Omega at which a run ends centrifugal")
@@ -427,6 +524,9 @@ class CriticalOmegaSweep(_Model):
         "rides with the wall (its centrifuged_fraction); null = the form of motion's threshold for centrifuging "
         "(0.95); 1 = every particle"
     )
+    protocols: dict[str, Protocol] = ProtocolsField
+
+    _protocol_forms = field_validator("protocols", mode="before")(_protocols)
 
     @model_validator(mode="after")
     def _fraction_needs_beds(self) -> CriticalOmegaSweep:
@@ -469,6 +569,9 @@ class CriticalNSweep(_Model):
     success_fraction: float = Field(
         0.5, gt=0, le=1, description="N counts as centrifugal when at least this fraction of its seeds end centrifugal"
     )
+    protocols: dict[str, Protocol] = ProtocolsField
+
+    _protocol_forms = field_validator("protocols", mode="before")(_protocols)
 
     @field_validator("seeds", mode="before")
     @classmethod

@@ -46,7 +46,7 @@ class KernelScene:
         if stop_on is None:
             # a bed runs at least to time.end: its measures are taken over the second half of it
             early = scene.early_stop and not is_bed(scene)
-            stop_on = (k.STOP_CENTRIFUGAL | k.STOP_PERIODIC) if early else 0
+            stop_on = (k.STOP_CENTRIFUGAL | k.STOP_PERIODIC | k.STOP_NOT_FORMED) if early else 0
         self.stop_on = stop_on
         self.drum_at_rest = drum_at_rest
         self.observe_state = not drum_at_rest  # settling: nothing reads the state

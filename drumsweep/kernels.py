@@ -164,6 +164,7 @@ N_INT_PARAMS = 9
 STOP_CENTRIFUGAL = 1
 STOP_PERIODIC = 2
 STOP_SETTLED = 4
+STOP_NOT_FORMED = 8  # with a hold: the state had not formed by the hold's end
 
 # summary slots
 S_STATUS = 0
@@ -217,7 +218,8 @@ STOPPED_SETTLED = 3
 STOPPED_FAILED = 4
 STOPPED_EXTENDED = 5  # undecided at time.end, decided later
 STOPPED_CAP = 6  # undecided at time.end and still at the cap
-STOP_NAMES = ("end", "centrifugal", "periodic", "settled", "failed", "extended", "cap")
+STOPPED_NOT_FORMED = 7  # a hold that ended without the held centrifugal state (the run is undecided)
+STOP_NAMES = ("end", "centrifugal", "periodic", "settled", "failed", "extended", "cap", "not_formed")
 
 # state of a run at a sample (``observe_state``)
 STATE_NOT_CENTRIFUGAL = 0
@@ -1692,6 +1694,35 @@ def advance_many_interval(pos, vel, spin, force, torque, wall_normal, contacts, 
     return overflow_overlap(overlap, n_pairs, pairs, pos, params, sizes), n_pairs
 
 
+@kernel(inline="always")
+def stop_decision(state, sample, step, mean_phi, vel, spin, radii, params, iparams, work, summary):
+    """Whether the run ends at this sample, and why: (``STOPPED_*`` code, or -1 to go on; the
+    state, which a periodic stop or a hold without its state sets).  In this order: a hold
+    that ended without the held state; the held centrifugal state (an early stop, never
+    while Omega still changes nor past time.end); a periodic oscillation (which the detector
+    is fed every sample); settling; time.end with the state decided, or the cap."""
+    dt = params[P_DT]
+    stop_on = iparams[I_STOP_ON]
+    end_steps = iparams[I_STEPS]
+    if summary[S_STATE_AT_HOLD_END] < 0.0 and params[P_HOLD_TIME] > 0.0 and step * dt >= params[P_HOLD_TIME]:
+        summary[S_STATE_AT_HOLD_END] = state
+        if state != STATE_CENTRIFUGAL and (stop_on & STOP_NOT_FORMED):
+            return STOPPED_NOT_FORMED, STATE_UNDECIDED
+    ramped = step * dt >= params[P_RAMP_END]
+    if state == STATE_CENTRIFUGAL and (stop_on & STOP_CENTRIFUGAL) and ramped and step < end_steps:
+        return STOPPED_CENTRIFUGAL, state
+    if periodic_oscillation(sample, mean_phi, work.phi_unwrapped, work.detector, iparams[I_PERIODIC_CYCLES],
+                            params[P_PERIODIC_TOLERANCE], (stop_on & STOP_PERIODIC) != 0 and ramped):
+        return STOPPED_PERIODIC, STATE_NOT_CENTRIFUGAL
+    if (stop_on & STOP_SETTLED) and sample > 0 and settled(vel, spin, params, radii):
+        return STOPPED_SETTLED, state
+    if step >= end_steps and (state != STATE_UNDECIDED or step >= iparams[I_STEPS_CAP]):
+        if step > end_steps:
+            return (STOPPED_EXTENDED if state != STATE_UNDECIDED else STOPPED_CAP), state
+        return STOPPED_AT_END, state
+    return -1, state
+
+
 @kernel(inline="always", error_model="numpy")
 def integrate(start, advance, pos, vel, spin, params, iparams, work, summary, laws, sizes):
     """Run the time loop, one chunk of samples per call, until the run ends.
@@ -1744,7 +1775,6 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, summary, la
     end_steps = iparams[I_STEPS]
     cap_steps = iparams[I_STEPS_CAP]
     per_sample = iparams[I_STEPS_PER_SAMPLE]
-    stop_on = iparams[I_STOP_ON]
     rotating = iparams[I_ROTATING] != 0
     clamp = iparams[I_CLAMP] != 0
     observing = iparams[I_OBSERVE_STATE] != 0
@@ -1799,27 +1829,8 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, summary, la
                                             params[P_WINDOW_ANGLE], params[P_HOLD_ANGLE], params[P_MIN_ORBIT_RATE],
                                             params[P_CO_ROTATION_RATE], params[P_DRIFT_TOLERANCE], work.track,
                                             work.ftrack)
-            if summary[S_STATE_AT_HOLD_END] < 0.0 and params[P_HOLD_TIME] > 0.0 and step * dt >= params[P_HOLD_TIME]:
-                summary[S_STATE_AT_HOLD_END] = state
-        # no early stop while Omega still changes (the state may change with it), nor past time.end
-        ramped = step * dt >= params[P_RAMP_END]
-        if state == STATE_CENTRIFUGAL and (stop_on & STOP_CENTRIFUGAL) and ramped and step < end_steps:
-            stop = STOPPED_CENTRIFUGAL
-            returned = RETURN_DONE
-            break
-        if periodic_oscillation(sample, mean_phi, work.phi_unwrapped, work.detector, iparams[I_PERIODIC_CYCLES],
-                                params[P_PERIODIC_TOLERANCE], (stop_on & STOP_PERIODIC) != 0 and ramped):
-            stop = STOPPED_PERIODIC
-            state = STATE_NOT_CENTRIFUGAL
-            returned = RETURN_DONE
-            break
-        if (stop_on & STOP_SETTLED) and sample > 0 and settled(vel, spin, params, radii):
-            stop = STOPPED_SETTLED
-            returned = RETURN_DONE
-            break
-        if step >= end_steps and (state != STATE_UNDECIDED or step >= cap_steps):
-            if step > end_steps:
-                stop = STOPPED_EXTENDED if state != STATE_UNDECIDED else STOPPED_CAP
+        stop, state = stop_decision(state, sample, step, mean_phi, vel, spin, radii, params, iparams, work, summary)
+        if stop >= 0:
             returned = RETURN_DONE
             break
 

@@ -216,6 +216,12 @@ def profile(scene) -> k.DrumProfile:
                          scene.ramp_end)
 
 
+def formed(scene, summary: np.ndarray) -> bool:
+    """Whether a run with a hold (``drum.hold_time`` > 0: a spin-down from a formed state) had
+    the held centrifugal state at the hold's end; true without a hold."""
+    return scene.hold_time <= 0 or int(summary[k.S_STATE_AT_HOLD_END]) == k.STATE_CENTRIFUGAL
+
+
 def run_outcome(scene, summary: np.ndarray, time: np.ndarray, mean_angle: np.ndarray, window: FinalWindow,
                 wall_time: float, ramp: hysteresis.RampRecorder | None = None,
                 beds: bed.BedRecorder | None = None) -> dict:
@@ -232,6 +238,8 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, mean_angle: np.nda
     simulated = steps * scene.dt
     failed = status_code != k.STATUS_OK
     state = "failed" if failed else k.STATE_NAMES[int(summary[k.S_STATE])]
+    if not failed and not formed(scene, summary):  # a hold's premise: the state forms during it
+        state = "undecided"
     centrifugal = state == "centrifugal"
     t_centrifugal = float(summary[k.S_T_CENTRIFUGAL]) if centrifugal else float("nan")
     revolutions = float("nan")
@@ -263,6 +271,8 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, mean_angle: np.nda
 
     beds_out = beds.outcomes() if beds is not None and not failed else dict(bed.EMPTY)
     state_co = "failed" if failed else k.STATE_NAMES[int(summary[k.S_STATE_CO])]
+    if not failed and not formed(scene, summary):
+        state_co = "undecided"
 
     return {
         "status": "failed" if failed else "ok",

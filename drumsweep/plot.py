@@ -41,6 +41,7 @@ from .analysis import (
     runs_with_trajectories,
 )
 from .config import dotted_get
+from .result import format_number
 
 #: Width of one paper column [in] and the default figure size.
 COLUMN_WIDTH_IN = 3.4
@@ -232,14 +233,12 @@ def plot_regime_map(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.
     other data (e.g. the paper's digitised points).
     """
     ax = _axes(ax)
-    frame = summary.sort_values("wall_friction")
-    mu = frame["wall_friction"].to_numpy(float)
-    omega_c = frame["omega_c"].to_numpy(float)
-    low = frame["omega_low"].to_numpy(float) if "omega_low" in frame else omega_c
-    high = frame["omega_high"].to_numpy(float) if "omega_high" in frame else omega_c
+    curves = protocol_curves(summary.sort_values("wall_friction"))
+    frame = curves[0][1]  # the regimes are the first protocol's (impulsive, the paper's, when it is run)
     if omega_max is None:
-        finite = np.concatenate([low[np.isfinite(low)], high[np.isfinite(high)], omega_c[np.isfinite(omega_c)]])
-        omega_max = float(finite.max()) if finite.size else 80.0
+        values = np.concatenate([rows[c].to_numpy(float) for _, rows in curves
+                                 for c in ("omega_c", "omega_low", "omega_high") if c in rows])
+        omega_max = float(values[np.isfinite(values)].max()) if np.isfinite(values).any() else 80.0
     radius, wall_radius, g = _geometry(drum_diameter, particle_diameter, gravity)
     top = 1.08 * omega_max
 
@@ -263,19 +262,17 @@ def plot_regime_map(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.
     top_axis.set_xticks(list(markers), list(markers.values()), fontsize=6)
     top_axis.tick_params(direction="out", length=2, pad=1)
 
-    found = np.isfinite(omega_c)
     if reference is not None:
         ax.plot(reference["x"], reference["y"], ls="none", marker="s", ms=3.2, mfc="none", mec="#777777",
                 mew=0.7, label=reference.get("label", "reference"), zorder=3)
-    # the bracket as error bar: omega_low (nan when already omega.min is centrifugal) .. omega_high
-    below = np.nan_to_num(omega_c[found] - low[found], nan=0.0)
-    above = np.nan_to_num(high[found] - omega_c[found], nan=0.0)
-    ax.errorbar(mu[found], omega_c[found], yerr=[np.clip(below, 0, None), np.clip(above, 0, None)],
-                ls="-", lw=0.7, color="#1f4e9c", marker="o", mfc="white", mec="#1f4e9c", ms=3.2, elinewidth=0.6,
-                capsize=1.2, label="$\\Omega_c$ (drumsweep)", zorder=4)
-    if (~found).any():
-        ax.plot(mu[~found], np.full((~found).sum(), omega_max), ls="none", marker="^", ms=3.2, color="#1f4e9c",
-                label=f"none up to {omega_max:g} rad/s", zorder=4)
+    spacing = np.diff(np.sort(frame["wall_friction"].unique())).min() if frame["wall_friction"].nunique() > 1 else 0.02
+    for i, (protocol, rows) in enumerate(curves):
+        name = "$\\Omega_c$ (drumsweep)" if len(curves) == 1 else f"$\\Omega_c$, {protocol}"
+        shift = (i - 0.5 * (len(curves) - 1)) * 0.12 * spacing
+        _omega_c_curve(ax, rows, SERIES_STYLES[i % len(SERIES_STYLES)], name, omega_max, shift)
+    mu = frame["wall_friction"].to_numpy(float)
+    omega_c = frame["omega_c"].to_numpy(float)
+    found = np.isfinite(omega_c)
     if "non_monotone" in frame:
         above = [parse_values(v) for v in frame["non_monotone"]]
         flag = np.array([bool(v) for v in above]) & found
@@ -292,6 +289,41 @@ def plot_regime_map(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.
     if legend:
         ax.legend(loc="center right", fontsize=6, handlelength=1.8, borderaxespad=0.3)
     return ax
+
+
+def protocol_curves(summary: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
+    """The rows of each protocol of a critical sweep's summary, in the order they first appear,
+    each labelled with its name and its ramp rate ("" for a summary without protocols)."""
+    if "protocol" not in summary or summary.empty:
+        return [("", summary)]
+    curves = []
+    for name in dict.fromkeys(summary["protocol"].astype(str)):
+        rows = summary[summary["protocol"].astype(str) == name]
+        rates = _numbers(rows["ramp_rate"]) if "ramp_rate" in rows else np.array([])
+        rate = f" ({format_number(float(np.nanmax(rates)), 3)} rad/s²)" if np.isfinite(rates).any() else ""
+        curves.append((f"{name}{rate}", rows))
+    return curves
+
+
+def _omega_c_curve(ax, rows: pd.DataFrame, style: dict[str, Any], name: str, omega_max: float,
+                   shift: float = 0.0) -> None:
+    """One curve of Omega_c(mu_w) with its bisection bracket as error bar (omega_low, nan when
+    already omega.min is centrifugal, .. omega_high), and triangles at omega_max where none was
+    found; ``shift`` moves it along mu_w, so that the curves of several protocols stay apart."""
+    mu = rows["wall_friction"].to_numpy(float) + shift
+    omega_c = rows["omega_c"].to_numpy(float)
+    low = rows["omega_low"].to_numpy(float) if "omega_low" in rows else omega_c
+    high = rows["omega_high"].to_numpy(float) if "omega_high" in rows else omega_c
+    found = np.isfinite(omega_c)
+    below = np.nan_to_num(omega_c[found] - low[found], nan=0.0)
+    above = np.nan_to_num(high[found] - omega_c[found], nan=0.0)
+    if found.any():
+        ax.errorbar(mu[found], omega_c[found], yerr=[np.clip(below, 0, None), np.clip(above, 0, None)],
+                    ls="-", lw=0.7, color=style["color"], marker=style["marker"], mfc=style["mfc"], mec=style["color"],
+                    ms=3.2, elinewidth=0.6, capsize=1.2, label=name, zorder=4)
+    if (~found).any():
+        ax.plot(mu[~found], np.full((~found).sum(), omega_max), ls="none", marker="^", ms=3.2, color=style["color"],
+                label=f"{name}: none up to {omega_max:g} rad/s", zorder=4)
 
 
 def plot_critical_n(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.10,
@@ -313,9 +345,10 @@ def plot_critical_n(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.
     """
     ax = _axes(ax)
     frame = summary.sort_values(["friction", "wall_friction"])
+    curves = [(protocol, rows, mu) for protocol, rows in protocol_curves(frame)
+              for mu in sorted(rows["friction"].dropna().unique())]
     frictions = sorted(frame["friction"].dropna().unique())
     spacing = np.diff(np.sort(frame["wall_friction"].unique())).min() if frame["wall_friction"].nunique() > 1 else 0.02
-    offsets = (np.arange(len(frictions)) - 0.5 * (len(frictions) - 1)) * 0.12 * spacing
     mu_grid = np.linspace(frame["wall_friction"].min(), frame["wall_friction"].max(), 300)
     ax.plot(mu_grid, [analytic.critical_count_bound(m, drum_diameter, particle_diameter) for m in mu_grid],
             color="k", lw=0.9, label="eq. n_c bound ($\\mu$ = 0)")
@@ -326,9 +359,11 @@ def plot_critical_n(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.
             ax.errorbar(ref["x"], ref["y"], yerr=ref.get("yerr"), ls="none", marker=ref.get("marker", "s"),
                         ms=3.0, mfc=ref.get("mfc", "none"), mec="#888888", ecolor="#aaaaaa", elinewidth=0.5,
                         mew=0.6, label=ref.get("label", "reference"))
-    for i, (mu, offset) in enumerate(zip(frictions, offsets)):
-        rows = frame[np.isclose(frame["friction"], mu)]
+    offsets = (np.arange(len(curves)) - 0.5 * (len(curves) - 1)) * 0.12 * spacing
+    for i, ((protocol, protocol_rows, mu), offset) in enumerate(zip(curves, offsets)):
+        rows = protocol_rows[np.isclose(protocol_rows["friction"], mu)]
         style = SERIES_STYLES[i % len(SERIES_STYLES)]
+        name = f"$\\mu$ = {mu:g}" + (f", {protocol}" if len(curves) > len(frictions) else "")
         x = rows["wall_friction"].to_numpy(float) + offset
         n_c = _numbers(rows["n_c"])
         ok = np.isfinite(n_c)
@@ -346,7 +381,7 @@ def plot_critical_n(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.
         if ok.any():
             ax.errorbar(x[ok], n_c[ok], yerr=[np.clip(n_c[ok] - lo[ok], 0, None), np.clip(hi[ok] - n_c[ok], 0, None)],
                         ls="-", lw=0.6, color=style["color"], marker=style["marker"], mfc=style["mfc"],
-                        mec=style["color"], ms=3.2, elinewidth=0.5, capsize=1.2, label=f"$\\mu$ = {mu:g}")
+                        mec=style["color"], ms=3.2, elinewidth=0.5, capsize=1.2, label=name)
             for bar in ax.containers[-1].lines[2]:
                 bar.set_alpha(0.55)
         bare = ~ok & np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
@@ -355,7 +390,7 @@ def plot_critical_n(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.
         if open_top.any():
             ax.plot(x[open_top], hi[open_top], ls="none", marker="^", ms=2.4, color=style["color"], alpha=0.8)
         if (~ok).any() and count_max is not None:
-            text = f"$\\mu$ = {mu:g}: none up to $N$ = {count_max}" if not ok.any() else None
+            text = f"{name}: none up to $N$ = {count_max}" if not ok.any() else None
             ax.plot(x[~ok], np.full((~ok).sum(), count_max + 0.6), ls="none", marker="^", ms=3,
                     color=style["color"], label=text)
     ax.set_xlabel(label("wall_friction"))

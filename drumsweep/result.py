@@ -58,7 +58,8 @@ OUTCOME_COLUMNS: dict[str, str] = {
     "wall_time_s": "the run's own time, compilation excluded [s]",
     "stopped_early": "the run ended before time.end because its outcome was decided (bool)",
     "stop_reason": "end | centrifugal | periodic | failed | extended (undecided at time.end, decided later) | "
-                   "cap (still undecided at max_end_factor x time.end)",
+                   "cap (still undecided at max_end_factor x time.end) | not_formed (drum.hold_time ended without "
+                   "the held centrifugal state: the run is undecided)",
     "skipped_time_s": "simulated time before time.end not run because of the early stop [s]",
     "count": "number of particles N (for a bed: from particles.fill)",
     "froude": "Froude number Omega^2 (D/2) / g of the plateau speed",

@@ -90,6 +90,7 @@ from .config import (
     scene_with,
     value_list,
 )
+from .protocol import SPIN_DOWN_FACTOR, Drive, FixedRate, RateSeries, intervals_overlap
 from .result import BED_OUTCOMES, MAIN_OUTCOMES, format_number
 from .scene import MODEL_VERSION, ResolvedScene, resolve
 from .stats import CONFIDENCE, Tally
@@ -374,104 +375,158 @@ def _halvings(width: float, tolerance: float) -> int:
 
 
 class CriticalOmegaSearch(Search):
-    """``kind: critical_omega`` (see the module docstring)."""
+    """``kind: critical_omega`` (see the module docstring): one curve per (protocol, mu_w, fill)."""
 
     kind = "critical_omega"
-    parameter_columns = ("wall_friction", "omega")
+    parameter_columns = ("protocol", "ramp_rate", "wall_friction", "omega")
     overrides = {"particles.count": 1, "particles.rotating": False}
 
     def __init__(self, scene: Scene, sweep: CriticalOmegaSweep):
         search = sweep.omega
         self.coarse = linspace(search.min, search.max, search.coarse_points)
+        self.tolerance = search.tolerance
         self.wall_frictions = value_list(sweep.wall_friction)
         if not self.wall_frictions:
             raise ConfigError("sweep.wall_friction: give at least one value")
         self.fills: list[float | None] = [None]
-        centrifugal = _centrifugal
+        self.centrifugal = _centrifugal
         if sweep.fill is not None:  # beds: the scene's particles, N from each fill
             self.fills = list(dict.fromkeys(value_list(sweep.fill)))
             if not self.fills:
                 raise ConfigError("sweep.fill: give at least one value")
             self.overrides = {}
-            self.parameter_columns = ("wall_friction", "fill", "omega")
+            self.parameter_columns = ("protocol", "ramp_rate", "wall_friction", "fill", "omega")
             self.min_centrifuged_fraction = sweep.min_centrifuged_fraction or CENTRIFUGED_FRACTION
-            centrifugal = functools.partial(_bed_centrifugal, min_fraction=self.min_centrifuged_fraction)
+            self.centrifugal = functools.partial(_bed_centrifugal, min_fraction=self.min_centrifuged_fraction)
             self.base = scene
         else:
             self.base = _changed(scene, self.overrides, "sweep (critical_omega one-particle scene)")
-        self.curves = {(mu, fill): OmegaCurve(mu, self.coarse, search.tolerance, centrifugal)
+        self.end = scene.time.end
+        self.drives = {name: Drive.of(name, spec, from_omega=search.max, form_time=self.end)
+                       for name, spec in sweep.protocols.items()}
+        self.curves = {(name, mu, fill): self._curve(drive, mu) for name, drive in self.drives.items()
                        for mu in dict.fromkeys(self.wall_frictions) for fill in self.fills}
-        self._runs: dict[tuple[float, float | None, float], PlannedRun] = {}
-        for mu, fill in self.curves:  # resolve (and so check) every fill now, before anything is written
-            self._run(mu, fill, self.coarse[-1])
+        self._runs: dict[tuple, PlannedRun] = {}
+        for name, mu, fill in self.curves:  # resolve (and so check) every fill and drive before anything is written
+            drive = self.drives[name]
+            self._run(drive, (drive.rates() or [None])[0], mu, fill, self.coarse[-1])
 
-    def _run(self, mu: float, fill: float | None, omega: float) -> PlannedRun:
-        key = (mu, fill, omega)
+    def _curve(self, drive: Drive, mu: float):
+        def make(rate: float | None = None) -> OmegaCurve:
+            return OmegaCurve(mu, self.coarse, self.tolerance, self.centrifugal)
+
+        if drive.kind != "quasi_static":
+            return FixedRate(make(), drive.rate)
+        return RateSeries(make, drive.rates(), _omega_curves_agree, lambda curve: format_number(curve.omega_c, 12))
+
+    def _run(self, drive: Drive, rate: float | None, mu: float, fill: float | None, omega: float) -> PlannedRun:
+        key = (drive.name, rate, mu, fill, omega)
         if key not in self._runs:
             changes = {"contact.wall_friction": mu, "drum.omega": omega}
-            params = {"wall_friction": mu, "omega": omega}
-            where = f"sweep.wall_friction = {mu}, omega = {omega}"
+            params = {"protocol": drive.name, "ramp_rate": math.nan if rate is None else rate,
+                      "wall_friction": mu, "omega": omega}
+            where = f"sweep.wall_friction = {mu}, omega = {omega}, protocol {drive.name}"
             if fill is not None:
                 changes["particles.fill"] = fill
-                params = {"wall_friction": mu, "fill": fill, "omega": omega}
+                params = {"protocol": params["protocol"], "ramp_rate": params["ramp_rate"], "wall_friction": mu,
+                          "fill": fill, "omega": omega}
                 where += f", fill = {fill}"
+            try:
+                changes.update(drive.changes(omega, self.end, rate))
+            except ValueError as err:
+                raise ConfigError(f"sweep.protocols: {err}") from None
             resolved = resolve(_changed(self.base, changes, where))
             self._runs[key] = PlannedRun({**params, **_bed_params(resolved)}, resolved)
         return self._runs[key]
 
     def next_round(self) -> list[PlannedRun]:
         runs = []
-        for (mu, fill), curve in self.curves.items():
+        for (name, mu, fill), curve in self.curves.items():
             curve.advance()
-            runs.extend(self._run(mu, fill, omega) for omega in curve.pending())
+            runs.extend(self._run(self.drives[name], rate, mu, fill, omega) for rate, omega in curve.pending())
         return runs
 
     def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
-        self.curves[(run.params["wall_friction"], run.params.get("fill"))].record(run.params["omega"], outcome)
+        p = run.params
+        rate = None if math.isnan(p["ramp_rate"]) else p["ramp_rate"]
+        self.curves[(p["protocol"], p["wall_friction"], p.get("fill"))].record(rate, p["omega"], outcome)
 
     def runs_estimate(self) -> int:
         return sum(curve.runs_estimate() for curve in self.curves.values())
 
     def swept_values(self) -> dict[str, Any]:
-        values = {"wall_friction": list(dict.fromkeys(self.wall_frictions)), "omega_coarse": self.coarse}
+        values = {"protocol": list(self.drives), "wall_friction": list(dict.fromkeys(self.wall_frictions)),
+                  "omega_coarse": self.coarse}
         if self.fills != [None]:
             values["fill"] = self.fills
-            values["count"] = [self._run(self.wall_frictions[0], fill, self.coarse[-1]).scene.count
-                               for fill in self.fills]
+            values["count"] = [self._scene_of(fill).count for fill in self.fills]
         return values
 
+    def _scene_of(self, fill: float | None) -> ResolvedScene:
+        """A resolved scene of the sweep at ``fill`` (its N; the impulsive drive's, at omega.max)."""
+        return self._run(Drive("count", "impulsive"), None, self.wall_frictions[0], fill, self.coarse[-1]).scene
+
     def summary_rows(self) -> list[dict[str, Any]]:
-        if self.fills == [None]:
-            return [curve.summary_row() for curve in self.curves.values()]
         rows = []
-        for (mu, fill), curve in self.curves.items():
-            row = curve.summary_row()
-            scene = self._run(mu, fill, self.coarse[-1]).scene
-            omega_c = row["omega_c"]
-            row = {"wall_friction": mu, "fill": fill, "count": scene.count, **{k: v for k, v in row.items()
-                                                                               if k != "wall_friction"}}
-            row["regime"] = "I" if curve.done and curve.high is None else ""  # the paper's II / III are one particle's
-            row["froude_c"] = omega_c**2 * scene.drum_radius / scene.gravity if scene.gravity > 0 else math.nan
+        for (name, mu, fill), curve in self.curves.items():
+            row = _protocol_columns(name, curve) | curve.final.summary_row()
+            if fill is not None:
+                scene = self._scene_of(fill)
+                omega_c = row["omega_c"]
+                row = {"protocol": row["protocol"], "ramp_rate": row["ramp_rate"], "wall_friction": mu, "fill": fill,
+                       "count": scene.count, **{k: v for k, v in row.items()
+                                                if k not in ("protocol", "ramp_rate", "wall_friction")}}
+                # the paper's II / III are one particle's
+                row["regime"] = "I" if curve.final.done and curve.final.high is None else ""
+                row["froude_c"] = omega_c**2 * scene.drum_radius / scene.gravity if scene.gravity > 0 else math.nan
+            _add_protocol_notes(row, curve)
             rows.append(row)
         return rows
 
     def describe(self) -> list[str]:
-        curve = next(iter(self.curves.values()))
+        curve = OmegaCurve(0.0, self.coarse, self.tolerance)
         lines = [
-            f"critical_omega: {len(self.curves)} curves ({len(dict.fromkeys(self.wall_frictions))} wall_friction"
+            f"critical_omega: {len(self.curves)} curves ({len(self.drives)} protocols x "
+            f"{len(dict.fromkeys(self.wall_frictions))} wall_friction"
             + (f" x {len(self.fills)} fill" if self.fills != [None] else "") + " values) x "
             f"({len(self.coarse)} coarse Omega in [{self.coarse[0]:g}, {self.coarse[-1]:g}] rad/s + up to "
-            f"{curve.bisection_rounds_left()} bisection steps to {curve.tolerance:g} rad/s) = at most "
+            f"{curve.bisection_rounds_left()} bisection steps to {self.tolerance:g} rad/s) = at most "
             f"{self.runs_estimate()} runs",
         ]
         if self.fills == [None]:
             lines.append("one non-rotating particle per run (particles.count = 1, particles.rotating = false)")
         else:
-            counts = ", ".join(f"{fill:g}: N = {self._run(self.wall_frictions[0], fill, self.coarse[-1]).scene.count}"
-                               for fill in self.fills)
+            counts = ", ".join(f"{fill:g}: N = {self._scene_of(fill).count}" for fill in self.fills)
             lines.append(f"beds of the scene's particles, N from each fill ({counts}); centrifugal = the whole bed "
                          f"riding with the wall (centrifuged_fraction >= {self.min_centrifuged_fraction:g})")
+        lines += [f"protocol {drive.describe(self.end)}" for drive in self.drives.values()]
         return lines
+
+
+def _omega_curves_agree(a: OmegaCurve, b: OmegaCurve) -> bool:
+    """Two Omega_c searches of successive ramp rates agree: both without a centrifugal state up to
+    omega.max, or Omega_c within the bisection tolerance and their brackets overlapping."""
+    if math.isnan(a.omega_c) or math.isnan(b.omega_c):
+        return math.isnan(a.omega_c) and math.isnan(b.omega_c)
+    low_a, low_b = (math.nan if c.low is None else c.low for c in (a, b))
+    return (abs(a.omega_c - b.omega_c) <= a.tolerance * (1 + 1e-12)
+            and intervals_overlap(low_a, a.omega_c, low_b, b.omega_c))
+
+
+def _protocol_columns(name: str, curve: FixedRate | RateSeries) -> dict[str, Any]:
+    """The protocol columns of a curve's summary row: its name and the ramp rate of the curve
+    the values come from (NaN for impulsive)."""
+    rate = curve.rates[-1] if isinstance(curve, RateSeries) else curve.rate
+    return {"protocol": name, "ramp_rate": math.nan if rate is None else rate}
+
+
+def _add_protocol_notes(row: dict[str, Any], curve: FixedRate | RateSeries) -> None:
+    """The threshold at each rate a quasi-static curve ran (``rates``), and its notes, last."""
+    notes = [note for note in (row.pop("notes", "") or "").split("; ") if note] + curve.notes()
+    if isinstance(curve, RateSeries):  # every rate's runs
+        row["runs"] = sum(len(sub.outcomes) for sub in curve.curves.values())
+    row["rates"] = curve.rates_text()
+    row["notes"] = "; ".join(notes)
 
 
 # --------------------------------------------------------------------------- critical N
@@ -606,11 +661,30 @@ class CountCurve:
     def fraction(self, count: int) -> float:
         return self.tally(count).fraction()
 
-    def predicates(self, count: int) -> dict[str, bool]:
-        """Point fraction, interval upper bound and interval lower bound >= success_fraction."""
-        tally, s = self.tally(count), self.success_fraction
+    def predicates(self, count: int, tally: Tally | None = None) -> dict[str, bool]:
+        """Point fraction, interval upper bound and interval lower bound >= success_fraction
+        (of the runs of N, or of ``tally``)."""
+        tally, s = (self.tally(count) if tally is None else tally), self.success_fraction
         low, high = tally.interval()
         return {"point": tally.fraction() >= s, "upper": high >= s, "lower": low >= s}
+
+    def tally_co_rotating(self, count: int) -> Tally:
+        """States of the runs of N recorded so far, read with the co-rotation criterion
+        (``state_co_rotating``; a run file written before that reading existed counts undecided)."""
+        return Tally.of_states(self.outcomes[(count, s)].get("state_co_rotating", "undecided")
+                               for s in self.seeds[:self.planned[count]] if (count, s) in self.outcomes)
+
+    def co_rotating(self) -> dict[str, int | None]:
+        """N_c and its interval's ends read with the co-rotation criterion from the same runs: for
+        each predicate the smallest evaluated N where it holds (the ring search picked the N, so
+        the resolution is what those N give)."""
+        found: dict[str, int | None] = dict.fromkeys(COUNT_PREDICATES)
+        for count in self.evaluated():
+            truth = self.predicates(count, self.tally_co_rotating(count))
+            for name in COUNT_PREDICATES:
+                if found[name] is None and truth[name]:
+                    found[name] = count
+        return found
 
     def evaluated(self) -> list[int]:
         return sorted({n for n, _ in self.outcomes})
@@ -647,11 +721,14 @@ class CountCurve:
             "friction": self.friction,
             "wall_friction": self.wall_friction,
             **{column: _or_na(self.critical(name)) for name, column in COUNT_PREDICATES.items()},
+            **{column.replace("n_c", "n_c_co_rotating"): _or_na(value)
+               for (name, column), value in zip(COUNT_PREDICATES.items(), self.co_rotating().values())},
             "n_c_analytic": analytic.critical_count(self.wall_friction, drum_diameter, particle_diameter),
             "n_c_bound": analytic.critical_count_bound(self.wall_friction, drum_diameter, particle_diameter),
             "fractions": ";".join(f"{n}:{t.fraction():.4g}" for n, t in tallies.items()),
             "fraction_bounds": ";".join(f"{n}:{format_number(low, decimals=4)}-{format_number(high, decimals=4)}"
                                         for n, (low, high) in ((n, t.interval()) for n, t in tallies.items())),
+            "fractions_co_rotating": ";".join(f"{n}:{self.tally_co_rotating(n).fraction():.4g}" for n in tallies),
             "undecided": sum(t.undecided for t in tallies.values()),
             "orbit_rate_at_n_c": sum(orbit) / len(orbit) if orbit else math.nan,
             "runs": len(self.outcomes),
@@ -687,11 +764,24 @@ def _or_na(value: int | None):
     return pd.NA if value is None else value
 
 
+def _count_curves_agree(a: CountCurve, b: CountCurve) -> bool:
+    """Two N_c searches of successive ramp rates agree: the same N_c (or none) and overlapping
+    intervals [n_c_low, n_c_high] (an open upper end reaches count.max)."""
+    if a.n_c != b.n_c:
+        return False
+
+    def bounds(curve: CountCurve) -> tuple[float, float]:
+        low, high = curve.critical("upper"), curve.critical("lower")
+        return (math.nan if low is None else low), (curve.n_max if high is None else high)
+
+    return intervals_overlap(*bounds(a), *bounds(b))
+
+
 class CriticalNSearch(Search):
     """``kind: critical_n`` (see the module docstring)."""
 
     kind = "critical_n"
-    parameter_columns = ("friction", "wall_friction", "count", "seed")
+    parameter_columns = ("protocol", "ramp_rate", "friction", "wall_friction", "count", "seed")
 
     def __init__(self, scene: Scene, sweep: CriticalNSweep):
         self.base = scene
@@ -714,45 +804,67 @@ class CriticalNSearch(Search):
             self.seeds_start = len(self.seeds)
         self.adaptive = self.seeds_start < len(self.seeds)
         self.success_fraction = sweep.success_fraction
-        self.curves = {
-            (mu, mu_w): CountCurve(mu, mu_w, n_min, n_max, self.seeds, sweep.success_fraction, self.seeds_start)
-            for mu in self.frictions for mu_w in self.wall_frictions
-        }
+        self.omega, self.end = scene.drum.omega, scene.time.end
+        self.drives = {name: Drive.of(name, spec, from_omega=SPIN_DOWN_FACTOR * self.omega, form_time=self.end)
+                       for name, spec in sweep.protocols.items()}
+        self.curves = {(name, mu, mu_w): self._curve(drive, mu, mu_w) for name, drive in self.drives.items()
+                       for mu in self.frictions for mu_w in self.wall_frictions}
         self._runs: dict[tuple, PlannedRun] = {}
         # validate both ends of the count range now, before anything is written
-        for mu, mu_w in self.curves:
-            self._run(mu, mu_w, n_min, self.seeds[0])
+        for name, mu, mu_w in self.curves:
+            drive = self.drives[name]
+            self._run(drive, (drive.rates() or [None])[0], mu, mu_w, n_min, self.seeds[0])
 
-    def _run(self, mu: float, mu_w: float, count: int, seed: int) -> PlannedRun:
-        key = (mu, mu_w, count, seed)
+    def _curve(self, drive: Drive, mu: float, mu_w: float):
+        def make(rate: float | None = None) -> CountCurve:
+            return CountCurve(mu, mu_w, self.n_min, self.n_max, self.seeds, self.success_fraction, self.seeds_start)
+
+        if drive.kind != "quasi_static":
+            return FixedRate(make(), drive.rate)
+        return RateSeries(make, drive.rates(), _count_curves_agree, lambda curve: str(_or_na(curve.n_c)))
+
+    def _run(self, drive: Drive, rate: float | None, mu: float, mu_w: float, count: int, seed: int) -> PlannedRun:
+        key = (drive.name, rate, mu, mu_w, count, seed)
         if key not in self._runs:
             changes = {"contact.friction": mu, "contact.wall_friction": mu_w, "particles.count": count, "seed": seed}
-            where = f"sweep point friction = {mu}, wall_friction = {mu_w}, count = {count}, seed = {seed}"
-            params = {"friction": mu, "wall_friction": mu_w, "count": count, "seed": seed}
+            try:
+                changes.update(drive.changes(self.omega, self.end, rate))
+            except ValueError as err:
+                raise ConfigError(f"sweep.protocols: {err}") from None
+            where = (f"sweep point friction = {mu}, wall_friction = {mu_w}, count = {count}, seed = {seed}, "
+                     f"protocol {drive.name}")
+            params = {"protocol": drive.name, "ramp_rate": math.nan if rate is None else rate, "friction": mu,
+                      "wall_friction": mu_w, "count": count, "seed": seed}
             self._runs[key] = PlannedRun(params, resolve(_changed(self.base, changes, where)))
         return self._runs[key]
 
     def next_round(self) -> list[PlannedRun]:
         runs = []
-        for (mu, mu_w), curve in self.curves.items():
+        for (name, mu, mu_w), curve in self.curves.items():
             curve.advance()
-            runs.extend(self._run(mu, mu_w, n, seed) for n, seed in curve.pending())
+            runs.extend(self._run(self.drives[name], rate, mu, mu_w, n, seed) for rate, (n, seed) in curve.pending())
         return runs
 
     def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
         p = run.params
-        self.curves[(p["friction"], p["wall_friction"])].record(p["count"], p["seed"], outcome)
+        rate = None if math.isnan(p["ramp_rate"]) else p["ramp_rate"]
+        self.curves[(p["protocol"], p["friction"], p["wall_friction"])].record(rate, (p["count"], p["seed"]), outcome)
 
     def runs_estimate(self) -> int:
         return sum(curve.runs_estimate() for curve in self.curves.values())
 
     def swept_values(self) -> dict[str, Any]:
-        return {"friction": self.frictions, "wall_friction": self.wall_frictions,
+        return {"protocol": list(self.drives), "friction": self.frictions, "wall_friction": self.wall_frictions,
                 "count": {"min": self.n_min, "max": self.n_max}, "seeds": self.seeds,
                 "seeds_per_count": {"start": self.seeds_start, "max": len(self.seeds)}}
 
     def summary_rows(self) -> list[dict[str, Any]]:
-        return [curve.summary_row(self.drum_diameter, self.particle_diameter) for curve in self.curves.values()]
+        rows = []
+        for (name, _, _), curve in self.curves.items():
+            row = _protocol_columns(name, curve) | curve.final.summary_row(self.drum_diameter, self.particle_diameter)
+            _add_protocol_notes(row, curve)
+            rows.append(row)
+        return rows
 
     def describe(self) -> list[str]:
         if self.adaptive:
@@ -762,10 +874,13 @@ class CriticalNSearch(Search):
             seeds = f"{len(self.seeds)} seeds per N"
         confidence = f"{100 * CONFIDENCE:g} %"
         return [
-            f"critical_n: {len(self.frictions)} friction x {len(self.wall_frictions)} wall_friction curves, "
+            f"critical_n: {len(self.drives)} protocols x {len(self.frictions)} friction x {len(self.wall_frictions)} "
+            f"wall_friction curves, "
             f"N in [{self.n_min}, {self.n_max}] by bisection, {seeds} = at most {self.runs_estimate()} runs",
             f"n_c: smallest N with centrifugal fraction >= {self.success_fraction:g}; n_c_low / n_c_high: smallest N "
             f"whose {confidence} Wilson upper / lower bound reaches it (undecided and failed runs widen the interval)",
+            "n_c_co_rotating: the same, read with the co-rotation criterion from the same runs, at the N evaluated",
+            *(f"protocol {drive.describe(self.end)}" for drive in self.drives.values()),
         ]
 
 

@@ -34,8 +34,10 @@ def test_load_sweep_knows_each_kind(sweeps, sweep_configs):
 
 
 def test_parameter_columns(sweeps):
-    assert analysis.load_sweep(sweeps["critical_omega"]).parameter_columns == ["wall_friction", "omega"]
-    assert analysis.load_sweep(sweeps["critical_n"]).parameter_columns == ["friction", "wall_friction", "count", "seed"]
+    assert analysis.load_sweep(sweeps["critical_omega"]).parameter_columns == ["protocol", "ramp_rate", "wall_friction",
+                                                                                "omega"]
+    assert analysis.load_sweep(sweeps["critical_n"]).parameter_columns == ["protocol", "ramp_rate", "friction",
+                                                                            "wall_friction", "count", "seed"]
     assert analysis.load_sweep(sweeps["grid_2d"]).parameter_columns == ["contact.wall_friction", "drum.omega"]
     assert analysis.load_sweep(sweeps["scene"]).parameter_columns == []
     # without sweep.yaml's list, the columns before the outcomes
@@ -163,7 +165,7 @@ def test_summary_markdown_and_csv(sweeps):
     result = CliRunner().invoke(main, ["summary", str(folder), "--format", "markdown"])
     assert result.exit_code == 0
     lines = result.output.splitlines()
-    assert lines[0].startswith("| wall_friction | omega_c [rad/s]")
+    assert lines[0].startswith("| protocol | ramp_rate [rad/s^2] | wall_friction | omega_c [rad/s]")
     stored = _csv_cells(OutputFolder(folder).summary_csv)
     body = [[c.strip() for c in line.strip("|").split("|")] for line in lines[2:]]
     for i, row in enumerate(body):

@@ -294,7 +294,8 @@ def test_critical_omega_over_fills_bisects_on_the_whole_bed_centrifuging():
                            "sweep": {"kind": "critical_omega", "wall_friction": [0.9], "fill": [0.2, 0.4],
                                      "omega": {"min": 4.0, "max": 12.0, "coarse_points": 3, "tolerance": 1.0}}})
     search = plan(config)
-    assert search.parameter_columns == ("wall_friction", "fill", "omega") and search.overrides == {}
+    assert search.parameter_columns == ("protocol", "ramp_rate", "wall_friction", "fill", "omega")
+    assert search.overrides == {}
     threshold = {0.2: 7.3, 0.4: 9.1}  # made-up whole-bed critical speeds
     rounds = 0
     while runs := search.next_round():

@@ -241,7 +241,8 @@ def test_critical_omega_files(critical_omega):
     folder = store.OutputFolder(out)
     results = store.load_results(folder)
     assert len(results) == report.runs_total == len(list(folder.runs_dir.glob("*.h5")))
-    assert list(results.columns[:3]) == ["run_id", "wall_friction", "omega"]
+    assert list(results.columns[:5]) == ["run_id", "protocol", "ramp_rate", "wall_friction", "omega"]
+    assert set(results["protocol"]) == {"impulsive"} and results["ramp_rate"].isna().all()
     assert results[["wall_friction", "omega"]].apply(tuple, axis=1).is_monotonic_increasing
     record = yaml.safe_load(folder.sweep_yaml.read_text())
     assert record["scene_overrides"] == {"particles.count": 1, "particles.rotating": False}
