@@ -13,7 +13,7 @@ from click.testing import CliRunner
 
 from drumsweep import calibrate as cal
 from drumsweep.cli import main
-from drumsweep.config import parse_config
+from drumsweep.config import ConfigError, parse_config
 from drumsweep.result import format_number
 from drumsweep.sweep import execute
 
@@ -380,3 +380,14 @@ def test_the_paper_calibrations_load_their_targets(name, observe, rows):
         assert target.observed.min() == pytest.approx(14.69) and target.observed.max() == pytest.approx(72.29)
     else:
         assert list(target.observed) == [25, 19, 16, 14, 12, 12, 12]
+
+
+@pytest.mark.unit
+def test_a_critical_target_is_fitted_against_one_protocol(tmp_path):
+    target = tmp_path / "t.csv"
+    target.write_text("wall_friction,omega_c\n0.9,15.5\n")
+    data = {"sweep": {"kind": "critical_omega", "wall_friction": [0.9], "protocols": ["impulsive", "spin_up"]},
+            "calibrate": {"target": str(target), "observe": "omega_c",
+                          "parameters": {"contact.restitution": {"min": 0.5, "max": 0.9}}}}
+    with pytest.raises(ConfigError, match="^sweep.protocols: a calibration fits one threshold per point; give one"):
+        cal.load_target(parse_config(data), tmp_path)

@@ -89,6 +89,9 @@ def _observable_kind(config: Config) -> str:
         if not isinstance(config.sweep, kinds[needed]):
             raise ConfigError(f"calibrate.observe: {observe} needs a sweep block of kind {needed} "
                               f"(its omega / count search); add one, e.g. sweep: {{kind: {needed}, ...}}")
+        if len(config.sweep.protocols) != 1:
+            raise ConfigError(f"sweep.protocols: a calibration fits one threshold per point; give one protocol "
+                              f"(the target was measured with one drive), not {', '.join(config.sweep.protocols)}")
         return needed
     if observe not in OUTCOME_COLUMNS or observe in TEXT_OUTCOMES:
         numeric = [c for c in OUTCOME_COLUMNS if c not in TEXT_OUTCOMES]
