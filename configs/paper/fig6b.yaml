@@ -3,8 +3,9 @@
 # per N, N_c = smallest N for which at least half of the decided runs end centrifugal, with
 # its 95 % interval [n_c_low, n_c_high].  Default criterion (the ring: every particle on the
 # wall making full overturns, held 4 revolutions) and the default run length of 10 s, where
-# N_c no longer moves with the run length (docs/thresholds.md).  Analytic for mu = 0
-# (eq. n_c): N_c > (D/d)(pi/2 - arctan mu_w) + 1/2.
+# N_c no longer moves with the run length (docs/thresholds.md).  Two drive protocols side by
+# side: the drum switched on at Omega (impulsive) and spun up from rest slowly enough that N_c
+# stops moving (quasi_static).  Analytic for mu = 0 (eq. n_c): N_c > (D/d)(pi/2 - arctan mu_w) + 1/2.
 #   drumsweep run configs/paper/fig6b.yaml -o out/fig6b && drumsweep plot out/fig6b
 name: fig6b
 scene:
@@ -18,5 +19,6 @@ sweep:
   friction: [0.0, 0.25, 0.5]
   count: {min: 2, max: 28}
   seeds: [1, 2, 3, 4, 5]
+  protocols: [impulsive, quasi_static]
 output:
   trajectory: false
