@@ -1695,12 +1695,13 @@ def advance_many_interval(pos, vel, spin, force, torque, wall_normal, contacts, 
 
 
 @kernel(inline="always")
-def stop_decision(state, sample, step, mean_phi, vel, spin, radii, params, iparams, work, summary):
+def stop_decision(state, state_co, sample, step, mean_phi, vel, spin, radii, params, iparams, work, summary):
     """Whether the run ends at this sample, and why: (``STOPPED_*`` code, or -1 to go on; the
     state, which a periodic stop or a hold without its state sets).  In this order: a hold
-    that ended without the held state; the held centrifugal state (an early stop, never
-    while Omega still changes nor past time.end); a periodic oscillation (which the detector
-    is fed every sample); settling; time.end with the state decided, or the cap."""
+    that ended without the held state; the held centrifugal state once the co-rotation
+    reading ``state_co`` is decided too (an early stop, never while Omega still changes nor
+    past time.end: both readings come from the same run); a periodic oscillation (which the
+    detector is fed every sample); settling; time.end with the state decided, or the cap."""
     dt = params[P_DT]
     stop_on = iparams[I_STOP_ON]
     end_steps = iparams[I_STEPS]
@@ -1709,7 +1710,8 @@ def stop_decision(state, sample, step, mean_phi, vel, spin, radii, params, ipara
         if state != STATE_CENTRIFUGAL and (stop_on & STOP_NOT_FORMED):
             return STOPPED_NOT_FORMED, STATE_UNDECIDED
     ramped = step * dt >= params[P_RAMP_END]
-    if state == STATE_CENTRIFUGAL and (stop_on & STOP_CENTRIFUGAL) and ramped and step < end_steps:
+    if (state == STATE_CENTRIFUGAL and state_co != STATE_UNDECIDED and (stop_on & STOP_CENTRIFUGAL) and ramped
+            and step < end_steps):
         return STOPPED_CENTRIFUGAL, state
     if periodic_oscillation(sample, mean_phi, work.phi_unwrapped, work.detector, iparams[I_PERIODIC_CYCLES],
                             params[P_PERIODIC_TOLERANCE], (stop_on & STOP_PERIODIC) != 0 and ramped):
@@ -1829,7 +1831,8 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, summary, la
                                             params[P_WINDOW_ANGLE], params[P_HOLD_ANGLE], params[P_MIN_ORBIT_RATE],
                                             params[P_CO_ROTATION_RATE], params[P_DRIFT_TOLERANCE], work.track,
                                             work.ftrack)
-        stop, state = stop_decision(state, sample, step, mean_phi, vel, spin, radii, params, iparams, work, summary)
+        stop, state = stop_decision(state, state_co, sample, step, mean_phi, vel, spin, radii, params, iparams, work,
+                                    summary)
         if stop >= 0:
             returned = RETURN_DONE
             break

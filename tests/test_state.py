@@ -122,3 +122,27 @@ def test_an_undecided_run_extends_itself_up_to_the_cap():
     never = _outcome(**base, time={"end": 1.0}, outcome={"max_end_factor": 1.0})
     assert never["state"] == "undecided" and never["stop_reason"] == "end"
     assert never["simulated_time_s"] == pytest.approx(1.0)
+
+
+def test_a_stuck_particle_co_rotates_from_the_ring_s_own_onset():
+    # mu_w 0.9, Omega 20: the non-rotating particle rides with the wall, orbit rate 1: both
+    # readings pass the same windows, so their onsets are the same sample.
+    out = _outcome(drum={"omega": 20.0}, contact={"wall_friction": 0.9})
+    assert out["state"] == out["state_co_rotating"] == "centrifugal"
+    assert out["t_co_rotating_s"] == pytest.approx(out["t_centrifugal_s"], abs=1e-9)
+
+
+def test_an_early_stop_waits_for_the_co_rotation_reading_and_does_not_change_it():
+    # 14 rotating particles at Omega 50, mu_w 0.5, mu 0.25, seed 1: a ring forms within ~1.2 s
+    # and lags the wall (orbit rate ~0.8), so the ring criterion passes and co-rotation fails.
+    # The early stop comes once both readings are decided; a run of the same length without
+    # early stop reads the same states.
+    base = {"drum": {"omega": 50.0}, "particles": {"count": 14, "rotating": True},
+            "contact": {"friction": 0.25, "wall_friction": 0.5}, "seed": 1}
+    stopped = _outcome(**base, time={"end": 15.0})
+    assert stopped["stop_reason"] == "centrifugal"
+    assert stopped["state"] == "centrifugal" and stopped["state_co_rotating"] == "not_centrifugal"
+    assert stopped["orbit_rate"] < 0.9
+    full = _outcome(**base, time={"end": stopped["simulated_time_s"]}, outcome={"early_stop": False})
+    assert full["stop_reason"] == "end"
+    assert (full["state"], full["state_co_rotating"]) == (stopped["state"], stopped["state_co_rotating"])
