@@ -133,3 +133,18 @@ def test_constant_torque_on_its_cap_agrees_with_lammps_sds_on_its_cap():
     assert_agree(rows)
     (share,) = [row for row in rows if row.quantity.startswith("(w1 change)")]
     assert share.drumsweep > 0.99  # on the cap throughout: the torque's impulse is mu_r (r/2) J_n
+
+
+@needs_lammps
+@pytest.mark.slow
+def test_both_codes_keep_eight_particles_at_the_bottom_when_spun_up_and_ring_them_when_started_at_once():
+    # One shared settled placement (seed 1), D/d 10, mu_w 0.5, mu 0.25, Omega 50 rad/s: N = 8 is
+    # below the spin-up N_c (11 in both codes) and above the impulsive one (6 in LAMMPS, 8 here).
+    from drumsweep.bench import lammps_protocols as lp
+
+    rows = lp.compare(LMP, counts=(8,))
+    states = {(row.drive, code): getattr(row, code).state for row in rows for code in ("drumsweep", "lammps")}
+    assert states == {("impulsive", "drumsweep"): "centrifugal", ("impulsive", "lammps"): "centrifugal",
+                      ("spin_up", "drumsweep"): "not_centrifugal", ("spin_up", "lammps"): "not_centrifugal"}
+    ring = [row for row in rows if row.drive == "impulsive"][0]
+    assert ring.drumsweep.orbit_rate == pytest.approx(ring.lammps.orbit_rate, abs=0.1)

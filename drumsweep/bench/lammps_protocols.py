@@ -37,6 +37,7 @@ from .lammps import (
     run_lammps,
     wall_coeff,
 )
+from .markdown import with_block
 
 #: The drum, its particles and their laws (the paper's), and the drive.
 OMEGA = 50.0
@@ -143,3 +144,30 @@ def table(rows: Sequence[Row]) -> str:
         lines.append(f"\nSmallest centrifugal N ({drive}, one placement): drumsweep "
                      f"{critical(rows, drive, 'drumsweep')}, LAMMPS {critical(rows, drive, 'lammps')}.")
     return "\n".join(lines) + "\n"
+
+
+#: The generated block of docs/lammps-crosscheck.md that holds this comparison (the laws'
+#: rewrite of that page keeps it).
+BLOCK = "drive protocol"
+SOURCE = "python scripts/lammps_crosscheck.py --protocols --write-docs"
+
+
+def section(rows: Sequence[Row], stamp: str) -> str:
+    """The page's section on the drive protocol: what was run, the table, the agreement."""
+    agreed = sum(row.agree for row in rows)
+    counts = ", ".join(str(c) for c in dict.fromkeys(row.count for row in rows))
+    return (f"## The drive protocol\n\n{stamp}\n\n"
+            f"The same drum in both codes, D/d = 10, mu_w = 0.5, mu = 0.25, Omega = {OMEGA:g} rad/s, the paper's "
+            f"law, N = {counts} rotating particles placed and settled by drumsweep from seed {SEED}: that settled "
+            f"pile is the start of both codes.  Each N runs twice, the drum switched on at Omega (impulsive) and "
+            f"spun up from rest over {SPIN_UP_TIME:g} s (in LAMMPS the wall region turned through the ramp's "
+            f"angle), then {OBSERVE:g} s at Omega; one function reads both trajectories with "
+            f"`kernels.replay_states` (the ring criterion) and the mean orbit rate of the last window "
+            f"(docstring of `drumsweep/bench/lammps_protocols.py`).  {agreed} of {len(rows)} runs end in the "
+            f"same state.  One placement is one sample of the N_c statistics: where a run lies near its "
+            f"threshold the codes' round-off is enough to tip it.\n\n{table(rows)}")
+
+
+def write_section(doc, rows: Sequence[Row], stamp: str) -> None:
+    """Put :func:`section` into ``doc`` (a Path), replacing its block or appending it."""
+    doc.write_text(with_block(doc.read_text(), BLOCK, SOURCE, section(rows, stamp)))
