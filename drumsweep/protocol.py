@@ -143,10 +143,11 @@ class FixedRate:
 class RateSeries:
     """The curve of a quasi-static protocol: a curve per ramp rate (``make(rate)``), from the
     first rate halved until two successive rates ``agree`` (the threshold stopped moving), at
-    most ``len(rates) - 1`` halvings; ``final`` is the last curve run."""
+    most ``len(rates) - 1`` halvings; ``final`` is the last curve run; ``threshold(curve)`` is its
+    value (NaN where a curve found none)."""
 
     def __init__(self, make: Callable[[float], Any], rates: list[float], agree: Callable[[Any, Any], bool],
-                 threshold: Callable[[Any], str]):
+                 threshold: Callable[[Any], float]):
         self.make, self.all_rates, self.agree, self.threshold = make, rates, agree, threshold
         self.curves = {rates[0]: make(rates[0])}
         self.converged = False
@@ -189,6 +190,9 @@ class RateSeries:
 
     def notes(self) -> list[str]:
         rates = self.rates
+        if self.converged and math.isnan(self.threshold(self.final)):
+            return [f"quasi-static: no threshold; the centrifugal state did not form within the sweep's range on "
+                    f"ramps of {rates[-2]:g} nor {rates[-1]:g} rad/s^2"]
         if self.converged:
             return [f"quasi-static: the threshold stopped moving between {rates[-2]:g} and {rates[-1]:g} rad/s^2"]
         if self.done:
@@ -198,7 +202,12 @@ class RateSeries:
 
     def rates_text(self) -> str:
         """The threshold at each rate run, "rate:threshold;..."."""
-        return ";".join(f"{rate:g}:{self.threshold(curve)}" for rate, curve in self.curves.items() if curve.done)
+        return ";".join(f"{rate:g}:{_threshold_text(self.threshold(curve))}" for rate, curve in self.curves.items()
+                        if curve.done)
+
+
+def _threshold_text(value: float) -> str:
+    return "NA" if math.isnan(value) else f"{value:.12g}"
 
 
 def _point(point: Any) -> tuple:

@@ -417,7 +417,7 @@ class CriticalOmegaSearch(Search):
 
         if drive.kind != "quasi_static":
             return FixedRate(make(), drive.rate)
-        return RateSeries(make, drive.rates(), _omega_curves_agree, lambda curve: format_number(curve.omega_c, 12))
+        return RateSeries(make, drive.rates(), _omega_curves_agree, lambda curve: curve.omega_c)
 
     def _run(self, drive: Drive, rate: float | None, mu: float, fill: float | None, omega: float) -> PlannedRun:
         key = (drive.name, rate, mu, fill, omega)
@@ -821,7 +821,8 @@ class CriticalNSearch(Search):
 
         if drive.kind != "quasi_static":
             return FixedRate(make(), drive.rate)
-        return RateSeries(make, drive.rates(), _count_curves_agree, lambda curve: str(_or_na(curve.n_c)))
+        return RateSeries(make, drive.rates(), _count_curves_agree,
+                          lambda curve: math.nan if curve.n_c is None else float(curve.n_c))
 
     def _run(self, drive: Drive, rate: float | None, mu: float, mu_w: float, count: int, seed: int) -> PlannedRun:
         key = (drive.name, rate, mu, mu_w, count, seed)

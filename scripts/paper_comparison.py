@@ -47,6 +47,7 @@ from drumsweep.plot import (
     plot_grid,
     plot_regime_map,
     plot_snapshot,
+    protocol_curves,
     save,
 )
 from drumsweep.store import git_commit, package_version
@@ -272,6 +273,15 @@ def the_run(data):
     return load_run(data.run_path(str(data.results["run_id"].iloc[0])))
 
 
+def of_protocol(summary: pd.DataFrame, protocol: str = "impulsive") -> pd.DataFrame:
+    """The rows of one drive protocol of a critical sweep's summary (all rows of a summary
+    without protocols); ``impulsive``, the drum at Omega from t = 0, is the paper's start of
+    one particle and the default."""
+    if "protocol" not in summary:
+        return summary
+    return summary[summary["protocol"].astype(str) == protocol]
+
+
 def runs_by(data, column: str) -> dict[float, object]:
     """Runs of a grid keyed by one swept column."""
     return {float(row[column]): load_run(data.run_path(str(row["run_id"])))
@@ -414,7 +424,7 @@ def fig2b(out: Path, figdir: Path, notes: dict) -> Section:
 
 def fig3a(out: Path, figdir: Path, notes: dict) -> Section:
     data = load_sweep(out / "fig3a")
-    summary = data.summary.sort_values("wall_friction")
+    summary = of_protocol(data.summary).sort_values("wall_friction")
     mu_p, om_p = FIG3A_MU(FIG3A_CIRCLES[:, 0]), FIG3A_OMEGA(FIG3A_CIRCLES[:, 1])
     fig, ax = new_figure((COLUMN_WIDTH_IN, 2.7))
     plot_regime_map(summary, ax, omega_max=80.0, reference={"x": mu_p, "y": om_p, "label": "paper Fig. 3a"},
@@ -450,7 +460,10 @@ def fig3a(out: Path, figdir: Path, notes: dict) -> Section:
                       second.max() if len(second) else math.nan)
     s = Section("Fig. 3a — regime map Ω_c(μ_w), one non-rotating particle from rest")
     s.add(f"Config `configs/paper/fig3a.yaml` (`critical_omega`: 41 μ_w in [0.6, 1.0], coarse scan of 16 Ω in "
-          f"[5, 80] rad/s, bisection to 0.25 rad/s, {n_runs} runs).  Grey squares and dotted verticals: the paper's "
+          f"[5, 80] rad/s, bisection to 0.25 rad/s, {n_runs} runs), its impulsive protocol: the drum turns at Ω "
+          "from t = 0 and the particle starts at rest at the bottom, as the paper's does (\"a particle initially "
+          "at rest\", \"starting initially at (φ, φ̇) = (0, 0)\").  The other protocols of the same sweep follow "
+          "in the next section.  Grey squares and dotted verticals: the paper's "
           "points and regime boundaries.\n\n![Fig. 3a](figures/fig3a.png)")
     s.add(table(["quantity", "paper", "drumsweep", "difference"], rows))
     s.add(
@@ -480,9 +493,70 @@ def fig3a(out: Path, figdir: Path, notes: dict) -> Section:
     return s
 
 
+def fig3a_protocols(out: Path, figdir: Path, notes: dict) -> Section | None:
+    """Fig. 3a under every drive protocol its config runs."""
+    data = load_sweep(out / "fig3a")
+    curves = protocol_curves(data.summary.sort_values("wall_friction"))
+    if len(curves) < 2:
+        return None
+    mu_p, om_p = FIG3A_MU(FIG3A_CIRCLES[:, 0]), FIG3A_OMEGA(FIG3A_CIRCLES[:, 1])
+    fig, ax = new_figure((COLUMN_WIDTH_IN, 2.9))
+    plot_regime_map(data.summary, ax, omega_max=80.0, reference={"x": mu_p, "y": om_p, "label": "paper Fig. 3a"},
+                    **data.geometry)
+    ax.legend(loc="upper right", fontsize=5.0, handlelength=1.8)
+    save(fig, figdir / "fig3a_protocols.png")
+    rows = []
+    found_by = {}
+    for label, frame in curves:
+        omega_c = frame["omega_c"].astype(float)
+        found = frame[omega_c.notna()]
+        found_by[str(frame["protocol"].iloc[0])] = found
+        bounds = regime_boundaries(frame)
+        third = found[found["regime"] == "III"]["omega_c"].astype(float)
+        at = {mu: found[np.isclose(found["wall_friction"], mu)]["omega_c"].astype(float) for mu in (0.7, 0.8, 1.0)}
+        rows.append([label, f"{len(found)} of {len(frame)}",
+                     f"{found['wall_friction'].min():.3g}" if len(found) else "–",
+                     fmt(bounds["II/III"], 3), *[fmt(float(v.iloc[0])) if len(v) else "–" for v in at.values()],
+                     f"{third.min():.3g}–{third.max():.3g}" if len(third) else "–", str(int(frame["runs"].sum()))])
+    notes_text = sorted({str(n) for n in data.summary.get("notes", pd.Series(dtype=str)).dropna() if str(n)})
+    s = Section("Fig. 3a by drive protocol")
+    s.add("The same search of `configs/paper/fig3a.yaml` under four protocols: impulsive (above), spun up from rest "
+          "at 10 rad/s² (`spin_up`), turned at 80 rad/s first and ramped down at 10 rad/s² (`spin_down`), and spun "
+          "up ever more slowly until Ω_c stops moving (`quasi_static`, from 20 rad/s²).\n\n"
+          "![Fig. 3a by protocol](figures/fig3a_protocols.png)")
+    s.add(table(["protocol", "μ_w with an Ω_c", "lowest such μ_w", "II/III boundary μ_w", "Ω_c at μ_w = 0.7",
+                 "at 0.8", "at 1.0", "Ω_c in regime III (rad/s)", "runs"], rows))
+    if notes_text:
+        s.add("Notes of the summary: " + "; ".join(f"\"{n}\"" for n in notes_text[:4])
+              + (f" (and {len(notes_text) - 4} more)" if len(notes_text) > 4 else "") + ".")
+    impulsive = found_by.get("impulsive")
+    spun = found_by.get("spin_up")
+    results = data.results
+    if impulsive is not None and spun is not None and "protocol" in results:
+        def runs(protocol, centrifugal):
+            rows = results[results["protocol"].astype(str) == protocol]
+            return rows[(rows["state"].astype(str) == "centrifugal") == centrifugal]
+
+        sliding = runs("spin_up", False)
+        offset = (sliding["mean_phi_deg"].astype(float)
+                  - np.degrees(np.arctan(sliding["wall_friction"].astype(float)))).dropna()
+        swing = {p: pd.concat([runs(p, True), runs(p, False)])["first_turning_point_deg"].astype(float).dropna()
+                 for p in ("impulsive", "spin_up")}
+        s.add(f"Spun up from rest, one particle ends centrifugal at {len(spun)} of the {len(curves[0][1])} wall "
+              f"frictions, switched on at once at {len(impulsive)}.  The spun-up runs that stay at the bottom "
+              f"({len(sliding)}) oscillate about the friction angle: their mean angle lies "
+              f"{np.median(offset):+.1f}° (median; {offset.min():+.1f} to {offset.max():+.1f}) from arctan μ_w, "
+              "whatever Ω the ramp reached, as the full-sliding oscillation does (eq. focus: its centre does not "
+              "depend on Ω).  The first turning point of the particle's swing is "
+              f"{np.median(swing['impulsive']):.0f}° (median over the impulsive runs) when the drum meets it at "
+              f"full speed and {np.median(swing['spin_up']):.0f}° when it is spun up: the impulsive start's "
+              "first swing is what carries it over the top.")
+    return s
+
+
 def fig3a_shear(out: Path, figdir: Path, notes: dict) -> Section:
     """Fig. 3a again with a 30x smaller gamma_s: what the regime-II branch depends on."""
-    default = load_sweep(out / "fig3a").summary.sort_values("wall_friction")
+    default = of_protocol(load_sweep(out / "fig3a").summary).sort_values("wall_friction")
     low = load_sweep(out / "fig3a_low_shear").summary.sort_values("wall_friction")
     mu_p, om_p = FIG3A_MU(FIG3A_CIRCLES[:, 0]), FIG3A_OMEGA(FIG3A_CIRCLES[:, 1])
     fig, ax = new_figure((COLUMN_WIDTH_IN, 2.5))
@@ -657,7 +731,7 @@ def fig5(out: Path, figdir: Path, notes: dict) -> Section:
                      f"{on_wall} (t = {traj.time[-1]:g} s)", f"{on_wall - on_wall_p:+d}"])
     save(fig, figdir / "fig5.png")
     notes["fig5"] = ", ".join(fmt(bool(runs[n].outcome["centrifugal"])) for n in runs)
-    nc = load_sweep(out / "fig6b").summary
+    nc = of_protocol(load_sweep(out / "fig6b").summary)
     nc_05 = nc[np.isclose(nc["friction"], 0.5) & np.isclose(nc["wall_friction"], 0.35)]["n_c"]
     x_p, n_p = fig6b_paper(0.5)
     paper_05 = float(n_p[np.argmin(np.abs(x_p - 0.35))])
@@ -743,7 +817,7 @@ def contact_laws(out: Path, figdir: Path, notes: dict) -> Section:
     ax.plot(mu_p, om_p, "s", mfc="none", color=GREY, ms=4, label="paper Fig. 3a")
     rows, frames = [], {}
     for (name, label), style in zip(present, ("o-", "^-", "v-")):
-        frame = load_sweep(out / name).summary.sort_values("wall_friction")
+        frame = of_protocol(load_sweep(out / name).summary).sort_values("wall_friction")
         frames[name] = frame
         ok = frame["omega_c"].notna()
         ax.plot(frame["wall_friction"][ok], frame["omega_c"][ok].astype(float), style, ms=2.5, lw=0.8, label=label)
@@ -786,7 +860,8 @@ def contact_laws(out: Path, figdir: Path, notes: dict) -> Section:
     if present6:
         fig, ax = new_figure((COLUMN_WIDTH_IN, 2.6))
         rows6 = []
-        frames6 = {name: load_sweep(out / name).summary.sort_values("wall_friction") for name, _ in present6}
+        frames6 = {name: of_protocol(load_sweep(out / name).summary).sort_values("wall_friction")
+                   for name, _ in present6}
         mus = sorted(set().union(*[set(np.round(f["wall_friction"].astype(float), 3)) for f in frames6.values()]))
         for i, (name, label) in enumerate(present6):
             frame = frames6[name]
@@ -1010,25 +1085,67 @@ def calibration_fig6b(out: Path, figdir: Path, notes: dict) -> Section | None:
     return s
 
 
+def summary_cell(frame: pd.DataFrame, mu: float, mu_w: float, column: str = "n_c") -> float:
+    """One value of a critical_n summary at (mu, mu_w); nan where the row is missing."""
+    row = frame[np.isclose(frame["friction"], mu) & np.isclose(frame["wall_friction"], mu_w)]
+    return float(pd.to_numeric(row[column], errors="coerce").iloc[0]) if not row.empty else math.nan
+
+
+def median_abs(values) -> float:
+    finite = [abs(v) for v in values if math.isfinite(v)]
+    return float(np.median(finite)) if finite else math.nan
+
+
+def fig6b_rows(frames: dict[str, pd.DataFrame]) -> tuple[list[list[str]], dict[str, dict[float, list[float]]]]:
+    """The Fig. 6b table against the paper's points (impulsive and quasi-static columns, the
+    co-rotation value) and, per protocol and mu, N_c - paper at mu_w >= 0.5."""
+    summary, quasi, corotation = frames["impulsive"], frames["quasi_static"], frames["co-rotation at 3 s"]
+    rows = []
+    diffs = {name: {0.25: [], 0.5: []} for name in frames}
+    for mu in (0.25, 0.5):
+        x, n_p = fig6b_paper(mu)
+        for mu_w, paper in zip(x, n_p):
+            if not np.isclose(mu_w * 40, round(mu_w * 40)):  # the 0.025 grid points of the paper's series
+                continue
+            ours, low, high = (summary_cell(summary, mu, mu_w, c) for c in ("n_c", "n_c_low", "n_c_high"))
+            if math.isnan(ours) and math.isnan(low):
+                continue
+            slow, slow_low, slow_high, rate = (summary_cell(quasi, mu, mu_w, c)
+                                               for c in ("n_c", "n_c_low", "n_c_high", "ramp_rate"))
+            for name, frame in frames.items():
+                if mu_w >= 0.5 - 1e-9:
+                    diffs[name][mu].append(summary_cell(frame, mu, mu_w) - paper)
+            rows.append([f"{mu:g}", f"{mu_w:g}", f"{int(paper) - 1}–{int(paper)}", fmt(ours),
+                         f"[{fmt(low)}, {fmt(high)}]", fmt(slow), f"[{fmt(slow_low)}, {fmt(slow_high)}]", fmt(rate),
+                         fmt(summary_cell(corotation, mu, mu_w)), fmt_diff(ours, paper, 2), fmt_diff(slow, paper, 2)])
+    return rows, diffs
+
+
 def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
     data = load_sweep(out / "fig6b")
-    summary = data.summary
-    corotation = load_sweep(out / "fig6b_corotation").summary
+    everything = data.summary
+    summary = of_protocol(everything)  # impulsive: the drum at Omega from t = 0
+    quasi = of_protocol(everything, "quasi_static")
+    corotation = of_protocol(load_sweep(out / "fig6b_corotation").summary)
     grid = load_sweep(out / "fig6b_mu0_grid").results
     refs = []
     for mu, marker, fill in ((0.25, "o", "none"), (0.5, "o", GREY)):
         x, n = fig6b_paper(mu)
         refs.append({"x": x, "y": n - 0.5, "yerr": 0.5, "marker": marker, "mfc": fill, "label": f"paper μ = {mu:g}"})
-    fig, ax = new_figure((COLUMN_WIDTH_IN, 2.8))
-    plot_critical_n(summary, ax, count_max=28, reference=refs, **{k: v for k, v in data.geometry.items()
-                                                                 if k != "gravity"})
-    ax.legend(loc="lower left", fontsize=5.5, handlelength=1.5, ncol=2)
+    fig, ax = new_figure((COLUMN_WIDTH_IN, 3.0))
+    shown = everything[everything["friction"].astype(float) > 0]  # mu = 0 never centrifuges (below)
+    plot_critical_n(shown, ax, count_max=28, reference=refs, **{k: v for k, v in data.geometry.items()
+                                                               if k != "gravity"})
+    ax.legend(loc="upper right", fontsize=4.8, handlelength=1.5, ncol=2)
     save(fig, figdir / "fig6b.png")
 
     fig, ax = new_figure()
     for i, mu in enumerate((0.25, 0.5)):
-        for frame, ls, what in ((summary, "-", "ring, 10 s (default)"), (corotation, "--", "co-rotation, 3 s")):
+        for frame, ls, what in ((summary, "-", "ring, impulsive"), (quasi, "-.", "ring, quasi-static"),
+                                (corotation, "--", "co-rotation at 3 s, impulsive")):
             rows = frame[np.isclose(frame["friction"], mu)].sort_values("wall_friction")
+            if rows.empty:
+                continue
             ax.plot(rows["wall_friction"], rows["n_c"].astype(float), color=LINE_COLOURS[i], ls=ls, marker="o",
                     ms=2.5, mfc="white", lw=0.8, label=f"μ = {mu:g}, {what}")
         x, n = fig6b_paper(mu)
@@ -1038,29 +1155,16 @@ def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
             label="eq. n_c bound (μ = 0)")
     ax.set_xlabel("wall friction $\\mu_w$")
     ax.set_ylabel("critical number $N_c$")
-    ax.legend(fontsize=5.0, ncol=2)
+    ax.legend(fontsize=4.6, ncol=2)
     save(fig, figdir / "fig6b_criterion.png")
 
-    def cell(frame, mu, mu_w, column="n_c"):
-        row = frame[np.isclose(frame["friction"], mu) & np.isclose(frame["wall_friction"], mu_w)]
-        return float(pd.to_numeric(row[column], errors="coerce").iloc[0]) if not row.empty else math.nan
-
-    rows = []
-    stats = {0.25: [], 0.5: []}
-    stats_corotation = {0.25: [], 0.5: []}
-    for mu in (0.25, 0.5):
-        x, n_p = fig6b_paper(mu)
-        for mu_w, paper in zip(x, n_p):
-            if not np.isclose(mu_w * 40, round(mu_w * 40)):  # the 0.025 grid points of the paper's series
-                continue
-            ours, low, high = (cell(summary, mu, mu_w, c) for c in ("n_c", "n_c_low", "n_c_high"))
-            if math.isnan(ours) and math.isnan(low):
-                continue
-            ours_c = cell(corotation, mu, mu_w)
-            stats[mu].append(ours - paper)
-            stats_corotation[mu].append(ours_c - paper)
-            rows.append([f"{mu:g}", f"{mu_w:g}", f"{int(paper) - 1}–{int(paper)}", fmt(ours),
-                         f"[{fmt(low)}, {fmt(high)}]", fmt(ours_c), fmt_diff(ours, paper, 2)])
+    frames = {"impulsive": summary, "quasi_static": quasi, "co-rotation at 3 s": corotation}
+    rows, diffs = fig6b_rows(frames)
+    distance = {name: {mu: median_abs(v) for mu, v in by_mu.items()} for name, by_mu in diffs.items()}
+    distance_rows = [[name, *(f"{distance[name][mu]:.1f}" if math.isfinite(distance[name][mu]) else "–"
+                              for mu in (0.25, 0.5)),
+                      str(sum(math.isfinite(v) for mu in (0.25, 0.5) for v in diffs[name][mu]))]
+                     for name in frames if not frames[name].empty]
     mu0 = summary[np.isclose(summary["friction"], 0.0)]
     analytic_rows = []
     for mu_w in (0.3, 0.5, 0.7):
@@ -1070,10 +1174,9 @@ def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
                               fmt(float(pd.to_numeric(row["n_c"], errors="coerce").iloc[0])) if not row.empty else "–",
                               f"{int(g['centrifugal'].astype(str).str.lower().eq('true').sum())} of {len(g)}",
                               f"{g['orbit_rate'].astype(float).max():.2g}", f"{g['spin_rate'].astype(float).min():.2g}"])
-    n_runs = int(summary["runs"].sum())
+    n_runs = int(everything["runs"].sum())
     seeds = len(data.sweep.get("seeds", []))
-    med = {mu: float(np.median(v)) if v else math.nan for mu, v in stats.items()}
-    med_c = {mu: float(np.nanmedian(v)) if v else math.nan for mu, v in stats_corotation.items()}
+    med = {mu: float(np.median(v)) if v else math.nan for mu, v in diffs["impulsive"].items()}
     notes["fig6b"] = med
 
     def plateau(frame, mu):
@@ -1084,52 +1187,60 @@ def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
         x, n = fig6b_paper(mu)
         return float(np.median(n[x >= 0.5 - 1e-9]))
 
-    widths = (pd.to_numeric(summary["n_c_high"], errors="coerce") - pd.to_numeric(summary["n_c_low"], errors="coerce"))
-    widths = widths[(pd.to_numeric(summary["friction"]) > 0)].dropna()
-    undecided = int(pd.to_numeric(summary["undecided"], errors="coerce").sum())
+    widths = (pd.to_numeric(everything["n_c_high"], errors="coerce")
+              - pd.to_numeric(everything["n_c_low"], errors="coerce"))
+    widths = widths[(pd.to_numeric(everything["friction"]) > 0)].dropna()
+    undecided = int(pd.to_numeric(everything["undecided"], errors="coerce").sum())
+    quasi_rates = pd.to_numeric(quasi["ramp_rate"], errors="coerce").dropna() if not quasi.empty else pd.Series([])
+    still_moving = int(quasi["notes"].astype(str).str.contains("still moving|did not stop", regex=True).sum()) \
+        if not quasi.empty else 0
     s = Section("Fig. 6b — critical particle number N_c(μ_w), Ω = 50 rad/s, D/d = 10")
     s.add(f"Config `configs/paper/fig6b.yaml` (`critical_n`: μ = 0, 0.25, 0.5; 21 μ_w in [0.2, 0.7]; N in "
-          f"[2, 28] by bisection; {seeds} seeds per N; runs of 10 s, the default; the default centrifugal "
-          f"criterion, the ring: every particle on the wall making full overturns, held 4 revolutions; "
-          f"N_c = smallest N at which at least half of the decided runs end centrifugal; {n_runs} runs, "
-          f"{undecided} of them undecided).  Error bars: the 95 % interval [n_c_low, n_c_high] (Wilson, "
-          "undecided runs widening it).  Grey: the paper's points with their one-particle bars.\n\n"
+          f"[2, 28] by bisection; {seeds} seeds per N; the default centrifugal criterion, the ring: every particle "
+          "on the wall making full overturns, held 4 revolutions; N_c = smallest N at which at least half of the "
+          "decided runs end centrifugal; two drive protocols side by side: `impulsive`, the drum at Ω from "
+          "t = 0 (runs of 10 s), and `quasi_static`, spun up from rest at 20 rad/s², then at halved rates until "
+          "N_c stops moving, each ramp followed by 10 s at Ω; "
+          f"{n_runs} runs, {undecided} of them undecided).  Error bars: the 95 % interval [n_c_low, n_c_high] "
+          "(Wilson, undecided runs widening it).  Grey: the paper's points with their one-particle bars.\n\n"
           "![Fig. 6b](figures/fig6b.png)")
-    s.add(table(["μ", "μ_w", "paper N_c (bar)", "drumsweep N_c", "95 % interval", "N_c, co-rotation at 3 s",
-                 "drumsweep − paper"], rows))
-    s.add("μ = 0, the paper's analytic curve (eq. n_c) against drumsweep (the `critical_n` sweep, and a grid "
-          "over N = 4…27 with one seed, `configs/paper/fig6b_mu0_grid.yaml`):")
+    s.add(table(["μ", "μ_w", "paper N_c (bar)", "impulsive N_c", "95 % interval", "quasi-static N_c",
+                 "95 % interval", "rate reached (rad/s²)", "co-rotation at 3 s, impulsive", "impulsive − paper",
+                 "quasi-static − paper"], rows))
+    s.add("Median |N_c − paper| for μ_w ≥ 0.5 (the paper's plateau), by protocol:")
+    s.add(table(["protocol", "μ = 0.25", "μ = 0.5", "points"], distance_rows))
+    s.add("μ = 0, the paper's analytic curve (eq. n_c) against drumsweep (the impulsive `critical_n` sweep, and "
+          "a grid over N = 4…27 with one seed, `configs/paper/fig6b_mu0_grid.yaml`):")
     s.add(table(["μ_w", "eq. n_c", "drumsweep N_c", "centrifugal runs in the N grid", "largest orbit_rate",
                  "smallest spin_rate"], analytic_rows))
-    s.add("![N_c and the centrifugal criterion](figures/fig6b_criterion.png)")
+    s.add("![N_c, the drive and the criterion](figures/fig6b_criterion.png)")
+    quasi_text = (f"The quasi-static rate reached lies between {quasi_rates.min():g} and {quasi_rates.max():g} "
+                  f"rad/s²; {still_moving} curves still moved at their last rate (their notes say so).  "
+                  if len(quasi_rates) else "")
     s.add(
-        f"drumsweep reproduces the shape for μ > 0: N_c falls steeply with μ_w at low wall friction and "
-        f"levels off; more particle friction lowers it at high μ_w and raises it at low μ_w, as the paper "
-        f"argues.  The levels differ: drumsweep's plateaus (median N_c for μ_w ≥ 0.5) are "
-        f"{plateau(summary, 0.25):.0f} for μ = 0.25 and {plateau(summary, 0.5):.0f} for μ = 0.5 against the "
-        f"paper's {plateau_paper(0.25):.0f} and {plateau_paper(0.5):.0f} (median differences "
-        f"{med[0.25]:+.0f} and {med[0.5]:+.0f}); the 95 % intervals are at most {widths.max():.0f} wide "
-        f"(median {widths.median():.0f}).\n\n"
-        "What the paper's observation time implies.  Its Fig. 6a spans 3 s, and its criterion (\"all particles "
-        "will form a single ring again but make full overturns\") is not defined further.  The ring criterion "
-        "is decided once the ring has formed and held, and then stays (docs/thresholds.md: N_c = 7 at 3 s, 6 "
-        "from 10 s to 100 s for μ = 0.25, μ_w = 0.5).  A criterion that asks for riding with the wall "
-        "(co-rotation, min_orbit_rate 0.9) is not: a ring forms rolling along the wall at an orbit rate of "
-        "about 0.8 and a spin of several Ω, and reaches co-rotation only as particle friction spins it down, "
-        "over 10–50 s, so its N_c falls from 15 at 3 s to 6 at 100 s (μ = 0.25, μ_w = 0.5).  With co-rotation observed for 3 s "
-        "(`configs/paper/fig6b_corotation.yaml`, dashed in the second figure) drumsweep's N_c is "
-        + (f"close to the paper's (median differences {med_c[0.25]:+.0f} and {med_c[0.5]:+.0f}; plateaus "
-           f"{plateau(corotation, 0.25):.0f} and {plateau(corotation, 0.5):.0f} against "
-           f"{plateau_paper(0.25):.0f} and {plateau_paper(0.5):.0f}): the paper's "
-           "values are what a co-rotation-like criterion gives after a few seconds, before the rings have spun "
-           "down, not the long-time N_c, on which both criteria agree.  "
-           if max(abs(med_c[0.25]), abs(med_c[0.5])) <= 3 else
-           f"{'above' if med_c[0.25] > 0 else 'below'} the paper's (median differences {med_c[0.25]:+.0f} and "
-           f"{med_c[0.5]:+.0f}).  ")
-        + "Other reasons for the "
-        "difference: drumsweep settles a random pile with the drum at rest and starts the drum impulsively (the "
-        "paper does not say how its runs began), and k_n, γ_s and e_n between particles, which the paper does "
-        "not give.\n\n"
+        "drumsweep reproduces the shape for μ > 0 under both protocols: N_c falls steeply with μ_w at low wall "
+        "friction and levels off.  The levels depend on the drive.  Switched on at Ω, drumsweep's plateaus "
+        f"(median N_c for μ_w ≥ 0.5) are {plateau(summary, 0.25):.0f} for μ = 0.25 and {plateau(summary, 0.5):.0f} "
+        f"for μ = 0.5; spun up quasi-statically, {plateau(quasi, 0.25):.0f} and {plateau(quasi, 0.5):.0f}; the "
+        f"paper's are {plateau_paper(0.25):.0f} and {plateau_paper(0.5):.0f}.  " + quasi_text
+        + f"The 95 % intervals are at most {widths.max():.0f} wide (median {widths.median():.0f}).\n\n"
+        "What the paper says of its start.  For one particle it states it: \"a particle initially at rest\", "
+        "\"starting initially at (φ, φ̇) = (0, 0)\" in a drum turning at Ω, which is the impulsive protocol.  For "
+        "N particles it does not: Fig. 7a's five particles \"initially form two layers\", and nothing says "
+        "whether the drum was spun up.  Its eq. n_c pictures the particles as one block resting at "
+        "⟨φ⟩ = arctan μ_w, a quasi-static state.  What the runs show: the drive, not the run length, separates "
+        "drumsweep's impulsive N_c from the paper's (the ring's N_c stays put from 10 s to 100 s, "
+        "[thresholds.md](thresholds.md#n_c-against-the-run-length)); a pile met by the drum at full speed is "
+        "thrown up past the side of the drum in its first swing and forms a ring there, while a pile spun up "
+        "slowly stays at the bottom up to a larger N "
+        "([thresholds.md](thresholds.md#the-threshold-and-the-drive), where LAMMPS on a shared placement "
+        "agrees).  A co-rotation criterion observed for 3 s after an impulsive start "
+        "(`configs/paper/fig6b_corotation.yaml`, dashed) also lands near the paper's values "
+        f"(median |N_c − paper| {distance['co-rotation at 3 s'][0.25]:.1f} and "
+        f"{distance['co-rotation at 3 s'][0.5]:.1f}), but its N_c keeps falling with the run length and the "
+        "paper's own words describe the ring (\"all particles will form a single ring again but make full "
+        "overturns\").  k_n, γ_s and e_n between particles, which the paper does not give, remain a difference "
+        "the runs cannot settle.\n\n"
         "For μ = 0 the difference is qualitative: rotating frictionless spheres never go centrifugal in "
         "drumsweep, at any N.  Nothing couples their spins, and a sphere rolling on the wall needs no "
         "tangential force, so the wall cannot drag the pile up: the particles stay near the bottom, orbit_rate "
@@ -1198,7 +1309,7 @@ def main(argv: list[str] | None = None) -> int:
     args.figures.mkdir(parents=True, exist_ok=True)
     notes: dict = {}
     with paper_style():
-        sections = [f(args.out, args.figures, notes) for f in (fig1b, fig2a, fig2b, fig3a, fig3a_shear, fig3b, fig4,
+        sections = [f(args.out, args.figures, notes) for f in (fig1b, fig2a, fig2b, fig3a, fig3a_protocols, fig3a_shear, fig3b, fig4,
                                                                   fig5, fig6a, fig6b, contact_laws,
                                                                   calibration_fig3a, calibration_fig6b)]
         sections = [section for section in sections if section is not None]

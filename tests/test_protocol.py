@@ -106,16 +106,29 @@ class _Curve:
 def test_a_quasi_static_series_halves_the_rate_until_two_rates_agree_or_the_cap():
     thresholds = {20.0: 6, 10.0: 11, 5.0: 11, 2.5: 11}
     series = RateSeries(lambda rate: _Curve(thresholds[rate]), [20.0, 10.0, 5.0, 2.5],
-                        lambda a, b: a.value == b.value, lambda c: str(c.value))
+                        lambda a, b: a.value == b.value, lambda c: float(c.value))
     series.advance()
     assert series.done and series.converged and series.rates == [20.0, 10.0, 5.0]
     assert series.final.value == 11 and series.rates_text() == "20:6;10:11;5:11"
     assert "stopped moving between 10 and 5" in series.notes()[0]
-    moving = RateSeries(lambda rate: _Curve(rate), [20.0, 10.0, 5.0], lambda a, b: a.value == b.value, str)
+    moving = RateSeries(lambda rate: _Curve(rate), [20.0, 10.0, 5.0], lambda a, b: a.value == b.value,
+                        lambda c: float(c.value))
     moving.advance()
     assert moving.done and not moving.converged and moving.rates == [20.0, 10.0, 5.0]
     assert "still moved at the slowest rate, 5 rad/s^2" in moving.notes()[0]
     assert FixedRate(_Curve(3), None).pending() == [] and FixedRate(_Curve(3), 2.0).rate == 2.0
+
+
+@pytest.mark.unit
+def test_a_quasi_static_series_that_finds_no_threshold_at_two_rates_says_so():
+    # One particle spun up from rest slides at its friction angle and never rides with the wall:
+    # two rates without a threshold agree, and the note says there is none rather than a rate.
+    none = RateSeries(lambda rate: _Curve(math.nan), [20.0, 10.0, 5.0],
+                      lambda a, b: math.isnan(a.value) and math.isnan(b.value), lambda c: c.value)
+    none.advance()
+    assert none.done and none.converged and none.rates_text() == "20:NA;10:NA"
+    assert none.notes() == ["quasi-static: no threshold; the centrifugal state did not form within the sweep's "
+                            "range on ramps of 20 nor 10 rad/s^2"]
 
 
 @pytest.mark.unit
