@@ -517,7 +517,7 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
     outcome = recorder.outcome(summary, final_window(work, summary), wall_time)
     trajectory = Trajectory.join(collected) if frames is None and keep_trajectory else None
     return RunResult(run_id=scene.run_id, scene=scene, outcome=outcome, trajectory=trajectory,
-                     extra={"max_overlap_m": float(summary[k.S_MAX_OVERLAP])})
+                     extra={"max_overlap_m": float(summary[k.S_MAX_OVERLAP]), **recorder.extra()})
 
 
 #: Where a run's trajectory frames go as it runs: called with each chunk's frames.

@@ -164,7 +164,8 @@ class OutcomeRecorder:
     (``add``), so that its memory does not grow with the run's length but by the mean angle
     <phi> of each sample (8 bytes a sample, whatever N): the samples' times and <phi>, the
     ramp thresholds' passes (``hysteresis.RampRecorder``, drums that ramp up and back down) and
-    a bed's measures (``bed.BedRecorder``).  The last window's samples come from the kernel's
+    a bed's measures (``bed.BedRecorder``; a bed whose drum ramps also its riding series, which
+    ``extra`` hands to the run's result).  The last window's samples come from the kernel's
     ring at the end (``outcome``).
     """
 
@@ -188,11 +189,21 @@ class OutcomeRecorder:
         self.times[self.samples:self.samples + count] = time
         self.mean_phi[self.samples:self.samples + count] = chunk.phi.mean(axis=1)
         self.samples += count
+        omega = None
+        if self.ramp is not None or (self.bed is not None and self.bed.rides is not None):
+            omega = k.drum_omegas(time, profile(self.scene))
         if self.ramp is not None:
-            self.ramp.add(time, chunk.phi, chunk.drum, (chunk.contacts & 1).astype(bool),
-                          k.drum_omegas(time, profile(self.scene)))
+            self.ramp.add(time, chunk.phi, chunk.drum, (chunk.contacts & 1).astype(bool), omega)
         if self.bed is not None:
-            self.bed.add(time, chunk.pos, chunk.vel, chunk.spin, chunk.phi, chunk.contacts, chunk.drum)
+            self.bed.add(time, chunk.pos, chunk.vel, chunk.spin, chunk.phi, chunk.contacts, chunk.drum, omega,
+                         chunk.step)
+
+    def extra(self) -> dict:
+        """What the run's result carries beside its outcome: a ramping bed's riding series
+        (``bed.RIDING_SERIES_KEY``: ``bed.RidingRecorder.series``); nothing for other runs."""
+        if self.bed is None or self.bed.rides is None:
+            return {}
+        return {bed.RIDING_SERIES_KEY: self.bed.rides.series()}
 
     def outcome(self, summary: np.ndarray, window: FinalWindow, wall_time: float) -> dict:
         """The outcome row (``result.OUTCOME_COLUMNS``) from the kernel's ``summary``, the last

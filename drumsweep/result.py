@@ -68,11 +68,21 @@ OUTCOME_COLUMNS: dict[str, str] = {
                          "the drum centre over the second half of the run [deg] (nan if centrifuging)",
     "centrifuged_fraction": "beds only: fraction of particles riding with the wall over the second half of the run "
                             "(advance >= outcome.min_orbit_rate x the drum's turn and >= one revolution)",
-    "flight_fraction": "beds only: fraction of particle-samples in contactless flights of >= 0.1 s",
+    "flight_fraction": "beds only: fraction of particle-samples in a free (ballistic) flight that has lasted "
+                       ">= 0.5 sqrt(D/g) so far",
     "wall_speed_ratio": "beds only: median speed of the particles' surfaces at their wall contacts / the wall's speed",
     "flowing_fraction": "beds only: median fraction of the bed moving faster than 0.25 sqrt(g d) relative to its "
                         "best-fitting rigid motion",
     "resting_fraction": "beds only: fraction of the samples at which less than 2 % of the bed flows",
+    "thrown_fraction": "beds only: fraction of particles thrown in the second half of the run (a free, ballistic "
+                       "flight of >= 0.5 sqrt(D/g))",
+    "bulk_rotation_ratio": "beds only: median rotation rate of the bed's best-fitting rigid motion / Omega",
+    "flowing_layer_d": "beds only: median thickness of the flowing layer in particle diameters (the flowing "
+                       "particles' area at the settled packing over the free surface's chord)",
+    "omega_riding_up_rad_s": "ramping beds only: Omega at which the fraction riding with the wall first reaches 0.95 "
+                             "while Omega rises (its window's middle) [rad/s] (nan without a ramp or an onset)",
+    "omega_riding_down_rad_s": "ramping beds only: Omega at which the fraction riding with the wall first falls "
+                               "below 0.95 while Omega falls [rad/s] (nan without a ramp or a loss)",
 }
 
 #: The outcome columns that hold text, not numbers (read back as text, never fitted or averaged).

@@ -188,6 +188,17 @@ def test_the_settled_bed_fills_what_was_asked(fill):
 
 
 # --------------------------------------------------------------------------- bed outcomes on made-up samples
+def _made_up_scene(omega, radius=0.005, drum_radius=0.1, n=60, **changes):
+    """The numbers of a resolved scene that the bed's recorders read (a fixed drum unless changed)."""
+    import types
+
+    values = dict(drum_radius=drum_radius, drum_diameter=2 * drum_radius, radius=radius,
+                  particle_radii=np.full(n, radius), free_flight_gap=1e-3, omega=omega, omega_start=0.0, gravity=9.81,
+                  min_orbit_rate=0.5, window_revolutions=2.0, spin_up_time=0.0, spin_down_time=0.0, fill=0.3)
+    values.update(changes)
+    return types.SimpleNamespace(**values)
+
+
 def _rigid_samples(omega, n_samples=201, interval=0.02, rng_seed=0):
     """A bed turning rigidly with the drum at omega: every particle on a ring, touching its neighbours."""
     rng = np.random.default_rng(rng_seed)
@@ -202,22 +213,24 @@ def _rigid_samples(omega, n_samples=201, interval=0.02, rng_seed=0):
     vel = omega * np.stack([-pos[..., 1], pos[..., 0]], axis=-1)
     spin = np.full((n_samples, n), omega)
     contacts = np.full((n_samples, n), 2 << 1, dtype=np.int32) | (rho == rho.max())
-    import types
-    scene = types.SimpleNamespace(drum_radius=drum_radius, radius=radius, particle_radii=np.full(n, radius),
-                                  free_flight_gap=1e-3, omega=omega, gravity=9.81, sample_interval=interval,
-                                  min_orbit_rate=0.5)
+    scene = _made_up_scene(omega, radius, drum_radius, n)
     return scene, time, pos, vel, spin, angle, contacts, omega * time
 
 
+@pytest.mark.unit
 def test_a_bed_turning_with_the_wall_all_round_is_centrifuging():
     scene, time, pos, vel, spin, phi, contacts, drum = _rigid_samples(10.0)  # 20 rad in the window
     out = bed.bed_outcomes(scene, time, pos, vel, spin, phi, contacts, drum)
     assert out["centrifuged_fraction"] == 1.0
-    assert out["flowing_fraction"] == 0.0 and out["flight_fraction"] == 0.0
+    assert out["flowing_fraction"] == 0.0 and out["flight_fraction"] == 0.0 and out["thrown_fraction"] == 0.0
+    assert out["flowing_layer_d"] == 0.0
+    assert out["bulk_rotation_ratio"] == pytest.approx(1.0, rel=1e-12)  # the rigid fit turns with the drum
     assert out["wall_speed_ratio"] == pytest.approx(1.0, rel=1e-12)  # (R - r) Omega + r Omega = Omega D/2
     assert out["form_of_motion"] == "centrifuging" and math.isnan(out["dynamic_angle_deg"])
+    assert math.isnan(out["omega_riding_up_rad_s"]) and math.isnan(out["omega_riding_down_rad_s"])  # no ramp
 
 
+@pytest.mark.unit
 def test_particles_circulating_round_the_axis_between_wall_and_surface_are_not_riding_with_it():
     """A bed covering the axis (fill > 0.5) circulates round it: the angles advance as fast as a
     rigid turn, but each particle's distance from the axis swings from the wall to the surface."""
@@ -232,14 +245,19 @@ def test_particles_circulating_round_the_axis_between_wall_and_surface_are_not_r
     assert bed.centrifuged_fraction(phi, drum, bed.window_start(time), 0.5, jostled, scene.particle_radii) == 1.0
 
 
+@pytest.mark.unit
 def test_less_than_a_revolution_of_rigid_turning_is_not_centrifuging():
+    """A bed turning with the drum as one block through the whole window: the rising phase of a
+    slump longer than the window, slumping (it turns, so it is not slipping)."""
     scene, time, pos, vel, spin, phi, contacts, drum = _rigid_samples(1.0)  # 2 rad in the window
     out = bed.bed_outcomes(scene, time, pos, vel, spin, phi, contacts, drum)
     assert out["centrifuged_fraction"] == 0.0
     assert out["resting_fraction"] == 1.0  # one rigid block all along
+    assert out["bulk_rotation_ratio"] == pytest.approx(1.0, rel=1e-12)
     assert out["form_of_motion"] == "slumping"
 
 
+@pytest.mark.unit
 def test_a_bed_at_rest_in_a_turning_drum_is_slipping():
     scene, time, pos, vel, spin, phi, contacts, drum = _rigid_samples(1.0)
     still = np.broadcast_to(pos[:1], pos.shape)
@@ -248,28 +266,259 @@ def test_a_bed_at_rest_in_a_turning_drum_is_slipping():
     assert out["wall_speed_ratio"] == 0.0 and out["form_of_motion"] == "slipping"
 
 
-def test_long_contactless_flights_are_counted_short_ones_not():
-    scene, time, pos, vel, spin, phi, contacts, drum = _rigid_samples(1.0)
-    contacts = contacts.copy()
-    pos = pos.copy()
-    pos[:, 0] = 0.0  # particle 0 at the centre, far from the wall
-    contacts[:, 0] = 0  # ... touching nothing from the start: in flight over the whole window
-    contacts[::4, 1] = 0  # particle 1 loses its contacts for single samples only
-    window = time.size - bed.window_start(time)
-    expected = window / (window * pos.shape[1])
-    samples = math.ceil(bed.FLIGHT_TIME / 0.02) + 1
-    found = bed.flight_fraction(pos, contacts, bed.window_start(time), 0.1, 0.005, 1e-3, samples)
-    assert found == pytest.approx(expected)
+@pytest.mark.unit
+def test_a_resting_bed_whose_wall_layer_rolls_in_place_is_slipping_not_slumping():
+    """A frictionless bed at rest at the bottom of a turning drum (mu = 0, docs/beds.md): every
+    centre still, the particles on the wall spinning so that their surfaces keep up with the wall
+    (wall speed ratio 1), the bed's own rotation 0: slipping, though it rests all the time."""
+    omega = 3.0
+    scene, time, pos, vel, spin, phi, contacts, drum = _rigid_samples(omega)
+    still = np.broadcast_to(pos[:1], pos.shape)
+    on_wall = (contacts[0] & 1).astype(bool)
+    rolling = np.where(on_wall, omega * scene.drum_radius / scene.radius, 0.0)  # v.t = 0: w r = Omega D/2
+    out = bed.bed_outcomes(scene, time, still, np.zeros_like(vel), np.broadcast_to(rolling, spin.shape),
+                           np.broadcast_to(phi[:1], phi.shape), contacts, drum)
+    assert out["wall_speed_ratio"] == pytest.approx(1.0, rel=1e-12)  # the wall layer rolls with the wall
+    assert out["resting_fraction"] == 1.0 and out["bulk_rotation_ratio"] == 0.0
+    assert out["form_of_motion"] == "slipping"
+    # the measures of criteria 3 alone (no rotation measured) would have said slumping
+    assert bed.classify(0.0, 0.0, 1.0, 1.0, 0.0, 1.0) == "slumping"
 
 
+def _flight_samples(drum_diameter, interval=0.01, duration=1.0):
+    """Particle 0 falls freely from rest at the drum's centre (exact samples of the parabola) for
+    0.06 s; particle 1 touches nothing at every sample but moves at a constant velocity
+    (supported between the samples); the rest touch their neighbours and sit still."""
+    n = 60
+    scene = _made_up_scene(1.0, 0.0025, 0.5 * drum_diameter, n)
+    time = np.arange(round(duration / interval) + 1) * interval
+    pos = np.zeros((time.size, n, 2))
+    pos[:, 2:, 1] = -0.5 * drum_diameter + 0.003
+    pos[:, 2:, 0] = np.linspace(-0.3, 0.3, n - 2) * drum_diameter
+    vel = np.zeros_like(pos)
+    falling = (time >= 0.6) & (time <= 0.66 + 1e-9)
+    since = time[falling] - 0.6
+    pos[falling, 0, 1] = 0.02 * drum_diameter - 0.5 * 9.81 * since**2
+    vel[falling, 0, 1] = -9.81 * since
+    pos[:, 1] = [0.0, -0.1 * drum_diameter]
+    vel[:, 1] = [0.01, 0.0]
+    contacts = np.full((time.size, n), 2 << 1, dtype=np.int32)
+    contacts[falling, 0] = 0
+    contacts[:, 1] = 0
+    return scene, time, pos, vel, contacts
+
+
+@pytest.mark.unit
+def test_the_flight_time_scales_with_the_drum():
+    assert bed.flight_time(0.2, 9.81) == pytest.approx(bed.FLIGHT_TIME_FACTOR * math.sqrt(0.2 / 9.81))
+    assert bed.flight_time(0.2, 9.81) == pytest.approx(2 * bed.flight_time(0.05, 9.81))
+    assert bed.flight_time(0.2, 9.81) == pytest.approx(0.0714, abs=1e-4)
+    assert bed.flight_intervals(0.05, 9.81, 0.01) == 4  # 0.0357 s: four intervals of 0.01 s
+    assert bed.flight_intervals(0.05, 9.81, 0.05) == 2  # at least two
+    # a free fall of 0.06 s is a throw in a 5-cm drum (0.036 s), not in a 20-cm one (0.071 s)
+    for diameter, thrown in ((0.05, True), (0.2, False)):
+        scene, time, pos, vel, contacts = _flight_samples(diameter)
+        intervals = bed.flight_intervals(diameter, 9.81, 0.01)
+        flight, throws = bed.flight_fraction(pos, vel, contacts, time, bed.window_start(time), scene.drum_radius,
+                                             scene.radius, scene.free_flight_gap, 9.81, intervals)
+        # particle 0 flies 6 intervals; from the `intervals`-th on it counts, up to the 6th
+        assert flight == pytest.approx((6 - intervals + 1) / (51 * 60) if thrown else 0.0)
+        assert throws == pytest.approx(1 / 60 if thrown else 0.0)  # particle 1 never flies: it is supported
+        out = bed.bed_outcomes(scene, time, pos, vel, np.zeros(pos.shape[:2]), np.zeros(pos.shape[:2]), contacts,
+                               time.copy())
+        assert out["thrown_fraction"] == pytest.approx(throws) and out["flight_fraction"] == pytest.approx(flight)
+
+
+@pytest.mark.unit
+def test_a_flight_continues_across_the_chunks_a_recorder_is_fed():
+    scene, time, pos, vel, contacts = _flight_samples(0.05)
+    whole = bed.BedRecorder(scene, 0.5, 0.01)
+    whole.add(time, pos, vel, np.zeros(pos.shape[:2]), np.zeros(pos.shape[:2]), contacts, time)
+    parts = bed.BedRecorder(scene, 0.5, 0.01)
+    for chunk in (slice(0, 63), slice(63, 64), slice(64, None)):  # cut inside the flight
+        parts.add(time[chunk], pos[chunk], vel[chunk], np.zeros(pos[chunk].shape[:2]),
+                  np.zeros(pos[chunk].shape[:2]), contacts[chunk], time[chunk])
+    split, joined = parts.outcomes(), whole.outcomes()
+    assert split.keys() == joined.keys()
+    for key, value in joined.items():
+        assert split[key] == value or (isinstance(value, float) and math.isnan(value) and math.isnan(split[key])), key
+    assert joined["thrown_fraction"] == pytest.approx(1 / 60)
+
+
+@pytest.mark.unit
+def test_the_flowing_layer_is_measured_in_diameters_over_the_surface_chord():
+    assert bed.surface_chord(0.5) == pytest.approx(2.0, abs=1e-9)  # a half-full drum: the diameter
+    assert bed.surface_chord(0.0) == pytest.approx(0.0, abs=1e-6)
+    theta = 2.0 * math.acos(0.4)  # a chord 0.4 R below the centre
+    assert bed.surface_chord((theta - math.sin(theta)) / (2 * math.pi)) == pytest.approx(2 * math.sqrt(1 - 0.16))
+    # a bed at rest, 10 columns x 6 rows; in each row one particle moves at +1 m/s and one at -1 m/s:
+    # the bed's mean velocity and rotation stay 0, and exactly those 12 flow
+    n, radius = 60, 0.005
+    scene = _made_up_scene(1.0, radius, 0.1, n)
+    x, y = np.meshgrid(np.linspace(-0.05, 0.05, 10), np.linspace(-0.09, -0.04, 6))
+    pos = np.stack([x.ravel(), y.ravel()], axis=-1)
+    vel = np.zeros_like(pos)
+    vel[0::10, 0], vel[9::10, 0] = 1.0, -1.0
+    contacts = np.full(n, 2 << 1, dtype=np.int32)
+    area = np.full(n, math.pi * radius**2)
+    fractions, rates, areas = bed.bed_motion(pos[None], vel[None], contacts[None], 0.1, area)
+    assert fractions[0] == pytest.approx(12 / 60) and rates[0] == pytest.approx(0.0, abs=1e-12)
+    assert areas[0] == pytest.approx(12 * math.pi * radius**2)
+    samples = 21
+    time = np.arange(samples) * 0.02
+    out = bed.bed_outcomes(scene, time, np.broadcast_to(pos, (samples, n, 2)), np.broadcast_to(vel, (samples, n, 2)),
+                           np.zeros((samples, n)), np.zeros((samples, n)), np.broadcast_to(contacts, (samples, n)),
+                           0.1 * time)
+    from drumsweep.scene import BED_PACKING_FRACTION
+
+    expected = 12 * math.pi * radius**2 / BED_PACKING_FRACTION / (bed.surface_chord(0.3) * 0.1) / (2 * radius)
+    assert out["flowing_fraction"] == pytest.approx(12 / 60)
+    assert out["flowing_layer_d"] == pytest.approx(expected, rel=1e-12)
+    assert out["resting_fraction"] == 0.0
+
+
+@pytest.mark.unit
 def test_the_forms_are_classified_in_their_order():
-    assert bed.classify(0.96, 0.5, 1.0, 0.0, 0.9) == "centrifuging"
-    assert bed.classify(0.5, bed.CATARACT_FLIGHT_FRACTION, 1.0, 0.0, 0.9) == "cataracting"
-    assert bed.classify(0.0, 0.0, 0.2, 0.9, 0.0) == "slipping"
-    assert bed.classify(0.0, 0.0, 0.9, bed.SLUMP_RESTING_FRACTION, 0.0) == "slumping"
-    assert bed.classify(0.0, 0.0, 0.9, 0.0, bed.CASCADE_FLOWING_FRACTION) == "cascading"
-    assert bed.classify(0.0, 0.0, 0.9, 0.0, 0.1) == "rolling"
+    # classify(centrifuged, thrown, wall ratio, resting, layer [d], bulk rotation)
+    assert bed.classify(0.96, 0.5, 1.0, 0.0, 9.0, 1.0) == "centrifuging"
+    assert bed.classify(0.5, bed.CATARACT_THROWN_FRACTION, 1.0, 0.0, 9.0, 0.5) == "cataracting"
+    assert bed.classify(0.0, 0.0, 0.2, 0.9, 0.0, 0.5) == "slipping"  # sliding on the wall
+    assert bed.classify(0.0, 0.0, 0.9, bed.SLIP_RESTING_FRACTION, 0.0, 0.09) == "slipping"  # not turning, not flowing
+    assert bed.classify(0.0, 0.0, 0.9, 0.9, 0.0, 0.09) == "slumping"  # not turning, but it flows at times
+    assert bed.classify(0.0, 0.0, 0.9, 1.0, 0.0, bed.SLIP_ROTATION_RATIO) == "slumping"  # turning with the drum
+    assert bed.classify(0.0, 0.0, 0.9, bed.SLUMP_RESTING_FRACTION, 0.0, 0.5) == "slumping"
+    assert bed.classify(0.0, 0.0, 0.9, 0.0, bed.CASCADE_LAYER_DIAMETERS, 0.5) == "cascading"
+    assert bed.classify(0.0, 0.0, 0.9, 0.0, 1.9, 0.5) == "rolling"
     assert bed.FORMS == ("slipping", "slumping", "rolling", "cascading", "cataracting", "centrifuging")
+
+
+# --------------------------------------------------------------------------- riding on a ramp (made-up samples)
+def _layered_ramp(joins=(4.0, 6.0, 8.0), rate=2.0, interval=0.01, end=6.0, per_layer=20, falls=False):
+    """A bed of three layers on a drum ramping up at ``rate`` from rest (Omega = rate t): layer k
+    (k = 0 on the wall, 1.8 r apart inwards) rests at the bottom until Omega reaches joins[k] and
+    turns rigidly with the drum from then on.  With ``falls`` the drum ramps down from rate x end
+    instead, every layer turns with it from the start, and layer k drops 3 diameters towards the
+    axis and stops once Omega falls to joins[k]."""
+    radius, drum_radius = 0.005, 0.1
+    n = per_layer * len(joins)
+    scene = _made_up_scene(rate * end, radius, drum_radius, n, spin_up_time=end)
+    time = np.arange(round(end / interval) + 1) * interval
+    omega = rate * (end - time) if falls else rate * time
+    drum = rate * (end * time - 0.5 * time**2) if falls else 0.5 * rate * time**2
+    layer = np.repeat(np.arange(len(joins)), per_layer)
+    rho = drum_radius - radius - 1.8 * radius * layer
+    start = np.tile(np.linspace(-0.5, 0.5, per_layer), len(joins))
+    joined = np.array(joins)[layer]
+    moment = (end - joined / rate) if falls else joined / rate  # the time each particle joins or falls
+    drum_then = np.interp(moment, time, drum)
+    if falls:
+        phi = start[None, :] + np.minimum(drum[:, None], drum_then[None, :])
+        rho = np.where(time[:, None] >= moment[None, :], rho - 6 * radius, rho)
+    else:
+        phi = start[None, :] + np.maximum(drum[:, None] - drum_then[None, :], 0.0)
+        rho = np.broadcast_to(rho, phi.shape)
+    pos = np.stack([rho * np.sin(phi), -rho * np.cos(phi)], axis=-1)
+    return scene, time, pos, phi, drum, omega, rho, moment, drum_then
+
+
+@pytest.mark.unit
+def test_the_riding_series_of_a_bed_whose_inner_layers_join_as_omega_rises():
+    scene, time, pos, phi, drum, omega, rho, moment, drum_then = _layered_ramp()
+    recorder = bed.RidingRecorder(scene)
+    for chunk in (slice(0, 137), slice(137, 138), slice(138, None)):
+        recorder.add(time[chunk], pos[chunk], phi[chunk], drum[chunk], omega[chunk], np.arange(time.size)[chunk])
+    series = recorder.series()
+    assert recorder.blocks == 8  # two revolutions in quarters
+    assert set(series) == set(bed.RIDING_FIELDS) and series["fraction"].size == 15
+    # every point: the window ends at a mark (the drum's turn first at a quarter revolution) ...
+    index = np.searchsorted(time, series["time"])
+    turned = drum[index] / bed.RIDING_INTERVAL
+    assert np.all(turned - np.floor(turned + 1e-9) < (omega[index] * 0.01) / bed.RIDING_INTERVAL + 1e-9)
+    assert np.array_equal(series["step"], index)
+    start = np.searchsorted(time, series["window_start_time"])
+    np.testing.assert_allclose(drum[index] - drum[start], 4 * math.pi, atol=0.13)  # marks overshoot < Omega dt
+    # ... a particle rides there once it advanced by max(min_orbit_rate x the window's turn, 2 pi)
+    # since the window's start (it turns with the drum from its join on), and the innermost riding
+    # particle is on the innermost such layer
+    turn = drum[index] - drum[start]
+    advance = (np.maximum(drum[index][:, None] - drum_then[None, :], 0.0)
+               - np.maximum(drum[start][:, None] - drum_then[None, :], 0.0))
+    rides = advance >= np.maximum(0.5 * turn, 2 * math.pi)[:, None]
+    np.testing.assert_array_equal(series["fraction"], rides.mean(axis=1))
+    assert 0 < series["fraction"][0] < series["fraction"][-1] == 1.0
+    innermost = np.where(rides, rho[0][None, :], np.inf).min(axis=1)
+    np.testing.assert_allclose(series["innermost_radius"], np.where(np.isfinite(innermost), innermost, np.nan))
+    depth = (scene.drum_radius - series["innermost_radius"]) / 0.01
+    np.testing.assert_allclose(series["innermost_depth"], depth)
+    assert np.nanmin(series["innermost_depth"]) == pytest.approx(0.5)  # the wall layer
+    assert np.nanmax(series["innermost_depth"]) == pytest.approx(0.5 + 2 * 0.9)  # two layers in, 1.8 r apart
+    # Omega at the window's middle: half the window's turn (a revolution) before its end
+    middle = np.searchsorted(time, series["time"] - 0.5 * (series["time"] - series["window_start_time"]))
+    assert np.all(series["omega"] < omega[index]) and np.all(series["omega_change"] > 0)
+    np.testing.assert_allclose(drum[index] - drum[np.searchsorted(omega, series["omega"] - 1e-9)], 2 * math.pi,
+                               atol=0.2)
+    assert np.all(middle <= index)
+    # the onset: every particle rides from the window whose middle is at the innermost layer's join,
+    # within a quarter revolution (the marks' spacing) of Omega's rise
+    up, down = bed.riding_thresholds(series, 1.0)
+    assert 8.0 - 0.05 <= up <= 8.0 + 2.0 * bed.RIDING_INTERVAL / 8.0 + 0.05 and math.isnan(down)
+    two_layers, _ = bed.riding_thresholds(series, 0.6)  # 40 of 60 particles: the second layer
+    assert 6.0 - 0.05 <= two_layers <= 6.0 + 2.0 * bed.RIDING_INTERVAL / 6.0 + 0.05
+
+
+@pytest.mark.unit
+def test_the_riding_series_of_a_centrifuged_bed_whose_inner_layers_fall_as_omega_falls():
+    """The loss: a layer that drops by more than a diameter counts no more from the first window
+    that holds its drop; that window's middle lies up to a revolution before it."""
+    scene, time, pos, phi, drum, omega, rho, moment, drum_then = _layered_ramp(falls=True)
+    recorder = bed.RidingRecorder(scene, direction=1.0)
+    recorder.add(time, pos, phi, drum, omega)
+    series = recorder.series()
+    index = np.searchsorted(time, series["time"])
+    fallen = moment[None, :] <= time[index][:, None]  # dropped at or before the window's last sample
+    np.testing.assert_allclose(series["fraction"], 1.0 - fallen.mean(axis=1), rtol=0, atol=1e-12)
+    assert series["fraction"][0] == 1.0 and series["fraction"][-1] < 1.0
+    assert np.all(series["omega_change"] < 0) and np.all(series["step"] == -1)
+    up, down = bed.riding_thresholds(series, 1.0)  # the innermost layer falls at 8 rad/s
+    assert math.isnan(up) and 8.0 < down <= 8.0 + 2.0 * 2 * math.pi / 8.0 + 0.05  # a revolution's fall
+    _, two_layers = bed.riding_thresholds(series, 0.6)  # the second layer falls at 6 rad/s
+    assert 6.0 < two_layers <= 6.0 + 2.0 * 2 * math.pi / 6.0 + 0.05
+
+
+@pytest.mark.unit
+def test_the_ramp_thresholds_read_from_a_riding_series():
+    series = {"omega": np.array([1, 2, 3, 4, 5, 5, 5, 4, 3, 2, 1.0]),
+              "omega_change": np.array([1, 1, 1, 1, 1, 0, 0, -1, -1, -1, -1.0]),
+              "fraction": np.array([0, 0.5, 0.96, 0.9, 0.97, 1, 1, 1, 0.95, 0.94, 0.2])}
+    assert bed.riding_thresholds(series) == (3.0, 2.0)  # the first crossings; 0.95 still counts as riding
+    assert bed.riding_threshold_points(series) == (2, 9)
+    up, down = bed.riding_thresholds(series, 1.0)
+    assert math.isnan(up) and down == 3.0  # all of it joined during the hold (no rising point), lost at 3
+    held = dict(series, omega_change=np.zeros(11))  # a drum that does not ramp has neither
+    assert all(math.isnan(v) for v in bed.riding_thresholds(held))
+    never = dict(series, fraction=np.full(11, 0.5))
+    assert all(math.isnan(v) for v in bed.riding_thresholds(never))
+    # a loss needs riding before: a bed that starts the falling branch below the level has none
+    late = dict(series, fraction=np.array([0, 0, 0, 0, 0, 0.9, 0.9, 0.9, 0.5, 0.2, 0.0]))
+    assert all(math.isnan(v) for v in bed.riding_thresholds(late))
+
+
+@pytest.mark.unit
+def test_a_ramping_bed_needs_omega_and_reports_its_thresholds():
+    scene, time, pos, phi, drum, omega, rho, moment, drum_then = _layered_ramp()
+    n = pos.shape[1]
+    recorder = bed.BedRecorder(scene, 0.5 * time[-1], 0.01)
+    contacts = np.full(phi.shape, 2 << 1, dtype=np.int32)
+    with pytest.raises(ValueError, match="omega"):
+        recorder.add(time, pos, np.zeros_like(pos), np.zeros((time.size, n)), phi, contacts, drum)
+    recorder = bed.BedRecorder(scene, 0.5 * time[-1], 0.01)
+    recorder.add(time, pos, np.zeros_like(pos), np.zeros((time.size, n)), phi, contacts, drum, omega)
+    out = recorder.outcomes()
+    assert set(out) == set(bed.EMPTY)
+    series = recorder.rides.series()
+    assert (out["omega_riding_up_rad_s"], out["omega_riding_down_rad_s"]) == pytest.approx(
+        bed.riding_thresholds(series), nan_ok=True)
+    assert out["omega_riding_up_rad_s"] == pytest.approx(8.0, abs=0.5)  # 95 %: the innermost layer too (2/3 < 0.95)
 
 
 # --------------------------------------------------------------------------- bed sweeps (planning only)
@@ -371,6 +620,21 @@ def test_the_form_of_motion_follows_the_documented_order_as_omega_rises():
     order = [bed.FORMS.index(form) for form in forms]
     assert order == sorted(order), forms
     assert forms[0] == "slumping" and forms[-1] == "cataracting", forms  # Mellmann: Fr 1e-5..1e-3, 0.1..1
+
+
+@pytest.mark.slow
+def test_a_frictionless_bed_resting_at_the_bottom_is_slipping():
+    """mu = 0 between the particles, fill 0.3, D = 0.2 m, d = 5 mm, Fr = 0.09 (scripts/bed_forms.py):
+    the bed rests at the bottom all the time, its wall layer rolling in place (the particles'
+    surfaces keep up with the wall), and does not turn: slipping (criteria 3 said slumping)."""
+    scene = resolve(scene_with(_paper_bed(0.09), {"contact.friction": 0.0}))
+    out = engine.run_scene(scene, keep_trajectory=False).outcome
+    assert out["status"] == "ok" and out["count"] == 413
+    assert out["form_of_motion"] == "slipping", out
+    assert out["resting_fraction"] == 1.0 and out["flowing_fraction"] == 0.0
+    assert abs(out["bulk_rotation_ratio"]) < 0.1 * bed.SLIP_ROTATION_RATIO
+    assert out["wall_speed_ratio"] == pytest.approx(1.0, abs=0.01)
+    assert abs(out["dynamic_angle_deg"]) < 1.0
 
 
 @pytest.mark.slow

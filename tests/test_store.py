@@ -80,6 +80,11 @@ OUTCOME = {
     "wall_speed_ratio": float("nan"),
     "flowing_fraction": float("nan"),
     "resting_fraction": float("nan"),
+    "thrown_fraction": float("nan"),
+    "bulk_rotation_ratio": float("nan"),
+    "flowing_layer_d": float("nan"),
+    "omega_riding_up_rad_s": float("nan"),
+    "omega_riding_down_rad_s": float("nan"),
 }
 
 
