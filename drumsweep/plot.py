@@ -910,6 +910,36 @@ def plot_critical_omega_fill(summary: pd.DataFrame, ax=None, *, exponent: float 
     return ax
 
 
+def plot_bed_riding(series: dict, ax=None, *, color: str = "C0", label: str | None = None, lw: float = 0.7,
+                    level: float | None = None, marks: bool = True):
+    """A ramping bed's riding series (``bed.RidingRecorder.series``, or ``store.read_riding_series``):
+    the fraction riding with the wall against Omega at each window's middle, the points of a
+    rising branch solid, of a falling one dashed; ``marks`` the onset (triangle up) and the loss
+    (triangle down) that ``bed.riding_thresholds`` reads at ``level`` (default
+    ``bed.CENTRIFUGED_FRACTION``, drawn as a dotted line)."""
+    from .bed import CENTRIFUGED_FRACTION, riding_thresholds
+
+    ax = _axes(ax)
+    level = CENTRIFUGED_FRACTION if level is None else level
+    omega = np.asarray(series["omega"], dtype=float)
+    fraction = np.asarray(series["fraction"], dtype=float)
+    change = np.asarray(series["omega_change"], dtype=float)
+    for branch, ls in ((change > 0, "-"), (change < 0, "--")):
+        if branch.any():
+            ax.plot(np.where(branch, omega, np.nan), fraction, color=color, ls=ls, lw=lw, label=label)
+            label = None
+    if marks:
+        up, down = riding_thresholds(series, level)
+        for value, marker in ((up, "^"), (down, "v")):
+            if math.isfinite(value):
+                ax.plot([value], [level], marker=marker, color=color, ms=3.5, ls="none", mfc="white", mew=0.8)
+    ax.axhline(level, color="0.6", lw=0.5, ls=":")
+    ax.set_xlabel("$\\Omega$ at the window's middle (rad/s)")
+    ax.set_ylabel("riding with the wall")
+    ax.set_ylim(-0.03, 1.05)
+    return ax
+
+
 # --------------------------------------------------------------------------- figure sets
 def make_run_figures(run: RunData | str | Path, figdir: str | Path, fmt: str = "png",
                      times: Sequence[float] | None = None, stem: str | None = None) -> list[Path]:

@@ -27,8 +27,9 @@ silently made anew (:meth:`OutputFolder.check_present`).
 
 ``runs.jsonl`` (a sweep with ``output.trajectory: false``): one line per run, the JSON object
 ``{"run_id", "format_version", "drumsweep_version", "outcome", "scene"}`` (outcome None/NaN as
-null), made by :func:`encode_run_record` in the worker and appended by the parent
-(:func:`append_run_records`: one ``write`` with ``O_APPEND`` and an ``fsync`` per batch).  It
+null; a ramping bed adds ``"riding_series"``, see ``/bed_observables`` below), made by
+:func:`encode_run_record` in the worker and appended by the parent (:func:`append_run_records`:
+one ``write`` with ``O_APPEND`` and an ``fsync`` per batch).  It
 is append-only instead of written atomically: a line without its final newline (a crash in
 the middle of an append) is no run, is skipped by readers and cut off by the next append.
 A run's address is still ``runs/<run_id>.h5``: :func:`read_outcome`, :func:`read_scene` and
@@ -52,12 +53,22 @@ Run file layout (H5MD 1.1, https://www.nongnu.org/h5md/h5md.html)::
         phi, phi_unwrapped    (S, N) [rad]     wall_contact (S, N) int8 [1]
         mean_phi              (S,) [rad]       wall_normal_force (S, N) [N]
         drum_angle            (S,) [rad]
+    /bed_observables          (only for a bed whose drum ramps: its riding series, bed.RidingRecorder)
+        riding_fraction/{step,time,value}           (P,) [1], every quarter revolution of the drum
+        riding_omega/{step,time,value}              (P,) [rad s-1], Omega at each window's middle
+        riding_omega_change/{step,time,value}       (P,) [rad s-1], Omega's change over each window
+        riding_window_start/{step,time,value}       (P,) [s], the time of each window's first sample
+        innermost_riding_radius/{step,time,value}   (P,) [m] (nan where none rides)
+        innermost_riding_depth/{step,time,value}    (P,) [1], (R_drum - that radius) / d
     /parameters               run_id, scene_yaml, drumsweep_version, format_version, units_note
         scene/...             the scene as nested groups, one attribute per scalar key
         outcome               one attribute per outcome column (result.OUTCOME_COLUMNS)
 
 All time-dependent elements share one ``step`` (int64) and one ``time`` (float64, unit "s")
-dataset through HDF5 hard links, as H5MD allows.
+dataset through HDF5 hard links, as H5MD allows; those of ``/bed_observables`` share their own
+(the series is sampled by the drum's turn, not like the positions).  They are H5MD elements in
+a group H5MD leaves unspecified, not in ``/observables``: MDAnalysis reads every observable at
+the frame index of the particle data (below) and fails on one of another length.
 
 What MDAnalysis' H5MD reader (2.11) needs, and why the layout looks like this:
 
@@ -98,6 +109,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from .bed import RIDING_SERIES_KEY
 from .result import OUTCOME_COLUMNS, TEXT_OUTCOMES, RunResult, Trajectory, plain
 
 #: Version of drumsweep's own conventions inside the H5MD run file (``/parameters``).
@@ -119,6 +131,14 @@ UNITS_NOTE = (
     "because MDAnalysis' H5MD reader rejects the length unit 'm'; it is in metres. "
     "Positions and velocities are 2D (drum plane) stored with z = 0. Outcome attributes "
     "ending in _deg are degrees, as in results.csv."
+)
+
+#: The elements of ``/bed_observables`` (a ramping bed's riding series): (name, ``bed.RIDING_FIELDS``
+#: field, unit); the first holds the series' clock.
+RIDING_ELEMENTS = (
+    ("riding_fraction", "fraction", "1"), ("riding_omega", "omega", "rad s-1"),
+    ("riding_omega_change", "omega_change", "rad s-1"), ("riding_window_start", "window_start_time", "s"),
+    ("innermost_riding_radius", "innermost_radius", "m"), ("innermost_riding_depth", "innermost_depth", "1"),
 )
 
 _TMP_SUFFIX = ".tmp"
@@ -670,10 +690,27 @@ class RunFileWriter:
                                     dtype=dtype, **options)
 
     def finish(self, result: RunResult) -> bytes:
-        """Write ``/parameters`` (the scene, the outcome) and close; the file's bytes."""
+        """Write a ramping bed's riding series (``/bed_observables``), ``/parameters`` (the scene,
+        the outcome) and close; the file's bytes."""
+        series = result.extra.get(RIDING_SERIES_KEY)
+        if series is not None:
+            self._riding_series(series)
         _write_parameters(self.file, result)
         self.file.close()
         return self.image.getvalue()
+
+    def _riding_series(self, series: Mapping[str, np.ndarray]) -> None:
+        """``/bed_observables``: the riding series (``bed.RIDING_FIELDS``) as H5MD elements sharing one clock."""
+        group = self.file.create_group("bed_observables", track_order=True)
+        clock_group = group.create_group("riding_fraction")
+        step = clock_group.create_dataset("step", data=np.asarray(series["step"], dtype=np.int64))
+        time = clock_group.create_dataset("time", data=np.asarray(series["time"], dtype=np.float64))
+        _set_unit(time, "s")
+        _set_unit(clock_group.create_dataset("value", data=np.asarray(series["fraction"], np.float64)), "1")
+        for name, field, unit in RIDING_ELEMENTS[1:]:
+            element = group.create_group(name)
+            element["step"], element["time"] = step, time
+            _set_unit(element.create_dataset("value", data=np.asarray(series[field], dtype=np.float64)), unit)
 
     def abort(self) -> None:
         """Drop what was begun."""
@@ -701,8 +738,9 @@ def encode_run_record(result: RunResult) -> bytes:
     """One line of ``runs.jsonl`` for a run stored without its trajectory; nothing is written.
 
     A JSON object ``{"run_id", "format_version", "drumsweep_version", "outcome", "scene"}``
-    and a newline; outcome values that are None or NaN are written as null (read back as
-    nan, as from a run file).  Sweep workers call this; the parent appends the bytes.
+    (and ``"riding_series"`` for a ramping bed: ``bed.RIDING_FIELDS`` -> list) and a newline;
+    outcome values that are None or NaN are written as null (read back as nan, as from a run
+    file).  Sweep workers call this; the parent appends the bytes.
     """
     outcome = {}
     for key, value in _ordered_outcome(result.outcome):
@@ -710,6 +748,10 @@ def encode_run_record(result: RunResult) -> bytes:
         outcome[key] = None if isinstance(value, float) and math.isnan(value) else value
     record = {"run_id": str(result.run_id), "format_version": FORMAT_VERSION,
               "drumsweep_version": package_version(), "outcome": outcome, "scene": result.scene.to_dict()}
+    series = result.extra.get(RIDING_SERIES_KEY)
+    if series is not None:  # a ramping bed: its riding series, nan as null
+        record["riding_series"] = {key: [None if isinstance(v, float) and math.isnan(v) else v
+                                         for v in np.asarray(values).tolist()] for key, values in series.items()}
     return (json.dumps(record, ensure_ascii=False, separators=(",", ":")) + "\n").encode("utf-8")
 
 
@@ -911,6 +953,29 @@ def read_trajectory(path: str | os.PathLike) -> Trajectory | None:
             )
         except (KeyError, OSError) as exc:
             raise StoreError(f"{path}: incomplete trajectory ({exc})") from None
+
+
+def read_riding_series(path: str | os.PathLike) -> dict[str, np.ndarray] | None:
+    """A ramping bed's riding series from its run file or its line of ``runs.jsonl``
+    (``bed.RIDING_FIELDS``: step, time and one array per field), or None if it has none (no
+    bed, or no ramp)."""
+    if not os.path.exists(path) and (record := _table_record(path)) is not None:
+        if record.get("riding_series") is None:
+            return None
+        return {key: np.array([math.nan if v is None else v for v in values],
+                              dtype=np.int64 if key == "step" else np.float64)
+                for key, values in record["riding_series"].items()}
+    with _open_run(path) as f:
+        if "bed_observables" not in f:
+            return None
+        try:
+            group = f["bed_observables"]
+            series = {"step": group["riding_fraction/step"][()], "time": group["riding_fraction/time"][()]}
+            for name, field, _ in RIDING_ELEMENTS:
+                series[field] = group[f"{name}/value"][()]
+        except (KeyError, OSError) as exc:
+            raise StoreError(f"{path}: incomplete riding series ({exc})") from None
+    return series
 
 
 # --------------------------------------------------------------------------------------

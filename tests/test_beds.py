@@ -521,6 +521,46 @@ def test_a_ramping_bed_needs_omega_and_reports_its_thresholds():
     assert out["omega_riding_up_rad_s"] == pytest.approx(8.0, abs=0.5)  # 95 %: the innermost layer too (2/3 < 0.95)
 
 
+# --------------------------------------------------------------------------- riding on a ramp (a real run)
+def test_a_ramping_bed_records_its_riding_series_into_its_run_file_and_the_run_table(tmp_path):
+    """A short real ramp (D/d = 20, fill 0.3, Omega 0 -> 30 rad/s over 1 s, then held 0.6 s): the riding
+    series is the result's extra, its thresholds are the outcome's columns, and the run file
+    (trajectory and all: MDAnalysis still reads it) and the run table give it back."""
+    from drumsweep import store
+
+    scene = resolve(_bed_scene(**{"drum.omega": 30.0, "drum.spin_up_time": 1.0, "time.end": 1.6}))
+    result = engine.run_scene(scene)
+    assert result.ok and bed.ramps(scene)
+    series = result.extra[bed.RIDING_SERIES_KEY]
+    assert set(series) == set(bed.RIDING_FIELDS) and series["fraction"].size >= 10
+    assert np.all(np.diff(series["time"]) > 0) and np.all((series["fraction"] >= 0) & (series["fraction"] <= 1))
+    omega = series["omega"]
+    assert np.all((omega > 0) & (omega <= 30.0)) and series["omega_change"][0] > 0
+    up, down = bed.riding_thresholds(series)
+    assert result.outcome["omega_riding_up_rad_s"] == pytest.approx(up, nan_ok=True)
+    assert math.isnan(result.outcome["omega_riding_down_rad_s"]) and math.isnan(down)
+    folder = store.OutputFolder(tmp_path / "out")
+    path = store.write_run(folder, result)
+    back = store.read_riding_series(path)
+    for key, values in series.items():
+        np.testing.assert_array_equal(back[key], values)
+    mda = pytest.importorskip("MDAnalysis")
+    universe = mda.Universe.empty(scene.count).load_new(str(path), format="H5MD", convert_units=False)
+    assert universe.trajectory.n_frames == result.trajectory.time.size > series["fraction"].size
+    universe.trajectory[universe.trajectory.n_frames - 1]  # every frame's observables are there
+    # a run table line keeps the series too
+    store.append_run_records(folder, [store.encode_run_record(result)])
+    table_path = folder.run_path(result.run_id)
+    path.unlink()
+    back = store.read_riding_series(table_path)
+    for key, values in series.items():
+        np.testing.assert_allclose(back[key], values, equal_nan=True, rtol=0, atol=0)
+    # a bed without a ramp has none
+    plain = engine.run_scene(resolve(_bed_scene()), keep_trajectory=False)
+    assert bed.RIDING_SERIES_KEY not in plain.extra
+    assert store.read_riding_series(store.write_run(folder, plain)) is None
+
+
 # --------------------------------------------------------------------------- bed sweeps (planning only)
 def test_a_grid_over_fill_and_omega_reports_n_as_count():
     from drumsweep.config import parse_config
