@@ -15,6 +15,7 @@ from drumsweep import engine
 from drumsweep import kernels as k
 from drumsweep.config import ConfigError, Scene, parse_config, scene_with
 from drumsweep.scene import SceneError, describe, hertz_contact, hertz_damping_factor, hertz_impact, resolve
+from drumsweep.scene.contact import clamped_restitution
 
 
 def _scene(**changes):
@@ -443,3 +444,25 @@ def test_the_start_forces_are_those_of_a_contact_that_has_not_slipped_on_both_pa
     rolling_dashpot = params[k.P_ROLLING_DAMPING_WALL] * params[k.P_OMEGA] if "contact.rolling_model" in laws else 0.0
     # r x F_t at the contact point below the centre, and the rolling resistance's dashpot alone
     assert torque[0] == pytest.approx(radius * dashpot + rolling_dashpot, rel=1e-12)
+
+
+# --------------------------------------------------------------------------- the clamp
+@pytest.mark.parametrize("normal", ["linear", "hertz"])
+@pytest.mark.parametrize("restitution", [0.9, 0.5, 0.3])
+def test_clamping_the_normal_force_raises_e_n_to_its_closed_form(normal, restitution):
+    """clamp_normal_force ends the contact where k h + gamma h' = 0 (h'' = 0: the fastest rebound),
+    before h = 0, so the dashpot's pull at the end is lost and e_n rises: 0.9 -> 0.90203, 0.5 -> 0.55028,
+    0.3 -> 0.39714 (``scene.clamped_restitution``, a function of e_n alone); the Hertz law's clamped
+    impact, integrated (``hertz_impact(alpha, clamp=True)``), gives the same to 1e-6.  A radial
+    wall impact at 0.5 m/s, g = 0, dt = 1e-6 s (t_c/1100): within 2e-3 relative (the integrator's
+    dashpot error ~ beta dt, 1e-3 at e_n = 0.3)."""
+    scene = _scene(**{"contact.normal": normal, "contact.restitution": restitution,
+                      "contact.clamp_normal_force": True, "contact.wall_friction": 0.0, "gravity": 0.0,
+                      "time.dt": 1e-6, "time.sample_interval": 1e-6, "time.end": 0.003})
+    closed = clamped_restitution(restitution)
+    assert hertz_impact(hertz_damping_factor(restitution), 2.5e-4, True)[0] == pytest.approx(closed, abs=1e-6)
+    assert closed > restitution
+    speed = 0.5
+    pos = np.array([[0.0, -(scene.centre_radius - 5.5 * speed * scene.dt)]])
+    run = engine.simulate(scene, pos, np.array([[0.0, -speed]]), np.zeros(1))
+    assert run.trajectory.velocity[-1, 0, 1] / speed == pytest.approx(closed, rel=2e-3)

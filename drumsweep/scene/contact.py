@@ -32,6 +32,12 @@ def normal_damping(stiffness: float, effective_mass: float, restitution: float) 
     return 2.0 * effective_mass * damping_rate(stiffness, effective_mass, restitution)
 
 
+def damping_ratio(restitution: float) -> float:
+    """beta / omega0 = -ln(e_n) / sqrt(pi^2 + ln^2 e_n) of the linear spring-dashpot of restitution e_n."""
+    log_e = math.log(restitution)
+    return -log_e / math.sqrt(math.pi**2 + log_e**2)
+
+
 def contact_time(stiffness: float, effective_mass: float, restitution: float) -> float:
     """t_c = pi / sqrt(omega0^2 - beta^2) [s]."""
     omega0_sq = stiffness / effective_mass
@@ -39,9 +45,24 @@ def contact_time(stiffness: float, effective_mass: float, restitution: float) ->
     return math.pi / math.sqrt(omega0_sq - beta**2)
 
 
+def clamped_restitution(restitution: float) -> float:
+    """e_n of the linear spring-dashpot of restitution ``restitution`` with f_n clamped at 0.
+
+    Clamped, the contact ends when k h + gamma_n h' = 0, i.e. h'' = 0: for h = (v/w_d) e^(-beta t)
+    sin(w_d t) at w_d t* = pi - atan(2 beta w_d / (w_d^2 - beta^2)), where the rebound is fastest,
+    so e_n = e^(-beta t*) |w_d cos(w_d t*) - beta sin(w_d t*)| / w_d, above the unclamped e_n
+    (which ends at w_d t = pi, having lost the dashpot's pull).  A function of e_n alone.
+    """
+    zeta = damping_ratio(restitution)
+    ratio = zeta / math.sqrt(1.0 - zeta**2)  # beta / w_d
+    phase = math.pi - math.atan(2.0 * ratio / (1.0 - ratio**2))
+    return math.exp(-ratio * phase) * abs(math.cos(phase) - ratio * math.sin(phase))
+
+
 @functools.lru_cache(maxsize=64)
-def hertz_impact(damping_factor: float, step: float = 1e-3) -> tuple[float, float, float]:
-    """(e_n, contact time, largest overlap) of x'' = -x^1.5 - alpha x^0.25 x', x(0) = 0, x'(0) = 1.
+def hertz_impact(damping_factor: float, step: float = 1e-3, clamp: bool = False) -> tuple[float, float, float]:
+    """(e_n, contact time, largest overlap) of x'' = -x^1.5 - alpha x^0.25 x', x(0) = 0, x'(0) = 1
+    (with ``clamp`` the force is max(x^1.5 + alpha x^0.25 x', 0), and the contact ends when it is 0).
 
     The Hertz law with its dashpot, m h'' = -k_h h^1.5 - alpha sqrt(m k_h) h^0.25 h', in the
     units h = H x, t = T tau with T = (m / k_h)^0.4 v^-0.2 and H = v T (v: the impact speed):
@@ -53,7 +74,8 @@ def hertz_impact(damping_factor: float, step: float = 1e-3) -> tuple[float, floa
     def accel(x: float, rate: float) -> float:
         x = max(x, 0.0)
         root = math.sqrt(x)
-        return -x * root - damping_factor * math.sqrt(root) * rate
+        force = x * root + damping_factor * math.sqrt(root) * rate
+        return -max(force, 0.0) if clamp else -force
 
     x, rate, tau, x_max = 0.0, 1.0, 0.0, 0.0
     while True:
