@@ -153,7 +153,8 @@ class Contact(_Model):
         ge=1.0e-12,
         le=1.0e12,
         description="viscous shear coefficient gamma_s [N s/m]; null = 5 m_t / t_c (m_t the tangential mass "
-        "of a wall contact), which makes sticking Coulomb-limited and stays far below the stability limit",
+        "of a wall contact, t_c its contact time; under normal: hertz the contact time of a 1 m/s impact), which "
+        "makes sticking Coulomb-limited and stays far below the stability limit",
     )
     clamp_normal_force: bool = Field(
         False, description="clamp f_n = k_n h + gamma_n dh/dt at 0 (no dashpot pull at separation); paper: false"

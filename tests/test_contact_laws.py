@@ -13,7 +13,7 @@ import pytest
 
 from drumsweep import engine
 from drumsweep import kernels as k
-from drumsweep.config import ConfigError, Scene, parse_config, scene_with
+from drumsweep.config import ConfigError, Scene, load_config, parse_config, scene_with
 from drumsweep.scene import SceneError, describe, hertz_contact, hertz_damping_factor, hertz_impact, resolve
 from drumsweep.scene.contact import clamped_restitution
 
@@ -466,3 +466,18 @@ def test_clamping_the_normal_force_raises_e_n_to_its_closed_form(normal, restitu
     pos = np.array([[0.0, -(scene.centre_radius - 5.5 * speed * scene.dt)]])
     run = engine.simulate(scene, pos, np.array([[0.0, -speed]]), np.zeros(1))
     assert run.trajectory.velocity[-1, 0, 1] / speed == pytest.approx(closed, rel=2e-3)
+
+
+# --------------------------------------------------------------------------- Hertz: gamma_s, the start
+def test_the_hertz_law_s_default_gamma_s_does_not_change_with_the_drum_speed():
+    """The viscous law's default gamma_s = 5 m_t / t_c takes the Hertz contact time of a 1 m/s impact
+    (1.1397 ms for the default sphere, gamma_s = 5.743 N s/m), not of the largest expected impact
+    Omega R_drum + sqrt(2 g D), which grows with Omega: the same gamma_s at Omega 5 and 80 rad/s for
+    configs/paper/fig3a_hertz.yaml, while dt still follows the fastest impact."""
+    config = load_config("configs/paper/fig3a_hertz.yaml")
+    slow, fast = (resolve(scene_with(config.scene, {"drum.omega": omega})) for omega in (5.0, 80.0))
+    assert slow.tangential_damping == fast.tangential_damping
+    t_c = hertz_contact(slow.hertz_stiffness, slow.mass, slow.hertz_damping_factor, 1.0)[0]
+    assert slow.tangential_damping == pytest.approx(5.0 * slow.mass / t_c, rel=1e-12)
+    assert slow.tangential_damping == pytest.approx(5.743, abs=1e-3)
+    assert fast.dt < 0.85 * slow.dt  # t_c of the fastest impact ~ v^-0.2

@@ -10,7 +10,9 @@ The tangential mass of a contact is m_t = 1 / (1/m + r^2/I) for a rotating parti
 for a sphere) and m for a non-rotating one; a pair has half of it.  The default shear
 coefficient is gamma_s = 5 m_t,wall / t_c,wall: its creep speed at a tangential load m g,
 g t_c / 5 ~ 2 mm/s, is small against any wall speed of interest, so sticking is
-Coulomb-limited, and gamma_s dt / m_t stays ~0.2 at the default dt.
+Coulomb-limited, and gamma_s dt / m_t stays ~0.2 at the default dt.  Under the Hertz law t_c
+is that of an impact at ``HERTZ_REFERENCE_SPEED``, so gamma_s does not change with the drum's
+speed.
 """
 from __future__ import annotations
 
@@ -112,17 +114,27 @@ def hertz_contact(stiffness: float, effective_mass: float, damping_factor: float
     return tau * time_unit, x_max * speed * time_unit
 
 
+#: The impact speed whose Hertz contact time sets the Hertz law's default gamma_s [m/s] (dt and the
+#: stability limits take the largest expected impact instead).
+HERTZ_REFERENCE_SPEED = 1.0
+
+
+def tangential_mass(mass: float, inertia: float, radius: float, rotating: bool) -> float:
+    """m_t = 1 / (1/m + r^2/I) of a wall contact (m without rotation) [kg]; a pair of equal particles has half."""
+    return 1.0 / (1.0 / mass + radius**2 / inertia) if rotating else mass
+
+
 def default_tangential_damping(c: Contact, mass: float, inertia: float, radius: float, rotating: bool,
-                               impact_speed: float) -> float:
+                               wall_stiffness: float) -> float:
     """gamma_s = 5 m_t / t_c of a wall contact of a particle of this mass, inertia and radius
-    (m_t its tangential mass): sticking is Coulomb-limited, far below the stability limit.
-    (Cheap to repeat: the Hertz impact it scales is cached, ``hertz_impact``.)"""
+    (m_t its tangential mass, ``wall_stiffness`` its k_n or k_h): sticking is Coulomb-limited, far
+    below the stability limit.  Under the Hertz law t_c is that of an impact at
+    ``HERTZ_REFERENCE_SPEED``.  (Cheap to repeat: the Hertz impact it scales is cached, ``hertz_impact``.)"""
     if c.normal == "hertz":
-        t_c = hertz_contact(c.hertz_stiffness, mass, hertz_damping_factor(c.restitution), impact_speed)[0]
+        t_c = hertz_contact(wall_stiffness, mass, hertz_damping_factor(c.restitution), HERTZ_REFERENCE_SPEED)[0]
     else:
         t_c = contact_time(c.stiffness, mass, c.restitution)
-    tangential = 1.0 / (1.0 / mass + radius**2 / inertia) if rotating else mass
-    return 5.0 * tangential / t_c
+    return 5.0 * tangential_mass(mass, inertia, radius, rotating) / t_c
 
 
 def rolling_constants(c: Contact, mass: float, inertia: float, radius: float, rotating: bool) -> dict[str, float]:

@@ -79,7 +79,8 @@ def resolve(scene: Scene) -> ResolvedScene:
     t_c_min = times.pair if count > 1 else times.wall
     tangential_wall = 1.0 / (1.0 / mass + radius**2 / inertia) if p.rotating else mass
     gamma_s = c.tangential_damping if c.tangential_damping is not None else default_tangential_damping(
-        c, *reference, p.rotating, impact_speed)  # the reference particle's (the one timed, if all are equal)
+        c, *reference, p.rotating, c.hertz_stiffness if c.normal == "hertz" else c.stiffness)
+    # (the reference particle's: the one timed, if all are equal)
     k_t = c.tangential_stiffness if c.tangential_stiffness is not None else 2.0 / 7.0 * c.stiffness
     rolling = rolling_constants(c, mass, inertia, radius, p.rotating)
     limits = _limits(scene, count, mass, inertia, radius, times, gamma_s, k_t, rolling)
