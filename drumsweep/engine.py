@@ -267,11 +267,18 @@ def _run_kernel(pos, vel, spin, params, iparams, laws=k.PAPER_LAWS, sizes=k.MONO
 
 
 # --------------------------------------------------------------------------- start state
+def static_overlap(scene: ResolvedScene, normal_load: float) -> float:
+    """The overlap [m] at which a wall contact carries ``normal_load`` [N]: f / k_n, or (f / k_h)^(2/3)."""
+    if scene.normal_law == "hertz":
+        return (normal_load / scene.hertz_stiffness) ** (2.0 / 3.0)
+    return normal_load / scene.stiffness
+
+
 def one_particle_start(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One particle resting on the wall at the initial angle, at its static overlap."""
     angle = scene.initial_angle
     normal_load = scene.mass * max(scene.gravity * math.cos(angle), 0.0)
-    overlap = normal_load / scene.stiffness
+    overlap = static_overlap(scene, normal_load)
     distance = scene.centre_radius + overlap
     pos = np.array([[distance * math.sin(angle), -distance * math.cos(angle)]])
     rate = scene.initial_orbital_rate

@@ -481,3 +481,18 @@ def test_the_hertz_law_s_default_gamma_s_does_not_change_with_the_drum_speed():
     assert slow.tangential_damping == pytest.approx(5.0 * slow.mass / t_c, rel=1e-12)
     assert slow.tangential_damping == pytest.approx(5.743, abs=1e-3)
     assert fast.dt < 0.85 * slow.dt  # t_c of the fastest impact ~ v^-0.2
+
+
+def test_one_particle_starts_at_its_hertz_static_overlap():
+    """Under the Hertz law the one-particle start sits at (m g cos(phi) / k_h)^(2/3) (7.97 um for the
+    default sphere at the bottom, against the linear law's m g / k_n = 1.28 um), where the wall
+    carries its weight: at rest there, it stays at rest (its speed over 0.2 s below 1e-9 m/s; started at
+    the linear overlap it bounces at up to 7.4e-3 m/s)."""
+    scene = _scene(**{"contact.normal": "hertz"}, **AT_REST, **{"time.end": 0.2})
+    pos, vel, spin = engine.one_particle_start(scene)
+    overlap = math.hypot(*pos[0]) + scene.radius - scene.drum_radius
+    assert overlap == pytest.approx((scene.mass * scene.gravity / scene.hertz_stiffness) ** (2.0 / 3.0), rel=1e-9)
+    assert overlap == pytest.approx(7.97e-6, abs=0.01e-6)
+    assert scene.mass * scene.gravity / scene.stiffness == pytest.approx(1.28e-6, abs=0.01e-6)
+    run = engine.run_scene(scene)
+    assert np.hypot(run.trajectory.velocity[:, 0, 0], run.trajectory.velocity[:, 0, 1]).max() < 1e-9
