@@ -46,7 +46,7 @@ def kernel_path(scene: ResolvedScene) -> tuple[str, ...]:
     then the sizes' type, "Monodisperse" or "Polydisperse": ``engine.particle_sizes``).
     """
     ramp = scene.spin_up_time > 0 and scene.spin_down_time > 0
-    laws = tuple(type(law).__name__ for law in engine.contact_laws(scene))
+    laws = engine.law_names(engine.contact_laws(scene))
     sizes = "Monodisperse" if scene.size_distribution is None else "Polydisperse"
     return (engine.step_path(scene.count), "ramp" if ramp else "steady", *laws, sizes)
 

@@ -159,6 +159,12 @@ class Contact(_Model):
     clamp_normal_force: bool = Field(
         False, description="clamp f_n = k_n h + gamma_n dh/dt at 0 (no dashpot pull at separation); paper: false"
     )
+    friction_cap: Literal["absolute", "compressive"] | None = Field(
+        None, description="the normal load that caps the shear and rolling forces: absolute = mu |f_n| (the "
+        "paper's: friction also while the dashpot pulls, f_n < 0); compressive = mu max(f_n, 0) (no friction in "
+        "tension); null = absolute under the paper's laws (linear, viscous, no rolling friction), compressive "
+        "under any other"
+    )
     normal: Literal["linear", "hertz"] = Field(
         "linear", description="normal law: linear = k_n h + gamma_n dh/dt (the paper); hertz = k_h h^1.5 + a "
         "dashpot gamma(h) = alpha sqrt(m_eff k_h) h^0.25 whose alpha gives restitution e_n at every impact speed"

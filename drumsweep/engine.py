@@ -197,8 +197,19 @@ def contact_laws(scene: ResolvedScene) -> k.ContactLaws:
     rolling = k.NoRolling()
     if scene.rolling_friction > 0.0:
         rolling = k.EpsdRolling() if scene.rolling_model == "epsd" else k.ConstantTorqueRolling()
+    load = k.CompressiveLoad() if scene.friction_cap == "compressive" else k.AbsoluteLoad()
     return k.ContactLaws(k.HertzNormal() if scene.normal_law == "hertz" else k.LinearNormal(),
-                         k.SpringShear() if scene.tangential_law == "spring" else k.ViscousShear(), rolling)
+                         k.SpringShear() if scene.tangential_law == "spring" else k.ViscousShear(), rolling, load)
+
+
+def law_names(laws: k.ContactLaws) -> tuple[str, ...]:
+    """The laws' types by name, those with options with their options' (``SpringShear(MindlinStiffness,
+    SpringSlip)``): one name per compiled law."""
+    names = []
+    for law in laws:
+        options = ", ".join(type(option).__name__ for option in law)
+        names.append(f"{type(law).__name__}({options})" if options else type(law).__name__)
+    return tuple(names)
 
 
 def particle_sizes(scene: ResolvedScene) -> k.Monodisperse | k.Polydisperse:

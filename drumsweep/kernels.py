@@ -13,10 +13,12 @@ t = z x n:
 These are the paper's laws, the default.  ``contact.normal: hertz``, ``contact.tangential:
 spring`` and ``contact.rolling_friction`` > 0 replace them (docs/contact-laws.md has the
 equations): each law is a type (``LinearNormal``, ``HertzNormal``, ``ViscousShear``,
-``SpringShear``, ``NoRolling``, ``ConstantTorqueRolling``, ``EpsdRolling``), the kernels take a
-``ContactLaws`` tuple of them, and the overloaded ``normal_law`` / ``tangential_law`` /
-``rolling_law`` pick their code from it while numba compiles, so every combination is its own
-cached kernel and the paper's compiles only the paper's code.  Laws with a memory (the spring's
+``SpringShear``, ``NoRolling``, ``ConstantTorqueRolling``, ``EpsdRolling``), and so is the load
+that caps the shear and rolling forces (``AbsoluteLoad`` |f_n|, the paper's; ``CompressiveLoad``
+max(f_n, 0), ``contact.friction_cap``); the kernels take a ``ContactLaws`` tuple of them, and the
+overloaded ``normal_law`` / ``friction_load`` / ``tangential_law`` / ``rolling_law`` pick their
+code from it while numba compiles, so every combination is its own cached kernel and the
+paper's compiles only the paper's code.  Laws with a memory (the spring's
 xi, epsd's rolling-spring torque) keep it in a ``ContactHistory``: one row per particle for
 its wall contact, one per neighbour-list row for a pair, moved with the pair when the list
 is rebuilt (``rebuild_keeping_history``) and zeroed when the contact opens.
@@ -227,9 +229,11 @@ SpringShear = namedtuple("SpringShear", ())  # Cundall-Strack spring and dashpot
 NoRolling = namedtuple("NoRolling", ())
 ConstantTorqueRolling = namedtuple("ConstantTorqueRolling", ())  # Ai et al. 2011, model A (made continuous)
 EpsdRolling = namedtuple("EpsdRolling", ())  # Ai et al. 2011, model C
-ContactLaws = namedtuple("ContactLaws", ("normal", "tangential", "rolling"))
+AbsoluteLoad = namedtuple("AbsoluteLoad", ())  # shear and rolling caps mu |f_n| (the paper's)
+CompressiveLoad = namedtuple("CompressiveLoad", ())  # mu max(f_n, 0): no friction in tension
+ContactLaws = namedtuple("ContactLaws", ("normal", "tangential", "rolling", "load"))
 #: The paper's laws: the default, and the path the reference runs pin.
-PAPER_LAWS = ContactLaws(LinearNormal(), ViscousShear(), NoRolling())
+PAPER_LAWS = ContactLaws(LinearNormal(), ViscousShear(), NoRolling(), AbsoluteLoad())
 
 #: What a contact reads of the parameters (``wall_constants`` / ``pair_constants``).  Under the
 #: Hertz law ``stiffness`` is k_h [N/m^1.5] and ``damping`` the prefactor alpha sqrt(m_eff k_h).
@@ -283,7 +287,7 @@ def tangential_force(relative_velocity, normal, damping, friction):
     """Viscous shear capped by Coulomb: -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|) [N] (eq. fs):
     ``tangential_law`` of the paper's law, for calls from Python."""
     c = ContactConstants(0.0, 0.0, damping, friction, friction, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    return tangential_law(ViscousShear(), relative_velocity, normal, c, 0.0, 0.0)[0]
+    return tangential_law(ViscousShear(), relative_velocity, abs(normal), c, 0.0, 0.0)[0]
 
 
 # The law functions below are stubs that numba replaces by the implementation their first
@@ -317,21 +321,34 @@ def _normal_law(law, overlap, overlap_rate, stiffness, damping, clamp):
     return linear
 
 
-def tangential_law(law, relative_velocity, normal, c, shear, sliding):
-    """(F_s [N] along t, new shear displacement [m], new sliding flag) of the tangential law ``law``."""
+def friction_load(rule, normal):
+    """The normal load that caps the shear and rolling forces of a contact whose f_n is ``normal``
+    (``rule``: ``AbsoluteLoad`` |f_n|, ``CompressiveLoad`` max(f_n, 0)) [N]."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(friction_load, inline="always")
+def _friction_load(rule, normal):
+    if rule.instance_class is CompressiveLoad:
+        return lambda rule, normal: max(normal, 0.0)
+    return lambda rule, normal: abs(normal)
+
+
+def tangential_law(law, relative_velocity, load, c, shear, sliding):
+    """(F_s [N] along t, new shear displacement [m], new sliding flag) of the tangential law ``law``
+    (``load`` the friction load, ``friction_load``)."""
     raise NotImplementedError("a kernel law: call it from a jitted kernel")
 
 
 @overload(tangential_law, inline="always")
-def _tangential_law(law, relative_velocity, normal, c, shear, sliding):
+def _tangential_law(law, relative_velocity, load, c, shear, sliding):
     if law.instance_class is SpringShear:
-        def spring(law, relative_velocity, normal, c, shear, sliding):
+        def spring(law, relative_velocity, load, c, shear, sliding):
             # Cundall-Strack: xi grows with the slip of the contact point over the step; the trial
-            # force -k_t xi - gamma_s v sticks up to mu_static |f_n| (a sliding contact: up to
-            # mu |f_n|, so it slides at the dynamic cap until it stops or turns back)
+            # force -k_t xi - gamma_s v sticks up to mu_static load (a sliding contact: up to
+            # mu load, so it slides at the dynamic cap until it stops or turns back)
             grown = shear + relative_velocity * c.dt
             force = -c.tangential_stiffness * grown - c.tangential_damping * relative_velocity
-            load = abs(normal)
             limit = load * (c.friction * sliding + c.friction_static * (1.0 - sliding))  # sliding is 0 or 1
             if abs(force) <= limit:
                 return force, grown, 0.0
@@ -342,9 +359,9 @@ def _tangential_law(law, relative_velocity, normal, c, shear, sliding):
             return -cap, cap / c.tangential_stiffness, 1.0
         return spring
 
-    def viscous(law, relative_velocity, normal, c, shear, sliding):
+    def viscous(law, relative_velocity, load, c, shear, sliding):
         # eq. fs: -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|), no history
-        cap = c.friction * abs(normal)
+        cap = c.friction * load
         viscous_force = c.tangential_damping * abs(relative_velocity)
         # min and an exact product with -1 or +1 instead of branches: the sign of v_rel and
         # whether a contact slides are a coin toss in a flowing bed, and the mispredicted
@@ -356,19 +373,20 @@ def _tangential_law(law, relative_velocity, normal, c, shear, sliding):
     return viscous
 
 
-def rolling_law(law, torque_i, torque_j, omega_rel, normal, c, moment):
+def rolling_law(law, torque_i, torque_j, omega_rel, load, c, moment):
     """(torque on i, torque on j, new rolling-spring torque) with the rolling resistance of ``law``
-    added to the shear torques ``torque_i``, ``torque_j``: M_r on i, -M_r on j, w_rel = w_i - w_j."""
+    added to the shear torques ``torque_i``, ``torque_j``: M_r on i, -M_r on j, w_rel = w_i - w_j
+    (``load`` the friction load, ``friction_load``)."""
     raise NotImplementedError("a kernel law: call it from a jitted kernel")
 
 
 @overload(rolling_law, inline="always")
-def _rolling_law(law, torque_i, torque_j, omega_rel, normal, c, moment):
+def _rolling_law(law, torque_i, torque_j, omega_rel, load, c, moment):
     if law.instance_class is EpsdRolling:
-        def epsd(law, torque_i, torque_j, omega_rel, normal, c, moment):
+        def epsd(law, torque_i, torque_j, omega_rel, load, c, moment):
             # Ai et al. model C: the spring torque M_k turns with the relative rotation and is
             # capped at mu_r r_eff |f_n|; the dashpot acts only below the cap (their f = 0)
-            cap = c.rolling_friction * c.rolling_radius * abs(normal)
+            cap = c.rolling_friction * c.rolling_radius * load
             spring = moment - c.rolling_stiffness * omega_rel * c.dt
             if spring > cap:
                 return torque_i + cap, torque_j - cap, cap
@@ -378,11 +396,11 @@ def _rolling_law(law, torque_i, torque_j, omega_rel, normal, c, moment):
             return torque_i + applied, torque_j - applied, spring
         return epsd
     if law.instance_class is ConstantTorqueRolling:
-        def constant_torque(law, torque_i, torque_j, omega_rel, normal, c, moment):
+        def constant_torque(law, torque_i, torque_j, omega_rel, load, c, moment):
             # Ai et al. model A, -mu_r r_eff |f_n| sign(w_rel), whose sign flips every step at
             # w_rel ~ 0 (chatter); here the torque is C_r |w_rel| below the cap instead, so it
             # is continuous (it creeps at w_rel = M / C_r under a load M below the cap)
-            cap = c.rolling_friction * c.rolling_radius * abs(normal)
+            cap = c.rolling_friction * c.rolling_radius * load
             viscous = c.rolling_damping * abs(omega_rel)
             if viscous > cap:
                 if omega_rel > 0.0:
@@ -393,7 +411,7 @@ def _rolling_law(law, torque_i, torque_j, omega_rel, normal, c, moment):
             return torque_i + viscous, torque_j - viscous, moment
         return constant_torque
 
-    def none(law, torque_i, torque_j, omega_rel, normal, c, moment):
+    def none(law, torque_i, torque_j, omega_rel, load, c, moment):
         return torque_i, torque_j, moment
     return none
 
@@ -601,9 +619,10 @@ def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, damping, clamp, wal
     nx = x / dist
     ny = y / dist
     f_n = normal_law(laws.normal, overlap, vx * nx + vy * ny, c.stiffness, damping, clamp)
+    load = friction_load(laws.load, f_n)
     v_rel = -vx * ny + vy * nx + spin * radius - wall_speed  # t = (-n_y, n_x)
-    f_s, shear, sliding = tangential_law(laws.tangential, v_rel, f_n, c, shear, sliding)
-    torque, _, moment = rolling_law(laws.rolling, radius * f_s, 0.0, spin - wall_omega, f_n, c, moment)
+    f_s, shear, sliding = tangential_law(laws.tangential, v_rel, load, c, shear, sliding)
+    torque, _, moment = rolling_law(laws.rolling, radius * f_s, 0.0, spin - wall_omega, load, c, moment)
     return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque, f_n, overlap, shear, sliding, moment
 
 
@@ -620,9 +639,10 @@ def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_speed, spin_diff, radius_sum, a
     nx = dx / dist
     ny = dy / dist
     f_n = normal_law(laws.normal, overlap, dvx * nx + dvy * ny, c.stiffness, damping, clamp)
+    load = friction_load(laws.load, f_n)
     v_rel = -dvx * ny + dvy * nx + spin_speed
-    f_s, shear, sliding = tangential_law(laws.tangential, v_rel, f_n, c, shear, sliding)
-    torque_i, torque_j, moment = rolling_law(laws.rolling, arm_i * f_s, arm_j * f_s, spin_diff, f_n, c, moment)
+    f_s, shear, sliding = tangential_law(laws.tangential, v_rel, load, c, shear, sliding)
+    torque_i, torque_j, moment = rolling_law(laws.rolling, arm_i * f_s, arm_j * f_s, spin_diff, load, c, moment)
     return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque_i, torque_j, overlap, shear, sliding, moment
 
 

@@ -76,16 +76,16 @@ def test_kernel_path_keys_one_or_many_steady_or_ramp():
     many = resolve(scene_with(Scene(), {"particles.count": 3}))
     ramp = resolve(scene_with(Scene(), {"drum.spin_up_time": 1.0, "drum.spin_down_time": 1.0}))
     spin_up = resolve(scene_with(Scene(), {"drum.spin_up_time": 1.0}))
-    paper = ("LinearNormal", "ViscousShear", "NoRolling", "Monodisperse")
+    paper = ("LinearNormal", "ViscousShear", "NoRolling", "AbsoluteLoad", "Monodisperse")
     assert compilation.kernel_path(one) == ("one", "steady", *paper)
     assert compilation.kernel_path(many) == ("many", "steady", *paper)
     assert compilation.kernel_path(ramp) == ("one", "ramp", *paper)
     spring = resolve(scene_with(Scene(), {"contact.tangential": "spring"}))
     assert compilation.kernel_path(spring) == ("one", "steady", "LinearNormal", "SpringShear", "NoRolling",
-                                               "Monodisperse")
+                                               "CompressiveLoad", "Monodisperse")
     sized = resolve(scene_with(Scene(), {"particles.count": 3,
                                          "particles.size_distribution": {"kind": "uniform", "spread": 0.1}}))
-    assert compilation.kernel_path(sized) == ("many", "steady", *paper[:3], "Polydisperse")
+    assert compilation.kernel_path(sized) == ("many", "steady", *paper[:4], "Polydisperse")
     assert compilation.kernel_path(spin_up) == ("one", "steady", *paper)  # no ramp down: no ramp thresholds
     # one scene per key, the first; scenes of equal key differ only in values the kernels read
     other_omega = dataclasses.replace(one, omega=30.0)

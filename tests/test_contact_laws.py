@@ -446,7 +446,36 @@ def test_the_start_forces_are_those_of_a_contact_that_has_not_slipped_on_both_pa
     assert torque[0] == pytest.approx(radius * dashpot + rolling_dashpot, rel=1e-12)
 
 
-# --------------------------------------------------------------------------- the clamp
+# --------------------------------------------------------------------------- friction caps and the clamp
+@pytest.mark.parametrize("cap_rule", ["absolute", "compressive"])
+def test_the_friction_cap_takes_the_compressive_load_only_when_chosen(cap_rule):
+    """A wall contact separating fast (dh/dt = -0.5 m/s at a small overlap): f_n = k_n h + gamma_n dh/dt
+    < 0, the dashpot pulls.  friction_cap absolute (the paper's) caps the shear at mu |f_n|, so the
+    contact still rubs while in tension; compressive at mu max(f_n, 0) = 0: no friction in tension."""
+    scene = _scene(**{"contact.friction_cap": cap_rule, "drum.omega": 0.0})
+    params, _ = engine.kernel_parameters(scene)
+    c = k.wall_constants(params)
+    y = -(scene.centre_radius + 1e-6)
+    out = k.wall_contact(0.0, y, 0.1, 0.5, 0.0, scene.radius, scene.drum_radius, c, c.damping, False, 0.0, 0.0,
+                         engine.contact_laws(scene), 0.0, 0.0, 0.0)
+    f_n = out[3]
+    assert f_n == pytest.approx(scene.stiffness * 1e-6 - scene.damping_wall * 0.5, rel=1e-12) and f_n < 0
+    expected = -scene.wall_friction * abs(f_n) if cap_rule == "absolute" else 0.0
+    assert out[0] == pytest.approx(expected, abs=1e-18)
+
+
+def test_friction_cap_defaults_to_absolute_for_the_paper_s_laws_and_compressive_beyond():
+    paper = _scene()
+    assert paper.friction_cap == "absolute" and "friction_cap" not in paper.to_dict()["contact"]
+    chosen = _scene(**{"contact.friction_cap": "compressive"})
+    assert chosen.run_id != paper.run_id and chosen.to_dict()["contact"]["friction_cap"] == "compressive"
+    assert _scene(**{"contact.friction_cap": "absolute"}).run_id == paper.run_id
+    for law in ({"contact.normal": "hertz"}, {"contact.tangential": "spring"},
+                {"particles.rotating": True, "contact.rolling_friction": 0.1}):
+        assert _scene(**law).friction_cap == "compressive"
+        assert type(engine.contact_laws(_scene(**law)).load) is k.CompressiveLoad
+
+
 @pytest.mark.parametrize("normal", ["linear", "hertz"])
 @pytest.mark.parametrize("restitution", [0.9, 0.5, 0.3])
 def test_clamping_the_normal_force_raises_e_n_to_its_closed_form(normal, restitution):

@@ -22,7 +22,9 @@ def describe_profile(r: ResolvedScene) -> str:
 def describe_laws(r: ResolvedScene) -> list[tuple[str, str]]:
     """Rows of ``describe`` for the contact laws: their resolved constants and time scales against dt."""
     rolling = "off" if r.rolling_friction == 0 else r.rolling_model
-    rows = [("contact laws", f"normal {r.normal_law}, tangential {r.tangential_law}, rolling {rolling}")]
+    rows = [("contact laws", f"normal {r.normal_law}, tangential {r.tangential_law}, rolling {rolling}; friction "
+                             f"capped at mu {'|f_n|' if r.friction_cap == 'absolute' else 'max(f_n, 0)'} "
+                             f"(friction_cap: {r.friction_cap})")]
     if r.normal_law == "hertz":
         rows.append(("Hertz normal law", (
             f"k_h = {r.hertz_stiffness:.4g} N/m^1.5, dashpot alpha sqrt(m_eff k_h) h^0.25 with alpha = "

@@ -116,9 +116,18 @@ def resolve(scene: Scene) -> ResolvedScene:
         wall_friction_static=c.wall_friction_static if c.wall_friction_static is not None else c.wall_friction,
         friction_static=c.friction_static if c.friction_static is not None else c.friction,
         rolling_friction=c.rolling_friction, rolling_damping=c.rolling_damping, **rolling,
+        friction_cap=_friction_cap(c),
         limits=limits, fill=p.fill, size_distribution=kind, size_spread=spread,
         size_seed=p.size_distribution.seed if p.size_distribution is not None else 0,
     ))
+
+
+def _friction_cap(c: Contact) -> str:
+    """contact.friction_cap, or its default: absolute under the paper's laws, compressive under any other."""
+    if c.friction_cap is not None:
+        return c.friction_cap
+    paper = c.normal == "linear" and c.tangential == "viscous" and c.rolling_friction == 0
+    return "absolute" if paper else "compressive"
 
 
 def _check_law_choices(scene: Scene) -> None:

@@ -31,6 +31,7 @@ LAW_FIELDS: dict[str, str] = {
     "rolling_damping": "rolling_damping", "rolling_stiffness_wall": "rolling_stiffness_wall",
     "rolling_stiffness_pair": "rolling_stiffness_pair", "rolling_damping_wall": "rolling_damping_wall",
     "rolling_damping_pair": "rolling_damping_pair", "wall_speed_at": "wall_speed_at",
+    "friction_cap": "friction_cap",
 }
 
 #: From this many particles on the neighbour list is built from a cell list (O(N)) rather
@@ -131,6 +132,7 @@ class ResolvedScene:
     rolling_stiffness_pair: float = 0.0
     rolling_damping_wall: float = 0.0  # C_r [N m s/rad]
     rolling_damping_pair: float = 0.0
+    friction_cap: str = "absolute"  # or "compressive": the shear and rolling caps take max(f_n, 0)
     # limits the config check reports
     limits: dict[str, float] = field(default_factory=dict)
     # filling degree of a bed (particles.fill; None when particles.count gave N)
@@ -241,6 +243,8 @@ class ResolvedScene:
                        rolling_damping=self.rolling_damping, rolling_stiffness_wall=self.rolling_stiffness_wall,
                        rolling_stiffness_pair=self.rolling_stiffness_pair,
                        rolling_damping_wall=self.rolling_damping_wall, rolling_damping_pair=self.rolling_damping_pair)
+        if not self.paper_laws or self.friction_cap != "absolute":
+            out.update(friction_cap=self.friction_cap)
         if self.wall_speed_at != "contact":
             out.update(wall_speed_at=self.wall_speed_at)
         return out
