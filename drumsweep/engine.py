@@ -27,6 +27,9 @@ from .scene import ResolvedScene, hexagonal_sites
 SPEED_LIMIT_FACTOR = 20.0
 #: Settling ends early once every particle moves slower than this [m/s].
 SETTLED_SPEED = 1.0e-3
+#: ... under the tangential spring law, which can hold a pile at rest: it settles until the pile
+#: is at rest (or time.settle_time ends), so that the run starts with its forces in balance.
+SETTLED_SPEED_HELD = 1.0e-9
 
 
 class KernelScene:
@@ -85,7 +88,7 @@ class KernelScene:
 
     @property
     def settled_speed(self) -> float:
-        return SETTLED_SPEED
+        return SETTLED_SPEED_HELD if self.scene.tangential_law == "spring" else SETTLED_SPEED
 
     def _profile(self, name: str) -> float:
         return 0.0 if self.drum_at_rest else getattr(self.scene, name)
@@ -254,12 +257,15 @@ def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
                        k.periodic_detector.py_func(int(iparams[k.I_PERIODIC_CYCLES])))
 
 
-def _run_kernel(pos, vel, spin, params, iparams, laws=k.PAPER_LAWS, sizes=k.MONODISPERSE):
-    """Samples (pos, vel, spin, phi, wall f_n, contacts, drum angle, window rate) and the summary."""
+def _run_kernel(pos, vel, spin, params, iparams, laws=k.PAPER_LAWS, sizes=k.MONODISPERSE, contacts=None):
+    """Samples (pos, vel, spin, phi, wall f_n, contacts, drum angle, window rate) and the summary;
+    ``contacts`` (a ``ContactState``): the history the run starts from, and then ends with."""
     n = pos.shape[0]
     path = step_path(n)
     kernel = KERNELS[path]
     work = contact_workspace(pos, params, iparams, sizes, pairs=path == "many")
+    if contacts is not None:
+        contacts.load(work, pos, params)
     n_samples = math.ceil(iparams[k.I_STEPS_CAP] / iparams[k.I_STEPS_PER_SAMPLE])
     s_pos = np.empty((n_samples + 1, n, 2))
     s_vel = np.empty((n_samples + 1, n, 2))
@@ -272,12 +278,80 @@ def _run_kernel(pos, vel, spin, params, iparams, laws=k.PAPER_LAWS, sizes=k.MONO
     summary = np.zeros(k.N_SUMMARY)
     kernel(pos, vel, spin, params, iparams, work, s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate,
            summary, laws, sizes)
+    if contacts is not None:
+        contacts.keep(work)
     used = int(summary[k.S_SAMPLES])
     samples = tuple(a[:used] for a in (s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate))
     return samples, summary
 
 
 # --------------------------------------------------------------------------- start state
+class ContactState:
+    """The contacts' history between kernel runs (of laws that keep one; all zeros otherwise).
+
+    ``wall`` (N, ``kernels.N_HISTORY``): each particle's wall contact; ``pairs`` (M, 2) int64 and
+    ``pair`` (M, N_HISTORY): the touching pairs (i, j), i < j, sorted, and their histories.  Pairs
+    are kept by (i, j), not by row: a run builds its own neighbour list, and ``load`` puts each
+    pair's history into that list's row (``kernels.rebuild_keeping_history``).
+    """
+
+    def __init__(self, wall: np.ndarray, pairs: np.ndarray | None = None, pair: np.ndarray | None = None):
+        self.wall = np.array(wall, dtype=np.float64)
+        self.pairs = np.zeros((0, 2), dtype=np.int64) if pairs is None else np.array(pairs, dtype=np.int64)
+        self.pair = np.zeros((0, k.N_HISTORY)) if pair is None else np.array(pair, dtype=np.float64)
+
+    @classmethod
+    def fresh(cls, count: int) -> ContactState:
+        """No contact has any history (every contact starts from zero)."""
+        return cls(np.zeros((count, k.N_HISTORY)))
+
+    def copy(self) -> ContactState:
+        return ContactState(self.wall, self.pairs, self.pair)
+
+    def load(self, work: k.Workspace, pos: np.ndarray, params: np.ndarray) -> None:
+        """Put this history into ``work`` (a fresh ``engine.contact_workspace`` of particles at ``pos``)."""
+        work.history.wall[:] = self.wall
+        rows = self.pairs.shape[0]
+        if rows == 0 or work.pairs.shape[0] == 0:
+            return
+        # the pairs as the rows of a list, then the list the run's start builds: each pair's history
+        # goes to its row there (the start's list_neighbours gives the same rows from the same positions)
+        work.pairs[:rows] = self.pairs
+        work.history.pair[:rows] = self.pair
+        reach = k.neighbour_reach.py_func(params[k.P_RADIUS_MAX])
+        k.rebuild_keeping_history(pos, reach, params[k.P_DRUM_RADIUS], work.pairs, rows, work.grid, work.history)
+
+    def keep(self, work: k.Workspace) -> None:
+        """Take the history ``work`` ends with: every row of its list with a history (the rows beyond
+        its current pairs have none, ``kernels.rebuild_keeping_history``)."""
+        self.wall = work.history.wall.copy()
+        held = np.flatnonzero(np.any(work.history.pair != 0.0, axis=1))
+        self.pairs = work.pairs[held].copy()
+        self.pair = work.history.pair[held].copy()
+
+
+def one_particle_contacts(scene: ResolvedScene, pos: np.ndarray) -> ContactState:
+    """The wall contact's history of one particle at rest at ``pos`` that holds it there, if the laws
+    can: the shear spring carries the tangential load m g sin(phi) (up to mu_w,static f_n), and a
+    rotating particle's epsd rolling spring its torque r m g sin(phi) (up to mu_r r f_n); fresh
+    otherwise (no spring, or a rotating particle without rolling resistance, which cannot rest)."""
+    contacts = ContactState.fresh(1)
+    x, y = pos[0]
+    dist = math.hypot(x, y)
+    overlap = dist + scene.radius - scene.drum_radius
+    if scene.tangential_law != "spring" or overlap <= 0.0 or (scene.rotating and scene.rolling_friction == 0.0):
+        return contacts
+    normal = scene.mass * scene.gravity * -y / dist  # m g cos(phi), the static normal force
+    tangential = scene.mass * scene.gravity * x / dist  # m g sin(phi) along t = (-n_y, n_x): F_s balancing gravity
+    limit = scene.wall_friction_static * normal
+    force = min(max(tangential, -limit), limit)
+    contacts.wall[0, k.H_SHEAR] = -force / scene.tangential_stiffness  # at rest: F_s = -k_t xi
+    if scene.rotating and scene.rolling_model == "epsd":  # at rest the rolling torque is M_k: r F_s + M_k = 0
+        cap = scene.rolling_friction * scene.radius * normal
+        contacts.wall[0, k.H_ROLLING] = min(max(-scene.radius * force, -cap), cap)
+    return contacts
+
+
 def static_overlap(scene: ResolvedScene, normal_load: float) -> float:
     """The overlap [m] at which a wall contact carries ``normal_load`` [N]: f / k_n, or (f / k_h)^(2/3)."""
     if scene.normal_law == "hertz":
@@ -341,15 +415,17 @@ def lattice_particles(scene: ResolvedScene, rng: np.random.Generator) -> np.ndar
     return pos + rng.uniform(-0.004 * radius, 0.004 * radius, size=pos.shape)
 
 
-def settle(scene: ResolvedScene, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Let placed particles fall and come to rest with the drum at rest (settle_time at most)."""
+def settle(scene: ResolvedScene, pos: np.ndarray, contacts: ContactState | None = None,
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Let placed particles fall and come to rest with the drum at rest (settle_time at most);
+    ``contacts`` (``ContactState``), if given, ends with the settled contacts' history."""
     vel = np.zeros_like(pos)
     spin = np.zeros(pos.shape[0])
     n_steps = math.ceil(scene.settle_time / scene.dt - 1e-9)
     if n_steps == 0:
         return pos, vel, spin
     params, iparams = kernel_parameters(scene, n_steps=n_steps, stop_on=k.STOP_SETTLED, drum_at_rest=True)
-    _, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene))
+    _, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene), contacts)
     if summary[k.S_STATUS] != k.STATUS_OK:
         raise RuntimeError(f"settling failed: {k.STATUS_NAMES[int(summary[k.S_STATUS])]}")
     vel[:] = 0.0  # the drum starts from rest, and so do the particles
@@ -358,12 +434,20 @@ def settle(scene: ResolvedScene, pos: np.ndarray) -> tuple[np.ndarray, np.ndarra
 
 
 def start_state(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(pos, vel, spin) at t = 0; ``start_with_contacts`` also gives the contacts' history there."""
+    return start_with_contacts(scene)[:3]
+
+
+def start_with_contacts(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarray, ContactState]:
+    """(pos, vel, spin, contacts) at t = 0: one particle at rest on the wall, its contact holding it
+    (``one_particle_contacts``), or N particles settled, with the history their contacts settled into."""
     if scene.count == 1:
-        return one_particle_start(scene)
+        pos, vel, spin = one_particle_start(scene)
+        return pos, vel, spin, one_particle_contacts(scene, pos)
     rng = np.random.default_rng(scene.seed)
-    if scene.fill is not None:
-        return settle(scene, lattice_particles(scene, rng))
-    return settle(scene, place_particles(scene, rng))
+    placed = lattice_particles(scene, rng) if scene.fill is not None else place_particles(scene, rng)
+    contacts = ContactState.fresh(scene.count)
+    return (*settle(scene, placed, contacts), contacts)
 
 
 # --------------------------------------------------------------------------- one run
@@ -381,18 +465,21 @@ def beyond_stability_limit(scene: ResolvedScene) -> str:
 
 
 def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.ndarray,
-             keep_trajectory: bool = True, check_limits: bool = True) -> RunResult:
+             keep_trajectory: bool = True, check_limits: bool = True, contacts: ContactState | None = None,
+             ) -> RunResult:
     """Run the kernel from a given start state; the result's trajectory holds every sample.
 
     A dt beyond the scene's stability limits gives a failed result without running, unless
     ``check_limits`` is false (the stability benchmark measures where runs really blow up).
+    ``contacts``: the contacts' history at the start (``start_with_contacts``; None: none).
     """
     if check_limits and (reason := beyond_stability_limit(scene)):
         return failed_result(scene, reason)
     pos, vel, spin = (np.array(a, dtype=np.float64, order="C", copy=True) for a in (pos, vel, spin))
     params, iparams = kernel_parameters(scene)
     began = _time.perf_counter()
-    samples, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene))
+    samples, summary = _run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene),
+                                   None if contacts is None else contacts.copy())
     wall_time = _time.perf_counter() - began
     s_pos, s_vel, s_spin, s_phi, s_wall, s_contacts, s_drum, s_rate = samples
     steps = np.arange(s_pos.shape[0], dtype=np.int64) * scene.steps_per_sample
@@ -417,10 +504,11 @@ def run_scene(scene: ResolvedScene, keep_trajectory: bool = True, check_limits: 
     if check_limits and (reason := beyond_stability_limit(scene)):
         return failed_result(scene, reason)
     try:
-        pos, vel, spin = start_state(scene)
+        pos, vel, spin, contacts = start_with_contacts(scene)
     except RuntimeError as err:
         return failed_result(scene, str(err))
-    return simulate(scene, pos, vel, spin, keep_trajectory=keep_trajectory, check_limits=check_limits)
+    return simulate(scene, pos, vel, spin, keep_trajectory=keep_trajectory, check_limits=check_limits,
+                    contacts=contacts)
 
 
 def failed_result(scene: ResolvedScene, reason: str) -> RunResult:

@@ -826,7 +826,8 @@ def rebuild_keeping_history(pos, reach, drum_radius, pairs, n_pairs, grid, histo
 
     Both lists are sorted by (i, j), so one merge pass finds every pair's old row.  Every
     touching pair is in both lists (the list's reach exceeds 2r), so no live history is lost;
-    pairs new to the list start from zero.
+    pairs new to the list start from zero, and so do the rows beyond the new list (so that a
+    nonzero history is always a listed pair's: ``engine.ContactState`` reads them by that).
     """
     old_pairs = history.old_pairs
     old = history.old_pair
@@ -847,6 +848,9 @@ def rebuild_keeping_history(pos, reach, drum_radius, pairs, n_pairs, grid, histo
         same = q < n_pairs and old_pairs[q, 0] == i and old_pairs[q, 1] == j
         for h in range(N_HISTORY):
             current[p, h] = old[q, h] if same else 0.0
+    for p in range(min(count, pairs.shape[0]), n_pairs):
+        for h in range(N_HISTORY):
+            current[p, h] = 0.0
     return count
 
 
@@ -1540,7 +1544,7 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, s_pos, s_ve
     sample interval (``advance``), then the observers.
 
     ``laws`` (a ``ContactLaws``) picks the contact laws, i.e. which compiled kernel runs; the
-    contact history of laws that keep one starts at zero (every contact fresh at t = 0).
+    contact history of laws that keep one starts as ``work.history`` holds it (the start state's).
     ``sizes`` (``Monodisperse`` or ``Polydisperse``) picks the code of equal or unequal particles.
     """
     dt = params[P_DT]
@@ -1566,9 +1570,6 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, s_pos, s_ve
     stop = STOPPED_AT_END
     state = STATE_UNDECIDED
 
-    if keeps_history(laws):  # the start's forces took no step: no contact has slipped yet
-        history.wall[:, :] = 0.0
-        history.pair[:, :] = 0.0
     # int64, not the literal 0: a literal start makes numba compile every callee of the loop
     # twice, once for Literal[int](0) and once for int64
     sample = np.int64(0)

@@ -33,27 +33,33 @@ AT_REST = {"drum.omega": 0.0}
 
 
 # --------------------------------------------------------------------------- tangential spring
-@pytest.mark.parametrize("angle_deg,holds", [(30.5, True), (31.5, False)])
-def test_spring_law_holds_below_the_static_friction_angle_and_slides_above(angle_deg, holds):
-    """Non-rotating, drum at rest: mu_w,static = 0.6 holds while tan(phi) <= 0.6 (phi <= 30.96 deg).
+HELD = {**AT_REST, "contact.tangential": "spring", "contact.wall_friction": 0.5, "contact.wall_friction_static": 0.6}
 
-    Held, the particle only moves by the spring's deflection xi = m g sin(phi) / k_t (2.1 um,
-    0.003 deg of orbit); released above the angle it slides at the dynamic mu_w = 0.5 with
-    g (sin phi - 0.5 cos phi) = 0.96 m/s^2, several degrees in 0.5 s.  The release applies the
-    load at once, and the spring-dashpot's force then overshoots the static load by about
-    k_t m / gamma_s^2 (11 % at the default gamma_s = 5.8 N s/m, which slides at 30.5 deg too):
-    gamma_s = 35 N s/m brings that to 0.3 %, below the 1.8 % margin of 30.5 deg.
-    """
-    scene = _scene(**AT_REST, **{"contact.tangential": "spring", "contact.wall_friction": 0.5,
-                                 "contact.wall_friction_static": 0.6, "contact.tangential_damping": 35.0,
-                                 "initial.angle": math.radians(angle_deg), "time.end": 0.5})
+
+def test_a_particle_released_at_rest_below_the_static_friction_angle_stays_there():
+    """Non-rotating, drum at rest, the spring law with its default dashpot, mu_w,static = 0.6
+    (arctan 0.6 = 30.96 deg), released at rest at 30 deg: its start state carries the wall
+    contact's spring at the static load, xi = -m g sin(phi) / k_t (``engine.one_particle_contacts``),
+    so the run starts in balance and the particle stays within 0.05 deg for 5 s (it does not move at
+    all beyond round-off).  Started with a fresh contact instead, the load comes on at once and the
+    spring-dashpot overshoots it past mu_static (by almost 2x at the default zeta_t = 0.034): it
+    slides several degrees."""
+    scene = _scene(**HELD, **{"initial.angle": math.radians(30.0), "time.end": 5.0})
     phi = _orbit_deg(scene)
-    deflection = math.degrees(scene.mass * scene.gravity * math.sin(math.radians(angle_deg))
-                              / scene.tangential_stiffness / scene.centre_radius)
-    if holds:
-        assert abs(phi[-1] - angle_deg) < 2.0 * deflection
-    else:
-        assert angle_deg - phi[-1] > 5.0
+    assert np.abs(phi - 30.0).max() < 0.05
+    pos, vel, spin, contacts = engine.start_with_contacts(scene)
+    assert contacts.wall[0, k.H_SHEAR] == pytest.approx(
+        -scene.mass * scene.gravity * math.sin(math.radians(30.0)) / scene.tangential_stiffness, rel=1e-12)
+    fresh = engine.simulate(scene, pos, vel, spin)  # no contact history
+    assert 30.0 - math.degrees(fresh.trajectory.phi_unwrapped[-1, 0]) > 2.0
+
+
+def test_a_particle_released_above_the_static_friction_angle_slides():
+    """At 31.5 deg (tan = 0.613 > mu_w,static = 0.6) no spring force holds it: its start's spring is
+    at the static cap and it slides at the dynamic mu_w = 0.5 with g (sin phi - 0.5 cos phi) =
+    0.96 m/s^2, several degrees in 0.5 s."""
+    phi = _orbit_deg(_scene(**HELD, **{"initial.angle": math.radians(31.5), "time.end": 0.5}))
+    assert 31.5 - phi[-1] > 5.0
 
 
 def test_viscous_law_creeps_where_the_spring_law_holds():
@@ -177,11 +183,11 @@ def test_pair_history_moves_with_its_pair_when_the_list_is_rebuilt():
 
 
 def test_a_pile_comes_to_rest_under_the_spring_laws_and_creeps_under_the_paper_s():
-    """Six rotating particles settled in a drum at rest (mu = mu_w = 0.5), then released again
-    (velocities and contact history zeroed: the pile re-loads its contacts and rearranges at
-    ~0.1 m/s).  With the shear spring and epsd rolling (mu_r = 0.1) every pair and wall contact
-    holds its share of the load in its history and the pile stops (< 1e-8 m/s after 0.5 s); the
-    paper's viscous law needs slip to carry any shear, so the pile still creeps at > 1e-4 m/s.
+    """Six rotating particles settled in a drum at rest (mu = mu_w = 0.5), then run on with the
+    drum at rest (velocities zeroed, the contacts' settled history kept).  With the shear spring and
+    epsd rolling (mu_r = 0.1) every pair and wall contact holds its share of the load in its history
+    and the pile is at rest (< 1e-8 m/s after 0.5 s); the paper's viscous law needs slip to carry
+    any shear, so the pile still creeps at > 1e-4 m/s.
     """
     base = {**AT_REST, "particles.count": 6, "particles.rotating": True, "contact.friction": 0.5,
             "contact.wall_friction": 0.5, "time.end": 0.5, "time.settle_time": 0.3}
@@ -525,3 +531,36 @@ def test_one_particle_starts_at_its_hertz_static_overlap():
     assert scene.mass * scene.gravity / scene.stiffness == pytest.approx(1.28e-6, abs=0.01e-6)
     run = engine.run_scene(scene)
     assert np.hypot(run.trajectory.velocity[:, 0, 0], run.trajectory.velocity[:, 0, 1]).max() < 1e-9
+
+
+# --------------------------------------------------------------------------- the start carries the contacts' history
+def test_a_settled_pile_starts_in_balance_under_the_spring_law():
+    """Ten rotating particles settled under the spring law (mu = mu_w = 0.5, epsd mu_r = 0.1) with the
+    drum at rest: settling goes on until the pile is at rest (every particle < 1e-9 m/s,
+    ``engine.SETTLED_SPEED_HELD``), and the start state carries every contact's history, the pairs
+    by (i, j).  The run's start forces (spring forces of the kept history, no dashpot: the velocities
+    are zero) then balance gravity on every particle to < 1e-6 m g, and the torques to < 1e-6 m g r.
+    A fresh start (no history) would leave each contact's shear load to be picked up again: net
+    forces of order m g."""
+    scene = _scene(**AT_REST, **{"particles.count": 10, "particles.rotating": True, "contact.friction": 0.5,
+                                 "contact.wall_friction": 0.5, "contact.tangential": "spring",
+                                 "contact.rolling_friction": 0.1, "time.settle_time": 2.0, "time.end": 0.1})
+    pos, vel, spin, contacts = engine.start_with_contacts(scene)
+    assert contacts.pairs.shape[0] >= 5 and np.all(contacts.pairs[:, 0] < contacts.pairs[:, 1])
+    assert not vel.any() and not spin.any()
+    weight = scene.mass * scene.gravity
+
+    def start_forces(history):
+        params, iparams = engine.kernel_parameters(scene)
+        work = engine.contact_workspace(pos, params, iparams)
+        history.copy().load(work, pos, params)
+        k.start_many(pos.copy(), vel.copy(), spin.copy(), params, iparams, False, engine.contact_laws(scene),
+                     k.MONODISPERSE, work)
+        return np.hypot(work.force[:, 0], work.force[:, 1]).max() / weight, np.abs(work.torque).max() / (
+            weight * scene.radius)
+
+    force, torque = start_forces(contacts)
+    assert force < 1e-6 and torque < 1e-6
+    assert start_forces(engine.ContactState.fresh(scene.count))[0] > 0.1
+    run = engine.simulate(scene, pos, vel, spin, contacts=contacts)
+    assert np.hypot(run.trajectory.velocity[:, :, 0], run.trajectory.velocity[:, :, 1]).max() < 1e-8
