@@ -154,7 +154,8 @@ class Contact(_Model):
         le=1.0e12,
         description="viscous shear coefficient gamma_s [N s/m]; null = 5 m_t / t_c (m_t the tangential mass "
         "of a wall contact, t_c its contact time; under normal: hertz the contact time of a 1 m/s impact), which "
-        "makes sticking Coulomb-limited and stays far below the stability limit",
+        "makes sticking Coulomb-limited and stays far below the stability limit; tangential: spring: the dashpot "
+        "of its spring, null = tangential_damping_ratio's",
     )
     clamp_normal_force: bool = Field(
         False, description="clamp f_n = k_n h + gamma_n dh/dt at 0 (no dashpot pull at separation); paper: false"
@@ -182,6 +183,12 @@ class Contact(_Model):
     tangential_stiffness: float | None = Field(
         None, gt=0, description="tangential spring k_t [N/m] of tangential: spring; null = 2/7 k_n (k_n: the "
         "linear law's stiffness, also under normal: hertz)"
+    )
+    tangential_damping_ratio: float | None = Field(
+        None, ge=0, le=10, description="damping ratio zeta_t of the dashpot of tangential: spring, which is then "
+        "2 zeta_t sqrt(m_t k_t) per contact (m_t the contact's tangential mass; Mindlin's k_t grows with the "
+        "contact, and so does the dashpot); null = the normal law's ratio beta / omega0 = -ln e_n / sqrt(pi^2 + "
+        "ln^2 e_n) (0.0335 for e_n = 0.9); tangential_damping, a constant gamma_s, replaces it"
     )
     wall_friction_static: float | None = Field(
         None, ge=0, description="static particle-wall friction mu_w,static of tangential: spring; null = "
@@ -220,10 +227,13 @@ class Contact(_Model):
                 raise ValueError(f"contact.{static}: {value:g} is below {dynamic} = {getattr(self, dynamic):g}; "
                                  f"a static friction must be >= the dynamic one (or null = equal)")
         if self.tangential != "spring":
-            for key in ("tangential_stiffness", "wall_friction_static", "friction_static"):
+            for key in ("tangential_stiffness", "wall_friction_static", "friction_static", "tangential_damping_ratio"):
                 if getattr(self, key) is not None:
                     raise ValueError(f"contact.{key}: only used by tangential: spring; set tangential: spring "
                                      f"or remove {key}")
+        if self.tangential_damping is not None and self.tangential_damping_ratio is not None:
+            raise ValueError("contact.tangential_damping: give tangential_damping (a constant gamma_s) or "
+                             "tangential_damping_ratio, not both (remove one)")
         if self.rolling_friction > 0 and self.rolling_model == "constant_torque" and self.rolling_damping == 0:
             raise ValueError("contact.rolling_damping: constant_torque needs a slope at w_rel = 0 to stay "
                              "continuous (no chatter); use rolling_damping > 0 (default 0.3)")

@@ -62,6 +62,12 @@ class KernelScene:
         return self.scene.hertz_stiffness if self.hertz else self.scene.stiffness
 
     @property
+    def shear_damping_pair(self) -> float:
+        """gamma_s of a pair contact (the spring law's own; the viscous law has one for both)."""
+        spring = self.scene.tangential_law == "spring"
+        return self.scene.tangential_damping_pair if spring else self.scene.tangential_damping
+
+    @property
     def normal_damping_wall(self) -> float:
         return self.scene.hertz_damping_wall if self.hertz else self.scene.damping_wall
 
@@ -161,6 +167,7 @@ PARAMETER_SLOTS: tuple[tuple[str, str], ...] = (
     ("P_ROLLING_DAMPING_WALL", "rolling_damping_wall"),
     ("P_ROLLING_DAMPING_PAIR", "rolling_damping_pair"),
     ("P_WALL_SPEED_RADIUS", "wall_speed_radius"),
+    ("P_TANGENTIAL_DAMPING_PAIR", "shear_damping_pair"),
     ("I_STEPS", "n_steps"),
     ("I_STEPS_PER_SAMPLE", "steps_per_sample"),
     ("I_STEPS_CAP", "n_steps_cap"),

@@ -113,7 +113,7 @@ NEIGHBOUR_SKIN = 0.5
 P_STIFFNESS = 0  # k_n [N/m] (Hertz law: k_h [N/m^1.5])
 P_DAMPING_WALL = 1  # gamma_n of a wall contact [N s/m] (Hertz law: its prefactor)
 P_DAMPING_PAIR = 2  # gamma_n of a pair contact [N s/m] (Hertz law: its prefactor)
-P_TANGENTIAL_DAMPING = 3  # gamma_s [N s/m]
+P_TANGENTIAL_DAMPING = 3  # gamma_s of a wall contact [N s/m]
 P_WALL_FRICTION = 4  # mu_w
 P_FRICTION = 5  # mu
 P_DRUM_RADIUS = 6  # [m]
@@ -147,7 +147,8 @@ P_ROLLING_STIFFNESS_PAIR = 32  # k_r of a pair contact [N m/rad]
 P_ROLLING_DAMPING_WALL = 33  # C_r of a wall contact [N m s/rad]
 P_ROLLING_DAMPING_PAIR = 34  # C_r of a pair contact [N m s/rad]
 P_WALL_SPEED_RADIUS = 35  # the wall's speed is Omega(t) times this [m]: R_drum, or R (``contact.wall_speed_at``)
-N_FLOAT_PARAMS = 36
+P_TANGENTIAL_DAMPING_PAIR = 36  # gamma_s of a pair contact [N s/m]
+N_FLOAT_PARAMS = 37
 
 I_STEPS = 0  # steps to time.end
 I_STEPS_PER_SAMPLE = 1
@@ -552,7 +553,7 @@ def wall_constants(params):
 @kernel(inline="always")
 def pair_constants(params):
     """The ``ContactConstants`` of a pair contact (rolling radius r/2: two equal particles)."""
-    return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_PAIR], params[P_TANGENTIAL_DAMPING],
+    return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_PAIR], params[P_TANGENTIAL_DAMPING_PAIR],
                             params[P_FRICTION], params[P_FRICTION_STATIC], params[P_TANGENTIAL_STIFFNESS],
                             params[P_ROLLING_FRICTION], 0.5 * params[P_RADIUS_MAX], params[P_ROLLING_STIFFNESS_PAIR],
                             params[P_ROLLING_DAMPING_PAIR], params[P_DT])

@@ -15,7 +15,7 @@ from drumsweep import engine
 from drumsweep import kernels as k
 from drumsweep.config import ConfigError, Scene, load_config, parse_config, scene_with
 from drumsweep.scene import SceneError, describe, hertz_contact, hertz_damping_factor, hertz_impact, resolve
-from drumsweep.scene.contact import clamped_restitution
+from drumsweep.scene.contact import clamped_restitution, damping_ratio
 
 
 def _scene(**changes):
@@ -347,16 +347,21 @@ def test_a_sliding_particle_ends_rolling_at_its_closed_form_speed(shape, ratio, 
                                  "initial.orbital_rate": v0 / 0.045, "time.end": 0.3})
     run = engine.run_scene(scene)
     traj = run.trajectory
-    x, y = traj.position[-1, 0]
-    dist = math.hypot(x, y)
-    v_t = (-traj.velocity[-1, 0, 0] * y + traj.velocity[-1, 0, 1] * x) / dist
+    # once it rolls, the spring law's contact swings about the rolling state with its spring's
+    # period 2 pi sqrt(m_t / k_t) (31 ms for the disk), damped by zeta_t = 0.034 only: the last two
+    # periods' mean is the state it swings about (the viscous law has no swing)
+    period = 2.0 * math.pi * math.sqrt(scene.tangential_mass_wall / (2.0 / 7.0 * scene.stiffness))
+    last = traj.time >= traj.time[-1] - 2.0 * period
+    x, y = traj.position[last, 0, 0], traj.position[last, 0, 1]
+    dist = np.hypot(x, y)
+    v_t = (-traj.velocity[last, 0, 0] * y + traj.velocity[last, 0, 1] * x) / dist
     # the particle sinks into the wall by h = m v^2 / (R k_n) (1.1e-4 m for the disk, which is
     # 150x heavier per metre than the sphere), and the radial normal force keeps m |x| v_t: v_t
     # drops by R / (R + h) (0.24 % for the disk).  h shrinks again as the particle slows, while
     # friction acts, so this accounts for most of it, not all: 1e-3 (the sphere agrees to 2e-5)
     start_v_t = v0 * scene.centre_radius / dist
-    assert v_t + traj.spin[-1, 0] * scene.radius == pytest.approx(0.0, abs=2e-4 * v0)  # rolling
-    assert v_t / start_v_t == pytest.approx(ratio, rel=1e-3)
+    assert np.mean(v_t + traj.spin[last, 0] * scene.radius) == pytest.approx(0.0, abs=2e-4 * v0)  # rolling
+    assert np.mean(v_t / start_v_t) == pytest.approx(ratio, rel=1e-3)
 
 
 # --------------------------------------------------------------------------- config and check
@@ -420,10 +425,11 @@ def test_a_particle_riding_with_the_wall_orbits_at_the_wall_speed_s_rate(wall_sp
                                    "contact.rolling_model": "epsd"}])
 def test_the_start_forces_are_those_of_a_contact_that_has_not_slipped_on_both_paths(laws):
     """At t = 0 a particle rests in the wall's static overlap m g / k_n while the wall already
-    moves at Omega R_drum.  No step has been taken, so a spring law's force is its dashpot's
-    alone, F_t = gamma_s v_rel with v_rel = Omega R_drum (1.6e-3 N at 1 mm/s, under mu |f_n| =
-    6.4e-3 N; a spring stretched by one step, k_t v_rel dt, would add 4 %), the same as the
-    paper's viscous law (the same product); an epsd law's rolling spring has no torque yet, only
+    moves at Omega R_drum.  No step has been taken, so a fresh spring law's force is its dashpot's
+    alone, F_t = gamma_s v_rel with v_rel = Omega R_drum, as the paper's viscous law's (the same
+    product; 1.6e-3 N at 1 mm/s with the viscous gamma_s, under mu |f_n| = 6.4e-3 N; the spring's
+    own dashpot is 24x smaller, so a spring stretched by one step, k_t v_rel dt, would double
+    it); an epsd law's rolling spring has no torque yet, only
     its dashpot C_r w_rel acts, with w_rel = -Omega (a spring turned by one step would add
     k_r Omega dt).  The one-particle start (a zero-length step of advance_one) and the
     N-particle start (wall_forces) give the same bits."""
@@ -564,3 +570,50 @@ def test_a_settled_pile_starts_in_balance_under_the_spring_law():
     assert start_forces(engine.ContactState.fresh(scene.count))[0] > 0.1
     run = engine.simulate(scene, pos, vel, spin, contacts=contacts)
     assert np.hypot(run.trajectory.velocity[:, :, 0], run.trajectory.velocity[:, :, 1]).max() < 1e-8
+
+
+# --------------------------------------------------------------------------- the spring's own dashpot
+@pytest.mark.unit
+def test_the_spring_law_s_default_dashpot_has_the_normal_law_s_damping_ratio_at_every_contact():
+    """gamma_s = 2 zeta sqrt(m_t k_t) with zeta = beta / omega0 of e_n = 0.9 (0.0335), at the wall (m_t)
+    and for a pair (m_t / 2), instead of the viscous law's 5 m_t / t_c (ratio 0.80 at the wall for a
+    rotating sphere, 1.12 for a pair, 1.49 without rotation); tangential_damping overrides it."""
+    zeta = -math.log(0.9) / math.hypot(math.pi, math.log(0.9))
+    assert damping_ratio(0.9) == pytest.approx(zeta, rel=1e-15) and zeta == pytest.approx(0.03352, abs=1e-5)
+    for rotating in (False, True):
+        scene = _scene(**{"contact.tangential": "spring", "particles.rotating": rotating, "particles.count": 4})
+        for gamma, m_t in ((scene.tangential_damping, scene.tangential_mass_wall),
+                           (scene.tangential_damping_pair, scene.tangential_mass_pair)):
+            assert gamma / (2.0 * math.sqrt(m_t * scene.tangential_stiffness)) == pytest.approx(zeta, rel=1e-12)
+        params, _ = engine.kernel_parameters(scene)
+        assert (params[k.P_TANGENTIAL_DAMPING], params[k.P_TANGENTIAL_DAMPING_PAIR]) == (
+            scene.tangential_damping, scene.tangential_damping_pair)
+        viscous = _scene(**{"particles.rotating": rotating})
+        assert viscous.tangential_damping / scene.tangential_damping > 20
+    given = _scene(**{"contact.tangential": "spring", "contact.tangential_damping": 3.0})
+    assert (given.tangential_damping, given.tangential_damping_pair) == (3.0, 3.0)
+    half = _scene(**{"contact.tangential": "spring", "contact.tangential_damping_ratio": 0.5})
+    assert half.tangential_damping / (2.0 * math.sqrt(half.tangential_mass_wall * half.tangential_stiffness)) \
+        == pytest.approx(0.5, rel=1e-12)
+    with pytest.raises(ConfigError, match="contact.tangential_damping: give tangential_damping"):
+        parse_config({"scene": {"contact": {"tangential": "spring", "tangential_damping": 1.0,
+                                            "tangential_damping_ratio": 0.1}}})
+
+
+@pytest.mark.parametrize("rotating", [False, True])
+def test_the_spring_law_s_oscillation_decays_at_its_damping_ratio(rotating):
+    """A particle stuck at the bottom (mu_w = 2), nudged along the wall at 1 mm/s: the contact point's
+    slip rings down with the logarithmic decrement 2 pi zeta / sqrt(1 - zeta^2) per period, zeta =
+    0.0335 the default (the damped spring's closed form).  Measured from the slip's maxima over 8
+    periods, within 2 % (Verlet's damping error ~ zeta omega dt / 2 and the wall's pendulum, g/R
+    against k_t/m_t: < 1e-3 each)."""
+    scene = _scene(**AT_REST, **{"contact.tangential": "spring", "contact.wall_friction": 2.0,
+                                 "particles.rotating": rotating, "initial.orbital_rate": 1e-3 / 0.045,
+                                 "time.dt": 2e-5, "time.sample_interval": 2e-5, "time.end": 0.04})
+    run = engine.run_scene(scene)
+    slip = _contact_slip(run, scene)
+    peaks = [i for i in range(1, slip.size - 1) if slip[i] > slip[i - 1] and slip[i] >= slip[i + 1] and slip[i] > 0]
+    assert len(peaks) >= 8
+    decrement = math.log(slip[peaks[0]] / slip[peaks[7]]) / 7.0
+    zeta = damping_ratio(0.9)
+    assert decrement == pytest.approx(2.0 * math.pi * zeta / math.sqrt(1.0 - zeta**2), rel=0.02)

@@ -12,7 +12,8 @@ coefficient is gamma_s = 5 m_t,wall / t_c,wall: its creep speed at a tangential 
 g t_c / 5 ~ 2 mm/s, is small against any wall speed of interest, so sticking is
 Coulomb-limited, and gamma_s dt / m_t stays ~0.2 at the default dt.  Under the Hertz law t_c
 is that of an impact at ``HERTZ_REFERENCE_SPEED``, so gamma_s does not change with the drum's
-speed.
+speed.  The spring law's dashpot is 2 zeta_t sqrt(m_t k_t) per contact instead, zeta_t =
+beta / omega0 of the normal law by default (``damping_ratio``).
 """
 from __future__ import annotations
 
@@ -135,6 +136,11 @@ def default_tangential_damping(c: Contact, mass: float, inertia: float, radius: 
     else:
         t_c = contact_time(c.stiffness, mass, c.restitution)
     return 5.0 * tangential_mass(mass, inertia, radius, rotating) / t_c
+
+
+def spring_damping(ratio: float, tangential: float, stiffness: float) -> float:
+    """gamma_s = 2 zeta_t sqrt(m_t k_t) [N s/m] of a tangential spring-dashpot of damping ratio ``ratio``."""
+    return 2.0 * ratio * math.sqrt(tangential * stiffness)
 
 
 def rolling_constants(c: Contact, mass: float, inertia: float, radius: float, rotating: bool) -> dict[str, float]:

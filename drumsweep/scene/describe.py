@@ -34,14 +34,7 @@ def describe_laws(r: ResolvedScene) -> list[tuple[str, str]]:
             f"{r.limits['hertz_overlap_wall']:.3g} / {r.limits['hertz_overlap_pair']:.3g} m; "
             f"dt = t_c,min / {r.limits['contact_time_min'] / r.dt:.1f} (t_c grows as v^-0.2 at slower impacts)")))
     if r.tangential_law == "spring":
-        period_wall = 2.0 * math.pi * math.sqrt(r.tangential_mass_wall / r.tangential_stiffness)
-        period_pair = 2.0 * math.pi * math.sqrt(r.tangential_mass_pair / r.tangential_stiffness)
-        shortest = period_pair if r.count > 1 else period_wall
-        rows.append(("tangential spring", (
-            f"k_t = {r.tangential_stiffness:.4g} N/m with dashpot gamma_s, sticking up to mu_w,static = "
-            f"{r.wall_friction_static:g} / mu_static = {r.friction_static:g}, sliding at mu_w / mu; period "
-            f"2 pi sqrt(m_t/k_t) wall / pair = {period_wall:.4g} / {period_pair:.4g} s = {shortest / r.dt:.0f} dt "
-            f"(the shortest present)")))
+        rows.append(("tangential spring", describe_spring(r)))
     if r.rolling_friction > 0:
         inertia_wall = r.inertia + r.mass * r.radius**2
         text = (f"mu_r = {r.rolling_friction:g}, cap mu_r r_eff |f_n| (r_eff = r at the wall, r/2 for a pair); "
@@ -68,6 +61,20 @@ def describe_laws(r: ResolvedScene) -> list[tuple[str, str]]:
     return rows
 
 
+def describe_spring(r: ResolvedScene) -> str:
+    """The tangential spring's row of ``describe``: k_t, its dashpot and periods."""
+    sticking = (f"sticking up to mu_w,static = {r.wall_friction_static:g} / mu_static = {r.friction_static:g}, "
+                f"sliding at mu_w / mu")
+    ratio = (f"damping ratio zeta_t = {r.tangential_damping_ratio:.4g}" if r.tangential_damping_ratio > 0
+             or r.tangential_damping == 0 else "gamma_s given")
+    period_wall = 2.0 * math.pi * math.sqrt(r.tangential_mass_wall / r.tangential_stiffness)
+    period_pair = 2.0 * math.pi * math.sqrt(r.tangential_mass_pair / r.tangential_stiffness)
+    shortest = period_pair if r.count > 1 else period_wall
+    return (f"k_t = {r.tangential_stiffness:.4g} N/m with dashpot gamma_s wall / pair = {r.tangential_damping:.4g} / "
+            f"{r.tangential_damping_pair:.4g} N s/m ({ratio}); {sticking}; period 2 pi sqrt(m_t/k_t) wall / pair = "
+            f"{period_wall:.4g} / {period_pair:.4g} s = {shortest / r.dt:.0f} dt (the shortest present)")
+
+
 def describe_sizes(r: ResolvedScene) -> list[tuple[str, str]]:
     """The size distribution's row of ``describe`` (none if monodisperse)."""
     if r.size_distribution is None:
@@ -86,6 +93,7 @@ def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
     """Rows (quantity, value) for ``drumsweep check``."""
     r = resolved
     assumed = contact_assumption(r.count, r.friction)
+    gamma_s = max(r.tangential_damping, 1e-300)  # a spring without dashpot (zeta_t = 0) has none
     rows = [
         ("particles", (f"fill {r.fill:g}: " if r.fill is not None else "")
          + f"N = {r.count} {'rotating' if r.rotating else 'non-rotating'} {r.shape}s, "
@@ -109,7 +117,7 @@ def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
                                      f"k_n/m"),
         ("stability limit (tangential)", f"dt <= {r.limits['dt_stability_tangential']:.4g} s for "
                                          f"{assumed['tangential']}: fastest shear mode "
-                                         f"{r.limits['tangential_mode_rate'] * r.mass / r.tangential_damping:.3g} "
+                                         f"{r.limits['tangential_mode_rate'] * r.mass / gamma_s:.3g} "
                                          f"gamma_s/m = {r.limits['tangential_mode_rate']:.4g} 1/s"
                                          + (f", with the spring omega0^2 = "
                                             f"{r.limits['tangential_mode_omega0_sq']:.4g} 1/s^2"

@@ -14,11 +14,14 @@ from typing import NamedTuple
 from ..config import Contact, Scene
 from .contact import (
     contact_time,
+    damping_ratio,
     default_tangential_damping,
     hertz_contact,
     hertz_damping_factor,
     normal_damping,
     rolling_constants,
+    spring_damping,
+    tangential_mass,
 )
 from .resolved import LAW_FIELDS, ResolvedScene, SceneError
 from .sizes import (
@@ -77,17 +80,14 @@ def resolve(scene: Scene) -> ResolvedScene:
     impact_speed = max(fastest_wall + math.sqrt(2.0 * scene.gravity * 2 * drum_radius), IMPACT_SPEED_FLOOR)
     times = _contact_times(c, mass, impact_speed)
     t_c_min = times.pair if count > 1 else times.wall
-    tangential_wall = 1.0 / (1.0 / mass + radius**2 / inertia) if p.rotating else mass
-    gamma_s = c.tangential_damping if c.tangential_damping is not None else default_tangential_damping(
-        c, *reference, p.rotating, c.hertz_stiffness if c.normal == "hertz" else c.stiffness)
-    # (the reference particle's: the one timed, if all are equal)
-    k_t = c.tangential_stiffness if c.tangential_stiffness is not None else 2.0 / 7.0 * c.stiffness
+    tangential_wall = tangential_mass(mass, inertia, radius, p.rotating)
+    shear = _shear_constants(scene, reference)
     rolling = rolling_constants(c, mass, inertia, radius, p.rotating)
-    limits = _limits(scene, count, mass, inertia, radius, times, gamma_s, k_t, rolling)
+    limits = _limits(scene, count, mass, inertia, radius, times, shear, rolling)
     limits["sample_interval_max"] = 0.5 * math.pi * (drum_radius - largest) / (
         fastest_wall + math.sqrt(2.0 * scene.gravity * 2 * drum_radius) + 1e-12)
     limits["contact_time_min"] = t_c_min
-    _check_time_step(scene, count, mass, limits, gamma_s, rolling)
+    _check_time_step(scene, count, mass, limits, shear.limit_damping, rolling)
     steps = _time_steps(scene, count, limits)
 
     mass, inertia, radius = reference
@@ -100,7 +100,8 @@ def resolve(scene: Scene) -> ResolvedScene:
         clamp_normal_force=c.clamp_normal_force,
         damping_wall=normal_damping(c.stiffness, mass, c.restitution),  # the reference's: see particle_sizes
         damping_pair=normal_damping(c.stiffness, 0.5 * mass, c.restitution),
-        tangential_damping=gamma_s, tangential_mass_wall=tangential_wall, tangential_mass_pair=0.5 * tangential_wall,
+        tangential_damping=shear.damping_wall, tangential_mass_wall=tangential_wall,
+        tangential_mass_pair=0.5 * tangential_wall,
         contact_time_wall=times.wall, contact_time_pair=times.pair,
         **steps, settle_time=t.settle_time if count > 1 else 0.0,
         initial_angle=scene.initial.angle, initial_orbital_rate=scene.initial.orbital_rate, seed=scene.seed,
@@ -112,7 +113,8 @@ def resolve(scene: Scene) -> ResolvedScene:
         periodic_tolerance=math.radians(scene.outcome.periodic_tolerance_deg),
         normal_law=c.normal, tangential_law=c.tangential, rolling_model=c.rolling_model,
         wall_speed_at=c.wall_speed_at, hertz_stiffness=c.hertz_stiffness, hertz_damping_factor=times.hertz_factor,
-        impact_speed_max=impact_speed, tangential_stiffness=k_t,
+        impact_speed_max=impact_speed, tangential_stiffness=shear.stiffness,
+        tangential_damping_pair=shear.damping_pair, tangential_damping_ratio=shear.ratio,
         wall_friction_static=c.wall_friction_static if c.wall_friction_static is not None else c.wall_friction,
         friction_static=c.friction_static if c.friction_static is not None else c.friction,
         rolling_friction=c.rolling_friction, rolling_damping=c.rolling_damping, **rolling,
@@ -200,11 +202,47 @@ def _contact_times(c: Contact, mass: float, impact_speed: float) -> _ContactTime
     return _ContactTimes(t_c_wall, t_c_pair, alpha, overlap_wall, overlap_pair, linearised)
 
 
+class _Shear(NamedTuple):
+    """The tangential law's resolved constants: gamma_s of a wall and of a pair contact [N s/m], the
+    spring's damping ratio zeta_t (0 when gamma_s is given), k_t [N/m], and the largest dashpot and
+    spring of any contact present, which the stability limits take [N s/m, N/m]."""
+
+    damping_wall: float
+    damping_pair: float
+    ratio: float = 0.0
+    stiffness: float = 0.0
+    limit_damping: float = 0.0
+    limit_stiffness: float = 0.0
+
+
+def _shear_constants(scene: Scene, reference: tuple[float, float, float]) -> _Shear:
+    """gamma_s and k_t of the tangential law: the paper's viscous gamma_s = 5 m_t / t_c, the spring's
+    dashpot 2 zeta_t sqrt(m_t k_t) per contact (or a given gamma_s).  ``reference``: (m, I, r) of the
+    particle the parameters are for."""
+    c, rotating = scene.contact, scene.particles.rotating
+    mass, inertia, radius = reference
+    k_t = c.tangential_stiffness if c.tangential_stiffness is not None else 2.0 / 7.0 * c.stiffness
+    if c.tangential == "viscous":
+        wall_k = c.hertz_stiffness if c.normal == "hertz" else c.stiffness
+        gamma = c.tangential_damping if c.tangential_damping is not None else default_tangential_damping(
+            c, mass, inertia, radius, rotating, wall_k)  # the reference particle's (the one timed, if all are equal)
+        return _Shear(gamma, gamma, stiffness=k_t, limit_damping=gamma, limit_stiffness=k_t)
+    ratio = c.tangential_damping_ratio if c.tangential_damping_ratio is not None else damping_ratio(c.restitution)
+    m_t = tangential_mass(mass, inertia, radius, rotating)
+    if c.tangential_damping is not None:
+        gamma_wall = gamma_pair = c.tangential_damping
+        ratio = 0.0
+    else:
+        gamma_wall, gamma_pair = spring_damping(ratio, m_t, k_t), spring_damping(ratio, 0.5 * m_t, k_t)
+    return _Shear(gamma_wall, gamma_pair, ratio, k_t, max(gamma_wall, gamma_pair), k_t)
+
+
 def _limits(scene: Scene, count: int, mass: float, inertia: float, radius: float, times: _ContactTimes,
-            gamma_s: float, k_t: float, rolling: dict[str, float]) -> dict[str, float]:
+            shear: _Shear, rolling: dict[str, float]) -> dict[str, float]:
     """The stability limits of dt and the mode rates behind them (for ``describe``)."""
     c = scene.contact
     t_c_min = times.pair if count > 1 else times.wall
+    gamma_s = shear.limit_damping
     modes = contact_modes(count, scene.particles.rotating, mass, inertia, radius, 0.5 * scene.drum.diameter,
                           c.stiffness, c.restitution, gamma_s, c.friction, normal_contacts=times.linearised)
     tangential_rate = max(rate for _, rate in modes.tangential)
@@ -214,9 +252,14 @@ def _limits(scene: Scene, count: int, mass: float, inertia: float, radius: float
         "normal_mode_omega0_sq": max(omega0_sq for _, omega0_sq, _ in modes.normal),
         "tangential_mode_rate": tangential_rate,
     }
-    if c.tangential == "spring":  # K_t = k_t sum t t^T has the dashpot's modes: omega0^2 = k_t rate / gamma_s
-        limits["dt_stability_tangential"] = mode_limit(k_t * tangential_rate / gamma_s, tangential_rate)
-        limits["tangential_mode_omega0_sq"] = k_t * tangential_rate / gamma_s
+    if c.tangential == "spring":
+        # K_t = k_t sum t t^T has the dashpot's modes: omega0^2 = k_t x (the rate per unit gamma_s); the
+        # largest k_t and gamma_s of any contact present bound them
+        unit = contact_modes(count, scene.particles.rotating, mass, inertia, radius, 0.5 * scene.drum.diameter,
+                             c.stiffness, c.restitution, 1.0, c.friction, normal_contacts=times.linearised)
+        omega0_sq = shear.limit_stiffness * max(rate for _, rate in unit.tangential)
+        limits["dt_stability_tangential"] = mode_limit(omega0_sq, tangential_rate)
+        limits["tangential_mode_omega0_sq"] = omega0_sq
     else:
         limits["dt_stability_tangential"] = stability_limit(0.0, tangential_rate, 1.0 / tangential_rate)
     if c.normal == "hertz":
@@ -269,7 +312,7 @@ def _check_time_step(scene: Scene, count: int, mass: float, limits: dict[str, fl
         raise SceneError(
             f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {dt_tangential:.3g} s of the tangential "
             f"damping gamma_s = {gamma_s:.3g} N s/m of {assumed['tangential']} "
-            f"({rate * mass / gamma_s:.3g} gamma_s/m; t_c = {t_c_min:.3g} s); use a dt below "
+            f"({rate * mass / max(gamma_s, 1e-300):.3g} gamma_s/m; t_c = {t_c_min:.3g} s); use a dt below "
             f"{dt_tangential:.3g} s"
             + (f" (steps_per_contact >= {t_c_min / dt_tangential:.2f})" if t.dt is None else "")
             + f" or gamma_s below {gamma_s * dt_tangential / dt_target:.3g} N s/m"

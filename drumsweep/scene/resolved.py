@@ -31,6 +31,7 @@ LAW_FIELDS: dict[str, str] = {
     "rolling_damping": "rolling_damping", "rolling_stiffness_wall": "rolling_stiffness_wall",
     "rolling_stiffness_pair": "rolling_stiffness_pair", "rolling_damping_wall": "rolling_damping_wall",
     "rolling_damping_pair": "rolling_damping_pair", "wall_speed_at": "wall_speed_at",
+    "tangential_damping_pair": "tangential_damping_pair", "tangential_damping_ratio": "tangential_damping_ratio",
     "friction_cap": "friction_cap",
 }
 
@@ -87,7 +88,7 @@ class ResolvedScene:
     clamp_normal_force: bool
     damping_wall: float  # gamma_n of a wall contact [N s/m]
     damping_pair: float  # gamma_n of a pair contact [N s/m]
-    tangential_damping: float  # gamma_s [N s/m]
+    tangential_damping: float  # gamma_s [N s/m] (of a wall contact)
     tangential_mass_wall: float  # [kg]
     tangential_mass_pair: float  # [kg]
     contact_time_wall: float  # t_c [s]
@@ -124,6 +125,8 @@ class ResolvedScene:
     hertz_damping_factor: float = 0.0  # alpha: gamma(h) = alpha sqrt(m_eff k_h) h^0.25
     impact_speed_max: float = 0.0  # the largest impact speed expected (Hertz contact time, limits) [m/s]
     tangential_stiffness: float = 0.0  # k_t [N/m]
+    tangential_damping_pair: float = 0.0  # gamma_s of a pair contact under the spring law [N s/m]
+    tangential_damping_ratio: float = 0.0  # zeta_t of the spring's dashpot (0 when gamma_s is given)
     wall_friction_static: float = 0.0
     friction_static: float = 0.0
     rolling_friction: float = 0.0  # mu_r
@@ -237,7 +240,9 @@ class ResolvedScene:
                        hertz_damping_factor=self.hertz_damping_factor, impact_speed_max=self.impact_speed_max)
         if self.tangential_law != "viscous":
             out.update(tangential=self.tangential_law, tangential_stiffness=self.tangential_stiffness,
-                       wall_friction_static=self.wall_friction_static, friction_static=self.friction_static)
+                       wall_friction_static=self.wall_friction_static, friction_static=self.friction_static,
+                       tangential_damping_pair=self.tangential_damping_pair,
+                       tangential_damping_ratio=self.tangential_damping_ratio)
         if self.rolling_friction > 0.0:
             out.update(rolling_model=self.rolling_model, rolling_friction=self.rolling_friction,
                        rolling_damping=self.rolling_damping, rolling_stiffness_wall=self.rolling_stiffness_wall,
