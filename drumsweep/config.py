@@ -190,6 +190,12 @@ class Contact(_Model):
         "contact, and so does the dashpot); null = the normal law's ratio beta / omega0 = -ln e_n / sqrt(pi^2 + "
         "ln^2 e_n) (0.0335 for e_n = 0.9); tangential_damping, a constant gamma_s, replaces it"
     )
+    slip_rule: Literal["spring", "spring_and_dashpot"] | None = Field(
+        None, description="what tangential: spring keeps of its spring when the contact slips: spring = the spring "
+        "alone carries the Coulomb cap (xi = -F_cap / k_t); spring_and_dashpot = spring and dashpot together do "
+        "(xi = -(F_cap + gamma_s v_t) / k_t: LAMMPS's linear_history and mindlin, Luding 2008), whose spring "
+        "pushes along the slip once gamma_s |v_t| exceeds the cap; null = spring"
+    )
     wall_friction_static: float | None = Field(
         None, ge=0, description="static particle-wall friction mu_w,static of tangential: spring; null = "
         "wall_friction; must be >= wall_friction"
@@ -227,7 +233,8 @@ class Contact(_Model):
                 raise ValueError(f"contact.{static}: {value:g} is below {dynamic} = {getattr(self, dynamic):g}; "
                                  f"a static friction must be >= the dynamic one (or null = equal)")
         if self.tangential != "spring":
-            for key in ("tangential_stiffness", "wall_friction_static", "friction_static", "tangential_damping_ratio"):
+            for key in ("tangential_stiffness", "wall_friction_static", "friction_static", "tangential_damping_ratio",
+                        "slip_rule"):
                 if getattr(self, key) is not None:
                     raise ValueError(f"contact.{key}: only used by tangential: spring; set tangential: spring "
                                      f"or remove {key}")

@@ -207,9 +207,13 @@ def contact_laws(scene: ResolvedScene) -> k.ContactLaws:
     rolling = k.NoRolling()
     if scene.rolling_friction > 0.0:
         rolling = k.EpsdRolling() if scene.rolling_model == "epsd" else k.ConstantTorqueRolling()
+    tangential = k.ViscousShear()
+    if scene.tangential_law == "spring":
+        tangential = k.SpringShear(k.SpringAndDashpotSlip() if scene.slip_rule == "spring_and_dashpot"
+                                   else k.SpringSlip())
     load = k.CompressiveLoad() if scene.friction_cap == "compressive" else k.AbsoluteLoad()
-    return k.ContactLaws(k.HertzNormal() if scene.normal_law == "hertz" else k.LinearNormal(),
-                         k.SpringShear() if scene.tangential_law == "spring" else k.ViscousShear(), rolling, load)
+    return k.ContactLaws(k.HertzNormal() if scene.normal_law == "hertz" else k.LinearNormal(), tangential, rolling,
+                         load)
 
 
 def law_names(laws: k.ContactLaws) -> tuple[str, ...]:

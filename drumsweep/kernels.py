@@ -226,7 +226,10 @@ N_HISTORY = 3
 LinearNormal = namedtuple("LinearNormal", ())  # f_n = k_n h + gamma_n dh/dt (eq. fn)
 HertzNormal = namedtuple("HertzNormal", ())  # f_n = k_h h^1.5 + alpha sqrt(m_eff k_h) h^0.25 dh/dt
 ViscousShear = namedtuple("ViscousShear", ())  # eq. fs
-SpringShear = namedtuple("SpringShear", ())  # Cundall-Strack spring and dashpot, Coulomb-truncated
+#: Cundall-Strack spring and dashpot, Coulomb-truncated: ``slip`` ``SpringSlip()`` or ``SpringAndDashpotSlip()``
+SpringShear = namedtuple("SpringShear", ("slip",))
+SpringSlip = namedtuple("SpringSlip", ())  # on slip the spring alone carries the Coulomb cap
+SpringAndDashpotSlip = namedtuple("SpringAndDashpotSlip", ())  # spring and dashpot together (LAMMPS, Luding)
 NoRolling = namedtuple("NoRolling", ())
 ConstantTorqueRolling = namedtuple("ConstantTorqueRolling", ())  # Ai et al. 2011, model A (made continuous)
 EpsdRolling = namedtuple("EpsdRolling", ())  # Ai et al. 2011, model C
@@ -341,6 +344,21 @@ def tangential_law(law, relative_velocity, load, c, shear, sliding):
     raise NotImplementedError("a kernel law: call it from a jitted kernel")
 
 
+def slip_displacement(rule, force, dashpot, stiffness):
+    """The shear displacement xi [m] a sliding spring keeps when its force is the Coulomb cap ``force``
+    (``dashpot`` the dashpot's force gamma_s v_t)."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(slip_displacement, inline="always")
+def _slip_displacement(rule, force, dashpot, stiffness):
+    if rule.instance_class is SpringAndDashpotSlip:
+        # LAMMPS's and Luding's: spring and dashpot together carry the cap, -k_t xi - gamma_s v_t = force
+        return lambda rule, force, dashpot, stiffness: -(force + dashpot) / stiffness
+    # the spring alone carries the cap, so xi stays along the slip
+    return lambda rule, force, dashpot, stiffness: -force / stiffness
+
+
 @overload(tangential_law, inline="always")
 def _tangential_law(law, relative_velocity, load, c, shear, sliding):
     if law.instance_class is SpringShear:
@@ -353,11 +371,11 @@ def _tangential_law(law, relative_velocity, load, c, shear, sliding):
             limit = load * (c.friction * sliding + c.friction_static * (1.0 - sliding))  # sliding is 0 or 1
             if abs(force) <= limit:
                 return force, grown, 0.0
-            # sliding: the spring alone carries the dynamic cap, so xi stays along the slip
             cap = c.friction * load
+            dashpot = c.tangential_damping * relative_velocity
             if force > 0.0:
-                return cap, -cap / c.tangential_stiffness, 1.0
-            return -cap, cap / c.tangential_stiffness, 1.0
+                return cap, slip_displacement(law.slip, cap, dashpot, c.tangential_stiffness), 1.0
+            return -cap, slip_displacement(law.slip, -cap, dashpot, c.tangential_stiffness), 1.0
         return spring
 
     def viscous(law, relative_velocity, load, c, shear, sliding):

@@ -111,6 +111,7 @@ SANE_CHECKED = {
     "contact.wall_speed_at": st.sampled_from(["contact", "centre"]),
     "contact.friction_cap": st.sampled_from([None, "absolute", "compressive"]),
     "contact.tangential_damping_ratio": st.one_of(st.none(), st.floats(0.0, 2.0)),
+    "contact.slip_rule": st.sampled_from([None, "spring", "spring_and_dashpot"]),
     "particles.fill": st.one_of(st.none(), st.floats(0.02, 0.8)),
     "particles.size_distribution": st.one_of(st.none(), st.fixed_dictionaries({
         "kind": st.sampled_from(["uniform", "lognormal"]), "spread": st.floats(0.0, 0.6),

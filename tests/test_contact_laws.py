@@ -572,7 +572,7 @@ def test_a_settled_pile_starts_in_balance_under_the_spring_law():
     assert np.hypot(run.trajectory.velocity[:, :, 0], run.trajectory.velocity[:, :, 1]).max() < 1e-8
 
 
-# --------------------------------------------------------------------------- the spring's own dashpot
+# --------------------------------------------------------------------------- the spring's own dashpot and slip rule
 @pytest.mark.unit
 def test_the_spring_law_s_default_dashpot_has_the_normal_law_s_damping_ratio_at_every_contact():
     """gamma_s = 2 zeta sqrt(m_t k_t) with zeta = beta / omega0 of e_n = 0.9 (0.0335), at the wall (m_t)
@@ -617,3 +617,50 @@ def test_the_spring_law_s_oscillation_decays_at_its_damping_ratio(rotating):
     decrement = math.log(slip[peaks[0]] / slip[peaks[7]]) / 7.0
     zeta = damping_ratio(0.9)
     assert decrement == pytest.approx(2.0 * math.pi * zeta / math.sqrt(1.0 - zeta**2), rel=0.02)
+
+
+def _sliding_wall_contact(scene, slip_speed):
+    """The wall contact of a particle at the bottom, sliding at ``slip_speed`` (the wall at rest),
+    evaluated twice by ``kernels.wall_contact``: once sliding, then at rest with the history the slip
+    left.  Returns (the first F_s, its cap, the second F_s, the shear the slip left, gamma_s, k_t)."""
+    params, _ = engine.kernel_parameters(scene)
+    c = k.wall_constants(params)
+    laws = engine.contact_laws(scene)
+    y = -(scene.centre_radius + scene.mass * scene.gravity / scene.stiffness)
+    sliding = k.wall_contact(0.0, y, slip_speed, 0.0, 0.0, scene.radius, scene.drum_radius, c, c.damping, False,
+                             0.0, 0.0, laws, 0.0, 0.0, 0.0)
+    f_s, f_n, shear, flag = sliding[0], sliding[3], sliding[5], sliding[6]  # t = (1, 0): f_x is F_s
+    assert flag == 1.0  # it slid
+    held = k.wall_contact(0.0, y, 0.0, 0.0, 0.0, scene.radius, scene.drum_radius, c, c.damping, False, 0.0, 0.0,
+                          laws, shear, 1.0, 0.0)
+    return f_s, scene.wall_friction * f_n, held[0], shear, c.tangential_damping, c.tangential_stiffness
+
+
+@pytest.mark.parametrize("rule", ["spring", "spring_and_dashpot"])
+def test_the_slip_rules_keep_the_spring_at_the_cap_or_spring_and_dashpot_together(rule):
+    """A contact sliding at v_t = 0.5 m/s (the trial force far beyond mu |f_n|) is cut to the Coulomb cap
+    F_s = -mu |f_n| sign(v_t) under either rule; what the spring keeps differs: slip_rule spring,
+    -k_t xi = F_s (the spring alone carries the cap); spring_and_dashpot (LAMMPS, Luding),
+    -k_t xi - gamma_s v_t = F_s, so -k_t xi = F_s + gamma_s v_t, which points along the slip once
+    gamma_s |v_t| exceeds the cap (here 0.065 N against 0.0060 N).  The contact then stopping, the
+    force it holds is that spring's: the cap under spring; F_s + gamma_s v_t, the wrong way, under
+    spring_and_dashpot."""
+    scene = _scene(**{"contact.tangential": "spring", "contact.slip_rule": rule, "drum.omega": 0.0})
+    v_t = 0.5
+    f_s, cap, held, shear, gamma_s, k_t = _sliding_wall_contact(scene, v_t)
+    assert f_s == pytest.approx(-cap, rel=1e-14)  # t = (1, 0) at the bottom: sliding along +x
+    spring = -k_t * shear
+    if rule == "spring":
+        assert spring == pytest.approx(f_s, rel=1e-14)
+        assert held == pytest.approx(f_s, rel=1e-14)
+    else:
+        assert gamma_s * v_t > 10 * cap
+        assert spring == pytest.approx(f_s + gamma_s * v_t, rel=1e-12)
+        assert held == pytest.approx(min(cap, spring), rel=1e-12) and held > 0  # then capped the other way
+
+
+@pytest.mark.unit
+def test_the_slip_rule_is_refused_without_the_spring_law():
+    with pytest.raises(ConfigError, match="contact.slip_rule: only used by tangential: spring"):
+        parse_config({"scene": {"contact": {"slip_rule": "spring_and_dashpot"}}})
+

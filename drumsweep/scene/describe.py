@@ -62,9 +62,10 @@ def describe_laws(r: ResolvedScene) -> list[tuple[str, str]]:
 
 
 def describe_spring(r: ResolvedScene) -> str:
-    """The tangential spring's row of ``describe``: k_t, its dashpot and periods."""
+    """The tangential spring's row of ``describe``: k_t, its dashpot, its slip rule and periods."""
+    carries = "spring and dashpot carry" if r.slip_rule == "spring_and_dashpot" else "spring carries"
     sticking = (f"sticking up to mu_w,static = {r.wall_friction_static:g} / mu_static = {r.friction_static:g}, "
-                f"sliding at mu_w / mu")
+                f"sliding at mu_w / mu; on slip the {carries} the cap (slip_rule: {r.slip_rule})")
     ratio = (f"damping ratio zeta_t = {r.tangential_damping_ratio:.4g}" if r.tangential_damping_ratio > 0
              or r.tangential_damping == 0 else "gamma_s given")
     period_wall = 2.0 * math.pi * math.sqrt(r.tangential_mass_wall / r.tangential_stiffness)

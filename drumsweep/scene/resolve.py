@@ -115,6 +115,7 @@ def resolve(scene: Scene) -> ResolvedScene:
         wall_speed_at=c.wall_speed_at, hertz_stiffness=c.hertz_stiffness, hertz_damping_factor=times.hertz_factor,
         impact_speed_max=impact_speed, tangential_stiffness=shear.stiffness,
         tangential_damping_pair=shear.damping_pair, tangential_damping_ratio=shear.ratio,
+        slip_rule=c.slip_rule or "spring",
         wall_friction_static=c.wall_friction_static if c.wall_friction_static is not None else c.wall_friction,
         friction_static=c.friction_static if c.friction_static is not None else c.friction,
         rolling_friction=c.rolling_friction, rolling_damping=c.rolling_damping, **rolling,

@@ -32,7 +32,7 @@ LAW_FIELDS: dict[str, str] = {
     "rolling_stiffness_pair": "rolling_stiffness_pair", "rolling_damping_wall": "rolling_damping_wall",
     "rolling_damping_pair": "rolling_damping_pair", "wall_speed_at": "wall_speed_at",
     "tangential_damping_pair": "tangential_damping_pair", "tangential_damping_ratio": "tangential_damping_ratio",
-    "friction_cap": "friction_cap",
+    "slip_rule": "slip_rule", "friction_cap": "friction_cap",
 }
 
 #: From this many particles on the neighbour list is built from a cell list (O(N)) rather
@@ -127,6 +127,7 @@ class ResolvedScene:
     tangential_stiffness: float = 0.0  # k_t [N/m]
     tangential_damping_pair: float = 0.0  # gamma_s of a pair contact under the spring law [N s/m]
     tangential_damping_ratio: float = 0.0  # zeta_t of the spring's dashpot (0 when gamma_s is given)
+    slip_rule: str = "spring"  # or "spring_and_dashpot": what the spring keeps on slip
     wall_friction_static: float = 0.0
     friction_static: float = 0.0
     rolling_friction: float = 0.0  # mu_r
@@ -242,7 +243,7 @@ class ResolvedScene:
             out.update(tangential=self.tangential_law, tangential_stiffness=self.tangential_stiffness,
                        wall_friction_static=self.wall_friction_static, friction_static=self.friction_static,
                        tangential_damping_pair=self.tangential_damping_pair,
-                       tangential_damping_ratio=self.tangential_damping_ratio)
+                       tangential_damping_ratio=self.tangential_damping_ratio, slip_rule=self.slip_rule)
         if self.rolling_friction > 0.0:
             out.update(rolling_model=self.rolling_model, rolling_friction=self.rolling_friction,
                        rolling_damping=self.rolling_damping, rolling_stiffness_wall=self.rolling_stiffness_wall,
