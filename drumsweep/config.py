@@ -170,10 +170,21 @@ class Contact(_Model):
         "linear", description="normal law: linear = k_n h + gamma_n dh/dt (the paper); hertz = k_h h^1.5 + a "
         "dashpot gamma(h) = alpha sqrt(m_eff k_h) h^0.25 whose alpha gives restitution e_n at every impact speed"
     )
-    hertz_stiffness: float = Field(
-        5.7e5, gt=0, description="Hertz spring constant k_h [N/m^1.5] of normal: hertz; the default gives the "
-        "default sphere (d = 1 cm, rho = 2500) hitting the wall at 1 m/s the contact time of the linear default "
-        "(k_n = 1e4 N/m, e_n = 0.9)"
+    hertz_stiffness: float | None = Field(
+        None, gt=0, description="Hertz spring constant k_h [N/m^1.5] of normal: hertz, one for every contact; "
+        "null = 5.7e5, which gives the default sphere (d = 1 cm, rho = 2500) hitting the wall at 1 m/s the contact "
+        "time of the linear default (k_n = 1e4 N/m, e_n = 0.9), unless youngs_modulus and poisson_ratio give k_h "
+        "per contact instead"
+    )
+    youngs_modulus: float | None = Field(
+        None, gt=0, le=1.0e15, description="Young's modulus E [Pa] of normal: hertz (with poisson_ratio; instead of "
+        "hertz_stiffness): k_h = 4/3 E* sqrt(R_eff) per contact, E* = E / (2 (1 - nu^2)), the wall of the same "
+        "material as the particles, R_eff = r R_drum / (R_drum - r) at the wall and r_i r_j / (r_i + r_j) for a "
+        "pair; with tangential: spring, Mindlin's k_t = 8 G* sqrt(R_eff h) per contact"
+    )
+    poisson_ratio: float | None = Field(
+        None, ge=0, lt=0.5, description="Poisson's ratio nu of normal: hertz with youngs_modulus, in [0, 0.5): "
+        "E* = E / (2 (1 - nu^2)), G* = G / (2 (2 - nu)), G = E / (2 (1 + nu))"
     )
     tangential: Literal["viscous", "spring"] = Field(
         "viscous", description="tangential law: viscous = -sign(v) min(gamma_s |v|, mu f_n) (the paper; creeps "
@@ -182,7 +193,8 @@ class Contact(_Model):
     )
     tangential_stiffness: float | None = Field(
         None, gt=0, description="tangential spring k_t [N/m] of tangential: spring; null = 2/7 k_n (k_n: the "
-        "linear law's stiffness, also under normal: hertz)"
+        "linear law's stiffness, also under normal: hertz with hertz_stiffness; with youngs_modulus k_t is "
+        "Mindlin's, per contact)"
     )
     tangential_damping_ratio: float | None = Field(
         None, ge=0, le=10, description="damping ratio zeta_t of the dashpot of tangential: spring, which is then "
@@ -244,7 +256,31 @@ class Contact(_Model):
         if self.rolling_friction > 0 and self.rolling_model == "constant_torque" and self.rolling_damping == 0:
             raise ValueError("contact.rolling_damping: constant_torque needs a slope at w_rel = 0 to stay "
                              "continuous (no chatter); use rolling_damping > 0 (default 0.3)")
+        self._check_material()
         return self
+
+    def _check_material(self) -> None:
+        """E and nu come together, under the Hertz law, instead of k_h; Mindlin's spring and dashpot then
+        follow from them and the contact."""
+        material = [key for key in ("youngs_modulus", "poisson_ratio") if getattr(self, key) is not None]
+        if not material:
+            return
+        if len(material) == 1:
+            other = "poisson_ratio" if material[0] == "youngs_modulus" else "youngs_modulus"
+            raise ValueError(f"contact.{material[0]}: needs contact.{other} too (E and nu give k_h per contact); "
+                             f"set {other} or remove {material[0]}")
+        if self.normal != "hertz":
+            raise ValueError("contact.youngs_modulus: only used by normal: hertz; set normal: hertz or remove "
+                             "youngs_modulus and poisson_ratio")
+        if self.hertz_stiffness is not None:
+            raise ValueError("contact.hertz_stiffness: give hertz_stiffness (one k_h for every contact) or "
+                             "youngs_modulus and poisson_ratio (k_h per contact), not both; remove one")
+        if self.tangential == "spring":
+            for key, why in (("tangential_stiffness", "Mindlin's k_t = 8 G* sqrt(R_eff h) follows from E and nu"),
+                             ("tangential_damping", "Mindlin's dashpot grows with its k_t; set "
+                                                    "tangential_damping_ratio instead")):
+                if getattr(self, key) is not None:
+                    raise ValueError(f"contact.{key}: not used with youngs_modulus ({why}); remove {key}")
 
 
 class Time(_Model):

@@ -58,14 +58,31 @@ class KernelScene:
 
     @property
     def normal_stiffness(self) -> float:
-        """k_n, or k_h under the Hertz law (which reads its constants from the same slots)."""
+        """k_n, or k_h under the Hertz law (which reads its constants from the same slots), of a wall contact."""
         return self.scene.hertz_stiffness if self.hertz else self.scene.stiffness
 
     @property
+    def normal_stiffness_pair(self) -> float:
+        """k_n, or k_h under the Hertz law, of a pair contact (from E and nu, not the wall's)."""
+        return self.scene.hertz_stiffness_pair if self.hertz else self.scene.stiffness
+
+    @property
+    def shear_damping_wall(self) -> float:
+        """gamma_s of a wall contact, or Mindlin's dashpot over the Hertz one (``shear_coefficients``)."""
+        return self.scene.mindlin_damping_scale if self.scene.mindlin else self.scene.tangential_damping
+
+    @property
     def shear_damping_pair(self) -> float:
-        """gamma_s of a pair contact (the spring law's own; the viscous law has one for both)."""
+        """gamma_s of a pair contact (the spring law's own; the viscous law has one for both), or Mindlin's ratio."""
+        if self.scene.mindlin:
+            return self.scene.mindlin_damping_scale
         spring = self.scene.tangential_law == "spring"
         return self.scene.tangential_damping_pair if spring else self.scene.tangential_damping
+
+    @property
+    def shear_stiffness(self) -> float:
+        """k_t of the spring law, or Mindlin's k_t / (k_h sqrt h)."""
+        return self.scene.mindlin_ratio if self.scene.mindlin else self.scene.tangential_stiffness
 
     @property
     def normal_damping_wall(self) -> float:
@@ -134,7 +151,7 @@ PARAMETER_SLOTS: tuple[tuple[str, str], ...] = (
     ("P_STIFFNESS", "normal_stiffness"),
     ("P_DAMPING_WALL", "normal_damping_wall"),
     ("P_DAMPING_PAIR", "normal_damping_pair"),
-    ("P_TANGENTIAL_DAMPING", "tangential_damping"),
+    ("P_TANGENTIAL_DAMPING", "shear_damping_wall"),
     ("P_WALL_FRICTION", "wall_friction"),
     ("P_FRICTION", "friction"),
     ("P_DRUM_RADIUS", "drum_radius"),
@@ -158,7 +175,7 @@ PARAMETER_SLOTS: tuple[tuple[str, str], ...] = (
     ("P_WINDOW_ANGLE", "window_angle"),
     ("P_HOLD_ANGLE", "hold_angle"),
     ("P_DRIFT_TOLERANCE", "drift_tolerance"),
-    ("P_TANGENTIAL_STIFFNESS", "tangential_stiffness"),
+    ("P_TANGENTIAL_STIFFNESS", "shear_stiffness"),
     ("P_WALL_FRICTION_STATIC", "wall_friction_static"),
     ("P_FRICTION_STATIC", "friction_static"),
     ("P_ROLLING_FRICTION", "rolling_friction"),
@@ -168,6 +185,8 @@ PARAMETER_SLOTS: tuple[tuple[str, str], ...] = (
     ("P_ROLLING_DAMPING_PAIR", "rolling_damping_pair"),
     ("P_WALL_SPEED_RADIUS", "wall_speed_radius"),
     ("P_TANGENTIAL_DAMPING_PAIR", "shear_damping_pair"),
+    ("P_STIFFNESS_PAIR", "normal_stiffness_pair"),
+    ("P_HERTZ_MODULUS", "hertz_modulus"),
     ("I_STEPS", "n_steps"),
     ("I_STEPS_PER_SAMPLE", "steps_per_sample"),
     ("I_STEPS_CAP", "n_steps_cap"),
@@ -204,16 +223,19 @@ def slot_table() -> str:
 def contact_laws(scene: ResolvedScene) -> k.ContactLaws:
     """The kernel's law types of the scene (they pick the compiled kernel; ``kernels.PAPER_LAWS``
     for the paper's)."""
+    normal = k.LinearNormal()
+    if scene.normal_law == "hertz":
+        normal = k.HertzMaterialNormal() if scene.youngs_modulus > 0.0 else k.HertzNormal()
+    tangential = k.ViscousShear()
+    if scene.tangential_law == "spring":
+        tangential = k.SpringShear(k.MindlinStiffness() if scene.mindlin else k.ConstantStiffness(),
+                                   k.SpringAndDashpotSlip() if scene.slip_rule == "spring_and_dashpot"
+                                   else k.SpringSlip())
     rolling = k.NoRolling()
     if scene.rolling_friction > 0.0:
         rolling = k.EpsdRolling() if scene.rolling_model == "epsd" else k.ConstantTorqueRolling()
-    tangential = k.ViscousShear()
-    if scene.tangential_law == "spring":
-        tangential = k.SpringShear(k.SpringAndDashpotSlip() if scene.slip_rule == "spring_and_dashpot"
-                                   else k.SpringSlip())
     load = k.CompressiveLoad() if scene.friction_cap == "compressive" else k.AbsoluteLoad()
-    return k.ContactLaws(k.HertzNormal() if scene.normal_law == "hertz" else k.LinearNormal(), tangential, rolling,
-                         load)
+    return k.ContactLaws(normal, tangential, rolling, load)
 
 
 def law_names(laws: k.ContactLaws) -> tuple[str, ...]:
@@ -356,7 +378,9 @@ def one_particle_contacts(scene: ResolvedScene, pos: np.ndarray) -> ContactState
     tangential = scene.mass * scene.gravity * x / dist  # m g sin(phi) along t = (-n_y, n_x): F_s balancing gravity
     limit = scene.wall_friction_static * normal
     force = min(max(tangential, -limit), limit)
-    contacts.wall[0, k.H_SHEAR] = -force / scene.tangential_stiffness  # at rest: F_s = -k_t xi
+    stiffness = (scene.mindlin_ratio * scene.hertz_stiffness * math.sqrt(overlap) if scene.mindlin
+                 else scene.tangential_stiffness)
+    contacts.wall[0, k.H_SHEAR] = -force / stiffness  # at rest: F_s = -k_t xi
     if scene.rotating and scene.rolling_model == "epsd":  # at rest the rolling torque is M_k: r F_s + M_k = 0
         cap = scene.rolling_friction * scene.radius * normal
         contacts.wall[0, k.H_ROLLING] = min(max(-scene.radius * force, -cap), cap)

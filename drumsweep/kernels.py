@@ -12,13 +12,16 @@ t = z x n:
 
 These are the paper's laws, the default.  ``contact.normal: hertz``, ``contact.tangential:
 spring`` and ``contact.rolling_friction`` > 0 replace them (docs/contact-laws.md has the
-equations): each law is a type (``LinearNormal``, ``HertzNormal``, ``ViscousShear``,
-``SpringShear``, ``NoRolling``, ``ConstantTorqueRolling``, ``EpsdRolling``), and so is the load
-that caps the shear and rolling forces (``AbsoluteLoad`` |f_n|, the paper's; ``CompressiveLoad``
-max(f_n, 0), ``contact.friction_cap``); the kernels take a ``ContactLaws`` tuple of them, and the
-overloaded ``normal_law`` / ``friction_load`` / ``tangential_law`` / ``rolling_law`` pick their
-code from it while numba compiles, so every combination is its own cached kernel and the
-paper's compiles only the paper's code.  Laws with a memory (the spring's
+equations): each law is a type (``LinearNormal``, ``HertzNormal``, ``HertzMaterialNormal``,
+``ViscousShear``, ``SpringShear`` with its options ``ConstantStiffness`` / ``MindlinStiffness`` and
+``SpringSlip`` / ``SpringAndDashpotSlip``, ``NoRolling``, ``ConstantTorqueRolling``,
+``EpsdRolling``), and so is the load that caps the shear and rolling forces (``AbsoluteLoad``
+|f_n|, the paper's; ``CompressiveLoad`` max(f_n, 0), ``contact.friction_cap``); the kernels take
+a ``ContactLaws`` tuple of them, and the overloaded ``normal_law`` / ``friction_load`` /
+``shear_coefficients`` / ``tangential_law`` / ``rolling_law`` and the per-contact constants
+(``wall_contact_constants``, ``pair_contact_constants``: each contact's own k_h under
+``HertzMaterialNormal``) pick their code from it while numba compiles, so every combination is
+its own cached kernel and the paper's compiles only the paper's code.  Laws with a memory (the spring's
 xi, epsd's rolling-spring torque) keep it in a ``ContactHistory``: one row per particle for
 its wall contact, one per neighbour-list row for a pair, moved with the pair when the list
 is rebuilt (``rebuild_keeping_history``) and zeroed when the contact opens.
@@ -110,10 +113,10 @@ NEIGHBOUR_SKIN = 0.5
 
 # Slots of the float parameters (``params``) and of the integer ones (``iparams``).  What fills
 # each slot is one table, ``engine.PARAMETER_SLOTS``; docs/architecture.md lists it.
-P_STIFFNESS = 0  # k_n [N/m] (Hertz law: k_h [N/m^1.5])
+P_STIFFNESS = 0  # k_n of a wall contact [N/m] (Hertz law: k_h [N/m^1.5])
 P_DAMPING_WALL = 1  # gamma_n of a wall contact [N s/m] (Hertz law: its prefactor)
 P_DAMPING_PAIR = 2  # gamma_n of a pair contact [N s/m] (Hertz law: its prefactor)
-P_TANGENTIAL_DAMPING = 3  # gamma_s of a wall contact [N s/m]
+P_TANGENTIAL_DAMPING = 3  # gamma_s of a wall contact [N s/m] (Mindlin's spring: its dashpot / the normal one's)
 P_WALL_FRICTION = 4  # mu_w
 P_FRICTION = 5  # mu
 P_DRUM_RADIUS = 6  # [m]
@@ -138,7 +141,7 @@ P_WINDOW_ANGLE = 24  # drum angle of the centrifugal window [rad]
 P_HOLD_ANGLE = 25  # drum angle the state must hold beyond its first window [rad]
 P_DRIFT_TOLERANCE = 26  # rise of the mean orbit rate over a hold that counts as still changing
 # the contact laws beyond the paper's (read only by the kernel paths of those laws)
-P_TANGENTIAL_STIFFNESS = 27  # k_t of the spring law [N/m]
+P_TANGENTIAL_STIFFNESS = 27  # k_t of the spring law [N/m] (Mindlin's: k_t / (k_h sqrt(h)), dimensionless)
 P_WALL_FRICTION_STATIC = 28  # mu_w,static of the spring law
 P_FRICTION_STATIC = 29  # mu_static of the spring law
 P_ROLLING_FRICTION = 30  # mu_r
@@ -147,8 +150,10 @@ P_ROLLING_STIFFNESS_PAIR = 32  # k_r of a pair contact [N m/rad]
 P_ROLLING_DAMPING_WALL = 33  # C_r of a wall contact [N m s/rad]
 P_ROLLING_DAMPING_PAIR = 34  # C_r of a pair contact [N m s/rad]
 P_WALL_SPEED_RADIUS = 35  # the wall's speed is Omega(t) times this [m]: R_drum, or R (``contact.wall_speed_at``)
-P_TANGENTIAL_DAMPING_PAIR = 36  # gamma_s of a pair contact [N s/m]
-N_FLOAT_PARAMS = 37
+P_TANGENTIAL_DAMPING_PAIR = 36  # gamma_s of a pair contact [N s/m] (Mindlin's spring: as P_TANGENTIAL_DAMPING)
+P_STIFFNESS_PAIR = 37  # k_n of a pair contact [N/m] (Hertz law: k_h [N/m^1.5])
+P_HERTZ_MODULUS = 38  # 4/3 E* of the Hertz law from E and nu [Pa]: k_h = this sqrt(R_eff) per contact
+N_FLOAT_PARAMS = 39
 
 I_STEPS = 0  # steps to time.end
 I_STEPS_PER_SAMPLE = 1
@@ -224,10 +229,14 @@ N_HISTORY = 3
 # own specialised kernel (one cache entry per combination) and the paper's laws compile only
 # the paper's code.  A Python value picks nothing at run time.
 LinearNormal = namedtuple("LinearNormal", ())  # f_n = k_n h + gamma_n dh/dt (eq. fn)
-HertzNormal = namedtuple("HertzNormal", ())  # f_n = k_h h^1.5 + alpha sqrt(m_eff k_h) h^0.25 dh/dt
+HertzNormal = namedtuple("HertzNormal", ())  # f_n = k_h h^1.5 + alpha sqrt(m_eff k_h) h^0.25 dh/dt, one k_h
+HertzMaterialNormal = namedtuple("HertzMaterialNormal", ())  # the same, k_h = 4/3 E* sqrt(R_eff) per contact
 ViscousShear = namedtuple("ViscousShear", ())  # eq. fs
-#: Cundall-Strack spring and dashpot, Coulomb-truncated: ``slip`` ``SpringSlip()`` or ``SpringAndDashpotSlip()``
-SpringShear = namedtuple("SpringShear", ("slip",))
+#: Cundall-Strack spring and dashpot, Coulomb-truncated: ``stiffness`` ``ConstantStiffness()`` (k_t) or
+#: ``MindlinStiffness()`` (k_t = 8 G* sqrt(R_eff h)); ``slip`` ``SpringSlip()`` or ``SpringAndDashpotSlip()``
+SpringShear = namedtuple("SpringShear", ("stiffness", "slip"))
+ConstantStiffness = namedtuple("ConstantStiffness", ())
+MindlinStiffness = namedtuple("MindlinStiffness", ())
 SpringSlip = namedtuple("SpringSlip", ())  # on slip the spring alone carries the Coulomb cap
 SpringAndDashpotSlip = namedtuple("SpringAndDashpotSlip", ())  # spring and dashpot together (LAMMPS, Luding)
 NoRolling = namedtuple("NoRolling", ())
@@ -240,10 +249,12 @@ ContactLaws = namedtuple("ContactLaws", ("normal", "tangential", "rolling", "loa
 PAPER_LAWS = ContactLaws(LinearNormal(), ViscousShear(), NoRolling(), AbsoluteLoad())
 
 #: What a contact reads of the parameters (``wall_constants`` / ``pair_constants``).  Under the
-#: Hertz law ``stiffness`` is k_h [N/m^1.5] and ``damping`` the prefactor alpha sqrt(m_eff k_h).
+#: Hertz law ``stiffness`` is k_h [N/m^1.5] and ``damping`` the prefactor alpha sqrt(m_eff k_h);
+#: under Mindlin's spring ``tangential_stiffness`` is k_t / (k_h sqrt(h)) and ``tangential_damping``
+#: its dashpot over the normal one (``shear_coefficients``).
 ContactConstants = namedtuple("ContactConstants", (
     "stiffness", "damping", "tangential_damping", "friction", "friction_static", "tangential_stiffness",
-    "rolling_friction", "rolling_radius", "rolling_stiffness", "rolling_damping", "dt"))
+    "rolling_friction", "rolling_radius", "rolling_stiffness", "rolling_damping", "dt", "hertz_modulus"))
 
 #: The history a run carries from step to step (made by ``engine.contact_workspace``):
 #: ``wall`` (N, N_HISTORY), ``pair`` (rows of the neighbour list, N_HISTORY) and, for the
@@ -290,8 +301,8 @@ def normal_force(overlap, overlap_rate, stiffness, damping, clamp):
 def tangential_force(relative_velocity, normal, damping, friction):
     """Viscous shear capped by Coulomb: -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|) [N] (eq. fs):
     ``tangential_law`` of the paper's law, for calls from Python."""
-    c = ContactConstants(0.0, 0.0, damping, friction, friction, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    return tangential_law(ViscousShear(), relative_velocity, abs(normal), c, 0.0, 0.0)[0]
+    c = ContactConstants(0.0, 0.0, damping, friction, friction, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return tangential_law(ViscousShear(), relative_velocity, abs(normal), c, 0.0, damping, 0.0, 0.0)[0]
 
 
 # The law functions below are stubs that numba replaces by the implementation their first
@@ -305,7 +316,7 @@ def normal_law(law, overlap, overlap_rate, stiffness, damping, clamp):
 def _normal_law(law, overlap, overlap_rate, stiffness, damping, clamp):
     # (the implementations assign each variable once: numba's inliner warns about a variable
     # reassigned in a branch of an inlined overload)
-    if law.instance_class is HertzNormal:
+    if law.instance_class is HertzNormal or law.instance_class is HertzMaterialNormal:
         def hertz(law, overlap, overlap_rate, stiffness, damping, clamp):
             # k_h h^1.5 + (alpha sqrt(m_eff k_h) h^0.25) dh/dt: the dashpot grows with the contact
             # area as the spring stiffens, which keeps e_n the same at every impact speed
@@ -338,9 +349,28 @@ def _friction_load(rule, normal):
     return lambda rule, normal: abs(normal)
 
 
-def tangential_law(law, relative_velocity, load, c, shear, sliding):
+def shear_coefficients(law, c, damping, overlap):
+    """(k_t [N/m], gamma_s [N s/m]) of a contact of the tangential law ``law``: the constants ``c``, or
+    Mindlin's, which grow with the contact (``c.stiffness`` its k_h, ``damping`` its normal dashpot's prefactor)."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(shear_coefficients, inline="always")
+def _shear_coefficients(law, c, damping, overlap):
+    if law.instance_class is SpringShear and law.types[0].instance_class is MindlinStiffness:
+        def mindlin(law, c, damping, overlap):
+            # k_t = 8 G* sqrt(R_eff h) = (k_t / (k_h sqrt h)) k_h sqrt(h), and a dashpot a fixed multiple of the
+            # normal one, alpha sqrt(m_eff k_h) h^0.25: both grow as the contact does, so that its tangential
+            # damping ratio is the same at every overlap and for every contact
+            root = math.sqrt(overlap)
+            return c.tangential_stiffness * c.stiffness * root, c.tangential_damping * damping * math.sqrt(root)
+        return mindlin
+    return lambda law, c, damping, overlap: (c.tangential_stiffness, c.tangential_damping)
+
+
+def tangential_law(law, relative_velocity, load, c, stiffness, damping, shear, sliding):
     """(F_s [N] along t, new shear displacement [m], new sliding flag) of the tangential law ``law``
-    (``load`` the friction load, ``friction_load``)."""
+    (``load`` the friction load, ``friction_load``; ``stiffness``, ``damping`` the contact's k_t, gamma_s)."""
     raise NotImplementedError("a kernel law: call it from a jitted kernel")
 
 
@@ -360,28 +390,28 @@ def _slip_displacement(rule, force, dashpot, stiffness):
 
 
 @overload(tangential_law, inline="always")
-def _tangential_law(law, relative_velocity, load, c, shear, sliding):
+def _tangential_law(law, relative_velocity, load, c, stiffness, damping, shear, sliding):
     if law.instance_class is SpringShear:
-        def spring(law, relative_velocity, load, c, shear, sliding):
+        def spring(law, relative_velocity, load, c, stiffness, damping, shear, sliding):
             # Cundall-Strack: xi grows with the slip of the contact point over the step; the trial
             # force -k_t xi - gamma_s v sticks up to mu_static load (a sliding contact: up to
             # mu load, so it slides at the dynamic cap until it stops or turns back)
             grown = shear + relative_velocity * c.dt
-            force = -c.tangential_stiffness * grown - c.tangential_damping * relative_velocity
+            force = -stiffness * grown - damping * relative_velocity
             limit = load * (c.friction * sliding + c.friction_static * (1.0 - sliding))  # sliding is 0 or 1
             if abs(force) <= limit:
                 return force, grown, 0.0
             cap = c.friction * load
-            dashpot = c.tangential_damping * relative_velocity
+            dashpot = damping * relative_velocity
             if force > 0.0:
-                return cap, slip_displacement(law.slip, cap, dashpot, c.tangential_stiffness), 1.0
-            return -cap, slip_displacement(law.slip, -cap, dashpot, c.tangential_stiffness), 1.0
+                return cap, slip_displacement(law.slip, cap, dashpot, stiffness), 1.0
+            return -cap, slip_displacement(law.slip, -cap, dashpot, stiffness), 1.0
         return spring
 
-    def viscous(law, relative_velocity, load, c, shear, sliding):
+    def viscous(law, relative_velocity, load, c, stiffness, damping, shear, sliding):
         # eq. fs: -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|), no history
         cap = c.friction * load
-        viscous_force = c.tangential_damping * abs(relative_velocity)
+        viscous_force = damping * abs(relative_velocity)
         # min and an exact product with -1 or +1 instead of branches: the sign of v_rel and
         # whether a contact slides are a coin toss in a flowing bed, and the mispredicted
         # branches cost the pair loop more than its arithmetic (min(a, b) is b if b < a else a:
@@ -565,16 +595,64 @@ def wall_constants(params):
     return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_WALL], params[P_TANGENTIAL_DAMPING],
                             params[P_WALL_FRICTION], params[P_WALL_FRICTION_STATIC], params[P_TANGENTIAL_STIFFNESS],
                             params[P_ROLLING_FRICTION], params[P_RADIUS_MAX], params[P_ROLLING_STIFFNESS_WALL],
-                            params[P_ROLLING_DAMPING_WALL], params[P_DT])
+                            params[P_ROLLING_DAMPING_WALL], params[P_DT], params[P_HERTZ_MODULUS])
 
 
 @kernel(inline="always")
 def pair_constants(params):
     """The ``ContactConstants`` of a pair contact (rolling radius r/2: two equal particles)."""
-    return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_PAIR], params[P_TANGENTIAL_DAMPING_PAIR],
+    return ContactConstants(params[P_STIFFNESS_PAIR], params[P_DAMPING_PAIR], params[P_TANGENTIAL_DAMPING_PAIR],
                             params[P_FRICTION], params[P_FRICTION_STATIC], params[P_TANGENTIAL_STIFFNESS],
                             params[P_ROLLING_FRICTION], 0.5 * params[P_RADIUS_MAX], params[P_ROLLING_STIFFNESS_PAIR],
-                            params[P_ROLLING_DAMPING_PAIR], params[P_DT])
+                            params[P_ROLLING_DAMPING_PAIR], params[P_DT], params[P_HERTZ_MODULUS])
+
+
+@kernel(inline="always")
+def with_stiffness(c, stiffness):
+    """``c`` with the normal stiffness ``stiffness``."""
+    return ContactConstants(stiffness, c.damping, c.tangential_damping, c.friction, c.friction_static,
+                            c.tangential_stiffness, c.rolling_friction, c.rolling_radius, c.rolling_stiffness,
+                            c.rolling_damping, c.dt, c.hertz_modulus)
+
+
+def _material_polydisperse(law, sizes) -> bool:
+    return law.instance_class is HertzMaterialNormal and _polydisperse(sizes)
+
+
+def wall_contact_constants(law, sizes, c, i, radius, drum_radius):
+    """(constants, normal dashpot) of particle i's wall contact (``radius`` its radius): ``c`` and
+    ``wall_damping_of``, or, for unequal particles under the Hertz law from E and nu, its own
+    k_h = 4/3 E* sqrt(R_eff), R_eff = r R_drum / (R_drum - r), and a dashpot scaled by sqrt(k_h) with it."""
+    raise NotImplementedError("a kernel accessor: call it from a jitted kernel")
+
+
+@overload(wall_contact_constants, inline="always")
+def _wall_contact_constants(law, sizes, c, i, radius, drum_radius):
+    if _material_polydisperse(law, sizes):
+        def own(law, sizes, c, i, radius, drum_radius):
+            stiffness = c.hertz_modulus * math.sqrt(radius * drum_radius / (drum_radius - radius))
+            damping = wall_damping_of(sizes, c.damping, i) * math.sqrt(stiffness / c.stiffness)
+            return with_stiffness(c, stiffness), damping
+        return own
+    return lambda law, sizes, c, i, radius, drum_radius: (c, wall_damping_of(sizes, c.damping, i))
+
+
+def pair_contact_constants(law, sizes, c, i, j, r_i, r_j):
+    """(constants, normal dashpot) of pair (i, j): ``c`` and ``pair_damping_of``, or, for unequal
+    particles under the Hertz law from E and nu, the pair's own k_h = 4/3 E* sqrt(r_i r_j / (r_i + r_j))
+    and a dashpot scaled by sqrt(k_h) with it."""
+    raise NotImplementedError("a kernel accessor: call it from a jitted kernel")
+
+
+@overload(pair_contact_constants, inline="always")
+def _pair_contact_constants(law, sizes, c, i, j, r_i, r_j):
+    if _material_polydisperse(law, sizes):
+        def own(law, sizes, c, i, j, r_i, r_j):
+            stiffness = c.hertz_modulus * math.sqrt(r_i * r_j / (r_i + r_j))
+            damping = pair_damping_of(sizes, c.damping, i, j) * math.sqrt(stiffness / c.stiffness)
+            return with_stiffness(c, stiffness), damping
+        return own
+    return lambda law, sizes, c, i, j, r_i, r_j: (c, pair_damping_of(sizes, c.damping, i, j))
 
 
 @kernel(inline="always")
@@ -628,8 +706,8 @@ def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, damping, clamp, wal
     """Force of the wall on one particle: (f_x, f_y, torque, f_n, overlap) and the contact's new
     history (shear, sliding, moment); zeros without contact (a separated contact forgets its history).
 
-    ``c`` the wall's ``ContactConstants``, ``damping`` the normal dashpot of this particle
-    (``wall_damping_of``); the rolling rate is w_i - Omega(t) (``wall_omega``).
+    ``c`` the ``ContactConstants`` of this contact, ``damping`` the normal dashpot of this particle
+    (``wall_contact_constants``); the rolling rate is w_i - Omega(t) (``wall_omega``).
     """
     dist = math.sqrt(x * x + y * y)
     overlap = dist + radius - drum_radius
@@ -639,8 +717,9 @@ def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, damping, clamp, wal
     ny = y / dist
     f_n = normal_law(laws.normal, overlap, vx * nx + vy * ny, c.stiffness, damping, clamp)
     load = friction_load(laws.load, f_n)
+    k_t, gamma_s = shear_coefficients(laws.tangential, c, damping, overlap)
     v_rel = -vx * ny + vy * nx + spin * radius - wall_speed  # t = (-n_y, n_x)
-    f_s, shear, sliding = tangential_law(laws.tangential, v_rel, load, c, shear, sliding)
+    f_s, shear, sliding = tangential_law(laws.tangential, v_rel, load, c, k_t, gamma_s, shear, sliding)
     torque, _, moment = rolling_law(laws.rolling, radius * f_s, 0.0, spin - wall_omega, load, c, moment)
     return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque, f_n, overlap, shear, sliding, moment
 
@@ -651,16 +730,17 @@ def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_speed, spin_diff, radius_sum, a
     """Force of particle j on i for centres dx, dy apart: (f_x, f_y, torque on i, torque on j,
     overlap) and the contact's new history (shear, sliding, moment).  ``spin_speed`` is
     w_i r_i + w_j r_j (``surface_speed``), ``radius_sum`` r_i + r_j, ``arm_i``, ``arm_j`` the
-    radii the shear force turns, ``damping`` the pair's normal dashpot (``pair_damping_of``);
-    the rolling rate is ``spin_diff`` = w_i - w_j."""
+    radii the shear force turns, ``c`` the pair's constants and ``damping`` its normal dashpot
+    (``pair_contact_constants``); the rolling rate is ``spin_diff`` = w_i - w_j."""
     dist = math.sqrt(dist_sq)
     overlap = radius_sum - dist
     nx = dx / dist
     ny = dy / dist
     f_n = normal_law(laws.normal, overlap, dvx * nx + dvy * ny, c.stiffness, damping, clamp)
     load = friction_load(laws.load, f_n)
+    k_t, gamma_s = shear_coefficients(laws.tangential, c, damping, overlap)
     v_rel = -dvx * ny + dvy * nx + spin_speed
-    f_s, shear, sliding = tangential_law(laws.tangential, v_rel, load, c, shear, sliding)
+    f_s, shear, sliding = tangential_law(laws.tangential, v_rel, load, c, k_t, gamma_s, shear, sliding)
     torque_i, torque_j, moment = rolling_law(laws.rolling, arm_i * f_s, arm_j * f_s, spin_diff, load, c, moment)
     return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque_i, torque_j, overlap, shear, sliding, moment
 
@@ -892,9 +972,11 @@ def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, cl
             shear, sliding, moment = wall_history[i, H_SHEAR], wall_history[i, H_SLIDING], wall_history[i, H_ROLLING]
         else:
             shear, sliding, moment = 0.0, 0.0, 0.0
+        r_i = radius_of(sizes, radius, i)
+        c_i, damping = wall_contact_constants(laws.normal, sizes, c, i, r_i, drum_radius)
         fx, fy, tq, f_n, overlap, shear, sliding, moment = wall_contact(
-            pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin[i], radius_of(sizes, radius, i), drum_radius, c,
-            wall_damping_of(sizes, c.damping, i), clamp, wall_speed, wall_omega, laws, shear, sliding, moment)
+            pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin[i], r_i, drum_radius, c_i, damping, clamp, wall_speed,
+            wall_omega, laws, shear, sliding, moment)
         if keeps_history(laws):
             wall_history[i, H_SHEAR], wall_history[i, H_SLIDING], wall_history[i, H_ROLLING] = shear, sliding, moment
         force[i, 0] = fx
@@ -932,10 +1014,11 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
             shear, sliding, moment = pair_history[p, H_SHEAR], pair_history[p, H_SLIDING], pair_history[p, H_ROLLING]
         else:
             shear, sliding, moment = 0.0, 0.0, 0.0
+        c_ij, damping = pair_contact_constants(laws.normal, sizes, c, i, j, r_i, r_j)
         fx, fy, tq_i, tq_j, overlap, shear, sliding, moment = pair_contact(
             dx, dy, dist_sq, vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1],
-            surface_speed(sizes, spin[i], spin[j], r_i, r_j), spin[i] - spin[j], radius_sum, r_i, r_j, c,
-            pair_damping_of(sizes, c.damping, i, j), clamp, laws, shear, sliding, moment)
+            surface_speed(sizes, spin[i], spin[j], r_i, r_j), spin[i] - spin[j], radius_sum, r_i, r_j, c_ij,
+            damping, clamp, laws, shear, sliding, moment)
         if keeps_history(laws):
             pair_history[p, H_SHEAR], pair_history[p, H_SLIDING], pair_history[p, H_ROLLING] = shear, sliding, moment
         force[i, 0] += fx

@@ -81,12 +81,12 @@ def test_kernel_path_keys_one_or_many_steady_or_ramp():
     assert compilation.kernel_path(many) == ("many", "steady", *paper)
     assert compilation.kernel_path(ramp) == ("one", "ramp", *paper)
     spring = resolve(scene_with(Scene(), {"contact.tangential": "spring"}))
-    assert compilation.kernel_path(spring) == ("one", "steady", "LinearNormal", "SpringShear(SpringSlip)",
-                                               "NoRolling", "CompressiveLoad", "Monodisperse")
+    assert compilation.kernel_path(spring) == ("one", "steady", "LinearNormal", "SpringShear(ConstantStiffness, "
+                                               "SpringSlip)", "NoRolling", "CompressiveLoad", "Monodisperse")
     # each option of a law is its own compiled code, so its own key
     lammps_rule = resolve(scene_with(Scene(), {"contact.tangential": "spring",
                                                "contact.slip_rule": "spring_and_dashpot"}))
-    assert compilation.kernel_path(lammps_rule)[3] == "SpringShear(SpringAndDashpotSlip)"
+    assert compilation.kernel_path(lammps_rule)[3] == "SpringShear(ConstantStiffness, SpringAndDashpotSlip)"
     sized = resolve(scene_with(Scene(), {"particles.count": 3,
                                          "particles.size_distribution": {"kind": "uniform", "spread": 0.1}}))
     assert compilation.kernel_path(sized) == ("many", "steady", *paper[:4], "Polydisperse")

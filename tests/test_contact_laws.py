@@ -15,7 +15,13 @@ from drumsweep import engine
 from drumsweep import kernels as k
 from drumsweep.config import ConfigError, Scene, load_config, parse_config, scene_with
 from drumsweep.scene import SceneError, describe, hertz_contact, hertz_damping_factor, hertz_impact, resolve
-from drumsweep.scene.contact import clamped_restitution, damping_ratio
+from drumsweep.scene.contact import (
+    clamped_restitution,
+    damping_ratio,
+    effective_modulus,
+    effective_shear_modulus,
+    mindlin_ratio,
+)
 
 
 def _scene(**changes):
@@ -458,87 +464,6 @@ def test_the_start_forces_are_those_of_a_contact_that_has_not_slipped_on_both_pa
     assert torque[0] == pytest.approx(radius * dashpot + rolling_dashpot, rel=1e-12)
 
 
-# --------------------------------------------------------------------------- friction caps and the clamp
-@pytest.mark.parametrize("cap_rule", ["absolute", "compressive"])
-def test_the_friction_cap_takes_the_compressive_load_only_when_chosen(cap_rule):
-    """A wall contact separating fast (dh/dt = -0.5 m/s at a small overlap): f_n = k_n h + gamma_n dh/dt
-    < 0, the dashpot pulls.  friction_cap absolute (the paper's) caps the shear at mu |f_n|, so the
-    contact still rubs while in tension; compressive at mu max(f_n, 0) = 0: no friction in tension."""
-    scene = _scene(**{"contact.friction_cap": cap_rule, "drum.omega": 0.0})
-    params, _ = engine.kernel_parameters(scene)
-    c = k.wall_constants(params)
-    y = -(scene.centre_radius + 1e-6)
-    out = k.wall_contact(0.0, y, 0.1, 0.5, 0.0, scene.radius, scene.drum_radius, c, c.damping, False, 0.0, 0.0,
-                         engine.contact_laws(scene), 0.0, 0.0, 0.0)
-    f_n = out[3]
-    assert f_n == pytest.approx(scene.stiffness * 1e-6 - scene.damping_wall * 0.5, rel=1e-12) and f_n < 0
-    expected = -scene.wall_friction * abs(f_n) if cap_rule == "absolute" else 0.0
-    assert out[0] == pytest.approx(expected, abs=1e-18)
-
-
-def test_friction_cap_defaults_to_absolute_for_the_paper_s_laws_and_compressive_beyond():
-    paper = _scene()
-    assert paper.friction_cap == "absolute" and "friction_cap" not in paper.to_dict()["contact"]
-    chosen = _scene(**{"contact.friction_cap": "compressive"})
-    assert chosen.run_id != paper.run_id and chosen.to_dict()["contact"]["friction_cap"] == "compressive"
-    assert _scene(**{"contact.friction_cap": "absolute"}).run_id == paper.run_id
-    for law in ({"contact.normal": "hertz"}, {"contact.tangential": "spring"},
-                {"particles.rotating": True, "contact.rolling_friction": 0.1}):
-        assert _scene(**law).friction_cap == "compressive"
-        assert type(engine.contact_laws(_scene(**law)).load) is k.CompressiveLoad
-
-
-@pytest.mark.parametrize("normal", ["linear", "hertz"])
-@pytest.mark.parametrize("restitution", [0.9, 0.5, 0.3])
-def test_clamping_the_normal_force_raises_e_n_to_its_closed_form(normal, restitution):
-    """clamp_normal_force ends the contact where k h + gamma h' = 0 (h'' = 0: the fastest rebound),
-    before h = 0, so the dashpot's pull at the end is lost and e_n rises: 0.9 -> 0.90203, 0.5 -> 0.55028,
-    0.3 -> 0.39714 (``scene.clamped_restitution``, a function of e_n alone); the Hertz law's clamped
-    impact, integrated (``hertz_impact(alpha, clamp=True)``), gives the same to 1e-6.  A radial
-    wall impact at 0.5 m/s, g = 0, dt = 1e-6 s (t_c/1100): within 2e-3 relative (the integrator's
-    dashpot error ~ beta dt, 1e-3 at e_n = 0.3)."""
-    scene = _scene(**{"contact.normal": normal, "contact.restitution": restitution,
-                      "contact.clamp_normal_force": True, "contact.wall_friction": 0.0, "gravity": 0.0,
-                      "time.dt": 1e-6, "time.sample_interval": 1e-6, "time.end": 0.003})
-    closed = clamped_restitution(restitution)
-    assert hertz_impact(hertz_damping_factor(restitution), 2.5e-4, True)[0] == pytest.approx(closed, abs=1e-6)
-    assert closed > restitution
-    speed = 0.5
-    pos = np.array([[0.0, -(scene.centre_radius - 5.5 * speed * scene.dt)]])
-    run = engine.simulate(scene, pos, np.array([[0.0, -speed]]), np.zeros(1))
-    assert run.trajectory.velocity[-1, 0, 1] / speed == pytest.approx(closed, rel=2e-3)
-
-
-# --------------------------------------------------------------------------- Hertz: gamma_s, the start
-def test_the_hertz_law_s_default_gamma_s_does_not_change_with_the_drum_speed():
-    """The viscous law's default gamma_s = 5 m_t / t_c takes the Hertz contact time of a 1 m/s impact
-    (1.1397 ms for the default sphere, gamma_s = 5.743 N s/m), not of the largest expected impact
-    Omega R_drum + sqrt(2 g D), which grows with Omega: the same gamma_s at Omega 5 and 80 rad/s for
-    configs/paper/fig3a_hertz.yaml, while dt still follows the fastest impact."""
-    config = load_config("configs/paper/fig3a_hertz.yaml")
-    slow, fast = (resolve(scene_with(config.scene, {"drum.omega": omega})) for omega in (5.0, 80.0))
-    assert slow.tangential_damping == fast.tangential_damping
-    t_c = hertz_contact(slow.hertz_stiffness, slow.mass, slow.hertz_damping_factor, 1.0)[0]
-    assert slow.tangential_damping == pytest.approx(5.0 * slow.mass / t_c, rel=1e-12)
-    assert slow.tangential_damping == pytest.approx(5.743, abs=1e-3)
-    assert fast.dt < 0.85 * slow.dt  # t_c of the fastest impact ~ v^-0.2
-
-
-def test_one_particle_starts_at_its_hertz_static_overlap():
-    """Under the Hertz law the one-particle start sits at (m g cos(phi) / k_h)^(2/3) (7.97 um for the
-    default sphere at the bottom, against the linear law's m g / k_n = 1.28 um), where the wall
-    carries its weight: at rest there, it stays at rest (its speed over 0.2 s below 1e-9 m/s; started at
-    the linear overlap it bounces at up to 7.4e-3 m/s)."""
-    scene = _scene(**{"contact.normal": "hertz"}, **AT_REST, **{"time.end": 0.2})
-    pos, vel, spin = engine.one_particle_start(scene)
-    overlap = math.hypot(*pos[0]) + scene.radius - scene.drum_radius
-    assert overlap == pytest.approx((scene.mass * scene.gravity / scene.hertz_stiffness) ** (2.0 / 3.0), rel=1e-9)
-    assert overlap == pytest.approx(7.97e-6, abs=0.01e-6)
-    assert scene.mass * scene.gravity / scene.stiffness == pytest.approx(1.28e-6, abs=0.01e-6)
-    run = engine.run_scene(scene)
-    assert np.hypot(run.trajectory.velocity[:, 0, 0], run.trajectory.velocity[:, 0, 1]).max() < 1e-9
-
-
 # --------------------------------------------------------------------------- the start carries the contacts' history
 def test_a_settled_pile_starts_in_balance_under_the_spring_law():
     """Ten rotating particles settled under the spring law (mu = mu_w = 0.5, epsd mu_r = 0.1) with the
@@ -659,8 +584,232 @@ def test_the_slip_rules_keep_the_spring_at_the_cap_or_spring_and_dashpot_togethe
         assert held == pytest.approx(min(cap, spring), rel=1e-12) and held > 0  # then capped the other way
 
 
-@pytest.mark.unit
-def test_the_slip_rule_is_refused_without_the_spring_law():
-    with pytest.raises(ConfigError, match="contact.slip_rule: only used by tangential: spring"):
-        parse_config({"scene": {"contact": {"slip_rule": "spring_and_dashpot"}}})
+# --------------------------------------------------------------------------- friction caps and the clamp
+@pytest.mark.parametrize("cap_rule", ["absolute", "compressive"])
+def test_the_friction_cap_takes_the_compressive_load_only_when_chosen(cap_rule):
+    """A wall contact separating fast (dh/dt = -0.5 m/s at a small overlap): f_n = k_n h + gamma_n dh/dt
+    < 0, the dashpot pulls.  friction_cap absolute (the paper's) caps the shear at mu |f_n|, so the
+    contact still rubs while in tension; compressive at mu max(f_n, 0) = 0: no friction in tension."""
+    scene = _scene(**{"contact.friction_cap": cap_rule, "drum.omega": 0.0})
+    params, _ = engine.kernel_parameters(scene)
+    c = k.wall_constants(params)
+    y = -(scene.centre_radius + 1e-6)
+    out = k.wall_contact(0.0, y, 0.1, 0.5, 0.0, scene.radius, scene.drum_radius, c, c.damping, False, 0.0, 0.0,
+                         engine.contact_laws(scene), 0.0, 0.0, 0.0)
+    f_n = out[3]
+    assert f_n == pytest.approx(scene.stiffness * 1e-6 - scene.damping_wall * 0.5, rel=1e-12) and f_n < 0
+    expected = -scene.wall_friction * abs(f_n) if cap_rule == "absolute" else 0.0
+    assert out[0] == pytest.approx(expected, abs=1e-18)
 
+
+def test_friction_cap_defaults_to_absolute_for_the_paper_s_laws_and_compressive_beyond():
+    paper = _scene()
+    assert paper.friction_cap == "absolute" and "friction_cap" not in paper.to_dict()["contact"]
+    chosen = _scene(**{"contact.friction_cap": "compressive"})
+    assert chosen.run_id != paper.run_id and chosen.to_dict()["contact"]["friction_cap"] == "compressive"
+    assert _scene(**{"contact.friction_cap": "absolute"}).run_id == paper.run_id
+    for law in ({"contact.normal": "hertz"}, {"contact.tangential": "spring"},
+                {"particles.rotating": True, "contact.rolling_friction": 0.1}):
+        assert _scene(**law).friction_cap == "compressive"
+        assert type(engine.contact_laws(_scene(**law)).load) is k.CompressiveLoad
+
+
+@pytest.mark.parametrize("normal", ["linear", "hertz"])
+@pytest.mark.parametrize("restitution", [0.9, 0.5, 0.3])
+def test_clamping_the_normal_force_raises_e_n_to_its_closed_form(normal, restitution):
+    """clamp_normal_force ends the contact where k h + gamma h' = 0 (h'' = 0: the fastest rebound),
+    before h = 0, so the dashpot's pull at the end is lost and e_n rises: 0.9 -> 0.90203, 0.5 -> 0.55028,
+    0.3 -> 0.39714 (``scene.clamped_restitution``, a function of e_n alone); the Hertz law's clamped
+    impact, integrated (``hertz_impact(alpha, clamp=True)``), gives the same to 1e-6.  A radial
+    wall impact at 0.5 m/s, g = 0, dt = 1e-6 s (t_c/1100): within 2e-3 relative (the integrator's
+    dashpot error ~ beta dt, 1e-3 at e_n = 0.3)."""
+    scene = _scene(**{"contact.normal": normal, "contact.restitution": restitution,
+                      "contact.clamp_normal_force": True, "contact.wall_friction": 0.0, "gravity": 0.0,
+                      "time.dt": 1e-6, "time.sample_interval": 1e-6, "time.end": 0.003})
+    closed = clamped_restitution(restitution)
+    assert hertz_impact(hertz_damping_factor(restitution), 2.5e-4, True)[0] == pytest.approx(closed, abs=1e-6)
+    assert closed > restitution
+    speed = 0.5
+    pos = np.array([[0.0, -(scene.centre_radius - 5.5 * speed * scene.dt)]])
+    run = engine.simulate(scene, pos, np.array([[0.0, -speed]]), np.zeros(1))
+    assert run.trajectory.velocity[-1, 0, 1] / speed == pytest.approx(closed, rel=2e-3)
+
+
+# --------------------------------------------------------------------------- Hertz: gamma_s, materials, the start
+def test_the_hertz_law_s_default_gamma_s_does_not_change_with_the_drum_speed():
+    """The viscous law's default gamma_s = 5 m_t / t_c takes the Hertz contact time of a 1 m/s impact
+    (1.1397 ms for the default sphere, gamma_s = 5.743 N s/m), not of the largest expected impact
+    Omega R_drum + sqrt(2 g D), which grows with Omega: the same gamma_s at Omega 5 and 80 rad/s for
+    configs/paper/fig3a_hertz.yaml, while dt still follows the fastest impact."""
+    config = load_config("configs/paper/fig3a_hertz.yaml")
+    slow, fast = (resolve(scene_with(config.scene, {"drum.omega": omega})) for omega in (5.0, 80.0))
+    assert slow.tangential_damping == fast.tangential_damping
+    t_c = hertz_contact(slow.hertz_stiffness, slow.mass, slow.hertz_damping_factor, 1.0)[0]
+    assert slow.tangential_damping == pytest.approx(5.0 * slow.mass / t_c, rel=1e-12)
+    assert slow.tangential_damping == pytest.approx(5.743, abs=1e-3)
+    assert fast.dt < 0.85 * slow.dt  # t_c of the fastest impact ~ v^-0.2
+
+
+MATERIAL = {"contact.normal": "hertz", "contact.youngs_modulus": 1.0e7, "contact.poisson_ratio": 0.3}
+
+
+@pytest.mark.unit
+def test_hertz_stiffness_from_e_and_nu_per_contact():
+    """k_h = 4/3 E* sqrt(R_eff), E* = E / (2 (1 - nu^2)): at the concave wall R_eff = r R / (R - r), for a
+    pair r/2, so for D/d = 10 the wall is sqrt(2 R / (R - r)) = sqrt(20/9) = 1.4907 times stiffer than a
+    pair of equal particles.  LAMMPS's hertz/material probe (docs/lammps-crosscheck.md: E = 1e6 Pa,
+    nu = 0.3, R_eff = 2.5 mm, h = 1e-4 m gives 0.036630 N) checks E*.  dt and the limits take each
+    contact's own k_h: the contact times are those of the fastest impact with k_h,wall and m, with
+    k_h,pair and m/2, and the normal modes linearise each."""
+    assert 4.0 / 3.0 * effective_modulus(1e6, 0.3) * math.sqrt(2.5e-3) * 1e-4**1.5 == pytest.approx(0.036630,
+                                                                                                     rel=1e-4)
+    assert effective_shear_modulus(1e7, 0.3) == pytest.approx(1e7 / 2.6 / 3.4, rel=1e-14)
+    assert mindlin_ratio(0.3) == pytest.approx(8.0 * effective_shear_modulus(1.0, 0.3)
+                                               / (4.0 / 3.0 * effective_modulus(1.0, 0.3)), rel=1e-14)
+    scene = _scene(**MATERIAL, **{"particles.count": 4})
+    r, big = scene.radius, scene.drum_radius
+    modulus = 4.0 / 3.0 * 1e7 / (2.0 * (1.0 - 0.09))
+    assert scene.hertz_stiffness == pytest.approx(modulus * math.sqrt(r * big / (big - r)), rel=1e-14)
+    assert scene.hertz_stiffness_pair == pytest.approx(modulus * math.sqrt(0.5 * r), rel=1e-14)
+    assert scene.hertz_stiffness / scene.hertz_stiffness_pair == pytest.approx(math.sqrt(20.0 / 9.0), rel=1e-14)
+    assert math.sqrt(20.0 / 9.0) == pytest.approx(1.4907, abs=1e-4)
+    alpha, speed = scene.hertz_damping_factor, scene.impact_speed_max
+    wall = hertz_contact(scene.hertz_stiffness, scene.mass, alpha, speed)
+    pair = hertz_contact(scene.hertz_stiffness_pair, 0.5 * scene.mass, alpha, speed)
+    assert (scene.contact_time_wall, scene.contact_time_pair) == (wall[0], pair[0])
+    assert scene.limits["contact_time_min"] == min(wall[0], pair[0])
+    bed = 6.0 * 1.5 * scene.hertz_stiffness_pair * math.sqrt(pair[1]) / scene.mass
+    assert scene.limits["normal_mode_omega0_sq"] == pytest.approx(bed, rel=1e-12)
+    params, _ = engine.kernel_parameters(scene)
+    assert (params[k.P_STIFFNESS], params[k.P_STIFFNESS_PAIR]) == (scene.hertz_stiffness, scene.hertz_stiffness_pair)
+    assert params[k.P_DAMPING_PAIR] == pytest.approx(alpha * math.sqrt(0.5 * scene.mass * scene.hertz_stiffness_pair))
+    assert type(engine.contact_laws(scene).normal) is k.HertzMaterialNormal
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("contact,match", [
+    ({"normal": "hertz", "youngs_modulus": 1e7, "poisson_ratio": 0.3, "hertz_stiffness": 5e5},
+     "contact.hertz_stiffness: give hertz_stiffness .* or youngs_modulus and poisson_ratio"),
+    ({"normal": "hertz", "youngs_modulus": 1e7}, "contact.youngs_modulus: needs contact.poisson_ratio"),
+    ({"normal": "hertz", "poisson_ratio": 0.3}, "contact.poisson_ratio: needs contact.youngs_modulus"),
+    ({"youngs_modulus": 1e7, "poisson_ratio": 0.3}, "contact.youngs_modulus: only used by normal: hertz"),
+    ({"normal": "hertz", "youngs_modulus": 1e7, "poisson_ratio": 0.3, "tangential": "spring",
+      "tangential_stiffness": 100.0}, "contact.tangential_stiffness: not used with youngs_modulus"),
+    ({"normal": "hertz", "youngs_modulus": 1e7, "poisson_ratio": 0.3, "tangential": "spring",
+      "tangential_damping": 1.0}, "contact.tangential_damping: not used with youngs_modulus .*ratio instead"),
+    ({"slip_rule": "spring_and_dashpot"}, "contact.slip_rule: only used by tangential: spring"),
+])
+def test_material_and_spring_options_are_refused_where_they_do_not_apply(contact, match):
+    with pytest.raises(ConfigError, match=match):
+        parse_config({"scene": {"contact": contact}})
+
+
+def _impact(scene, speed, pair):
+    """A head-on impact at ``speed``: on the wall (one particle, radial) or of two particles (each at
+    speed/2); (contact time, e_n) from the overlap's zero crossings and the normal speeds."""
+    gap = 5.5 * speed * scene.dt
+    if pair:
+        r = scene.radius
+        pos, vel = np.array([[-r - gap / 2, 0.0], [r + gap / 2, 0.0]]), np.array([[speed / 2, 0.0], [-speed / 2, 0.0]])
+    else:
+        pos, vel = np.array([[0.0, -(scene.centre_radius - gap)]]), np.array([[0.0, -speed]])
+    run = engine.simulate(scene, pos, vel, np.zeros(pos.shape[0]))
+    assert run.outcome["status"] == "ok"
+    traj = run.trajectory
+    if pair:
+        gap_vector = traj.position[:, 1] - traj.position[:, 0]
+        overlap = 2.0 * scene.radius - np.hypot(gap_vector[:, 0], gap_vector[:, 1])
+        e_n = (traj.velocity[-1, 1, 0] - traj.velocity[-1, 0, 0]) / speed
+    else:
+        overlap = np.hypot(traj.position[:, 0, 0], traj.position[:, 0, 1]) + scene.radius - scene.drum_radius
+        e_n = traj.velocity[-1, 0, 1] / speed
+    inside = np.nonzero(overlap > 0)[0]
+    first, last = inside[0], inside[-1]
+    t = traj.time
+    t_in = t[first - 1] + (t[first] - t[first - 1]) * -overlap[first - 1] / (overlap[first] - overlap[first - 1])
+    t_out = t[last] + (t[last + 1] - t[last]) * overlap[last] / (overlap[last] - overlap[last + 1])
+    return t_out - t_in, e_n
+
+
+@pytest.mark.parametrize("pair", [False, True])
+def test_hertz_mindlin_keeps_e_n_at_every_impact_speed_at_the_wall_and_in_a_pair(pair):
+    """k_h from E = 1e7 Pa, nu = 0.3 (Mindlin's spring too), g = 0, mu = mu_w = 0: radial wall impacts and
+    head-on pair impacts at 0.1-3 m/s.  Each contact's dashpot is alpha sqrt(m_eff k_h) h^0.25 with its
+    own k_h and m_eff, so e_n = 0.9 at every speed, within 1 %, and the contact time is its own closed
+    form tau_c (m_eff / k_h)^0.4 v^-0.2 (k_h,wall = 1.49 k_h,pair), within 0.5 % (dt = 5e-6 s,
+    1/165 of the shortest)."""
+    changes = {**MATERIAL, "contact.tangential": "spring", "contact.wall_friction": 0.0, "gravity": 0.0,
+               "time.dt": 5e-6, "time.sample_interval": 5e-6, "time.end": 0.004}
+    if pair:
+        changes.update({"particles.count": 2, "drum.diameter": 1.0, "time.settle_time": 0.0})
+    scene = _scene(**changes)
+    stiffness, m_eff = (scene.hertz_stiffness_pair, 0.5 * scene.mass) if pair else (scene.hertz_stiffness, scene.mass)
+    for speed in (0.1, 0.3, 1.0, 3.0):
+        duration, restitution = _impact(scene, speed, pair)
+        assert restitution == pytest.approx(0.9, rel=0.01)
+        assert duration == pytest.approx(hertz_contact(stiffness, m_eff, scene.hertz_damping_factor, speed)[0],
+                                         rel=5e-3)
+
+
+def test_unequal_particles_get_each_pair_s_own_hertz_stiffness():
+    """Under the Hertz law from E and nu a pair of unequal spheres (a uniform size distribution, spread
+    0.3) has k_h = 4/3 E* sqrt(r_i r_j / (r_i + r_j)) and the dashpot of its own m_eff and k_h: a head-on
+    impact at 0.4 m/s lasts the closed form of that pair (within 2 dt, the steps it touches counted),
+    not the reference pair's (2.3 % = 16 dt longer here), and keeps e_n = 0.9 (within 1 %)."""
+    scene = _scene(**MATERIAL, **{"particles.count": 2, "particles.size_distribution":
+                                  {"kind": "uniform", "spread": 0.3, "seed": 4}, "drum.omega": 0.0, "gravity": 0.0,
+                                  "contact.wall_friction": 0.0, "time.dt": 2e-6, "time.sample_interval": 2e-6,
+                                  "time.end": 0.004, "time.settle_time": 0.0})
+    r_i, r_j = scene.particle_radii
+    m_i, m_j = scene.particle_masses
+    assert abs(r_i / r_j - 1) > 0.1
+    gap, speed = 1e-5, 0.4
+    pos = np.array([[-r_i - gap / 2, 0.0], [r_j + gap / 2, 0.0]])
+    run = engine.simulate(scene, pos, np.array([[speed / 2, 0.0], [-speed / 2, 0.0]]), np.zeros(2))
+    traj = run.trajectory
+    overlap = r_i + r_j - (traj.position[:, 1, 0] - traj.position[:, 0, 0])
+    measured = np.count_nonzero(overlap > 0) * scene.dt
+    k_h = scene.hertz_modulus * math.sqrt(r_i * r_j / (r_i + r_j))
+    m_eff = m_i * m_j / (m_i + m_j)
+    expected = hertz_contact(k_h, m_eff, scene.hertz_damping_factor, speed)[0]
+    assert measured == pytest.approx(expected, abs=2.0 * scene.dt)
+    reference = hertz_contact(scene.hertz_stiffness_pair, m_eff, scene.hertz_damping_factor, speed)[0]
+    assert abs(reference - expected) > 10.0 * scene.dt
+    separation = traj.velocity[-1, 1, 0] - traj.velocity[-1, 0, 0]
+    assert separation / speed == pytest.approx(0.9, rel=0.01)
+
+
+@pytest.mark.parametrize("material", [False, True])
+def test_one_particle_starts_at_its_hertz_static_overlap(material):
+    """Under the Hertz law the one-particle start sits at (m g cos(phi) / k_h)^(2/3) (7.97 um for the
+    default sphere and k_h at the bottom, against the linear law's m g / k_n = 1.28 um), where the wall
+    carries its weight: at rest there, it stays at rest (its speed over 0.2 s below 1e-9 m/s; started at
+    the linear overlap it bounces at up to 7.4e-3 m/s)."""
+    changes = {**(MATERIAL if material else {"contact.normal": "hertz"}), **AT_REST, "time.end": 0.2}
+    scene = _scene(**changes)
+    pos, vel, spin = engine.one_particle_start(scene)
+    overlap = math.hypot(*pos[0]) + scene.radius - scene.drum_radius
+    assert overlap == pytest.approx((scene.mass * scene.gravity / scene.hertz_stiffness) ** (2.0 / 3.0), rel=1e-9)
+    if not material:
+        assert overlap == pytest.approx(7.97e-6, abs=0.01e-6)
+        assert scene.mass * scene.gravity / scene.stiffness == pytest.approx(1.28e-6, abs=0.01e-6)
+    run = engine.run_scene(scene)
+    assert np.hypot(run.trajectory.velocity[:, 0, 0], run.trajectory.velocity[:, 0, 1]).max() < 1e-9
+
+
+@pytest.mark.parametrize("rotating", [False, True])
+def test_mindlin_spring_period_at_the_static_overlap(rotating):
+    """Mindlin's k_t = 8 G* sqrt(R_eff h): a particle stuck at the bottom (mu_w = 2, zeta_t = 0) at its
+    Hertz static overlap h0, nudged along the wall, oscillates with period 2 pi sqrt(m_t / k_t(h0)),
+    k_t(h0) = 3 (1 - nu) / (2 - nu) k_h sqrt(h0) (within 1e-3: Verlet's phase error and h's own swing,
+    which moves k_t by < 1e-4 here)."""
+    scene = _scene(**MATERIAL, **AT_REST, **{"contact.tangential": "spring", "contact.wall_friction": 2.0,
+                                             "contact.tangential_damping_ratio": 0.0, "particles.rotating": rotating,
+                                             "initial.orbital_rate": 1e-4 / 0.045, "time.dt": 2e-5,
+                                             "time.sample_interval": 2e-5, "time.end": 0.02})
+    run = engine.run_scene(scene)
+    h0 = (scene.mass * scene.gravity / scene.hertz_stiffness) ** (2.0 / 3.0)
+    k_t = mindlin_ratio(0.3) * scene.hertz_stiffness * math.sqrt(h0)
+    expected = 2.0 * math.pi * math.sqrt(scene.tangential_mass_wall / k_t)
+    period = _zero_crossing_period(run.trajectory.time, _contact_slip(run, scene))
+    assert period == pytest.approx(expected, rel=1e-3)

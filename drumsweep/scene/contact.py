@@ -8,12 +8,19 @@ wall, m/2 for a pair of equal particles):
 
 The tangential mass of a contact is m_t = 1 / (1/m + r^2/I) for a rotating particle (2m/7
 for a sphere) and m for a non-rotating one; a pair has half of it.  The default shear
-coefficient is gamma_s = 5 m_t,wall / t_c,wall: its creep speed at a tangential load m g,
-g t_c / 5 ~ 2 mm/s, is small against any wall speed of interest, so sticking is
-Coulomb-limited, and gamma_s dt / m_t stays ~0.2 at the default dt.  Under the Hertz law t_c
-is that of an impact at ``HERTZ_REFERENCE_SPEED``, so gamma_s does not change with the drum's
-speed.  The spring law's dashpot is 2 zeta_t sqrt(m_t k_t) per contact instead, zeta_t =
-beta / omega0 of the normal law by default (``damping_ratio``).
+coefficient of the paper's viscous law is gamma_s = 5 m_t,wall / t_c,wall: its creep speed at
+a tangential load m g, g t_c / 5 ~ 2 mm/s, is small against any wall speed of interest, so
+sticking is Coulomb-limited, and gamma_s dt / m_t stays ~0.2 at the default dt.  Under the
+Hertz law t_c is that of an impact at ``HERTZ_REFERENCE_SPEED``, so gamma_s does not change
+with the drum's speed.  The spring law's dashpot is 2 zeta_t sqrt(m_t k_t) per contact instead,
+zeta_t = beta / omega0 of the normal law by default (``damping_ratio``).
+
+The Hertz law from a material (Young's modulus E, Poisson's ratio nu, the wall of the same
+material; Johnson 1985, Di Renzo & Di Maio 2004):
+
+    E* = E / (2 (1 - nu^2)),   G = E / (2 (1 + nu)),   G* = G / (2 (2 - nu)),
+    k_h = 4/3 E* sqrt(R_eff),  R_eff = r R_drum / (R_drum - r) (wall, concave), r_i r_j / (r_i + r_j) (pair),
+    Mindlin:  k_t = 8 G* a,    a = sqrt(R_eff h),  so  k_t / (k_h sqrt h) = 6 G* / E* = 3 (1 - nu) / (2 - nu).
 """
 from __future__ import annotations
 
@@ -119,6 +126,9 @@ def hertz_contact(stiffness: float, effective_mass: float, damping_factor: float
 #: stability limits take the largest expected impact instead).
 HERTZ_REFERENCE_SPEED = 1.0
 
+#: k_h of the Hertz law when neither contact.hertz_stiffness nor E and nu are given [N/m^1.5].
+DEFAULT_HERTZ_STIFFNESS = 5.7e5
+
 
 def tangential_mass(mass: float, inertia: float, radius: float, rotating: bool) -> float:
     """m_t = 1 / (1/m + r^2/I) of a wall contact (m without rotation) [kg]; a pair of equal particles has half."""
@@ -143,6 +153,45 @@ def spring_damping(ratio: float, tangential: float, stiffness: float) -> float:
     return 2.0 * ratio * math.sqrt(tangential * stiffness)
 
 
+def effective_modulus(youngs_modulus: float, poisson_ratio: float) -> float:
+    """E* = E / (2 (1 - nu^2)) of two bodies of the same material [Pa]."""
+    return youngs_modulus / (2.0 * (1.0 - poisson_ratio**2))
+
+
+def effective_shear_modulus(youngs_modulus: float, poisson_ratio: float) -> float:
+    """G* = G / (2 (2 - nu)), G = E / (2 (1 + nu)), of two bodies of the same material [Pa]."""
+    return youngs_modulus / (2.0 * (1.0 + poisson_ratio)) / (2.0 * (2.0 - poisson_ratio))
+
+
+def mindlin_ratio(poisson_ratio: float) -> float:
+    """k_t / (k_h sqrt h) = 8 G* / (4/3 E*) = 3 (1 - nu) / (2 - nu) of Mindlin's spring on a Hertz contact."""
+    return 3.0 * (1.0 - poisson_ratio) / (2.0 - poisson_ratio)
+
+
+def wall_radius(radius: float, drum_radius: float) -> float:
+    """R_eff = r R_drum / (R_drum - r) of a particle inside the drum's (concave) wall [m]."""
+    return radius * drum_radius / (drum_radius - radius)
+
+
+def hertz_stiffnesses(c: Contact, radius: float, drum_radius: float) -> tuple[float, float]:
+    """(k_h of a wall contact, of a pair of two particles) of radius ``radius`` [N/m^1.5]: 4/3 E*
+    sqrt(R_eff) from E and nu, else contact.hertz_stiffness (or its default) for both."""
+    if c.youngs_modulus is None:
+        k_h = c.hertz_stiffness if c.hertz_stiffness is not None else DEFAULT_HERTZ_STIFFNESS
+        return k_h, k_h
+    modulus = 4.0 / 3.0 * effective_modulus(c.youngs_modulus, c.poisson_ratio)
+    return modulus * math.sqrt(wall_radius(radius, drum_radius)), modulus * math.sqrt(0.5 * radius)
+
+
+def mindlin_damping_scale(ratio: float, alpha: float, tangential_share: float, poisson_ratio: float) -> float:
+    """x = gamma_t / (alpha sqrt(m_eff k_h) h^0.25) of Mindlin's dashpot: 2 zeta_t sqrt(kappa rho) / alpha,
+    kappa = m_t / m_eff (``tangential_share``), rho = ``mindlin_ratio``; then every contact's tangential
+    damping ratio gamma_t / (2 sqrt(m_t k_t)) is ``ratio``, at every overlap (0 if ``ratio`` is 0)."""
+    if ratio == 0.0:
+        return 0.0
+    return 2.0 * ratio * math.sqrt(tangential_share * mindlin_ratio(poisson_ratio)) / alpha
+
+
 def rolling_constants(c: Contact, mass: float, inertia: float, radius: float, rotating: bool) -> dict[str, float]:
     """k_r and C_r of a wall and of a pair contact (Ai et al. 2011): k_r = 2.25 k_n mu_r^2 r_eff^2
     (their 3D rolling stiffness; r_eff = r at the wall, r/2 for a pair of equal particles) and
@@ -156,3 +205,4 @@ def rolling_constants(c: Contact, mass: float, inertia: float, radius: float, ro
         out[f"rolling_stiffness_{kind}"] = k_r
         out[f"rolling_damping_{kind}"] = c.rolling_damping * 2.0 * math.sqrt(inertia_r * k_r)
     return out
+

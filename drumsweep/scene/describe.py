@@ -26,8 +26,11 @@ def describe_laws(r: ResolvedScene) -> list[tuple[str, str]]:
                              f"capped at mu {'|f_n|' if r.friction_cap == 'absolute' else 'max(f_n, 0)'} "
                              f"(friction_cap: {r.friction_cap})")]
     if r.normal_law == "hertz":
+        material = "" if r.youngs_modulus == 0 else (
+            f" (E = {r.youngs_modulus:.4g} Pa, nu = {r.poisson_ratio:g}: 4/3 E* sqrt(R_eff) per contact, "
+            f"{r.hertz_stiffness:.4g} at the wall, {r.hertz_stiffness_pair:.4g} for a pair)")
         rows.append(("Hertz normal law", (
-            f"k_h = {r.hertz_stiffness:.4g} N/m^1.5, dashpot alpha sqrt(m_eff k_h) h^0.25 with alpha = "
+            f"k_h = {r.hertz_stiffness:.4g} N/m^1.5{material}, dashpot alpha sqrt(m_eff k_h) h^0.25 with alpha = "
             f"{r.hertz_damping_factor:.4g} ({r.hertz_damping_wall:.4g} / {r.hertz_damping_pair:.4g} N s/m^1.25 wall "
             f"/ pair); at the largest expected impact speed {r.impact_speed_max:.3g} m/s: t_c = "
             f"{r.contact_time_wall:.4g} / {r.contact_time_pair:.4g} s, largest overlap "
@@ -62,12 +65,16 @@ def describe_laws(r: ResolvedScene) -> list[tuple[str, str]]:
 
 
 def describe_spring(r: ResolvedScene) -> str:
-    """The tangential spring's row of ``describe``: k_t, its dashpot, its slip rule and periods."""
+    """The tangential spring's row of ``describe``: k_t (or Mindlin's), its dashpot, its slip rule and periods."""
     carries = "spring and dashpot carry" if r.slip_rule == "spring_and_dashpot" else "spring carries"
     sticking = (f"sticking up to mu_w,static = {r.wall_friction_static:g} / mu_static = {r.friction_static:g}, "
                 f"sliding at mu_w / mu; on slip the {carries} the cap (slip_rule: {r.slip_rule})")
     ratio = (f"damping ratio zeta_t = {r.tangential_damping_ratio:.4g}" if r.tangential_damping_ratio > 0
              or r.tangential_damping == 0 else "gamma_s given")
+    if r.mindlin:
+        return (f"Mindlin: k_t = 8 G* sqrt(R_eff h) = {r.mindlin_ratio:.4g} k_h sqrt(h) per contact, dashpot "
+                f"{r.mindlin_damping_scale:.4g} x the normal one ({ratio}; at the largest overlap gamma_s wall / "
+                f"pair = {r.tangential_damping:.4g} / {r.tangential_damping_pair:.4g} N s/m); {sticking}")
     period_wall = 2.0 * math.pi * math.sqrt(r.tangential_mass_wall / r.tangential_stiffness)
     period_pair = 2.0 * math.pi * math.sqrt(r.tangential_mass_pair / r.tangential_stiffness)
     shortest = period_pair if r.count > 1 else period_wall

@@ -18,6 +18,9 @@ from .contact import (
     default_tangential_damping,
     hertz_contact,
     hertz_damping_factor,
+    hertz_stiffnesses,
+    mindlin_damping_scale,
+    mindlin_ratio,
     normal_damping,
     rolling_constants,
     spring_damping,
@@ -78,10 +81,11 @@ def resolve(scene: Scene) -> ResolvedScene:
     fastest_wall = max(abs(scene.drum.omega), abs(scene.drum.omega_start)) * drum_radius
     # the fastest impact expected: the wall's speed plus a fall across the drum
     impact_speed = max(fastest_wall + math.sqrt(2.0 * scene.gravity * 2 * drum_radius), IMPACT_SPEED_FLOOR)
-    times = _contact_times(c, mass, impact_speed)
-    t_c_min = times.pair if count > 1 else times.wall
+    times = _contact_times(c, mass, impact_speed, *hertz_stiffnesses(c, radius, drum_radius))
+    # the shortest contact: a pair's, unless a stiffer wall (k_h from E and nu, D/d <= 2) beats it
+    t_c_min = min(times.pair, times.wall) if count > 1 else times.wall
     tangential_wall = tangential_mass(mass, inertia, radius, p.rotating)
-    shear = _shear_constants(scene, reference)
+    shear = _shear_constants(scene, reference, times)
     rolling = rolling_constants(c, mass, inertia, radius, p.rotating)
     limits = _limits(scene, count, mass, inertia, radius, times, shear, rolling)
     limits["sample_interval_max"] = 0.5 * math.pi * (drum_radius - largest) / (
@@ -91,6 +95,7 @@ def resolve(scene: Scene) -> ResolvedScene:
     steps = _time_steps(scene, count, limits)
 
     mass, inertia, radius = reference
+    hertz_wall, _ = hertz_stiffnesses(c, radius, drum_radius)  # the reference particle's (the parameters')
     return _without_unused_laws(ResolvedScene(
         count=count, radius=radius, mass=mass, inertia=inertia, rotating=p.rotating, shape=p.shape,
         drum_radius=drum_radius, omega=scene.drum.omega, spin_up_time=scene.drum.spin_up_time,
@@ -112,14 +117,14 @@ def resolve(scene: Scene) -> ResolvedScene:
         early_stop=scene.outcome.early_stop, periodic_cycles=scene.outcome.periodic_cycles,
         periodic_tolerance=math.radians(scene.outcome.periodic_tolerance_deg),
         normal_law=c.normal, tangential_law=c.tangential, rolling_model=c.rolling_model,
-        wall_speed_at=c.wall_speed_at, hertz_stiffness=c.hertz_stiffness, hertz_damping_factor=times.hertz_factor,
+        wall_speed_at=c.wall_speed_at, hertz_stiffness=hertz_wall, hertz_damping_factor=times.hertz_factor,
+        youngs_modulus=c.youngs_modulus or 0.0, poisson_ratio=c.poisson_ratio or 0.0,
         impact_speed_max=impact_speed, tangential_stiffness=shear.stiffness,
         tangential_damping_pair=shear.damping_pair, tangential_damping_ratio=shear.ratio,
-        slip_rule=c.slip_rule or "spring",
+        slip_rule=c.slip_rule or "spring", friction_cap=_friction_cap(c),
         wall_friction_static=c.wall_friction_static if c.wall_friction_static is not None else c.wall_friction,
         friction_static=c.friction_static if c.friction_static is not None else c.friction,
         rolling_friction=c.rolling_friction, rolling_damping=c.rolling_damping, **rolling,
-        friction_cap=_friction_cap(c),
         limits=limits, fill=p.fill, size_distribution=kind, size_spread=spread,
         size_seed=p.size_distribution.seed if p.size_distribution is not None else 0,
     ))
@@ -136,6 +141,10 @@ def _friction_cap(c: Contact) -> str:
 def _check_law_choices(scene: Scene) -> None:
     """Refuse the law options the particles cannot have."""
     p, c = scene.particles, scene.contact
+    if (c.youngs_modulus is not None and c.tangential == "spring" and c.restitution == 1.0
+            and c.tangential_damping_ratio):
+        raise SceneError("scene.contact.tangential_damping_ratio: Mindlin's dashpot is a multiple of the Hertz "
+                         "law's, which e_n = 1 removes; set restitution < 1 or tangential_damping_ratio: 0")
     if p.size_distribution is not None and c.rolling_friction > 0:
         raise SceneError("scene.particles.size_distribution: rolling resistance is not available for unequal "
                          "particles yet; remove the size_distribution or set contact.rolling_friction: 0")
@@ -186,26 +195,29 @@ class _ContactTimes(NamedTuple):
     linearised: tuple[float, float, float, float] | None = None
 
 
-def _contact_times(c: Contact, mass: float, impact_speed: float) -> _ContactTimes:
-    """The contact times of particles of ``mass`` (the smallest), at ``impact_speed`` under the Hertz law."""
+def _contact_times(c: Contact, mass: float, impact_speed: float, hertz_wall: float,
+                   hertz_pair: float) -> _ContactTimes:
+    """The contact times of particles of ``mass`` (the smallest), at ``impact_speed`` under the Hertz law
+    (``hertz_wall``, ``hertz_pair``: their k_h at the wall and in a pair)."""
     m_wall, m_pair = mass, 0.5 * mass
     if c.normal != "hertz":
         return _ContactTimes(contact_time(c.stiffness, m_wall, c.restitution),
                              contact_time(c.stiffness, m_pair, c.restitution))
     # the shortest contact is the fastest impact's, and its largest overlap the stiffest
     alpha = hertz_damping_factor(c.restitution)
-    t_c_wall, overlap_wall = hertz_contact(c.hertz_stiffness, m_wall, alpha, impact_speed)
-    t_c_pair, overlap_pair = hertz_contact(c.hertz_stiffness, m_pair, alpha, impact_speed)
+    t_c_wall, overlap_wall = hertz_contact(hertz_wall, m_wall, alpha, impact_speed)
+    t_c_pair, overlap_pair = hertz_contact(hertz_pair, m_pair, alpha, impact_speed)
     # linearised at the largest overlap: stiffness d f_n / dh = 1.5 k_h h^0.5, dashpot gamma(h)
-    linearised = tuple(value for m_eff, h in ((m_wall, overlap_wall), (m_pair, overlap_pair))
-                       for value in (1.5 * c.hertz_stiffness * math.sqrt(h),
-                                     alpha * math.sqrt(m_eff * c.hertz_stiffness) * h**0.25))
+    linearised = tuple(value for m_eff, k_h, h in ((m_wall, hertz_wall, overlap_wall),
+                                                   (m_pair, hertz_pair, overlap_pair))
+                       for value in (1.5 * k_h * math.sqrt(h), alpha * math.sqrt(m_eff * k_h) * h**0.25))
     return _ContactTimes(t_c_wall, t_c_pair, alpha, overlap_wall, overlap_pair, linearised)
 
 
 class _Shear(NamedTuple):
-    """The tangential law's resolved constants: gamma_s of a wall and of a pair contact [N s/m], the
-    spring's damping ratio zeta_t (0 when gamma_s is given), k_t [N/m], and the largest dashpot and
+    """The tangential law's resolved constants: gamma_s of a wall and of a pair contact [N s/m] (Mindlin:
+    the largest, at the largest overlap of the fastest impact), the spring's damping ratio zeta_t (0 when
+    gamma_s is given), k_t [N/m] (0 under Mindlin, whose k_t is per contact), and the largest dashpot and
     spring of any contact present, which the stability limits take [N s/m, N/m]."""
 
     damping_wall: float
@@ -216,33 +228,43 @@ class _Shear(NamedTuple):
     limit_stiffness: float = 0.0
 
 
-def _shear_constants(scene: Scene, reference: tuple[float, float, float]) -> _Shear:
+def _shear_constants(scene: Scene, reference: tuple[float, float, float], times: _ContactTimes) -> _Shear:
     """gamma_s and k_t of the tangential law: the paper's viscous gamma_s = 5 m_t / t_c, the spring's
-    dashpot 2 zeta_t sqrt(m_t k_t) per contact (or a given gamma_s).  ``reference``: (m, I, r) of the
-    particle the parameters are for."""
+    dashpot 2 zeta_t sqrt(m_t k_t) per contact (or a given gamma_s), Mindlin's k_t = 8 G* sqrt(R_eff h)
+    and dashpot ``mindlin_damping_scale`` times the normal one.  ``reference``: (m, I, r) of the
+    particle the parameters are for; ``times`` those of the smallest (the limits' particle)."""
     c, rotating = scene.contact, scene.particles.rotating
     mass, inertia, radius = reference
     k_t = c.tangential_stiffness if c.tangential_stiffness is not None else 2.0 / 7.0 * c.stiffness
     if c.tangential == "viscous":
-        wall_k = c.hertz_stiffness if c.normal == "hertz" else c.stiffness
+        wall_k = hertz_stiffnesses(c, radius, 0.5 * scene.drum.diameter)[0] if c.normal == "hertz" else c.stiffness
         gamma = c.tangential_damping if c.tangential_damping is not None else default_tangential_damping(
             c, mass, inertia, radius, rotating, wall_k)  # the reference particle's (the one timed, if all are equal)
         return _Shear(gamma, gamma, stiffness=k_t, limit_damping=gamma, limit_stiffness=k_t)
     ratio = c.tangential_damping_ratio if c.tangential_damping_ratio is not None else damping_ratio(c.restitution)
     m_t = tangential_mass(mass, inertia, radius, rotating)
-    if c.tangential_damping is not None:
-        gamma_wall = gamma_pair = c.tangential_damping
-        ratio = 0.0
-    else:
-        gamma_wall, gamma_pair = spring_damping(ratio, m_t, k_t), spring_damping(ratio, 0.5 * m_t, k_t)
-    return _Shear(gamma_wall, gamma_pair, ratio, k_t, max(gamma_wall, gamma_pair), k_t)
+    if c.youngs_modulus is None:
+        if c.tangential_damping is not None:
+            gamma_wall = gamma_pair = c.tangential_damping
+            ratio = 0.0
+        else:
+            gamma_wall, gamma_pair = spring_damping(ratio, m_t, k_t), spring_damping(ratio, 0.5 * m_t, k_t)
+        return _Shear(gamma_wall, gamma_pair, ratio, k_t, max(gamma_wall, gamma_pair), k_t)
+    # Mindlin: k_t = rho k_h sqrt(h), gamma_t = x alpha sqrt(m_eff k_h) h^0.25, largest at the largest overlap
+    scale = mindlin_damping_scale(ratio, times.hertz_factor, m_t / mass, c.poisson_ratio)
+    k_wall, gamma_n_wall, k_pair, gamma_n_pair = times.linearised
+    rho = mindlin_ratio(c.poisson_ratio)
+    gamma_wall, gamma_pair = scale * gamma_n_wall, scale * gamma_n_pair
+    # k_t = rho k_h sqrt(h) = (rho / 1.5) x the linearised normal stiffness 1.5 k_h sqrt(h)
+    return _Shear(gamma_wall, gamma_pair, ratio, 0.0, max(gamma_wall, gamma_pair),
+                  rho / 1.5 * max(k_wall, k_pair))
 
 
 def _limits(scene: Scene, count: int, mass: float, inertia: float, radius: float, times: _ContactTimes,
             shear: _Shear, rolling: dict[str, float]) -> dict[str, float]:
     """The stability limits of dt and the mode rates behind them (for ``describe``)."""
     c = scene.contact
-    t_c_min = times.pair if count > 1 else times.wall
+    t_c_min = min(times.pair, times.wall) if count > 1 else times.wall
     gamma_s = shear.limit_damping
     modes = contact_modes(count, scene.particles.rotating, mass, inertia, radius, 0.5 * scene.drum.diameter,
                           c.stiffness, c.restitution, gamma_s, c.friction, normal_contacts=times.linearised)

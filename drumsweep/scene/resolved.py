@@ -14,6 +14,7 @@ import numpy as np
 from ..bed import BED_CRITERIA_VERSION, is_bed
 from ..config import renamed_fields
 from ..result import plain
+from .contact import effective_modulus, mindlin_damping_scale, mindlin_ratio, tangential_mass
 from .sizes import MASS_EXPONENT, size_bounds, size_factors
 
 #: Bumped when a change alters simulation results; part of every run id.
@@ -31,6 +32,7 @@ LAW_FIELDS: dict[str, str] = {
     "rolling_damping": "rolling_damping", "rolling_stiffness_wall": "rolling_stiffness_wall",
     "rolling_stiffness_pair": "rolling_stiffness_pair", "rolling_damping_wall": "rolling_damping_wall",
     "rolling_damping_pair": "rolling_damping_pair", "wall_speed_at": "wall_speed_at",
+    "youngs_modulus": "youngs_modulus", "poisson_ratio": "poisson_ratio",
     "tangential_damping_pair": "tangential_damping_pair", "tangential_damping_ratio": "tangential_damping_ratio",
     "slip_rule": "slip_rule", "friction_cap": "friction_cap",
 }
@@ -88,7 +90,7 @@ class ResolvedScene:
     clamp_normal_force: bool
     damping_wall: float  # gamma_n of a wall contact [N s/m]
     damping_pair: float  # gamma_n of a pair contact [N s/m]
-    tangential_damping: float  # gamma_s [N s/m] (of a wall contact)
+    tangential_damping: float  # gamma_s [N s/m] (of a wall contact; Mindlin's: its largest, see ``_shear_constants``)
     tangential_mass_wall: float  # [kg]
     tangential_mass_pair: float  # [kg]
     contact_time_wall: float  # t_c [s]
@@ -121,10 +123,12 @@ class ResolvedScene:
     tangential_law: str = "viscous"
     rolling_model: str = "epsd"
     wall_speed_at: str = "contact"  # or "centre": the wall speed Omega R_drum, or Omega R
-    hertz_stiffness: float = 0.0  # k_h [N/m^1.5]
+    hertz_stiffness: float = 0.0  # k_h [N/m^1.5] (from E and nu: the reference particle's wall contact's)
+    youngs_modulus: float = 0.0  # E [Pa] (0: k_h is hertz_stiffness for every contact)
+    poisson_ratio: float = 0.0  # nu
     hertz_damping_factor: float = 0.0  # alpha: gamma(h) = alpha sqrt(m_eff k_h) h^0.25
     impact_speed_max: float = 0.0  # the largest impact speed expected (Hertz contact time, limits) [m/s]
-    tangential_stiffness: float = 0.0  # k_t [N/m]
+    tangential_stiffness: float = 0.0  # k_t [N/m] (0 under Mindlin's spring, whose k_t is per contact)
     tangential_damping_pair: float = 0.0  # gamma_s of a pair contact under the spring law [N s/m]
     tangential_damping_ratio: float = 0.0  # zeta_t of the spring's dashpot (0 when gamma_s is given)
     slip_rule: str = "spring"  # or "spring_and_dashpot": what the spring keeps on slip
@@ -223,6 +227,20 @@ class ResolvedScene:
         return self.normal_law == "linear" and self.tangential_law == "viscous" and self.rolling_friction == 0.0
 
     @property
+    def hertz_modulus(self) -> float:
+        """4/3 E* of the Hertz law from E and nu [Pa]: k_h = this sqrt(R_eff) per contact (0 without E)."""
+        if self.youngs_modulus == 0.0:
+            return 0.0
+        return 4.0 / 3.0 * effective_modulus(self.youngs_modulus, self.poisson_ratio)
+
+    @property
+    def hertz_stiffness_pair(self) -> float:
+        """k_h of a pair of reference particles [N/m^1.5]: 4/3 E* sqrt(r/2) from E and nu, else hertz_stiffness."""
+        if self.youngs_modulus == 0.0:
+            return self.hertz_stiffness
+        return self.hertz_modulus * math.sqrt(0.5 * self.radius)
+
+    @property
     def hertz_damping_wall(self) -> float:
         """The Hertz dashpot's prefactor alpha sqrt(m k_h) of a wall contact [N s/m^1.25]."""
         return self.hertz_damping_factor * math.sqrt(self.mass * self.hertz_stiffness)
@@ -230,7 +248,24 @@ class ResolvedScene:
     @property
     def hertz_damping_pair(self) -> float:
         """alpha sqrt(m/2 k_h) of a pair contact [N s/m^1.25]."""
-        return self.hertz_damping_factor * math.sqrt(0.5 * self.mass * self.hertz_stiffness)
+        return self.hertz_damping_factor * math.sqrt(0.5 * self.mass * self.hertz_stiffness_pair)
+
+    @property
+    def mindlin(self) -> bool:
+        """Whether the tangential spring is Mindlin's (spring law, k_h from E and nu)."""
+        return self.tangential_law == "spring" and self.youngs_modulus > 0.0
+
+    @property
+    def mindlin_ratio(self) -> float:
+        """k_t / (k_h sqrt h) = 3 (1 - nu) / (2 - nu) of Mindlin's spring."""
+        return mindlin_ratio(self.poisson_ratio)
+
+    @property
+    def mindlin_damping_scale(self) -> float:
+        """Mindlin's dashpot over the Hertz one, gamma_t / (alpha sqrt(m_eff k_h) h^0.25), from zeta_t."""
+        share = tangential_mass(self.mass, self.inertia, self.radius, self.rotating) / self.mass
+        return mindlin_damping_scale(self.tangential_damping_ratio, self.hertz_damping_factor, share,
+                                     self.poisson_ratio)
 
     def law_constants(self) -> dict[str, Any]:
         """The law names and the constants the chosen laws use, and the wall speed's radius if not the
@@ -239,6 +274,8 @@ class ResolvedScene:
         if self.normal_law != "linear":
             out.update(normal=self.normal_law, hertz_stiffness=self.hertz_stiffness,
                        hertz_damping_factor=self.hertz_damping_factor, impact_speed_max=self.impact_speed_max)
+            if self.youngs_modulus > 0.0:
+                out.update(youngs_modulus=self.youngs_modulus, poisson_ratio=self.poisson_ratio)
         if self.tangential_law != "viscous":
             out.update(tangential=self.tangential_law, tangential_stiffness=self.tangential_stiffness,
                        wall_friction_static=self.wall_friction_static, friction_static=self.friction_static,
