@@ -228,13 +228,13 @@ class Contact(_Model):
     rolling_model: Literal["epsd", "constant_torque"] = Field(
         "epsd", description="rolling resistance (Ai et al. 2011): epsd = model C, a rolling spring k_r = 2.25 "
         "k_n mu_r^2 r_eff^2 plus dashpot, capped at mu_r r_eff f_n (holds a static load); constant_torque = "
-        "model A, -mu_r r_eff f_n sign(w_rel), made continuous below |w_rel| = mu_r r_eff f_n / C_r (creeps "
-        "at w_rel = M / C_r under a load M below the cap)"
+        "model A, at most mu_r r_eff f_n, below it the torque that stops the relative rolling within one step "
+        "(holds a static load without a spring, no creep, no chatter)"
     )
     rolling_damping: float = Field(
-        0.3, ge=0, description="rolling dashpot C_r as a fraction of critical, 2 sqrt(I_r k_r) (I_r: the "
-        "moment of inertia about the contact point, halved for a pair); epsd: damping while below the cap; "
-        "constant_torque: its slope at w_rel = 0 (must be > 0 there)"
+        0.3, ge=0, description="rolling dashpot C_r of epsd as a fraction of critical, 2 sqrt(I_r k_r) (I_r: the "
+        "moment of inertia about the contact point, halved for a pair): damping while below the cap; unused by "
+        "constant_torque"
     )
 
     @model_validator(mode="after")
@@ -253,9 +253,6 @@ class Contact(_Model):
         if self.tangential_damping is not None and self.tangential_damping_ratio is not None:
             raise ValueError("contact.tangential_damping: give tangential_damping (a constant gamma_s) or "
                              "tangential_damping_ratio, not both (remove one)")
-        if self.rolling_friction > 0 and self.rolling_model == "constant_torque" and self.rolling_damping == 0:
-            raise ValueError("contact.rolling_damping: constant_torque needs a slope at w_rel = 0 to stay "
-                             "continuous (no chatter); use rolling_damping > 0 (default 0.3)")
         self._check_material()
         return self
 

@@ -240,7 +240,7 @@ MindlinStiffness = namedtuple("MindlinStiffness", ())
 SpringSlip = namedtuple("SpringSlip", ())  # on slip the spring alone carries the Coulomb cap
 SpringAndDashpotSlip = namedtuple("SpringAndDashpotSlip", ())  # spring and dashpot together (LAMMPS, Luding)
 NoRolling = namedtuple("NoRolling", ())
-ConstantTorqueRolling = namedtuple("ConstantTorqueRolling", ())  # Ai et al. 2011, model A (made continuous)
+ConstantTorqueRolling = namedtuple("ConstantTorqueRolling", ())  # Ai et al. 2011, model A (stopping in one step)
 EpsdRolling = namedtuple("EpsdRolling", ())  # Ai et al. 2011, model C
 AbsoluteLoad = namedtuple("AbsoluteLoad", ())  # shear and rolling caps mu |f_n| (the paper's)
 CompressiveLoad = namedtuple("CompressiveLoad", ())  # mu max(f_n, 0): no friction in tension
@@ -446,18 +446,16 @@ def _rolling_law(law, torque_i, torque_j, omega_rel, load, c, moment):
         return epsd
     if law.instance_class is ConstantTorqueRolling:
         def constant_torque(law, torque_i, torque_j, omega_rel, load, c, moment):
-            # Ai et al. model A, -mu_r r_eff |f_n| sign(w_rel), whose sign flips every step at
-            # w_rel ~ 0 (chatter); here the torque is C_r |w_rel| below the cap instead, so it
-            # is continuous (it creeps at w_rel = M / C_r under a load M below the cap)
+            # Ai et al. model A, -mu_r r_eff |f_n| sign(w_rel), as a static friction of rolling: below
+            # the cap the torque that stops the relative rolling within the step.  That torque cancels
+            # this contact's shear torques on w_rel (torque_i at the wall, where torque_j = 0; nothing
+            # for a pair of equal particles, whose shear torques are equal) and brakes w_rel by the
+            # dashpot C_r = f I_eff / dt (f <= 1, ``scene.stability.constant_torque_damping``), so a
+            # held contact does not creep and no rolling mode overshoots (no chatter)
             cap = c.rolling_friction * c.rolling_radius * load
-            viscous = c.rolling_damping * abs(omega_rel)
-            if viscous > cap:
-                if omega_rel > 0.0:
-                    return torque_i - cap, torque_j + cap, moment
-                return torque_i + cap, torque_j - cap, moment
-            if omega_rel > 0.0:
-                return torque_i - viscous, torque_j + viscous, moment
-            return torque_i + viscous, torque_j - viscous, moment
+            stop = c.rolling_damping * omega_rel + torque_i - torque_j
+            applied = min(max(stop, -cap), cap)
+            return torque_i - applied, torque_j + applied, moment
         return constant_torque
 
     def none(law, torque_i, torque_j, omega_rel, load, c, moment):

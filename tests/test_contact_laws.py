@@ -22,6 +22,7 @@ from drumsweep.scene.contact import (
     effective_shear_modulus,
     mindlin_ratio,
 )
+from drumsweep.scene.stability import constant_torque_stop
 
 
 def _scene(**changes):
@@ -228,24 +229,51 @@ def test_epsd_rolling_holds_while_tan_phi_is_below_mu_r(angle_deg, holds):
         assert angle_deg - phi[-1] > 2.0
 
 
-def test_constant_torque_rolling_creeps_at_its_slope_below_the_cap_and_rolls_above():
-    """Model A made continuous: below the cap its torque is C_r |w_rel|, so a held load creeps at
-    w = M / C_r; rolling without sliding on the drum at rest, M = m g r sin(phi) and the orbit
-    moves at dphi/dt = -w r / R.  Over 0.2 s at 10.5 deg the measured rate matches that within
-    5 % (the angle changes by < 0.5 deg, the rate by < 5 %); at 12.5 deg it rolls away like
-    the epsd law.
-    """
-    changes = {**ROLLING, "contact.rolling_model": "constant_torque", "time.end": 0.4}
-    scene = _scene(**changes, **{"initial.angle": math.radians(10.5)})
+CONSTANT_TORQUE = {**ROLLING, "contact.rolling_friction": 0.3, "contact.rolling_model": "constant_torque"}
+
+
+def test_constant_torque_rolling_holds_a_sphere_below_arctan_mu_r_without_creep():
+    """Drum at rest, mu_w = 1 with the spring law (the contact point cannot slide or creep), mu_r = 0.3
+    (arctan 0.3 = 16.7 deg): a rotating sphere at rest at 14 deg, its spin kicked to 2 rad/s at t = 0.
+    Below the cap the rolling torque is the one that stops w_rel within the step (one particle: the
+    whole one-step stop, C_r = I / dt, and the wall shear torque cancelled), so the kick is gone in a
+    step, the shear spring's swing decays (zeta_t = 0.034), and from 0.5 s on the particle does not
+    move: < 0.001 deg over 10 s (the former continuous form crept at M / C_r, 1.8 deg in 0.5 s at
+    10.5 deg with mu_r = 0.2; docs/contact-laws.md).  Its spin stays at zero to round-off (no chatter)."""
+    scene = _scene(**CONSTANT_TORQUE, **{"initial.angle": math.radians(14.0), "time.end": 10.5})
+    assert scene.rolling_damping_wall == pytest.approx(scene.inertia / scene.dt, rel=1e-12)
+    pos, vel, spin, contacts = engine.start_with_contacts(scene)
+    spin[0] = 2.0
+    run = engine.simulate(scene, pos, vel, spin, contacts=contacts)
+    traj = run.trajectory
+    late = traj.time >= 0.5
+    phi = np.degrees(traj.phi_unwrapped[late, 0])
+    assert abs(phi[-1] - phi[0]) < 1e-3
+    assert np.abs(traj.spin[late, 0]).max() * scene.radius < 1e-12
+
+
+def test_constant_torque_rolling_lets_a_sphere_above_arctan_mu_r_roll_down_to_a_hold():
+    """Released at 18 deg (tan = 0.325 > mu_r = 0.3) the sphere rolls down the drum's wall, braked by
+    the capped torque mu_r r f_n, until it is held below arctan mu_r = 16.7 deg (its swing carries it
+    lower); then it stays (< 0.001 deg over the last 5 s)."""
+    scene = _scene(**CONSTANT_TORQUE, **{"initial.angle": math.radians(18.0), "time.end": 6.0})
     phi = _orbit_deg(scene)
-    window = slice(len(phi) // 2, None)  # after the start's transient
     time = np.arange(len(phi)) * scene.sample_interval
-    rate = np.polyfit(time[window], np.radians(phi[window]), 1)[0]
-    angle = math.radians(float(np.mean(phi[window])))
-    spin = scene.mass * scene.gravity * scene.radius * math.sin(angle) / scene.rolling_damping_wall
-    assert rate == pytest.approx(-spin * scene.radius / scene.centre_radius, rel=0.05)
-    above = _orbit_deg(_scene(**changes, **{"initial.angle": math.radians(12.5)}))
-    assert 12.5 - above[-1] > 2.0
+    assert phi[-1] < math.degrees(math.atan(0.3)) - 0.1
+    assert abs(phi[-1] - phi[time >= 1.0][0]) < 1e-3
+
+
+def test_constant_torque_stops_a_share_of_w_rel_that_no_rolling_mode_overshoots():
+    """C_r = f I_eff / dt with f = 1 over the fastest rolling mode of the most-contacted particle in
+    units of I_eff / dt (``stability.rolling_modes``): the wall alone 1; a ring particle 4 x 1/2 + 1 = 3;
+    a packed-bed particle 9 x 1/2 = 4.5.  Then c dt <= 1 in every mode: w_rel decays to zero at most,
+    never past it."""
+    assert constant_torque_stop(1) == 1.0
+    assert constant_torque_stop(3) == pytest.approx(1.0 / 3.0)
+    assert constant_torque_stop(20) == pytest.approx(2.0 / 9.0)
+    scene = _scene(**{**CONSTANT_TORQUE, "particles.count": 20, "contact.friction": 0.5})
+    assert scene.rolling_damping_pair == pytest.approx(2.0 / 9.0 * 0.5 * scene.inertia / scene.dt, rel=1e-12)
+    assert "dt_stability_rolling" not in scene.limits
 
 
 def test_rolling_friction_needs_rotating_particles():

@@ -196,7 +196,8 @@ def rolling_constants(c: Contact, mass: float, inertia: float, radius: float, ro
     """k_r and C_r of a wall and of a pair contact (Ai et al. 2011): k_r = 2.25 k_n mu_r^2 r_eff^2
     (their 3D rolling stiffness; r_eff = r at the wall, r/2 for a pair of equal particles) and
     C_r = rolling_damping x 2 sqrt(I_r k_r), I_r the moment of inertia about the contact point,
-    I + m r^2 at the wall and half of it for a pair.  Zeros without rolling friction.
+    I + m r^2 at the wall and half of it for a pair.  Zeros without rolling friction.  (constant_torque's
+    C_r depends on dt: ``stability.constant_torque_damping``.)
     """
     out = {}
     for kind, r_eff, inertia_r in (("wall", radius, inertia + mass * radius**2),

@@ -49,13 +49,18 @@ def describe_laws(r: ResolvedScene) -> list[tuple[str, str]]:
             period_pair = 2.0 * math.pi * math.sqrt(0.5 * inertia_wall / r.rolling_stiffness_pair)
             text += (f"; rolling spring period 2 pi sqrt(I_r/k_r) wall / pair = {period_wall:.4g} / "
                      f"{period_pair:.4g} s = {min(period_wall, period_pair) / r.dt:.0f} dt")
+            rows.append((f"rolling ({r.rolling_model})", text))
+            rows.append(("stability limit (rolling)", (
+                f"dt <= {r.limits['dt_stability_rolling']:.4g} s for "
+                f"{contact_assumption(r.count, r.friction)['normal']}: fastest rolling mode omega0^2 = "
+                f"{r.limits['rolling_mode_omega0_sq']:.4g} 1/s^2, damping {r.limits['rolling_mode_rate']:.4g} 1/s")))
         else:
-            text += "; below the cap the torque is C_r |w_rel| (continuous at w_rel = 0: it creeps at M / C_r)"
-        rows.append((f"rolling ({r.rolling_model})", text))
-        rows.append(("stability limit (rolling)", (
-            f"dt <= {r.limits['dt_stability_rolling']:.4g} s for {contact_assumption(r.count, r.friction)['normal']}: "
-            f"fastest rolling mode omega0^2 = {r.limits['rolling_mode_omega0_sq']:.4g} 1/s^2, damping "
-            f"{r.limits['rolling_mode_rate']:.4g} 1/s")))
+            rows.append((f"rolling ({r.rolling_model})", (
+                f"mu_r = {r.rolling_friction:g}, cap mu_r r_eff |f_n| (r_eff = r at the wall, r/2 for a pair); below "
+                f"it the torque that stops the relative rolling within a step: this contact's shear torque and "
+                f"C_r w_rel, C_r = {r.rolling_damping_wall:.4g} / {r.rolling_damping_pair:.4g} N m s/rad wall / "
+                f"pair = {r.rolling_damping_wall * r.dt / r.inertia:.3g} x I_eff / dt (no rolling mode of "
+                f"{contact_assumption(r.count, r.friction)['normal']} overshoots)")))
     if r.wall_speed_at != "contact":
         rows.append(("wall speed", (
             f"Omega x {r.wall_speed_radius:.4g} m, at the particle centre's radius R = (D - d)/2 (wall_speed_at: "

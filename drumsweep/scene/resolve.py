@@ -35,7 +35,14 @@ from .sizes import (
     size_bounds,
     size_mean_square,
 )
-from .stability import contact_assumption, contact_modes, mode_limit, rolling_modes, stability_limit
+from .stability import (
+    constant_torque_damping,
+    contact_assumption,
+    contact_modes,
+    mode_limit,
+    rolling_modes,
+    stability_limit,
+)
 
 #: Most steps of one run (or of its settling): the kernel counts steps in int64, and a run this
 #: long takes minutes per particle already.
@@ -95,6 +102,8 @@ def resolve(scene: Scene) -> ResolvedScene:
     steps = _time_steps(scene, count, limits)
 
     mass, inertia, radius = reference
+    if c.rolling_friction > 0 and c.rolling_model == "constant_torque":  # its dashpot stops w_rel in a step
+        rolling.update(constant_torque_damping(count, inertia, steps["dt"]))
     hertz_wall, _ = hertz_stiffnesses(c, radius, drum_radius)  # the reference particle's (the parameters')
     return _without_unused_laws(ResolvedScene(
         count=count, radius=radius, mass=mass, inertia=inertia, rotating=p.rotating, shape=p.shape,
@@ -288,11 +297,9 @@ def _limits(scene: Scene, count: int, mass: float, inertia: float, radius: float
     if c.normal == "hertz":
         limits["hertz_overlap_wall"] = times.overlap_wall
         limits["hertz_overlap_pair"] = times.overlap_pair
-    if c.rolling_friction > 0:
-        epsd = c.rolling_model == "epsd"
-        rates = rolling_modes(count, inertia,
-                              (rolling["rolling_stiffness_wall"] * epsd, rolling["rolling_damping_wall"]),
-                              (rolling["rolling_stiffness_pair"] * epsd, rolling["rolling_damping_pair"]))
+    if c.rolling_friction > 0 and c.rolling_model == "epsd":  # constant_torque's C_r is set by dt (f <= 1)
+        rates = rolling_modes(count, inertia, (rolling["rolling_stiffness_wall"], rolling["rolling_damping_wall"]),
+                              (rolling["rolling_stiffness_pair"], rolling["rolling_damping_pair"]))
         limits["dt_stability_rolling"] = min(mode_limit(omega0_sq, damping) for _, omega0_sq, damping in rates)
         limits["rolling_mode_omega0_sq"] = max(omega0_sq for _, omega0_sq, _ in rates)
         limits["rolling_mode_rate"] = max(damping for _, _, damping in rates)
@@ -345,7 +352,7 @@ def _check_time_step(scene: Scene, count: int, mass: float, limits: dict[str, fl
         key = key if t.dt is not None else "scene.contact.rolling_damping"
         raise SceneError(
             f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {dt_rolling:.3g} s of the rolling "
-            f"{'spring and dashpot' if c.rolling_model == 'epsd' else 'slope'} of {assumed['normal']} "
+            f"spring and dashpot of {assumed['normal']} "
             f"(k_r = {rolling['rolling_stiffness_pair']:.3g} N m/rad, C_r = {rolling['rolling_damping_pair']:.3g} "
             f"N m s/rad per pair); use a dt below {dt_rolling:.3g} s or a smaller rolling_damping"
         )

@@ -283,9 +283,10 @@ class ResolvedScene:
                        tangential_damping_ratio=self.tangential_damping_ratio, slip_rule=self.slip_rule)
         if self.rolling_friction > 0.0:
             out.update(rolling_model=self.rolling_model, rolling_friction=self.rolling_friction,
-                       rolling_damping=self.rolling_damping, rolling_stiffness_wall=self.rolling_stiffness_wall,
-                       rolling_stiffness_pair=self.rolling_stiffness_pair,
                        rolling_damping_wall=self.rolling_damping_wall, rolling_damping_pair=self.rolling_damping_pair)
+            if self.rolling_model == "epsd":  # constant_torque's C_r comes from dt alone
+                out.update(rolling_damping=self.rolling_damping, rolling_stiffness_wall=self.rolling_stiffness_wall,
+                           rolling_stiffness_pair=self.rolling_stiffness_pair)
         if not self.paper_laws or self.friction_cap != "absolute":
             out.update(friction_cap=self.friction_cap)
         if self.wall_speed_at != "contact":

@@ -215,3 +215,19 @@ def mode_limit(omega0_sq: float, damping: float) -> float:
     """``stability_limit`` of one mode, with a first guess from its own time scales."""
     guess = min(2.0 / omega0_sq**0.5 if omega0_sq > 0 else math.inf, 2.0 / damping if damping > 0 else math.inf)
     return stability_limit(omega0_sq, damping, 0.1 * guess) if math.isfinite(guess) else math.inf
+
+
+def constant_torque_stop(count: int) -> float:
+    """f: the share of the one-step stop I_eff / dt that constant_torque rolling's dashpot C_r = f I_eff / dt
+    takes (I_eff = I at the wall, I/2 for a pair), 1 over the fastest rolling mode of the most-contacted
+    particle (``rolling_modes`` with C_r = I_eff / dt): 1 for one particle, 1/3 for a ring
+    particle, 2/9 for a packed-bed particle.  No mode then decays faster than to zero in one step, so
+    none overshoots (no chatter)."""
+    modes = rolling_modes(count, 1.0, (0.0, 1.0), (0.0, 0.5))
+    return 1.0 / max(damping for _, _, damping in modes)
+
+
+def constant_torque_damping(count: int, inertia: float, dt: float) -> dict[str, float]:
+    """C_r of constant_torque rolling, wall and pair: f I_eff / dt (``constant_torque_stop``)."""
+    share = constant_torque_stop(count)
+    return {"rolling_damping_wall": share * inertia / dt, "rolling_damping_pair": share * 0.5 * inertia / dt}
