@@ -111,13 +111,57 @@ def test_hertz_impacts_agree_with_lammps_and_the_closed_form():
 def test_spring_law_impacts_agree_with_lammps_where_the_slip_rules_coincide():
     rows = lc.spring_oblique(lc.SPRING, LMP)
     assert_agree(rows)
-    # where a contact slides and sticks again the slip rules part by gamma_s |v_t|: the spin
-    # difference shrinks with gamma_s (by > 100x from gamma_s to gamma_s / 100 here)
+    # where a contact slides and sticks again drumsweep's default slip rule (the spring alone at the
+    # cap) and LAMMPS's (spring + dashpot) part by gamma_s |v_t|: the spin difference grows with
+    # gamma_s (by > 100x from the spring law's own gamma_s to 100 times it here)
     spins = {row.scene: abs(row.difference) for row in rows if row.tolerance is None and row.quantity.startswith("w1")}
     for name in ("slides, then sticks", "spinning, slides, then sticks"):
-        (full,) = [d for scene, d in spins.items() if scene.startswith(f"b: oblique {name}, gamma_s x 1 ")]
-        (small,) = [d for scene, d in spins.items() if scene.startswith(f"b: oblique {name}, gamma_s x 0.01 ")]
-        assert full > 0.5 and small < full / 100
+        (small,) = [d for scene, d in spins.items() if scene.startswith(f"b: oblique {name}, gamma_s x 1 ")]
+        (large,) = [d for scene, d in spins.items() if scene.startswith(f"b: oblique {name}, gamma_s x 100 ")]
+        assert large > 1.0 and small < large / 100
+
+
+@needs_lammps
+def test_the_spring_and_dashpot_slip_rule_is_lammps_s_also_where_contacts_stick_again():
+    """slip_rule spring_and_dashpot: every impact of the spring law agrees with LAMMPS's linear_history,
+    those that slide and stick again included, at the spring law's own gamma_s and at 100 times it."""
+    rows = lc.spring_oblique(lc.SPRING_AND_DASHPOT, LMP)
+    assert_agree(rows)
+    assert all(row.tolerance is not None for row in rows)
+
+
+def test_hertz_from_e_and_nu_and_mindlin_map_onto_hertz_material_and_mindlin():
+    law = lc.MINDLIN
+    scene = lc.pair_scene(law, True, "sphere", 50.0)
+    pair = lc.pair_coeff(law, scene).split()
+    assert pair[3:5] == ["hertz/material", f"{law.youngs_modulus:.17g}"] and float(pair[6]) == law.poisson_ratio
+    assert pair[pair.index("mindlin") + 1] == "NULL"  # LAMMPS's own 8 G* from E and nu
+    assert float(pair[pair.index("mindlin") + 2]) == scene.mindlin_damping_scale
+    wall = lc.wall_coeff(law, scene).split()
+    r, big = scene.radius, scene.drum_radius
+    r_lammps = lc.lammps_wall_radius(r, big)
+    assert float(wall[1]) * math.sqrt(r_lammps) == pytest.approx(scene.hertz_stiffness, rel=1e-14)
+    shear = 8.0 * law.youngs_modulus / (2.0 * (1.0 + law.poisson_ratio)) / (2.0 * (2.0 - law.poisson_ratio))
+    k_t = float(wall[wall.index("mindlin") + 1])
+    assert k_t * math.sqrt(r_lammps) == pytest.approx(shear * math.sqrt(r * big / (big - r)), rel=1e-14)
+
+
+def test_a_compressive_friction_cap_has_no_lammps_counterpart_unless_clamped():
+    law = lc.dataclasses.replace(lc.SPRING, friction_cap="compressive")
+    with pytest.raises(lc.NotAvailable, match="compressive"):
+        lc.pair_coeff(law, lc.pair_scene(law, True, "sphere", 50.0))
+    clamped = lc.dataclasses.replace(law, clamp_normal_force=True)
+    assert "limit_damping" in lc.pair_coeff(clamped, lc.pair_scene(clamped, True, "sphere", 50.0))
+
+
+@needs_lammps
+def test_hertz_mindlin_impacts_agree_with_lammps():
+    law, (scene,) = lc.CHECKS["mindlin"]
+    rows = scene(law, LMP)
+    assert_agree(rows)
+    for row in rows:  # the head-on and wall impacts: each contact's own t_c and e_n
+        if row.closed_form is not None and row.tolerance is not None:
+            assert abs(row.lammps - row.closed_form) <= row.tolerance
 
 
 @needs_lammps

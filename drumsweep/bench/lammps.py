@@ -23,10 +23,16 @@ c. ``drum``: one particle in the rotating drum, started at rest at the bottom; t
 
 Scenes of the laws beyond the paper (``CHECKS``: each law and its scenes):
 
-- ``spring`` (Cundall-Strack): ``oblique`` with ``SPRING_CASES``, a pair impact that slides
-  throughout and one that sticks until the contact unloads.
+- ``spring`` (Cundall-Strack, drumsweep's slip rule): ``oblique`` with ``SPRING_CASES``, a pair
+  impact that slides throughout and one that sticks until the contact unloads; and
+  ``SPRING_RESTICK_CASES``, impacts that slide and stick again, shown, not compared.
+- ``spring_and_dashpot`` (the spring law with slip_rule spring_and_dashpot, LAMMPS's rule): the
+  same impacts, all compared.
 - ``hertz``: ``head_on`` over 0.05-2 m/s and ``wall_impact``, radial impacts on the drum wall
   (its R_eff differs in LAMMPS, see below), against the closed form of ``scene.hertz_contact``.
+- ``mindlin`` (k_h from E and nu per contact, Mindlin's spring, LAMMPS's slip rule): ``head_on``
+  and ``wall_impact`` (each contact's own k_h), ``oblique`` with friction and spin
+  (``MINDLIN_CASES``) and ``rolling_wall`` without rolling friction (Mindlin's spring at the wall).
 - ``epsd`` rolling: ``spin_pair``, head-on impacts of spinning particles without friction (the
   spins change by the rolling torque alone), one in the rolling spring's range and one on its
   cap; and ``rolling_wall``, a particle dropped on the wall of a drum at rest that rolls down
@@ -55,13 +61,26 @@ the inside of the drum, ``lammps_wall_radius``):
   prefactor grows as h^0.25, so no x_gamma gives drumsweep's constant gamma_s: the Hertz scenes
   are head on and frictionless (x_gamma is then matched at the largest overlap, unused).
 - the spring law (xi += v_t dt, F = -k_t xi - gamma_s v_t, capped): ``tangential linear_history
-  k_t x_gamma mu``, the same x_gamma, mu_static = mu (LAMMPS has one friction coefficient).  One
-  difference: on slip LAMMPS sets xi = -(F_cap + gamma_t v_t) / k_t (spring + dashpot = the cap),
-  drumsweep xi = -F_cap / k_t (the spring alone).  While sliding both give the cap; they part
-  when a sliding contact sticks again (the spring then holds cap - gamma_s |v_t| in LAMMPS, the
-  cap in drumsweep).  The spring scenes compared slide throughout or stick until the contact
-  unloads, so the two coincide; ``SPRING_RESTICK_CASES`` (not compared) show the difference
-  otherwise, and that it shrinks with gamma_s.
+  k_t x_gamma mu``, the same x_gamma (the spring law's own gamma_s per contact kind), mu_static =
+  mu (LAMMPS has one friction coefficient).  On slip LAMMPS sets xi = -(F_cap + gamma_t v_t) / k_t
+  (spring + dashpot = the cap): drumsweep's slip_rule spring_and_dashpot.  Its default, spring,
+  sets xi = -F_cap / k_t (the spring alone).  While sliding both give the cap; they part when a
+  sliding contact sticks again (the spring then holds cap - gamma_s |v_t| in LAMMPS, the cap in
+  drumsweep).  Under slip_rule spring the scenes compared slide throughout or stick until the
+  contact unloads, so the two coincide; ``SPRING_RESTICK_CASES`` (not compared there) show the
+  difference otherwise, and that it grows with gamma_s.
+- Hertz from E and nu (k_h = 4/3 E* sqrt(R_eff)): for a pair ``hertz/material E e_L nu damping
+  tsuji``, LAMMPS's own E* = E / (2 (1 - nu^2)) and R_eff = r/2; at the wall ``hertz k_h/sqrt(R_L)
+  e_L damping tsuji`` with drumsweep's k_h of the concave wall, r R / (R - r).
+- Mindlin's spring (k_t = 8 G* sqrt(R_eff h), a dashpot x_gamma times the Hertz one):
+  ``tangential mindlin k x_gamma mu``, LAMMPS's k_t a with a = sqrt(h R_L): for a pair k = NULL
+  (LAMMPS's 8 G*, G* = G / (2 (2 - nu)), from hertz/material's E and nu), at the wall
+  k = 8 G* sqrt(r R / (R - r) / R_L); x_gamma = drumsweep's ``mindlin_damping_scale`` exactly,
+  since ``damping tsuji`` is drumsweep's Hertz dashpot.  LAMMPS's slip rule, slip_rule
+  spring_and_dashpot.
+- the friction cap: LAMMPS's is mu |F_n,tot| (also in tension), drumsweep's friction_cap
+  absolute, which every scene here sets; compressive (mu max(f_n, 0), drumsweep's default beyond
+  the paper's laws) has no counterpart unless f_n is clamped (``limit_damping``: then the two agree).
 - epsd rolling (M_k -= k_r w_rel dt, capped at mu_r r_eff |f_n|, dashpot C_r below the cap):
   ``rolling sds k_r/R_L^2 C_r/R_L^2 mu_r r_eff/R_L``.  LAMMPS's rolling displacement is
   xi_r = R_L x (the relative rotation) and its torque R_L x F_r, so its torque stiffness is
@@ -70,12 +89,13 @@ the inside of the drum, ``lammps_wall_radius``):
   the dashpot only below the cap; with rolling_damping = 0 (the scenes here) the laws coincide.
   The wall's own rotation: drumsweep's rolling rate at the wall is w - Omega, LAMMPS's
   w (``fix wall/gran`` takes omega[i] alone), so the wall scene has the drum at rest.
-- constant_torque rolling (-sign(w_rel) min(C_r |w_rel|, mu_r r_eff |f_n|)) has no LAMMPS
-  counterpart: LAMMPS's one rolling model is the spring-slider ``sds``.  On its cap it is
+- constant_torque rolling (-clip(C_r w_rel + the contact's own shear torque on w_rel, +-mu_r
+  r_eff |f_n|), C_r = f I_eff / dt: the torque that stops w_rel within a step, capped) has no
+  LAMMPS counterpart: LAMMPS's one rolling model is the spring-slider ``sds``.  On its cap it is
   -mu_r r_eff |f_n| sign(w_rel), which ``sds`` with a stiff spring (k = k_n, gamma_r = 0) gives
   too once its spring has yielded; the scene keeps |w_rel| C_r far above the cap and the
   spring's load per step above the cap's rise, so both stay on the cap through the contact.
-  Below the cap (drumsweep's viscous creep, LAMMPS's elastic hold) they are different laws.
+  Below the cap (drumsweep's one-step stop, LAMMPS's elastic spring) they are different laws.
 - the drum: ``fix wall/gran/region`` on ``region cylinder ... side in rotate v_theta``, the
   angle theta = Omega t.  LAMMPS takes the wall velocity at the contact point on the wall,
   Omega x (contact point), i.e. the surface speed Omega D/2 as in drumsweep.  (``fix wall/gran
@@ -97,11 +117,15 @@ Added to it, where they apply:
 
 - the pair torque arm: LAMMPS applies the tangential force at r - h/2 from each centre
   (``dist_to_contact = radi - 0.5*delta``), drumsweep at r.  The spin change in a collision
-  therefore differs by h_T / (2 r) of itself to first order, h_T the overlap averaged with
-  the torque impulse as weight (at most h_max ~ v_n sqrt(m_eff / k_n), which k_n sets); the
-  tangential velocity components, coupled to the spins through the tangential force, get the
-  same relative term on their own change.  The oblique impacts run at dt = t_c/200, so that
-  this term, not the time-step error of the viscous tangential law (gamma_s dt / m_t = 0.14
+  therefore differs by h_T / (2 r) of the torque's impulse to first order, h_T the overlap
+  averaged with the torque impulse as weight (at most h_max ~ v_n sqrt(m_eff / k_n), which k_n
+  sets); the tangential velocity components, coupled to the spins through the tangential force,
+  get the same relative term on their own.  The impulse is the total variation of the component
+  over the contact: its net change where the component changes one way (the viscous law), more
+  where an elastic tangential spring turns it back (the spring laws; for Mindlin's spring the
+  measured difference scales as h, as E^-0.4 over E = 1e7-1e9 Pa).  The oblique impacts run at
+  dt = t_c/200, so that this term, not the time-step error of the viscous tangential law (gamma_s
+  dt / m_t = 0.14
   at t_c/50), sets their tolerance.  The rolling torque has no such term: both codes apply it
   with the undeformed R_eff.
 - a floor of 1e-9 of the quantity's scale, for round-off.
@@ -135,6 +159,7 @@ from drumsweep import engine
 from drumsweep.config import Scene
 from drumsweep.outcome import oscillation
 from drumsweep.scene import ResolvedScene, hertz_contact, resolve
+from drumsweep.scene.contact import effective_shear_modulus, wall_radius
 
 #: The page ``--write-docs`` rewrites (relative to the working directory: the repository).
 DOC = Path("docs") / "lammps-crosscheck.md"
@@ -177,11 +202,13 @@ class Row(NamedTuple):
 class Law:
     """A contact law with its parameters, in drumsweep's terms; ``None`` = drumsweep's default.
 
-    ``normal``: linear | hertz; ``tangential``: viscous (the paper's capped viscous law) |
-    spring (Cundall-Strack); ``rolling``: none | constant_torque | epsd.  The static friction
-    of the spring law stays at drumsweep's default (= the dynamic one): LAMMPS has one.
-    ``rolling_damping`` defaults to 0 here (drumsweep's default is 0.3): only without it do
-    epsd and LAMMPS's ``sds`` coincide (see the module docstring).
+    ``normal``: linear | hertz (with ``youngs_modulus`` and ``poisson_ratio``: k_h per contact, and
+    the spring law is Mindlin's); ``tangential``: viscous (the paper's capped viscous law) | spring
+    (Cundall-Strack); ``rolling``: none | constant_torque | epsd.  The static friction of the spring
+    law stays at drumsweep's default (= the dynamic one): LAMMPS has one.  ``rolling_damping``
+    defaults to 0 here (drumsweep's default is 0.3): only without it do epsd and LAMMPS's ``sds``
+    coincide (see the module docstring).  ``friction_cap`` defaults to absolute here, LAMMPS's
+    mu |F_n,tot| (drumsweep's default beyond the paper's laws is compressive).
     """
 
     stiffness: float = 1.0e4
@@ -197,32 +224,48 @@ class Law:
     rolling: str = "none"
     rolling_friction: float = 0.0
     rolling_damping: float = 0.0
+    friction_cap: str = "absolute"
+    slip_rule: str | None = None  # spring only; drumsweep's default spring, LAMMPS's spring_and_dashpot
+    youngs_modulus: float | None = None  # hertz only, with poisson_ratio
+    poisson_ratio: float | None = None
     #: LAMMPS only: give ``damping tsuji`` this restitution as it is (instead of ``tsuji_restitution``)
     lammps_tsuji_given: float | None = None
 
     @property
     def name(self) -> str:
-        parts = [f"{self.normal} normal", f"{self.tangential} tangential"]
-        if self.rolling != "none":
-            parts.append(f"{self.rolling} rolling (mu_r = {self.rolling_friction:g}, "
-                         f"rolling_damping = {self.rolling_damping:g})")
+        normal = f"{self.normal} normal" + (f" (E = {self.youngs_modulus:g} Pa, nu = {self.poisson_ratio:g})"
+                                            if self.youngs_modulus is not None else "")
+        tangential = ("Mindlin" if self.youngs_modulus is not None and self.tangential == "spring"
+                      else self.tangential) + " tangential"
+        if self.slip_rule is not None:
+            tangential += f" (slip_rule {self.slip_rule})"
+        parts = [normal, tangential]
+        if self.rolling == "epsd":
+            parts.append(f"epsd rolling (mu_r = {self.rolling_friction:g}, rolling_damping = {self.rolling_damping:g})")
+        elif self.rolling != "none":
+            parts.append(f"{self.rolling} rolling (mu_r = {self.rolling_friction:g})")
         return ", ".join(parts)
 
 
 def drumsweep_contact(law: Law) -> dict[str, Any]:
     """The ``contact`` block of drumsweep's config for ``law``."""
     contact: dict[str, Any] = {"stiffness": law.stiffness, "restitution": law.restitution, "friction": law.friction,
-                               "wall_friction": law.wall_friction, "clamp_normal_force": law.clamp_normal_force}
+                               "wall_friction": law.wall_friction, "clamp_normal_force": law.clamp_normal_force,
+                               "friction_cap": law.friction_cap}
     if law.tangential_damping is not None:
         contact["tangential_damping"] = law.tangential_damping
     if law.normal != "linear":
         contact["normal"] = law.normal
         if law.hertz_stiffness is not None:
             contact["hertz_stiffness"] = law.hertz_stiffness
+        if law.youngs_modulus is not None:
+            contact.update(youngs_modulus=law.youngs_modulus, poisson_ratio=law.poisson_ratio)
     if law.tangential != "viscous":
         contact["tangential"] = law.tangential
         if law.tangential_stiffness is not None:
             contact["tangential_stiffness"] = law.tangential_stiffness
+        if law.slip_rule is not None:
+            contact["slip_rule"] = law.slip_rule
     if law.rolling != "none":
         contact.update(rolling_friction=law.rolling_friction, rolling_model=law.rolling,
                        rolling_damping=law.rolling_damping)
@@ -279,36 +322,20 @@ def _granular_model(law: Law, scene: ResolvedScene, contact: str) -> str:
     if contact == "pair":
         r_lammps, r_eff, m_eff, friction = 0.5 * r, 0.5 * r, 0.5 * scene.mass, scene.friction
         gamma_n, k_roll, c_roll = scene.damping_pair, scene.rolling_stiffness_pair, scene.rolling_damping_pair
+        k_h, gamma_s = scene.hertz_stiffness_pair, scene.tangential_damping_pair
     else:
         r_lammps, r_eff, m_eff, friction = lammps_wall_radius(r, scene.drum_radius), r, scene.mass, scene.wall_friction
         gamma_n, k_roll, c_roll = scene.damping_wall, scene.rolling_stiffness_wall, scene.rolling_damping_wall
-    if scene.normal_law == "linear":
-        if gamma_n <= 0.0:
-            raise NotAvailable("LAMMPS scales its tangential damping by the normal damping: e_n = 1 cannot be mapped")
-        normal = f"hooke {scene.stiffness:.17g} {gamma_n:.17g} damping velocity"
-        x_gamma = scene.tangential_damping / gamma_n
-    elif scene.normal_law == "hertz":
-        k_h, alpha = scene.hertz_stiffness, scene.hertz_damping_factor
-        given = tsuji_restitution(alpha) if law.lammps_tsuji_given is None else law.lammps_tsuji_given
-        normal = f"hertz {k_h / math.sqrt(r_lammps):.17g} {given:.17g} damping tsuji"
-        # LAMMPS's shear damping is x_gamma times the normal dashpot alpha sqrt(m_eff k_h) h^0.25:
-        # equal to gamma_s only at one overlap, here the largest of the fastest expected impact
-        overlap = scene.limits[f"hertz_overlap_{contact}"]
-        x_gamma = scene.tangential_damping / (alpha * math.sqrt(m_eff * k_h) * overlap**0.25)
-    else:
-        raise ValueError(f"normal law {scene.normal_law!r}")
+        k_h, gamma_s = scene.hertz_stiffness, scene.tangential_damping
+    if scene.tangential_law != "spring":
+        gamma_s = scene.tangential_damping  # the viscous law has one gamma_s for both
+    if scene.friction_cap == "compressive" and not scene.clamp_normal_force:
+        raise NotAvailable("LAMMPS caps friction at mu |F_n,tot|, also in tension; friction_cap: compressive "
+                           "has no counterpart unless the normal force is clamped (limit_damping)")
+    normal, x_gamma = _normal_model(law, scene, contact, k_h, gamma_n, gamma_s, r_lammps, m_eff)
     if scene.clamp_normal_force:
         normal += " limit_damping"
-    if scene.tangential_law == "viscous":
-        tangential = f"tangential linear_nohistory {x_gamma:.17g} {friction:.17g}"
-    elif scene.tangential_law == "spring":
-        static = scene.friction_static if contact == "pair" else scene.wall_friction_static
-        if static != friction:
-            raise NotAvailable(f"LAMMPS's linear_history has one friction coefficient; mu_static = {static:g} "
-                               f"differs from mu = {friction:g}")
-        tangential = f"tangential linear_history {scene.tangential_stiffness:.17g} {x_gamma:.17g} {friction:.17g}"
-    else:
-        raise ValueError(f"tangential law {scene.tangential_law!r}")
+    tangential = _tangential_model(scene, contact, x_gamma, friction, r_lammps)
     rolling = ""
     if scene.rolling_friction > 0.0:
         # sds: torque R_L n x F_r, F_r = -k xi_r - gamma v_roll capped at mu |f_n|, xi_r = R_L x (relative
@@ -319,6 +346,57 @@ def _granular_model(law: Law, scene: ResolvedScene, contact: str) -> str:
         else:  # constant_torque on its cap: the slider of a stiff sds spring
             rolling = f" rolling sds {scene.stiffness:.17g} 0.0 {mu_roll:.17g}"
     return f"{normal} {tangential}{rolling}"
+
+
+def _normal_model(law: Law, scene: ResolvedScene, contact: str, k_h: float, gamma_n: float, gamma_s: float,
+                  r_lammps: float, m_eff: float) -> tuple[str, float]:
+    """LAMMPS's normal model of one contact kind, and x_gamma, its tangential damping over the normal one."""
+    if scene.normal_law == "linear":
+        if gamma_n <= 0.0:
+            raise NotAvailable("LAMMPS scales its tangential damping by the normal damping: e_n = 1 cannot be mapped")
+        return f"hooke {scene.stiffness:.17g} {gamma_n:.17g} damping velocity", gamma_s / gamma_n
+    if scene.normal_law != "hertz":
+        raise ValueError(f"normal law {scene.normal_law!r}")
+    alpha = scene.hertz_damping_factor
+    given = tsuji_restitution(alpha) if law.lammps_tsuji_given is None else law.lammps_tsuji_given
+    if scene.mindlin:
+        # Mindlin's dashpot is a fixed multiple of the Hertz (tsuji) one: x_gamma exactly
+        x_gamma = scene.mindlin_damping_scale
+    else:
+        # LAMMPS's shear damping is x_gamma times the normal dashpot alpha sqrt(m_eff k_h) h^0.25:
+        # equal to gamma_s only at one overlap, here the largest of the fastest expected impact
+        overlap = scene.limits[f"hertz_overlap_{contact}"]
+        x_gamma = gamma_s / (alpha * math.sqrt(m_eff * k_h) * overlap**0.25)
+    if scene.youngs_modulus > 0.0 and contact == "pair":
+        # LAMMPS's own E* = E / (2 (1 - nu^2)) and R_eff = r_i r_j / (r_i + r_j): drumsweep's for a pair
+        return (f"hertz/material {scene.youngs_modulus:.17g} {given:.17g} {scene.poisson_ratio:.17g} "
+                f"damping tsuji"), x_gamma
+    return f"hertz {k_h / math.sqrt(r_lammps):.17g} {given:.17g} damping tsuji", x_gamma
+
+
+def _tangential_model(scene: ResolvedScene, contact: str, x_gamma: float, friction: float, r_lammps: float) -> str:
+    """LAMMPS's tangential model of one contact kind (``linear_history`` and ``mindlin`` slip by LAMMPS's
+    rule, drumsweep's slip_rule spring_and_dashpot)."""
+    if scene.tangential_law == "viscous":
+        return f"tangential linear_nohistory {x_gamma:.17g} {friction:.17g}"
+    if scene.tangential_law != "spring":
+        raise ValueError(f"tangential law {scene.tangential_law!r}")
+    static = scene.friction_static if contact == "pair" else scene.wall_friction_static
+    if static != friction:
+        raise NotAvailable(f"LAMMPS's linear_history has one friction coefficient; mu_static = {static:g} "
+                           f"differs from mu = {friction:g}")
+    if scene.mindlin:
+        # k_t a, a = sqrt(h R_L): 8 G* sqrt(R_eff / R_L) gives drumsweep's 8 G* sqrt(R_eff h) at the wall; for a
+        # pair (R_L = R_eff) LAMMPS computes 8 G* itself from hertz/material's E and nu (NULL)
+        shear = 8.0 * effective_shear_modulus(scene.youngs_modulus, scene.poisson_ratio)
+        stiffness = "NULL" if contact == "pair" else f"{shear * math.sqrt(r_eff_wall(scene) / r_lammps):.17g}"
+        return f"tangential mindlin {stiffness} {x_gamma:.17g} {friction:.17g}"
+    return f"tangential linear_history {scene.tangential_stiffness:.17g} {x_gamma:.17g} {friction:.17g}"
+
+
+def r_eff_wall(scene: ResolvedScene) -> float:
+    """drumsweep's R_eff of the reference particle at the drum's wall, r R / (R - r) [m]."""
+    return wall_radius(scene.radius, scene.drum_radius)
 
 
 # --------------------------------------------------------------------------- LAMMPS
@@ -437,10 +515,14 @@ def collision(times: np.ndarray, pos: np.ndarray, vel: np.ndarray, spin: np.ndar
     kick = np.abs(np.diff(spin[:, 0]))
     middle = np.clip(0.5 * (overlap[1:] + overlap[:-1]), 0.0, None)
     torque_overlap = float(np.sum(middle * kick) / np.sum(kick)) if np.sum(kick) > 0 else 0.0
+    # each component's total variation over the impact: the impulse of what changes it
+    variation = {f"tv_{key}": float(np.abs(np.diff(series)).sum()) for key, series in (
+        ("v1x", vel[:, 0, 0]), ("v1y", vel[:, 0, 1]), ("v2x", vel[:, 1, 0]), ("v2y", vel[:, 1, 1]),
+        ("w1", spin[:, 0]), ("w2", spin[:, 1]))}
     return {"t_c": end - start, "e_n": -rel_out / rel_in, "overlap_max": float(overlap.max()),
             "overlap_torque": torque_overlap,
             "v1x": vel[-1, 0, 0], "v1y": vel[-1, 0, 1], "v2x": vel[-1, 1, 0], "v2y": vel[-1, 1, 1],
-            "w1": spin[-1, 0], "w2": spin[-1, 1]}
+            "w1": spin[-1, 0], "w2": spin[-1, 1], **variation}
 
 
 # --------------------------------------------------------------------------- pair collisions
@@ -518,7 +600,8 @@ def head_on(law: Law, executable: str, speeds: Sequence[float] = (0.05, 0.5, 2.0
     for speed in speeds:
         label = f"a: head-on, v = {speed:g} m/s"
         if law.normal == "hertz":
-            t_c, e_n = hertz_contact(scene.hertz_stiffness, 0.5 * scene.mass, scene.hertz_damping_factor, speed)[0], \
+            t_c, e_n = hertz_contact(scene.hertz_stiffness_pair, 0.5 * scene.mass, scene.hertz_damping_factor,
+                                     speed)[0], \
                 law.restitution
         elif not law.clamp_normal_force:
             t_c, e_n = scene.contact_time_pair, law.restitution
@@ -553,9 +636,9 @@ OBLIQUE_CASES = (
 )
 
 #: Oblique impacts of the spring law, chosen so that no contact sticks again after sliding (where
-#: LAMMPS's slip rule differs from drumsweep's): "sliding" slides from the first touch to the end;
-#: "sticking" has gamma_s = 1/30 of the default, so the first touch already sticks (gamma_s v_t <
-#: mu gamma_n v_n, i.e. tan 30 deg < mu gamma_n / gamma_s = 1.6) and the spring's load k_t xi stays
+#: LAMMPS's slip rule differs from drumsweep's default): "sliding" slides from the first touch to the
+#: end; "sticking" has gamma_s = 1/30 of the default, so the first touch already sticks (gamma_s v_t <
+#: mu gamma_n v_n, i.e. tan 30 deg < mu gamma_n / gamma_s = 53) and the spring's load k_t xi stays
 #: below mu k_n h ((2/7) tan 30 deg = 0.16 < mu), until the contact unloads and slides off; the
 #: normal force is clamped at 0 (limit_damping) so that the cap does not pass through zero and grow
 #: again at the end.
@@ -564,14 +647,19 @@ SPRING_CASES = (
     ("sticking", 0.5, 30.0, (0.0, 0.0), 1.0 / 30.0),
 )
 
-#: Spring-law impacts that slide and then stick again (not compared): there LAMMPS's slip rule
-#: (spring + dashpot = the cap) and drumsweep's (spring = the cap) part by gamma_s |v_t| at the
-#: slip, so the difference shrinks with gamma_s; run at the default gamma_s and at 1/100 of it.
+#: Spring-law impacts that slide and then stick again: there LAMMPS's slip rule (spring + dashpot
+#: = the cap, drumsweep's slip_rule spring_and_dashpot) and drumsweep's default (spring = the cap)
+#: part by gamma_s |v_t| at the slip, so the difference grows with gamma_s; run at the default
+#: gamma_s (zeta_t = beta / omega0) and at 100 times it.  Compared under spring_and_dashpot, shown
+#: (not compared) under spring.
 SPRING_RESTICK_CASES = tuple(
     (f"{name}, gamma_s x {factor:g}", speed, angle, spins, factor)
-    for factor in (1.0, 0.01)
+    for factor in (1.0, 100.0)
     for name, speed, angle, spins in (("slides, then sticks", 0.5, 5.0, (0.0, 0.0)),
                                       ("spinning, slides, then sticks", 0.3, 30.0, (40.0, -20.0))))
+
+#: Oblique impacts of the Mindlin law (its dashpot is set by zeta_t, not by a gamma_s factor).
+MINDLIN_CASES = tuple(case for case in OBLIQUE_CASES if case[4] == 1.0)
 
 
 def oblique(law: Law, executable: str, shape: str = "sphere", steps_per_contact: float = 200.0,
@@ -584,11 +672,14 @@ def oblique(law: Law, executable: str, shape: str = "sphere", steps_per_contact:
     for name, speed, angle_deg, spins, gamma_factor in cases:
         case_law = law
         if gamma_factor != 1.0:
-            default = pair_scene(law, True, shape, steps_per_contact).tangential_damping
-            case_law = dataclasses.replace(law, tangential_damping=gamma_factor * default)
+            default = pair_scene(law, True, shape, steps_per_contact)
+            gamma = default.tangential_damping_pair if default.tangential_law == "spring" else \
+                default.tangential_damping
+            case_law = dataclasses.replace(law, tangential_damping=gamma_factor * gamma)
         scene = pair_scene(case_law, True, shape, steps_per_contact)
         coarse_scene = pair_scene(case_law, True, shape, steps_per_contact / 2.0)
-        label = (f"b: oblique {name} ({shape}s, mu = {law.friction:g}, gamma_s = {scene.tangential_damping:.3g} N s/m, "
+        gamma_s = scene.tangential_damping_pair if scene.tangential_law == "spring" else scene.tangential_damping
+        label = (f"b: oblique {name} ({shape}s, mu = {law.friction:g}, gamma_s = {gamma_s:.3g} N s/m, "
                  f"v = {speed:g} m/s at {angle_deg:g} deg, w = {spins[0]:g}, {spins[1]:g} rad/s"
                  + (", f_n clamped" if law.clamp_normal_force else "") + ")")
         angle = math.radians(angle_deg)
@@ -602,25 +693,28 @@ def oblique(law: Law, executable: str, shape: str = "sphere", steps_per_contact:
         for key, unit in (("v1x", "m/s"), ("v1y", "m/s"), ("v2x", "m/s"), ("v2y", "m/s"),
                           ("w1", "rad/s"), ("w2", "rad/s")):
             # the torque arm acts through the tangential force: on the spins and on the velocity
-            # components along the tangent of the first touch (y); the normal components (x) only
-            # see it through the turning of the normal during the contact, which is second order
-            change = abs(fine[key] - before[key]) if key[-1] != "x" else 0.0
+            # components along the tangent of the first touch (y), in proportion to the impulse that
+            # changed them (their total variation); the normal components (x) only see it through
+            # the turning of the normal during the contact, which is second order
+            change = max(fine[f"tv_{key}"], abs(fine[key] - before[key])) if key[-1] != "x" else 0.0
             note = f"dt = t_c/{steps_per_contact:g}; h_T/2r = {arm:.2g}" if key == "v1x" else ""
             row = compared(label, f"{key} after [{unit}]", key, fine, coarse, other, speed, extra=arm * change,
                            note=note)
             rows.append(row if compare else row._replace(tolerance=None, note=(
                 f"not compared: the slip rules differ (gamma_s / gamma_n = "
-                f"{scene.tangential_damping / scene.damping_pair:.3g})" if key == "v1x" else "")))
+                f"{scene.tangential_damping_pair / scene.damping_pair:.3g})" if key == "v1x" else "")))
     return rows
 
 
 def spring_oblique(law: Law, executable: str) -> list[Row]:
     """The spring law's oblique impacts (``SPRING_CASES``): the sliding one as it is, the sticking one
-    with the normal force clamped at 0."""
+    with the normal force clamped at 0; and those that stick again (``SPRING_RESTICK_CASES``),
+    compared only under LAMMPS's slip rule (slip_rule spring_and_dashpot)."""
     law = law if law.friction > 0 else dataclasses.replace(law, friction=0.5)
+    restick = law.slip_rule == "spring_and_dashpot"
     return (oblique(law, executable, cases=SPRING_CASES[:1])
             + oblique(dataclasses.replace(law, clamp_normal_force=True), executable, cases=SPRING_CASES[1:])
-            + oblique(law, executable, cases=SPRING_RESTICK_CASES, compare=False))
+            + oblique(law, executable, cases=SPRING_RESTICK_CASES, compare=restick))
 
 
 #: Head-on impacts of spinning particles without friction (``spin_pair``): (label, speed [m/s],
@@ -872,15 +966,30 @@ SCENES: dict[str, Callable[[Law, str], list[Row]]] = {"a": head_on, "b": oblique
 
 PAPER = Law()
 SPRING = Law(tangential="spring", friction=0.5)
+SPRING_AND_DASHPOT = Law(tangential="spring", friction=0.5, slip_rule="spring_and_dashpot")
 HERTZ = Law(normal="hertz")
+MINDLIN = Law(normal="hertz", tangential="spring", friction=0.5, youngs_modulus=1.0e7, poisson_ratio=0.3,
+              slip_rule="spring_and_dashpot")
 EPSD = Law(rolling="epsd", rolling_friction=0.05)
-CONSTANT_TORQUE = Law(rolling="constant_torque", rolling_friction=0.05, rolling_damping=0.3)
+CONSTANT_TORQUE = Law(rolling="constant_torque", rolling_friction=0.05)
+
+
+def mindlin_checks(law: Law, executable: str) -> list[Row]:
+    """The Hertz-Mindlin law from E and nu: head-on pair and wall impacts (each contact's own k_h),
+    oblique pair impacts with friction and spin, and a sphere rolling down the wall (Mindlin at the wall)."""
+    frictionless = dataclasses.replace(law, friction=0.0)
+    return (head_on(frictionless, executable) + wall_impact(frictionless, executable)
+            + oblique(law, executable, cases=MINDLIN_CASES)
+            + rolling_wall(dataclasses.replace(law, wall_friction=0.5), executable))
+
 
 #: Each law checked, by name: (law, its scenes).  The paper's scenes are ``SCENES``.
 CHECKS: dict[str, tuple[Law, tuple[Callable[[Law, str], list[Row]], ...]]] = {
     "paper": (PAPER, (head_on, oblique, drum)),
     "spring": (SPRING, (spring_oblique,)),
+    "spring_and_dashpot": (SPRING_AND_DASHPOT, (spring_oblique,)),
     "hertz": (HERTZ, (head_on, wall_impact)),
+    "mindlin": (MINDLIN, (mindlin_checks,)),
     "epsd": (EPSD, (spin_pair, lambda law, lmp: rolling_wall(dataclasses.replace(law, rolling_friction=0.2), lmp))),
     "constant_torque": (CONSTANT_TORQUE, (lambda law, lmp: spin_pair(law, lmp, cases=CAP_CASES),)),
 }
@@ -973,7 +1082,8 @@ scene runs in both codes at the same dt from the same start, and one function me
 trajectories.  How the scenes, the mapping of each law and the tolerances are built is in the
 docstring of `drumsweep/bench/lammps.py`; `tests/test_lammps_crosscheck.py` runs every law's
 scenes (the paper's drum scene c marked slow) whenever `lmp` is on PATH.  Run one law with
-`python scripts/lammps_crosscheck.py --laws hertz` (paper, spring, hertz, epsd, constant_torque).
+`python scripts/lammps_crosscheck.py --laws hertz` (paper, spring, spring_and_dashpot, hertz, mindlin,
+epsd, constant_torque).
 
 ## What agrees, and what differs
 
@@ -1011,13 +1121,24 @@ docs/contact-laws.md):
 - **Tangential spring** (`linear_history k_t x_gamma mu`, mu_static = mu): an impact that slides
   throughout and one that sticks until the contact unloads agree as the paper's law does (the
   sliding one to round-off in its velocities; the spins, and the sticking one's tangential
-  velocities, within the torque-arm term).  Where a contact slides
-  and then sticks again the codes differ by their slip rules: on slip LAMMPS sets the spring to
-  cap - gamma_s |v_t| (spring + dashpot = the cap), drumsweep to the cap (the spring alone,
-  docs/contact-laws.md).  With drumsweep's default gamma_s (large: gamma_s/gamma_n = 9.6 for a
-  pair) this changes the outgoing spins by 3-11 rad/s (the rows "not compared" below); at
-  gamma_s/100 the difference falls below the tolerance, so it is this rule and nothing else.
-  drumsweep's static friction above the dynamic one has no LAMMPS counterpart.
+  velocities, within the torque-arm term).  Where a contact slides and then sticks again the
+  codes differ by drumsweep's default slip rule: on slip LAMMPS sets the spring to cap -
+  gamma_s |v_t| (spring + dashpot = the cap), drumsweep's `slip_rule: spring` to the cap (the
+  spring alone, docs/contact-laws.md).  With the spring law's own dashpot (zeta_t = 0.034,
+  gamma_s/gamma_n = 0.29 for a pair) this changes the outgoing spins by 0.014-0.015 rad/s; at
+  100 times that gamma_s by 3.4-14 rad/s (the rows "not compared" below).  With
+  `slip_rule: spring_and_dashpot` drumsweep's rule is LAMMPS's, and the same impacts agree within
+  the torque-arm term at both gamma_s (the tables with slip_rule spring_and_dashpot), so the
+  difference is this rule and nothing else.  drumsweep's static friction above the dynamic one has
+  no LAMMPS counterpart.
+- **Hertz-Mindlin from E and nu**: LAMMPS's `hertz/material` for the pairs (its own E* and R_eff)
+  and `hertz` with drumsweep's k_h of the concave wall at the wall give the same head-on and wall
+  impacts to round-off, at each contact's own k_h (the wall's 1.49 times the pair's for D/d = 10).
+  Mindlin's spring (`mindlin NULL x_gamma mu` for pairs, LAMMPS's 8 G*; `mindlin 8 G* sqrt(R_eff/R_L)
+  x_gamma mu` at the wall) with its dashpot as a multiple of the Tsuji one agrees to round-off in a
+  sphere rolling down the drum's wall and in the velocities of a sliding pair impact; the spins, and
+  the impacts that stick, within the torque-arm term (measured: the difference scales as the
+  overlap, E^-0.4, over E = 1e7-1e9 Pa).
 - **Rolling, epsd**: `rolling sds k_r/R_L^2 C_r/R_L^2 mu_r r_eff/R_L` (LAMMPS's rolling
   displacement is R_L times the relative rotation, and its torque R_L F_r) gives drumsweep's
   torque stiffness, dashpot and cap mu_r r_eff |f_n|.  With rolling_damping = 0 the laws are the
@@ -1028,10 +1149,13 @@ docs/contact-laws.md):
   wall scene has the drum at rest.
 - **Rolling, constant_torque** has no LAMMPS counterpart (LAMMPS has one rolling model, the
   spring-slider `sds`).  On its cap it is -mu_r r_eff |f_n| sign(w_rel), which `sds` with a
-  stiff spring gives too once the spring has yielded: a spinning pair kept on the cap (the
-  rolling impulse is 1.002 times mu_r (r/2) J_n) agrees to round-off.  Below the cap drumsweep's
-  continuous form creeps at w_rel = M / C_r where `sds` would hold elastically: different laws,
-  not compared.
+  stiff spring gives too once the spring has yielded: a spinning pair kept on the cap agrees to
+  round-off.  Below the cap drumsweep's torque stops the relative rolling within a step (a static
+  friction of rolling, no spring) where `sds` holds elastically: different laws, not compared.
+- **The friction cap**: LAMMPS caps friction at mu |F_n,tot|, also while the dashpot pulls;
+  every scene here sets drumsweep's `friction_cap: absolute`, the same rule.  drumsweep's default
+  beyond the paper's laws, `compressive` (mu max(f_n, 0)), has no LAMMPS counterpart unless the
+  normal force is clamped (`limit_damping`).
 
 ## The mapping
 
@@ -1042,7 +1166,14 @@ docs/contact-laws.md):
 - F_s = -sign(v_t) min(gamma_s abs(v_t), mu abs(f_n)): `tangential linear_nohistory x_gamma mu`,
   x_gamma = gamma_s / gamma_n (under Hertz no x_gamma gives a constant gamma_s: LAMMPS's is
   x_gamma times the h^0.25 dashpot; the Hertz scenes are frictionless).
-- the spring law: `tangential linear_history k_t x_gamma mu`.
+- the spring law: `tangential linear_history k_t x_gamma mu`, exactly with `slip_rule:
+  spring_and_dashpot`.
+- k_h from E and nu: pairs `hertz/material E e_L nu damping tsuji`; the wall `hertz
+  k_h/sqrt(R_L) e_L damping tsuji` with k_h = 4/3 E* sqrt(r R / (R - r)).
+- Mindlin: `tangential mindlin NULL x mu` (pairs), `tangential mindlin 8 G* sqrt(r R / (R - r) /
+  R_L) x mu` (the wall), x = gamma_t / (alpha sqrt(m_eff k_h) h^0.25), drumsweep's
+  `mindlin_damping_scale`.
+- `friction_cap: absolute` is LAMMPS's cap; `compressive` only with `limit_damping`.
 - epsd: `rolling sds k_r/R_L^2 C_r/R_L^2 mu_r r_eff/R_L` (C_r = 0 for the laws to coincide);
   constant_torque on its cap: `rolling sds k_n 0 mu_r r_eff/R_L`.
 - the drum wall at Omega D/2: `region drum cylinder z 0 0 D/2 INF INF side in rotate v_theta
