@@ -41,6 +41,8 @@ LAW_CHANGES = (
     ("rolling constant_torque", {"contact.rolling_friction": 0.1, "contact.rolling_model": "constant_torque"}),
     ("spring + hertz + epsd", {"contact.tangential": "spring", "contact.normal": "hertz",
                                "contact.rolling_friction": 0.1}),
+    ("hertz-mindlin (E, nu)", {"contact.tangential": "spring", "contact.normal": "hertz",
+                               "contact.youngs_modulus": 1.0e7, "contact.poisson_ratio": 0.3}),
 )
 
 
