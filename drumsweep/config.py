@@ -165,19 +165,38 @@ class Contact(_Model):
         ge=1.0e-12,
         le=1.0e12,
         description="viscous shear coefficient gamma_s [N s/m]; null = 5 m_t / t_c (m_t the tangential mass "
-        "of a wall contact), which makes sticking Coulomb-limited and stays far below the stability limit",
+        "of a wall contact, t_c its contact time; under normal: hertz the contact time of a 1 m/s impact), which "
+        "makes sticking Coulomb-limited and stays far below the stability limit; tangential: spring: the dashpot "
+        "of its spring, null = tangential_damping_ratio's",
     )
     clamp_normal_force: bool = Field(
         False, description="clamp f_n = k_n h + gamma_n dh/dt at 0 (no dashpot pull at separation); paper: false"
+    )
+    friction_cap: Literal["absolute", "compressive"] | None = Field(
+        None, description="the normal load that caps the shear and rolling forces: absolute = mu |f_n| (the "
+        "paper's: friction also while the dashpot pulls, f_n < 0); compressive = mu max(f_n, 0) (no friction in "
+        "tension); null = absolute under the paper's laws (linear, viscous, no rolling friction), compressive "
+        "under any other"
     )
     normal: Literal["linear", "hertz"] = Field(
         "linear", description="normal law: linear = k_n h + gamma_n dh/dt (the paper); hertz = k_h h^1.5 + a "
         "dashpot gamma(h) = alpha sqrt(m_eff k_h) h^0.25 whose alpha gives restitution e_n at every impact speed"
     )
-    hertz_stiffness: float = Field(
-        5.7e5, gt=0, description="Hertz spring constant k_h [N/m^1.5] of normal: hertz; the default gives the "
-        "default sphere (d = 1 cm, rho = 2500) hitting the wall at 1 m/s the contact time of the linear default "
-        "(k_n = 1e4 N/m, e_n = 0.9)"
+    hertz_stiffness: float | None = Field(
+        None, gt=0, description="Hertz spring constant k_h [N/m^1.5] of normal: hertz, one for every contact; "
+        "null = 5.7e5, which gives the default sphere (d = 1 cm, rho = 2500) hitting the wall at 1 m/s the contact "
+        "time of the linear default (k_n = 1e4 N/m, e_n = 0.9), unless youngs_modulus and poisson_ratio give k_h "
+        "per contact instead"
+    )
+    youngs_modulus: float | None = Field(
+        None, gt=0, le=1.0e15, description="Young's modulus E [Pa] of normal: hertz (with poisson_ratio; instead of "
+        "hertz_stiffness): k_h = 4/3 E* sqrt(R_eff) per contact, E* = E / (2 (1 - nu^2)), the wall of the same "
+        "material as the particles, R_eff = r R_drum / (R_drum - r) at the wall and r_i r_j / (r_i + r_j) for a "
+        "pair; with tangential: spring, Mindlin's k_t = 8 G* sqrt(R_eff h) per contact"
+    )
+    poisson_ratio: float | None = Field(
+        None, ge=0, lt=0.5, description="Poisson's ratio nu of normal: hertz with youngs_modulus, in [0, 0.5): "
+        "E* = E / (2 (1 - nu^2)), G* = G / (2 (2 - nu)), G = E / (2 (1 + nu))"
     )
     tangential: Literal["viscous", "spring"] = Field(
         "viscous", description="tangential law: viscous = -sign(v) min(gamma_s |v|, mu f_n) (the paper; creeps "
@@ -186,7 +205,20 @@ class Contact(_Model):
     )
     tangential_stiffness: float | None = Field(
         None, gt=0, description="tangential spring k_t [N/m] of tangential: spring; null = 2/7 k_n (k_n: the "
-        "linear law's stiffness, also under normal: hertz)"
+        "linear law's stiffness, also under normal: hertz with hertz_stiffness; with youngs_modulus k_t is "
+        "Mindlin's, per contact)"
+    )
+    tangential_damping_ratio: float | None = Field(
+        None, ge=0, le=10, description="damping ratio zeta_t of the dashpot of tangential: spring, which is then "
+        "2 zeta_t sqrt(m_t k_t) per contact (m_t the contact's tangential mass; Mindlin's k_t grows with the "
+        "contact, and so does the dashpot); null = the normal law's ratio beta / omega0 = -ln e_n / sqrt(pi^2 + "
+        "ln^2 e_n) (0.0335 for e_n = 0.9); tangential_damping, a constant gamma_s, replaces it"
+    )
+    slip_rule: Literal["spring", "spring_and_dashpot"] | None = Field(
+        None, description="what tangential: spring keeps of its spring when the contact slips: spring = the spring "
+        "alone carries the Coulomb cap (xi = -F_cap / k_t); spring_and_dashpot = spring and dashpot together do "
+        "(xi = -(F_cap + gamma_s v_t) / k_t: LAMMPS's linear_history and mindlin, Luding 2008), whose spring "
+        "pushes along the slip once gamma_s |v_t| exceeds the cap; null = spring"
     )
     wall_friction_static: float | None = Field(
         None, ge=0, description="static particle-wall friction mu_w,static of tangential: spring; null = "
@@ -208,13 +240,13 @@ class Contact(_Model):
     rolling_model: Literal["epsd", "constant_torque"] = Field(
         "epsd", description="rolling resistance (Ai et al. 2011): epsd = model C, a rolling spring k_r = 2.25 "
         "k_n mu_r^2 r_eff^2 plus dashpot, capped at mu_r r_eff f_n (holds a static load); constant_torque = "
-        "model A, -mu_r r_eff f_n sign(w_rel), made continuous below |w_rel| = mu_r r_eff f_n / C_r (creeps "
-        "at w_rel = M / C_r under a load M below the cap)"
+        "model A, at most mu_r r_eff f_n, below it the torque that stops the relative rolling within one step "
+        "(holds a static load without a spring, no creep, no chatter)"
     )
     rolling_damping: float = Field(
-        0.3, ge=0, description="rolling dashpot C_r as a fraction of critical, 2 sqrt(I_r k_r) (I_r: the "
-        "moment of inertia about the contact point, halved for a pair); epsd: damping while below the cap; "
-        "constant_torque: its slope at w_rel = 0 (must be > 0 there)"
+        0.3, ge=0, description="rolling dashpot C_r of epsd as a fraction of critical, 2 sqrt(I_r k_r) (I_r: the "
+        "moment of inertia about the contact point, halved for a pair): damping while below the cap; unused by "
+        "constant_torque"
     )
 
     @model_validator(mode="after")
@@ -225,14 +257,39 @@ class Contact(_Model):
                 raise ValueError(f"contact.{static}: {value:g} is below {dynamic} = {getattr(self, dynamic):g}; "
                                  f"a static friction must be >= the dynamic one (or null = equal)")
         if self.tangential != "spring":
-            for key in ("tangential_stiffness", "wall_friction_static", "friction_static"):
+            for key in ("tangential_stiffness", "wall_friction_static", "friction_static", "tangential_damping_ratio",
+                        "slip_rule"):
                 if getattr(self, key) is not None:
                     raise ValueError(f"contact.{key}: only used by tangential: spring; set tangential: spring "
                                      f"or remove {key}")
-        if self.rolling_friction > 0 and self.rolling_model == "constant_torque" and self.rolling_damping == 0:
-            raise ValueError("contact.rolling_damping: constant_torque needs a slope at w_rel = 0 to stay "
-                             "continuous (no chatter); use rolling_damping > 0 (default 0.3)")
+        if self.tangential_damping is not None and self.tangential_damping_ratio is not None:
+            raise ValueError("contact.tangential_damping: give tangential_damping (a constant gamma_s) or "
+                             "tangential_damping_ratio, not both (remove one)")
+        self._check_material()
         return self
+
+    def _check_material(self) -> None:
+        """E and nu come together, under the Hertz law, instead of k_h; Mindlin's spring and dashpot then
+        follow from them and the contact."""
+        material = [key for key in ("youngs_modulus", "poisson_ratio") if getattr(self, key) is not None]
+        if not material:
+            return
+        if len(material) == 1:
+            other = "poisson_ratio" if material[0] == "youngs_modulus" else "youngs_modulus"
+            raise ValueError(f"contact.{material[0]}: needs contact.{other} too (E and nu give k_h per contact); "
+                             f"set {other} or remove {material[0]}")
+        if self.normal != "hertz":
+            raise ValueError("contact.youngs_modulus: only used by normal: hertz; set normal: hertz or remove "
+                             "youngs_modulus and poisson_ratio")
+        if self.hertz_stiffness is not None:
+            raise ValueError("contact.hertz_stiffness: give hertz_stiffness (one k_h for every contact) or "
+                             "youngs_modulus and poisson_ratio (k_h per contact), not both; remove one")
+        if self.tangential == "spring":
+            for key, why in (("tangential_stiffness", "Mindlin's k_t = 8 G* sqrt(R_eff h) follows from E and nu"),
+                             ("tangential_damping", "Mindlin's dashpot grows with its k_t; set "
+                                                    "tangential_damping_ratio instead")):
+                if getattr(self, key) is not None:
+                    raise ValueError(f"contact.{key}: not used with youngs_modulus ({why}); remove {key}")
 
 
 class Time(_Model):

@@ -29,6 +29,9 @@ from .scene import ResolvedScene, hexagonal_sites
 SPEED_LIMIT_FACTOR = 20.0
 #: Settling ends early once every particle moves slower than this [m/s].
 SETTLED_SPEED = 1.0e-3
+#: ... under the tangential spring law, which can hold a pile at rest: it settles until the pile
+#: is at rest (or time.settle_time ends), so that the run starts with its forces in balance.
+SETTLED_SPEED_HELD = 1.0e-9
 
 
 class KernelScene:
@@ -64,8 +67,31 @@ class KernelScene:
 
     @property
     def normal_stiffness(self) -> float:
-        """k_n, or k_h under the Hertz law (which reads its constants from the same slots)."""
+        """k_n, or k_h under the Hertz law (which reads its constants from the same slots), of a wall contact."""
         return self.scene.hertz_stiffness if self.hertz else self.scene.stiffness
+
+    @property
+    def normal_stiffness_pair(self) -> float:
+        """k_n, or k_h under the Hertz law, of a pair contact (from E and nu, not the wall's)."""
+        return self.scene.hertz_stiffness_pair if self.hertz else self.scene.stiffness
+
+    @property
+    def shear_damping_wall(self) -> float:
+        """gamma_s of a wall contact, or Mindlin's dashpot over the Hertz one (``shear_coefficients``)."""
+        return self.scene.mindlin_damping_scale if self.scene.mindlin else self.scene.tangential_damping
+
+    @property
+    def shear_damping_pair(self) -> float:
+        """gamma_s of a pair contact (the spring law's own; the viscous law has one for both), or Mindlin's ratio."""
+        if self.scene.mindlin:
+            return self.scene.mindlin_damping_scale
+        spring = self.scene.tangential_law == "spring"
+        return self.scene.tangential_damping_pair if spring else self.scene.tangential_damping
+
+    @property
+    def shear_stiffness(self) -> float:
+        """k_t of the spring law, or Mindlin's k_t / (k_h sqrt h)."""
+        return self.scene.mindlin_ratio if self.scene.mindlin else self.scene.tangential_stiffness
 
     @property
     def normal_damping_wall(self) -> float:
@@ -94,7 +120,7 @@ class KernelScene:
 
     @property
     def settled_speed(self) -> float:
-        return SETTLED_SPEED
+        return SETTLED_SPEED_HELD if self.scene.tangential_law == "spring" else SETTLED_SPEED
 
     def _profile(self, name: str) -> float:
         return 0.0 if self.drum_at_rest else getattr(self.scene, name)
@@ -138,7 +164,7 @@ PARAMETER_SLOTS: tuple[tuple[str, str], ...] = (
     ("P_STIFFNESS", "normal_stiffness"),
     ("P_DAMPING_WALL", "normal_damping_wall"),
     ("P_DAMPING_PAIR", "normal_damping_pair"),
-    ("P_TANGENTIAL_DAMPING", "tangential_damping"),
+    ("P_TANGENTIAL_DAMPING", "shear_damping_wall"),
     ("P_WALL_FRICTION", "wall_friction"),
     ("P_FRICTION", "friction"),
     ("P_DRUM_RADIUS", "drum_radius"),
@@ -162,7 +188,7 @@ PARAMETER_SLOTS: tuple[tuple[str, str], ...] = (
     ("P_WINDOW_ANGLE", "window_angle"),
     ("P_HOLD_ANGLE", "hold_angle"),
     ("P_DRIFT_TOLERANCE", "drift_tolerance"),
-    ("P_TANGENTIAL_STIFFNESS", "tangential_stiffness"),
+    ("P_TANGENTIAL_STIFFNESS", "shear_stiffness"),
     ("P_WALL_FRICTION_STATIC", "wall_friction_static"),
     ("P_FRICTION_STATIC", "friction_static"),
     ("P_ROLLING_FRICTION", "rolling_friction"),
@@ -173,6 +199,9 @@ PARAMETER_SLOTS: tuple[tuple[str, str], ...] = (
     ("P_WALL_SPEED_RADIUS", "wall_speed_radius"),
     ("P_HOLD_TIME", "drum_hold_time"),
     ("P_CO_ROTATION_RATE", "co_rotation_rate"),
+    ("P_TANGENTIAL_DAMPING_PAIR", "shear_damping_pair"),
+    ("P_STIFFNESS_PAIR", "normal_stiffness_pair"),
+    ("P_HERTZ_MODULUS", "hertz_modulus"),
     ("I_STEPS", "n_steps"),
     ("I_STEPS_PER_SAMPLE", "steps_per_sample"),
     ("I_STEPS_CAP", "n_steps_cap"),
@@ -210,11 +239,29 @@ def slot_table() -> str:
 def contact_laws(scene: ResolvedScene) -> k.ContactLaws:
     """The kernel's law types of the scene (they pick the compiled kernel; ``kernels.PAPER_LAWS``
     for the paper's)."""
+    normal = k.LinearNormal()
+    if scene.normal_law == "hertz":
+        normal = k.HertzMaterialNormal() if scene.youngs_modulus > 0.0 else k.HertzNormal()
+    tangential = k.ViscousShear()
+    if scene.tangential_law == "spring":
+        tangential = k.SpringShear(k.MindlinStiffness() if scene.mindlin else k.ConstantStiffness(),
+                                   k.SpringAndDashpotSlip() if scene.slip_rule == "spring_and_dashpot"
+                                   else k.SpringSlip())
     rolling = k.NoRolling()
     if scene.rolling_friction > 0.0:
         rolling = k.EpsdRolling() if scene.rolling_model == "epsd" else k.ConstantTorqueRolling()
-    return k.ContactLaws(k.HertzNormal() if scene.normal_law == "hertz" else k.LinearNormal(),
-                         k.SpringShear() if scene.tangential_law == "spring" else k.ViscousShear(), rolling)
+    load = k.CompressiveLoad() if scene.friction_cap == "compressive" else k.AbsoluteLoad()
+    return k.ContactLaws(normal, tangential, rolling, load)
+
+
+def law_names(laws: k.ContactLaws) -> tuple[str, ...]:
+    """The laws' types by name, those with options with their options' (``SpringShear(MindlinStiffness,
+    SpringSlip)``): one name per compiled law."""
+    names = []
+    for law in laws:
+        options = ", ".join(type(option).__name__ for option in law)
+        names.append(f"{type(law).__name__}({options})" if options else type(law).__name__)
+    return tuple(names)
 
 
 def particle_sizes(scene: ResolvedScene) -> k.Monodisperse | k.Polydisperse:
@@ -332,14 +379,15 @@ def ring_capacity(scene: ResolvedScene) -> int:
 def run_kernel(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.ndarray, iparams: np.ndarray,
                laws: k.ContactLaws = k.PAPER_LAWS, sizes: k.Monodisperse | k.Polydisperse = k.MONODISPERSE,
                on_chunk: Callable[[k.Chunk, int], None] | None = None, ring_capacity: int = 2,
-               chunk_samples: int = 1024) -> tuple[k.Workspace, np.ndarray]:
+               chunk_samples: int = 1024, contacts: ContactState | None = None) -> tuple[k.Workspace, np.ndarray]:
     """Run the time loop of N particles to its end; returns its ``Workspace`` and summary.
 
     ``pos``, ``vel``, ``spin`` hold the start and are advanced in place.  The loop hands its
     samples over chunk by chunk: ``on_chunk(chunk, first)`` gets each ``kernels.Chunk`` (its
     arrays cut to the samples it holds, reused by the next call: copy what you keep) and the
     run's index of its first sample.  The state's ring grows when a window needs more samples
-    (``RING_MEMORY_LIMIT``: a ``RuntimeError`` beyond).
+    (``RING_MEMORY_LIMIT``: a ``RuntimeError`` beyond).  ``contacts`` (a ``ContactState``): the
+    contact history the run starts from, and then ends with.
     """
     n = pos.shape[0]
     path = step_path(n)
@@ -347,6 +395,8 @@ def run_kernel(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.nd
     observing = bool(iparams[k.I_OBSERVE_STATE])
     work = contact_workspace(pos, params, iparams, sizes, pairs=path == "many",
                              ring_capacity=ring_capacity if observing else 1, chunk_samples=chunk_samples)
+    if contacts is not None:
+        contacts.load(work, pos, params)
     summary = np.zeros(k.N_SUMMARY)
     while True:
         returned = kernel(pos, vel, spin, params, iparams, work, summary, laws, sizes)
@@ -354,6 +404,8 @@ def run_kernel(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.nd
         if on_chunk is not None and count:
             on_chunk(k.Chunk(*(a[:count] for a in work.chunk)), int(work.loop[k.L_CHUNK_START]))
         if returned == k.RETURN_DONE:
+            if contacts is not None:
+                contacts.keep(work)
             return work, summary
         if returned == k.RETURN_RING_FULL:
             sample = int(work.loop[k.L_SAMPLE])
@@ -387,11 +439,86 @@ def final_window(work: k.Workspace, summary: np.ndarray) -> FinalWindow:
 
 
 # --------------------------------------------------------------------------- start state
+class ContactState:
+    """The contacts' history between kernel runs (of laws that keep one; all zeros otherwise).
+
+    ``wall`` (N, ``kernels.N_HISTORY``): each particle's wall contact; ``pairs`` (M, 2) int64 and
+    ``pair`` (M, N_HISTORY): the touching pairs (i, j), i < j, sorted, and their histories.  Pairs
+    are kept by (i, j), not by row: a run builds its own neighbour list, and ``load`` puts each
+    pair's history into that list's row (``kernels.rebuild_keeping_history``).
+    """
+
+    def __init__(self, wall: np.ndarray, pairs: np.ndarray | None = None, pair: np.ndarray | None = None):
+        self.wall = np.array(wall, dtype=np.float64)
+        self.pairs = np.zeros((0, 2), dtype=np.int64) if pairs is None else np.array(pairs, dtype=np.int64)
+        self.pair = np.zeros((0, k.N_HISTORY)) if pair is None else np.array(pair, dtype=np.float64)
+
+    @classmethod
+    def fresh(cls, count: int) -> ContactState:
+        """No contact has any history (every contact starts from zero)."""
+        return cls(np.zeros((count, k.N_HISTORY)))
+
+    def copy(self) -> ContactState:
+        return ContactState(self.wall, self.pairs, self.pair)
+
+    def load(self, work: k.Workspace, pos: np.ndarray, params: np.ndarray) -> None:
+        """Put this history into ``work`` (a fresh ``engine.contact_workspace`` of particles at ``pos``)."""
+        work.history.wall[:] = self.wall
+        rows = self.pairs.shape[0]
+        if rows == 0 or work.pairs.shape[0] == 0:
+            return
+        # the pairs as the rows of a list, then the list the run's start builds: each pair's history
+        # goes to its row there (the start's list_neighbours gives the same rows from the same positions)
+        work.pairs[:rows] = self.pairs
+        work.history.pair[:rows] = self.pair
+        reach = k.neighbour_reach.py_func(params[k.P_RADIUS_MAX])
+        k.rebuild_keeping_history(pos, reach, params[k.P_DRUM_RADIUS], work.pairs, rows, work.grid, work.history)
+
+    def keep(self, work: k.Workspace) -> None:
+        """Take the history ``work`` ends with: every row of its list with a history (the rows beyond
+        its current pairs have none, ``kernels.rebuild_keeping_history``)."""
+        self.wall = work.history.wall.copy()
+        held = np.flatnonzero(np.any(work.history.pair != 0.0, axis=1))
+        self.pairs = work.pairs[held].copy()
+        self.pair = work.history.pair[held].copy()
+
+
+def one_particle_contacts(scene: ResolvedScene, pos: np.ndarray) -> ContactState:
+    """The wall contact's history of one particle at rest at ``pos`` that holds it there, if the laws
+    can: the shear spring carries the tangential load m g sin(phi) (up to mu_w,static f_n), and a
+    rotating particle's epsd rolling spring its torque r m g sin(phi) (up to mu_r r f_n); fresh
+    otherwise (no spring, or a rotating particle without rolling resistance, which cannot rest)."""
+    contacts = ContactState.fresh(1)
+    x, y = pos[0]
+    dist = math.hypot(x, y)
+    overlap = dist + scene.radius - scene.drum_radius
+    if scene.tangential_law != "spring" or overlap <= 0.0 or (scene.rotating and scene.rolling_friction == 0.0):
+        return contacts
+    normal = scene.mass * scene.gravity * -y / dist  # m g cos(phi), the static normal force
+    tangential = scene.mass * scene.gravity * x / dist  # m g sin(phi) along t = (-n_y, n_x): F_s balancing gravity
+    limit = scene.wall_friction_static * normal
+    force = min(max(tangential, -limit), limit)
+    stiffness = (scene.mindlin_ratio * scene.hertz_stiffness * math.sqrt(overlap) if scene.mindlin
+                 else scene.tangential_stiffness)
+    contacts.wall[0, k.H_SHEAR] = -force / stiffness  # at rest: F_s = -k_t xi
+    if scene.rotating and scene.rolling_model == "epsd":  # at rest the rolling torque is M_k: r F_s + M_k = 0
+        cap = scene.rolling_friction * scene.radius * normal
+        contacts.wall[0, k.H_ROLLING] = min(max(-scene.radius * force, -cap), cap)
+    return contacts
+
+
+def static_overlap(scene: ResolvedScene, normal_load: float) -> float:
+    """The overlap [m] at which a wall contact carries ``normal_load`` [N]: f / k_n, or (f / k_h)^(2/3)."""
+    if scene.normal_law == "hertz":
+        return (normal_load / scene.hertz_stiffness) ** (2.0 / 3.0)
+    return normal_load / scene.stiffness
+
+
 def one_particle_start(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One particle resting on the wall at the initial angle, at its static overlap."""
     angle = scene.initial_angle
     normal_load = scene.mass * max(scene.gravity * math.cos(angle), 0.0)
-    overlap = normal_load / scene.stiffness
+    overlap = static_overlap(scene, normal_load)
     distance = scene.centre_radius + overlap
     pos = np.array([[distance * math.sin(angle), -distance * math.cos(angle)]])
     rate = scene.initial_orbital_rate
@@ -443,8 +570,10 @@ def lattice_particles(scene: ResolvedScene, rng: np.random.Generator) -> np.ndar
     return pos + rng.uniform(-0.004 * radius, 0.004 * radius, size=pos.shape)
 
 
-def settle(scene: ResolvedScene, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Let placed particles fall and come to rest with the drum at rest (settle_time at most)."""
+def settle(scene: ResolvedScene, pos: np.ndarray, contacts: ContactState | None = None,
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Let placed particles fall and come to rest with the drum at rest (settle_time at most);
+    ``contacts`` (``ContactState``), if given, ends with the settled contacts' history."""
     vel = np.zeros_like(pos)
     spin = np.zeros(pos.shape[0])
     n_steps = math.ceil(scene.settle_time / scene.dt - 1e-9)
@@ -452,7 +581,7 @@ def settle(scene: ResolvedScene, pos: np.ndarray) -> tuple[np.ndarray, np.ndarra
         return pos, vel, spin
     params, iparams = kernel_parameters(scene, n_steps=n_steps, stop_on=k.STOP_SETTLED, drum_at_rest=True)
     _, summary = run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene),
-                            chunk_samples=chunk_samples(scene))
+                            chunk_samples=chunk_samples(scene), contacts=contacts)
     if summary[k.S_STATUS] != k.STATUS_OK:
         raise RuntimeError(f"settling failed: {k.STATUS_NAMES[int(summary[k.S_STATUS])]}")
     vel[:] = 0.0  # the drum starts from rest, and so do the particles
@@ -461,12 +590,20 @@ def settle(scene: ResolvedScene, pos: np.ndarray) -> tuple[np.ndarray, np.ndarra
 
 
 def start_state(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(pos, vel, spin) at t = 0; ``start_with_contacts`` also gives the contacts' history there."""
+    return start_with_contacts(scene)[:3]
+
+
+def start_with_contacts(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarray, ContactState]:
+    """(pos, vel, spin, contacts) at t = 0: one particle at rest on the wall, its contact holding it
+    (``one_particle_contacts``), or N particles settled, with the history their contacts settled into."""
     if scene.count == 1:
-        return one_particle_start(scene)
+        pos, vel, spin = one_particle_start(scene)
+        return pos, vel, spin, one_particle_contacts(scene, pos)
     rng = np.random.default_rng(scene.seed)
-    if scene.fill is not None:
-        return settle(scene, lattice_particles(scene, rng))
-    return settle(scene, place_particles(scene, rng))
+    placed = lattice_particles(scene, rng) if scene.fill is not None else place_particles(scene, rng)
+    contacts = ContactState.fresh(scene.count)
+    return (*settle(scene, placed, contacts), contacts)
 
 
 # --------------------------------------------------------------------------- one run
@@ -485,7 +622,7 @@ def beyond_stability_limit(scene: ResolvedScene) -> str:
 
 def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.ndarray,
              keep_trajectory: bool = True, check_limits: bool = True, frames: FrameSink | None = None,
-             stride: int = 1) -> RunResult:
+             stride: int = 1, contacts: ContactState | None = None) -> RunResult:
     """Run the kernel from a given start state.
 
     The run's samples go, chunk by chunk as it runs, to its outcome (``outcome.OutcomeRecorder``)
@@ -494,6 +631,7 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
     A dt beyond the scene's stability limits gives a failed result without running, unless
     ``check_limits`` is false (the stability benchmark measures where runs really blow up).
     ``wall_time_s`` is the kernel's own time with the handing over of its samples.
+    ``contacts``: the contacts' history at the start (``start_with_contacts``; None: none).
     """
     if check_limits and (reason := beyond_stability_limit(scene)):
         return failed_result(scene, reason)
@@ -511,8 +649,9 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
                 sink(trajectory_frames(chunk, rows, scene.dt))
 
     began = _time.perf_counter()
+    start_contacts = None if contacts is None else contacts.copy()
     work, summary = run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene), on_chunk,
-                               ring_capacity(scene), chunk_samples(scene))
+                               ring_capacity(scene), chunk_samples(scene), start_contacts)
     wall_time = _time.perf_counter() - began
     outcome = recorder.outcome(summary, final_window(work, summary), wall_time)
     trajectory = Trajectory.join(collected) if frames is None and keep_trajectory else None
@@ -539,11 +678,11 @@ def run_scene(scene: ResolvedScene, keep_trajectory: bool = True, check_limits: 
     if check_limits and (reason := beyond_stability_limit(scene)):
         return failed_result(scene, reason)
     try:
-        pos, vel, spin = start_state(scene)
+        pos, vel, spin, contacts = start_with_contacts(scene)
     except RuntimeError as err:
         return failed_result(scene, str(err))
     return simulate(scene, pos, vel, spin, keep_trajectory=keep_trajectory, check_limits=check_limits, frames=frames,
-                    stride=stride)
+                    stride=stride, contacts=contacts)
 
 
 def failed_result(scene: ResolvedScene, reason: str) -> RunResult:

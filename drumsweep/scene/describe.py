@@ -24,24 +24,22 @@ def describe_profile(r: ResolvedScene) -> str:
 def describe_laws(r: ResolvedScene) -> list[tuple[str, str]]:
     """Rows of ``describe`` for the contact laws: their resolved constants and time scales against dt."""
     rolling = "off" if r.rolling_friction == 0 else r.rolling_model
-    rows = [("contact laws", f"normal {r.normal_law}, tangential {r.tangential_law}, rolling {rolling}")]
+    rows = [("contact laws", f"normal {r.normal_law}, tangential {r.tangential_law}, rolling {rolling}; friction "
+                             f"capped at mu {'|f_n|' if r.friction_cap == 'absolute' else 'max(f_n, 0)'} "
+                             f"(friction_cap: {r.friction_cap})")]
     if r.normal_law == "hertz":
+        material = "" if r.youngs_modulus == 0 else (
+            f" (E = {r.youngs_modulus:.4g} Pa, nu = {r.poisson_ratio:g}: 4/3 E* sqrt(R_eff) per contact, "
+            f"{r.hertz_stiffness:.4g} at the wall, {r.hertz_stiffness_pair:.4g} for a pair)")
         rows.append(("Hertz normal law", (
-            f"k_h = {r.hertz_stiffness:.4g} N/m^1.5, dashpot alpha sqrt(m_eff k_h) h^0.25 with alpha = "
+            f"k_h = {r.hertz_stiffness:.4g} N/m^1.5{material}, dashpot alpha sqrt(m_eff k_h) h^0.25 with alpha = "
             f"{r.hertz_damping_factor:.4g} ({r.hertz_damping_wall:.4g} / {r.hertz_damping_pair:.4g} N s/m^1.25 wall "
             f"/ pair); at the largest expected impact speed {r.impact_speed_max:.3g} m/s: t_c = "
             f"{r.contact_time_wall:.4g} / {r.contact_time_pair:.4g} s, largest overlap "
             f"{r.limits['hertz_overlap_wall']:.3g} / {r.limits['hertz_overlap_pair']:.3g} m; "
             f"dt = t_c,min / {r.limits['contact_time_min'] / r.dt:.1f} (t_c grows as v^-0.2 at slower impacts)")))
     if r.tangential_law == "spring":
-        period_wall = 2.0 * math.pi * math.sqrt(r.tangential_mass_wall / r.tangential_stiffness)
-        period_pair = 2.0 * math.pi * math.sqrt(r.tangential_mass_pair / r.tangential_stiffness)
-        shortest = period_pair if r.count > 1 else period_wall
-        rows.append(("tangential spring", (
-            f"k_t = {r.tangential_stiffness:.4g} N/m with dashpot gamma_s, sticking up to mu_w,static = "
-            f"{r.wall_friction_static:g} / mu_static = {r.friction_static:g}, sliding at mu_w / mu; period "
-            f"2 pi sqrt(m_t/k_t) wall / pair = {period_wall:.4g} / {period_pair:.4g} s = {shortest / r.dt:.0f} dt "
-            f"(the shortest present)")))
+        rows.append(("tangential spring", describe_spring(r)))
     if r.rolling_friction > 0:
         inertia_wall = r.inertia + r.mass * r.radius**2
         text = (f"mu_r = {r.rolling_friction:g}, cap mu_r r_eff |f_n| (r_eff = r at the wall, r/2 for a pair); "
@@ -53,19 +51,43 @@ def describe_laws(r: ResolvedScene) -> list[tuple[str, str]]:
             period_pair = 2.0 * math.pi * math.sqrt(0.5 * inertia_wall / r.rolling_stiffness_pair)
             text += (f"; rolling spring period 2 pi sqrt(I_r/k_r) wall / pair = {period_wall:.4g} / "
                      f"{period_pair:.4g} s = {min(period_wall, period_pair) / r.dt:.0f} dt")
+            rows.append((f"rolling ({r.rolling_model})", text))
+            rows.append(("stability limit (rolling)", (
+                f"dt <= {r.limits['dt_stability_rolling']:.4g} s for "
+                f"{contact_assumption(r.count, r.friction)['normal']}: fastest rolling mode omega0^2 = "
+                f"{r.limits['rolling_mode_omega0_sq']:.4g} 1/s^2, damping {r.limits['rolling_mode_rate']:.4g} 1/s")))
         else:
-            text += "; below the cap the torque is C_r |w_rel| (continuous at w_rel = 0: it creeps at M / C_r)"
-        rows.append((f"rolling ({r.rolling_model})", text))
-        rows.append(("stability limit (rolling)", (
-            f"dt <= {r.limits['dt_stability_rolling']:.4g} s for {contact_assumption(r.count, r.friction)['normal']}: "
-            f"fastest rolling mode omega0^2 = {r.limits['rolling_mode_omega0_sq']:.4g} 1/s^2, damping "
-            f"{r.limits['rolling_mode_rate']:.4g} 1/s")))
+            rows.append((f"rolling ({r.rolling_model})", (
+                f"mu_r = {r.rolling_friction:g}, cap mu_r r_eff |f_n| (r_eff = r at the wall, r/2 for a pair); below "
+                f"it the torque that stops the relative rolling within a step: this contact's shear torque and "
+                f"C_r w_rel, C_r = {r.rolling_damping_wall:.4g} / {r.rolling_damping_pair:.4g} N m s/rad wall / "
+                f"pair = {r.rolling_damping_wall * r.dt / r.inertia:.3g} x I_eff / dt (no rolling mode of "
+                f"{contact_assumption(r.count, r.friction)['normal']} overshoots)")))
     if r.wall_speed_at != "contact":
         rows.append(("wall speed", (
             f"Omega x {r.wall_speed_radius:.4g} m, at the particle centre's radius R = (D - d)/2 (wall_speed_at: "
             f"{r.wall_speed_at}): a particle riding with the wall orbits at Omega, not Omega D/(2R) = "
             f"{r.drum_radius / r.wall_speed_radius:.4g} Omega")))
     return rows
+
+
+def describe_spring(r: ResolvedScene) -> str:
+    """The tangential spring's row of ``describe``: k_t (or Mindlin's), its dashpot, its slip rule and periods."""
+    carries = "spring and dashpot carry" if r.slip_rule == "spring_and_dashpot" else "spring carries"
+    sticking = (f"sticking up to mu_w,static = {r.wall_friction_static:g} / mu_static = {r.friction_static:g}, "
+                f"sliding at mu_w / mu; on slip the {carries} the cap (slip_rule: {r.slip_rule})")
+    ratio = (f"damping ratio zeta_t = {r.tangential_damping_ratio:.4g}" if r.tangential_damping_ratio > 0
+             or r.tangential_damping == 0 else "gamma_s given")
+    if r.mindlin:
+        return (f"Mindlin: k_t = 8 G* sqrt(R_eff h) = {r.mindlin_ratio:.4g} k_h sqrt(h) per contact, dashpot "
+                f"{r.mindlin_damping_scale:.4g} x the normal one ({ratio}; at the largest overlap gamma_s wall / "
+                f"pair = {r.tangential_damping:.4g} / {r.tangential_damping_pair:.4g} N s/m); {sticking}")
+    period_wall = 2.0 * math.pi * math.sqrt(r.tangential_mass_wall / r.tangential_stiffness)
+    period_pair = 2.0 * math.pi * math.sqrt(r.tangential_mass_pair / r.tangential_stiffness)
+    shortest = period_pair if r.count > 1 else period_wall
+    return (f"k_t = {r.tangential_stiffness:.4g} N/m with dashpot gamma_s wall / pair = {r.tangential_damping:.4g} / "
+            f"{r.tangential_damping_pair:.4g} N s/m ({ratio}); {sticking}; period 2 pi sqrt(m_t/k_t) wall / pair = "
+            f"{period_wall:.4g} / {period_pair:.4g} s = {shortest / r.dt:.0f} dt (the shortest present)")
 
 
 def describe_sizes(r: ResolvedScene) -> list[tuple[str, str]]:
@@ -86,6 +108,7 @@ def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
     """Rows (quantity, value) for ``drumsweep check``."""
     r = resolved
     assumed = contact_assumption(r.count, r.friction)
+    gamma_s = max(r.tangential_damping, 1e-300)  # a spring without dashpot (zeta_t = 0) has none
     rows = [
         ("particles", (f"fill {r.fill:g}: " if r.fill is not None else "")
          + f"N = {r.count} {'rotating' if r.rotating else 'non-rotating'} {r.shape}s, "
@@ -109,7 +132,7 @@ def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
                                      f"k_n/m"),
         ("stability limit (tangential)", f"dt <= {r.limits['dt_stability_tangential']:.4g} s for "
                                          f"{assumed['tangential']}: fastest shear mode "
-                                         f"{r.limits['tangential_mode_rate'] * r.mass / r.tangential_damping:.3g} "
+                                         f"{r.limits['tangential_mode_rate'] * r.mass / gamma_s:.3g} "
                                          f"gamma_s/m = {r.limits['tangential_mode_rate']:.4g} 1/s"
                                          + (f", with the spring omega0^2 = "
                                             f"{r.limits['tangential_mode_omega0_sq']:.4g} 1/s^2"

@@ -14,11 +14,17 @@ from typing import NamedTuple
 from ..config import Contact, Scene
 from .contact import (
     contact_time,
+    damping_ratio,
     default_tangential_damping,
     hertz_contact,
     hertz_damping_factor,
+    hertz_stiffnesses,
+    mindlin_damping_scale,
+    mindlin_ratio,
     normal_damping,
     rolling_constants,
+    spring_damping,
+    tangential_mass,
 )
 from .resolved import LAW_FIELDS, ResolvedScene, SceneError
 from .sizes import (
@@ -29,7 +35,14 @@ from .sizes import (
     size_bounds,
     size_mean_square,
 )
-from .stability import contact_assumption, contact_modes, mode_limit, rolling_modes, stability_limit
+from .stability import (
+    constant_torque_damping,
+    contact_assumption,
+    contact_modes,
+    mode_limit,
+    rolling_modes,
+    stability_limit,
+)
 
 #: Most steps of one run (or of its settling): the kernel counts steps in int64, and a run this
 #: long takes minutes per particle already.
@@ -68,21 +81,23 @@ def resolve(scene: Scene) -> ResolvedScene:
     fastest_wall = max(abs(scene.drum.omega), abs(scene.drum.omega_start)) * drum_radius
     # the fastest impact expected: the wall's speed plus a fall across the drum
     impact_speed = max(fastest_wall + math.sqrt(2.0 * scene.gravity * 2 * drum_radius), IMPACT_SPEED_FLOOR)
-    times = _contact_times(c, mass, impact_speed)
-    t_c_min = times.pair if count > 1 else times.wall
-    tangential_wall = 1.0 / (1.0 / mass + radius**2 / inertia) if p.rotating else mass
-    gamma_s = c.tangential_damping if c.tangential_damping is not None else default_tangential_damping(
-        c, *reference, p.rotating, impact_speed)  # the reference particle's (the one timed, if all are equal)
-    k_t = c.tangential_stiffness if c.tangential_stiffness is not None else 2.0 / 7.0 * c.stiffness
+    times = _contact_times(c, mass, impact_speed, *hertz_stiffnesses(c, radius, drum_radius))
+    # the shortest contact: a pair's, unless a stiffer wall (k_h from E and nu, D/d <= 2) beats it
+    t_c_min = min(times.pair, times.wall) if count > 1 else times.wall
+    tangential_wall = tangential_mass(mass, inertia, radius, p.rotating)
+    shear = _shear_constants(scene, reference, times)
     rolling = rolling_constants(c, mass, inertia, radius, p.rotating)
-    limits = _limits(scene, count, mass, inertia, radius, times, gamma_s, k_t, rolling)
+    limits = _limits(scene, count, mass, inertia, radius, times, shear, rolling)
     limits["sample_interval_max"] = 0.5 * math.pi * (drum_radius - largest) / (
         fastest_wall + math.sqrt(2.0 * scene.gravity * 2 * drum_radius) + 1e-12)
     limits["contact_time_min"] = t_c_min
-    _check_time_step(scene, count, mass, limits, gamma_s, rolling)
+    _check_time_step(scene, count, mass, limits, shear.limit_damping, rolling)
     steps = _time_steps(scene, count, limits)
 
     mass, inertia, radius = reference
+    if c.rolling_friction > 0 and c.rolling_model == "constant_torque":  # its dashpot stops w_rel in a step
+        rolling.update(constant_torque_damping(count, inertia, steps["dt"]))
+    hertz_wall, _ = hertz_stiffnesses(c, radius, drum_radius)  # the reference particle's (the parameters')
     return _without_unused_laws(ResolvedScene(
         count=count, radius=radius, mass=mass, inertia=inertia, rotating=p.rotating, shape=p.shape,
         drum_radius=drum_radius, omega=scene.drum.omega, spin_up_time=scene.drum.spin_up_time,
@@ -92,7 +107,8 @@ def resolve(scene: Scene) -> ResolvedScene:
         clamp_normal_force=c.clamp_normal_force,
         damping_wall=normal_damping(c.stiffness, mass, c.restitution),  # the reference's: see particle_sizes
         damping_pair=normal_damping(c.stiffness, 0.5 * mass, c.restitution),
-        tangential_damping=gamma_s, tangential_mass_wall=tangential_wall, tangential_mass_pair=0.5 * tangential_wall,
+        tangential_damping=shear.damping_wall, tangential_mass_wall=tangential_wall,
+        tangential_mass_pair=0.5 * tangential_wall,
         contact_time_wall=times.wall, contact_time_pair=times.pair,
         **steps, settle_time=t.settle_time if count > 1 else 0.0,
         initial_angle=scene.initial.angle, initial_orbital_rate=scene.initial.orbital_rate, seed=scene.seed,
@@ -103,8 +119,11 @@ def resolve(scene: Scene) -> ResolvedScene:
         early_stop=scene.outcome.early_stop, periodic_cycles=scene.outcome.periodic_cycles,
         periodic_tolerance=math.radians(scene.outcome.periodic_tolerance_deg),
         normal_law=c.normal, tangential_law=c.tangential, rolling_model=c.rolling_model,
-        wall_speed_at=c.wall_speed_at, hertz_stiffness=c.hertz_stiffness, hertz_damping_factor=times.hertz_factor,
-        impact_speed_max=impact_speed, tangential_stiffness=k_t,
+        wall_speed_at=c.wall_speed_at, hertz_stiffness=hertz_wall, hertz_damping_factor=times.hertz_factor,
+        youngs_modulus=c.youngs_modulus or 0.0, poisson_ratio=c.poisson_ratio or 0.0,
+        impact_speed_max=impact_speed, tangential_stiffness=shear.stiffness,
+        tangential_damping_pair=shear.damping_pair, tangential_damping_ratio=shear.ratio,
+        slip_rule=c.slip_rule or "spring", friction_cap=_friction_cap(c),
         wall_friction_static=c.wall_friction_static if c.wall_friction_static is not None else c.wall_friction,
         friction_static=c.friction_static if c.friction_static is not None else c.friction,
         rolling_friction=c.rolling_friction, rolling_damping=c.rolling_damping, **rolling,
@@ -114,9 +133,21 @@ def resolve(scene: Scene) -> ResolvedScene:
     ))
 
 
+def _friction_cap(c: Contact) -> str:
+    """contact.friction_cap, or its default: absolute under the paper's laws, compressive under any other."""
+    if c.friction_cap is not None:
+        return c.friction_cap
+    paper = c.normal == "linear" and c.tangential == "viscous" and c.rolling_friction == 0
+    return "absolute" if paper else "compressive"
+
+
 def _check_law_choices(scene: Scene) -> None:
     """Refuse the law options the particles cannot have."""
     p, c = scene.particles, scene.contact
+    if (c.youngs_modulus is not None and c.tangential == "spring" and c.restitution == 1.0
+            and c.tangential_damping_ratio):
+        raise SceneError("scene.contact.tangential_damping_ratio: Mindlin's dashpot is a multiple of the Hertz "
+                         "law's, which e_n = 1 removes; set restitution < 1 or tangential_damping_ratio: 0")
     if p.size_distribution is not None and c.rolling_friction > 0:
         raise SceneError("scene.particles.size_distribution: rolling resistance is not available for unequal "
                          "particles yet; remove the size_distribution or set contact.rolling_friction: 0")
@@ -167,28 +198,77 @@ class _ContactTimes(NamedTuple):
     linearised: tuple[float, float, float, float] | None = None
 
 
-def _contact_times(c: Contact, mass: float, impact_speed: float) -> _ContactTimes:
-    """The contact times of particles of ``mass`` (the smallest), at ``impact_speed`` under the Hertz law."""
+def _contact_times(c: Contact, mass: float, impact_speed: float, hertz_wall: float,
+                   hertz_pair: float) -> _ContactTimes:
+    """The contact times of particles of ``mass`` (the smallest), at ``impact_speed`` under the Hertz law
+    (``hertz_wall``, ``hertz_pair``: their k_h at the wall and in a pair)."""
     m_wall, m_pair = mass, 0.5 * mass
     if c.normal != "hertz":
         return _ContactTimes(contact_time(c.stiffness, m_wall, c.restitution),
                              contact_time(c.stiffness, m_pair, c.restitution))
     # the shortest contact is the fastest impact's, and its largest overlap the stiffest
     alpha = hertz_damping_factor(c.restitution)
-    t_c_wall, overlap_wall = hertz_contact(c.hertz_stiffness, m_wall, alpha, impact_speed)
-    t_c_pair, overlap_pair = hertz_contact(c.hertz_stiffness, m_pair, alpha, impact_speed)
+    t_c_wall, overlap_wall = hertz_contact(hertz_wall, m_wall, alpha, impact_speed)
+    t_c_pair, overlap_pair = hertz_contact(hertz_pair, m_pair, alpha, impact_speed)
     # linearised at the largest overlap: stiffness d f_n / dh = 1.5 k_h h^0.5, dashpot gamma(h)
-    linearised = tuple(value for m_eff, h in ((m_wall, overlap_wall), (m_pair, overlap_pair))
-                       for value in (1.5 * c.hertz_stiffness * math.sqrt(h),
-                                     alpha * math.sqrt(m_eff * c.hertz_stiffness) * h**0.25))
+    linearised = tuple(value for m_eff, k_h, h in ((m_wall, hertz_wall, overlap_wall),
+                                                   (m_pair, hertz_pair, overlap_pair))
+                       for value in (1.5 * k_h * math.sqrt(h), alpha * math.sqrt(m_eff * k_h) * h**0.25))
     return _ContactTimes(t_c_wall, t_c_pair, alpha, overlap_wall, overlap_pair, linearised)
 
 
+class _Shear(NamedTuple):
+    """The tangential law's resolved constants: gamma_s of a wall and of a pair contact [N s/m] (Mindlin:
+    the largest, at the largest overlap of the fastest impact), the spring's damping ratio zeta_t (0 when
+    gamma_s is given), k_t [N/m] (0 under Mindlin, whose k_t is per contact), and the largest dashpot and
+    spring of any contact present, which the stability limits take [N s/m, N/m]."""
+
+    damping_wall: float
+    damping_pair: float
+    ratio: float = 0.0
+    stiffness: float = 0.0
+    limit_damping: float = 0.0
+    limit_stiffness: float = 0.0
+
+
+def _shear_constants(scene: Scene, reference: tuple[float, float, float], times: _ContactTimes) -> _Shear:
+    """gamma_s and k_t of the tangential law: the paper's viscous gamma_s = 5 m_t / t_c, the spring's
+    dashpot 2 zeta_t sqrt(m_t k_t) per contact (or a given gamma_s), Mindlin's k_t = 8 G* sqrt(R_eff h)
+    and dashpot ``mindlin_damping_scale`` times the normal one.  ``reference``: (m, I, r) of the
+    particle the parameters are for; ``times`` those of the smallest (the limits' particle)."""
+    c, rotating = scene.contact, scene.particles.rotating
+    mass, inertia, radius = reference
+    k_t = c.tangential_stiffness if c.tangential_stiffness is not None else 2.0 / 7.0 * c.stiffness
+    if c.tangential == "viscous":
+        wall_k = hertz_stiffnesses(c, radius, 0.5 * scene.drum.diameter)[0] if c.normal == "hertz" else c.stiffness
+        gamma = c.tangential_damping if c.tangential_damping is not None else default_tangential_damping(
+            c, mass, inertia, radius, rotating, wall_k)  # the reference particle's (the one timed, if all are equal)
+        return _Shear(gamma, gamma, stiffness=k_t, limit_damping=gamma, limit_stiffness=k_t)
+    ratio = c.tangential_damping_ratio if c.tangential_damping_ratio is not None else damping_ratio(c.restitution)
+    m_t = tangential_mass(mass, inertia, radius, rotating)
+    if c.youngs_modulus is None:
+        if c.tangential_damping is not None:
+            gamma_wall = gamma_pair = c.tangential_damping
+            ratio = 0.0
+        else:
+            gamma_wall, gamma_pair = spring_damping(ratio, m_t, k_t), spring_damping(ratio, 0.5 * m_t, k_t)
+        return _Shear(gamma_wall, gamma_pair, ratio, k_t, max(gamma_wall, gamma_pair), k_t)
+    # Mindlin: k_t = rho k_h sqrt(h), gamma_t = x alpha sqrt(m_eff k_h) h^0.25, largest at the largest overlap
+    scale = mindlin_damping_scale(ratio, times.hertz_factor, m_t / mass, c.poisson_ratio)
+    k_wall, gamma_n_wall, k_pair, gamma_n_pair = times.linearised
+    rho = mindlin_ratio(c.poisson_ratio)
+    gamma_wall, gamma_pair = scale * gamma_n_wall, scale * gamma_n_pair
+    # k_t = rho k_h sqrt(h) = (rho / 1.5) x the linearised normal stiffness 1.5 k_h sqrt(h)
+    return _Shear(gamma_wall, gamma_pair, ratio, 0.0, max(gamma_wall, gamma_pair),
+                  rho / 1.5 * max(k_wall, k_pair))
+
+
 def _limits(scene: Scene, count: int, mass: float, inertia: float, radius: float, times: _ContactTimes,
-            gamma_s: float, k_t: float, rolling: dict[str, float]) -> dict[str, float]:
+            shear: _Shear, rolling: dict[str, float]) -> dict[str, float]:
     """The stability limits of dt and the mode rates behind them (for ``describe``)."""
     c = scene.contact
-    t_c_min = times.pair if count > 1 else times.wall
+    t_c_min = min(times.pair, times.wall) if count > 1 else times.wall
+    gamma_s = shear.limit_damping
     modes = contact_modes(count, scene.particles.rotating, mass, inertia, radius, 0.5 * scene.drum.diameter,
                           c.stiffness, c.restitution, gamma_s, c.friction, normal_contacts=times.linearised)
     tangential_rate = max(rate for _, rate in modes.tangential)
@@ -198,19 +278,22 @@ def _limits(scene: Scene, count: int, mass: float, inertia: float, radius: float
         "normal_mode_omega0_sq": max(omega0_sq for _, omega0_sq, _ in modes.normal),
         "tangential_mode_rate": tangential_rate,
     }
-    if c.tangential == "spring":  # K_t = k_t sum t t^T has the dashpot's modes: omega0^2 = k_t rate / gamma_s
-        limits["dt_stability_tangential"] = mode_limit(k_t * tangential_rate / gamma_s, tangential_rate)
-        limits["tangential_mode_omega0_sq"] = k_t * tangential_rate / gamma_s
+    if c.tangential == "spring":
+        # K_t = k_t sum t t^T has the dashpot's modes: omega0^2 = k_t x (the rate per unit gamma_s); the
+        # largest k_t and gamma_s of any contact present bound them
+        unit = contact_modes(count, scene.particles.rotating, mass, inertia, radius, 0.5 * scene.drum.diameter,
+                             c.stiffness, c.restitution, 1.0, c.friction, normal_contacts=times.linearised)
+        omega0_sq = shear.limit_stiffness * max(rate for _, rate in unit.tangential)
+        limits["dt_stability_tangential"] = mode_limit(omega0_sq, tangential_rate)
+        limits["tangential_mode_omega0_sq"] = omega0_sq
     else:
         limits["dt_stability_tangential"] = stability_limit(0.0, tangential_rate, 1.0 / tangential_rate)
     if c.normal == "hertz":
         limits["hertz_overlap_wall"] = times.overlap_wall
         limits["hertz_overlap_pair"] = times.overlap_pair
-    if c.rolling_friction > 0:
-        epsd = c.rolling_model == "epsd"
-        rates = rolling_modes(count, inertia,
-                              (rolling["rolling_stiffness_wall"] * epsd, rolling["rolling_damping_wall"]),
-                              (rolling["rolling_stiffness_pair"] * epsd, rolling["rolling_damping_pair"]))
+    if c.rolling_friction > 0 and c.rolling_model == "epsd":  # constant_torque's C_r is set by dt (f <= 1)
+        rates = rolling_modes(count, inertia, (rolling["rolling_stiffness_wall"], rolling["rolling_damping_wall"]),
+                              (rolling["rolling_stiffness_pair"], rolling["rolling_damping_pair"]))
         limits["dt_stability_rolling"] = min(mode_limit(omega0_sq, damping) for _, omega0_sq, damping in rates)
         limits["rolling_mode_omega0_sq"] = max(omega0_sq for _, omega0_sq, _ in rates)
         limits["rolling_mode_rate"] = max(damping for _, _, damping in rates)
@@ -253,7 +336,7 @@ def _check_time_step(scene: Scene, count: int, mass: float, limits: dict[str, fl
         raise SceneError(
             f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {dt_tangential:.3g} s of the tangential "
             f"damping gamma_s = {gamma_s:.3g} N s/m of {assumed['tangential']} "
-            f"({rate * mass / gamma_s:.3g} gamma_s/m; t_c = {t_c_min:.3g} s); use a dt below "
+            f"({rate * mass / max(gamma_s, 1e-300):.3g} gamma_s/m; t_c = {t_c_min:.3g} s); use a dt below "
             f"{dt_tangential:.3g} s"
             + (f" (steps_per_contact >= {t_c_min / dt_tangential:.2f})" if t.dt is None else "")
             + f" or gamma_s below {gamma_s * dt_tangential / dt_target:.3g} N s/m"
@@ -263,7 +346,7 @@ def _check_time_step(scene: Scene, count: int, mass: float, limits: dict[str, fl
         key = key if t.dt is not None else "scene.contact.rolling_damping"
         raise SceneError(
             f"{key}: dt = {dt_target:.3g} s exceeds the stability limit {dt_rolling:.3g} s of the rolling "
-            f"{'spring and dashpot' if c.rolling_model == 'epsd' else 'slope'} of {assumed['normal']} "
+            f"spring and dashpot of {assumed['normal']} "
             f"(k_r = {rolling['rolling_stiffness_pair']:.3g} N m/rad, C_r = {rolling['rolling_damping_pair']:.3g} "
             f"N m s/rad per pair); use a dt below {dt_rolling:.3g} s or a smaller rolling_damping"
         )
