@@ -1819,12 +1819,26 @@ def advance_many_interval(pos, vel, spin, force, torque, wall_normal, contacts, 
 
 
 @kernel(inline="always")
+def held_after_ramp(time, params):
+    """Whether the drum has turned a window and a hold (``P_WINDOW_ANGLE`` + ``P_HOLD_ANGLE``)
+    since its profile's last ramp ended: a centrifugal state a ramp carried over (formed at the
+    start's speed) is judged at the final speed before a run may stop on it."""
+    ramp_end = params[P_RAMP_END]
+    if ramp_end <= 0.0:
+        return True
+    profile = drum_profile(params)
+    turned = abs(drum_angle(time, profile) - drum_angle(ramp_end, profile))
+    return turned >= params[P_WINDOW_ANGLE] + params[P_HOLD_ANGLE]
+
+
+@kernel(inline="always")
 def stop_decision(state, state_co, sample, step, mean_phi, vel, spin, radii, params, iparams, work, summary):
     """Whether the run ends at this sample, and why: (``STOPPED_*`` code, or -1 to go on; the
     state, which a periodic stop or a hold without its state sets).  In this order: a hold
     that ended without the held state; the held centrifugal state once the co-rotation
-    reading ``state_co`` is decided too (an early stop, never while Omega still changes nor
-    past time.end: both readings come from the same run); a periodic oscillation (which the
+    reading ``state_co`` is decided too and the drum has turned a window and a hold since
+    its last ramp (an early stop, never while Omega still changes nor past time.end: both
+    readings come from the same run); a periodic oscillation (which the
     detector is fed every sample); settling; time.end with the state decided, or the cap."""
     dt = params[P_DT]
     stop_on = iparams[I_STOP_ON]
@@ -1835,7 +1849,7 @@ def stop_decision(state, state_co, sample, step, mean_phi, vel, spin, radii, par
             return STOPPED_NOT_FORMED, STATE_UNDECIDED
     ramped = step * dt >= params[P_RAMP_END]
     if (state == STATE_CENTRIFUGAL and state_co != STATE_UNDECIDED and (stop_on & STOP_CENTRIFUGAL) and ramped
-            and step < end_steps):
+            and held_after_ramp(step * dt, params) and step < end_steps):
         return STOPPED_CENTRIFUGAL, state
     if periodic_oscillation(sample, mean_phi, work.phi_unwrapped, work.detector, iparams[I_PERIODIC_CYCLES],
                             params[P_PERIODIC_TOLERANCE], (stop_on & STOP_PERIODIC) != 0 and ramped):

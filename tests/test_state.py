@@ -146,3 +146,20 @@ def test_an_early_stop_waits_for_the_co_rotation_reading_and_does_not_change_it(
     full = _outcome(**base, time={"end": stopped["simulated_time_s"]}, outcome={"early_stop": False})
     assert full["stop_reason"] == "end"
     assert (full["state"], full["state_co_rotating"]) == (stopped["state"], stopped["state_co_rotating"])
+
+
+def test_a_state_carried_down_a_ramp_is_judged_at_the_final_speed_before_an_early_stop():
+    # mu_w 1.0: the particle rides with the wall at 30 rad/s (formed in a 2-s hold), then Omega
+    # falls over 1.8 s to 10 rad/s, below the contact-over-the-top bound 13.29 rad/s: it drops
+    # off.  The held state came down the ramp with it; a run that stopped on it at the ramp's
+    # end called it centrifugal.  Stopped early or run to the end, it is not.
+    drum = {"omega": 10.0, "omega_start": 30.0, "hold_time": 2.0, "spin_up_time": 1.8}
+    base = {"contact": {"wall_friction": 1.0}, "time": {"end": 8.0}}
+    early = _outcome(drum=drum, **base)
+    full = _outcome(drum=drum, **base, outcome={"early_stop": False})
+    assert full["state"] == early["state"] == "not_centrifugal"
+    kept = _outcome(drum={**drum, "omega": 20.0}, **base)  # above the bound: it rides on
+    assert kept["state"] == "centrifugal" and kept["stop_reason"] == "centrifugal"
+    # stopped only once the drum turned a window and a hold (6 revolutions) at 20 rad/s after
+    # the ramp's end at 3.8 s
+    assert kept["simulated_time_s"] == pytest.approx(3.8 + 6 * 2 * math.pi / 20.0, abs=2e-3)

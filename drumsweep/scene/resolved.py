@@ -19,6 +19,10 @@ from .sizes import MASS_EXPONENT, size_bounds, size_factors
 
 #: Bumped when a change alters simulation results; part of every run id.
 MODEL_VERSION = 2  # 2: final held state (state, undecided, extension), drum angle windows, drum profiles
+#: The rules by which a run whose drum ramps is stopped and decided, in the run id of such runs
+#: only (a drum at constant Omega keeps its id): 2: no centrifugal early stop until the drum has
+#: turned a window and a hold at its final speed.
+RAMP_RULES_VERSION = 2
 
 #: Fields renamed since model version 2 -> the name run files written before carry.
 RENAMED: dict[str, str] = renamed_fields()
@@ -312,6 +316,8 @@ class ResolvedScene:
             out["particles"]["fill"] = self.fill
         if is_bed(self):  # likewise: only beds are measured by the bed criteria
             out["outcome"]["bed_criteria"] = BED_CRITERIA_VERSION
+        if self.ramp_end > 0:  # likewise: only runs whose drum ramps are stopped by the ramp rules
+            out["outcome"]["ramp_rules"] = RAMP_RULES_VERSION
         if self.size_distribution is not None:  # likewise only with a distribution
             out["particles"]["size_distribution"] = {"kind": self.size_distribution, "spread": self.size_spread,
                                                      "seed": self.size_seed}
