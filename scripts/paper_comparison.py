@@ -1192,7 +1192,7 @@ def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
     widths = widths[(pd.to_numeric(everything["friction"]) > 0)].dropna()
     undecided = int(pd.to_numeric(everything["undecided"], errors="coerce").sum())
     quasi_rates = pd.to_numeric(quasi["ramp_rate"], errors="coerce").dropna() if not quasi.empty else pd.Series([])
-    still_moving = int(quasi["notes"].astype(str).str.contains("still moving|did not stop", regex=True).sum()) \
+    still_moving = int(quasi["notes"].astype(str).str.contains("still moved").sum()) \
         if not quasi.empty else 0
     s = Section("Fig. 6b — critical particle number N_c(μ_w), Ω = 50 rad/s, D/d = 10")
     s.add(f"Config `configs/paper/fig6b.yaml` (`critical_n`: μ = 0, 0.25, 0.5; 21 μ_w in [0.2, 0.7]; N in "
@@ -1217,20 +1217,30 @@ def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
     quasi_text = (f"The quasi-static rate reached lies between {quasi_rates.min():g} and {quasi_rates.max():g} "
                   f"rad/s²; {still_moving} curves still moved at their last rate (their notes say so).  "
                   if len(quasi_rates) else "")
+    signed = {name: {mu: float(np.nanmedian(v)) if v else math.nan for mu, v in by_mu.items()}
+              for name, by_mu in diffs.items()}
+
+    def closest(mu):
+        return min((name for name in frames if math.isfinite(distance[name][mu])), key=lambda n: distance[n][mu])
+
     s.add(
         "drumsweep reproduces the shape for μ > 0 under both protocols: N_c falls steeply with μ_w at low wall "
         "friction and levels off.  The levels depend on the drive.  Switched on at Ω, drumsweep's plateaus "
         f"(median N_c for μ_w ≥ 0.5) are {plateau(summary, 0.25):.0f} for μ = 0.25 and {plateau(summary, 0.5):.0f} "
         f"for μ = 0.5; spun up quasi-statically, {plateau(quasi, 0.25):.0f} and {plateau(quasi, 0.5):.0f}; the "
-        f"paper's are {plateau_paper(0.25):.0f} and {plateau_paper(0.5):.0f}.  " + quasi_text
+        f"paper's are {plateau_paper(0.25):.0f} and {plateau_paper(0.5):.0f}.  Against the paper's plateau points "
+        f"the impulsive N_c lies {signed['impulsive'][0.25]:+.1f} and {signed['impulsive'][0.5]:+.1f} off (median, "
+        f"μ = 0.25 and 0.5), the quasi-static {signed['quasi_static'][0.25]:+.1f} and "
+        f"{signed['quasi_static'][0.5]:+.1f}; the closest reading is {closest(0.25)} at μ = 0.25 and "
+        f"{closest(0.5)} at μ = 0.5.  " + quasi_text
         + f"The 95 % intervals are at most {widths.max():.0f} wide (median {widths.median():.0f}).\n\n"
         "What the paper says of its start.  For one particle it states it: \"a particle initially at rest\", "
         "\"starting initially at (φ, φ̇) = (0, 0)\" in a drum turning at Ω, which is the impulsive protocol.  For "
         "N particles it does not: Fig. 7a's five particles \"initially form two layers\", and nothing says "
         "whether the drum was spun up.  Its eq. n_c pictures the particles as one block resting at "
-        "⟨φ⟩ = arctan μ_w, a quasi-static state.  What the runs show: the drive, not the run length, separates "
-        "drumsweep's impulsive N_c from the paper's (the ring's N_c stays put from 10 s to 100 s, "
-        "[thresholds.md](thresholds.md#n_c-against-the-run-length)); a pile met by the drum at full speed is "
+        "⟨φ⟩ = arctan μ_w, a quasi-static state.  What the runs show: the run length does not move the ring's "
+        "N_c (it stays put from 10 s to 100 s, [thresholds.md](thresholds.md#n_c-against-the-run-length)), the "
+        "drive does: a pile met by the drum at full speed is "
         "thrown up past the side of the drum in its first swing and forms a ring there, while a pile spun up "
         "slowly stays at the bottom up to a larger N "
         "([thresholds.md](thresholds.md#the-threshold-and-the-drive), where LAMMPS on a shared placement "
