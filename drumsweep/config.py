@@ -299,9 +299,11 @@ class Time(_Model):
     dt: float | None = Field(None, ge=1.0e-15, description="explicit time step [s]; overrides steps_per_contact")
     sample_interval: float = Field(1.0e-3, gt=0,
                                    description="observation interval [s]: outcomes and trajectory samples")
-    settle_time: float = Field(
-        0.5, ge=0, le=1.0e6, description="for N > 1: settling under gravity with the drum at rest before t = 0 [s]"
-    )
+    settle_time: float | None = Field(
+        None, ge=0, le=1.0e6,
+        description="for N > 1: settling under gravity with the drum at rest before t = 0, at most [s]; it ends "
+                    "once the pile is at rest; null: 0.5 s, or 2 s under the tangential spring law, whose pile "
+                    "settles until its static friction holds it (at rest to 1e-9 m/s)")
 
 
 #: Config keys renamed since (dotted, under the scene) -> their new name: the one table of
@@ -415,7 +417,7 @@ class Scene(_Model):
         """Refuse a run whose samples (to the cap, or of the settling) are too many to keep
         ``BYTES_PER_SAMPLE`` of each; the sample count alone overflows nothing, the bytes do."""
         t = self.time
-        samples = max(self.outcome.max_end_factor * t.end, t.settle_time) / t.sample_interval
+        samples = max(self.outcome.max_end_factor * t.end, t.settle_time or 0.0) / t.sample_interval
         needed = samples * BYTES_PER_SAMPLE
         if needed > MAX_SAMPLE_BYTES:
             raise ValueError(

@@ -55,6 +55,7 @@ SWEEP_IN_FRESH_PROCESS = textwrap.dedent("""
 
 
 def sweep_in_fresh_process(config: dict, tmp_path: Path, cache: Path | None = None) -> dict:
+    tmp_path.mkdir(parents=True, exist_ok=True)
     log = tmp_path / "compiles.jsonl"
     log.write_text("")
     env = dict(os.environ)
@@ -174,4 +175,4 @@ def test_a_cold_compile_inlines_the_one_particle_step_into_the_default_time_loop
     assert done.returncode == 0, done.stderr
     called = json.loads(done.stdout.strip().splitlines()[-1])
     assert "advance_one" not in called
-    assert "record_sample" in called  # the observers stay calls: the regex does find calls
+    assert "observe_state" in called  # the state observer stays a call: the regex does find calls

@@ -503,7 +503,8 @@ def test_a_settled_pile_starts_in_balance_under_the_spring_law():
     forces of order m g."""
     scene = _scene(**AT_REST, **{"particles.count": 10, "particles.rotating": True, "contact.friction": 0.5,
                                  "contact.wall_friction": 0.5, "contact.tangential": "spring",
-                                 "contact.rolling_friction": 0.1, "time.settle_time": 2.0, "time.end": 0.1})
+                                 "contact.rolling_friction": 0.1, "time.end": 0.1})
+    assert scene.settle_time == 2.0  # the spring law's default: the pile settles until it is at rest
     pos, vel, spin, contacts = engine.start_with_contacts(scene)
     assert contacts.pairs.shape[0] >= 5 and np.all(contacts.pairs[:, 0] < contacts.pairs[:, 1])
     assert not vel.any() and not spin.any()

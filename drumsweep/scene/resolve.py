@@ -60,9 +60,24 @@ def _without_unused_laws(scene: ResolvedScene) -> ResolvedScene:
     return replace(scene, **{name: defaults[name] for key, name in LAW_FIELDS.items() if key not in kept})
 
 
+#: The longest settling of N particles before t = 0 when time.settle_time is null [s]; it ends
+#: once the pile is at rest.  Under the tangential spring law "at rest" is 1e-9 m/s (its static
+#: friction holds the pile, and the run starts from the settled contacts' springs), which takes
+#: longer: tests/test_contact_laws.py checks that the default lets a pile start in balance.
+SETTLE_TIME = 0.5
+SETTLE_TIME_HELD = 2.0
+
+
+def settle_time(scene: Scene) -> float:
+    """time.settle_time, or its default for the scene's tangential law [s]."""
+    if scene.time.settle_time is not None:
+        return scene.time.settle_time
+    return SETTLE_TIME_HELD if scene.contact.tangential == "spring" else SETTLE_TIME
+
+
 def resolve(scene: Scene) -> ResolvedScene:
     """Compute masses, damping, t_c, dt and limits; raise ``SceneError`` naming the key."""
-    p, c, t = scene.particles, scene.contact, scene.time
+    p, c = scene.particles, scene.contact
     radius = 0.5 * p.diameter
     drum_radius = 0.5 * scene.drum.diameter
     mass, inertia = particle_mass_inertia(p.shape, radius, p.density)
@@ -110,7 +125,7 @@ def resolve(scene: Scene) -> ResolvedScene:
         tangential_damping=shear.damping_wall, tangential_mass_wall=tangential_wall,
         tangential_mass_pair=0.5 * tangential_wall,
         contact_time_wall=times.wall, contact_time_pair=times.pair,
-        **steps, settle_time=t.settle_time if count > 1 else 0.0,
+        **steps, settle_time=settle_time(scene) if count > 1 else 0.0,
         initial_angle=scene.initial.angle, initial_orbital_rate=scene.initial.orbital_rate, seed=scene.seed,
         window_revolutions=scene.outcome.window_revolutions, min_orbit_rate=scene.outcome.min_orbit_rate,
         hold_revolutions=scene.outcome.hold_revolutions, drift_tolerance=scene.outcome.drift_tolerance,
@@ -361,7 +376,7 @@ def _time_steps(scene: Scene, count: int, limits: dict[str, float]) -> dict[str,
     dt = t.sample_interval / steps_per_sample
     n_steps = math.ceil(t.end / dt - 1e-9)
     n_steps_cap = math.ceil(scene.outcome.max_end_factor * t.end / dt - 1e-9)
-    settle_steps = math.ceil(t.settle_time / dt - 1e-9) if count > 1 else 0
+    settle_steps = math.ceil(settle_time(scene) / dt - 1e-9) if count > 1 else 0
     if max(n_steps_cap, settle_steps) > MAX_STEPS:
         key, what = ("time.end", "time.end x outcome.max_end_factor") if n_steps_cap >= settle_steps else (
             "time.settle_time", "time.settle_time")
