@@ -376,6 +376,15 @@ def ring_capacity(scene: ResolvedScene) -> int:
     return int(max(2, min(samples, math.ceil(span / scene.sample_interval) + 2)))
 
 
+def check_ring_memory(capacity: int, n: int) -> None:
+    """Refuse a ring of the state's windows of ``capacity`` samples of ``n`` particles beyond
+    ``RING_MEMORY_LIMIT`` (a ``RuntimeError`` naming the settings to change)."""
+    if capacity * n * 16 > RING_MEMORY_LIMIT:
+        raise RuntimeError(f"the centrifugal state's windows span {capacity} samples of {n} particles, more "
+                           f"than {RING_MEMORY_LIMIT / 1e9:g} GB: lengthen time.sample_interval or shorten "
+                           "outcome.window_revolutions / hold_revolutions")
+
+
 def run_kernel(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.ndarray, iparams: np.ndarray,
                laws: k.ContactLaws = k.PAPER_LAWS, sizes: k.Monodisperse | k.Polydisperse = k.MONODISPERSE,
                on_chunk: Callable[[k.Chunk, int], None] | None = None, ring_capacity: int = 2,
@@ -393,6 +402,8 @@ def run_kernel(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.nd
     path = step_path(n)
     kernel = KERNELS[path]
     observing = bool(iparams[k.I_OBSERVE_STATE])
+    if observing:
+        check_ring_memory(ring_capacity, n)
     work = contact_workspace(pos, params, iparams, sizes, pairs=path == "many",
                              ring_capacity=ring_capacity if observing else 1, chunk_samples=chunk_samples)
     if contacts is not None:
@@ -410,10 +421,7 @@ def run_kernel(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.nd
         if returned == k.RETURN_RING_FULL:
             sample = int(work.loop[k.L_SAMPLE])
             capacity = work.ring.drum.shape[0] - 1
-            if 2 * capacity * n * 16 > RING_MEMORY_LIMIT:
-                raise RuntimeError(f"the centrifugal state's windows span more than {capacity} samples of {n} "
-                                   f"particles ({RING_MEMORY_LIMIT / 1e9:g} GB): lengthen time.sample_interval or "
-                                   "shorten outcome.window_revolutions / hold_revolutions")
+            check_ring_memory(2 * capacity, n)
             work = work._replace(ring=grown_ring(work.ring, sample, _oldest_needed(work, sample)))
 
 
@@ -650,8 +658,11 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
 
     began = _time.perf_counter()
     start_contacts = None if contacts is None else contacts.copy()
-    work, summary = run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene), on_chunk,
-                               ring_capacity(scene), chunk_samples(scene), start_contacts)
+    try:
+        work, summary = run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene),
+                                   on_chunk, ring_capacity(scene), chunk_samples(scene), start_contacts)
+    except RuntimeError as err:  # the state's ring would not fit
+        return failed_result(scene, str(err))
     wall_time = _time.perf_counter() - began
     outcome = recorder.outcome(summary, final_window(work, summary), wall_time)
     trajectory = Trajectory.join(collected) if frames is None and keep_trajectory else None

@@ -163,3 +163,11 @@ def test_a_state_carried_down_a_ramp_is_judged_at_the_final_speed_before_an_earl
     # stopped only once the drum turned a window and a hold (6 revolutions) at 20 rad/s after
     # the ramp's end at 3.8 s
     assert kept["simulated_time_s"] == pytest.approx(3.8 + 6 * 2 * math.pi / 20.0, abs=2e-3)
+
+
+def test_a_run_whose_windows_would_not_fit_fails_naming_the_settings(monkeypatch):
+    # A drum this slow (2 rad/s: 6 revolutions take 19 s) reads its windows over every sample of
+    # the run; with a ring limit of 10 kB that is refused before the run, as a failed run.
+    monkeypatch.setattr(engine, "RING_MEMORY_LIMIT", 1.0e4)
+    out = _outcome(drum={"omega": 2.0}, time={"end": 2.0})
+    assert out["status"] == "failed" and "time.sample_interval" in out["failure_reason"]
