@@ -208,3 +208,22 @@ def test_a_critical_n_sweep_runs_one_curve_per_protocol(tmp_path):
         assert column in summary
     rates = str(summary.loc[1, "rates"])
     assert rates.startswith("20:") and summary.loc[1, "runs"] == (results["protocol"] == "quasi").sum()
+
+
+@pytest.mark.unit
+def test_a_bed_s_onset_and_loss_are_searched_side_by_side_over_fills():
+    # critical_omega with a fill axis: each (protocol, fill) is a curve of its own; spin_up runs
+    # start the bed from rest, spin_down ones turn it at the top of the Omega range first.
+    data = {"scene": {"drum": {"diameter": 0.2}, "particles": {"fill": 0.3, "rotating": True},
+                      "contact": {"friction": 0.5, "wall_friction": 0.9}, "time": {"end": 2.0}},
+            "sweep": {"kind": "critical_omega", "wall_friction": [0.9], "fill": [0.2, 0.4],
+                      "omega": {"min": 10.0, "max": 30.0, "tolerance": 1.0, "coarse_points": 3},
+                      "protocols": ["spin_up", "spin_down"]}}
+    runs = plan(parse_config(data)).next_round()
+    curves = {(run.params["protocol"], run.params["fill"]) for run in runs}
+    assert curves == {("spin_up", 0.2), ("spin_up", 0.4), ("spin_down", 0.2), ("spin_down", 0.4)}
+    up = next(run.scene for run in runs if run.params["protocol"] == "spin_up" and run.params["omega"] == 20.0)
+    down = next(run.scene for run in runs if run.params["protocol"] == "spin_down" and run.params["omega"] == 20.0)
+    assert (up.omega_start, up.spin_up_time, up.omega) == (0.0, 2.0, 20.0)
+    assert (down.omega_start, down.hold_time, down.spin_up_time, down.omega) == (30.0, 2.0, 1.0, 20.0)
+    assert up.count > 1 and up.fill in (0.2, 0.4)
