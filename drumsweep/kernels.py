@@ -350,14 +350,34 @@ MONODISPERSE = Monodisperse()
 @kernel()
 def normal_force(overlap, overlap_rate, stiffness, damping, clamp):
     """Linear spring-dashpot f_n = k_n h + gamma_n dh/dt [N], > 0 pushes apart (eq. fn): ``normal_law``
-    of the paper's law, for calls from Python."""
+    of the paper's law, for calls from Python.
+
+    Parameters
+    ----------
+    overlap, overlap_rate : float
+        h [m] and dh/dt [m/s] (h > 0 while the surfaces overlap).
+    stiffness, damping : float
+        k_n [N/m] and gamma_n [N s/m].
+    clamp : bool
+        Whether f_n is clamped at 0 (no attraction while the dashpot pulls).
+    """
     return normal_law(LinearNormal(), overlap, overlap_rate, stiffness, damping, clamp)
 
 
 @kernel()
 def tangential_force(relative_velocity, normal, damping, friction):
     """Viscous shear capped by Coulomb: -sign(v_rel) min(gamma_s |v_rel|, mu |f_n|) [N] (eq. fs):
-    ``tangential_law`` of the paper's law, for calls from Python."""
+    ``tangential_law`` of the paper's law, for calls from Python.
+
+    Parameters
+    ----------
+    relative_velocity : float
+        Tangential speed of the contact point [m/s].
+    normal : float
+        f_n [N].
+    damping, friction : float
+        gamma_s [N s/m] and mu.
+    """
     c = ContactConstants(0.0, 0.0, damping, friction, friction, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     return tangential_law(ViscousShear(), relative_velocity, abs(normal), c, 0.0, damping, 0.0, 0.0)[0]
 
@@ -646,7 +666,8 @@ def _particle_radii(sizes, radius, n):
 
 @kernel(inline="always")
 def wall_constants(params):
-    """The ``ContactConstants`` of a wall contact."""
+    """The ``ContactConstants`` of a wall contact, from ``params`` ((N_FLOAT_PARAMS,) float64, the
+    ``P_*`` slots)."""
     return ContactConstants(params[P_STIFFNESS], params[P_DAMPING_WALL], params[P_TANGENTIAL_DAMPING],
                             params[P_WALL_FRICTION], params[P_WALL_FRICTION_STATIC], params[P_TANGENTIAL_STIFFNESS],
                             params[P_ROLLING_FRICTION], params[P_RADIUS_MAX], params[P_ROLLING_STIFFNESS_WALL],
@@ -720,7 +741,7 @@ DrumProfile = namedtuple("DrumProfile", ("omega_start", "omega", "omega_end", "h
 
 @kernel(inline="always")
 def drum_omega(time, profile):
-    """Omega(t) [rad/s] of the drum's ``DrumProfile``."""
+    """Omega(t) [rad/s] at ``time`` [s] (float) of the drum's ``DrumProfile``."""
     if time < profile.hold_time:
         return profile.omega_start
     since = time - profile.hold_time
@@ -734,7 +755,8 @@ def drum_omega(time, profile):
 
 @kernel(inline="always")
 def drum_angle(time, profile):
-    """Angle the wall has turned since t = 0 [rad]: the integral of ``drum_omega``."""
+    """Angle the wall has turned since t = 0 [rad] at ``time`` [s] (float): the integral of
+    ``drum_omega`` over the ``DrumProfile``."""
     if time < profile.hold_time:
         return profile.omega_start * time
     held = profile.omega_start * profile.hold_time
@@ -753,7 +775,8 @@ def drum_angle(time, profile):
 
 @kernel()
 def drum_omegas(time, profile):
-    """``drum_omega`` at every entry of ``time`` [rad/s]."""
+    """``drum_omega`` at every entry of ``time``: ``time`` (S,) float64 [s] and a ``DrumProfile``
+    in, (S,) float64 [rad/s] out."""
     out = np.empty(time.size)
     for i in range(time.size):
         out[i] = drum_omega(time[i], profile)
@@ -762,7 +785,8 @@ def drum_omegas(time, profile):
 
 @kernel()
 def drum_angles(time, profile):
-    """``drum_angle`` at every entry of ``time`` [rad]."""
+    """``drum_angle`` at every entry of ``time``: ``time`` (S,) float64 [s] and a ``DrumProfile``
+    in, (S,) float64 [rad] out."""
     out = np.empty(time.size)
     for i in range(time.size):
         out[i] = drum_angle(time[i], profile)
@@ -826,6 +850,18 @@ def pair_capacity(n, size_ratio):
     their disks inside a disk of radius reach + r_min/2, less the centre's own: at most
     ((2 reach / r_min + 1)^2 - 1) of them (35 for equal particles at a skin of r/2), so the
     list holds at most half that many pairs per particle, and never more than all pairs.
+
+    Parameters
+    ----------
+    n : int
+        Number of particles.
+    size_ratio : float
+        r_max / r_min (>= 1).
+
+    Returns
+    -------
+    int
+        Rows to allocate for the pair list (``Workspace.pairs``: (rows, 2) int64).
     """
     per_particle = (2.0 * (2.0 + NEIGHBOUR_SKIN) * size_ratio + 1.0) ** 2 - 1.0
     bound = int(math.ceil(0.5 * per_particle * n))
@@ -855,7 +891,8 @@ def build_neighbours(pos, reach, pairs):
 
 @kernel()
 def cell_grid_size(drum_radius, reach):
-    """Cells per side of the square grid over the drum whose cells are at least ``reach`` wide."""
+    """Cells per side (int) of the square grid over the drum whose cells are at least ``reach`` wide
+    (``drum_radius``, ``reach`` [m])."""
     return max(1, int(2.0 * drum_radius / reach))
 
 
@@ -1189,7 +1226,27 @@ def start_many(pos, vel, spin, params, iparams, clamp, laws, sizes, work):
     start's forces (``many_forces``, the pairs included) in the ``Workspace`` ``work``, taken
     ``at_rest``: no contact has slipped or rolled yet.
 
-    Returns (number of pairs found, largest overlap [m]).
+    Parameters
+    ----------
+    pos, vel : (N, 2) float64
+        The start state [m], [m/s] (not changed).
+    spin : (N,) float64
+        Spins [rad/s].
+    params, iparams : (N_FLOAT_PARAMS,) float64, (N_INT_PARAMS,) int64
+        The parameter slots (``P_*``, ``I_*``).
+    clamp : bool
+        Whether normal forces are clamped at 0.
+    laws : ContactLaws
+        The contact laws (they pick the compiled code).
+    sizes : Monodisperse or Polydisperse
+        Equal or unequal particles.
+    work : Workspace
+        Receives the forces, torques, wall forces, contact flags and the pair list.
+
+    Returns
+    -------
+    (int, float)
+        Number of pairs found, largest overlap [m].
     """
     n_pairs = list_neighbours(pos, params, work.pairs, work.grid, work.reference)
     start_omega = wall_omega_at(0, step_constants(params))
@@ -1207,7 +1264,7 @@ def start_one(pos, vel, spin, params, iparams, clamp, laws, sizes, work):
     A step of zero length of ``advance_one`` (``at_rest``: its kicks and drift add zeros to a
     state whose force and torque are zero) gives the force ``wall_forces`` would, from code the
     time loop compiles anyway: the one-particle path compiles the wall contact once, not twice,
-    and none of the pair search.
+    and none of the pair search.  Arguments and returns as ``start_many`` (N = 1).
     """
     # int64 step counts, not literals: the signature the time loop calls (else a second compile)
     overlap = advance_one(pos, vel, spin, work.force, work.torque, work.wall_normal, work.contacts, at_rest(params),
@@ -1237,9 +1294,38 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
     """``n_steps`` steps of one particle (no pair search), its state held in registers.
 
     The step of ``advance_many`` for N = 1 without pairs, of the same helpers (``kick``,
-    ``drift``, ``wall_contact``).  Returns the largest overlap [m].  Spin is integrated only
-    for a rotating particle.  The wall contact's history (``history.wall[0]``) is held in
-    registers too, if the laws keep one.
+    ``drift``, ``wall_contact``).  Spin is integrated only for a rotating particle.  The wall
+    contact's history (``history.wall[0]``) is held in registers too, if the laws keep one.
+
+    Parameters
+    ----------
+    pos, vel : (1, 2) float64
+        The state [m], [m/s], advanced in place.
+    spin : (1,) float64
+        The spin [rad/s], advanced in place.
+    force : (1, 2) float64
+        The force [N] at the start of the steps (of the last step's end), updated.
+    torque, wall_normal : (1,) float64
+        Torque [N m] and wall normal force [N], updated likewise.
+    contacts : (1,) int32
+        1 while the particle touches the wall, else 0.
+    params : (N_FLOAT_PARAMS,) float64
+        The ``P_*`` slots.
+    rotating, clamp : bool
+        Whether the particle spins; whether f_n is clamped at 0.
+    step : int
+        The index of the first step (the drum's speed is taken at its time).
+    n_steps : int
+        Steps to take.
+    laws : ContactLaws
+        The contact laws.
+    history : ContactHistory
+        The contact history (``history.wall`` (1, H) float64), updated if the laws keep one.
+
+    Returns
+    -------
+    float
+        The largest wall overlap over the steps [m].
     """
     c = step_constants(params)
     cw = wall_constants(params)
@@ -1325,7 +1411,7 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
 
 @kernel(inline="always")
 def wrap_angle(angle):
-    """A difference of two wrapped angles, in (-2 pi, 2 pi), brought to (-pi, pi]."""
+    """A difference of two wrapped angles (float, in (-2 pi, 2 pi)) brought to (-pi, pi] [rad]."""
     if angle > math.pi:
         return angle - 2.0 * math.pi
     if angle <= -math.pi:
@@ -1353,6 +1439,20 @@ def extreme_indices(angle, hysteresis):
     Peak detection with a threshold: an extreme counts once the angle has moved
     ``hysteresis`` away from it; extremes at the first or last sample are boundaries, not turns.
     Two passes, the first counting them, so that the arrays hold the turns and no more.
+
+    Parameters
+    ----------
+    angle : (S,) float64
+        The sampled angle [rad or deg].
+    hysteresis : float
+        How far the angle must move back from an extreme for it to count (same unit).
+
+    Returns
+    -------
+    indices : (K,) int64
+        Sample index of each turn, in order.
+    kinds : (K,) int64
+        +1 for a maximum, -1 for a minimum.
     """
     count = scan_extremes(angle, hysteresis, np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64))
     indices = np.empty(count, dtype=np.int64)
@@ -1420,7 +1520,20 @@ def parabola_shift(before, middle, after):
 
 @kernel()
 def refine_extremes(time, angle, indices):
-    """Times and values of the extremes at ``indices`` (not the first or last sample), parabola-refined."""
+    """Times and values of the extremes at ``indices`` (not the first or last sample), parabola-refined.
+
+    Parameters
+    ----------
+    time, angle : (S,) float64
+        Sample times [s] and the sampled angle.
+    indices : (K,) int64
+        Samples of the extremes (``extreme_indices``).
+
+    Returns
+    -------
+    times, values : (K,) float64
+        The vertex of the parabola through each extreme and its two neighbours.
+    """
     times = np.empty(indices.size)
     values = np.empty(indices.size)
     for k in range(indices.size):
@@ -1557,7 +1670,8 @@ def reading_state(passing, sample, start, now, start_drum, direction, window_sta
 
 @kernel(inline="always")
 def ring_index(sample, capacity):
-    """The row of sample ``sample`` in a ``Ring`` of ``capacity`` cycling rows (the start keeps the last row)."""
+    """The row (int) of sample ``sample`` (int) in a ``Ring`` of ``capacity`` cycling rows (the start
+    keeps the last row, ``capacity``)."""
     if sample == 0:
         return capacity
     return sample % capacity
@@ -1565,8 +1679,9 @@ def ring_index(sample, capacity):
 
 @kernel(inline="always")
 def oldest_needed(track, sample):
-    """The oldest sample an observer's windows still read (1 until the drum has turned a window:
-    the window starts are found by walking from sample 0); ``sample`` if it reads none."""
+    """The oldest sample (int) an observer's windows still read (1 until the drum has turned a
+    window: the window starts are found by walking from sample 0); ``sample`` if it reads none.
+    ``track`` is ``observe_state``'s (N_TRACK,) int64 state."""
     oldest = sample
     for slot in (T_WINDOW_START, T_HOLD_START):
         start = track[slot]
@@ -1738,7 +1853,8 @@ def stability_guard(pos, vel, spin, overlap, params, summary):
 
 @kernel()
 def periodic_detector(cycles):
-    """A fresh state of ``periodic_oscillation`` for ``cycles`` cycles (slots ``PD_*``)."""
+    """A fresh state of ``periodic_oscillation`` for ``cycles`` (int) cycles: (PD_RINGS + 3 (cycles
+    + 1),) float64, the slots ``PD_*`` and the rings of the last turns."""
     detector = np.zeros(PD_RINGS + 3 * (cycles + 1))
     detector[PD_CYCLE_PEAK] = -1e300
     return detector
