@@ -134,7 +134,8 @@ def oscillation(time: np.ndarray, angle: np.ndarray, since: float | None = None,
     lo, hi = np.searchsorted(t, cycle_times[0], side="left"), np.searchsorted(t, cycle_times[-1], side="right")
     mean = trapezoid_mean(t[lo:hi], a[lo:hi])
     amplitude = 0.5 * (maximum - minimum)
-    omega = 2.0 * math.pi * (cycle_times.size - 1) / float(cycle_times[-1] - cycle_times[0])
+    span = float(cycle_times[-1] - cycle_times[0])
+    omega = 2.0 * math.pi * (cycle_times.size - 1) / span if span > 0 else nan
     return Oscillation(mean, amplitude, omega, maximum, minimum)
 
 
@@ -144,7 +145,10 @@ TRAPEZOID_BLOCK = 65536
 
 def trapezoid_mean(t: np.ndarray, a: np.ndarray) -> float:
     """The time average of ``a``(``t``) by the trapezoidal rule, over blocks of ``TRAPEZOID_BLOCK``
-    samples so that its temporaries stay small however long the series."""
+    samples so that its temporaries stay small however long the series; the plain mean of a
+    series that spans no time (one sample, or refined extremes within one sample interval)."""
+    if t.size < 2 or t[-1] <= t[0]:
+        return float(a.mean()) if a.size else float("nan")
     total = 0.0
     for start in range(0, t.size - 1, TRAPEZOID_BLOCK):
         stop = min(start + TRAPEZOID_BLOCK + 1, t.size)

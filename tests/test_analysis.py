@@ -242,6 +242,14 @@ def test_orbital_rate_and_oscillation_of_a_known_motion():
     assert math.isnan(analysis.rate_on_first_rise(run, 1.0))
 
 
+def test_a_mean_over_no_time_is_the_plain_mean_not_a_division_by_zero():
+    from drumsweep.outcome import trapezoid_mean
+
+    assert trapezoid_mean(np.array([2.0]), np.array([0.5])) == 0.5
+    assert trapezoid_mean(np.array([1.0, 1.0]), np.array([0.2, 0.4])) == pytest.approx(0.3)
+    assert trapezoid_mean(np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0, 0.0])) == pytest.approx(0.5)
+
+
 def test_oscillation_of_a_sinusoid():
     """<phi> = 0.3 + 0.05 sin(2 pi 1.7 t), 1 ms samples over 10 s: the known mean, amplitude,
     extremes and angular frequency, over the second half by default."""
