@@ -1178,6 +1178,7 @@ def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
     seeds = len(data.sweep.get("seeds", []))
     med = {mu: float(np.median(v)) if v else math.nan for mu, v in diffs["impulsive"].items()}
     notes["fig6b"] = med
+    notes["fig6b_quasi"] = {mu: float(np.nanmedian(v)) if v else math.nan for mu, v in diffs["quasi_static"].items()}
 
     def plateau(frame, mu):
         rows = frame[np.isclose(frame["friction"], mu) & (frame["wall_friction"] >= 0.5 - 1e-9)]
@@ -1215,7 +1216,7 @@ def fig6b(out: Path, figdir: Path, notes: dict) -> Section:
                  "smallest spin_rate"], analytic_rows))
     s.add("![N_c, the drive and the criterion](figures/fig6b_criterion.png)")
     quasi_text = (f"The quasi-static rate reached lies between {quasi_rates.min():g} and {quasi_rates.max():g} "
-                  f"rad/s²; {still_moving} curves still moved at their last rate (their notes say so).  "
+                  f"rad/s²; {still_moving} of {len(quasi)} curves still moved at their slowest rate (their notes say so).  "
                   if len(quasi_rates) else "")
     signed = {name: {mu: float(np.nanmedian(v)) if v else math.nan for mu, v in by_mu.items()}
               for name, by_mu in diffs.items()}
@@ -1368,7 +1369,8 @@ does this page (rad/s throughout).  Grey in the figures is the paper, colour is 
 | 3b | centrifugal from (s) | > 1.7 | {notes['fig3b']:.2f} |
 | 5 | centrifugal for N = 5, 15, 20 | no, no, yes | {notes['fig5']} |
 | 6a | late ⟨φ⟩ mean (deg) | {late_p['mean_deg']:.1f} | {late['mean_deg']:.1f} |
-| 6b | median N_c − paper, μ = 0.25 / 0.5 | – | {notes['fig6b'][0.25]:+.0f} / {notes['fig6b'][0.5]:+.0f} |
+| 6b | median N_c − paper for μ_w ≥ 0.5, μ = 0.25 / 0.5: impulsive | – | {notes['fig6b'][0.25]:+.1f} / {notes['fig6b'][0.5]:+.1f} |
+| 6b | the same, quasi-static | – | {notes['fig6b_quasi'][0.25]:+.1f} / {notes['fig6b_quasi'][0.5]:+.1f} |
 
 """
     folders = []
