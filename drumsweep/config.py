@@ -61,10 +61,43 @@ class _Model(BaseModel):
 
 
 # --------------------------------------------------------------------------- scene
+def _one_of(data: Any, key: str, default: str, both: str, neither: str) -> Any:
+    """A model's raw ``data`` with ``key`` given in place of ``default`` (a key with a default value, which it
+    then clears); ``both`` and ``neither`` are the messages refusing both given or neither."""
+    if not isinstance(data, Mapping):
+        return data
+    value, other = data.get(key), data.get(default, _ABSENT)
+    if value is not None and other is _ABSENT:
+        return {**data, default: None}
+    if value is not None and other is not None:
+        raise ValueError(both)
+    if value is None and other is None:
+        raise ValueError(neither)
+    return data
+
+
+class Lifters(_Model):
+    count: int = Field(ge=1, le=360, description="number of lifter bars, evenly spaced round the shell")
+    height: float = Field(ge=0, le=1.0e3, description="their height H inward from the shell [m]; 0 = a smooth "
+                          "shell (no lifters)")
+    width: float = Field(gt=0, le=1.0e3, description="the width w of their top, the face that points at the axis "
+                         "[m]")
+    face_angle_deg: float = Field(0.0, ge=0, lt=80, description="the angle alpha of each face from the radial "
+                                  "direction [deg]: the faces lean out from the top's corners down to the shell, "
+                                  "so the base is wider than the top (0 = radial faces, a rectangular bar)")
+
+
 class Drum(_Model):
     diameter: float = Field(0.10, gt=0, le=1.0e3, description="inner drum diameter D [m]")
-    omega: float = Field(20.0, ge=-1.0e6, le=1.0e6,
-                         description="drum angular velocity Omega [rad/s]; > 0 turns counter-clockwise")
+    omega: float | None = Field(20.0, ge=-1.0e6, le=1.0e6,
+                                description="drum angular velocity Omega [rad/s]; > 0 turns counter-clockwise; "
+                                "null when fraction_of_critical gives it (give one of them)")
+    fraction_of_critical: float | None = Field(
+        None, ge=-1.0e3, le=1.0e3, description="Omega as a fraction of the classical critical speed: Omega = "
+        "fraction x sqrt(g / R), R = (D - d) / 2 (an alternative to omega: give one of them; needs gravity > 0)")
+    lifters: Lifters | None = Field(
+        None, description="null: a smooth shell; else lifter bars on the shell that turn with it ({count, height, "
+        "width, face_angle_deg}): the particles' contacts with their faces and corners follow the wall's laws")
     spin_up_time: float = Field(
         0.0, ge=0, le=1.0e9,
         description="time over which Omega ramps linearly from omega_start to omega [s]; 0 = impulsive start"
@@ -80,6 +113,14 @@ class Drum(_Model):
         0.0, ge=0, le=1.0e9, description="Omega stays at omega_start this long before the spin-up ramp begins [s] "
         "(a spin-down protocol forms the centrifugal state at its start speed first); 0 = no hold"
     )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _omega_or_fraction(cls, data: Any) -> Any:
+        """A fraction of critical replaces the default omega; both given is refused."""
+        return _one_of(data, "fraction_of_critical", "omega",
+                       "drum.fraction_of_critical: give omega or fraction_of_critical, not both (remove one of them)",
+                       "drum.omega: give a drum speed, or a fraction_of_critical instead")
 
     @model_validator(mode="after")
     def _start_needs_ramp(self) -> Drum:
@@ -138,16 +179,8 @@ class Particles(_Model):
     @classmethod
     def _count_or_fill(cls, data: Any) -> Any:
         """A fill replaces the default count; both given (or neither) is refused."""
-        if not isinstance(data, Mapping):
-            return data
-        fill, count = data.get("fill"), data.get("count", _ABSENT)
-        if fill is not None and count is _ABSENT:
-            return {**data, "count": None}
-        if fill is not None and count is not None:
-            raise ValueError("particles: give count or fill, not both (remove one of them)")
-        if fill is None and count is None:
-            raise ValueError("particles.count: give a number of particles, or a fill instead")
-        return data
+        return _one_of(data, "fill", "count", "particles: give count or fill, not both (remove one of them)",
+                       "particles.count: give a number of particles, or a fill instead")
 
     @property
     def is_bed(self) -> bool:
@@ -383,6 +416,13 @@ class Outcome(_Model):
         description="periodic stop: this many successive cycles with equal extrema, all below 90 deg"
     )
     periodic_tolerance_deg: float = Field(0.01, gt=0, description="periodic stop: extrema agree within this [deg]")
+    power: bool | None = Field(
+        None, description="measure the shell's torque and power draw and the energy and torque balances over the "
+        "observation window, in the kernel at every step (shell_torque_n_m, power_w, energy_balance_error, "
+        "torque_balance_error); null = for beds and drums with lifters")
+    power_from: float | None = Field(
+        None, ge=0, description="the time the observation window of outcome.power opens [s] (it ends with the run); "
+        "null = half of time.end, or the end of the drum's ramps if later")
 
 
 class Scene(_Model):
@@ -403,6 +443,9 @@ class Scene(_Model):
                 f"({self.drum.diameter})"
             )
         self._samples_fit()
+        if self.drum.fraction_of_critical is not None and self.gravity <= 0:
+            raise ValueError("drum.fraction_of_critical: the critical speed sqrt(g / R) needs gravity > 0; give "
+                             "drum.omega instead")
         if (self.particles.is_bed or self.particles.count > 1) and self.initial != Initial():
             raise ValueError(
                 "initial: sets the start of one particle only; with particles.count > 1 (or a fill) the particles are "
@@ -410,6 +453,15 @@ class Scene(_Model):
             )
         return self
 
+
+    @property
+    def drum_omega(self) -> float:
+        """The drum's Omega [rad/s]: drum.omega, or drum.fraction_of_critical x sqrt(g / R), R = (D - d) / 2
+        (d the particles' diameter, the centre of a size distribution)."""
+        if self.drum.omega is not None:
+            return self.drum.omega
+        return self.drum.fraction_of_critical * math.sqrt(
+            self.gravity / (0.5 * (self.drum.diameter - self.particles.diameter)))
 
     def _samples_fit(self) -> None:
         """Refuse a run whose samples (to the cap, or of the settling) are too many to keep
@@ -576,6 +628,11 @@ class CriticalOmegaSweep(_Model):
         "scene's particles and centrifugal means the whole bed; null = one non-rotating particle"
     )
     omega: OmegaSearch = Field(OmegaSearch(), description="the Omega interval searched and the bisection's tolerance")
+    lifter_height: Values | None = Field(
+        None, description="lifter heights [m], list or {start, stop, num}: one curve per height, each run with the "
+        "scene's drum.lifters at that height (0 = a smooth shell); needs drum.lifters in the scene; null = the "
+        "scene's shell"
+    )
     min_centrifuged_fraction: float | None = Field(
         None, gt=0, le=1, description="beds: a run counts as centrifugal when at least this fraction of the bed "
         "rides with the wall (its centrifuged_fraction); null = the form of motion's threshold for centrifuging "
@@ -908,14 +965,20 @@ def dotted_set(data: dict[str, Any], dotted: str, value: Any) -> None:
 
 
 
+#: Scene keys that give the same thing two ways: setting one (``scene_with``) drops the other.
+ALTERNATIVE_KEYS = {"particles.count": "particles.fill", "particles.fill": "particles.count",
+                    "drum.omega": "drum.fraction_of_critical", "drum.fraction_of_critical": "drum.omega"}
+
+
 def scene_with(scene: Scene, changes: dict[str, Any]) -> Scene:
     """A copy of ``scene`` with dotted keys replaced (``{"contact.wall_friction": 0.5}``), validated."""
     data = scene.model_dump()
     for dotted, value in changes.items():
-        # count and fill are alternatives: setting one (to a value) drops the other
-        alternative = {"particles.count": "fill", "particles.fill": "count"}.get(dotted)
+        # count and fill, omega and fraction_of_critical are alternatives: setting one (to a value) drops the other
+        alternative = ALTERNATIVE_KEYS.get(dotted)
         if alternative is not None and value is not None:
-            data["particles"][alternative] = None
+            group, key = alternative.split(".")
+            data[group][key] = None
         try:
             dotted_set(data, dotted, value)
         except KeyError:

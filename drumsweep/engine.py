@@ -21,6 +21,7 @@ import numpy as np
 
 from . import kernels as k
 from .bed import is_bed
+from .mill import meter_from_step
 from .outcome import CO_ROTATION_RATE, FinalWindow, OutcomeRecorder
 from .result import RunResult, Trajectory
 from .scene import ResolvedScene, hexagonal_sites
@@ -150,6 +151,12 @@ class KernelScene:
         return self._profile("hold_time")
 
     @property
+    def meter_from_step(self) -> int:
+        """The step at which a metered shell's observation window opens: the first sample at or after
+        ``observation_start`` (-1: not metered, settling, or the window would open after time.end)."""
+        return -1 if self.drum_at_rest else meter_from_step(self.scene, self.n_steps)
+
+    @property
     def window_angle(self) -> float:
         return 2.0 * math.pi * self.scene.window_revolutions
 
@@ -202,6 +209,10 @@ PARAMETER_SLOTS: tuple[tuple[str, str], ...] = (
     ("P_TANGENTIAL_DAMPING_PAIR", "shear_damping_pair"),
     ("P_STIFFNESS_PAIR", "normal_stiffness_pair"),
     ("P_HERTZ_MODULUS", "hertz_modulus"),
+    ("P_LIFTER_COUNT", "lifter_count"),
+    ("P_LIFTER_HEIGHT", "lifter_height"),
+    ("P_LIFTER_WIDTH", "lifter_width"),
+    ("P_LIFTER_FACE_ANGLE", "lifter_face_angle"),
     ("I_STEPS", "n_steps"),
     ("I_STEPS_PER_SAMPLE", "steps_per_sample"),
     ("I_STEPS_CAP", "n_steps_cap"),
@@ -211,6 +222,7 @@ PARAMETER_SLOTS: tuple[tuple[str, str], ...] = (
     ("I_CLAMP", "clamp_normal_force"),
     ("I_CELL_LIST", "cell_list"),
     ("I_OBSERVE_STATE", "observe_state"),
+    ("I_METER_FROM", "meter_from_step"),
 )
 
 
@@ -251,7 +263,13 @@ def contact_laws(scene: ResolvedScene) -> k.ContactLaws:
     if scene.rolling_friction > 0.0:
         rolling = k.EpsdRolling() if scene.rolling_model == "epsd" else k.ConstantTorqueRolling()
     load = k.CompressiveLoad() if scene.friction_cap == "compressive" else k.AbsoluteLoad()
-    return k.ContactLaws(normal, tangential, rolling, load)
+    return k.ContactLaws(normal, tangential, rolling, load, shell(scene))
+
+
+def shell(scene: ResolvedScene) -> k.Shell:
+    """The kernel's shell of the scene: smooth or lifted, metered or not (``kernels.SMOOTH_SHELL`` for the paper's)."""
+    return k.Shell(k.LiftedShell() if scene.lifted else k.SmoothShell(),
+                   k.Metered() if scene.metered else k.Unmetered())
 
 
 def law_names(laws: k.ContactLaws) -> tuple[str, ...]:
@@ -289,8 +307,9 @@ def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
     With ``pairs`` the neighbour list has ``kernels.pair_capacity`` rows (for the largest to
     the smallest radius, ``kernels.P_RADIUS_MAX`` / ``kernels.P_RADIUS_MIN``) and, if the
     scene uses the cell list (``kernels.I_CELL_LIST``), a cell grid over the drum of cells at
-    least the list's reach wide; without, no rows (one particle: ``integrate_one``).  The
-    ``kernels.Ring`` has ``ring_capacity`` cycling rows, the ``kernels.Chunk`` ``chunk_samples`` rows.
+    least the list's reach wide; without, no rows (one particle: ``integrate_one``).  A lifted shell
+    (``kernels.P_LIFTER_COUNT``) gives each particle a second row of wall history, its lifter contact's.
+    The ``kernels.Ring`` has ``ring_capacity`` cycling rows, the ``kernels.Chunk`` ``chunk_samples`` rows.
     """
     n = pos.shape[0]
     radius = params[k.P_RADIUS_MAX]
@@ -299,8 +318,10 @@ def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
     if pairs and iparams[k.I_CELL_LIST]:
         side = k.cell_grid_size.py_func(params[k.P_DRUM_RADIUS], k.neighbour_reach.py_func(radius))
         cells = side * side + 1 + 2 * n
-    history = k.ContactHistory(np.zeros((n, k.N_HISTORY)), np.zeros((rows, k.N_HISTORY)),
-                               np.zeros((rows, 2), dtype=np.int64), np.zeros((rows, k.N_HISTORY)))
+    lifted = params[k.P_LIFTER_COUNT] >= 1 and params[k.P_LIFTER_HEIGHT] > 0
+    history = k.ContactHistory(np.zeros(((2 if lifted else 1) * n, k.N_HISTORY)), np.zeros((rows, k.N_HISTORY)),
+                               np.zeros((rows, 2), dtype=np.int64), np.zeros((rows, k.N_HISTORY)),
+                               np.zeros(k.N_SHELL))
     radii = sizes.radius if isinstance(sizes, k.Polydisperse) else np.full(n, radius)
     return k.Workspace(
         force=np.zeros((n, 2)), torque=np.zeros(n), wall_normal=np.zeros(n), contacts=np.zeros(n, dtype=np.int32),
@@ -462,8 +483,10 @@ class ContactState:
         return ContactState(self.wall, self.pairs, self.pair)
 
     def load(self, work: k.Workspace, pos: np.ndarray, params: np.ndarray) -> None:
-        """Put this history into ``work`` (a fresh ``engine.contact_workspace`` of particles at ``pos``)."""
-        work.history.wall[:] = self.wall
+        """Put this history into ``work`` (a fresh ``engine.contact_workspace`` of particles at ``pos``;
+        a lifted shell's lifter rows start from zero if this history has none)."""
+        rows = min(self.wall.shape[0], work.history.wall.shape[0])
+        work.history.wall[:rows] = self.wall[:rows]
         rows = self.pairs.shape[0]
         if rows == 0 or work.pairs.shape[0] == 0:
             return
@@ -528,7 +551,7 @@ def one_particle_start(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np
 
 def place_particles(scene: ResolvedScene, rng: np.random.Generator) -> np.ndarray:
     """N non-overlapping centres in the lower part of the drum (raised until they fit), spaced
-    for the largest particle."""
+    for the largest particle, clear of the lifters."""
     n, radius = scene.count, scene.radius_max
     reach = scene.drum_radius - radius - 1e-3 * radius
     clearance = (2.0 * radius * 1.02) ** 2
@@ -543,6 +566,8 @@ def place_particles(scene: ResolvedScene, rng: np.random.Generator) -> np.ndarra
             if y > ceiling:
                 continue
             if placed and np.min((pos[:placed, 0] - x) ** 2 + (pos[:placed, 1] - y) ** 2) < clearance:
+                continue
+            if scene.lifted and scene.lifters.clearance(x, y) < 1.02 * radius:
                 continue
             pos[placed] = (x, y)
             placed += 1
@@ -564,8 +589,12 @@ def lattice_particles(scene: ResolvedScene, rng: np.random.Generator) -> np.ndar
     """
     n, radius = scene.count, scene.radius_max
     sites = hexagonal_sites(scene.drum_radius, radius)
+    if scene.lifted:  # the sites clear of the lifters (by more than the jitter below)
+        shape = scene.lifters
+        sites = [site for site in sites if shape.clearance(*site) > radius * 1.01]
     if len(sites) < n:
-        raise RuntimeError(f"a hexagonal lattice holds {len(sites)} particles in this drum, not {n}")
+        raise RuntimeError(f"a hexagonal lattice holds {len(sites)} particles in this drum"
+                           + (" between its lifters" if scene.lifted else "") + f", not {n}")
     pos = np.array(sites[:n])
     return pos + rng.uniform(-0.004 * radius, 0.004 * radius, size=pos.shape)
 
@@ -692,7 +721,7 @@ def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
     outcome.update(status="failed", failure_reason=reason, centrifugal=False, state="failed", regime="",
                    free_flight=False, steps=0, simulated_time_s=0.0, wall_time_s=0.0, stopped_early=False,
                    stop_reason="failed", skipped_time_s=0.0, count=scene.count, froude=scene.froude,
-                   form_of_motion="", state_co_rotating="failed")
+                   form_of_motion="", state_co_rotating="failed", fraction_of_critical=scene.fraction_of_critical)
     return RunResult(run_id=scene.run_id, scene=scene, outcome=outcome)
 
 

@@ -26,6 +26,22 @@ xi, epsd's rolling-spring torque) keep it in a ``ContactHistory``: one row per p
 its wall contact, one per neighbour-list row for a pair, moved with the pair when the list
 is rebuilt (``rebuild_keeping_history``) and zeroed when the contact opens.
 
+The shell is a field of the laws too, ``laws.shell`` (a ``Shell``): its geometry, ``SmoothShell``
+(the paper's circle) or ``LiftedShell`` (the circle and ``P_LIFTER_COUNT`` lifter bars that turn
+with it: ``lifter_geometry``, ``lifter_feature``), and its meter, ``Unmetered`` or ``Metered``.
+A particle touches at most one lifter at a time (the scene keeps a particle diameter between
+neighbouring lifters), the nearest by angle, so its lifter contact is found in O(1) without the
+neighbour list, and has its own history row (N + i of ``ContactHistory.wall``); the contact has
+the wall's laws and constants, the lifter's surface moving at Omega z x c at the contact point c
+(``surface_contact``, which the shell's contact calls too).  A metered shell adds, every step,
+its work (its forces times its surface's velocity, its couples times Omega), its torque about
+the axis, the energy every contact dissipated (``contact_dissipation``: the dashpots', the
+friction's and the rolling resistance's power on the relative motion, less what the springs
+store) and the charge's gravity moment sum m_i g x_i into ``ContactHistory.shell`` (``M_*``);
+the time loop zeroes these sums at the sample where the observation window opens
+(``I_METER_FROM``, ``open_meter``) and copies them into the summary at the end
+(``close_meter``).  The smooth, unmetered shell compiles none of this: the paper's code.
+
 Particles of unequal size (``particles.size_distribution``) are a second type argument,
 ``sizes``: ``Monodisperse`` (the parameters' r, m, I for every particle; the paper's code) or
 ``Polydisperse`` (per-particle radius, dt/2m, dt/2I, weight, and the mass ratios that scale
@@ -68,7 +84,8 @@ Forces, in layers: ``normal_law`` / ``tangential_law`` / ``rolling_law`` (the la
 ``normal_force`` / ``tangential_force`` call the paper's from Python), ``wall_contact`` /
 ``pair_contact`` (one contact), ``wall_forces`` / ``pair_forces`` (all particles / listed pairs,
 on arrays), ``many_forces`` (both; used by ``integrate`` for the start and, inlined, by
-``advance_many`` every step).  ``advance_one`` calls ``wall_contact`` directly.
+``advance_many`` every step).  ``advance_one`` calls ``wall_contact`` directly (and
+``lifter_contact`` for a lifted shell).
 
 Parameters travel in two small arrays whose slots are the ``P_*`` (float) and ``I_*``
 (integer) constants below; ``engine.kernel_parameters`` fills them from one table of what
@@ -155,7 +172,12 @@ P_CO_ROTATION_RATE = 37  # the second reading of the state: orbital advance / dr
 P_TANGENTIAL_DAMPING_PAIR = 38  # gamma_s of a pair contact [N s/m] (Mindlin's spring: as P_TANGENTIAL_DAMPING)
 P_STIFFNESS_PAIR = 39  # k_n of a pair contact [N/m] (Hertz law: k_h [N/m^1.5])
 P_HERTZ_MODULUS = 40  # 4/3 E* of the Hertz law from E and nu [Pa]: k_h = this sqrt(R_eff) per contact
-N_FLOAT_PARAMS = 41
+# the lifter bars of a lifted shell (read only by the kernel paths of ``LiftedShell``; ``lifter_geometry``)
+P_LIFTER_COUNT = 41  # lifters, evenly spaced round the shell
+P_LIFTER_HEIGHT = 42  # their height inward from the shell [m]
+P_LIFTER_WIDTH = 43  # the width of their top [m]
+P_LIFTER_FACE_ANGLE = 44  # the angle of each face from the radial direction [rad]
+N_FLOAT_PARAMS = 45
 
 I_STEPS = 0  # steps to time.end
 I_STEPS_PER_SAMPLE = 1
@@ -166,7 +188,8 @@ I_ROTATING = 5  # 1 if the particles spin
 I_CLAMP = 6  # 1 if f_n is clamped at 0
 I_CELL_LIST = 7  # 1: neighbour search by cell list (``build_neighbours_cells``), 0: all pairs
 I_OBSERVE_STATE = 8  # 1: observe the centrifugal state (0 while settling: nothing reads it)
-N_INT_PARAMS = 9
+I_METER_FROM = 9  # a metered shell: the step (a sample's) at which the observation window opens (-1: never)
+N_INT_PARAMS = 10
 
 # what may stop a run early (bits of I_STOP_ON)
 STOP_CENTRIFUGAL = 1
@@ -192,7 +215,15 @@ S_FIRST_DRUM = 13  # drum angle of sample 0 [rad]
 S_STATE_CO = 14  # STATE_* code of the run's end under the co-rotation reading (``P_CO_ROTATION_RATE``)
 S_T_CO_ROTATION = 15  # onset of its held state [s] (nan if not co-rotating)
 S_STATE_AT_HOLD_END = 16  # the state at the first sample at or after the hold (-1 without a hold)
-N_SUMMARY = 17
+# a metered shell (``Metered``): sums over the observation window, from I_METER_FROM to the run's end (nan
+# if the window never opened or the shell is not metered); ``close_meter`` copies them from ``history.shell``
+S_METER_TIME = 17  # the window's length [s]
+S_SHELL_WORK = 18  # the work the shell and its lifters did on the particles [J]
+S_SHELL_TORQUE = 19  # the integral of their torque about the axis [N m s]
+S_WALL_DISSIPATION = 20  # the energy the shell's and the lifters' contacts dissipated [J]
+S_PAIR_DISSIPATION = 21  # the energy the pair contacts dissipated [J]
+S_GRAVITY_MOMENT = 22  # the integral of the charge's weight times the x of its centre of mass, sum m_i g x_i [N m s]
+N_SUMMARY = 23
 
 # what a call of the time loop returns: the run has ended, or it stopped to hand over a full
 # chunk of samples, or its state ring is full (the caller grows it, ``engine``) and goes on
@@ -260,6 +291,18 @@ H_SLIDING = 1  # 1.0 while the spring law slides, else 0.0
 H_ROLLING = 2  # the rolling spring's torque M_k of the epsd law [N m]
 N_HISTORY = 3
 
+# slots of the shell's state (``ContactHistory.shell``): the drum angle of the step a lifted shell's lifters
+# are at, and a metered shell's running sums since the observation window opened (``open_meter``)
+M_ANGLE = 0  # the drum angle of the step being taken [rad] (``LiftedShell``)
+M_OPEN = 1  # 1.0 once the observation window has opened
+M_TIME = 2  # sum of dt [s]
+M_WORK = 3  # sum of the shell's power dt: its forces times its surface's velocity, its couples times Omega [J]
+M_TORQUE = 4  # sum of the shell's torque about the axis dt [N m s]
+M_WALL_DISSIPATION = 5  # the energy its contacts dissipated [J]
+M_PAIR_DISSIPATION = 6  # the energy the pair contacts dissipated [J]
+M_GRAVITY_MOMENT = 7  # sum of (sum_i m_i g x_i) dt [N m s]
+N_SHELL = 8
+
 # --------------------------------------------------------------------------- law types
 # Each law is a type: the kernels take a ``ContactLaws`` tuple of them, and the overloads below
 # pick each law's code from the type when numba compiles, so every combination of laws is its
@@ -281,7 +324,20 @@ ConstantTorqueRolling = namedtuple("ConstantTorqueRolling", ())  # Ai et al. 201
 EpsdRolling = namedtuple("EpsdRolling", ())  # Ai et al. 2011, model C
 AbsoluteLoad = namedtuple("AbsoluteLoad", ())  # shear and rolling caps mu |f_n| (the paper's)
 CompressiveLoad = namedtuple("CompressiveLoad", ())  # mu max(f_n, 0): no friction in tension
-ContactLaws = namedtuple("ContactLaws", ("normal", "tangential", "rolling", "load"))
+#: The shell the particles' wall contacts are with: its ``geometry``, ``SmoothShell()`` (the paper's circle) or
+#: ``LiftedShell()`` (the circle and P_LIFTER_COUNT lifter bars turning with it, ``lifter_geometry``), and its
+#: ``meter``, ``Unmetered()`` or ``Metered()`` (the shell's work and torque, the contacts' dissipation and the
+#: charge's gravity moment summed into ``ContactHistory.shell`` every step, ``close_meter``).
+Shell = namedtuple("Shell", ("geometry", "meter"))
+SmoothShell = namedtuple("SmoothShell", ())
+LiftedShell = namedtuple("LiftedShell", ())
+Unmetered = namedtuple("Unmetered", ())
+Metered = namedtuple("Metered", ())
+#: The paper's shell: a smooth circle, nothing metered.
+SMOOTH_SHELL = Shell(SmoothShell(), Unmetered())
+#: The laws of every contact, and the ``Shell`` the wall contacts are with (the smooth one unless given).
+ContactLaws = namedtuple("ContactLaws", ("normal", "tangential", "rolling", "load", "shell"),
+                         defaults=(SMOOTH_SHELL,))
 #: The paper's laws: the default, and the path the reference runs pin.
 PAPER_LAWS = ContactLaws(LinearNormal(), ViscousShear(), NoRolling(), AbsoluteLoad())
 
@@ -294,9 +350,12 @@ ContactConstants = namedtuple("ContactConstants", (
     "rolling_friction", "rolling_radius", "rolling_stiffness", "rolling_damping", "dt", "hertz_modulus"))
 
 #: The history a run carries from step to step (made by ``engine.contact_workspace``):
-#: ``wall`` (N, N_HISTORY), ``pair`` (rows of the neighbour list, N_HISTORY) and, for the
-#: rebuild, a copy of the old list and its history (``old_pairs``, ``old_pair``).
-ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old_pair"))
+#: ``wall`` (N, N_HISTORY; a lifted shell 2N: row N + i is particle i's lifter contact), ``pair``
+#: (rows of the neighbour list, N_HISTORY) and, for the rebuild, a copy of the old list and its
+#: history (``old_pairs``, ``old_pair``); ``shell`` (N_SHELL,): the shell's state, its angle and
+#: its meter (``M_*``), which only a lifted or a metered shell reads.
+ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old_pair", "shell"),
+                            defaults=(None,))
 
 #: The arrays a time loop works in, made by its caller (``engine.contact_workspace``), so that
 #: the loop compiles none of numpy's allocators.
@@ -531,6 +590,83 @@ def _keeps_history(laws):
     if keeps:
         return lambda laws: True
     return lambda laws: False
+
+
+def lifted(shell):
+    """Whether the ``Shell`` has lifters (a constant for numba)."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(lifted, inline="always")
+def _lifted(shell):
+    if shell.types[0].instance_class is LiftedShell:
+        return lambda shell: True
+    return lambda shell: False
+
+
+def metered(shell):
+    """Whether the ``Shell`` is metered (a constant for numba)."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(metered, inline="always")
+def _metered(shell):
+    if shell.types[1].instance_class is Metered:
+        return lambda shell: True
+    return lambda shell: False
+
+
+def normal_spring(law, overlap, stiffness):
+    """The spring's share of f_n [N] under the normal law ``law``: k_n h, or k_h h^1.5."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(normal_spring, inline="always")
+def _normal_spring(law, overlap, stiffness):
+    if law.instance_class is HertzNormal or law.instance_class is HertzMaterialNormal:
+        return lambda law, overlap, stiffness: math.sqrt(overlap) * stiffness * overlap
+    return lambda law, overlap, stiffness: stiffness * overlap
+
+
+def shear_energy_change(law, stiffness, shear, grown):
+    """The change of the energy the tangential spring holds, 1/2 k_t (xi_new^2 - xi_old^2) [J] (0 without one)."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(shear_energy_change, inline="always")
+def _shear_energy_change(law, stiffness, shear, grown):
+    if law.instance_class is SpringShear:
+        return lambda law, stiffness, shear, grown: 0.5 * stiffness * (grown * grown - shear * shear)
+    return lambda law, stiffness, shear, grown: 0.0
+
+
+def rolling_energy_change(law, c, moment, grown):
+    """The change of the energy the epsd rolling spring holds, (M_new^2 - M_old^2) / (2 k_r) [J] (0 without one)."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(rolling_energy_change, inline="always")
+def _rolling_energy_change(law, c, moment, grown):
+    if law.instance_class is EpsdRolling:
+        return lambda law, c, moment, grown: 0.5 * (grown * grown - moment * moment) / c.rolling_stiffness
+    return lambda law, c, moment, grown: 0.0
+
+
+@kernel(inline="always")
+def contact_dissipation(laws, c, overlap, rate, stiffness, f_n, slip, k_t, f_s, shear, new_shear, spin_rel, couple,
+                        moment, new_moment):
+    """The energy one contact dissipates over this step [J] (0 unless the shell is metered): the power its
+    dashpots, its friction and its rolling resistance take from the relative motion, times dt,
+    (f_n - spring) dh/dt - F_s v_rel - M_r w_rel, less what its springs store of it (the tangential
+    spring's and the epsd rolling spring's energy; a spring that slips gives its energy up).  ``stiffness``
+    is the normal law's k of this contact, ``k_t`` its tangential spring, ``couple`` M_r its rolling torque
+    on the first partner and ``spin_rel`` w_rel."""
+    if not metered(laws.shell):
+        return 0.0
+    spring = normal_spring(laws.normal, overlap, stiffness)
+    lost = c.dt * ((f_n - spring) * rate - f_s * slip - couple * spin_rel)
+    return (lost - shear_energy_change(laws.tangential, k_t, shear, new_shear)
+            - rolling_energy_change(laws.rolling, c, moment, new_moment))
 
 
 def _polydisperse(sizes) -> bool:
@@ -771,10 +907,32 @@ def drum_angles(time, profile):
 
 # --------------------------------------------------------------------------- contacts
 @kernel(inline="always")
+def surface_contact(nx, ny, overlap, rate, slip, spin_rel, radius, c, damping, clamp, laws, shear, sliding, moment):
+    """Force of a surface that turns with the drum (the shell, a lifter) on one particle touching it:
+    (f_x, f_y, torque, f_n, F_s, energy dissipated this step [J], new shear, sliding, moment).
+
+    ``nx``, ``ny`` the unit normal from the particle to the surface, ``overlap`` h > 0, ``rate`` dh/dt,
+    ``slip`` the tangential speed of the particle's surface at the contact relative to the surface's
+    (along t = z x n, its spin's r w included), ``spin_rel`` w - Omega; ``c`` and ``damping`` the
+    contact's constants (``wall_contact_constants``).  The force on the particle is -f_n n + F_s t;
+    the dissipation is 0 unless the shell is metered (``contact_dissipation``).
+    """
+    f_n = normal_law(laws.normal, overlap, rate, c.stiffness, damping, clamp)
+    load = friction_load(laws.load, f_n)
+    k_t, gamma_s = shear_coefficients(laws.tangential, c, damping, overlap)
+    f_s, new_shear, new_sliding = tangential_law(laws.tangential, slip, load, c, k_t, gamma_s, shear, sliding)
+    torque, _, new_moment = rolling_law(laws.rolling, radius * f_s, 0.0, spin_rel, load, c, moment)
+    lost = contact_dissipation(laws, c, overlap, rate, c.stiffness, f_n, slip, k_t, f_s, shear, new_shear, spin_rel,
+                               torque - radius * f_s, moment, new_moment)
+    return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque, f_n, f_s, lost, new_shear, new_sliding, new_moment
+
+
+@kernel(inline="always")
 def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, damping, clamp, wall_speed, wall_omega, laws, shear,
                  sliding, moment):
     """Force of the wall on one particle: (f_x, f_y, torque, f_n, overlap) and the contact's new
-    history (shear, sliding, moment); zeros without contact (a separated contact forgets its history).
+    history (shear, sliding, moment), then F_s and the energy dissipated this step [J] (0 unless
+    metered, ``surface_contact``); zeros without contact (a separated contact forgets its history).
 
     ``c`` the ``ContactConstants`` of this contact, ``damping`` the normal dashpot of this particle
     (``wall_contact_constants``); the rolling rate is w_i - Omega(t) (``wall_omega``).
@@ -782,23 +940,144 @@ def wall_contact(x, y, vx, vy, spin, radius, drum_radius, c, damping, clamp, wal
     dist = math.sqrt(x * x + y * y)
     overlap = dist + radius - drum_radius
     if overlap <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, overlap, 0.0, 0.0, 0.0
+        return 0.0, 0.0, 0.0, 0.0, overlap, 0.0, 0.0, 0.0, 0.0, 0.0
     nx = x / dist
     ny = y / dist
-    f_n = normal_law(laws.normal, overlap, vx * nx + vy * ny, c.stiffness, damping, clamp)
-    load = friction_load(laws.load, f_n)
-    k_t, gamma_s = shear_coefficients(laws.tangential, c, damping, overlap)
     v_rel = -vx * ny + vy * nx + spin * radius - wall_speed  # t = (-n_y, n_x)
-    f_s, shear, sliding = tangential_law(laws.tangential, v_rel, load, c, k_t, gamma_s, shear, sliding)
-    torque, _, moment = rolling_law(laws.rolling, radius * f_s, 0.0, spin - wall_omega, load, c, moment)
-    return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque, f_n, overlap, shear, sliding, moment
+    fx, fy, torque, f_n, f_s, lost, shear, sliding, moment = surface_contact(
+        nx, ny, overlap, vx * nx + vy * ny, v_rel, spin - wall_omega, radius, c, damping, clamp, laws, shear, sliding,
+        moment)
+    return fx, fy, torque, f_n, overlap, shear, sliding, moment, f_s, lost
+
+
+#: What a lifted shell's contacts read of its lifters (``lifter_geometry``): ``count`` L and their
+#: ``spacing`` 2 pi / L [rad]; ``top`` R_drum - H, the distance of their tops from the axis [m];
+#: ``half_width`` w / 2 [m]; the direction of a face from its top corner to the shell, ``face_sin`` and
+#: ``face_cos`` of its angle alpha from the radial; ``face_length`` from the top corner to the shell [m];
+#: ``cos_angle``, ``sin_angle`` of the drum angle they stand at.
+LifterGeometry = namedtuple("LifterGeometry", (
+    "count", "spacing", "top", "half_width", "face_sin", "face_cos", "face_length", "cos_angle", "sin_angle"))
+
+
+@kernel(inline="always")
+def lifter_geometry(params, angle):
+    """The ``LifterGeometry`` of the lifters in ``params`` (``P_LIFTER_*``) at drum angle ``angle`` [rad].
+
+    A lifter is a bar on the shell, symmetric about its centre line: a top of width w at H inward of the
+    shell, two faces leaning out from its corners at alpha from the radial direction down to the shell (so
+    its base is the wider).  Lifter k's centre line is at the drum-frame angle (k + 1/2) 2 pi / L in phi's
+    convention (from the downward vertical, counter-clockwise), so that at t = 0 none is at the bottom.
+    """
+    drum_radius = params[P_DRUM_RADIUS]
+    count = max(params[P_LIFTER_COUNT], 1.0)
+    top = drum_radius - params[P_LIFTER_HEIGHT]
+    half_width = 0.5 * params[P_LIFTER_WIDTH]
+    face_sin = math.sin(params[P_LIFTER_FACE_ANGLE])
+    face_cos = math.cos(params[P_LIFTER_FACE_ANGLE])
+    # |corner + l (sin a, cos a)| = R_drum: l^2 + 2 b l + (w^2/4 + top^2 - R_drum^2) = 0
+    b = half_width * face_sin + top * face_cos
+    length = -b + math.sqrt(b * b - (half_width * half_width + top * top - drum_radius * drum_radius))
+    return LifterGeometry(count, 2.0 * math.pi / count, top, half_width, face_sin, face_cos, length,
+                          math.cos(angle), math.sin(angle))
+
+
+@kernel(inline="always")
+def lifter_feature(x, y, dist, g):
+    """The nearest lifter seen from the point (x, y) at ``dist`` > 0 from the axis (``g`` a
+    ``LifterGeometry``): (signed distance d to its surface [m], < 0 inside it; the unit normal (m_x, m_y)
+    from the surface toward the point; the surface's nearest point (c_x, c_y)).
+
+    The point is taken into the frame of the lifter whose centre line is nearest in angle, (s, rho)
+    along its tangent and its radial, and folded onto the right half (|s|); the nearest feature is the
+    face, the top or the corner between them (whichever region the point is in), or, inside the
+    lifter, the nearer of the top's and the face's lines.
+    """
+    qx = g.cos_angle * x + g.sin_angle * y  # the point in the drum's frame
+    qy = g.cos_angle * y - g.sin_angle * x
+    psi = math.atan2(qx, -qy)
+    delta = psi - (math.floor(psi / g.spacing) + 0.5) * g.spacing
+    sin_d = math.sin(delta)
+    cos_d = math.cos(delta)
+    side = 1.0 if sin_d >= 0.0 else -1.0
+    along = side * dist * sin_d - g.half_width  # from the top's corner, along the top
+    out = dist * cos_d - g.top  # ... and outward
+    d_top = -out
+    d_face = along * g.face_cos - out * g.face_sin
+    t_face = along * g.face_sin + out * g.face_cos
+    d, ms, mr = lifter_region(along, out, d_top, d_face, t_face, g)
+    ms = side * ms
+    # the normal in the lab frame: the lifter's axes are the point's own radial and tangent turned by -delta
+    radial = ms * sin_d + mr * cos_d
+    tangential = ms * cos_d - mr * sin_d
+    mx = (radial * x - tangential * y) / dist
+    my = (radial * y + tangential * x) / dist
+    return d, mx, my, x - d * mx, y - d * my
+
+
+@kernel(inline="always")
+def lifter_region(along, out, d_top, d_face, t_face, g):
+    """(d, m_s, m_rho) of ``lifter_feature``'s folded point: its distance to the lifter's nearest feature
+    and the feature's normal toward it (face, top, corner, or inside: the nearer line's)."""
+    if t_face >= 0.0 and d_face > 0.0:
+        if t_face <= g.face_length:
+            return d_face, g.face_cos, -g.face_sin
+        far_s = along - g.face_length * g.face_sin  # beyond the face's end on the shell
+        far_r = out - g.face_length * g.face_cos
+        far = math.sqrt(far_s * far_s + far_r * far_r)
+        return far, far_s / far, far_r / far
+    if along <= 0.0 and d_top > 0.0:
+        return d_top, 0.0, -1.0
+    if d_top > 0.0 or d_face > 0.0:
+        corner = math.sqrt(along * along + out * out)
+        return corner, along / corner, out / corner
+    if d_face > d_top:
+        return d_face, g.face_cos, -g.face_sin
+    return d_top, 0.0, -1.0
+
+
+@kernel(inline="always")
+def lifter_contact(x, y, vx, vy, spin, radius, c, damping, clamp, wall_omega, laws, g, shear, sliding, moment):
+    """Force of the nearest lifter on one particle: (f_x, f_y, torque, its torque about the axis, overlap,
+    energy dissipated this step [J]) and the contact's new history (shear, sliding, moment); zeros
+    without contact.  The lifter's surface moves at Omega z x c at the contact point c, and turns at
+    Omega (the rolling rate is w - Omega); the laws and constants are the wall's (``surface_contact``)."""
+    dist = math.sqrt(x * x + y * y)
+    if dist + radius <= g.top:
+        return 0.0, 0.0, 0.0, 0.0, -radius, 0.0, 0.0, 0.0, 0.0
+    d, mx, my, cx, cy = lifter_feature(x, y, dist, g)
+    overlap = radius - d
+    if overlap <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, overlap, 0.0, 0.0, 0.0, 0.0
+    ux = vx + wall_omega * cy  # the particle's velocity relative to the lifter's surface at c
+    uy = vy - wall_omega * cx
+    fx, fy, torque, f_n, f_s, lost, shear, sliding, moment = surface_contact(
+        -mx, -my, overlap, -(ux * mx + uy * my), ux * my - uy * mx + spin * radius, spin - wall_omega, radius, c,
+        damping, clamp, laws, shear, sliding, moment)
+    axis_torque = cx * fy - cy * fx + (torque - radius * f_s)
+    return fx, fy, torque, axis_torque, overlap, lost, shear, sliding, moment
+
+
+@kernel()
+def lifter_clearances(pos, params, angle, radii):
+    """Each particle's gap to the nearest lifter, d - r_i [m] (< 0: it overlaps one; inf without lifters),
+    the lifters of ``params`` at drum angle ``angle``: for placing particles and for tests."""
+    out = np.full(pos.shape[0], np.inf)
+    if params[P_LIFTER_COUNT] < 1.0 or params[P_LIFTER_HEIGHT] <= 0.0:
+        return out
+    g = lifter_geometry(params, angle)
+    for i in range(pos.shape[0]):
+        dist = math.sqrt(pos[i, 0] ** 2 + pos[i, 1] ** 2)
+        if dist > 0.0:
+            out[i] = lifter_feature(pos[i, 0], pos[i, 1], dist, g)[0] - radii[i]
+    return out
 
 
 @kernel(inline="always")
 def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_speed, spin_diff, radius_sum, arm_i, arm_j, c, damping, clamp, laws,
                  shear, sliding, moment):
     """Force of particle j on i for centres dx, dy apart: (f_x, f_y, torque on i, torque on j,
-    overlap) and the contact's new history (shear, sliding, moment).  ``spin_speed`` is
+    overlap) and the contact's new history (shear, sliding, moment), then the energy it dissipated
+    this step [J] (0 unless the shell is metered, ``contact_dissipation``).  ``spin_speed`` is
     w_i r_i + w_j r_j (``surface_speed``), ``radius_sum`` r_i + r_j, ``arm_i``, ``arm_j`` the
     radii the shear force turns, ``c`` the pair's constants and ``damping`` its normal dashpot
     (``pair_contact_constants``); the rolling rate is ``spin_diff`` = w_i - w_j."""
@@ -806,13 +1085,17 @@ def pair_contact(dx, dy, dist_sq, dvx, dvy, spin_speed, spin_diff, radius_sum, a
     overlap = radius_sum - dist
     nx = dx / dist
     ny = dy / dist
-    f_n = normal_law(laws.normal, overlap, dvx * nx + dvy * ny, c.stiffness, damping, clamp)
+    rate = dvx * nx + dvy * ny
+    f_n = normal_law(laws.normal, overlap, rate, c.stiffness, damping, clamp)
     load = friction_load(laws.load, f_n)
     k_t, gamma_s = shear_coefficients(laws.tangential, c, damping, overlap)
     v_rel = -dvx * ny + dvy * nx + spin_speed
-    f_s, shear, sliding = tangential_law(laws.tangential, v_rel, load, c, k_t, gamma_s, shear, sliding)
-    torque_i, torque_j, moment = rolling_law(laws.rolling, arm_i * f_s, arm_j * f_s, spin_diff, load, c, moment)
-    return -f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque_i, torque_j, overlap, shear, sliding, moment
+    f_s, new_shear, new_sliding = tangential_law(laws.tangential, v_rel, load, c, k_t, gamma_s, shear, sliding)
+    torque_i, torque_j, new_moment = rolling_law(laws.rolling, arm_i * f_s, arm_j * f_s, spin_diff, load, c, moment)
+    lost = contact_dissipation(laws, c, overlap, rate, c.stiffness, f_n, v_rel, k_t, f_s, shear, new_shear, spin_diff,
+                               torque_i - arm_i * f_s, moment, new_moment)
+    return (-f_n * nx - f_s * ny, -f_n * ny + f_s * nx, torque_i, torque_j, overlap, new_shear, new_sliding,
+            new_moment, lost)
 
 
 @kernel()
@@ -1028,47 +1311,113 @@ def wall_forces(pos, vel, spin, force, torque, wall_normal, contacts, params, cl
                 wall_omega, laws, history, sizes):
     """Gravity and the wall force on every particle; returns the largest wall overlap [m].
 
-    Overwrites force, torque, wall_normal and contacts (1 if touching the wall, else 0), and
-    ``history.wall`` if the laws keep one.  ``gravity_force`` is m g of a monodisperse
-    particle (``sizes`` gives each particle's otherwise).
+    Overwrites force, torque, wall_normal and contacts (1 if touching the wall, else 0; a lifted
+    shell adds 1 for a lifter), and ``history.wall`` if the laws keep one.  ``gravity_force`` is
+    m g of a monodisperse particle (``sizes`` gives each particle's otherwise).  A lifted shell
+    (``laws.shell``) adds each particle's contact with its nearest lifter, the lifters standing at
+    ``history.shell[M_ANGLE]``; a metered one adds this step's work, torque, dissipation and gravity
+    moment to ``history.shell`` (``add_to_meter``).
     """
     radius = params[P_RADIUS_MAX]
     drum_radius = params[P_DRUM_RADIUS]
     c = wall_constants(params)
     wall_history = history.wall
+    n = pos.shape[0]
+    lifters = lifter_geometry(params, history.shell[M_ANGLE]) if lifted(laws.shell) else NO_LIFTERS
     largest = 0.0
-    for i in range(pos.shape[0]):
+    work = 0.0
+    axis_torque = 0.0
+    lost = 0.0
+    moment_of_weight = 0.0
+    for i in range(n):
         if keeps_history(laws):
             shear, sliding, moment = wall_history[i, H_SHEAR], wall_history[i, H_SLIDING], wall_history[i, H_ROLLING]
         else:
             shear, sliding, moment = 0.0, 0.0, 0.0
         r_i = radius_of(sizes, radius, i)
         c_i, damping = wall_contact_constants(laws.normal, sizes, c, i, r_i, drum_radius)
-        fx, fy, tq, f_n, overlap, shear, sliding, moment = wall_contact(
+        fx, fy, tq, f_n, overlap, shear, sliding, moment, f_s, wall_lost = wall_contact(
             pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin[i], r_i, drum_radius, c_i, damping, clamp, wall_speed,
             wall_omega, laws, shear, sliding, moment)
         if keeps_history(laws):
             wall_history[i, H_SHEAR], wall_history[i, H_SLIDING], wall_history[i, H_ROLLING] = shear, sliding, moment
-        force[i, 0] = fx
-        force[i, 1] = fy - weight_of(sizes, gravity_force, i)
-        torque[i] = tq
+        weight = weight_of(sizes, gravity_force, i)
+        if metered(laws.shell):
+            couple = tq - r_i * f_s
+            axis_torque += drum_radius * f_s + couple
+            work += f_s * wall_speed + couple * wall_omega
+            lost += wall_lost
+            moment_of_weight += weight * pos[i, 0]
+        if lifted(laws.shell):
+            row = n + i
+            if keeps_history(laws):
+                shear, sliding, moment = (wall_history[row, H_SHEAR], wall_history[row, H_SLIDING],
+                                          wall_history[row, H_ROLLING])
+            lfx, lfy, ltq, lifter_torque, lifter_overlap, lifter_lost, shear, sliding, moment = lifter_contact(
+                pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin[i], r_i, c_i, damping, clamp, wall_omega, laws,
+                lifters, shear, sliding, moment)
+            if keeps_history(laws):
+                wall_history[row, H_SHEAR], wall_history[row, H_SLIDING], wall_history[row, H_ROLLING] = (
+                    shear, sliding, moment)
+            if metered(laws.shell):
+                axis_torque += lifter_torque
+                work += lifter_torque * wall_omega
+                lost += lifter_lost
+            force[i, 0] = fx + lfx
+            force[i, 1] = fy + lfy - weight
+            torque[i] = tq + ltq
+            contacts[i] = (1 if overlap > 0.0 else 0) + (1 if lifter_overlap > 0.0 else 0)
+            if lifter_overlap > largest:
+                largest = lifter_overlap
+        else:
+            force[i, 0] = fx
+            force[i, 1] = fy - weight
+            torque[i] = tq
+            contacts[i] = 1 if overlap > 0.0 else 0
         wall_normal[i] = f_n
-        contacts[i] = 1 if overlap > 0.0 else 0
         if overlap > largest:
             largest = overlap
+    if metered(laws.shell):
+        dt = params[P_DT]
+        add_to_meter(history.shell, dt, work * dt, axis_torque * dt, lost, moment_of_weight * dt)
     return largest
+
+
+#: The ``LifterGeometry`` a smooth shell's kernels carry (never read).
+NO_LIFTERS = LifterGeometry(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
+
+
+@kernel(inline="always")
+def turned(g, angle):
+    """The ``LifterGeometry`` ``g`` at drum angle ``angle`` [rad]."""
+    return LifterGeometry(g.count, g.spacing, g.top, g.half_width, g.face_sin, g.face_cos, g.face_length,
+                          math.cos(angle), math.sin(angle))
+
+
+@kernel(inline="always")
+def add_to_meter(shell, time, work, torque_integral, lost, moment_integral):
+    """Add steps to a metered shell's sums (``M_*``): their ``time`` [s], the shell's ``work`` [J], the
+    integral of its torque [N m s], the energy its contacts dissipated, ``lost`` [J], and the integral of
+    the charge's gravity moment sum m_i g x_i [N m s]."""
+    shell[M_TIME] += time
+    shell[M_WORK] += work
+    shell[M_TORQUE] += torque_integral
+    shell[M_WALL_DISSIPATION] += lost
+    shell[M_GRAVITY_MOMENT] += moment_integral
 
 
 @kernel(inline="always", error_model="numpy")
 def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params, clamp, laws, history, sizes):
     """Add the forces of the touching pairs among the first ``n_pairs`` rows of ``pairs`` to
     force, torque and contacts (+1 per touching pair); returns the largest pair overlap [m].
-    Row p of ``history.pair`` is the history of row p of ``pairs`` (reset when apart).
+    Row p of ``history.pair`` is the history of row p of ``pairs`` (reset when apart).  A metered
+    shell adds the energy the pairs dissipated to ``history.shell[M_PAIR_DISSIPATION]``.
     """
     radius = params[P_RADIUS_MAX]
     c = pair_constants(params)
     pair_history = history.pair
     largest = 0.0
+    lost = 0.0
     for p in range(n_pairs):
         i = np.uint64(pairs[p, 0])  # unsigned: indexing needs no negative-index wrap-around
         j = np.uint64(pairs[p, 1])
@@ -1085,10 +1434,11 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
         else:
             shear, sliding, moment = 0.0, 0.0, 0.0
         c_ij, damping = pair_contact_constants(laws.normal, sizes, c, i, j, r_i, r_j)
-        fx, fy, tq_i, tq_j, overlap, shear, sliding, moment = pair_contact(
+        fx, fy, tq_i, tq_j, overlap, shear, sliding, moment, pair_lost = pair_contact(
             dx, dy, dist_sq, vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1],
             surface_speed(sizes, spin[i], spin[j], r_i, r_j), spin[i] - spin[j], radius_sum, r_i, r_j, c_ij,
             damping, clamp, laws, shear, sliding, moment)
+        lost += pair_lost  # a metered shell's: the energy the pair contacts dissipated (0 otherwise)
         if keeps_history(laws):
             pair_history[p, H_SHEAR], pair_history[p, H_SLIDING], pair_history[p, H_ROLLING] = shear, sliding, moment
         force[i, 0] += fx
@@ -1101,6 +1451,8 @@ def pair_forces(pos, vel, spin, force, torque, contacts, pairs, n_pairs, params,
         contacts[j] += 1
         if overlap > largest:
             largest = overlap
+    if metered(laws.shell):
+        history.shell[M_PAIR_DISSIPATION] += lost
     return largest
 
 
@@ -1239,7 +1591,9 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
     The step of ``advance_many`` for N = 1 without pairs, of the same helpers (``kick``,
     ``drift``, ``wall_contact``).  Returns the largest overlap [m].  Spin is integrated only
     for a rotating particle.  The wall contact's history (``history.wall[0]``) is held in
-    registers too, if the laws keep one.
+    registers too, if the laws keep one, and so are a lifted shell's lifter contact (row 1,
+    the lifters at the step's drum angle) and a metered shell's sums (added to
+    ``history.shell`` at the end, ``add_to_meter``).
     """
     c = step_constants(params)
     cw = wall_constants(params)
@@ -1251,15 +1605,43 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
         shear, sliding, moment = wall_history[0, H_SHEAR], wall_history[0, H_SLIDING], wall_history[0, H_ROLLING]
     else:
         shear, sliding, moment = 0.0, 0.0, 0.0
+    lifters = lifter_geometry(params, 0.0) if lifted(laws.shell) else NO_LIFTERS
+    if lifted(laws.shell) and keeps_history(laws):
+        l_shear, l_sliding, l_moment = wall_history[1, H_SHEAR], wall_history[1, H_SLIDING], wall_history[1, H_ROLLING]
+    else:
+        l_shear, l_sliding, l_moment = 0.0, 0.0, 0.0
+    lifter_overlap = 0.0
+    time_sum, work_sum, torque_sum, lost_sum, moment_sum = 0.0, 0.0, 0.0, 0.0, 0.0
     overlap = 0.0
     largest = 0.0
     for s in range(step + 1, step + n_steps + 1):
         vx, vy, w = kick(vx, vy, w, fx, fy, tq, c.half_dt_inv_mass, c.half_dt_inv_inertia, rotating)
         x, y = drift(x, y, vx, vy, c)
         wall_omega = wall_omega_at(s, c)
-        fx, fy, tq, f_n, overlap, shear, sliding, moment = wall_contact(
-            x, y, vx, vy, w, c.radius, c.drum_radius, cw, cw.damping, clamp, wall_omega * c.wall_speed_radius,
-            wall_omega, laws, shear, sliding, moment)
+        wall_speed = wall_omega * c.wall_speed_radius
+        fx, fy, tq, f_n, overlap, shear, sliding, moment, f_s, wall_lost = wall_contact(
+            x, y, vx, vy, w, c.radius, c.drum_radius, cw, cw.damping, clamp, wall_speed, wall_omega, laws, shear,
+            sliding, moment)
+        if metered(laws.shell):
+            couple = tq - c.radius * f_s
+            time_sum += c.dt
+            work_sum += (f_s * wall_speed + couple * wall_omega) * c.dt
+            torque_sum += (c.drum_radius * f_s + couple) * c.dt
+            lost_sum += wall_lost
+            moment_sum += c.gravity_force * x * c.dt
+        if lifted(laws.shell):
+            lfx, lfy, ltq, lifter_torque, lifter_overlap, lifter_lost, l_shear, l_sliding, l_moment = lifter_contact(
+                x, y, vx, vy, w, c.radius, cw, cw.damping, clamp, wall_omega, laws,
+                turned(lifters, drum_angle(s * c.dt, c.profile)), l_shear, l_sliding, l_moment)
+            fx += lfx
+            fy += lfy
+            tq += ltq
+            if lifter_overlap > largest:
+                largest = lifter_overlap
+            if metered(laws.shell):
+                work_sum += lifter_torque * wall_omega * c.dt
+                torque_sum += lifter_torque * c.dt
+                lost_sum += lifter_lost
         fy -= c.gravity_force
         if overlap > largest:
             largest = overlap
@@ -1267,9 +1649,15 @@ def advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, ro
     pos[0, 0], pos[0, 1], vel[0, 0], vel[0, 1], spin[0] = x, y, vx, vy, w
     force[0, 0], force[0, 1], torque[0] = fx, fy, tq
     wall_normal[0] = f_n
-    contacts[0] = 1 if overlap > 0.0 else 0
+    contacts[0] = (1 if overlap > 0.0 else 0) + (1 if lifter_overlap > 0.0 else 0)
     if keeps_history(laws):
         wall_history[0, H_SHEAR], wall_history[0, H_SLIDING], wall_history[0, H_ROLLING] = shear, sliding, moment
+    if lifted(laws.shell) and keeps_history(laws):
+        wall_history[1, H_SHEAR], wall_history[1, H_SLIDING], wall_history[1, H_ROLLING] = l_shear, l_sliding, l_moment
+    if lifted(laws.shell):
+        history.shell[M_ANGLE] = drum_angle((step + n_steps) * c.dt, c.profile)
+    if metered(laws.shell):
+        add_to_meter(history.shell, time_sum, work_sum, torque_sum, lost_sum, moment_sum)
     return largest
 
 
@@ -1311,6 +1699,8 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
                 reference[i, 0] = pos[i, 0]
                 reference[i, 1] = pos[i, 1]
         wall_omega = wall_omega_at(s, c)
+        if lifted(laws.shell):  # the lifters stand where the drum has turned them at this step
+            history.shell[M_ANGLE] = drum_angle(s * c.dt, c.profile)
         overlap = many_forces(pos, vel, spin, force, torque, wall_normal, contacts, pairs, min(n_pairs, capacity),
                               params, clamp, wall_omega * c.wall_speed_radius, c.gravity_force, wall_omega, laws,
                               history, sizes)
@@ -1947,6 +2337,8 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, summary, la
             stop = STOPPED_FAILED
             returned = RETURN_DONE
             break
+        if metered(laws.shell) and step == iparams[I_METER_FROM]:
+            open_meter(history.shell)
         if observing:
             state, state_co = observe_state(sample, ring.phi, ring.drum, ring.rate, work.last_off_wall,
                                             params[P_WINDOW_ANGLE], params[P_HOLD_ANGLE], params[P_MIN_ORBIT_RATE],
@@ -1980,6 +2372,7 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, summary, la
         summary[S_STATE_CO] = state_co if stop != STOPPED_PERIODIC else STATE_NOT_CENTRIFUGAL
         summary[S_T_CO_ROTATION] = (track[T_ONSET_CO] * per_sample * dt if state_co == STATE_CENTRIFUGAL
                                     else np.nan)
+        close_meter(metered(laws.shell), history.shell, summary)
     else:
         loop[L_CHUNK_COUNT] = sample - loop[L_CHUNK_START]
     loop[L_SAMPLE] = sample
@@ -1987,6 +2380,26 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, summary, la
     loop[L_N_PAIRS] = n_pairs
     work.overlap[0] = overlap
     return returned
+
+
+@kernel(inline="always")
+def open_meter(shell):
+    """Open a metered shell's observation window: its sums (``M_*``) start from zero."""
+    shell[M_OPEN] = 1.0
+    for slot in (M_TIME, M_WORK, M_TORQUE, M_WALL_DISSIPATION, M_PAIR_DISSIPATION, M_GRAVITY_MOMENT):
+        shell[slot] = 0.0
+
+
+@kernel(inline="always")
+def close_meter(is_metered, shell, summary):
+    """The meter's sums into the summary (``S_METER_TIME`` ...): nan unless the shell ``is_metered`` and
+    its observation window opened."""
+    slots = ((S_METER_TIME, M_TIME), (S_SHELL_WORK, M_WORK), (S_SHELL_TORQUE, M_TORQUE),
+             (S_WALL_DISSIPATION, M_WALL_DISSIPATION), (S_PAIR_DISSIPATION, M_PAIR_DISSIPATION),
+             (S_GRAVITY_MOMENT, M_GRAVITY_MOMENT))
+    opened = is_metered and shell[M_OPEN] > 0.0
+    for target, source in slots:
+        summary[target] = shell[source] if opened else np.nan
 
 
 @kernel(error_model="numpy")

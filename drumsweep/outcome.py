@@ -41,7 +41,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import bed, hysteresis
+from . import bed, hysteresis, mill
 from . import kernels as k
 
 #: The co-rotation reading of the centrifugal state (``state_co_rotating``): every particle on
@@ -181,6 +181,9 @@ class OutcomeRecorder:
             self.ramp = hysteresis.RampRecorder(scene.count, 1.0 if scene.omega + scene.omega_start >= 0 else -1.0)
         self.bed = bed.BedRecorder(scene, 0.5 * scene.end_time, scene.steps_per_sample * scene.dt) if bed.is_bed(
             scene) else None
+        self.meter = mill.MeterRecorder(scene) if scene.metered else None
+        self.summary = None  # the kernel's, once the outcome is taken
+        self.charge = mill.ChargeRecorder(scene) if bed.is_bed(scene) else None
 
     def add(self, chunk) -> None:
         """Take the samples of a ``kernels.Chunk`` (its arrays cut to the samples it holds)."""
@@ -197,19 +200,27 @@ class OutcomeRecorder:
         if self.bed is not None:
             self.bed.add(time, chunk.pos, chunk.vel, chunk.spin, chunk.phi, chunk.contacts, chunk.drum, omega,
                          chunk.step)
+        for recorder in (self.meter, self.charge):
+            if recorder is not None:
+                recorder.add(chunk)
 
     def extra(self) -> dict:
         """What the run's result carries beside its outcome: a ramping bed's riding series
-        (``bed.RIDING_SERIES_KEY``: ``bed.RidingRecorder.series``); nothing for other runs."""
-        if self.bed is None or self.bed.rides is None:
-            return {}
-        return {bed.RIDING_SERIES_KEY: self.bed.rides.series()}
+        (``bed.RIDING_SERIES_KEY``: ``bed.RidingRecorder.series``), a metered run's balances' terms
+        once its outcome is taken (``mill.METER_KEY``: ``mill.meter_sums``); nothing for other runs."""
+        out = {}
+        if self.bed is not None and self.bed.rides is not None:
+            out[bed.RIDING_SERIES_KEY] = self.bed.rides.series()
+        if self.meter is not None and self.summary is not None:
+            out[mill.METER_KEY] = mill.meter_sums(self.summary, self.meter)
+        return out
 
     def outcome(self, summary: np.ndarray, window: FinalWindow, wall_time: float) -> dict:
         """The outcome row (``result.OUTCOME_COLUMNS``) from the kernel's ``summary``, the last
         window's samples and the run's own time [s]."""
+        self.summary = summary
         return run_outcome(self.scene, summary, self.times[:self.samples], self.mean_phi[:self.samples], window,
-                           wall_time, self.ramp, self.bed)
+                           wall_time, self.ramp, self.bed, self.meter, self.charge)
 
 
 class FinalWindow(NamedTuple):
@@ -235,13 +246,15 @@ def formed(scene, summary: np.ndarray) -> bool:
 
 def run_outcome(scene, summary: np.ndarray, time: np.ndarray, mean_angle: np.ndarray, window: FinalWindow,
                 wall_time: float, ramp: hysteresis.RampRecorder | None = None,
-                beds: bed.BedRecorder | None = None) -> dict:
+                beds: bed.BedRecorder | None = None, meter: mill.MeterRecorder | None = None,
+                charge: mill.ChargeRecorder | None = None) -> dict:
     """The outcome row of one run (see ``result.OUTCOME_COLUMNS``).
 
     ``time`` (S,) and ``mean_angle`` (S,) are every sample's time [s] and <phi> [rad];
     ``summary`` the kernel's summary slots; ``window`` the last window's samples; ``ramp`` the
     passes of a drum that ramps up and back down (the ramp thresholds are NaN without); ``beds``
-    a bed's measures (the bed columns are empty without).
+    a bed's measures (the bed columns are empty without); ``meter`` and ``charge`` a metered
+    shell's energies and a bed's toe and shoulder (``drumsweep.mill``; the mill columns are NaN without).
     """
     status_code = int(summary[k.S_STATUS])
     stop_code = int(summary[k.S_STOP])
@@ -316,6 +329,8 @@ def run_outcome(scene, summary: np.ndarray, time: np.ndarray, mean_angle: np.nda
         "count": scene.count,
         "froude": scene.froude,
         **beds_out,
+        "fraction_of_critical": scene.fraction_of_critical,
+        **(mill.outcomes(scene, summary, meter, charge) if not failed else dict(mill.EMPTY)),
     }
 
 

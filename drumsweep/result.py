@@ -84,6 +84,19 @@ OUTCOME_COLUMNS: dict[str, str] = {
                              "while Omega rises (its window's middle) [rad/s] (nan without a ramp or an onset)",
     "omega_riding_down_rad_s": "ramping beds only: Omega at which the fraction riding with the wall first falls "
                                "below 0.95 while Omega falls [rad/s] (nan without a ramp or a loss)",
+    "fraction_of_critical": "Omega / sqrt(g / R), R = (D - d)/2: the plateau speed as a fraction of the classical "
+                            "critical speed",
+    "shell_torque_n_m": "outcome.power (beds and lifted drums by default): the mean torque about the axis of every "
+                        "force the shell and its lifters exert on the particles over the observation window "
+                        "(drumsweep.mill) [N m]",
+    "power_w": "outcome.power: Omega x shell_torque_n_m, the power it takes to turn the drum [W]",
+    "energy_balance_error": "outcome.power: (work of the shell - energy dissipated by the contacts - change of the "
+                            "charge's kinetic and potential energy) / work of the shell, over the observation window",
+    "torque_balance_error": "outcome.power: (shell_torque_n_m - M g x_c) / |M g x_c|, M g x_c the mean of the "
+                            "charge's weight times the horizontal offset of its centre of mass",
+    "toe_angle_deg": "beds only: where the charge meets the shell, phi of the toe (from the downward vertical, "
+                     "positive in the turning direction) over the observation window [deg] (drumsweep.mill)",
+    "shoulder_angle_deg": "beds only: where the charge leaves the shell, phi of the shoulder [deg]",
 }
 
 #: The outcome columns that hold text, not numbers (read back as text, never fitted or averaged).

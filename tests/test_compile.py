@@ -76,20 +76,27 @@ def test_kernel_path_keys_one_or_many_steady_or_ramp():
     many = resolve(scene_with(Scene(), {"particles.count": 3}))
     ramp = resolve(scene_with(Scene(), {"drum.spin_up_time": 1.0, "drum.spin_down_time": 1.0}))
     spin_up = resolve(scene_with(Scene(), {"drum.spin_up_time": 1.0}))
-    paper = ("LinearNormal", "ViscousShear", "NoRolling", "AbsoluteLoad", "Monodisperse")
+    paper = ("LinearNormal", "ViscousShear", "NoRolling", "AbsoluteLoad", "Shell(SmoothShell, Unmetered)",
+             "Monodisperse")
     assert compilation.kernel_path(one) == ("one", "steady", *paper)
     assert compilation.kernel_path(many) == ("many", "steady", *paper)
     assert compilation.kernel_path(ramp) == ("one", "ramp", *paper)
     spring = resolve(scene_with(Scene(), {"contact.tangential": "spring"}))
     assert compilation.kernel_path(spring) == ("one", "steady", "LinearNormal", "SpringShear(ConstantStiffness, "
-                                               "SpringSlip)", "NoRolling", "CompressiveLoad", "Monodisperse")
+                                               "SpringSlip)", "NoRolling", "CompressiveLoad",
+                                               "Shell(SmoothShell, Unmetered)", "Monodisperse")
+    # the shell is its own compiled code too: lifters, and the meter (on for beds and lifted drums)
+    lifted = resolve(scene_with(Scene(), {"drum.lifters": {"count": 4, "height": 0.01, "width": 0.01}}))
+    assert compilation.kernel_path(lifted)[6] == "Shell(LiftedShell, Metered)"
+    metered = resolve(scene_with(Scene(), {"outcome.power": True}))
+    assert compilation.kernel_path(metered)[6] == "Shell(SmoothShell, Metered)"
     # each option of a law is its own compiled code, so its own key
     lammps_rule = resolve(scene_with(Scene(), {"contact.tangential": "spring",
                                                "contact.slip_rule": "spring_and_dashpot"}))
     assert compilation.kernel_path(lammps_rule)[3] == "SpringShear(ConstantStiffness, SpringAndDashpotSlip)"
     sized = resolve(scene_with(Scene(), {"particles.count": 3,
                                          "particles.size_distribution": {"kind": "uniform", "spread": 0.1}}))
-    assert compilation.kernel_path(sized) == ("many", "steady", *paper[:4], "Polydisperse")
+    assert compilation.kernel_path(sized) == ("many", "steady", *paper[:5], "Polydisperse")
     assert compilation.kernel_path(spin_up) == ("one", "steady", *paper)  # no ramp down: no ramp thresholds
     # one scene per key, the first; scenes of equal key differ only in values the kernels read
     other_omega = dataclasses.replace(one, omega=30.0)

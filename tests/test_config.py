@@ -165,7 +165,8 @@ def test_every_resolved_field_is_in_one_group_and_round_trips():
     from drumsweep.scene import LAW_FIELDS, SCENE_GROUPS, ResolvedScene
 
     grouped = ([key for keys in SCENE_GROUPS.values() for key in keys] + list(LAW_FIELDS.values())
-               + ["fill", "size_distribution", "size_spread", "size_seed", "hold_time"])
+               + ["fill", "size_distribution", "size_spread", "size_seed", "hold_time", "lifter_count",
+                  "lifter_height", "lifter_width", "lifter_face_angle", "power", "power_from"])
     fields = [f.name for f in dataclasses.fields(ResolvedScene) if f.name != "limits"]
     assert sorted(grouped) == sorted(fields) and len(set(grouped)) == len(grouped)
     for contact, particles in (({}, {"count": 3}), ({"tangential": "spring", "normal": "hertz"}, {"count": 3}),
@@ -179,6 +180,12 @@ def test_every_resolved_field_is_in_one_group_and_round_trips():
     again = ResolvedScene.from_dict(held.to_dict())
     assert again == held and again.run_id == held.run_id  # a hold is stored only when set
     assert "hold_time" not in resolve(Scene()).to_dict()["drum"]
+    lifted = resolve(Scene(drum=Drum(omega=12.5, lifters={"count": 6, "height": 0.01, "width": 0.01,
+                                                           "face_angle_deg": 20.0}),
+                           outcome={"power": True, "power_from": 1.0}))
+    again = ResolvedScene.from_dict(lifted.to_dict())
+    assert again == lifted and again.run_id == lifted.run_id  # lifters and the meter are stored only when set
+    assert "lifters" not in resolve(Scene()).to_dict()["drum"] and "power" not in resolve(Scene()).to_dict()["outcome"]
 
 
 @pytest.mark.parametrize("key", ["\r", "a\nb", "\x85"])

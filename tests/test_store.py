@@ -85,6 +85,13 @@ OUTCOME = {
     "flowing_layer_d": float("nan"),
     "omega_riding_up_rad_s": float("nan"),
     "omega_riding_down_rad_s": float("nan"),
+    "fraction_of_critical": 1.35,
+    "shell_torque_n_m": 2.5e-4,
+    "power_w": 5.0e-3,
+    "energy_balance_error": -0.01,
+    "torque_balance_error": float("nan"),
+    "toe_angle_deg": float("nan"),
+    "shoulder_angle_deg": float("nan"),
 }
 
 

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 
+from ..lifters import describe as describe_lifters
 from .resolved import ResolvedScene
 from .stability import contact_assumption
 
@@ -104,6 +105,20 @@ def describe_sizes(r: ResolvedScene) -> list[tuple[str, str]]:
                                   "smallest particle's, the neighbour list's reach the largest's")]
 
 
+def describe_shell(r: ResolvedScene) -> list[tuple[str, str]]:
+    """The lifters' and the meter's rows of ``describe`` (none for a smooth, unmetered shell)."""
+    rows = []
+    if r.lifted:
+        rows.append(("lifters", describe_lifters(r.lifters, 2.0 * r.radius)))
+    if r.gravity > 0:
+        rows.append(("critical speed", f"sqrt(g/R) = {r.critical_omega:.4g} rad/s; Omega = "
+                                       f"{r.fraction_of_critical:.4g} of it"))
+    if r.metered:
+        rows.append(("power", f"the shell's torque, power and the energy and torque balances over "
+                              f"{r.observation_start:g} s to the run's end (outcome.power)"))
+    return rows
+
+
 def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
     """Rows (quantity, value) for ``drumsweep check``."""
     r = resolved
@@ -116,6 +131,7 @@ def describe(resolved: ResolvedScene) -> list[tuple[str, str]]:
         *describe_sizes(r),
         ("drum", f"D = {r.drum_diameter:g} m, Omega = {r.omega:g} rad/s (wall speed {r.wall_speed:.4g} m/s), "
                  + describe_profile(r)),
+        *describe_shell(r),
         ("centre radius R", f"{r.centre_radius:g} m; sqrt(g/R) = {math.sqrt(r.gravity / r.centre_radius):.4g} rad/s"
          if r.gravity > 0 else f"{r.centre_radius:g} m"),
         ("contact", f"k_n = {r.stiffness:g} N/m, e_n = {r.restitution:g}, mu_w = {r.wall_friction:g}, "

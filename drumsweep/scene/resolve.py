@@ -12,6 +12,7 @@ from dataclasses import fields, replace
 from typing import NamedTuple
 
 from ..config import Contact, Scene
+from ..lifters import LifterShape, fit_problem
 from .contact import (
     contact_time,
     damping_ratio,
@@ -78,7 +79,8 @@ def resolve(scene: Scene) -> ResolvedScene:
     if sizes is not None:
         mass, inertia = particle_mass_inertia(p.shape, smallest, p.density)
         radius = smallest
-    fastest_wall = max(abs(scene.drum.omega), abs(scene.drum.omega_start)) * drum_radius
+    omega = scene.drum_omega
+    fastest_wall = max(abs(omega), abs(scene.drum.omega_start)) * drum_radius
     # the fastest impact expected: the wall's speed plus a fall across the drum
     impact_speed = max(fastest_wall + math.sqrt(2.0 * scene.gravity * 2 * drum_radius), IMPACT_SPEED_FLOOR)
     times = _contact_times(c, mass, impact_speed, *hertz_stiffnesses(c, radius, drum_radius))
@@ -100,7 +102,7 @@ def resolve(scene: Scene) -> ResolvedScene:
     hertz_wall, _ = hertz_stiffnesses(c, radius, drum_radius)  # the reference particle's (the parameters')
     return _without_unused_laws(ResolvedScene(
         count=count, radius=radius, mass=mass, inertia=inertia, rotating=p.rotating, shape=p.shape,
-        drum_radius=drum_radius, omega=scene.drum.omega, spin_up_time=scene.drum.spin_up_time,
+        drum_radius=drum_radius, omega=omega, spin_up_time=scene.drum.spin_up_time,
         omega_start=scene.drum.omega_start, spin_down_time=scene.drum.spin_down_time,
         gravity=scene.gravity, centre_radius=drum_radius - radius,
         stiffness=c.stiffness, restitution=c.restitution, wall_friction=c.wall_friction, friction=c.friction,
@@ -129,8 +131,30 @@ def resolve(scene: Scene) -> ResolvedScene:
         rolling_friction=c.rolling_friction, rolling_damping=c.rolling_damping, **rolling,
         limits=limits, fill=p.fill, size_distribution=kind, size_spread=spread,
         size_seed=p.size_distribution.seed if p.size_distribution is not None else 0,
-        hold_time=scene.drum.hold_time,
+        hold_time=scene.drum.hold_time, **_lifters(scene, largest),
+        power=scene.outcome.power, power_from=scene.outcome.power_from,
     ))
+
+
+def _lifters(scene: Scene, largest: float) -> dict[str, float | int]:
+    """The lifter fields of the resolved scene (none for a smooth shell, or lifters of height 0); refused if
+    they do not fit the drum or one particle would start inside one (``largest`` the largest radius)."""
+    lifters = scene.drum.lifters
+    if lifters is None or lifters.height == 0:
+        return {}
+    shape = LifterShape(lifters.count, lifters.height, lifters.width, math.radians(lifters.face_angle_deg),
+                        0.5 * scene.drum.diameter)
+    if problem := fit_problem(shape, 2.0 * largest):
+        raise SceneError(problem)
+    if scene.particles.count == 1:
+        angle = scene.initial.angle
+        centre = 0.5 * (scene.drum.diameter - scene.particles.diameter)
+        if shape.clearance(centre * math.sin(angle), -centre * math.cos(angle)) < largest:
+            raise SceneError(f"scene.initial.angle: one particle at {math.degrees(angle):.4g} deg on the wall "
+                             "overlaps a lifter (lifter k stands at (k + 1/2) 360/count deg at t = 0); start it "
+                             "between two lifters")
+    return {"lifter_count": shape.count, "lifter_height": shape.height, "lifter_width": shape.width,
+            "lifter_face_angle": shape.face_angle}
 
 
 def _friction_cap(c: Contact) -> str:
@@ -269,8 +293,10 @@ def _limits(scene: Scene, count: int, mass: float, inertia: float, radius: float
     c = scene.contact
     t_c_min = min(times.pair, times.wall) if count > 1 else times.wall
     gamma_s = shear.limit_damping
+    lifted = scene.drum.lifters is not None and scene.drum.lifters.height > 0
     modes = contact_modes(count, scene.particles.rotating, mass, inertia, radius, 0.5 * scene.drum.diameter,
-                          c.stiffness, c.restitution, gamma_s, c.friction, normal_contacts=times.linearised)
+                          c.stiffness, c.restitution, gamma_s, c.friction, normal_contacts=times.linearised,
+                          lifted=lifted)
     tangential_rate = max(rate for _, rate in modes.tangential)
     limits = {
         "dt_stability_normal": min(stability_limit(omega0_sq, damping, t_c_min / 50)
@@ -282,7 +308,8 @@ def _limits(scene: Scene, count: int, mass: float, inertia: float, radius: float
         # K_t = k_t sum t t^T has the dashpot's modes: omega0^2 = k_t x (the rate per unit gamma_s); the
         # largest k_t and gamma_s of any contact present bound them
         unit = contact_modes(count, scene.particles.rotating, mass, inertia, radius, 0.5 * scene.drum.diameter,
-                             c.stiffness, c.restitution, 1.0, c.friction, normal_contacts=times.linearised)
+                             c.stiffness, c.restitution, 1.0, c.friction, normal_contacts=times.linearised,
+                             lifted=lifted)
         omega0_sq = shear.limit_stiffness * max(rate for _, rate in unit.tangential)
         limits["dt_stability_tangential"] = mode_limit(omega0_sq, tangential_rate)
         limits["tangential_mode_omega0_sq"] = omega0_sq

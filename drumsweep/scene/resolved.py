@@ -13,6 +13,7 @@ import numpy as np
 
 from ..bed import BED_CRITERIA_VERSION, is_bed
 from ..config import renamed_fields
+from ..lifters import LifterShape
 from ..result import plain
 from .contact import effective_modulus, mindlin_damping_scale, mindlin_ratio, tangential_mass
 from .sizes import MASS_EXPONENT, size_bounds, size_factors
@@ -153,6 +154,52 @@ class ResolvedScene:
     size_seed: int = 0
     # Omega stays at omega_start this long before the spin-up ramp [s] (drum.hold_time)
     hold_time: float = 0.0
+    # lifter bars on the shell (drum.lifters; count 0: a smooth shell)
+    lifter_count: int = 0
+    lifter_height: float = 0.0  # H [m]
+    lifter_width: float = 0.0  # w, the top's width [m]
+    lifter_face_angle: float = 0.0  # alpha, from the radial [rad]
+    # the shell's meter (outcome.power; None: on for beds and lifted shells) and the start of its
+    # observation window (outcome.power_from [s]; None: see ``observation_start``)
+    power: bool | None = None
+    power_from: float | None = None
+
+    @property
+    def lifted(self) -> bool:
+        """Whether the shell has lifters (drum.lifters with a height > 0)."""
+        return self.lifter_count > 0 and self.lifter_height > 0.0
+
+    @property
+    def lifters(self) -> LifterShape | None:
+        """The lifters' shape (None for a smooth shell)."""
+        if not self.lifted:
+            return None
+        return LifterShape(self.lifter_count, self.lifter_height, self.lifter_width, self.lifter_face_angle,
+                           self.drum_radius)
+
+    @property
+    def metered(self) -> bool:
+        """Whether the run measures the shell's torque and power and the energy and torque balances
+        (outcome.power; by default beds and lifted shells)."""
+        return self.power if self.power is not None else (is_bed(self) or self.lifted)
+
+    @property
+    def observation_start(self) -> float:
+        """Where the meter's observation window opens [s]: outcome.power_from, or half of time.end, but not
+        before the drum's ramps end (the window runs from there to the run's end)."""
+        if self.power_from is not None:
+            return self.power_from
+        return max(0.5 * self.end_time, self.ramp_end)
+
+    @property
+    def critical_omega(self) -> float:
+        """The classical critical speed sqrt(g / R), R = (D - d)/2 [rad/s] (nan without gravity)."""
+        return math.sqrt(self.gravity / self.centre_radius) if self.gravity > 0 else math.nan
+
+    @property
+    def fraction_of_critical(self) -> float:
+        """Omega / sqrt(g / R) of the plateau."""
+        return self.omega / self.critical_omega if self.gravity > 0 else math.nan
 
     @property
     def drum_diameter(self) -> float:
@@ -317,6 +364,12 @@ class ResolvedScene:
                                                      "seed": self.size_seed}
         if self.hold_time > 0:  # likewise only with a hold
             out["drum"]["hold_time"] = self.hold_time
+        if self.lifted:  # likewise only with lifters
+            out["drum"]["lifters"] = {"count": self.lifter_count, "height": self.lifter_height,
+                                      "width": self.lifter_width, "face_angle": self.lifter_face_angle}
+        for key in ("power", "power_from"):  # likewise only when chosen
+            if getattr(self, key) is not None:
+                out["outcome"][key] = getattr(self, key)
         out["limits"] = {key: float(value) for key, value in self.limits.items()}
         return out
 
@@ -349,6 +402,13 @@ class ResolvedScene:
             values["fill"] = data["particles"]["fill"]
         if "hold_time" in data["drum"]:  # stored only with a hold
             values["hold_time"] = data["drum"]["hold_time"]
+        if "lifters" in data["drum"]:  # stored only with lifters
+            lifters = data["drum"]["lifters"]
+            values.update(lifter_count=lifters["count"], lifter_height=lifters["height"],
+                          lifter_width=lifters["width"], lifter_face_angle=lifters["face_angle"])
+        for key in ("power", "power_from"):  # stored only when chosen
+            if key in data["outcome"]:
+                values[key] = data["outcome"][key]
         if "size_distribution" in data["particles"]:  # stored only when the sizes are drawn
             sizes = data["particles"]["size_distribution"]
             values.update(size_distribution=sizes["kind"], size_spread=sizes["spread"], size_seed=sizes["seed"])

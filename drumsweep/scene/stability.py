@@ -148,13 +148,16 @@ class ContactModes:
 
 def contact_modes(count: int, rotating: bool, mass: float, inertia: float, radius: float, drum_radius: float,
                   stiffness: float, restitution: float, tangential_damping: float, friction: float, *,
-                  normal_contacts: tuple[float, float, float, float] | None = None) -> ContactModes:
+                  normal_contacts: tuple[float, float, float, float] | None = None,
+                  lifted: bool = False) -> ContactModes:
     """The normal and tangential modes whose one-step stability sets the limits (see the module docstring).
 
     A pure function of the resolved numbers.  Each configuration also lists the smaller ones it
     contains (the wall alone, an isolated pair), so the limits never rise with N.
     ``normal_contacts`` = (k wall, gamma wall, k pair, gamma pair) replaces the linear law's
-    k_n and gamma_n by a linearised law's (the Hertz law at its largest overlap).
+    k_n and gamma_n by a linearised law's (the Hertz law at its largest overlap).  A ``lifted``
+    shell adds a particle in the corner of the shell and a lifter's face: two wall contacts, whose
+    modes are at most twice the wall's (2 k_n / m, 2 gamma_s / m_t; a ring or a bed exceeds them).
     """
     neighbours = assumed_neighbours(count)
     k_over_m = stiffness / mass
@@ -179,7 +182,12 @@ def contact_modes(count: int, rotating: bool, mass: float, inertia: float, radiu
             normal.append(("ring", 4.0 * cos_sq * k_pair / mass, 4.0 * cos_sq * gamma_pair / mass))
         if neighbours >= 6:
             normal.append(("bed", 6.0 * k_pair / mass, 6.0 * gamma_pair / mass))
+    if lifted:
+        corner_k, corner_c = normal[0][1], normal[0][2]
+        normal.append(("shell and lifter", 2.0 * corner_k, 2.0 * corner_c))
     tangential = [("wall", gamma / tangential_wall)]
+    if lifted:
+        tangential.append(("shell and lifter", 2.0 * gamma / tangential_wall))
     if neighbours >= 2 and friction > 0.0:  # mu = 0: the Coulomb cap of a pair is 0, no shear
         tangential.append(("pair", 2.0 * gamma / tangential_wall))
         ring = ring_spin_rate(mass, rotational_mass, sine) if rotating else 4.0 * cos_sq / mass
