@@ -399,17 +399,28 @@ class CriticalOmegaSearch(Search):
             self.min_centrifuged_fraction = sweep.min_centrifuged_fraction or CENTRIFUGED_FRACTION
             self.centrifugal = functools.partial(_bed_centrifugal, min_fraction=self.min_centrifuged_fraction)
             self.base = scene
-        else:
+        self.heights: list[float | None] = [None]
+        if sweep.lifter_height is not None:  # one curve per lifter height, the scene's lifters otherwise
+            if scene.drum.lifters is None:
+                raise ConfigError("sweep.lifter_height: give the lifters in the scene (scene.drum.lifters: {count, "
+                                  "height, width, face_angle_deg}); the sweep sets their height")
+            self.heights = list(dict.fromkeys(value_list(sweep.lifter_height)))
+            if not self.heights:
+                raise ConfigError("sweep.lifter_height: give at least one value")
+            self.parameter_columns = (*self.parameter_columns[:-1], "lifter_height", "omega")
+            if sweep.fill is None:  # one particle as the scene has it: a lifted drum is no paper's Fig. 3a
+                self.overrides = {"particles.count": 1}
+        if sweep.fill is None:
             self.base = _changed(scene, self.overrides, "sweep (critical_omega one-particle scene)")
         self.end = scene.time.end
         self.drives = {name: Drive.of(name, spec, from_omega=search.max, form_time=self.end)
                        for name, spec in sweep.protocols.items()}
-        self.curves = {(name, mu, fill): self._curve(drive, mu) for name, drive in self.drives.items()
-                       for mu in dict.fromkeys(self.wall_frictions) for fill in self.fills}
+        self.curves = {(name, mu, fill, height): self._curve(drive, mu) for name, drive in self.drives.items()
+                       for mu in dict.fromkeys(self.wall_frictions) for fill in self.fills for height in self.heights}
         self._runs: dict[tuple, PlannedRun] = {}
-        for name, mu, fill in self.curves:  # resolve (and so check) every fill and drive before anything is written
+        for name, mu, fill, height in self.curves:  # resolve (and so check) every point before anything is written
             drive = self.drives[name]
-            self._run(drive, (drive.rates() or [None])[0], mu, fill, self.coarse[-1])
+            self._run(drive, (drive.rates() or [None])[0], mu, fill, self.coarse[-1], height)
 
     def _curve(self, drive: Drive, mu: float):
         def make(rate: float | None = None) -> OmegaCurve:
@@ -419,8 +430,9 @@ class CriticalOmegaSearch(Search):
             return FixedRate(make(), drive.rate)
         return RateSeries(make, drive.rates(), _omega_curves_agree, lambda curve: curve.omega_c)
 
-    def _run(self, drive: Drive, rate: float | None, mu: float, fill: float | None, omega: float) -> PlannedRun:
-        key = (drive.name, rate, mu, fill, omega)
+    def _run(self, drive: Drive, rate: float | None, mu: float, fill: float | None, omega: float,
+             height: float | None = None) -> PlannedRun:
+        key = (drive.name, rate, mu, fill, height, omega)
         if key not in self._runs:
             changes = {"contact.wall_friction": mu, "drum.omega": omega}
             params = {"protocol": drive.name, "ramp_rate": math.nan if rate is None else rate,
@@ -431,6 +443,11 @@ class CriticalOmegaSearch(Search):
                 params = {"protocol": params["protocol"], "ramp_rate": params["ramp_rate"], "wall_friction": mu,
                           "fill": fill, "omega": omega}
                 where += f", fill = {fill}"
+            if height is not None:
+                changes["drum.lifters.height"] = height
+                params = {key: value for key, value in params.items() if key != "omega"}
+                params.update(lifter_height=height, omega=omega)
+                where += f", lifter_height = {height}"
             try:
                 changes.update(drive.changes(omega, self.end, rate))
             except ValueError as err:
@@ -441,15 +458,16 @@ class CriticalOmegaSearch(Search):
 
     def next_round(self) -> list[PlannedRun]:
         runs = []
-        for (name, mu, fill), curve in self.curves.items():
+        for (name, mu, fill, height), curve in self.curves.items():
             curve.advance()
-            runs.extend(self._run(self.drives[name], rate, mu, fill, omega) for rate, omega in curve.pending())
+            runs.extend(self._run(self.drives[name], rate, mu, fill, omega, height) for rate, omega in curve.pending())
         return runs
 
     def record(self, run: PlannedRun, outcome: dict[str, Any]) -> None:
         p = run.params
         rate = None if math.isnan(p["ramp_rate"]) else p["ramp_rate"]
-        self.curves[(p["protocol"], p["wall_friction"], p.get("fill"))].record(rate, p["omega"], outcome)
+        key = (p["protocol"], p["wall_friction"], p.get("fill"), p.get("lifter_height"))
+        self.curves[key].record(rate, p["omega"], outcome)
 
     def runs_estimate(self) -> int:
         return sum(curve.runs_estimate() for curve in self.curves.values())
@@ -460,16 +478,22 @@ class CriticalOmegaSearch(Search):
         if self.fills != [None]:
             values["fill"] = self.fills
             values["count"] = [self._scene_of(fill).count for fill in self.fills]
+        if self.heights != [None]:
+            values["lifter_height"] = self.heights
         return values
 
     def _scene_of(self, fill: float | None) -> ResolvedScene:
         """A resolved scene of the sweep at ``fill`` (its N; the impulsive drive's, at omega.max)."""
-        return self._run(Drive("count", "impulsive"), None, self.wall_frictions[0], fill, self.coarse[-1]).scene
+        return self._run(Drive("count", "impulsive"), None, self.wall_frictions[0], fill, self.coarse[-1],
+                         self.heights[0]).scene
 
     def summary_rows(self) -> list[dict[str, Any]]:
         rows = []
-        for (name, mu, fill), curve in self.curves.items():
+        for (name, mu, fill, height), curve in self.curves.items():
             row = _protocol_columns(name, curve) | curve.final.summary_row()
+            if height is not None:  # after the wall friction (and the fill)
+                row = {"protocol": row.pop("protocol"), "ramp_rate": row.pop("ramp_rate"),
+                       "wall_friction": row.pop("wall_friction"), "lifter_height": height, **row}
             if fill is not None:
                 scene = self._scene_of(fill)
                 omega_c = row["omega_c"]
@@ -488,13 +512,16 @@ class CriticalOmegaSearch(Search):
         lines = [
             f"critical_omega: {len(self.curves)} curves ({len(self.drives)} protocols x "
             f"{len(dict.fromkeys(self.wall_frictions))} wall_friction"
-            + (f" x {len(self.fills)} fill" if self.fills != [None] else "") + " values) x "
+            + (f" x {len(self.fills)} fill" if self.fills != [None] else "")
+            + (f" x {len(self.heights)} lifter_height" if self.heights != [None] else "") + " values) x "
             f"({len(self.coarse)} coarse Omega in [{self.coarse[0]:g}, {self.coarse[-1]:g}] rad/s + up to "
             f"{curve.bisection_rounds_left()} bisection steps to {self.tolerance:g} rad/s) = at most "
             f"{self.runs_estimate()} runs",
         ]
-        if self.fills == [None]:
+        if self.fills == [None] and "particles.rotating" in self.overrides:
             lines.append("one non-rotating particle per run (particles.count = 1, particles.rotating = false)")
+        elif self.fills == [None]:
+            lines.append("one particle per run, rotating as the scene says (particles.count = 1)")
         else:
             counts = ", ".join(f"{fill:g}: N = {self._scene_of(fill).count}" for fill in self.fills)
             lines.append(f"beds of the scene's particles, N from each fill ({counts}); centrifugal = the whole bed "
