@@ -778,15 +778,38 @@ def draw_drum(ax, run: RunData, index: int, *, marks: int = 8) -> dict[str, Any]
         disc = Circle((0, 0), run.particle_radius, facecolor="#9aa5b1", edgecolor="k", lw=0.5)
         ax.add_patch(disc)
         discs.append(disc)
+    lifters = draw_lifters(ax, run, float(traj.drum_angle[index]))
     stamp = ax.text(0.5, 0.0, "", transform=ax.transAxes, ha="center", va="top", fontsize=6.5)
     lim = 1.13 * wall
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
     ax.set_aspect("equal")
     ax.set_axis_off()
-    artists = {"ticks": ticks, "discs": discs, "stamp": stamp, "wall": wall}
+    artists = {"ticks": ticks, "discs": discs, "stamp": stamp, "wall": wall, "lifters": lifters}
     update_drum(artists, run, index)
     return artists
+
+
+def draw_lifters(ax, run: RunData, angle: float) -> list:
+    """The lifter bars of a lifted shell (none for a smooth one) at drum angle ``angle`` [rad], as
+    filled polygons; :func:`move_lifters` turns them."""
+    from matplotlib.patches import Polygon
+
+    shape = run.scene.lifters
+    if shape is None:
+        return []
+    patches = [Polygon(outline, closed=True, facecolor="#5d6d7e", edgecolor="k", lw=0.5) for outline in
+               shape.outline(angle)]
+    for patch in patches:
+        ax.add_patch(patch)
+    return patches
+
+
+def move_lifters(patches: list, run: RunData, angle: float) -> None:
+    """Turn the lifters of :func:`draw_lifters` to drum angle ``angle`` [rad]."""
+    if patches:
+        for patch, outline in zip(patches, run.scene.lifters.outline(angle), strict=True):
+            patch.set_xy(outline)
 
 
 def update_drum(artists: dict[str, Any], run: RunData, index: int) -> list:
@@ -802,10 +825,11 @@ def update_drum(artists: dict[str, Any], run: RunData, index: int) -> list:
                       [-inner * wall * math.cos(a), -outer * wall * math.cos(a)])
     for disc, xy in zip(artists["discs"], traj.position[index]):
         disc.center = (float(xy[0]), float(xy[1]))
+    move_lifters(artists.get("lifters", []), run, turned)
     t = float(traj.time[index])
     revolutions = turned / (2.0 * math.pi)
     artists["stamp"].set_text(f"t = {t:.2f} s, {revolutions:.1f} rev.")
-    return [*artists["ticks"], *artists["discs"], artists["stamp"]]
+    return [*artists["ticks"], *artists["discs"], *artists.get("lifters", []), artists["stamp"]]
 
 
 def plot_snapshot(run: RunData, time: float | None = None, ax=None):
@@ -905,6 +929,7 @@ def plot_bed_speeds(run: RunData, time: float | None = None, ax=None, *, colorba
     discs.set_array(speed / scale)
     discs.set_clim(0.0, max(1.0, float(np.percentile(speed / scale, 99))))
     ax.add_collection(discs)
+    draw_lifters(ax, run, float(traj.drum_angle[index]))
     lim = 1.05 * wall
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
@@ -915,6 +940,103 @@ def plot_bed_speeds(run: RunData, time: float | None = None, ax=None, *, colorba
         bar = ax.figure.colorbar(discs, ax=ax, fraction=0.045, pad=0.02)
         bar.set_label("$|v| / (\\Omega D/2)$", fontsize=6.5)
         bar.ax.tick_params(labelsize=6)
+    return ax
+
+
+def plot_charge(run: RunData, time: float | None = None, ax=None):
+    """A bed's snapshot (:func:`plot_bed_speeds`) with its toe and shoulder marked: the run's
+    ``toe_angle_deg`` and ``shoulder_angle_deg`` (drumsweep.mill: where the charge meets and leaves the
+    shell over the observation window), as rays from the axis, labelled in drumsweep's convention (phi from
+    the downward vertical, positive in the turning direction) and in Morrell's (counter-clockwise from 3
+    o'clock)."""
+    from .mill import morrell_angle
+
+    ax = plot_bed_speeds(run, time, ax, colorbar=False)
+    wall = run.drum_radius
+    direction = 1.0 if run.omega >= 0 else -1.0
+    for name, column, colour in (("toe", "toe_angle_deg", "#c0392b"), ("shoulder", "shoulder_angle_deg", "#2471a3")):
+        phi = float(run.outcome.get(column, math.nan))
+        if math.isnan(phi):
+            continue
+        a = math.radians(direction * phi)
+        ax.plot([0.0, 1.08 * wall * math.sin(a)], [0.0, -1.08 * wall * math.cos(a)], color=colour, lw=1.0, ls="--")
+        ax.text(1.12 * wall * math.sin(a), -1.12 * wall * math.cos(a),
+                f"{name}\n$\\varphi$ = {phi:.0f}°\n({morrell_angle(phi):.0f}° M.)", color=colour, fontsize=5.5,
+                ha="left" if math.sin(a) >= 0 else "right", va="center")
+    lim = 1.45 * wall
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    return ax
+
+
+def plot_power_curve(results: pd.DataFrame, ax=None, *, fill_column: str = "fill", drum_radius: float | None = None,
+                     particle_diameter: float | None = None, particle_mass: float | None = None,
+                     gravity: float = 9.81):
+    """The power draw ``power_w`` against ``fraction_of_critical``, one line per fill (``fill_column``), and,
+    given the drum's radius [m] and a particle's diameter [m] and mass [kg], the rigid flat-bed torque-arm
+    estimate of each run, Omega M g x_c with x_c the segment's centroid arm times sin of the run's
+    ``dynamic_angle_deg`` (``mill.flat_bed_torque``; dashed)."""
+    from .mill import flat_bed_torque
+
+    ax = _axes(ax, (3.2, 2.3))
+    estimated = drum_radius is not None and particle_diameter is not None and particle_mass is not None
+    frame = results.copy()
+    for column in ("fraction_of_critical", "power_w", fill_column):
+        frame[column] = pd.to_numeric(frame[column], errors="coerce")
+    for i, (fill, rows) in enumerate(frame.groupby(fill_column)):
+        rows = rows.sort_values("fraction_of_critical")
+        colour = f"C{i}"
+        ax.plot(rows["fraction_of_critical"], rows["power_w"], "o-", color=colour, ms=2.5, lw=0.9,
+                label=f"J = {fill:g}")
+        if estimated and "dynamic_angle_deg" in rows:
+            centre = drum_radius - 0.5 * particle_diameter
+            omega = rows["fraction_of_critical"].to_numpy(float) * math.sqrt(gravity / centre)
+            estimate = [w * flat_bed_torque(float(fill), drum_radius, particle_mass * float(n), gravity,
+                                            math.radians(float(angle))) if np.isfinite(angle) else math.nan
+                        for w, n, angle in zip(omega, rows["count"], pd.to_numeric(rows["dynamic_angle_deg"],
+                                                                                   errors="coerce"))]
+            ax.plot(rows["fraction_of_critical"], estimate, ls="--", color=colour, lw=0.8)
+    if estimated:
+        ax.plot([], [], ls="--", color="0.4", lw=0.8, label="rigid flat bed")
+    ax.set_xlabel("fraction of critical speed $\\Omega / \\sqrt{g/R}$")
+    ax.set_ylabel("power draw (W)")
+    ax.set_ylim(bottom=0.0)
+    ax.legend(fontsize=6, loc="best", handlelength=1.6)
+    return ax
+
+
+def plot_critical_omega_lifters(summary: pd.DataFrame, ax=None, *, drum_diameter: float = 0.10,
+                                particle_diameter: float = 0.01, gravity: float = 9.81, fit: bool = True,
+                                first_colour: int = 0):
+    """Omega_c of a critical_omega summary with a lifter height axis as a fraction of the critical speed
+    sqrt(g/R) against the lifter height in % of D, one line per (mu_w, fill) (colours from C``first_colour``),
+    and, with ``fit``, the empirical fit for a 1-m model mill (``mill.empirical_critical_fraction``) at each
+    fill (dotted; a summary without fills: at 30 %)."""
+    from .mill import empirical_critical_fraction
+
+    ax = _axes(ax)
+    critical = math.sqrt(gravity / (0.5 * (drum_diameter - particle_diameter)))
+    frame = summary.copy()
+    for column in ("lifter_height", "omega_c", "wall_friction", *(("fill",) if "fill" in frame else ())):
+        frame[column] = pd.to_numeric(frame[column], errors="coerce")
+    keys = ["wall_friction", "fill"] if "fill" in frame else ["wall_friction"]
+    fills = set()
+    for i, (key, rows) in enumerate(frame.groupby(keys)):
+        key = key if isinstance(key, tuple) else (key,)
+        rows = rows.sort_values("lifter_height")
+        label = f"$\\mu_w$ = {key[0]:g}" + (f", J = {key[1]:g}" if len(key) > 1 else ", one particle")
+        ax.plot(100.0 * rows["lifter_height"] / drum_diameter, rows["omega_c"] / critical, "o-",
+                color=f"C{first_colour + i}", ms=3, lw=0.9, label=label)
+        if fit:
+            fills.add(key[1] if len(key) > 1 else 0.3)
+    heights = np.linspace(0.0, float(frame["lifter_height"].max()), 50)
+    for fill in sorted(fills):
+        ax.plot(100.0 * heights / drum_diameter, [empirical_critical_fraction(fill, h, drum_diameter) for h in heights],
+                ls=":", color="0.35", lw=0.9, label=f"empirical fit (1-m mill), J = {fill:g}")
+    ax.axhline(1.0, color="0.6", lw=0.6)
+    ax.set_xlabel("lifter height (% of D)")
+    ax.set_ylabel("$\\Omega_c / \\sqrt{g/R}$")
+    ax.legend(fontsize=5.5, loc="best")
     return ax
 
 
@@ -1036,7 +1158,12 @@ def make_figures(data: SweepData, figdir: str | Path, fmt: str = "png", column: 
 
 
 def _critical_omega_figures(data: SweepData, figdir: Path, fmt: str) -> list[Path]:
-    """``regime_map``; for beds (a fill axis) ``critical_omega_fill`` and the beds' figures."""
+    """``regime_map``; for beds (a fill axis) ``critical_omega_fill`` and the beds' figures; with a lifter
+    height axis ``critical_omega_lifters``."""
+    if "lifter_height" in data.summary:
+        fig, ax = new_figure()
+        plot_critical_omega_lifters(data.summary, ax, **data.geometry)
+        return [save(fig, figdir / f"critical_omega_lifters.{fmt}")]
     if "fill" in data.summary:
         fig, ax = new_figure()
         plot_critical_omega_fill(data.summary, ax)
