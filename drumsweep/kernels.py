@@ -2035,12 +2035,13 @@ def record_sample(sample, step, pos, vel, spin, wall_normal, contacts, params, r
 
     phi = atan2(x, -y) is unwrapped against ``phi_wrapped`` (the wrapped angles of the last
     sample) and added to ``phi_unwrapped`` (its unwrapped ones); both are updated here.  Bit 0
-    of the contacts: on the wall (gap <= the gap tolerance), the number of contacts above;
+    of the contacts: on the wall (gap <= the gap tolerance; a lifted shell's wall is its pockets too,
+    gap <= the tolerance plus the lifters' height), the number of contacts above;
     ``last_off_wall[i]`` becomes ``sample`` where particle i is off it.  ``radii`` (N,) are the
     particles' radii [m].  ``summary`` keeps the largest and smallest unwrapped angle so far.
     """
     drum_radius = params[P_DRUM_RADIUS]
-    gap_tolerance = params[P_GAP_TOLERANCE]
+    gap_tolerance = params[P_GAP_TOLERANCE] + params[P_LIFTER_HEIGHT]  # a lifted shell's pockets are its wall
     capacity = ring.drum.shape[0] - 1
     ring_row = ring_index(sample, capacity)
     n = pos.shape[0]
