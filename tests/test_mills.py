@@ -80,6 +80,20 @@ def test_lifters_of_height_zero_are_a_smooth_shell_and_the_meter_is_on_for_beds_
 
 
 @pytest.mark.unit
+def test_check_prints_the_lifters_and_a_grid_sweeps_their_height():
+    from drumsweep.scene import describe
+    from drumsweep.search import plan
+
+    rows = dict(describe(_scene(**{"drum.lifters": LIFTERS})))
+    assert rows["lifters"].startswith("6 bars turning with the shell, H = 0.008 m") and "critical speed" in rows
+    config = parse_config({"scene": {"drum": {"lifters": LIFTERS}, "time": {"end": 0.5}},
+                           "sweep": {"kind": "grid", "drum.lifters.height": [0.0, 0.004, 0.008]}})
+    runs = plan(config).next_round()
+    assert [run.scene.lifter_height for run in runs] == [0.0, 0.004, 0.008]
+    assert [run.scene.lifted for run in runs] == [False, True, True]
+
+
+@pytest.mark.unit
 def test_lifter_gap_is_the_distance_between_neighbouring_faces():
     """``LifterShape.gap`` against the distance between the outlines of two neighbours, brute force."""
     for angle in (0.0, 20.0, 35.0):
