@@ -19,7 +19,7 @@ import time
 from collections.abc import Callable, Iterable
 
 from . import engine
-from .scene import ResolvedScene
+from .scene import CELL_LIST_MIN_COUNT, ResolvedScene
 
 #: The line a process writes once when it starts compiling kernels (not when it loads them).
 NOTICE = "drumsweep: compiling kernels for this machine, once (numba caches them on disk)"
@@ -30,6 +30,9 @@ PATH_SCENES = (
     {"particles.count": 2, "particles.rotating": True},
     {"particles.count": 1, "drum.spin_up_time": 0.001, "drum.spin_down_time": 0.001},
     {"particles.count": 2, "drum.spin_up_time": 0.001, "drum.spin_down_time": 0.001},
+    {"particles.count": CELL_LIST_MIN_COUNT, "drum.diameter": 0.3, "particles.rotating": True},
+    {"particles.count": CELL_LIST_MIN_COUNT, "drum.diameter": 0.3, "drum.spin_up_time": 0.001,
+     "drum.spin_down_time": 0.001},
 )
 
 #: Kernel paths compiled (or loaded from the cache) in this process; a forked worker inherits them.
@@ -37,25 +40,30 @@ _COMPILED: set[tuple[str, ...]] = set()
 _NOTIFIED = False
 
 
-def kernel_path(scene: ResolvedScene) -> tuple[str, ...]:
-    """The key of the compiled code a run of ``scene`` calls: runs with equal keys call the same.
+def kernel_path(scene: ResolvedScene, threads: int = 1) -> tuple[str, ...]:
+    """The key of the compiled code a run of ``scene`` on ``threads`` calls: runs with equal keys
+    call the same.
 
-    (step path: "one" particle or "many"; "ramp" if the outcome reads the ramp thresholds of a
-    drum that ramps up and back down, which calls ``kernels.drum_omegas``, else "steady"; then
-    the contact laws' types, which select the kernel's force code: ``engine.contact_laws``;
-    then the sizes' type, "Monodisperse" or "Polydisperse": ``engine.particle_sizes``).
+    (step path: "one" particle, "many" or "bed", "bed threads" if it runs on numba's threads
+    (``engine.run_threads``); "ramp" if the outcome reads the ramp thresholds of a drum that ramps
+    up and back down, which calls ``kernels.drum_omegas``, else "steady"; then the contact laws'
+    types, which select the kernel's force code: ``engine.contact_laws``; then the sizes' type,
+    "Monodisperse" or "Polydisperse": ``engine.particle_sizes``).
     """
     ramp = scene.spin_up_time > 0 and scene.spin_down_time > 0
     laws = engine.law_names(engine.contact_laws(scene))
     sizes = "Monodisperse" if scene.size_distribution is None else "Polydisperse"
-    return (engine.step_path(scene.count), "ramp" if ramp else "steady", *laws, sizes)
+    path = engine.step_path(scene.count)
+    if engine.run_threads(scene.count, threads) > 1:
+        path += " threads"
+    return (path, "ramp" if ramp else "steady", *laws, sizes)
 
 
-def representatives(scenes: Iterable[ResolvedScene]) -> list[ResolvedScene]:
-    """The first scene of each distinct ``kernel_path`` among ``scenes``."""
+def representatives(scenes: Iterable[ResolvedScene], threads: int = 1) -> list[ResolvedScene]:
+    """The first scene of each distinct ``kernel_path`` (on ``threads``) among ``scenes``."""
     first: dict[tuple[str, ...], ResolvedScene] = {}
     for scene in scenes:
-        first.setdefault(kernel_path(scene), scene)
+        first.setdefault(kernel_path(scene, threads), scene)
     return list(first.values())
 
 
@@ -74,9 +82,10 @@ def _write_notice() -> None:
 
 
 def ensure_compiled(scenes: Iterable[ResolvedScene] | None = None,
-                    notice: Callable[[], None] | None = _write_notice) -> dict[tuple[str, ...], float]:
-    """Compile (or load from numba's on-disk cache) the kernels runs of ``scenes`` call, each
-    ``kernel_path`` once per process; None: every path of the paper's laws (``PATH_SCENES``).
+                    notice: Callable[[], None] | None = _write_notice, threads: int = 1,
+                    ) -> dict[tuple[str, ...], float]:
+    """Compile (or load from numba's on-disk cache) the kernels runs of ``scenes`` on ``threads``
+    call, each ``kernel_path`` once per process; None: every path of the paper's laws (``PATH_SCENES``).
 
     A path is compiled by a short run of its first scene (``short_scene``: start state, time
     loop and outcome, the code a real run calls and nothing else).  ``notice`` is called when
@@ -88,16 +97,16 @@ def ensure_compiled(scenes: Iterable[ResolvedScene] | None = None,
     if scenes is None:
         scenes = path_scenes()
     took = {}
-    missing = [scene for scene in representatives(scenes) if kernel_path(scene) not in _COMPILED]
+    missing = [scene for scene in representatives(scenes, threads) if kernel_path(scene, threads) not in _COMPILED]
     if not missing:
         return took
     listener = _first_compile_listener(notice)
     with event.install_listener("numba:compile", listener):
         for scene in missing:
-            key = kernel_path(scene)
+            key = kernel_path(scene, threads)
             began = time.perf_counter()
             # unchecked: a scene beyond a stability limit still compiles (a benchmark times it)
-            engine.run_scene(short_scene(scene), keep_trajectory=False, check_limits=False)
+            engine.run_scene(short_scene(scene), keep_trajectory=False, check_limits=False, threads=threads)
             _COMPILED.add(key)
             took[key] = time.perf_counter() - began
     return took

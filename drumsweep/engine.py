@@ -17,13 +17,14 @@ import math
 import time as _time
 from collections.abc import Callable
 
+import numba
 import numpy as np
 
 from . import kernels as k
 from .bed import is_bed
 from .outcome import CO_ROTATION_RATE, FinalWindow, OutcomeRecorder
 from .result import RunResult, Trajectory
-from .scene import ResolvedScene, hexagonal_sites
+from .scene import CELL_LIST_MIN_COUNT, ResolvedScene, hexagonal_sites
 
 #: A speed above this multiple of the largest physical speed means the run blew up.
 SPEED_LIMIT_FACTOR = 20.0
@@ -283,7 +284,8 @@ def particle_sizes(scene: ResolvedScene) -> k.Monodisperse | k.Polydisperse:
 
 def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
                       sizes: k.Monodisperse | k.Polydisperse = k.MONODISPERSE, pairs: bool = True,
-                      ring_capacity: int = 1, chunk_samples: int = 1) -> k.Workspace:
+                      ring_capacity: int = 1, chunk_samples: int = 1, bed: bool = False,
+                      threads: int = 1) -> k.Workspace:
     """The zeroed ``kernels.Workspace`` of a time loop over the particles at ``pos`` (N, 2).
 
     With ``pairs`` the neighbour list has ``kernels.pair_capacity`` rows (for the largest to
@@ -291,14 +293,14 @@ def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
     scene uses the cell list (``kernels.I_CELL_LIST``), a cell grid over the drum of cells at
     least the list's reach wide; without, no rows (one particle: ``integrate_one``).  The
     ``kernels.Ring`` has ``ring_capacity`` cycling rows, the ``kernels.Chunk`` ``chunk_samples`` rows.
+    With ``bed`` (the bed path, ``integrate_bed``) its ``kernels.Bed`` layout has a row per row of
+    the list and ``threads`` chunks (``bed_layout``); else it is empty.
     """
     n = pos.shape[0]
     radius = params[k.P_RADIUS_MAX]
     rows = k.pair_capacity.py_func(n, radius / params[k.P_RADIUS_MIN]) if pairs else 0
-    cells = 1
-    if pairs and iparams[k.I_CELL_LIST]:
-        side = k.cell_grid_size.py_func(params[k.P_DRUM_RADIUS], k.neighbour_reach.py_func(radius))
-        cells = side * side + 1 + 2 * n
+    side = k.cell_grid_size.py_func(params[k.P_DRUM_RADIUS], k.neighbour_reach.py_func(radius))
+    cells = side * side + 1 + 2 * n if pairs and (iparams[k.I_CELL_LIST] or bed) else 1
     history = k.ContactHistory(np.zeros((n, k.N_HISTORY)), np.zeros((rows, k.N_HISTORY)),
                                np.zeros((rows, 2), dtype=np.int64), np.zeros((rows, k.N_HISTORY)))
     radii = sizes.radius if isinstance(sizes, k.Polydisperse) else np.full(n, radius)
@@ -310,7 +312,24 @@ def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
         ftrack=np.zeros(k.N_FTRACK),
         detector=k.periodic_detector.py_func(int(iparams[k.I_PERIODIC_CYCLES])),
         loop=np.zeros(k.N_LOOP, dtype=np.int64), overlap=np.zeros(1), ring=ring_arrays(ring_capacity, n),
-        chunk=chunk_arrays(chunk_samples, n))
+        chunk=chunk_arrays(chunk_samples, n),
+        bed=bed_layout(n, rows, cells, threads) if bed else bed_layout(0, 0, 0, 1))
+
+
+def bed_layout(n: int, rows: int, cells: int, chunks: int = 1) -> k.Bed:
+    """A ``kernels.Bed`` for N = ``n`` particles, a list of ``rows`` rows, the cell list's workspace of
+    ``cells`` entries and ``chunks`` chunks per pass (one per thread); zeroed, the slots in the
+    particles' order.  The rows' arrays are ``np.zeros``: the pages a run never reaches cost no memory."""
+    return k.Bed(
+        order=np.arange(n, dtype=np.int64), slot=np.arange(n, dtype=np.int64), body=np.zeros((n, k.N_BODY)),
+        reference=np.zeros((n, 2)), wall_normal=np.zeros(n), contacts=np.zeros(n, dtype=np.int32),
+        out_start=np.zeros(n + 1, dtype=np.int64), entry_start=np.zeros(n + 1, dtype=np.int64),
+        entries=np.zeros(2 * rows, dtype=np.int64), rows=np.zeros((rows, 2), dtype=np.int64),
+        row_in=np.zeros((chunks, k.N_ROW_IN * k.ROW_BLOCK)), row_out=np.zeros((k.N_ROW_OUT, rows)),
+        scratch_body=np.zeros((n, k.N_BODY)),
+        cells=np.zeros(cells, dtype=np.int64), scratch=np.zeros(n + 1 + rows, dtype=np.int64),
+        chunk_moved=np.zeros(chunks, dtype=np.int64), chunk_largest=np.zeros(chunks),
+        state=np.zeros(k.N_BED_STATE, dtype=np.int64))
 
 
 def ring_arrays(capacity: int, n: int) -> k.Ring:
@@ -379,7 +398,8 @@ def ring_capacity(scene: ResolvedScene) -> int:
 def run_kernel(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.ndarray, iparams: np.ndarray,
                laws: k.ContactLaws = k.PAPER_LAWS, sizes: k.Monodisperse | k.Polydisperse = k.MONODISPERSE,
                on_chunk: Callable[[k.Chunk, int], None] | None = None, ring_capacity: int = 2,
-               chunk_samples: int = 1024, contacts: ContactState | None = None) -> tuple[k.Workspace, np.ndarray]:
+               chunk_samples: int = 1024, contacts: ContactState | None = None, threads: int = 1,
+               path: str | None = None) -> tuple[k.Workspace, np.ndarray]:
     """Run the time loop of N particles to its end; returns its ``Workspace`` and summary.
 
     ``pos``, ``vel``, ``spin`` hold the start and are advanced in place.  The loop hands its
@@ -387,14 +407,20 @@ def run_kernel(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.nd
     arrays cut to the samples it holds, reused by the next call: copy what you keep) and the
     run's index of its first sample.  The state's ring grows when a window needs more samples
     (``RING_MEMORY_LIMIT``: a ``RuntimeError`` beyond).  ``contacts`` (a ``ContactState``): the
-    contact history the run starts from, and then ends with.
+    contact history the run starts from, and then ends with.  ``threads``: numba's threads the run
+    may use (``run_threads``: a bed's path only; the same bits with any number).  ``path``: the step
+    path (``step_path``'s by default; tests compare the paths on one scene).
     """
     n = pos.shape[0]
-    path = step_path(n)
-    kernel = KERNELS[path]
+    path = step_path(n) if path is None else path
+    threads = run_threads(n, threads) if path == "bed" else 1
+    kernel = KERNELS[path] if threads == 1 else k.integrate_bed_threads
+    if threads > 1:
+        numba.set_num_threads(threads)
     observing = bool(iparams[k.I_OBSERVE_STATE])
-    work = contact_workspace(pos, params, iparams, sizes, pairs=path == "many",
-                             ring_capacity=ring_capacity if observing else 1, chunk_samples=chunk_samples)
+    work = contact_workspace(pos, params, iparams, sizes, pairs=path != "one",
+                             ring_capacity=ring_capacity if observing else 1, chunk_samples=chunk_samples,
+                             bed=path == "bed", threads=threads)
     if contacts is not None:
         contacts.load(work, pos, params)
     summary = np.zeros(k.N_SUMMARY)
@@ -418,14 +444,15 @@ def run_kernel(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.nd
 
 
 def sampled_run(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.ndarray, iparams: np.ndarray,
-                laws: k.ContactLaws = k.PAPER_LAWS, sizes: k.Monodisperse | k.Polydisperse = k.MONODISPERSE
+                laws: k.ContactLaws = k.PAPER_LAWS, sizes: k.Monodisperse | k.Polydisperse = k.MONODISPERSE,
+                contacts: ContactState | None = None, threads: int = 1, path: str | None = None,
                 ) -> tuple[k.Chunk, np.ndarray]:
     """``run_kernel`` keeping every sample: (a ``kernels.Chunk`` of all of them, the summary).
     For tests and benchmarks of short runs: its memory grows with the run."""
     chunks: list[k.Chunk] = []
     _, summary = run_kernel(pos, vel, spin, params, iparams, laws, sizes,
                             lambda chunk, first: chunks.append(k.Chunk(*(a.copy() for a in chunk))),
-                            ring_capacity=2, chunk_samples=1024)
+                            ring_capacity=2, chunk_samples=1024, contacts=contacts, threads=threads, path=path)
     return k.Chunk(*(np.concatenate(parts) for parts in zip(*chunks))), summary
 
 
@@ -479,6 +506,7 @@ class ContactState:
         its current pairs have none, ``kernels.rebuild_keeping_history``)."""
         self.wall = work.history.wall.copy()
         held = np.flatnonzero(np.any(work.history.pair != 0.0, axis=1))
+        held = held[np.lexsort((work.pairs[held, 1], work.pairs[held, 0]))]  # by (i, j): the bed path's rows are not
         self.pairs = work.pairs[held].copy()
         self.pair = work.history.pair[held].copy()
 
@@ -570,10 +598,11 @@ def lattice_particles(scene: ResolvedScene, rng: np.random.Generator) -> np.ndar
     return pos + rng.uniform(-0.004 * radius, 0.004 * radius, size=pos.shape)
 
 
-def settle(scene: ResolvedScene, pos: np.ndarray, contacts: ContactState | None = None,
+def settle(scene: ResolvedScene, pos: np.ndarray, contacts: ContactState | None = None, threads: int = 1,
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Let placed particles fall and come to rest with the drum at rest (settle_time at most);
-    ``contacts`` (``ContactState``), if given, ends with the settled contacts' history."""
+    ``contacts`` (``ContactState``), if given, ends with the settled contacts' history.  ``threads``:
+    as ``run_kernel``'s."""
     vel = np.zeros_like(pos)
     spin = np.zeros(pos.shape[0])
     n_steps = math.ceil(scene.settle_time / scene.dt - 1e-9)
@@ -581,7 +610,7 @@ def settle(scene: ResolvedScene, pos: np.ndarray, contacts: ContactState | None 
         return pos, vel, spin
     params, iparams = kernel_parameters(scene, n_steps=n_steps, stop_on=k.STOP_SETTLED, drum_at_rest=True)
     _, summary = run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene),
-                            chunk_samples=chunk_samples(scene), contacts=contacts)
+                            chunk_samples=chunk_samples(scene), contacts=contacts, threads=threads)
     if summary[k.S_STATUS] != k.STATUS_OK:
         raise RuntimeError(f"settling failed: {k.STATUS_NAMES[int(summary[k.S_STATUS])]}")
     vel[:] = 0.0  # the drum starts from rest, and so do the particles
@@ -589,21 +618,23 @@ def settle(scene: ResolvedScene, pos: np.ndarray, contacts: ContactState | None 
     return pos, vel, spin
 
 
-def start_state(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def start_state(scene: ResolvedScene, threads: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(pos, vel, spin) at t = 0; ``start_with_contacts`` also gives the contacts' history there."""
-    return start_with_contacts(scene)[:3]
+    return start_with_contacts(scene, threads)[:3]
 
 
-def start_with_contacts(scene: ResolvedScene) -> tuple[np.ndarray, np.ndarray, np.ndarray, ContactState]:
+def start_with_contacts(scene: ResolvedScene, threads: int = 1,
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, ContactState]:
     """(pos, vel, spin, contacts) at t = 0: one particle at rest on the wall, its contact holding it
-    (``one_particle_contacts``), or N particles settled, with the history their contacts settled into."""
+    (``one_particle_contacts``), or N particles settled (on ``threads``, ``run_kernel``), with the
+    history their contacts settled into."""
     if scene.count == 1:
         pos, vel, spin = one_particle_start(scene)
         return pos, vel, spin, one_particle_contacts(scene, pos)
     rng = np.random.default_rng(scene.seed)
     placed = lattice_particles(scene, rng) if scene.fill is not None else place_particles(scene, rng)
     contacts = ContactState.fresh(scene.count)
-    return (*settle(scene, placed, contacts), contacts)
+    return (*settle(scene, placed, contacts, threads), contacts)
 
 
 # --------------------------------------------------------------------------- one run
@@ -622,7 +653,7 @@ def beyond_stability_limit(scene: ResolvedScene) -> str:
 
 def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.ndarray,
              keep_trajectory: bool = True, check_limits: bool = True, frames: FrameSink | None = None,
-             stride: int = 1, contacts: ContactState | None = None) -> RunResult:
+             stride: int = 1, contacts: ContactState | None = None, threads: int = 1) -> RunResult:
     """Run the kernel from a given start state.
 
     The run's samples go, chunk by chunk as it runs, to its outcome (``outcome.OutcomeRecorder``)
@@ -632,6 +663,7 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
     ``check_limits`` is false (the stability benchmark measures where runs really blow up).
     ``wall_time_s`` is the kernel's own time with the handing over of its samples.
     ``contacts``: the contacts' history at the start (``start_with_contacts``; None: none).
+    ``threads``: numba's threads the run may use (``run_threads``); its outcome is the same with any.
     """
     if check_limits and (reason := beyond_stability_limit(scene)):
         return failed_result(scene, reason)
@@ -651,7 +683,7 @@ def simulate(scene: ResolvedScene, pos: np.ndarray, vel: np.ndarray, spin: np.nd
     began = _time.perf_counter()
     start_contacts = None if contacts is None else contacts.copy()
     work, summary = run_kernel(pos, vel, spin, params, iparams, contact_laws(scene), particle_sizes(scene), on_chunk,
-                               ring_capacity(scene), chunk_samples(scene), start_contacts)
+                               ring_capacity(scene), chunk_samples(scene), start_contacts, threads)
     wall_time = _time.perf_counter() - began
     outcome = recorder.outcome(summary, final_window(work, summary), wall_time)
     trajectory = Trajectory.join(collected) if frames is None and keep_trajectory else None
@@ -673,16 +705,17 @@ def trajectory_frames(chunk: k.Chunk, rows: np.ndarray, dt: float) -> Trajectory
 
 
 def run_scene(scene: ResolvedScene, keep_trajectory: bool = True, check_limits: bool = True,
-              frames: FrameSink | None = None, stride: int = 1) -> RunResult:
-    """Build the start state and run one scene (see ``simulate`` for the arguments)."""
+              frames: FrameSink | None = None, stride: int = 1, threads: int = 1) -> RunResult:
+    """Build the start state and run one scene (see ``simulate`` for the arguments; ``threads`` for
+    the settling too)."""
     if check_limits and (reason := beyond_stability_limit(scene)):
         return failed_result(scene, reason)
     try:
-        pos, vel, spin, contacts = start_with_contacts(scene)
+        pos, vel, spin, contacts = start_with_contacts(scene, threads)
     except RuntimeError as err:
         return failed_result(scene, str(err))
     return simulate(scene, pos, vel, spin, keep_trajectory=keep_trajectory, check_limits=check_limits, frames=frames,
-                    stride=stride, contacts=contacts)
+                    stride=stride, contacts=contacts, threads=threads)
 
 
 def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
@@ -698,9 +731,25 @@ def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
 
 # --------------------------------------------------------------------------- kernel choice
 #: The time-loop kernel of each step path (``step_path``).
-KERNELS = {"one": k.integrate_one, "many": k.integrate_many}
+KERNELS = {"one": k.integrate_one, "many": k.integrate_many, "bed": k.integrate_bed}
+#: A bed of fewer particles than this runs on one thread whatever it may use (``run_threads``): below
+#: it the threads' start and join at each pass of a step cost more than they share.
+THREADS_MIN_COUNT = 1000
 
 
 def step_path(count: int) -> str:
-    """The step path of N particles: "one" (``kernels.integrate_one``, no pair search) or "many"."""
-    return "one" if count == 1 else "many"
+    """The step path of N particles: "one" (``kernels.integrate_one``, no pair search), "many"
+    (``integrate_many``) or, from ``scene.CELL_LIST_MIN_COUNT`` particles on, "bed" (``integrate_bed``:
+    the particles in cell order, the same bits)."""
+    if count == 1:
+        return "one"
+    return "bed" if count >= CELL_LIST_MIN_COUNT else "many"
+
+
+def run_threads(count: int, threads: int) -> int:
+    """numba's threads a run of ``count`` particles uses when it may use ``threads``: one, unless it
+    is a bed (``step_path``) of at least ``THREADS_MIN_COUNT`` particles; at most the threads numba
+    has (``numba.config.NUMBA_NUM_THREADS``, the cores by default)."""
+    if threads <= 1 or step_path(count) != "bed" or count < THREADS_MIN_COUNT:
+        return 1
+    return max(1, min(threads, numba.config.NUMBA_NUM_THREADS))

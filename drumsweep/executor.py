@@ -107,22 +107,36 @@ def _worker_lost(detail: str) -> WorkerLost:
 
 
 # --------------------------------------------------------------------------- worker side
-def run_task(scenes: Sequence[ResolvedScene], trajectory_stride: int | None) -> list[RunResult]:
+def pin_threads(threads: int = 1) -> None:
+    """Set numba's threads in this process to ``threads`` (a worker's: one, so that a sweep of one
+    run per core never oversubscribes the cores; ``engine.run_threads``)."""
+    import numba
+
+    if numba.get_num_threads() != threads:
+        numba.set_num_threads(threads)
+
+
+def run_task(scenes: Sequence[ResolvedScene], trajectory_stride: int | None, threads: int = 1) -> list[RunResult]:
     """Run ``scenes`` in order; each result carries its encoded run file or, for a
     ``trajectory_stride`` of None, its run-table line, instead of arrays.
+
+    ``threads``: numba's threads each run may use (``engine.run_threads``: a big bed's; the same
+    outcome with any number).  A worker's task has one (``pin_threads``): a sweep runs one run per
+    core.  More is for the one run of a config without a sweep, in the parent (``sweep.execute``).
 
     The trajectory, every ``trajectory_stride``-th sample, goes into the run file as the run
     goes (``store.RunFileWriter``, compressed in memory); the outcome, once the run has ended.
     A scene whose run raises is returned as a failed result (``failure_reason`` "error: ...",
     ``extra["exception"]`` set) instead of taking the whole task down.
     """
+    pin_threads(threads)
     results = []
     for scene in scenes:
         writer = None
         try:
             writer = store.RunFileWriter(scene) if trajectory_stride is not None else None
             result = run_scene(scene, keep_trajectory=False, frames=None if writer is None else writer.add,
-                               stride=trajectory_stride or 1)
+                               stride=trajectory_stride or 1, threads=threads)
         except Exception as exc:  # a bug, not physics: report it, do not store it
             if writer is not None:
                 writer.abort()
@@ -168,6 +182,7 @@ def warm_up_worker(scenes: Sequence[ResolvedScene]) -> float:
     import time
 
     began = time.perf_counter()
+    pin_threads(1)
     ensure_compiled(scenes)
     return time.perf_counter() - began
 
@@ -291,11 +306,14 @@ def _forked_worker_init(parent_pid: int) -> None:
     The parent's interrupt handling is undone (the pool stops a worker with SIGTERM; Ctrl-C
     reaches the parent, which stops the pool).  The worker asks Linux to kill it when the
     parent dies, so a SIGKILLed sweep leaves no worker behind that would keep the inherited
-    descriptor of the folder's lock open.
+    descriptor of the folder's lock open.  It runs on one of numba's threads (``pin_threads``), and
+    only the serial kernels: a process forked from one that ran numba's GNU OpenMP threads may not
+    start them again (numba ends such a process), and a sweep runs one run per core anyway.
     """
     import ctypes
     import signal
 
+    pin_threads(1)  # one run per core (the parent may have used threads: its kernels compiled them, or a run)
     signal.setitimer(signal.ITIMER_REAL, 0)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGALRM, signal.SIG_DFL)

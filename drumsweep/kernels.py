@@ -98,7 +98,7 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from numba.extending import overload
 
 
@@ -313,7 +313,7 @@ ContactHistory = namedtuple("ContactHistory", ("wall", "pair", "old_pairs", "old
 #: the samples are handed over in.
 Workspace = namedtuple("Workspace", (
     "force", "torque", "wall_normal", "contacts", "pairs", "reference", "grid", "history", "radii", "phi_wrapped",
-    "phi_unwrapped", "last_off_wall", "track", "ftrack", "detector", "loop", "overlap", "ring", "chunk"))
+    "phi_unwrapped", "last_off_wall", "track", "ftrack", "detector", "loop", "overlap", "ring", "chunk", "bed"))
 
 #: The samples the centrifugal state reads back (``observe_state``): row ``ring_index(k)`` of
 #: each array holds sample k: samples 1, 2, ... cycle through the first ``capacity`` rows and
@@ -1323,6 +1323,609 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
     return largest, n_pairs
 
 
+# --------------------------------------------------------------------------- the bed path
+# A bed (N >= ``CELL_LIST_MIN_COUNT``: ``engine.step_path``) steps in a layout of its own, ``Bed``:
+# the particles in cell order, re-sorted at every rebuild of the neighbour list, their state one
+# row of ``body`` per particle, and the forces of a step in two passes, one over the listed pairs
+# and one over the particles.  ``Bed.order`` maps a slot to the particle it holds (the index of
+# pos, vel, ... and of the sizes' arrays); the run's arrays stay in the particles' order, copied
+# in and out at each call.
+#
+# Each particle's force adds up in the order of ``advance_many`` (its wall contact, then its pairs
+# in the order of the partner's index), so the two paths give the same bits.  A row of the list
+# is the pair (i, j), i < j as particles, as in ``advance_many``'s list, so its contact comes from
+# the same numbers by the same arithmetic.  ``bed_rows`` computes the contact of every listed row,
+# once: it gathers the two particles' state into ``row_in``, then a loop of arithmetic alone over
+# contiguous arrays (vectorised) writes what the pair adds to each partner into ``row_out``: the
+# force, or -0.0 where the pair does not touch (x + -0.0 is x, to the bit, also for x = +-0: no
+# branch, no select).  ``bed_particles`` then sums each particle's forces: the wall, then its rows
+# (``entries``: each the place of what the row adds to it, sorted by the partner's index), kicks
+# and drifts it.  No particle's sum depends on another's, nor a row's contact on another row: the
+# passes split into ranges of particles and of rows over threads (``advance_bed_threads``),
+# race-free and with the same bits for any number of them.
+
+# columns of ``Bed.body``, one row per slot
+B_X = 0  # [m]
+B_Y = 1
+B_VX = 2  # [m/s]
+B_VY = 3
+B_SPIN = 4  # [rad/s]
+B_FX = 5  # [N]
+B_FY = 6
+B_TORQUE = 7  # [N m]
+N_BODY = 8
+
+# rows of ``Bed.row_in``: what ``bed_rows`` gathers of a block of listed pairs (i, j)
+R_DX = 0  # x_j - x_i [m]
+R_DY = 1
+R_DVX = 2  # v_i - v_j [m/s]
+R_DVY = 3
+R_SPIN_SPEED = 4  # w_i r_i + w_j r_j (``surface_speed``) [m/s]
+R_SPIN_DIFF = 5  # w_i - w_j [rad/s]
+R_BLOCK_OVERLAP = 6  # the pair's overlap if it touches and overlaps, else 0.0 [m]
+N_ROW_IN = 7
+#: Rows ``bed_rows`` gathers and computes at a time: its ``row_in`` stays in the L1 cache.
+ROW_BLOCK = 256
+
+# rows of ``Bed.row_out``: what a listed pair (i, j) adds to i and to j (-0.0 where it does not touch)
+R_FX_I = 0  # force of j on i [N]
+R_FY_I = 1
+R_TORQUE_I = 2  # torque on i [N m]
+R_FX_J = 3  # force of i on j: j's block is i's shifted by ROW_SIDE rows
+R_FY_J = 4
+R_TORQUE_J = 5
+R_TOUCHING = 6  # 1.0 if the pair touches, else 0.0
+N_ROW_OUT = 7
+ROW_SIDE = R_FX_J - R_FX_I
+
+#: A centre closer to the drum's axis than sqrt(this) (R_drum - r) is off the wall for certain, rounding
+#: included (the overlap is |x| + r - R_drum): ``bed_particles`` skips the wall contact's arithmetic there.
+WALL_CLEAR = 1.0 - 1e-9
+
+# slots of ``Bed.state`` (int64)
+BS_READY = 0  # 1 once the layout holds the run's particles (the first call of a run builds it)
+BS_REBUILDS = 1  # rebuilds of the list so far
+N_BED_STATE = 2
+
+#: The layout of a bed's time loop (``advance_bed``), made by ``engine.bed_layout`` (empty for the
+#: other paths) and kept between the loop's calls.  Per slot: ``order`` (N,) int64, the particle
+#: it holds; ``slot`` (N,), the inverse; ``body`` (N, N_BODY), its state; ``reference`` (N, 2), its
+#: position at the last rebuild; ``wall_normal`` (N,) and ``contacts`` (N,) int32 of the last step
+#: (``contacts`` only at a call's last step: nothing reads it in between); ``out_start`` (N + 1,):
+#: its rows as i are ``out_start[s]`` to ``out_start[s + 1]`` (``rows`` are grouped by the slot of i,
+#: each group sorted by j); ``entry_start`` (N + 1,) and ``entries`` (2 M,): its rows as i or j,
+#: ``entries[entry_start[s]:entry_start[s + 1]]``, sorted by the partner's particle index, each the
+#: place in ``row_out`` (flat) of the force the row adds to it.  Per row of the list (M =
+#: ``pair_capacity`` rows): ``rows`` (M, 2) int64, the pair (i, j) as slots (``Workspace.pairs``
+#: holds the same pairs as particles, and ``ContactHistory.pair`` their history, row for row);
+#: ``row_out`` (N_ROW_OUT, M).  Work space: ``row_in`` (chunks, N_ROW_IN, ROW_BLOCK), ``scratch_body`` (N, N_BODY),
+#: ``cells`` (the cell list's: cells + 1 + 2 N), ``scratch`` (N + 1 + M) int64.  Per chunk of a pass
+#: (one per thread): ``chunk_moved`` int64, ``chunk_largest`` float64.  ``state`` (N_BED_STATE,).
+Bed = namedtuple("Bed", (
+    "order", "slot", "body", "reference", "wall_normal", "contacts", "out_start", "entry_start", "entries", "rows",
+    "row_in", "row_out", "scratch_body", "cells", "scratch", "chunk_moved", "chunk_largest", "state"))
+
+
+def flat_laws(laws):
+    """The ``ContactLaws`` as five types without a tuple inside (``joined_laws`` puts them together again):
+    numba's threads (the body of a ``prange`` loop) take no tuple of tuples, the laws, as an argument.
+    (In Python too, for callers of ``advance_bed``.)"""
+    if isinstance(laws.tangential, SpringShear):
+        return laws.normal, laws.tangential.stiffness, laws.tangential.slip, laws.rolling, laws.load
+    return laws.normal, laws.tangential, laws.tangential, laws.rolling, laws.load
+
+
+@overload(flat_laws, inline="always")
+def _flat_laws(laws):
+    if laws.types[1].instance_class is SpringShear:
+        return lambda laws: (laws.normal, laws.tangential.stiffness, laws.tangential.slip, laws.rolling, laws.load)
+    return lambda laws: (laws.normal, laws.tangential, laws.tangential, laws.rolling, laws.load)
+
+
+def joined_laws(normal, stiffness, slip, rolling, load):
+    """The ``ContactLaws`` of ``flat_laws``' five types."""
+    raise NotImplementedError("a kernel law: call it from a jitted kernel")
+
+
+@overload(joined_laws, inline="always")
+def _joined_laws(normal, stiffness, slip, rolling, load):
+    if stiffness.instance_class is ViscousShear:
+        return lambda normal, stiffness, slip, rolling, load: ContactLaws(normal, stiffness, rolling, load)
+    return lambda normal, stiffness, slip, rolling, load: ContactLaws(normal, SpringShear(stiffness, slip), rolling,
+                                                                       load)
+
+
+@kernel(inline="always")
+def bed_resort(bed, n, drum_radius, side):
+    """Put the slots into cell order (``bucket_by_cell`` of their positions; each cell keeps its
+    slots' order): their ``body`` rows, ``order`` and ``slot`` move with them.  Leaves the cells'
+    slot ranges in ``bed.cells[:cells + 1]`` and each slot's cell in ``bed.cells[cells + 1 + n:]``."""
+    n_cells = side * side
+    starts = bed.cells[:n_cells + 1]
+    moved_from = bed.cells[n_cells + 1:n_cells + 1 + n]
+    cell_of = bed.cells[n_cells + 1 + n:n_cells + 1 + 2 * n]
+    body, scratch, order = bed.body, bed.scratch_body, bed.order
+    bucket_by_cell(body, drum_radius, side, starts, moved_from, cell_of)
+    carried = bed.scratch[:n]
+    for s in range(n):
+        old = moved_from[s]
+        for f in range(N_BODY):
+            scratch[s, f] = body[old, f]
+        carried[s] = order[old]
+    for s in range(n):
+        for f in range(N_BODY):
+            body[s, f] = scratch[s, f]
+        order[s] = carried[s]
+        bed.slot[carried[s]] = s
+    for cell in range(n_cells):  # each slot's cell, now that the slots are in cell order
+        for s in range(starts[cell], starts[cell + 1]):
+            cell_of[s] = cell
+
+
+@kernel(inline="always", error_model="numpy")
+def bed_search(bed, found, n, side, reach):
+    """The pairs of slots closer than ``reach`` (``bed_resort`` done) into ``found`` (M, 2), each as
+    (i, j) by particle index; returns their number, beyond the rows if they did not fit (the rows
+    beyond are dropped).  Each pair once: a slot's partners in its own cell come after it, and
+    the other cells searched are the four of the 3 x 3 around it that come later."""
+    n_cells = side * side
+    starts = bed.cells[:n_cells + 1]
+    cell_of = bed.cells[n_cells + 1 + n:n_cells + 1 + 2 * n]
+    body, order = bed.body, bed.order
+    reach_sq = reach * reach
+    capacity = found.shape[0]
+    count = 0
+    for a in range(n):
+        cell = cell_of[a]
+        cx = cell % side
+        cy = cell // side
+        for k in range(5):  # this cell (from a + 1 on), then (+1, 0), (-1, +1), (0, +1), (+1, +1)
+            gx = cx + (0 if k == 0 else (1 if k == 1 else k - 3))
+            gy = cy + (0 if k < 2 else 1)
+            if gx < 0 or gx >= side or gy >= side:
+                continue
+            other = gy * side + gx
+            first = a + 1 if k == 0 else starts[other]
+            for b in range(first, starts[other + 1]):
+                dx = body[b, B_X] - body[a, B_X]
+                dy = body[b, B_Y] - body[a, B_Y]
+                if dx * dx + dy * dy < reach_sq:
+                    if count < capacity:
+                        lower = order[a] < order[b]
+                        found[count, 0] = a if lower else b
+                        found[count, 1] = b if lower else a
+                    count += 1
+    return count
+
+
+@kernel(inline="always")
+def bed_sort_rows(bed, found, pairs, n, count):
+    """The ``count`` pairs of slots ``found`` into ``bed.rows``, grouped by the slot of i (a counting
+    sort; ``out_start``), each group sorted by j's particle index, and as particles into ``pairs``;
+    then each slot's ``entries``: its rows as j, sorted by i's particle index, then its rows as i
+    (the order in which ``pair_forces`` adds a particle's pairs to it)."""
+    rows, order = bed.rows, bed.order
+    out_start, entry_start, entries = bed.out_start, bed.entry_start, bed.entries
+    capacity = rows.shape[0]
+    cursor = bed.scratch[:n]
+    for s in range(n + 1):
+        out_start[s] = 0
+        entry_start[s] = 0
+    for r in range(count):
+        out_start[found[r, 0] + 1] += 1
+        entry_start[found[r, 0] + 1] += 1
+        entry_start[found[r, 1] + 1] += 1
+    for s in range(n):
+        out_start[s + 1] += out_start[s]
+        entry_start[s + 1] += entry_start[s]
+        cursor[s] = out_start[s]
+    for r in range(count):
+        s = found[r, 0]
+        rows[cursor[s], 0] = s
+        rows[cursor[s], 1] = found[r, 1]
+        cursor[s] += 1
+    for s in range(n):  # insertion sorts: a handful of rows per slot
+        for a in range(out_start[s] + 1, out_start[s + 1]):
+            j = rows[a, 1]
+            b = a - 1
+            while b >= out_start[s] and order[rows[b, 1]] > order[j]:
+                rows[b + 1, 1] = rows[b, 1]
+                b -= 1
+            rows[b + 1, 1] = j
+        cursor[s] = entry_start[s]
+    for r in range(count):  # rows as j first, in the order of the rows ...
+        pairs[r, 0] = order[rows[r, 0]]
+        pairs[r, 1] = order[rows[r, 1]]
+        s = rows[r, 1]
+        entries[cursor[s]] = ROW_SIDE * capacity + r
+        cursor[s] += 1
+    for s in range(n):  # ... sorted by i; then the rows as i
+        first = entry_start[s]
+        for a in range(first + 1, cursor[s]):
+            code = entries[a]
+            b = a - 1
+            while b >= first and pairs[entries[b] - ROW_SIDE * capacity, 0] > pairs[code - ROW_SIDE * capacity, 0]:
+                entries[b + 1] = entries[b]
+                b -= 1
+            entries[b + 1] = code
+        for r in range(out_start[s], out_start[s + 1]):
+            entries[cursor[s]] = r
+            cursor[s] += 1
+
+
+@kernel(inline="always")
+def rank_by_pair(pairs, count, n, starts, ranked):
+    """The rows ``0`` to ``count`` of ``pairs`` (i, j) sorted by (i, j) into ``ranked`` (their indices):
+    a counting sort by i (``starts`` (n + 1,): the first of each i's rows in ``ranked``), then an
+    insertion sort by j within each i (a handful)."""
+    for i in range(n + 1):
+        starts[i] = 0
+    for q in range(count):
+        starts[pairs[q, 0] + 1] += 1
+    for i in range(n):
+        starts[i + 1] += starts[i]
+    for q in range(count):  # starts[i] ends at the start of i + 1: shifted back below
+        i = pairs[q, 0]
+        ranked[starts[i]] = q
+        starts[i] += 1
+    for i in range(n, 0, -1):
+        starts[i] = starts[i - 1]
+    starts[0] = 0
+    for i in range(n):
+        for a in range(starts[i] + 1, starts[i + 1]):
+            q = ranked[a]
+            b = a - 1
+            while b >= starts[i] and pairs[ranked[b], 1] > pairs[q, 1]:
+                ranked[b + 1] = ranked[b]
+                b -= 1
+            ranked[b + 1] = q
+
+
+@kernel(inline="always")
+def bed_carry_history(bed, history, n, n_old, count):
+    """Move each pair's history from its row in the old list (``history.old_pairs``, ``old_pair``,
+    ``n_old`` rows in any order) to its row in the new one (``history.pair``, rows of ``bed.rows``);
+    pairs new to the list, and the rows beyond it, start from zero.
+
+    The old rows are sorted by (i, j) (``rank_by_pair``), the new ones are so within each slot's
+    group (``bed_sort_rows``): one merge per particle."""
+    old_pairs, old, current = history.old_pairs, history.old_pair, history.pair
+    starts = bed.scratch[:n + 1]
+    ranked = bed.scratch[n + 1:n + 1 + n_old]
+    rank_by_pair(old_pairs, n_old, n, starts, ranked)
+    for r in range(max(count, n_old)):
+        for h in range(N_HISTORY):
+            current[r, h] = 0.0
+    for i in range(n):
+        s = bed.slot[i]
+        a = starts[i]
+        for r in range(bed.out_start[s], bed.out_start[s + 1]):
+            j = bed.order[bed.rows[r, 1]]
+            while a < starts[i + 1] and old_pairs[ranked[a], 1] < j:
+                a += 1
+            if a < starts[i + 1] and old_pairs[ranked[a], 1] == j:
+                for h in range(N_HISTORY):
+                    current[r, h] = old[ranked[a], h]
+
+
+@kernel(error_model="numpy")
+def bed_rebuild(bed, pairs, n_pairs, history, params, laws):
+    """Rebuild a bed's neighbour list at the slots' positions: re-sort the slots into cell order
+    (``bed_resort``), list the pairs (``bed_search``, into ``pairs`` as its work space) and sort them
+    (``bed_sort_rows``), carry the pairs' history (``bed_carry_history``) if the laws keep one, and
+    take the positions as the reference; returns the number of pairs found (beyond the rows: the
+    list overflowed).  ``n_pairs``: the rows of the list it replaces (``pairs``, ``history.pair``)."""
+    n = bed.body.shape[0]
+    capacity = bed.rows.shape[0]
+    radius, drum_radius = params[P_RADIUS_MAX], params[P_DRUM_RADIUS]
+    reach = neighbour_reach(radius)
+    side = cell_grid_size(drum_radius, reach)
+    n_old = min(n_pairs, capacity)
+    if keeps_history(laws):
+        for q in range(n_old):
+            history.old_pairs[q, 0] = pairs[q, 0]
+            history.old_pairs[q, 1] = pairs[q, 1]
+            for h in range(N_HISTORY):
+                history.old_pair[q, h] = history.pair[q, h]
+    bed_resort(bed, n, drum_radius, side)
+    found = bed_search(bed, pairs, n, side, reach)
+    count = min(found, capacity)
+    bed_sort_rows(bed, pairs, pairs, n, count)
+    if keeps_history(laws):
+        bed_carry_history(bed, history, n, n_old, count)
+    for s in range(n):
+        bed.reference[s, 0] = bed.body[s, B_X]
+        bed.reference[s, 1] = bed.body[s, B_Y]
+    bed.state[BS_REBUILDS] += 1
+    return found
+
+
+@kernel(inline="always")
+def bed_load(bed, pos, vel, spin, force, torque):
+    """The run's arrays (particle order) into the slots' ``body``."""
+    order, body = bed.order, bed.body
+    for s in range(body.shape[0]):
+        i = order[s]
+        body[s, B_X] = pos[i, 0]
+        body[s, B_Y] = pos[i, 1]
+        body[s, B_VX] = vel[i, 0]
+        body[s, B_VY] = vel[i, 1]
+        body[s, B_SPIN] = spin[i]
+        body[s, B_FX] = force[i, 0]
+        body[s, B_FY] = force[i, 1]
+        body[s, B_TORQUE] = torque[i]
+
+
+@kernel(inline="always")
+def bed_store(bed, pos, vel, spin, force, torque, wall_normal, contacts):
+    """The slots' state back into the run's arrays (particle order)."""
+    order, body = bed.order, bed.body
+    for s in range(body.shape[0]):
+        i = order[s]
+        pos[i, 0] = body[s, B_X]
+        pos[i, 1] = body[s, B_Y]
+        vel[i, 0] = body[s, B_VX]
+        vel[i, 1] = body[s, B_VY]
+        spin[i] = body[s, B_SPIN]
+        force[i, 0] = body[s, B_FX]
+        force[i, 1] = body[s, B_FY]
+        torque[i] = body[s, B_TORQUE]
+        wall_normal[i] = bed.wall_normal[s]
+        contacts[i] = bed.contacts[s]
+
+
+@kernel(error_model="numpy")
+def bed_rows(bed, pairs, history, lo, hi, params, clamp, normal, stiffness, slip, rolling, load, sizes, chunk):
+    """The contacts of listed rows ``lo`` to ``hi`` into ``bed.row_out`` (and their history, reset
+    where apart), ``ROW_BLOCK`` rows at a time in the block of ``bed.row_in`` of chunk ``chunk``;
+    returns their largest overlap [m].  The laws: ``flat_laws``."""
+    laws = joined_laws(normal, stiffness, slip, rolling, load)
+    largest = 0.0
+    block = bed.row_in[chunk]
+    for first in range(lo, hi, ROW_BLOCK):
+        block_largest = bed_row_block(bed, pairs, history, first, min(first + ROW_BLOCK, hi), params, clamp, laws,
+                                      sizes, block)
+        if block_largest > largest:
+            largest = block_largest
+    return largest
+
+
+@kernel(inline="always", error_model="numpy")
+def bed_row_block(bed, pairs, history, lo, hi, params, clamp, laws, sizes, block):
+    """``bed_rows`` of rows ``lo`` to ``hi`` (at most ``ROW_BLOCK``), in ``block`` (N_ROW_IN ROW_BLOCK,):
+    its row k, ``block[k ROW_BLOCK:(k + 1) ROW_BLOCK]``, holds quantity k of the rows (``R_DX``, ...).
+
+    Two loops: each row's relative state into ``block``, then the contacts, arithmetic alone
+    over contiguous arrays (LLVM vectorises it: each quantity is a row of ``block`` or of
+    ``row_out``, sliced from ``lo`` so that its indices count from 0 and numba's negative-index
+    wrap-around is provably not needed; and the selects are of the forms it can vectorise)."""
+    radius = params[P_RADIUS_MAX]
+    body, rows, row_out = bed.body, bed.rows[lo:hi], bed.row_out
+    # one array, its rows ROW_BLOCK apart: a constant offset from one pointer (numba's arrays have runtime
+    # strides, and a pointer per row would not fit the registers of the gathering loop)
+    dx_, dy_ = block[R_DX * ROW_BLOCK:], block[R_DY * ROW_BLOCK:]
+    dvx_, dvy_ = block[R_DVX * ROW_BLOCK:], block[R_DVY * ROW_BLOCK:]
+    spin_speed_, spin_diff_ = block[R_SPIN_SPEED * ROW_BLOCK:], block[R_SPIN_DIFF * ROW_BLOCK:]
+    overlap_ = block[R_BLOCK_OVERLAP * ROW_BLOCK:]
+    fx_i_, fy_i_, tq_i_ = row_out[R_FX_I, lo:hi], row_out[R_FY_I, lo:hi], row_out[R_TORQUE_I, lo:hi]
+    fx_j_, fy_j_, tq_j_ = row_out[R_FX_J, lo:hi], row_out[R_FY_J, lo:hi], row_out[R_TORQUE_J, lo:hi]
+    touching_ = row_out[R_TOUCHING, lo:hi]
+    particles = pairs[lo:hi]
+    pair_history = history.pair[lo:hi]
+    for q in range(hi - lo):
+        a = np.uint64(rows[q, 0])
+        b = np.uint64(rows[q, 1])
+        _, r_i, r_j = pair_geometry(sizes, radius, particles[q, 0], particles[q, 1])
+        block[R_DX * ROW_BLOCK + q] = body[b, B_X] - body[a, B_X]
+        block[R_DY * ROW_BLOCK + q] = body[b, B_Y] - body[a, B_Y]
+        block[R_DVX * ROW_BLOCK + q] = body[a, B_VX] - body[b, B_VX]
+        block[R_DVY * ROW_BLOCK + q] = body[a, B_VY] - body[b, B_VY]
+        block[R_SPIN_SPEED * ROW_BLOCK + q] = surface_speed(sizes, body[a, B_SPIN], body[b, B_SPIN], r_i, r_j)
+        block[R_SPIN_DIFF * ROW_BLOCK + q] = body[a, B_SPIN] - body[b, B_SPIN]
+    c = pair_constants(params)
+    for q in range(hi - lo):
+        dx = dx_[q]
+        dy = dy_[q]
+        dist_sq = dx * dx + dy * dy
+        radius_sum, r_i, r_j = pair_geometry(sizes, radius, particles[q, 0], particles[q, 1])
+        touching = dist_sq < radius_sum * radius_sum
+        if keeps_history(laws):
+            shear, sliding, moment = pair_history[q, H_SHEAR], pair_history[q, H_SLIDING], pair_history[q, H_ROLLING]
+        else:
+            shear, sliding, moment = 0.0, 0.0, 0.0
+        c_ij, damping = pair_contact_constants(laws.normal, sizes, c, particles[q, 0], particles[q, 1], r_i, r_j)
+        fx, fy, tq_i, tq_j, overlap, shear, sliding, moment = pair_contact(
+            dx, dy, dist_sq, dvx_[q], dvy_[q], spin_speed_[q], spin_diff_[q], radius_sum, r_i, r_j, c_ij, damping,
+            clamp, laws, shear, sliding, moment)
+        if keeps_history(laws):
+            pair_history[q, H_SHEAR] = shear if touching else 0.0
+            pair_history[q, H_SLIDING] = sliding if touching else 0.0
+            pair_history[q, H_ROLLING] = moment if touching else 0.0
+        fx_i_[q] = fx if touching else -0.0
+        fy_i_[q] = fy if touching else -0.0
+        tq_i_[q] = tq_i if touching else -0.0
+        fx_j_[q] = -fx if touching else -0.0
+        fy_j_[q] = -fy if touching else -0.0
+        tq_j_[q] = tq_j if touching else -0.0
+        touching_[q] = 1.0 if touching else 0.0
+        overlap_[q] = max(overlap if touching else 0.0, 0.0)
+    largest = 0.0
+    for q in range(hi - lo):
+        if overlap_[q] > largest:
+            largest = overlap_[q]
+    return largest
+
+
+@kernel(error_model="numpy")
+def bed_first_drift(bed, lo, hi, params, rotating, sizes):
+    """The first half of a call's first step for slots ``lo`` to ``hi``: kick and drift; returns 1 if
+    one of them moved half the skin since the last rebuild, else 0."""
+    c = step_constants(params)
+    body, order, reference = bed.body, bed.order, bed.reference
+    moved = 0
+    for slot in range(lo, hi):
+        s = np.uint64(slot)  # unsigned, as every index of the bed's loops: no negative-index wrap-around
+        half_dt_inv_mass, half_dt_inv_inertia = kick_rates(sizes, c, np.uint64(order[s]))
+        vx, vy, w = kick(body[s, B_VX], body[s, B_VY], body[s, B_SPIN], body[s, B_FX], body[s, B_FY],
+                         body[s, B_TORQUE], half_dt_inv_mass, half_dt_inv_inertia, rotating)
+        x, y = drift(body[s, B_X], body[s, B_Y], vx, vy, c)
+        body[s, B_X], body[s, B_Y], body[s, B_VX], body[s, B_VY], body[s, B_SPIN] = x, y, vx, vy, w
+        ddx = x - reference[s, 0]
+        ddy = y - reference[s, 1]
+        moved |= ddx * ddx + ddy * ddy > c.half_skin_sq
+    return moved
+
+
+@kernel(error_model="numpy")
+def bed_particles(bed, history, lo, hi, params, clamp, normal, stiffness, slip, rolling, load, sizes, wall_speed,
+                  wall_omega, rotating, go_on):
+    """The forces of a step on slots ``lo`` to ``hi`` (the wall contact and gravity, then what each
+    slot's rows add to it, by ``entries``) and the kick that ends the step; if ``go_on``, also the
+    kick and drift that begin the next, else the forces and the contacts the observers and the
+    next call read.  Returns (1 if a slot moved half the skin since the last rebuild, else 0; the
+    largest wall overlap [m]).  The laws: ``flat_laws``."""
+    laws = joined_laws(normal, stiffness, slip, rolling, load)
+    c = step_constants(params)
+    radius, drum_radius = params[P_RADIUS_MAX], params[P_DRUM_RADIUS]
+    cw = wall_constants(params)
+    body, order, reference, row_out = bed.body, bed.order, bed.reference, bed.row_out
+    entry_start, entries = bed.entry_start, bed.entries
+    flat = row_out.reshape(row_out.size)
+    stride = np.uint64(row_out.shape[1])
+    side_offset = np.uint64(ROW_SIDE) * stride
+    one = np.uint64(1)
+    wall_history = history.wall
+    moved = 0
+    largest = 0.0
+    for slot in range(lo, hi):
+        s = np.uint64(slot)  # unsigned, as every index of the bed's loops: no negative-index wrap-around
+        i = np.uint64(order[s])
+        x, y, vx, vy, w = body[s, B_X], body[s, B_Y], body[s, B_VX], body[s, B_VY], body[s, B_SPIN]
+        if keeps_history(laws):
+            shear, sliding, moment = wall_history[i, H_SHEAR], wall_history[i, H_SLIDING], wall_history[i, H_ROLLING]
+        else:
+            shear, sliding, moment = 0.0, 0.0, 0.0
+        r_i = radius_of(sizes, radius, i)
+        clear = drum_radius - r_i
+        if x * x + y * y < WALL_CLEAR * clear * clear:  # surely off the wall: wall_contact's zeros, without its sqrt
+            fx, fy, tq, f_n, overlap, shear, sliding, moment = 0.0, 0.0, 0.0, 0.0, -clear, 0.0, 0.0, 0.0
+        else:
+            c_i, damping = wall_contact_constants(laws.normal, sizes, cw, i, r_i, drum_radius)
+            fx, fy, tq, f_n, overlap, shear, sliding, moment = wall_contact(
+                x, y, vx, vy, w, r_i, drum_radius, c_i, damping, clamp, wall_speed, wall_omega, laws, shear, sliding,
+                moment)
+        if keeps_history(laws):
+            wall_history[i, H_SHEAR], wall_history[i, H_SLIDING], wall_history[i, H_ROLLING] = shear, sliding, moment
+        fy = fy - weight_of(sizes, c.gravity_force, i)
+        if overlap > largest:
+            largest = overlap
+        first, end = np.uint64(entry_start[s]), np.uint64(entry_start[s + one])
+        for e in range(first, end):  # by the partner's index: the order of pair_forces
+            at = np.uint64(entries[e])
+            fx += flat[at]
+            fy += flat[at + stride]
+            tq += flat[at + stride + stride]
+        bed.wall_normal[s] = f_n
+        half_dt_inv_mass, half_dt_inv_inertia = kick_rates(sizes, c, i)
+        vx, vy, w = kick(vx, vy, w, fx, fy, tq, half_dt_inv_mass, half_dt_inv_inertia, rotating)
+        if go_on:
+            vx, vy, w = kick(vx, vy, w, fx, fy, tq, half_dt_inv_mass, half_dt_inv_inertia, rotating)
+            x, y = drift(x, y, vx, vy, c)
+            ddx = x - reference[s, 0]
+            ddy = y - reference[s, 1]
+            moved |= ddx * ddx + ddy * ddy > c.half_skin_sq
+        else:  # the call's last step: what the next call and the observers read
+            body[s, B_FX], body[s, B_FY], body[s, B_TORQUE] = fx, fy, tq
+            touching = 1 if overlap > 0.0 else 0
+            for e in range(first, end):
+                at = np.uint64(entries[e])
+                row = at - side_offset if at >= side_offset else at
+                touching += int(flat[np.uint64(R_TOUCHING) * stride + row])
+            bed.contacts[s] = touching
+        body[s, B_X], body[s, B_Y], body[s, B_VX], body[s, B_VY], body[s, B_SPIN] = x, y, vx, vy, w
+    return moved, largest
+
+
+@kernel(inline="always")
+def chunk_range(chunk, n_chunks, count):
+    """The first and the end of chunk ``chunk`` of ``n_chunks`` equal parts of ``range(count)``."""
+    return chunk * count // n_chunks, (chunk + 1) * count // n_chunks
+
+
+@kernel(inline="always", error_model="numpy")
+def advance_bed_steps(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, rotating, clamp,
+                      step, n_steps, normal, stiffness, slip, rolling, load, history, sizes, bed):
+    """``advance_bed``'s steps; its passes over chunks (``prange``: threads under ``parallel=True``)."""
+    laws = joined_laws(normal, stiffness, slip, rolling, load)
+    c = step_constants(params)
+    capacity = pairs.shape[0]
+    n = pos.shape[0]
+    chunk_moved, chunk_largest = bed.chunk_moved, bed.chunk_largest  # (not chunk_moved[t] = ... in a prange
+    chunks = chunk_moved.shape[0]  # loop: numba loses what it writes through the tuple there)
+    if bed.state[BS_READY] == 0:  # the run's first call: the slots from the start's list
+        for s in range(n):
+            bed.order[s] = s
+            bed.slot[s] = s
+        bed_load(bed, pos, vel, spin, force, torque)
+        n_pairs = bed_rebuild(bed, pairs, n_pairs, history, params, laws)
+        bed.state[BS_READY] = 1
+    else:
+        bed_load(bed, pos, vel, spin, force, torque)
+    largest = 0.0
+    if n_steps <= 0:
+        return largest, n_pairs
+    for t in prange(chunks):
+        lo, hi = chunk_range(t, chunks, n)
+        chunk_moved[t] = bed_first_drift(bed, lo, hi, params, rotating, sizes)
+        chunk_largest[t] = 0.0
+    for s in range(step + 1, step + n_steps + 1):
+        moved = 0
+        for t in range(chunks):
+            moved |= chunk_moved[t]
+        if moved:
+            n_pairs = bed_rebuild(bed, pairs, n_pairs, history, params, laws)
+        count = min(n_pairs, capacity)
+        for t in prange(chunks):  # (each chunk keeps its own largest overlap of the call: a prange loop
+            lo, hi = chunk_range(t, chunks, count)  # reduces no variable assigned outside it)
+            overlap = bed_rows(bed, pairs, history, lo, hi, params, clamp, normal, stiffness, slip, rolling, load,
+                               sizes, t)
+            chunk_largest[t] = overlap if overlap > chunk_largest[t] else chunk_largest[t]
+        wall_omega = wall_omega_at(s, c)
+        wall_speed = wall_omega * c.wall_speed_radius
+        go_on = s < step + n_steps
+        for t in prange(chunks):
+            lo, hi = chunk_range(t, chunks, n)
+            chunk_moved[t], overlap = bed_particles(
+                bed, history, lo, hi, params, clamp, normal, stiffness, slip, rolling, load, sizes, wall_speed,
+                wall_omega, rotating, go_on)
+            chunk_largest[t] = overlap if overlap > chunk_largest[t] else chunk_largest[t]
+    for t in range(chunks):
+        if chunk_largest[t] > largest:
+            largest = chunk_largest[t]
+    bed_store(bed, pos, vel, spin, force, torque, wall_normal, contacts)
+    return largest, n_pairs
+
+
+@kernel(error_model="numpy")
+def advance_bed(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, rotating, clamp, step,
+                n_steps, normal, stiffness, slip, rolling, load, history, sizes, bed):
+    """``advance_many`` of a bed, in its cell-ordered layout ``bed`` (``Bed``): the same steps and the
+    same bits, on one thread.  The laws: ``flat_laws``.  Returns (largest overlap [m], number of pairs
+    found)."""
+    return advance_bed_steps(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, rotating,
+                             clamp, step, n_steps, normal, stiffness, slip, rolling, load, history, sizes, bed)
+
+
+@kernel(error_model="numpy", parallel=True)
+def advance_bed_threads(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, rotating, clamp,
+                        step, n_steps, normal, stiffness, slip, rolling, load, history, sizes, bed):
+    """``advance_bed`` on numba's threads, one chunk of particles and of rows per entry of
+    ``bed.chunk_moved``: the same bits as ``advance_bed``.  The laws arrive flat (``flat_laws``): numba
+    passes a ``prange`` body no tuple of tuples, and finds a named tuple's type only for an argument."""
+    return advance_bed_steps(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, rotating,
+                             clamp, step, n_steps, normal, stiffness, slip, rolling, load, history, sizes, bed)
+
+
 @kernel(inline="always")
 def wrap_angle(angle):
     """A difference of two wrapped angles, in (-2 pi, 2 pi), brought to (-pi, pi]."""
@@ -1801,7 +2404,7 @@ def settled(vel, spin, params, radii):
 # --------------------------------------------------------------------------- the time loop
 @kernel(inline="always")
 def advance_one_interval(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
-                         params, rotating, clamp, step, n_steps, laws, history, sizes):
+                         params, rotating, clamp, step, n_steps, laws, history, sizes, work):
     """``advance_one`` called like ``advance_many``: (largest overlap [m], ``n_pairs`` unchanged);
     one particle is always ``Monodisperse``."""
     return advance_one(pos, vel, spin, force, torque, wall_normal, contacts, params, rotating, clamp, step,
@@ -1810,11 +2413,33 @@ def advance_one_interval(pos, vel, spin, force, torque, wall_normal, contacts, p
 
 @kernel(inline="always")
 def advance_many_interval(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
-                          params, rotating, clamp, step, n_steps, laws, history, sizes):
+                          params, rotating, clamp, step, n_steps, laws, history, sizes, work):
     """``advance_many``, its overlap raised to the limit if the pair list overflowed
     (``overflow_overlap``): (largest overlap [m], number of pairs found)."""
     overlap, n_pairs = advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
                                     grid, params, rotating, clamp, step, n_steps, laws, history, sizes)
+    return overflow_overlap(overlap, n_pairs, pairs, pos, params, sizes), n_pairs
+
+
+@kernel(inline="always")
+def advance_bed_interval(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference, grid,
+                         params, rotating, clamp, step, n_steps, laws, history, sizes, work):
+    """``advance_bed`` in ``work.bed``, its overlap raised as ``advance_many_interval``'s."""
+    normal, stiffness, slip, rolling, load = flat_laws(laws)
+    overlap, n_pairs = advance_bed(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params,
+                                   rotating, clamp, step, n_steps, normal, stiffness, slip, rolling, load, history,
+                                   sizes, work.bed)
+    return overflow_overlap(overlap, n_pairs, pairs, pos, params, sizes), n_pairs
+
+
+@kernel(inline="always")
+def advance_bed_threads_interval(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
+                                 grid, params, rotating, clamp, step, n_steps, laws, history, sizes, work):
+    """``advance_bed_interval`` on numba's threads (``advance_bed_threads``)."""
+    normal, stiffness, slip, rolling, load = flat_laws(laws)
+    overlap, n_pairs = advance_bed_threads(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs,
+                                           params, rotating, clamp, step, n_steps, normal, stiffness, slip, rolling,
+                                           load, history, sizes, work.bed)
     return overflow_overlap(overlap, n_pairs, pairs, pos, params, sizes), n_pairs
 
 
@@ -1961,7 +2586,7 @@ def integrate(start, advance, pos, vel, spin, params, iparams, work, summary, la
         # ---- advance one sample interval
         steps_now = min(per_sample, (end_steps if step < end_steps else cap_steps) - step)
         overlap, n_pairs = advance(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, reference,
-                                   grid, params, rotating, clamp, step, steps_now, laws, history, sizes)
+                                   grid, params, rotating, clamp, step, steps_now, laws, history, sizes, work)
         step += steps_now
         sample += 1
 
@@ -1999,3 +2624,18 @@ def integrate_one(pos, vel, spin, params, iparams, work, summary, laws, sizes):
 def integrate_many(pos, vel, spin, params, iparams, work, summary, laws, sizes):
     """``integrate`` of N particles (``advance_many``, neighbour list); also right for N = 1, slower."""
     return integrate(start_many, advance_many_interval, pos, vel, spin, params, iparams, work, summary, laws, sizes)
+
+
+@kernel(error_model="numpy")
+def integrate_bed(pos, vel, spin, params, iparams, work, summary, laws, sizes):
+    """``integrate`` of a bed (``advance_bed``, its cell-ordered layout in ``work.bed``): the same
+    run as ``integrate_many``, to the bit."""
+    return integrate(start_many, advance_bed_interval, pos, vel, spin, params, iparams, work, summary, laws, sizes)
+
+
+@kernel(error_model="numpy")
+def integrate_bed_threads(pos, vel, spin, params, iparams, work, summary, laws, sizes):
+    """``integrate_bed`` with its steps on numba's threads (``advance_bed_threads``; as many chunks
+    as ``work.bed.chunk_moved`` has entries): the same run, to the bit."""
+    return integrate(start_many, advance_bed_threads_interval, pos, vel, spin, params, iparams, work, summary, laws,
+                     sizes)

@@ -33,7 +33,7 @@ from typing import Any
 
 from . import compilation, store
 from .config import Config, ConfigError
-from .executor import ENCODED_KEY, EXCEPTION_KEY, Executor, make_tasks, open_executor
+from .executor import ENCODED_KEY, EXCEPTION_KEY, Executor, make_tasks, open_executor, run_task
 from .progress import Progress
 from .scene import ResolvedScene
 from .search import PlannedRun, Search, check_trajectory_memory, plan, sweep_record, trajectory_stride
@@ -172,7 +172,9 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
     parameters, every ``OUTCOME_COLUMNS`` key; rows sorted by the parameters, then run_id),
     summary.csv (one row per mu_w, per (mu, mu_w), per grid point, or the one run) and
     runs/<run_id>.h5 (``output.trajectory: false``: runs.jsonl).  ``jobs`` local worker processes
-    (1: in this process) or the Dask scheduler at ``scheduler``; ``progress`` None = bar on a TTY,
+    (1: in this process; a config without a sweep runs its one scene here, on ``jobs`` of numba's
+    threads if it is a big bed, ``engine.run_threads``) or the Dask scheduler at ``scheduler``;
+    ``progress`` None = bar on a TTY,
     plain lines otherwise; ``resume`` False recomputes runs whose files exist (and replaces the files); ``pool``
     how local workers start (``executor.open_executor``: "auto", "fork", "loky").  An open
     ``executor`` (from ``open_executor``) is used instead of ``jobs``/``scheduler``/``pool`` and left
@@ -195,6 +197,7 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
         # round), then start the workers: ``start`` first compiles (or loads) in the parent the
         # kernel paths the first round's scenes use, and only those, so numba's on-disk cache is
         # filled once; forked workers inherit the code, loky ones load it from the cache.
+        executor_given = executor
         if executor is None:
             executor = open_executor(jobs, scheduler, pool)  # an unreachable scheduler raises here
             stack.callback(executor.close)
@@ -212,7 +215,8 @@ def execute(config: Config, outdir: Path, jobs: int = 2, scheduler: str | None =
         sweep = _Running(search=search, folder=folder, finished=finished, stride=stride,
                          tables=_Tables(folder, search),
                          bar=Progress(search.runs_estimate(), progress, "run", "drumsweep", PLAIN_PROGRESS_S),
-                         interrupts=interrupts, began=began)
+                         interrupts=interrupts, began=began,
+                         threads=jobs if config.sweep is None and not scheduler and executor_given is None else 1)
         try:
             _run_rounds(sweep, executor)
         except BaseException as exc:
@@ -239,6 +243,7 @@ class _Running:
     bar: Progress
     interrupts: _Interrupts
     began: float  # time.perf_counter() when execute began
+    threads: int = 1  # numba's threads of a round of one run (a config without a sweep), in this process
     outcomes: dict[str, dict[str, Any]] = field(default_factory=dict)  # run_id -> outcome of every run seen
     done: int = 0  # runs computed
     skipped: int = 0  # runs read back from their files
@@ -261,9 +266,12 @@ def _run_rounds(sweep: _Running, executor) -> None:
         waiting, to_run = _resume_round(sweep, planned)
         # a round may need a kernel path the first did not (critical N reaching N = 1 or N > 1):
         # the parent compiles it once and writes the cache before the workers need it
-        compilation.ensure_compiled(to_run)
+        compilation.ensure_compiled(to_run, threads=sweep.threads)
         tasks = make_tasks(to_run, executor.workers)
-        with contextlib.closing(executor.results(tasks, sweep.stride)) as results:
+        # the one run of a config without a sweep may use threads (a big bed): here, not in a worker
+        results = (_threaded_run(tasks[0], sweep.stride, sweep.threads) if sweep.threads > 1 and len(tasks) == 1
+                   else executor.results(tasks, sweep.stride))
+        with contextlib.closing(results) as results:
             for batch in results:
                 with sweep.interrupts.deferred():  # a run on disk is a row in results.csv
                     _write_batch(sweep, batch, waiting)
@@ -271,6 +279,11 @@ def _run_rounds(sweep: _Running, executor) -> None:
                 sweep.tables.flush()
         if waiting:  # an executor that lost results would otherwise loop forever
             raise RuntimeError(f"{len(waiting)} runs of this round came back from no worker")
+
+
+def _threaded_run(task: list[ResolvedScene], stride: int | None, threads: int):
+    """``executor.results`` of one task run here on ``threads`` of numba's threads (``executor.run_task``)."""
+    yield run_task(task, stride, threads)
 
 
 def _resume_round(sweep: _Running, planned: list[PlannedRun]) -> tuple[dict[str, list[PlannedRun]],

@@ -99,9 +99,9 @@ def test_a_run_is_the_same_with_either_neighbour_search():
     pos, vel, spin = engine.start_state(scene)
     params, iparams = engine.kernel_parameters(scene)
     runs = []
-    for cells in (1, 0):
+    for cells in (1, 0):  # on the many-particle path (the bed path always takes the cell list: tests/test_bed_path.py)
         iparams[k.I_CELL_LIST] = cells
-        samples, summary = engine.sampled_run(pos.copy(), vel.copy(), spin.copy(), params, iparams)
+        samples, summary = engine.sampled_run(pos.copy(), vel.copy(), spin.copy(), params, iparams, path="many")
         runs.append((samples, summary))
     (a, sa), (b, sb) = runs
     assert sa[k.S_STATUS] == sb[k.S_STATUS] == k.STATUS_OK
