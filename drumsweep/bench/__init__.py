@@ -30,7 +30,7 @@ from .. import compilation
 from ..store import git_commit
 from . import early_stop, performance, stability, work_precision
 from .common import load_average, log
-from .markdown import write_atomically
+from .markdown import generated_block, write_atomically
 
 #: Section names in report order; the timing-heavy sections run last.
 SECTIONS = ("work-precision", "stability", "early-stop", "performance")
@@ -110,6 +110,21 @@ def render(results: dict[str, Any], figures: str | None = None, command: str = "
     return text.replace("<phi>", "\u27e8\u03c6\u27e9")  # an HTML tag to a markdown renderer
 
 
+#: Generated blocks other scripts write into docs/benchmarks.md (``markdown.with_block``), which a new
+#: report keeps: ``scripts/bench_scaling.py``'s beds against LAMMPS, on two threads and at N = 20,000.
+KEPT_BLOCKS = ("bed-scaling",)
+
+
+def with_kept_blocks(text: str, out: Path) -> str:
+    """``text`` and, after it, each of ``KEPT_BLOCKS`` the report at ``out`` has now."""
+    old = out.read_text() if out.exists() else ""
+    for name in KEPT_BLOCKS:
+        block = generated_block(old, name)
+        if block is not None:
+            text = text.rstrip("\n") + "\n\n" + block + "\n"
+    return text
+
+
 def write(results: dict[str, Any], out: Path | None, figures: Path | None, command: str = "drumsweep bench") -> str:
     """Figures into ``figures`` (if given), the report to ``out`` (None: only returned); the report."""
     if figures is not None:
@@ -120,6 +135,7 @@ def write(results: dict[str, Any], out: Path | None, figures: Path | None, comma
         relative = os.path.relpath(figures, out.parent) if out is not None else str(figures)
     text = render(results, relative, command)
     if out is not None:
+        text = with_kept_blocks(text, out)
         write_atomically(out, text)
         log(f"wrote {out}")
     return text
