@@ -14,6 +14,7 @@ time) never includes compiling there.
 from __future__ import annotations
 
 import math
+import os
 import time as _time
 from collections.abc import Callable
 
@@ -447,7 +448,7 @@ def run_kernel(pos: np.ndarray, vel: np.ndarray, spin: np.ndarray, params: np.nd
     threads = run_threads(n, threads, laws.shell) if path == "bed" else 1
     kernel = KERNELS[path] if threads == 1 else k.integrate_bed_threads
     if threads > 1:
-        numba.set_num_threads(threads)
+        use_threads(threads)
     observing = bool(iparams[k.I_OBSERVE_STATE])
     if observing:
         check_ring_memory(ring_capacity, n)
@@ -776,6 +777,20 @@ KERNELS = {"one": k.integrate_one, "many": k.integrate_many, "bed": k.integrate_
 #: A bed of fewer particles than this runs on one thread whatever it may use (``run_threads``): below
 #: it the threads' start and join at each pass of a step cost more than they share.
 THREADS_MIN_COUNT = 1000
+
+
+#: How long numba's OpenMP threads spin between two parallel passes before they sleep (libgomp's
+#: GOMP_SPINCOUNT, about 1e5 spins per ms): a bed's step is two passes microseconds apart, and
+#: threads that sleep between them and are woken for each cost more than the pass shares
+#: (``scripts/bench_scaling.py`` times both); they spin about 0.1 s after a run, then sleep.
+THREAD_SPIN_COUNT = "10000000"
+
+
+def use_threads(threads: int) -> None:
+    """Run numba's parallel kernels in this process on ``threads`` threads; set their spin before
+    they start (``THREAD_SPIN_COUNT``, unless GOMP_SPINCOUNT is set: the user's wins)."""
+    os.environ.setdefault("GOMP_SPINCOUNT", THREAD_SPIN_COUNT)
+    numba.set_num_threads(threads)
 
 
 def step_path(count: int, shell: k.Shell = k.SMOOTH_SHELL) -> str:
