@@ -100,14 +100,15 @@ def bed_scene(ratio: float) -> Scene:
     return Scene.model_validate(data)
 
 
-def timed_loop(scene, start, steps: int, threads: int = 1) -> float:
-    """Seconds of ``steps`` steps of the time loop (``engine.run_kernel``, no early stop) from ``start``."""
+def timed_loop(scene, start, steps: int, threads: int = 1, path: str | None = None) -> float:
+    """Seconds of ``steps`` steps of the time loop (``engine.run_kernel``, no early stop) from ``start``
+    (``path``: the step path, ``engine.step_path``'s by default)."""
     pos, vel, spin, contacts = (a.copy() for a in start)
     params, iparams = engine.kernel_parameters(scene, n_steps=steps, stop_on=0)
     began = time.perf_counter()
     engine.run_kernel(pos, vel, spin, params, iparams, engine.contact_laws(scene), engine.particle_sizes(scene),
                       ring_capacity=engine.ring_capacity(scene), chunk_samples=engine.chunk_samples(scene),
-                      contacts=contacts, threads=threads)
+                      contacts=contacts, threads=threads, path=path)
     return time.perf_counter() - began
 
 
@@ -176,17 +177,20 @@ def lammps_rounds(executable: str, repeats: int, steps: int) -> dict:
     scene = resolve(load_config(BED).scene)
     start = engine.start_with_contacts(scene)
     timed_loop(scene, start, 10)  # compile (or load) first: not timed
+    timed_loop(scene, start, 10, path="many")
     script = lammps_input(scene, *start[:3], steps)
-    ours, theirs = [], []
+    ours, many, theirs = [], [], []
     lammps_end = None
     for _ in range(repeats):  # in turns: a slow spell of the machine hits both
         ours.append(timed_loop(scene, start, steps))
+        many.append(timed_loop(scene, start, steps, path="many"))
         loop, lammps_end = run_lammps_timed(script, executable)
         theirs.append(loop)
     apart = float(np.max(np.hypot(*(final_positions(scene, start, steps) - lammps_end).T)))
     per = 1e9 / (steps * scene.count)
     return {"count": scene.count, "steps": steps, "dt": scene.dt, "ours_ns": [t * per for t in ours],
             "lammps_ns": [t * per for t in theirs], "ratios": [b / a for a, b in zip(ours, theirs, strict=True)],
+            "many_ns": [t * per for t in many], "many_ratios": [b / a for a, b in zip(many, theirs, strict=True)],
             "apart_m": apart, "radius": scene.radius, "version": lammps_version(executable),
             "input": lammps_input(scene, *start[:3], steps, atoms=False)}
 
@@ -298,8 +302,12 @@ def report_lammps(r: dict) -> list[str]:
              f"observers included, compile excluded), in turns, {len(r['ratios'])} rounds, both on processor "
              f"{r['cpu']}.  Median (range):", ""]
     lines += table(["code", "ns per particle-step"],
-                   [("drumsweep", median_range(r["ours_ns"])), ("LAMMPS", median_range(r["lammps_ns"])),
-                    ("LAMMPS / drumsweep, round by round", median_range(r["ratios"], ".3g"))])
+                   [("drumsweep (its bed path, `kernels.advance_bed`)", median_range(r["ours_ns"])),
+                    ("drumsweep's many-particle path (`kernels.advance_many`, the bed path's reference)",
+                     median_range(r["many_ns"])),
+                    ("LAMMPS", median_range(r["lammps_ns"])),
+                    ("LAMMPS / drumsweep, round by round", median_range(r["ratios"], ".3g")),
+                    ("LAMMPS / the many-particle path, round by round", median_range(r["many_ratios"], ".3g"))])
     lines += [f"- **drumsweep is {ratio:.2f}x LAMMPS per particle-step (target: {TARGET_RATIO:g}x): "
               f"{'met' if ratio >= TARGET_RATIO else 'NOT met'}.**",
               f"- The two codes' particles end at most {r['apart_m']:.3g} m apart "
