@@ -912,7 +912,20 @@ def drum_angle(time, profile):
 @kernel()
 def drum_omegas(time, profile):
     """``drum_omega`` at every entry of ``time``: ``time`` (S,) float64 [s] and a ``DrumProfile``
-    in, (S,) float64 [rad/s] out."""
+    in, (S,) float64 [rad/s] out.
+
+    Parameters
+    ----------
+    time : (S,) float64
+        Times since t = 0 [s].
+    profile : DrumProfile
+        The drum's Omega(t) (``drum_profile`` of the parameters; ``outcome.profile`` of a scene).
+
+    Returns
+    -------
+    (S,) float64
+        Omega at each time [rad/s].
+    """
     out = np.empty(time.size)
     for i in range(time.size):
         out[i] = drum_omega(time[i], profile)
@@ -922,7 +935,20 @@ def drum_omegas(time, profile):
 @kernel()
 def drum_angles(time, profile):
     """``drum_angle`` at every entry of ``time``: ``time`` (S,) float64 [s] and a ``DrumProfile``
-    in, (S,) float64 [rad] out."""
+    in, (S,) float64 [rad] out.
+
+    Parameters
+    ----------
+    time : (S,) float64
+        Times since t = 0 [s].
+    profile : DrumProfile
+        As ``drum_omegas``.
+
+    Returns
+    -------
+    (S,) float64
+        The angle the wall has turned since t = 0 at each time [rad].
+    """
     out = np.empty(time.size)
     for i in range(time.size):
         out[i] = drum_angle(time[i], profile)
@@ -1084,7 +1110,25 @@ def lifter_contact(x, y, vx, vy, spin, radius, c, damping, clamp, wall_omega, la
 @kernel()
 def lifter_clearances(pos, params, angle, radii):
     """Each particle's gap to the nearest lifter, d - r_i [m] (< 0: it overlaps one; inf without lifters),
-    the lifters of ``params`` at drum angle ``angle``: for placing particles and for tests."""
+    the lifters of ``params`` at drum angle ``angle``: for placing particles and for tests.
+
+    Parameters
+    ----------
+    pos : (N, 2) float64
+        Particle centres [m].
+    params : (N_FLOAT_PARAMS,) float64
+        The ``P_*`` slots; read are ``P_DRUM_RADIUS`` and the lifters' ``P_LIFTER_*``.
+    angle : float
+        The drum angle the lifters stand at [rad] (``drum_angle``).
+    radii : (N,) float64
+        Particle radii [m] (zeros give the centres' own distances d).
+
+    Returns
+    -------
+    (N,) float64
+        d - r_i of each particle [m]; inf everywhere without lifters (``P_LIFTER_COUNT`` < 1 or
+        ``P_LIFTER_HEIGHT`` <= 0), and for a centre on the axis.
+    """
     out = np.full(pos.shape[0], np.inf)
     if params[P_LIFTER_COUNT] < 1.0 or params[P_LIFTER_HEIGHT] <= 0.0:
         return out
@@ -1155,7 +1199,23 @@ def pair_capacity(n, size_ratio):
 def build_neighbours(pos, reach, pairs):
     """Pairs closer than ``reach`` into ``pairs`` (M, 2), rows (i, j), i < j, in lexicographic
     order, by testing all pairs; returns their number, which exceeds M if they did not fit
-    (the rows beyond M are dropped)."""
+    (the rows beyond M are dropped).
+
+    Parameters
+    ----------
+    pos : (N, 2) float64
+        Particle centres [m].
+    reach : float
+        The list's reach [m]: pairs of centres closer than it are listed (``neighbour_reach``:
+        two radii and the skin).
+    pairs : (M, 2) int64
+        Receives the rows (i, j) as particle indices; the rows beyond those found are left as they were.
+
+    Returns
+    -------
+    int
+        Number of pairs found (> M: the list overflowed, and holds the first M).
+    """
     reach_sq = reach * reach
     capacity = pairs.shape[0]
     count = 0
@@ -1175,7 +1235,21 @@ def build_neighbours(pos, reach, pairs):
 @kernel()
 def cell_grid_size(drum_radius, reach):
     """Cells per side (int) of the square grid over the drum whose cells are at least ``reach`` wide
-    (``drum_radius``, ``reach`` [m])."""
+    (``drum_radius``, ``reach`` [m]).
+
+    Parameters
+    ----------
+    drum_radius : float
+        R_drum [m]: the grid covers the square [-R_drum, R_drum]^2.
+    reach : float
+        The neighbour list's reach [m] (``neighbour_reach``).
+
+    Returns
+    -------
+    int
+        Cells per side, side >= 1: the cell list's workspace has side^2 + 1 + 2 N entries
+        (``build_neighbours_cells``).
+    """
     return max(1, int(2.0 * drum_radius / reach))
 
 
@@ -1235,6 +1309,25 @@ def build_neighbours_cells(pos, reach, drum_radius, pairs, grid):
 
     ``grid`` (int64) is the workspace: cell starts (cells + 1), then the particles in cell
     order (N), then each particle's cell (N); ``engine.contact_workspace`` sizes it.
+
+    Parameters
+    ----------
+    pos : (N, 2) float64
+        Particle centres [m].
+    reach : float
+        The list's reach [m], as ``build_neighbours``.
+    drum_radius : float
+        R_drum [m].
+    pairs : (M, 2) int64
+        Receives the rows, as ``build_neighbours``.
+    grid : (side^2 + 1 + 2 N,) int64
+        The workspace above, side = ``cell_grid_size(drum_radius, reach)``; overwritten.
+
+    Returns
+    -------
+    int
+        Number of pairs found (> M: the list overflowed, and the rows that fit are not all
+        ``build_neighbours``').
     """
     n = pos.shape[0]
     side = cell_grid_size(drum_radius, reach)
@@ -1317,6 +1410,28 @@ def rebuild_keeping_history(pos, reach, drum_radius, pairs, n_pairs, grid, histo
     touching pair is in both lists (the list's reach exceeds 2r), so no live history is lost;
     pairs new to the list start from zero, and so do the rows beyond the new list (so that a
     nonzero history is always a listed pair's: ``engine.ContactState`` reads them by that).
+
+    Parameters
+    ----------
+    pos : (N, 2) float64
+        Particle centres [m].
+    reach, drum_radius : float
+        The list's reach and R_drum [m], as ``build_neighbours_cells``.
+    pairs : (M, 2) int64
+        In: the old list, rows (i, j), i < j, sorted by (i, j); out: the new one (``find_neighbours``).
+    n_pairs : int
+        Pairs of the old list as found (only its first M rows are read if more).
+    grid : (side^2 + 1 + 2 N,) or (1,) int64
+        The cell list's workspace (``build_neighbours_cells``), or one entry to test all pairs.
+    history : ContactHistory
+        ``pair`` (M, N_HISTORY) float64, row-aligned with ``pairs``: moved to the new rows;
+        ``old_pairs`` (M, 2) int64 and ``old_pair`` (M, N_HISTORY) float64: work space, overwritten.
+        ``wall`` and ``shell`` are not read.
+
+    Returns
+    -------
+    int
+        Number of pairs found (> M: the list overflowed).
     """
     old_pairs = history.old_pairs
     old = history.old_pair
@@ -1760,6 +1875,44 @@ def advance_many(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_
     of pairs found).  That number exceeds the rows of ``pairs`` only if some pair overlapped
     by more than a radius (``pair_capacity``); the forces then use the rows that fit, and
     ``integrate`` fails the run.
+
+    Parameters
+    ----------
+    pos, vel : (N, 2) float64
+        The state [m], [m/s], advanced in place.
+    spin : (N,) float64
+        Spins [rad/s], advanced in place (changed only if ``rotating``).
+    force : (N, 2) float64
+        The forces [N] (contacts and gravity) at the start of the steps (of the last step's end:
+        ``start_many``'s or the last call's), updated.
+    torque, wall_normal : (N,) float64
+        Torques [N m] and the wall contacts' normal forces [N], updated likewise.
+    contacts : (N,) int32
+        Each particle's contacts at the last step: 1 if it touches the wall (and 1 for a lifter of a
+        lifted shell), plus 1 per touching pair.
+    pairs : (M, 2) int64
+        The neighbour list (``list_neighbours``; M = ``pair_capacity`` rows): rows (i, j), i < j, sorted
+        by (i, j); rebuilt in place.
+    n_pairs : int
+        Pairs found by the list's last build (> M: it overflowed).
+    reference : (N, 2) float64
+        The positions at the list's last build [m], updated at each rebuild.
+    grid : (side^2 + 1 + 2 N,) or (1,) int64
+        The cell list's workspace (``build_neighbours_cells``), or one entry to test all pairs.
+    params, rotating, clamp, step, n_steps, laws
+        As ``advance_one``.
+    history : ContactHistory
+        ``wall`` (N, N_HISTORY) float64 (a lifted shell (2 N, N_HISTORY): row N + i is particle i's
+        lifter contact) and ``pair`` (M, N_HISTORY) float64, row-aligned with ``pairs``, updated if the
+        laws keep one; ``old_pairs``, ``old_pair`` the rebuild's work space; ``shell`` (N_SHELL,)
+        float64, the lifters' angle and the meter (``M_*``).
+    sizes : Monodisperse or Polydisperse
+        Equal or unequal particles (a ``Polydisperse``'s arrays (N,) float64, by particle index).
+
+    Returns
+    -------
+    (float, int)
+        The largest overlap over the steps (wall, lifter or pair) [m], number of pairs found.
     """
     n = pos.shape[0]
     c = step_constants(params)
@@ -2106,7 +2259,33 @@ def bed_rebuild(bed, pairs, n_pairs, history, params, laws):
     (``bed_resort``), list the pairs (``bed_search``, into ``pairs`` as its work space) and sort them
     (``bed_sort_rows``), carry the pairs' history (``bed_carry_history``) if the laws keep one, and
     take the positions as the reference; returns the number of pairs found (beyond the rows: the
-    list overflowed).  ``n_pairs``: the rows of the list it replaces (``pairs``, ``history.pair``)."""
+    list overflowed).  ``n_pairs``: the rows of the list it replaces (``pairs``, ``history.pair``).
+
+    Parameters
+    ----------
+    bed : Bed
+        The layout, its slots' positions in ``body[:, B_X]``, ``body[:, B_Y]`` [m]; re-sorted and
+        its list (``rows``, ``out_start``, ``entry_start``, ``entries``) and ``reference`` rebuilt in
+        place, ``state[BS_REBUILDS]`` counted.
+    pairs : (M, 2) int64
+        In: the old list as particles, rows (i, j), i < j, in any order; out: the new one, row for row
+        with ``bed.rows`` (M = ``bed.rows.shape[0]``).
+    n_pairs : int
+        Pairs of the old list as found (only its first M rows are read if more).
+    history : ContactHistory
+        ``pair`` (M, N_HISTORY) float64, row-aligned with ``pairs``: moved to the new rows if the laws
+        keep one (``old_pairs``, ``old_pair`` the work space); untouched otherwise.
+    params : (N_FLOAT_PARAMS,) float64
+        The ``P_*`` slots; read are ``P_RADIUS_MAX`` (the list's reach, ``neighbour_reach``) and
+        ``P_DRUM_RADIUS``.
+    laws : ContactLaws
+        The contact laws: whether they keep a history.
+
+    Returns
+    -------
+    int
+        Number of pairs found (> M: the list overflowed).
+    """
     n = bed.body.shape[0]
     capacity = bed.rows.shape[0]
     radius, drum_radius = params[P_RADIUS_MAX], params[P_DRUM_RADIUS]
@@ -2442,7 +2621,36 @@ def advance_bed(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_p
                 n_steps, normal, stiffness, slip, rolling, load, meter, history, sizes, bed):
     """``advance_many`` of a bed, in its cell-ordered layout ``bed`` (``Bed``): the same steps and the
     same bits, on one thread.  The laws: ``flat_laws``.  Returns (largest overlap [m], number of pairs
-    found)."""
+    found).
+
+    Parameters
+    ----------
+    pos, vel, spin, force, torque, wall_normal, contacts
+        As ``advance_many`` (a smooth shell: no lifter), in the particles' order: copied into the
+        slots at the call's start and back at its end.
+    pairs : (M, 2) int64
+        The neighbour list as particles, rows (i, j), i < j, row for row with ``bed.rows``: grouped by
+        the slot of i, not sorted by (i, j); at a run's first call the start's (``start_many``).
+        Rebuilt in place.
+    n_pairs : int
+        Pairs found by the list's last build (> M: it overflowed).
+    params, rotating, clamp, step, n_steps
+        As ``advance_one``.
+    normal, stiffness, slip, rolling, load, meter
+        The laws of a smooth shell, ``flat_laws(laws)``.
+    history : ContactHistory
+        As ``advance_many``'s (a smooth shell: ``wall`` (N, N_HISTORY)); ``pair`` row-aligned with ``pairs``.
+    sizes : Monodisperse or Polydisperse
+        As ``advance_many`` (by particle index, not slot).
+    bed : Bed
+        The layout (``engine.bed_layout``), kept between the calls of a run; a fresh one
+        (``state[BS_READY]`` 0) is built at the first call from ``pos`` and the start's list.
+
+    Returns
+    -------
+    (float, int)
+        As ``advance_many``: the largest overlap [m], number of pairs found.
+    """
     return advance_bed_steps(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, rotating,
                              clamp, step, n_steps, normal, stiffness, slip, rolling, load, meter, history, sizes, bed)
 
@@ -2452,7 +2660,23 @@ def advance_bed_threads(pos, vel, spin, force, torque, wall_normal, contacts, pa
                         step, n_steps, normal, stiffness, slip, rolling, load, meter, history, sizes, bed):
     """``advance_bed`` on numba's threads, one chunk of particles and of rows per entry of
     ``bed.chunk_moved``: the same bits as ``advance_bed``.  The laws arrive flat (``flat_laws``): numba
-    passes a ``prange`` body no tuple of tuples, and finds a named tuple's type only for an argument."""
+    passes a ``prange`` body no tuple of tuples, and finds a named tuple's type only for an argument.
+
+    Parameters
+    ----------
+    pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, rotating, clamp, step
+        As ``advance_bed``.
+    n_steps, normal, stiffness, slip, rolling, load, meter, history, sizes
+        As ``advance_bed``.
+    bed : Bed
+        As ``advance_bed``'s, its passes in ``chunk_moved.shape[0]`` chunks (``engine.bed_layout``'s
+        ``chunks``: one per thread, numba's threads set by ``engine.use_threads``).
+
+    Returns
+    -------
+    (float, int)
+        As ``advance_bed``: the largest overlap [m], number of pairs found.
+    """
     return advance_bed_steps(pos, vel, spin, force, torque, wall_normal, contacts, pairs, n_pairs, params, rotating,
                              clamp, step, n_steps, normal, stiffness, slip, rolling, load, meter, history, sizes, bed)
 
@@ -2903,7 +3127,19 @@ def stability_guard(pos, vel, spin, overlap, params, summary):
 @kernel()
 def periodic_detector(cycles):
     """A fresh state of ``periodic_oscillation`` for ``cycles`` (int) cycles: (PD_RINGS + 3 (cycles
-    + 1),) float64, the slots ``PD_*`` and the rings of the last turns."""
+    + 1),) float64, the slots ``PD_*`` and the rings of the last turns.
+
+    Parameters
+    ----------
+    cycles : int
+        Cycles the oscillation must repeat over: its last cycles + 1 maxima, and minima, agree (``I_PERIODIC_CYCLES``).
+
+    Returns
+    -------
+    (PD_RINGS + 3 (cycles + 1),) float64
+        ``Workspace.detector``: zeros, but ``PD_CYCLE_PEAK`` at -1e300; then the rings of the last
+        cycles + 1 maxima, minima and cycle peaks [rad].
+    """
     detector = np.zeros(PD_RINGS + 3 * (cycles + 1))
     detector[PD_CYCLE_PEAK] = -1e300
     return detector
@@ -3215,26 +3451,74 @@ def close_meter(is_metered, shell, summary):
 
 @kernel(error_model="numpy")
 def integrate_one(pos, vel, spin, params, iparams, work, summary, laws, sizes):
-    """``integrate`` of one particle (``advance_one``); see there for the arguments."""
+    """``integrate`` of one particle (``advance_one``); see there for the arguments.
+
+    Parameters
+    ----------
+    pos, vel, spin, params, iparams, work, summary, laws, sizes
+        As ``integrate``, N = 1: ``work`` without list rows (``engine.contact_workspace(...,
+        pairs=False)``); ``sizes`` is not read (one particle is ``Monodisperse``).
+
+    Returns
+    -------
+    int
+        As ``integrate`` (``RETURN_*``).
+    """
     return integrate(start_one, advance_one_interval, pos, vel, spin, params, iparams, work, summary, laws, sizes)
 
 
 @kernel(error_model="numpy")
 def integrate_many(pos, vel, spin, params, iparams, work, summary, laws, sizes):
-    """``integrate`` of N particles (``advance_many``, neighbour list); also right for N = 1, slower."""
+    """``integrate`` of N particles (``advance_many``, neighbour list); also right for N = 1, slower.
+
+    Parameters
+    ----------
+    pos, vel, spin, params, iparams, work, summary, laws, sizes
+        As ``integrate``: ``work`` with ``pair_capacity`` list rows and, if ``I_CELL_LIST``, the cell
+        list's ``grid`` (``engine.contact_workspace``).
+
+    Returns
+    -------
+    int
+        As ``integrate`` (``RETURN_*``).
+    """
     return integrate(start_many, advance_many_interval, pos, vel, spin, params, iparams, work, summary, laws, sizes)
 
 
 @kernel(error_model="numpy")
 def integrate_bed(pos, vel, spin, params, iparams, work, summary, laws, sizes):
     """``integrate`` of a bed (``advance_bed``, its cell-ordered layout in ``work.bed``): the same
-    run as ``integrate_many``, to the bit."""
+    run as ``integrate_many``, to the bit.
+
+    Parameters
+    ----------
+    pos, vel, spin, params, iparams, work, summary, laws, sizes
+        As ``integrate_many``: ``laws`` of a smooth shell (metered or not), ``work`` with its ``Bed``
+        (``engine.contact_workspace(..., bed=True)``).
+
+    Returns
+    -------
+    int
+        As ``integrate`` (``RETURN_*``).
+    """
     return integrate(start_many, advance_bed_interval, pos, vel, spin, params, iparams, work, summary, laws, sizes)
 
 
 @kernel(error_model="numpy")
 def integrate_bed_threads(pos, vel, spin, params, iparams, work, summary, laws, sizes):
     """``integrate_bed`` with its steps on numba's threads (``advance_bed_threads``; as many chunks
-    as ``work.bed.chunk_moved`` has entries): the same run, to the bit."""
+    as ``work.bed.chunk_moved`` has entries): the same run, to the bit.
+
+    Parameters
+    ----------
+    pos, vel, spin, params, iparams, work, summary, laws, sizes
+        As ``integrate_bed``: ``work.bed`` with one chunk per thread (``engine.contact_workspace``'s
+        ``threads``), numba's threads set (``engine.use_threads``).
+
+    Returns
+    -------
+    int
+        As ``integrate`` (``RETURN_*``).
+    """
     return integrate(start_many, advance_bed_threads_interval, pos, vel, spin, params, iparams, work, summary, laws,
                      sizes)
