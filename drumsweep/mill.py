@@ -56,7 +56,7 @@ BINS_PER_DEGREE = 1
 SMOOTHING_DEG = 5
 #: The toe and the shoulder are where the profile falls below this fraction of its fullest bin.
 EDGE_LEVEL = 0.5
-#: The empirical fit of the centrifuging speed of a 1-m model mill that issue 26 quotes, as a
+#: A published empirical fit of the centrifuging speed of a 1-m model mill (docs/mills.md), as a
 #: fraction of critical: a - b J - c H, J the fill [%], H the lifter height in D / 1000.
 EMPIRICAL_CRITICAL_FIT = (1.489, 0.005, 0.00914)
 
@@ -248,8 +248,8 @@ def flat_bed_torque(fill: float, drum_radius: float, mass: float, gravity: float
 
 
 def empirical_critical_fraction(fill: float, lifter_height: float, drum_diameter: float) -> float:
-    """The centrifuging speed as a fraction of critical by the empirical fit for a 1-m model mill that issue 26
-    quotes (``EMPIRICAL_CRITICAL_FIT``: 1.489 - 0.005 J - 0.00914 H, J the fill in %, H the lifter height in
-    units of D / 1000): 1.34 for a smooth shell at J 30 %, 1.06 with lifters 3 % of D high, 0.88 at 5 %."""
+    """The centrifuging speed as a fraction of critical by the published empirical fit for a 1-m model mill
+    (docs/mills.md; ``EMPIRICAL_CRITICAL_FIT``: 1.489 - 0.005 J - 0.00914 H, J the fill in %, H the lifter height
+    in units of D / 1000): 1.34 for a smooth shell at J 30 %, 1.06 with lifters 3 % of D high, 0.88 at 5 %."""
     a, b, c = EMPIRICAL_CRITICAL_FIT
     return a - b * 100.0 * fill - c * 1000.0 * lifter_height / drum_diameter

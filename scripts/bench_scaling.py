@@ -81,7 +81,7 @@ BIG = ROOT / "configs" / "beds" / "bed_20000.yaml"
 SECTIONS = ("lammps", "threads", "count", "big")
 #: Drum diameters over particle diameters of the cost-against-N beds (fill 0.4: N = 198 ... 20,146).
 RATIOS = (24, 34, 54, 80, 120, 170, 242)
-#: The targets of issue 27.
+#: The targets the report states met or not: drumsweep per particle-step against LAMMPS, two threads against one.
 TARGET_RATIO = 8.0
 TARGET_SPEEDUP = 1.6
 
@@ -232,10 +232,18 @@ def section_threads(repeats: int) -> dict:
     return {"count": runs[1][0]["count"], "runs": runs, "same_outcome": same, "cores": os.cpu_count()}
 
 
+#: Rounds of the N = 20,000 runs, -j 1 then -j 2 in each.
+BIG_ROUNDS = 2
+
+
 def section_big() -> dict:
     with tempfile.TemporaryDirectory(prefix="bench-scaling-") as folder:
         drumsweep_run(BED, 2, Path(folder))  # the kernels compiled (or loaded) before: not counted
-        return {jobs: drumsweep_run(BIG, jobs, Path(folder), timed=True) for jobs in (1, 2)}
+        runs = {1: [], 2: []}
+        for _ in range(BIG_ROUNDS):  # in turns: a slow spell of the machine hits both
+            for jobs in (1, 2):
+                runs[jobs].append(drumsweep_run(BIG, jobs, Path(folder), timed=True))
+        return runs
 
 
 # --------------------------------------------------------------------------- cost against N
@@ -355,15 +363,15 @@ def report_count(rows: list[dict], figure: Path | None) -> list[str]:
 
 
 def report_big(r: dict) -> list[str]:
-    count = r[1]["count"]
+    count = r[1][0]["count"]
     lines = ["## A 1-s run of N = 20,000", "",
              f"`/usr/bin/time -v drumsweep run {BIG.relative_to(ROOT)} -j 1` and `-j 2` (N = {count}, 1 s after "
-             "0.5 s of settling, its trajectory stored every 0.01 s):", ""]
-    lines += table(["", "wall time [s]", "the run's time loop [s]", "ns per particle-step (time loop)",
+             f"0.5 s of settling, its trajectory stored every 0.01 s), in turns, {len(r[1])} rounds:", ""]
+    lines += table(["round", "", "wall time [s]", "the run's time loop [s]", "ns per particle-step (time loop)",
                     "peak memory [MB]"],
-                   [(f"-j {jobs}", fmt(x["wall_s"], ".3g"), fmt(x["run_s"], ".3g"),
+                   [(round_ + 1, f"-j {jobs}", fmt(x["wall_s"], ".3g"), fmt(x["run_s"], ".3g"),
                      fmt(1e9 * x["run_s"] / (int(x["outcome"]["steps"]) * count), ".3g"), fmt(x["peak_mb"], ".4g"))
-                    for jobs, x in r.items()])
+                    for round_ in range(len(r[1])) for jobs in (1, 2) for x in [r[jobs][round_]]])
     return lines
 
 
@@ -387,9 +395,11 @@ def summary(found: dict) -> str:
     one = [statistics.median(r["one_ns"]) for r in found["count"]]
     rows.append((f"ns per particle-step, N = {found['count'][0]['count']} ... {found['count'][-1]['count']}, "
                  "one thread", f"{fmt(min(one), '.3g')} ... {fmt(max(one), '.3g')}"))
-    for jobs, x in found["big"].items():
-        rows.append((f"1-s run of N = {x['count']}, -j {jobs}",
-                     f"{fmt(x['wall_s'], '.3g')} s wall, peak memory {fmt(x['peak_mb'], '.4g')} MB"))
+    for jobs, runs_ in found["big"].items():
+        rows.append((f"1-s run of N = {runs_[0]['count']}, -j {jobs} (median of {len(runs_)})",
+                     f"{fmt(statistics.median(x['wall_s'] for x in runs_), '.3g')} s wall, its time loop "
+                     f"{fmt(statistics.median(x['run_s'] for x in runs_), '.3g')} s, peak memory "
+                     f"{fmt(max(x['peak_mb'] for x in runs_), '.4g')} MB"))
     lines += table(["", "measured"], rows)
     return "\n".join(lines) + "\n"
 

@@ -64,7 +64,8 @@ FRACTIONS = (0.3, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2, 1.5)
 HEIGHTS = tuple(round(share * DRUM_DIAMETER, 6) for share in (0.0, 0.01, 0.015, 0.02, 0.03, 0.05))
 #: Placement seeds of the balances' and the toe's beds.
 SEEDS = (1, 2, 3)
-#: Toe and shoulder that issue 26 quotes (Morrell's convention) at J 30 %, 75 % of critical, lifters 5 % of D, 20 deg.
+#: Published toe and shoulder (Morrell's convention; docs/mills.md) at J 30 %, 75 % of critical, lifters 5 % of
+#: D, 20 deg.
 PUBLISHED = {"toe": 216.0, "shoulder": 32.5, "shoulder_drop_at_30_deg": 3.5}
 
 
