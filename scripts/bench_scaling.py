@@ -62,10 +62,8 @@ from drumsweep.bench.lammps import (  # noqa: E402
     lammps_atoms,
     lammps_executable,
     lammps_header,
-    lammps_integrator,
     lammps_version,
-    pair_coeff,
-    wall_coeff,
+    turning_drum,
 )
 from drumsweep.bench.markdown import fmt, new_figure, save_figure, table, with_block, write_atomically  # noqa: E402
 from drumsweep.config import Scene, load_config  # noqa: E402
@@ -132,13 +130,7 @@ def lammps_input(scene, pos, vel, spin, steps: int, atoms: bool = True) -> str:
     header = re.sub(r"^neighbor .*$", f"neighbor {skin:.17g} bin", header, flags=re.M)
     first = 1  # the region's speed is its angle's change over a step: 0 at the first step, so count from 1
     body = lammps_atoms(scene, pos, vel, spin) if atoms else "# create_atoms and set: one line per particle\n"
-    return (header + body
-            + f"pair_style granular\n{pair_coeff(law, scene)}\n"
-            + f"variable theta equal {scene.omega:.17g}*(step-{first - 1})*dt\n"
-            + f"region drum cylinder z 0 0 {drum:.17g} INF INF side in rotate v_theta 0 0 0 0 0 1\n"
-            + f"fix wall all wall/gran/region granular {wall_coeff(law, scene)} region drum\n"
-            + f"fix gravity all gravity {scene.gravity:.17g} vector 0 -1 0\n"
-            + lammps_integrator(scene) + f"reset_timestep {first}\n"
+    return (header + body + turning_drum(law, scene, first)
             + f"dump end all custom {steps} end.dump id x y\ndump_modify end sort id format float %.17g\n"
             + f"thermo 0\nrun {steps}\n")
 

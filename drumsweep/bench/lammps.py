@@ -767,6 +767,19 @@ def drum_scene(law: Law, omega: float, end: float, rotating: bool, steps_per_con
         outcome={"early_stop": False, "max_end_factor": 1.0}))
 
 
+def turning_drum(law: Law, scene: ResolvedScene, first: int, theta: str | None = None) -> str:
+    """LAMMPS's lines of the particles' laws, the drum turning at ``scene.omega`` from step ``first``
+    (its angle 0 one step before), gravity, the integrator and the step count reset to ``first``.
+    ``theta``: the line of the drum's angle ``v_theta`` instead (a ramped drum)."""
+    if theta is None:
+        theta = f"variable theta equal {scene.omega:.17g}*(step-{first - 1})*dt\n"
+    return (f"pair_style granular\n{pair_coeff(law, scene)}\n" + theta
+            + f"region drum cylinder z 0 0 {scene.drum_radius:.17g} INF INF side in rotate v_theta 0 0 0 0 0 1\n"
+            + f"fix wall all wall/gran/region granular {wall_coeff(law, scene)} region drum\n"
+            + f"fix gravity all gravity {scene.gravity:.17g} vector 0 -1 0\n"
+            + lammps_integrator(scene) + f"reset_timestep {first}\n")
+
+
 def drum_lammps(law: Law, scene: ResolvedScene, pos, vel, spin, executable: str) -> dict[str, np.ndarray]:
     """One particle in the drum, dumped at drumsweep's samples: {time, x, y, vx, vy, w} (one atom)."""
     drum = scene.drum_radius
@@ -775,13 +788,7 @@ def drum_lammps(law: Law, scene: ResolvedScene, pos, vel, spin, executable: str)
     # the start, as drumsweep's wall has; a multiple of the sample interval keeps the dumps on its samples.
     first = scene.steps_per_sample
     script = (lammps_header(1.2 * drum, scene.dt) + lammps_atoms(scene, pos, vel, spin)
-              + f"pair_style granular\n{pair_coeff(law, scene)}\n"
-              + f"variable theta equal {scene.omega:.17g}*(step-{first - 1})*dt\n"
-              + f"region drum cylinder z 0 0 {drum:.17g} INF INF side in rotate v_theta 0 0 0 0 0 1\n"
-              + f"fix wall all wall/gran/region granular {wall_coeff(law, scene)} region drum\n"
-              + f"fix gravity all gravity {scene.gravity:.17g} vector 0 -1 0\n"
-              + lammps_integrator(scene) + f"reset_timestep {first}\n"
-              + lammps_dump(scene.steps_per_sample, scene.n_steps))
+              + turning_drum(law, scene, first) + lammps_dump(scene.steps_per_sample, scene.n_steps))
     data = run_lammps(script, executable)
     return {"time": (data["step"] - first) * scene.dt, "x": data["x"][:, 0], "y": data["y"][:, 0],
             "vx": data["vx"][:, 0], "vy": data["vy"][:, 0], "w": data["omegaz"][:, 0]}

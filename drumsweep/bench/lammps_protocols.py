@@ -32,10 +32,8 @@ from .lammps import (
     lammps_atoms,
     lammps_dump,
     lammps_header,
-    lammps_integrator,
-    pair_coeff,
     run_lammps,
-    wall_coeff,
+    turning_drum,
 )
 from .markdown import with_block
 
@@ -95,12 +93,7 @@ def lammps_run(scene: ResolvedScene, start, executable: str) -> Reading:
     else:
         theta = f"variable theta equal {scene.omega:.17g}*(step-{first - 1})*dt\n"
     script = (lammps_header(1.2 * scene.drum_radius, scene.dt) + lammps_atoms(scene, pos, vel, spin)
-              + f"pair_style granular\n{pair_coeff(PAPER, scene)}\n" + theta
-              + f"region drum cylinder z 0 0 {scene.drum_radius:.17g} INF INF side in rotate v_theta 0 0 0 0 0 1\n"
-              + f"fix wall all wall/gran/region granular {wall_coeff(PAPER, scene)} region drum\n"
-              + f"fix gravity all gravity {scene.gravity:.17g} vector 0 -1 0\n"
-              + lammps_integrator(scene) + f"reset_timestep {first}\n"
-              + lammps_dump(scene.steps_per_sample, scene.n_steps))
+              + turning_drum(PAPER, scene, first, theta) + lammps_dump(scene.steps_per_sample, scene.n_steps))
     data = run_lammps(script, executable)
     return read(scene, (data["step"] - first) * scene.dt, data["x"], data["y"])
 
