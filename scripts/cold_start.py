@@ -49,6 +49,13 @@ def job(checkout: Path, cache: Path, out: Path) -> tuple[float, float]:
     return wall, cpu
 
 
+def checkout_label(checkout: Path) -> str:
+    """This checkout, or another one, by its commit (the path is the measuring machine's)."""
+    done = subprocess.run(["git", "-C", str(checkout), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    commit = done.stdout.strip() or "?"
+    return f"this checkout ({commit})" if checkout == ROOT else f"`--vs` checkout ({commit})"
+
+
 def measure(checkouts: list[Path], rounds: int) -> dict[Path, dict[str, list[tuple[float, float]]]]:
     times: dict[Path, dict[str, list[tuple[float, float]]]] = {c: {"cold": [], "warm": []} for c in checkouts}
     with tempfile.TemporaryDirectory(prefix="drumsweep-cold-start-") as tmp:
@@ -71,7 +78,8 @@ def summary(times: dict[Path, dict[str, list[tuple[float, float]]]]) -> list[str
         for phase, rows in phases.items():
             walls = " / ".join(f"{w:.1f}" for w, _ in rows)
             cpus = " / ".join(f"{c:.1f}" for _, c in rows)
-            lines.append(f"| `{checkout}` | {phase} | {walls} | {statistics.median(w for w, _ in rows):.1f} | {cpus} |")
+            median = statistics.median(w for w, _ in rows)
+            lines.append(f"| {checkout_label(checkout)} | {phase} | {walls} | {median:.1f} | {cpus} |")
     return lines
 
 

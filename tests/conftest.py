@@ -92,15 +92,27 @@ def _loaded_kernels() -> set[tuple[str, str]]:
     return loaded
 
 
+#: The kernels loaded before a unit test's setup: its fixtures, module-scoped ones included (they
+#: are set up before any function-scoped one), may load none either.
+_KERNELS_BEFORE_SETUP = pytest.StashKey[set]()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_setup(item):
+    if item.get_closest_marker("unit") is not None:
+        item.stash[_KERNELS_BEFORE_SETUP] = _loaded_kernels()
+    yield
+
+
 @pytest.fixture(autouse=True)
 def _unit_tests_compile_nothing(request):
-    """A test marked ``unit`` may not compile or load a numba kernel: the unit tier
-    (``pytest -m unit``) runs without numba's compiler.  Run alone, the tier starts with no
+    """A test marked ``unit`` may not compile or load a numba kernel, nor may its fixtures: the unit
+    tier (``pytest -m unit``) runs without numba's compiler.  Run alone, the tier starts with no
     kernel loaded, so the check is complete there."""
     if request.node.get_closest_marker("unit") is None:
         yield
         return
-    before = _loaded_kernels()
+    before = request.node.stash.get(_KERNELS_BEFORE_SETUP, _loaded_kernels())
     yield
     new = _loaded_kernels() - before
     assert not new, f"a unit test used numba kernels {sorted(f'{m}.{a}' for m, a in new)}; drop its unit mark"

@@ -61,7 +61,6 @@ def one_parameter(tmp_path_factory):
     return {"config": config, "out": out, "target": target, "output": result.output}
 
 
-@pytest.mark.unit
 def test_one_parameter_fit_recovers_the_wall_friction(one_parameter):
     out = one_parameter["out"]
     record = yaml.safe_load((out / "calibration.yaml").read_text())
@@ -91,7 +90,6 @@ def test_one_parameter_fit_recovers_the_wall_friction(one_parameter):
     assert sorted(runs["drum.omega"]) == OMEGAS
 
 
-@pytest.mark.unit
 def test_best_yaml_runs_the_best_fit_again(one_parameter, tmp_path):
     out = one_parameter["out"]
     best = yaml.safe_load((out / "best.yaml").read_text())
@@ -106,7 +104,6 @@ def test_best_yaml_runs_the_best_fit_again(one_parameter, tmp_path):
     assert np.array_equal(again["mean_phi_deg"].to_numpy(), fit["simulated"].to_numpy())  # deterministic
 
 
-@pytest.mark.unit
 def test_summary_and_plot_of_a_calibration_folder(one_parameter):
     out = one_parameter["out"]
     summary = CliRunner().invoke(main, ["summary", str(out)])
@@ -124,7 +121,6 @@ def test_summary_and_plot_of_a_calibration_folder(one_parameter):
     assert (out / "figures" / "calibration_fit.png").stat().st_size > 5000  # drawn by the calibrate command
 
 
-@pytest.mark.unit
 def test_rerun_of_a_finished_calibration_computes_nothing(one_parameter):
     out = one_parameter["out"]
     before = (out / "calibration.csv").read_text()
@@ -135,7 +131,6 @@ def test_rerun_of_a_finished_calibration_computes_nothing(one_parameter):
     assert (out / "calibration.csv").read_text() == before
 
 
-@pytest.mark.unit
 def test_interrupted_calibration_resumes_to_the_same_end(tmp_path, monkeypatch, one_parameter):
     """Ctrl-C during the 4th evaluation; the rerun reuses the 3 finished ones and ends with the
     same evaluations, losses and best value as the uninterrupted calibration."""
@@ -166,7 +161,6 @@ def test_interrupted_calibration_resumes_to_the_same_end(tmp_path, monkeypatch, 
     pd.testing.assert_frame_equal(resumed, uninterrupted)
 
 
-@pytest.mark.unit
 def test_a_folder_of_another_calibration_is_refused(one_parameter, tmp_path):
     target = one_parameter["target"].copy()
     target["mean_phi_deg"] += 1.0

@@ -307,7 +307,6 @@ def test_generated_configs_validate_or_are_refused_in_one_line(tmp_path_factory,
     _check(tmp_path_factory.getbasetemp(), data)
 
 
-@pytest.mark.unit
 @pytest.mark.slow
 @settings(max_examples=CHECK_EXAMPLES, **_SETTINGS)
 @given(data=configs())

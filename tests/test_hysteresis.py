@@ -143,7 +143,6 @@ def ramps(tmp_path_factory):
     return out
 
 
-@pytest.mark.unit
 def test_summary_columns_and_record(ramps):
     summary, results, record, _ = ramps["down_up"]
     assert list(summary.columns) == SUMMARY_COLUMNS
@@ -157,7 +156,6 @@ def test_summary_columns_and_record(ramps):
     assert np.allclose(summary["omega_down_bound"], BOUND) and BOUND == pytest.approx(13.29, abs=0.005)
 
 
-@pytest.mark.unit
 def test_one_particle_is_lost_on_the_way_down_above_the_contact_bound(ramps):
     summary = ramps["down_up"][0].set_index(["wall_friction", "rate"])
     down = summary["omega_down"]
@@ -171,7 +169,6 @@ def test_one_particle_is_lost_on_the_way_down_above_the_contact_bound(ramps):
         assert (down[mu] < analytic.omega_stick_all_round(mu, 0.045, 0.05)).all()
 
 
-@pytest.mark.unit
 def test_no_onset_on_a_slow_ramp_up(ramps):
     """omega_down < omega_up in the strongest sense: on a ramp up to 20 rad/s (above the
     impulsive-start Omega_c of about 15.5 rad/s) the particle never goes over the top.  In full
@@ -185,7 +182,6 @@ def test_no_onset_on_a_slow_ramp_up(ramps):
     assert (results["phi_max_deg"] < 110.0).all()  # the first swing of the impulsive start at 10 rad/s
 
 
-@pytest.mark.unit
 def test_figures_from_the_sweep_and_from_the_summary_alone(ramps, tmp_path):
     from drumsweep.analysis import load_sweep
     from drumsweep.plot import make_figures, new_figure, plot_hysteresis_thresholds
