@@ -91,7 +91,7 @@ def where_to_run(command):
                      help="Output folder [default: out/<config name>]."),
         click.option("-j", "--jobs", type=click.IntRange(min=1), default=2, show_default=True,
                      help="Worker processes on this machine; for a config without a sweep, the threads of its "
-                          "one run (a bed of 1000 particles or more; the same result with any number)."),
+                          "one run (a bed of 2000 particles or more; the same result with any number)."),
         click.option("--scheduler", metavar="ADDRESS", default=None,
                      help="Run on a Dask cluster instead, e.g. tcp://10.0.0.5:8786."),
         click.option("--scheduler-file", type=click.Path(dir_okay=False, path_type=Path), default=None,

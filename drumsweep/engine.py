@@ -775,8 +775,9 @@ def failed_result(scene: ResolvedScene, reason: str) -> RunResult:
 #: The time-loop kernel of each step path (``step_path``).
 KERNELS = {"one": k.integrate_one, "many": k.integrate_many, "bed": k.integrate_bed}
 #: A bed of fewer particles than this runs on one thread whatever it may use (``run_threads``): below
-#: it the threads' start and join at each pass of a step cost more than they share.
-THREADS_MIN_COUNT = 1000
+#: it the threads' start and join at each pass of a step cost more than they share
+#: (``scripts/bench_scaling.py`` times both against N).
+THREADS_MIN_COUNT = 2000
 
 
 #: How long numba's OpenMP threads spin between two parallel passes before they sleep (libgomp's

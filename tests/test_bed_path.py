@@ -22,20 +22,22 @@ from drumsweep import kernels as k
 from drumsweep.config import Contact, Drum, Particles, Scene, Time, scene_with
 from drumsweep.scene import CELL_LIST_MIN_COUNT, resolve
 
-#: Laws and sizes the bed path must reproduce: the paper's (metered, as beds are by default, and not), each
-#: law that keeps a history, the
-#: asymmetric constant-torque rolling, unequal sizes (per-particle and per-pair constants).
+#: Laws and sizes the bed path must reproduce: the paper's (metered, as beds are by default), each law
+#: that keeps a history (the spring; the EPSD rolling, here under Hertz), the asymmetric constant-torque
+#: rolling, unequal sizes (per-particle and per-pair constants, Hertz-Mindlin from E and nu), and
+#: frictionless clamped particles that do not rotate in an unmetered shell.  Each case compiles both
+#: paths for its laws, so the laws share cases where the scene allows it.
 CASES = {
     "paper": {},
-    "paper, unmetered": {"outcome.power": False},
-    "spring": {"contact.tangential": "spring"},
-    "hertz, epsd": {"contact.normal": "hertz", "contact.rolling_friction": 0.1},
+    "spring, hertz + epsd": {"contact.tangential": "spring", "contact.normal": "hertz",
+                             "contact.rolling_friction": 0.1},
     "constant_torque": {"contact.rolling_friction": 0.1, "contact.rolling_model": "constant_torque"},
     "hertz-mindlin, polydisperse": {"contact.tangential": "spring", "contact.normal": "hertz",
                                     "contact.youngs_modulus": 1.0e7, "contact.poisson_ratio": 0.3,
                                     "particles.size_distribution": {"kind": "uniform", "spread": 0.2}},
-    "frictionless, non-rotating, clamped": {"contact.friction": 0.0, "contact.wall_friction": 0.0,
-                                            "particles.rotating": False, "contact.clamp_normal_force": True},
+    "frictionless, non-rotating, clamped, unmetered": {
+        "contact.friction": 0.0, "contact.wall_friction": 0.0, "particles.rotating": False,
+        "contact.clamp_normal_force": True, "outcome.power": False},
 }
 
 
@@ -96,7 +98,7 @@ def test_a_lifted_bed_takes_the_many_particle_path():
 
 
 def test_a_bed_run_rebuilds_and_re_sorts_its_list():
-    scene = _bed(**CASES["spring"])
+    scene = _bed(**CASES["spring, hertz + epsd"])
     pos, vel, spin, contacts = engine.start_with_contacts(scene)
     params, iparams = engine.kernel_parameters(scene)
     work, summary = engine.run_kernel(pos, vel, spin, params, iparams, engine.contact_laws(scene),
@@ -172,7 +174,7 @@ def _threads_case(monkeypatch, case):
 
 
 @pytest.mark.slow  # the threaded kernel's cold compile takes a minute
-@pytest.mark.parametrize("case", ["paper", "spring"])
+@pytest.mark.parametrize("case", ["spring, hertz + epsd"])  # the paper's laws: the next test
 def test_threads_give_the_one_thread_bits(monkeypatch, case):
     scene, start = _threads_case(monkeypatch, case)
     assert engine.run_threads(scene.count, 2) == min(2, numba.config.NUMBA_NUM_THREADS)

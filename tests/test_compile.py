@@ -103,8 +103,9 @@ def test_kernel_path_keys_one_or_many_steady_or_ramp():
     other_omega = dataclasses.replace(one, omega=30.0)
     assert compilation.representatives([one, many, other_omega, ramp, many]) == [one, many, ramp]
     # every key of the paper's laws has its time-loop kernel, and warm_up's scenes cover them
+    bed = (*paper[:4], "Shell(SmoothShell, Metered)", *paper[5:])  # a bed's shell is metered by default
     assert {compilation.kernel_path(s) for s in compilation.path_scenes()} == {
-        (a, b, *paper) for a in engine.KERNELS for b in ("steady", "ramp")}
+        (a, b, *(bed if a == "bed" else paper)) for a in engine.KERNELS for b in ("steady", "ramp")}
 
 
 def test_short_compile_run_keeps_the_physics_and_cuts_the_time():
