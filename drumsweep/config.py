@@ -268,7 +268,8 @@ class Contact(_Model):
     )
     rolling_friction: float = Field(
         0.0, ge=0, description="rolling friction mu_r (dimensionless): the rolling torque is capped at "
-        "mu_r r_eff f_n (r_eff = r at the wall, r/2 for a pair); 0 = off; needs particles.rotating"
+        "mu_r r_eff f_n (r_eff = r at the wall, r/2 for a pair); 0 = off, else at least 1e-6; needs "
+        "particles.rotating"
     )
     rolling_model: Literal["epsd", "constant_torque"] = Field(
         "epsd", description="rolling resistance (Ai et al. 2011): epsd = model C, a rolling spring k_r = 2.25 "

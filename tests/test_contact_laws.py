@@ -733,6 +733,16 @@ def test_material_and_spring_options_are_refused_where_they_do_not_apply(contact
         parse_config({"scene": {"contact": contact}})
 
 
+@pytest.mark.unit
+def test_a_rolling_friction_too_small_for_its_spring_is_refused_naming_the_key():
+    """k_r = 2.25 k_n mu_r^2 r_eff^2 underflows to 0 for mu_r ~ 1e-242 (found by the generated configs)."""
+    scene = scene_with(Scene(), {"particles.rotating": True, "contact.rolling_friction": 1.5e-242})
+    refusal = r"^scene\.contact\.rolling_friction: 1\.5e-242 is too small .* at least 1e-06$"
+    with pytest.raises(SceneError, match=refusal):
+        resolve(scene)
+    assert resolve(scene_with(Scene(), {"particles.rotating": True, "contact.rolling_friction": 1e-6})).rolling_friction
+
+
 def _impact(scene, speed, pair):
     """A head-on impact at ``speed``: on the wall (one particle, radial) or of two particles (each at
     speed/2); (contact time, e_n) from the overlap's zero crossings and the normal speeds."""

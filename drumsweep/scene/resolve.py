@@ -53,6 +53,10 @@ MAX_STEPS = 2_000_000_000
 IMPACT_SPEED_FLOOR = 0.1
 
 
+#: The smallest rolling friction mu_r > 0 a scene takes: below it the rolling spring's stiffness
+#: (proportional to mu_r^2) is no longer a number the kernels can divide by.
+MIN_ROLLING_FRICTION = 1.0e-6
+
 def _without_unused_laws(scene: ResolvedScene) -> ResolvedScene:
     """``scene`` with the constants of the laws it does not use at their field defaults: a
     resolved scene carries only what its run uses, and ``from_dict(to_dict())`` gives it back."""
@@ -190,6 +194,10 @@ def _check_law_choices(scene: Scene) -> None:
     if p.size_distribution is not None and c.rolling_friction > 0:
         raise SceneError("scene.particles.size_distribution: rolling resistance is not available for unequal "
                          "particles yet; remove the size_distribution or set contact.rolling_friction: 0")
+    if 0 < c.rolling_friction < MIN_ROLLING_FRICTION:
+        raise SceneError(f"scene.contact.rolling_friction: {c.rolling_friction:g} is too small for the rolling "
+                         f"spring (k_r = 2.25 k_n mu_r^2 r_eff^2 underflows); use 0 (off) or at least "
+                         f"{MIN_ROLLING_FRICTION:g}")
     if c.rolling_friction > 0 and not p.rotating:
         raise SceneError("scene.contact.rolling_friction: rolling resistance acts on the spin, and these particles "
                          "do not turn; set particles.rotating: true or rolling_friction: 0")
