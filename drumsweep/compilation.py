@@ -51,9 +51,10 @@ def kernel_path(scene: ResolvedScene, threads: int = 1) -> tuple[str, ...]:
     "Monodisperse" or "Polydisperse": ``engine.particle_sizes``).
     """
     ramp = scene.spin_up_time > 0 and scene.spin_down_time > 0
-    laws = engine.law_names(engine.contact_laws(scene))
+    contact_laws = engine.contact_laws(scene)
+    laws = engine.law_names(contact_laws)
     sizes = "Monodisperse" if scene.size_distribution is None else "Polydisperse"
-    shell = engine.contact_laws(scene).shell
+    shell = contact_laws.shell
     path = engine.step_path(scene.count, shell)
     if engine.run_threads(scene.count, threads, shell) > 1:
         path += " threads"

@@ -319,8 +319,10 @@ def contact_workspace(pos: np.ndarray, params: np.ndarray, iparams: np.ndarray,
     n = pos.shape[0]
     radius = params[k.P_RADIUS_MAX]
     rows = k.pair_capacity.py_func(n, radius / params[k.P_RADIUS_MIN]) if pairs else 0
-    side = k.cell_grid_size.py_func(params[k.P_DRUM_RADIUS], k.neighbour_reach.py_func(radius))
-    cells = side * side + 1 + 2 * n if pairs and (iparams[k.I_CELL_LIST] or bed) else 1
+    cells = 1
+    if pairs and (iparams[k.I_CELL_LIST] or bed):
+        side = k.cell_grid_size.py_func(params[k.P_DRUM_RADIUS], k.neighbour_reach.py_func(radius))
+        cells = side * side + 1 + 2 * n
     lifted = params[k.P_LIFTER_COUNT] >= 1 and params[k.P_LIFTER_HEIGHT] > 0
     history = k.ContactHistory(np.zeros(((2 if lifted else 1) * n, k.N_HISTORY)), np.zeros((rows, k.N_HISTORY)),
                                np.zeros((rows, 2), dtype=np.int64), np.zeros((rows, k.N_HISTORY)),
